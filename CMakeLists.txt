@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.16)
+project(calib VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(CALIB_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(CALIB_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench" OFF)
+option(CALIB_BUILD_FUZZERS "Build the libFuzzer harnesses (needs clang)" OFF)
+option(CALIB_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+if(CALIB_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+add_compile_options(-Wall -Wextra)
+
+find_package(Ceres 2.1 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(glog REQUIRED)
+find_package(gflags REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+include(cmake/CalibHelpers.cmake)
+
+# Every include is written from the repository root: "core/geometry/rigid3.h".
+include_directories(${PROJECT_SOURCE_DIR})
+
+add_subdirectory(core)
+add_subdirectory(problems)
+add_subdirectory(apps)
+
+if(CALIB_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(CALIB_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(tests/bench)
+endif()
+if(CALIB_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
+endif()

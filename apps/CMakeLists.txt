@@ -1,0 +1,10 @@
+# Shared app plumbing: flag validation with exit status 2, error printing.
+calib_add_library(NAME app SRCS app_util.cc LINK_LIBS calib::core gflags)
+
+add_executable(calib_handeye calib_handeye_main.cc)
+target_link_libraries(calib_handeye PRIVATE calib::app calib::registration)
+
+add_executable(calib_synth calib_synth_main.cc)
+target_link_libraries(calib_synth PRIVATE calib::app calib::core)
+
+install(TARGETS calib_handeye calib_synth RUNTIME DESTINATION bin)

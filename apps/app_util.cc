@@ -1,0 +1,1 @@
+int main_stub_app_util;

@@ -1,0 +1,32 @@
+# calib::core — everything that knows no specific calibration problem. One library per
+# folder, so a change in one part rebuilds and relinks only what uses it; calib::core is all
+# of them.
+calib_add_library(NAME core_geometry
+  SRCS geometry/rigid3.cc
+  LINK_LIBS Eigen3::Eigen)
+
+calib_add_library(NAME core_optim
+  SRCS optim/covariance.cc optim/loss.cc optim/solve.cc
+  LINK_LIBS calib::core_geometry Ceres::ceres glog::glog)
+
+calib_add_library(NAME core_solvers
+  SRCS solvers/umeyama.cc
+  LINK_LIBS calib::core_geometry glog::glog)
+
+calib_add_library(NAME core_io
+  SRCS io/atomic_file.cc io/point_pairs_io.cc io/text_parsing.cc io/transform_yaml.cc
+  LINK_LIBS calib::core_geometry glog::glog yaml-cpp)
+
+calib_add_library(NAME core_report
+  SRCS report/html_writer.cc report/json_writer.cc report/text_writer.cc
+  LINK_LIBS Eigen3::Eigen glog::glog nlohmann_json::nlohmann_json)
+
+calib_add_library(NAME core_synthetic
+  SRCS synthetic/point_pairs.cc
+  LINK_LIBS calib::core_io calib::core_geometry)
+
+add_library(calib_core INTERFACE)
+add_library(calib::core ALIAS calib_core)
+target_link_libraries(calib_core INTERFACE
+  calib::core_geometry calib::core_optim calib::core_solvers calib::core_io
+  calib::core_report calib::core_synthetic)

@@ -1,0 +1,55 @@
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/io/text_parsing.h"
+
+namespace calib {
+
+// Corresponding 3-D points in two frames: target[i] = target_from_source * source[i] + noise.
+// For calibration.txt (docs/formats.md) the source is the camera and the target the robot,
+// so the solution is robot_from_camera.
+struct PointPairs {
+  std::vector<Eigen::Vector3d> source;
+  std::vector<Eigen::Vector3d> target;
+  // 1-based line of each pair in the file it was read from (0 when made in memory), so that
+  // reports can point at the line of an outlier.
+  std::vector<int> line_numbers;
+  // The file the pairs were read from ("" when made in memory).
+  std::string path;
+
+  int size() const { return static_cast<int>(source.size()); }
+};
+
+// Which half of a calibration.txt line comes first.
+enum class PairColumns {
+  kSourceFirst,  // x_cam y_cam z_cam x_robot y_robot z_robot (the default)
+  kTargetFirst,  // x_robot y_robot z_robot x_cam y_cam z_cam (--columns=robot_first)
+};
+
+// Parses calibration.txt content (six numbers per pair, metres; the rules of
+// ParseNumericTable). False with *error on the first malformed line, and on a file with no
+// pair at all ("no point pairs"). Fewer than 3 pairs is NOT an error here: the solver
+// reports degenerate data itself.
+bool ParsePointPairs(std::string_view content,
+                     const std::string& path,
+                     PairColumns columns,
+                     PointPairs* pairs,
+                     ParseError* error);
+
+// ReadTextFile + ParsePointPairs; pairs->path is set to `path`.
+bool ReadPointPairs(const std::string& path,
+                    PairColumns columns,
+                    PointPairs* pairs,
+                    ParseError* error);
+
+// calibration.txt text for `pairs` (camera/source first), with `header_comment` written as
+// '#' lines first, then a header line "x_cam y_cam z_cam x_robot y_robot z_robot", then one
+// line per pair with 9 decimals (nanometres). ParsePointPairs reads it back exactly to 1e-9.
+std::string FormatPointPairs(const PointPairs& pairs, const std::string& header_comment);
+
+}  // namespace calib

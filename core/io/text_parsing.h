@@ -1,0 +1,61 @@
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace calib {
+
+// A parse failure that names where it happened. ToString() gives the user-facing message
+//   "<path>:<line>: <message>: '<text>'"      (line > 0)
+//   "<path>: <message>"                        (line == 0: the file as a whole)
+struct ParseError {
+  std::string path;
+  int line = 0;       // 1-based line number; 0 when the error is about the whole file
+  std::string text;   // the offending line, as in the file (without its newline)
+  std::string message;
+  std::string ToString() const;
+};
+
+// The whole content of a file. False, with *error = "<path>: <reason>", when it cannot be
+// opened or read (missing, a directory, no permission).
+bool ReadTextFile(const std::string& path, std::string* content, std::string* error);
+
+// The lines of `content`, split at '\n'; a trailing '\r' of each line is dropped (CRLF
+// files), and a final line without newline counts.
+std::vector<std::string_view> SplitLines(std::string_view content);
+
+// `line` up to its first '#' (a comment runs to the end of the line).
+std::string_view StripComment(std::string_view line);
+
+// The fields of a numeric line under the rules of docs/formats.md: spaces, tabs and commas
+// separate fields (runs of them count once); '[', ']', '(', ')' are ignored; '#' starts a
+// comment. "[1, 2, 3] (4,5,6)" -> {"1","2","3","4","5","6"}.
+std::vector<std::string_view> TokenizeNumericLine(std::string_view line);
+
+// Parses the whole token as a finite double (strtod syntax: "1", "-2.5e-3", "+.5").
+// False for anything else, including "nan", "inf", "1.0x", "" and values that overflow.
+bool ParseFiniteDouble(std::string_view token, double* value);
+
+// A table of numbers read from text: one row per data line.
+struct NumericTable {
+  std::vector<std::vector<double>> rows;
+  std::vector<int> line_numbers;      // 1-based line of each row in the file
+  std::optional<std::string> header;  // the header line, when the file had one
+};
+
+// Parses `content` as a numeric table. Blank and comment-only lines are skipped. The first
+// non-blank line is a header when it contains a letter and none of its fields is a number
+// (so "nan 1 2" is data, and an error). Every data line must have a number of fields listed
+// in `allowed_columns` (e.g. {6}, or {14, 32}), each a finite number; the first line that
+// does not gives false and *error naming that line, its text and what is wrong
+// ("expected 6 numbers, found 5", "field 3 'abc' is not a number", "field 2 is NaN or
+// infinite"). `path` is used only in messages. An empty table is not an error here.
+bool ParseNumericTable(std::string_view content,
+                       const std::string& path,
+                       const std::vector<int>& allowed_columns,
+                       NumericTable* table,
+                       ParseError* error);
+
+}  // namespace calib

@@ -1,0 +1,74 @@
+#include "core/optim/covariance.h"
+
+#include <ceres/covariance.h>
+#include <glog/logging.h>
+
+namespace calib {
+namespace {
+
+// Below this many residuals a dense SVD of the Jacobian is cheap and the most robust
+// rank test; above it, sparse QR keeps memory linear in the number of residuals.
+constexpr int kDenseSvdMaxResiduals = 20000;
+
+}  // namespace
+
+CovarianceResult ComputeTangentCovariance(ceres::Problem* problem,
+                                          const std::vector<const double*>& blocks,
+                                          double scale) {
+  CHECK(problem != nullptr);
+  CovarianceResult result;
+  if (blocks.empty()) {
+    result.ok = true;
+    return result;
+  }
+  ceres::Covariance::Options options;
+  options.algorithm_type = problem->NumResiduals() <= kDenseSvdMaxResiduals
+                               ? ceres::DENSE_SVD
+                               : ceres::SPARSE_QR;
+  options.min_reciprocal_condition_number = 1e-14;
+  options.null_space_rank = 0;  // rank deficiency is reported, not pseudo-inverted
+  ceres::Covariance covariance(options);
+
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    for (size_t j = i; j < blocks.size(); ++j) pairs.emplace_back(blocks[i], blocks[j]);
+  }
+  if (!covariance.Compute(pairs, problem)) {
+    result.message =
+        "the Jacobian is rank deficient (some direction of the parameters is not observed by "
+        "the data), or the covariance computation failed";
+    return result;
+  }
+  int size = 0;
+  for (const double* block : blocks) {
+    result.offsets.push_back(size);
+    size += problem->ParameterBlockTangentSize(block);
+  }
+  result.tangent.resize(size, size);
+  if (!covariance.GetCovarianceMatrixInTangentSpace(blocks, result.tangent.data())) {
+    result.message = "GetCovarianceMatrixInTangentSpace() failed";
+    result.tangent.resize(0, 0);
+    result.offsets.clear();
+    return result;
+  }
+  // Ceres writes row-major; the matrix is symmetric, so the column-major read is the same.
+  result.tangent *= scale;
+  result.ok = true;
+  return result;
+}
+
+std::optional<double> ResidualVariance(double loss_free_cost,
+                                       int num_residuals,
+                                       int num_effective_parameters) {
+  const int dof = num_residuals - num_effective_parameters;
+  if (dof <= 0) return std::nullopt;
+  return 2.0 * loss_free_cost / dof;
+}
+
+Eigen::Matrix<double, 6, 6> PoseCovarianceFromTangent(const Eigen::Matrix<double, 6, 6>& tangent) {
+  Eigen::Matrix<double, 6, 6> jacobian = Eigen::Matrix<double, 6, 6>::Identity();
+  jacobian.topLeftCorner<3, 3>() *= 2.0;  // rotation vector = 2 * delta_q
+  return jacobian * tangent * jacobian.transpose();
+}
+
+}  // namespace calib

@@ -1,0 +1,50 @@
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <ceres/problem.h>
+
+namespace calib {
+
+// The covariance of some parameter blocks of a solved problem.
+//
+// Ceres' covariance (covariance.h) is (J^T J)^-1 in the joint tangent space of the blocks,
+// with J the Jacobian of the whitened (and robustified, at the solution) residuals. When the
+// residuals were whitened by a KNOWN sigma it is the covariance itself (scale = 1); when the
+// sigma was only a guess, multiply by the residual variance (ResidualVariance()). A rank-
+// deficient Jacobian (an unobservable direction) is a result, `ok == false` with a message,
+// never a crash.
+struct CovarianceResult {
+  bool ok = false;
+  // Why `ok` is false ("rank deficient: ...", "Compute() failed"), empty otherwise.
+  std::string message;
+  // Joint covariance in the stacked tangent spaces of the requested blocks, in their order,
+  // already multiplied by `scale`. Empty when !ok.
+  Eigen::MatrixXd tangent;
+  // Offset of each requested block's rows in `tangent`.
+  std::vector<int> offsets;
+};
+
+// Joint tangent-space covariance of `blocks` (each must be in *problem), times `scale`.
+// Uses dense SVD for problems with few residuals and sparse QR otherwise; both detect rank
+// deficiency (reciprocal condition number below 1e-14).
+CovarianceResult ComputeTangentCovariance(ceres::Problem* problem,
+                                          const std::vector<const double*>& blocks,
+                                          double scale);
+
+// The residual variance sigma^2 = 2 cost / (m - n) (cost = 1/2 sum of squared residuals
+// without robust losses, m residuals, n effective parameters). std::nullopt when m <= n:
+// nothing is left over to estimate the noise from.
+std::optional<double> ResidualVariance(double loss_free_cost,
+                                       int num_residuals,
+                                       int num_effective_parameters);
+
+// A 6x6 pose tangent covariance (core/parameter_blocks.h: [delta_q, delta_t]) turned into the
+// covariance of [rotation vector (rad), translation (m)] of a small correction applied on the
+// left (in the target frame): the rotation rows and columns are multiplied by 2.
+Eigen::Matrix<double, 6, 6> PoseCovarianceFromTangent(const Eigen::Matrix<double, 6, 6>& tangent);
+
+}  // namespace calib

@@ -1,0 +1,50 @@
+#include "core/optim/solve.h"
+
+#include <glog/logging.h>
+
+namespace calib {
+
+bool SolveOptions::Check(std::string* error) const {
+  if (max_iterations < 1) {
+    *error = "max_iterations must be at least 1, got " + std::to_string(max_iterations);
+    return false;
+  }
+  if (num_threads < 1) {
+    *error = "num_threads must be at least 1, got " + std::to_string(num_threads);
+    return false;
+  }
+  if (!(function_tolerance >= 0.0) || !(gradient_tolerance >= 0.0) ||
+      !(parameter_tolerance >= 0.0)) {
+    *error = "solver tolerances must be non-negative";
+    return false;
+  }
+  return true;
+}
+
+bool Solve(const SolveOptions& options, ceres::Problem* problem, ceres::Solver::Summary* summary) {
+  CHECK(problem != nullptr);
+  CHECK(summary != nullptr);
+  ceres::Solver::Options solver_options;
+  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.function_tolerance = options.function_tolerance;
+  solver_options.gradient_tolerance = options.gradient_tolerance;
+  solver_options.parameter_tolerance = options.parameter_tolerance;
+  solver_options.num_threads = options.num_threads;
+  solver_options.linear_solver_type = options.linear_solver_type;
+  solver_options.minimizer_progress_to_stdout = options.verbose;
+  solver_options.logging_type = options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  ceres::Solve(solver_options, problem, summary);
+  return summary->IsSolutionUsable();
+}
+
+double LossFreeCost(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks) {
+  CHECK(problem != nullptr);
+  ceres::Problem::EvaluateOptions evaluate_options;
+  evaluate_options.apply_loss_function = false;
+  evaluate_options.residual_blocks = blocks;
+  double cost = 0.0;
+  CHECK(problem->Evaluate(evaluate_options, &cost, nullptr, nullptr, nullptr));
+  return cost;
+}
+
+}  // namespace calib

@@ -1,0 +1,42 @@
+#pragma once
+
+#include <string>
+
+#include <ceres/problem.h>
+#include <ceres/solver.h>
+
+namespace calib {
+
+// Solver settings shared by every refinement. Defaults suit the small and medium problems of
+// calib (a few to a few thousand parameters); each problem picks its linear solver.
+struct SolveOptions {
+  // Levenberg-Marquardt iterations at most.
+  int max_iterations = 100;
+  // Ceres' convergence tolerances (solver.h): relative cost change, max-norm of the
+  // projected gradient, relative step size.
+  double function_tolerance = 1e-12;
+  double gradient_tolerance = 1e-12;
+  double parameter_tolerance = 1e-12;
+  // Threads for Jacobian evaluation and the linear solver.
+  int num_threads = 1;
+  ceres::LinearSolverType linear_solver_type = ceres::DENSE_QR;
+  // Print Ceres' per-iteration log to stderr.
+  bool verbose = false;
+
+  // False, with the reason in *error, when a field is out of range (as Ceres'
+  // Solver::Options::IsValid).
+  bool Check(std::string* error) const;
+};
+
+// Runs Ceres on *problem with `options`, keeping the whole summary in *summary. Returns
+// summary->IsSolutionUsable(); a false return is a result (the summary says why), not an error.
+bool Solve(const SolveOptions& options,
+           ceres::Problem* problem,
+           ceres::Solver::Summary* summary);
+
+// The cost 1/2 sum |r_i|^2 of the listed residual blocks (all blocks when `blocks` is empty)
+// WITHOUT their robust losses: the quantity the residual-variance estimate needs.
+double LossFreeCost(ceres::Problem* problem,
+                    const std::vector<ceres::ResidualBlockId>& blocks = {});
+
+}  // namespace calib

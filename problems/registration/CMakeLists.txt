@@ -1,0 +1,8 @@
+calib_add_library(
+  NAME registration
+  SRCS
+    registration.cc
+    registration_types.cc
+  LINK_LIBS
+    calib::core
+)

@@ -1,0 +1,5 @@
+add_subdirectory(geometry)
+add_subdirectory(optim)
+add_subdirectory(io)
+add_subdirectory(report)
+add_subdirectory(synthetic)
