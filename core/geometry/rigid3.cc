@@ -70,6 +70,25 @@ Eigen::Vector3d RotationVectorFromQuaternion(const Eigen::Quaterniond& q_in) {
   return (angle / sin_half) * q.vec();
 }
 
+Eigen::Matrix3d SkewSymmetric(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0.0, -v.z(), v.y(),  //
+      v.z(), 0.0, -v.x(),   //
+      -v.y(), v.x(), 0.0;
+  return m;
+}
+
+Eigen::Matrix3d SO3LeftJacobianInverse(const Eigen::Vector3d& phi) {
+  const double theta = phi.norm();
+  const Eigen::Matrix3d skew = SkewSymmetric(phi);
+  // The coefficient tends to 1/12 + theta^2/720 as theta -> 0.
+  const double c = theta < 1e-4
+                       ? 1.0 / 12.0 + theta * theta / 720.0
+                       : 1.0 / (theta * theta) -
+                             (1.0 + std::cos(theta)) / (2.0 * theta * std::sin(theta));
+  return Eigen::Matrix3d::Identity() - 0.5 * skew + c * skew * skew;
+}
+
 double RotationAngleBetween(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   return RotationVectorFromQuaternion(a.conjugate() * b).norm();
 }

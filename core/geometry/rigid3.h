@@ -56,6 +56,16 @@ Eigen::Vector3d RotationVectorFromQuaternion(const Eigen::Quaterniond& q);
 // The nearest rotation to a 3x3 matrix in the Frobenius norm (SVD, det fixed to +1).
 Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& m);
 
+// The inverse left Jacobian of SO(3) at rotation vector phi: for a small rotation delta
+// applied on the left, RotationVector(exp(delta) exp(phi)) = phi + J_l^-1(phi) delta + O(delta^2).
+// Closed form (Barfoot, "State Estimation for Robotics", eq. 7.77):
+//   J_l^-1 = I - 1/2 [phi]x + (1/theta^2 - (1 + cos theta) / (2 theta sin theta)) [phi]x^2.
+// Used to carry a covariance of a left correction over to the rotation-vector components.
+Eigen::Matrix3d SO3LeftJacobianInverse(const Eigen::Vector3d& phi);
+
+// [v]x, the cross-product matrix: [v]x w = v x w.
+Eigen::Matrix3d SkewSymmetric(const Eigen::Vector3d& v);
+
 // The angle (radians, in [0, pi]) of the rotation a^-1 * b: how far apart two rotations are.
 double RotationAngleBetween(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b);
 

@@ -1,6 +1,9 @@
 #include "core/optim/covariance.h"
 
+#include <memory>
+
 #include <ceres/covariance.h>
+#include <ceres/loss_function.h>
 #include <glog/logging.h>
 
 namespace calib {
@@ -63,6 +66,30 @@ std::optional<double> ResidualVariance(double loss_free_cost,
   const int dof = num_residuals - num_effective_parameters;
   if (dof <= 0) return std::nullopt;
   return 2.0 * loss_free_cost / dof;
+}
+
+std::optional<double> RobustCovarianceScale(const std::vector<double>& squared_norms,
+                                            int block_dimension,
+                                            LossType loss,
+                                            double loss_scale,
+                                            int num_effective_parameters) {
+  CHECK_GT(block_dimension, 0);
+  const double m = static_cast<double>(squared_norms.size()) * block_dimension;
+  if (!(m > num_effective_parameters)) return std::nullopt;
+  std::unique_ptr<ceres::LossFunction> loss_function(CreateLoss(loss, loss_scale));
+  double sum_weight = 0.0, sum_curvature = 0.0, sum_b = 0.0;
+  for (const double s : squared_norms) {
+    double rho[3] = {s, 1.0, 0.0};
+    if (loss_function) loss_function->Evaluate(s, rho);
+    sum_weight += block_dimension * rho[1];
+    sum_curvature += block_dimension * rho[1] + 2.0 * rho[2] * s;
+    sum_b += rho[1] * rho[1] * s;
+  }
+  const double a = sum_weight / m;
+  const double h = sum_curvature / m;
+  const double b = sum_b / (m - num_effective_parameters);
+  if (!(h > 0.0)) return std::nullopt;
+  return b * a / (h * h);
 }
 
 Eigen::Matrix<double, 6, 6> PoseCovarianceFromTangent(const Eigen::Matrix<double, 6, 6>& tangent) {

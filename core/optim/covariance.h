@@ -7,6 +7,8 @@
 #include <Eigen/Core>
 #include <ceres/problem.h>
 
+#include "core/optim/loss.h"
+
 namespace calib {
 
 // The covariance of some parameter blocks of a solved problem.
@@ -41,6 +43,27 @@ CovarianceResult ComputeTangentCovariance(ceres::Problem* problem,
 std::optional<double> ResidualVariance(double loss_free_cost,
                                        int num_residuals,
                                        int num_effective_parameters);
+
+// The factor that turns Ceres' covariance of a problem with robust losses into the covariance
+// of the M-estimator, with the noise level estimated from the residuals.
+//
+// With robust losses Ceres' Jacobian is J~ = sqrt(rho') J (corrector.cc drops the second-order
+// term since rho'' <= 0), so Covariance gives (J^T W J)^-1, W = diag(rho'). The M-estimator's
+// asymptotic covariance is the sandwich H^-1 B H^-1 (Huber, "Robust Statistics", 1981,
+// sec. 7.6). Assuming every block contributes alike, it is (J^T W J)^-1 times
+//   f = B_c * A / H_c^2,   with, over the m = N d residual components of the N blocks,
+//   A   = 1/m sum_i d rho'_i                      (mean robust weight),
+//   H_c = 1/m sum_i (d rho'_i + 2 rho''_i s_i)    (mean curvature of the robust cost),
+//   B_c = 1/(m - n) sum_i rho'_i^2 s_i            (robust residual variance),
+// s_i the squared norm of whitened block i and n the number of effective parameters. For
+// loss none f = 2 cost / (m - n), the plain residual variance. Validated by Monte-Carlo in
+// tests/core/optim and tests/problems/registration.
+// std::nullopt when m <= n or the curvature is not positive (the loss gives no information).
+std::optional<double> RobustCovarianceScale(const std::vector<double>& squared_norms,
+                                            int block_dimension,
+                                            LossType loss,
+                                            double loss_scale,
+                                            int num_effective_parameters);
 
 // A 6x6 pose tangent covariance (core/parameter_blocks.h: [delta_q, delta_t]) turned into the
 // covariance of [rotation vector (rad), translation (m)] of a small correction applied on the

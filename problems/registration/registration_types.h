@@ -40,6 +40,10 @@ struct Options {
   // inliers with that pair removed).
   bool leave_one_out = true;
 
+  // Names of the two frames in messages ("camera points are collinear").
+  std::string source_name = "source";
+  std::string target_name = "target";
+
   SolveOptions solve;
 
   // False, with the reason, when an option is out of range.
