@@ -1,1 +1,2 @@
 # tests for core/report
+calib_add_test(NAME report_writers SRCS report_writers_test.cc LINK_LIBS calib::core_report)

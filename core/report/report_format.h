@@ -1,0 +1,175 @@
+#pragma once
+
+// Number formatting and row selection shared by the report writers (text, HTML), so both show
+// the same digits. Internal to core/report: not part of the writers' contract.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "core/report/report.h"
+
+namespace calib {
+namespace report_internal {
+
+// Fixed decimals used for a unit, or -1 for "6 significant digits" (units without a natural
+// resolution: m, rad, unitless). Degrees to 1e-4 deg (0.36 arcsec), millimetres and pixels to
+// 1e-3: finer than any calibration here resolves, coarse enough to read.
+inline int DecimalsForUnit(const std::string& unit) {
+  if (unit == "deg") return 4;
+  if (unit == "mm" || unit == "px") return 3;
+  return -1;
+}
+
+// The unit a column name carries by convention ("error_mm" -> "mm", "angle_deg" -> "deg"),
+// or "" when its suffix is not a unit we know.
+inline std::string UnitFromColumnName(const std::string& column) {
+  const size_t underscore = column.rfind('_');
+  if (underscore == std::string::npos) return "";
+  const std::string suffix = column.substr(underscore + 1);
+  static const char* const kUnits[] = {"deg", "mm", "px", "m", "rad", "s", "ms"};
+  for (const char* unit : kUnits) {
+    if (suffix == unit) return suffix;
+  }
+  return "";
+}
+
+// printf into a std::string.
+template <typename... Args>
+std::string StringPrintf(const char* format, Args... args) {
+  char buffer[64];
+  const int size = std::snprintf(buffer, sizeof(buffer), format, args...);
+  if (size < 0) return "";
+  if (static_cast<size_t>(size) < sizeof(buffer)) return std::string(buffer, size);
+  std::string result(static_cast<size_t>(size) + 1, '\0');
+  std::snprintf(&result[0], result.size(), format, args...);
+  result.resize(static_cast<size_t>(size));
+  return result;
+}
+
+// True when `text` is a printed number with no non-zero digit ("-0.000", "-0").
+inline bool IsPrintedZero(const std::string& text) {
+  for (char c : text) {
+    if (c >= '1' && c <= '9') return false;
+  }
+  return true;
+}
+
+// "nan", "inf", "-inf" for non-finite values; otherwise `text` with the sign of a negative
+// zero removed ("-0.000" -> "0.000").
+inline std::string CleanNegativeZero(std::string text) {
+  if (!text.empty() && text[0] == '-' && IsPrintedZero(text)) text.erase(0, 1);
+  return text;
+}
+
+inline std::string FormatNonFinite(double value) {
+  if (std::isnan(value)) return "nan";
+  return value > 0 ? "inf" : "-inf";
+}
+
+// `value` with `decimals` fixed decimals, never "-0.000".
+inline std::string FormatFixed(double value, int decimals) {
+  if (!std::isfinite(value)) return FormatNonFinite(value);
+  return CleanNegativeZero(StringPrintf("%.*f", decimals, value));
+}
+
+// `value` as the report shows a number in `unit` (see DecimalsForUnit).
+inline std::string FormatNumber(double value, const std::string& unit) {
+  if (!std::isfinite(value)) return FormatNonFinite(value);
+  const int decimals = DecimalsForUnit(unit);
+  if (decimals >= 0) return FormatFixed(value, decimals);
+  return CleanNegativeZero(StringPrintf("%.6g", value));
+}
+
+// A 1-sigma in `unit`: like FormatNumber, but a positive sigma too small for the unit's fixed
+// decimals is shown with 2 significant digits rather than as a misleading 0.000.
+inline std::string FormatSigma(double sigma, const std::string& unit) {
+  std::string text = FormatNumber(sigma, unit);
+  if (std::isfinite(sigma) && sigma != 0.0 && IsPrintedZero(text)) {
+    text = StringPrintf("%.2g", sigma);
+  }
+  return text;
+}
+
+// A cost or other figure of arbitrary magnitude.
+inline std::string FormatGeneral(double value) {
+  if (!std::isfinite(value)) return FormatNonFinite(value);
+  return CleanNegativeZero(StringPrintf("%.6g", value));
+}
+
+// The cell at (row, column), or NaN when the row is shorter than the column list (the writers
+// accept ragged tables rather than dropping a report).
+inline double TableCell(const ReportTable& table, size_t row, size_t column) {
+  if (row >= table.values.size() || column >= table.values[row].size()) {
+    return std::nan("");
+  }
+  return table.values[row][column];
+}
+
+inline bool TableFlagged(const ReportTable& table, size_t row) {
+  return row < table.flagged.size() && table.flagged[row];
+}
+
+inline std::string TableLabel(const ReportTable& table, size_t row) {
+  if (row < table.labels.size()) return table.labels[row];
+  return std::to_string(row);
+}
+
+// Number of rows of a table: the longest of labels, values and flagged.
+inline size_t TableRows(const ReportTable& table) {
+  return std::max({table.labels.size(), table.values.size(), table.flagged.size()});
+}
+
+// Indices of the rows to show when at most `max_rows` fit, in table order: every flagged row
+// (even when there are more than `max_rows` of them), then the first unflagged rows until
+// `max_rows` rows are chosen.
+inline std::vector<size_t> SelectRowsToShow(const ReportTable& table, size_t max_rows) {
+  const size_t num_rows = TableRows(table);
+  std::vector<size_t> rows;
+  if (num_rows <= max_rows) {
+    rows.resize(num_rows);
+    for (size_t i = 0; i < num_rows; ++i) rows[i] = i;
+    return rows;
+  }
+  size_t num_flagged = 0;
+  for (size_t i = 0; i < num_rows; ++i) num_flagged += TableFlagged(table, i) ? 1 : 0;
+  size_t unflagged_budget = max_rows > num_flagged ? max_rows - num_flagged : 0;
+  for (size_t i = 0; i < num_rows; ++i) {
+    if (TableFlagged(table, i)) {
+      rows.push_back(i);
+    } else if (unflagged_budget > 0) {
+      rows.push_back(i);
+      --unflagged_budget;
+    }
+  }
+  return rows;
+}
+
+// The finite values of one column.
+inline std::vector<double> FiniteColumn(const ReportTable& table, size_t column) {
+  std::vector<double> values;
+  const size_t num_rows = TableRows(table);
+  values.reserve(num_rows);
+  for (size_t i = 0; i < num_rows; ++i) {
+    const double value = TableCell(table, i, column);
+    if (std::isfinite(value)) values.push_back(value);
+  }
+  return values;
+}
+
+// Median of `values` (NaN when empty); reorders `values`.
+inline double Median(std::vector<double>* values) {
+  if (values->empty()) return std::nan("");
+  const size_t middle = values->size() / 2;
+  std::nth_element(values->begin(), values->begin() + middle, values->end());
+  const double upper = (*values)[middle];
+  if (values->size() % 2 == 1) return upper;
+  const double lower = *std::max_element(values->begin(), values->begin() + middle);
+  return 0.5 * (lower + upper);
+}
+
+}  // namespace report_internal
+}  // namespace calib
