@@ -1,1 +1,110 @@
-// stub
+#include "core/io/point_pairs_io.h"
+
+#include <glog/logging.h>
+
+#include <charconv>
+#include <string>
+#include <system_error>
+#include <utility>
+
+namespace calib {
+namespace {
+
+constexpr int kNumbersPerPair = 6;
+constexpr char kSourceFirstHeader[] = "x_cam y_cam z_cam x_robot y_robot z_robot";
+constexpr char kTargetFirstHeader[] = "x_robot y_robot z_robot x_cam y_cam z_cam";
+
+// Fixed notation with 9 decimals, independent of the C locale (printf is not).
+void AppendFixed9(double value, std::string* out) {
+  // The largest double has 309 integer digits; with sign, point and 9 decimals
+  // 320 chars.
+  char buffer[400];
+  const std::to_chars_result result =
+      std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::fixed, 9);
+  CHECK(result.ec == std::errc()) << "to_chars failed for " << value;
+  out->append(buffer, result.ptr);
+}
+
+}  // namespace
+
+bool ParsePointPairs(std::string_view content,
+                     const std::string& path,
+                     PairColumns columns,
+                     PointPairs* pairs,
+                     ParseError* error) {
+  CHECK(pairs != nullptr);
+  CHECK(error != nullptr);
+  NumericTable table;
+  if (!ParseNumericTable(content, path, {kNumbersPerPair}, &table, error)) return false;
+  if (table.rows.empty()) {
+    const char* layout =
+        columns == PairColumns::kSourceFirst ? kSourceFirstHeader : kTargetFirstHeader;
+    *error = ParseError{
+        path, 0, "", std::string("no point pairs (expected lines of 6 numbers: ") + layout + ")"};
+    return false;
+  }
+  const int first = columns == PairColumns::kSourceFirst ? 0 : 3;
+  const int second = 3 - first;
+  PointPairs parsed;
+  parsed.path = path;
+  parsed.source.reserve(table.rows.size());
+  parsed.target.reserve(table.rows.size());
+  for (const std::vector<double>& row : table.rows) {
+    parsed.source.emplace_back(row[first], row[first + 1], row[first + 2]);
+    parsed.target.emplace_back(row[second], row[second + 1], row[second + 2]);
+  }
+  parsed.line_numbers = std::move(table.line_numbers);
+  *pairs = std::move(parsed);
+  return true;
+}
+
+bool ReadPointPairs(const std::string& path,
+                    PairColumns columns,
+                    PointPairs* pairs,
+                    ParseError* error) {
+  CHECK(pairs != nullptr);
+  CHECK(error != nullptr);
+  std::string content;
+  std::string read_error;
+  if (!ReadTextFile(path, &content, &read_error)) {
+    // ReadTextFile says "<path>: <reason>"; ParseError adds the path itself.
+    const std::string prefix = path + ": ";
+    if (read_error.compare(0, prefix.size(), prefix) == 0) read_error.erase(0, prefix.size());
+    *error = ParseError{path, 0, "", read_error};
+    return false;
+  }
+  return ParsePointPairs(content, path, columns, pairs, error);
+}
+
+std::string FormatPointPairs(const PointPairs& pairs, const std::string& header_comment) {
+  CHECK_EQ(pairs.source.size(), pairs.target.size());
+  std::string out;
+  if (!header_comment.empty()) {
+    std::string_view rest = header_comment;
+    if (rest.back() == '\n') rest.remove_suffix(1);
+    while (true) {
+      const size_t newline = rest.find('\n');
+      const std::string_view line = rest.substr(0, newline);
+      out += line.empty() ? "#" : "# ";
+      out += line;
+      out += '\n';
+      if (newline == std::string_view::npos) break;
+      rest.remove_prefix(newline + 1);
+    }
+  }
+  out += kSourceFirstHeader;
+  out += '\n';
+  for (size_t i = 0; i < pairs.source.size(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      AppendFixed9(pairs.source[i][k], &out);
+      out += ' ';
+    }
+    for (int k = 0; k < 3; ++k) {
+      AppendFixed9(pairs.target[i][k], &out);
+      out += k < 2 ? ' ' : '\n';
+    }
+  }
+  return out;
+}
+
+}  // namespace calib

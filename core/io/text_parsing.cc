@@ -1,1 +1,280 @@
-// stub
+#include "core/io/text_parsing.h"
+
+#include <glog/logging.h>
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <system_error>
+
+namespace calib {
+namespace {
+
+// What a token is, as far as ParseNumericTable's messages need to know.
+enum class TokenKind {
+  kFinite,      // a finite double (possibly an underflow to zero)
+  kNonFinite,   // "nan", "inf", "infinity" in any case, with an optional sign
+  kOverflow,    // decimal syntax, but too large for a double ("1e999")
+  kNotANumber,  // anything else
+};
+
+bool IsAsciiLetter(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); }
+
+bool IsFieldSeparator(char c) {
+  // '\r', '\v' and '\f' count as spaces too: a stray '\r' (a "\r\r\n" file, or
+  // a CR-only line inside a CRLF file) must not glue two numbers together.
+  return c == ' ' || c == '\t' || c == ',' || c == '\r' || c == '\v' || c == '\f' || c == '[' ||
+         c == ']' || c == '(' || c == ')';
+}
+
+// For a token std::from_chars accepted as syntax but rejected as out of range:
+// true when the magnitude is too large, false when it is too small. Only the
+// sign of the decimal order of magnitude matters: out-of-range values sit near
+// 1e+308 or 1e-308, never near 1.
+bool IsOverflow(std::string_view token) {
+  size_t i = 0;
+  if (i < token.size() && token[i] == '-') ++i;
+  long order = 0;  // decimal exponent of the first significant digit, before
+                   // the 'e' part
+  bool seen_nonzero = false;
+  bool after_point = false;
+  for (; i < token.size() && token[i] != 'e' && token[i] != 'E'; ++i) {
+    const char c = token[i];
+    if (c == '.') {
+      after_point = true;
+    } else if (!seen_nonzero) {
+      if (c != '0') {
+        seen_nonzero = true;
+      } else if (after_point) {
+        --order;
+      }
+    } else if (!after_point) {
+      ++order;
+    }
+  }
+  long exponent = 0;
+  if (i < token.size()) {
+    ++i;  // the 'e'
+    bool negative = false;
+    if (i < token.size() && (token[i] == '+' || token[i] == '-')) negative = token[i++] == '-';
+    for (; i < token.size(); ++i) {
+      // Saturate: anything past a million is out of range either way.
+      exponent = std::min(exponent * 10 + (token[i] - '0'), 1000000L);
+    }
+    if (negative) exponent = -exponent;
+  }
+  return order + exponent > 0;
+}
+
+TokenKind ClassifyToken(std::string_view token, double* value) {
+  // std::from_chars is locale-independent (strtod reads the decimal point from
+  // LC_NUMERIC) and needs no NUL-terminated copy. It rejects a leading '+',
+  // which strtod accepts.
+  if (!token.empty() && token.front() == '+') {
+    token.remove_prefix(1);
+    if (!token.empty() && (token.front() == '+' || token.front() == '-')) {
+      return TokenKind::kNotANumber;
+    }
+  }
+  if (token.empty()) return TokenKind::kNotANumber;
+  const char* begin = token.data();
+  const char* end = token.data() + token.size();
+  double parsed = 0.0;
+  const std::from_chars_result result =
+      std::from_chars(begin, end, parsed, std::chars_format::general);
+  if (result.ptr != end) return TokenKind::kNotANumber;
+  if (result.ec == std::errc::result_out_of_range) {
+    if (IsOverflow(token)) return TokenKind::kOverflow;
+    // An underflow is a number, just a very small one: read it as (signed)
+    // zero.
+    *value = token.front() == '-' ? -0.0 : 0.0;
+    return TokenKind::kFinite;
+  }
+  if (result.ec != std::errc()) return TokenKind::kNotANumber;
+  if (!std::isfinite(parsed)) return TokenKind::kNonFinite;
+  *value = parsed;
+  return TokenKind::kFinite;
+}
+
+std::string_view TrimSpaces(std::string_view text) {
+  const auto is_space = [](char c) {
+    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+  };
+  while (!text.empty() && is_space(text.front())) text.remove_prefix(1);
+  while (!text.empty() && is_space(text.back())) text.remove_suffix(1);
+  return text;
+}
+
+// "6", "14 or 32", "3, 6 or 9".
+std::string DescribeAllowedColumns(const std::vector<int>& allowed_columns) {
+  std::string text;
+  for (size_t i = 0; i < allowed_columns.size(); ++i) {
+    if (i > 0) text += i + 1 == allowed_columns.size() ? " or " : ", ";
+    text += std::to_string(allowed_columns[i]);
+  }
+  return text;
+}
+
+}  // namespace
+
+std::string ParseError::ToString() const {
+  if (line > 0) {
+    return path + ":" + std::to_string(line) + ": " + message + ": '" + text + "'";
+  }
+  return path + ": " + message;
+}
+
+bool ReadTextFile(const std::string& path, std::string* content, std::string* error) {
+  CHECK(content != nullptr);
+  CHECK(error != nullptr);
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (file == nullptr) {
+    *error = path + ": " + std::strerror(errno);
+    return false;
+  }
+  // fopen succeeds on a folder, and reading it then fails with EISDIR; say so
+  // up front.
+  struct stat status;
+  if (fstat(fileno(file), &status) == 0 && S_ISDIR(status.st_mode)) {
+    std::fclose(file);
+    *error = path + ": " + std::strerror(EISDIR);
+    return false;
+  }
+  std::string text;
+  char buffer[65536];
+  while (true) {
+    const size_t count = std::fread(buffer, 1, sizeof(buffer), file);
+    text.append(buffer, count);
+    if (count < sizeof(buffer)) break;
+  }
+  const bool failed = std::ferror(file) != 0;
+  const int read_errno = errno;
+  std::fclose(file);
+  if (failed) {
+    *error = path + ": " + std::strerror(read_errno);
+    return false;
+  }
+  *content = std::move(text);
+  return true;
+}
+
+std::vector<std::string_view> SplitLines(std::string_view content) {
+  std::vector<std::string_view> lines;
+  while (!content.empty()) {
+    const size_t newline = content.find('\n');
+    std::string_view line = content.substr(0, newline);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    lines.push_back(line);
+    if (newline == std::string_view::npos) break;
+    content.remove_prefix(newline + 1);
+  }
+  return lines;
+}
+
+std::string_view StripComment(std::string_view line) { return line.substr(0, line.find('#')); }
+
+std::vector<std::string_view> TokenizeNumericLine(std::string_view line) {
+  line = StripComment(line);
+  std::vector<std::string_view> tokens;
+  size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && IsFieldSeparator(line[i])) ++i;
+    const size_t begin = i;
+    while (i < line.size() && !IsFieldSeparator(line[i])) ++i;
+    if (i > begin) tokens.push_back(line.substr(begin, i - begin));
+  }
+  return tokens;
+}
+
+bool ParseFiniteDouble(std::string_view token, double* value) {
+  CHECK(value != nullptr);
+  double parsed = 0.0;
+  if (ClassifyToken(token, &parsed) != TokenKind::kFinite) return false;
+  *value = parsed;
+  return true;
+}
+
+bool ParseNumericTable(std::string_view content,
+                       const std::string& path,
+                       const std::vector<int>& allowed_columns,
+                       NumericTable* table,
+                       ParseError* error) {
+  CHECK(!allowed_columns.empty());
+  CHECK(table != nullptr);
+  CHECK(error != nullptr);
+  // A UTF-8 byte order mark (Windows editors write one) is not part of the
+  // first line.
+  constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
+  if (content.substr(0, kUtf8Bom.size()) == kUtf8Bom) content.remove_prefix(kUtf8Bom.size());
+
+  const auto fail = [&](int line_number, std::string_view text, std::string message) {
+    *error = ParseError{path, line_number, std::string(text), std::move(message)};
+    return false;
+  };
+
+  NumericTable parsed;
+  bool seen_first_line = false;
+  const std::vector<std::string_view> lines = SplitLines(content);
+  for (size_t index = 0; index < lines.size(); ++index) {
+    const int line_number = static_cast<int>(index) + 1;
+    const std::string_view line = lines[index];
+    const std::vector<std::string_view> tokens = TokenizeNumericLine(line);
+    if (tokens.empty()) continue;  // blank, comment-only, or only separators
+
+    std::vector<TokenKind> kinds(tokens.size());
+    std::vector<double> values(tokens.size(), 0.0);
+    bool any_number = false;
+    for (size_t i = 0; i < tokens.size(); ++i) {
+      kinds[i] = ClassifyToken(tokens[i], &values[i]);
+      any_number = any_number || kinds[i] != TokenKind::kNotANumber;
+    }
+
+    if (!seen_first_line) {
+      seen_first_line = true;
+      const std::string_view stripped = StripComment(line);
+      const bool has_letter = std::any_of(stripped.begin(), stripped.end(), IsAsciiLetter);
+      if (has_letter && !any_number) {
+        parsed.header = std::string(TrimSpaces(stripped));
+        continue;
+      }
+    }
+
+    // The first bad field is a better message than the count: "1 2 3 4 5 6 m"
+    // is a stray word, not a seventh number.
+    for (size_t i = 0; i < tokens.size(); ++i) {
+      const std::string field = "field " + std::to_string(i + 1);
+      switch (kinds[i]) {
+        case TokenKind::kFinite:
+          break;
+        case TokenKind::kNonFinite:
+          return fail(line_number, line, field + " is NaN or infinite");
+        case TokenKind::kOverflow:
+          return fail(line_number,
+                      line,
+                      field + " '" + std::string(tokens[i]) + "' is too large for a double");
+        case TokenKind::kNotANumber:
+          return fail(
+              line_number, line, field + " '" + std::string(tokens[i]) + "' is not a number");
+      }
+    }
+    const int num_fields = static_cast<int>(tokens.size());
+    if (std::find(allowed_columns.begin(), allowed_columns.end(), num_fields) ==
+        allowed_columns.end()) {
+      return fail(line_number,
+                  line,
+                  "expected " + DescribeAllowedColumns(allowed_columns) + " numbers, found " +
+                      std::to_string(num_fields));
+    }
+    parsed.rows.push_back(std::move(values));
+    parsed.line_numbers.push_back(line_number);
+  }
+  *table = std::move(parsed);
+  return true;
+}
+
+}  // namespace calib

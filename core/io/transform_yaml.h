@@ -33,16 +33,27 @@ struct TransformRecord {
 //     quaternion: [qx, qy, qz, qw]
 //     translation: [x, y, z]          (metres)
 //     scale: 1                        (only when != 1 or scale_variance is set)
+//     scale_variance: v               (only when set)
 //     covariance: [[...6...], ...]    (only when known; units as TransformRecord)
-//     sigma_rotation_deg: [sx, sy, sz]
-//     sigma_translation_mm: [sx, sy, sz]
-// preceded by `schema_version: 1`. Numbers are written with 17 significant digits, so they read
-// back exactly.
+//     sigma_rotation_deg: [sx, sy, sz]      (only with covariance: sqrt(diag[0..2]) in degrees)
+//     sigma_translation_mm: [sx, sy, sz]    (only with covariance: sqrt(diag[3..5]) in mm)
+// preceded by `schema_version: 1`. Numbers are written in the shortest form that reads back
+// exactly (at most 17 significant digits, "0.1" rather than "0.10000000000000001"), with a '.'
+// in every mantissa ("1.0e-05") so that YAML 1.1 readers (PyYAML) see floats too; locale
+// independent. Record names must be non-empty, unique and not "schema_version" (CHECK).
 std::string TransformRecordsToYaml(const std::vector<TransformRecord>& records);
 
 // Reads what TransformRecordsToYaml wrote (the fields `matrix` or `quaternion` + `translation`,
-// and `covariance` when present). False with *error naming the file and key when the YAML is
-// malformed or a value is missing, not finite or not a rotation. `path` is used in messages.
+// and `description`, `scale`, `scale_variance`, `covariance` when present). False with *error
+// naming the file, the line and the key ("handeye.yaml:4: 'robot_from_camera.quaternion' is
+// not a unit quaternion [qx, qy, qz, qw]") when the YAML is malformed or a value is missing,
+// not finite or not a rotation. Checked: `schema_version` (optional) is 1; names are unique;
+// the matrix is [s*R t; 0 0 0 1] with R a rotation (1e-5), the quaternion has unit norm
+// (1e-5); when both `matrix` and `quaternion` + `translation` are given they agree (1e-6) and
+// the latter are used; scale > 0; variances >= 0; the covariance is symmetric. The sigma
+// fields and unknown keys are not read. A document with `schema_version` only gives zero
+// records; an empty document is an error. *records is only written on success. `path` is used
+// in messages.
 bool TransformRecordsFromYaml(const std::string& yaml_text,
                               const std::string& path,
                               std::vector<TransformRecord>* records,
