@@ -1,1 +1,152 @@
-int main_stub_app_util;
+#include "apps/app_util.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <vector>
+
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+
+namespace calib {
+namespace {
+
+std::string& MutableAppName() {
+  static std::string name = "calib";
+  return name;
+}
+
+bool IsBoolText(const std::string& v) {
+  static const char* kWords[] = {"true", "false", "1", "0", "yes", "no", "t", "f", "y", "n"};
+  std::string lower = v;
+  std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
+  return std::find(std::begin(kWords), std::end(kWords), lower) != std::end(kWords);
+}
+
+// Whether `value` parses as a gflags value of `type` ("int32", "double", ...).
+bool ValueFits(const std::string& type, const std::string& value) {
+  if (type == "string") return true;
+  if (type == "bool") return IsBoolText(value);
+  if (value.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  if (type == "double") {
+    const double d = std::strtod(value.c_str(), &end);
+    return *end == '\0' && errno == 0 && std::isfinite(d);
+  }
+  if (type == "int32" || type == "int64") {
+    const long long i = std::strtoll(value.c_str(), &end, 10);
+    if (*end != '\0' || errno != 0) return false;
+    return type == "int64" || (i >= INT32_MIN && i <= INT32_MAX);
+  }
+  if (type == "uint32" || type == "uint64") {
+    if (value[0] == '-') return false;
+    const unsigned long long u = std::strtoull(value.c_str(), &end, 10);
+    if (*end != '\0' || errno != 0) return false;
+    return type == "uint64" || u <= UINT32_MAX;
+  }
+  return true;
+}
+
+// --help: the app's own flags (those defined under apps/), with type, default and meaning.
+void PrintHelp(const std::string& usage) {
+  std::cout << usage << "\n\nFlags (default in brackets):\n";
+  std::vector<gflags::CommandLineFlagInfo> flags;
+  gflags::GetAllFlags(&flags);
+  for (const gflags::CommandLineFlagInfo& flag : flags) {
+    if (flag.filename.find("apps/") == std::string::npos) continue;
+    std::cout << "  --" << flag.name << " (" << flag.type << ") [" << flag.default_value
+              << "]\n      " << flag.description << "\n";
+  }
+  std::cout << "\nExit status: 0 success, 1 the data could not be calibrated, 2 bad usage.\n";
+}
+
+}  // namespace
+
+const std::string& AppName() { return MutableAppName(); }
+
+int Fail(int status, const std::string& message) {
+  std::cerr << AppName() << ": error: " << message << std::endl;
+  return status;
+}
+
+std::string CommandLineString(int argc, char** argv) {
+  std::string line;
+  for (int i = 0; i < argc; ++i) {
+    std::string arg = argv[i];
+    if (arg.find_first_of(" \t\"'") != std::string::npos) arg = "'" + arg + "'";
+    if (i > 0) line += " ";
+    line += arg;
+  }
+  return line;
+}
+
+void ParseAppCommandLine(const std::string& usage, int* argc, char*** argv) {
+  std::string name = (*argc > 0) ? (*argv)[0] : "calib";
+  const size_t slash = name.find_last_of('/');
+  if (slash != std::string::npos) name = name.substr(slash + 1);
+  MutableAppName() = name;
+  gflags::SetUsageMessage(usage);
+
+  for (int i = 1; i < *argc; ++i) {
+    const std::string arg = (*argv)[i];
+    if (arg == "--") break;
+    if (arg.size() < 2 || arg[0] != '-') {
+      std::exit(Fail(kExitUsageError, "unexpected argument '" + arg +
+                                          "' (flags are --name=value; see --help)"));
+    }
+    const std::string body = arg.substr(arg[1] == '-' ? 2 : 1);
+    const size_t eq = body.find('=');
+    std::string flag_name = body.substr(0, eq);
+    if (flag_name == "help" || flag_name == "h" || flag_name == "helpshort" ||
+        flag_name == "helpfull") {
+      PrintHelp(usage);
+      std::exit(kExitSuccess);
+    }
+    gflags::CommandLineFlagInfo info;
+    bool found = gflags::GetCommandLineFlagInfo(flag_name.c_str(), &info);
+    bool negated = false;
+    if (!found && eq == std::string::npos && flag_name.rfind("no", 0) == 0) {
+      found = gflags::GetCommandLineFlagInfo(flag_name.substr(2).c_str(), &info) &&
+              info.type == "bool";
+      negated = found;
+    }
+    if (!found) {
+      std::exit(Fail(kExitUsageError, "unknown flag --" + flag_name + " (see --help)"));
+    }
+    if (negated || info.type == "bool") {
+      if (eq != std::string::npos && !ValueFits("bool", body.substr(eq + 1))) {
+        std::exit(Fail(kExitUsageError,
+                       "--" + flag_name + " takes true or false, got '" + body.substr(eq + 1) + "'"));
+      }
+      continue;
+    }
+    std::string value;
+    if (eq != std::string::npos) {
+      value = body.substr(eq + 1);
+    } else if (i + 1 < *argc) {
+      value = (*argv)[++i];
+    } else {
+      std::exit(Fail(kExitUsageError, "--" + flag_name + " needs a value (see --help)"));
+    }
+    if (!ValueFits(info.type, value)) {
+      std::exit(Fail(kExitUsageError, "--" + flag_name + " takes a " +
+                                          (info.type == "double" ? std::string("number")
+                                                                 : "whole number") +
+                                          ", got '" + value + "'"));
+    }
+  }
+  gflags::ParseCommandLineFlags(argc, argv, /*remove_flags=*/true);
+  if (*argc > 1) {
+    std::exit(Fail(kExitUsageError, std::string("unexpected argument '") + (*argv)[1] + "'"));
+  }
+  FLAGS_logtostderr = true;
+  // Warnings from the library are reasons the app also prints in its own words; show errors
+  // only unless --v asks for more.
+  if (FLAGS_v == 0) FLAGS_minloglevel = google::GLOG_ERROR;
+  google::InitGoogleLogging(MutableAppName().c_str());
+}
+
+}  // namespace calib

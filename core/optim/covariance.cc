@@ -98,4 +98,14 @@ Eigen::Matrix<double, 6, 6> PoseCovarianceFromTangent(const Eigen::Matrix<double
   return jacobian * tangent * jacobian.transpose();
 }
 
+Eigen::Matrix<double, 6, 6> InversePoseCovariance(
+    const Rigid3& a_from_b, const Eigen::Matrix<double, 6, 6>& a_from_b_covariance) {
+  const Eigen::Matrix3d rt = a_from_b.rotation.toRotationMatrix().transpose();
+  Eigen::Matrix<double, 6, 6> jacobian = Eigen::Matrix<double, 6, 6>::Zero();
+  jacobian.topLeftCorner<3, 3>() = -rt;
+  jacobian.bottomLeftCorner<3, 3>() = -rt * SkewSymmetric(a_from_b.translation);
+  jacobian.bottomRightCorner<3, 3>() = -rt;
+  return jacobian * a_from_b_covariance * jacobian.transpose();
+}
+
 }  // namespace calib

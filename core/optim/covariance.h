@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <ceres/problem.h>
 
+#include "core/geometry/rigid3.h"
 #include "core/optim/loss.h"
 
 namespace calib {
@@ -69,5 +70,12 @@ std::optional<double> RobustCovarianceScale(const std::vector<double>& squared_n
 // covariance of [rotation vector (rad), translation (m)] of a small correction applied on the
 // left (in the target frame): the rotation rows and columns are multiplied by 2.
 Eigen::Matrix<double, 6, 6> PoseCovarianceFromTangent(const Eigen::Matrix<double, 6, 6>& tangent);
+
+// The covariance of the inverse b_from_a, given the covariance `a_from_b_covariance` of
+// a_from_b in the [rotation vector of a left correction (rad), translation (m)] convention
+// above. With R' = exp(dtheta) R and t' = t + dt, the inverse's corrections are
+//   dtheta_inv = -R^T dtheta,   dt_inv = -R^T [t]x dtheta - R^T dt   (first order).
+Eigen::Matrix<double, 6, 6> InversePoseCovariance(
+    const Rigid3& a_from_b, const Eigen::Matrix<double, 6, 6>& a_from_b_covariance);
 
 }  // namespace calib

@@ -2,6 +2,7 @@ calib_add_library(
   NAME registration
   SRCS
     registration.cc
+    registration_report.cc
     registration_types.cc
   LINK_LIBS
     calib::core

@@ -175,7 +175,8 @@ Result Register(const PointPairs& pairs, const Options& options) {
     current_scale = final_problem->scale;
     if (stage + 1 < stages) sigma = RobustSigma(Errors(pairs, current, current_scale));
   }
-  result.loss_scale_m = loss_scale_sigmas * sigma;
+  result.loss = options.loss;
+  result.loss_scale_m = options.loss == LossType::kNone ? 0.0 : loss_scale_sigmas * sigma;
   result.refined.target_from_source = current;
   result.refined.scale = current_scale;
   result.refined.errors_m = Errors(pairs, current, current_scale);
@@ -184,6 +185,7 @@ Result Register(const PointPairs& pairs, const Options& options) {
   // 3. Outliers, weights, sigma, covariance.
   const double flag_sigma =
       result.sigma_estimated ? RobustSigma(result.refined.errors_m) : options.sigma_m;
+  result.outlier_threshold_m = options.outlier_sigma * flag_sigma;
   result.weights.resize(n);
   result.is_outlier.assign(n, false);
   std::vector<double> whitened_squared(n);
@@ -193,7 +195,7 @@ Result Register(const PointPairs& pairs, const Options& options) {
     const double e = result.refined.errors_m[i];
     whitened_squared[i] = (e / sigma) * (e / sigma);
     result.weights[i] = RobustWeight(options.loss, loss_scale_sigmas, whitened_squared[i]);
-    result.is_outlier[i] = e > options.outlier_sigma * flag_sigma;
+    result.is_outlier[i] = e > result.outlier_threshold_m;
     if (result.is_outlier[i]) {
       ++result.num_outliers;
     } else {

@@ -82,8 +82,11 @@ struct Result {
   // Estimated (or given) 1-sigma per coordinate of the pair residual (m), from the inliers.
   double sigma_m = 0.0;
   bool sigma_estimated = true;
-  // Loss scale used (m).
+  // Loss used and its scale (m).
+  LossType loss = LossType::kCauchy;
   double loss_scale_m = 0.0;
+  // Pairs with an error above this are outliers (m): outlier_sigma times the robust sigma.
+  double outlier_threshold_m = 0.0;
 
   // Per pair (input order): robust weight rho'(s) at the refined solution (1 = full weight),
   // outlier flag, and leave-one-out prediction error (m; NaN when not computed).
