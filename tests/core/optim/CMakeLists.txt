@@ -1,1 +1,2 @@
 # tests for core/optim
+calib_add_test(NAME optim SRCS optim_test.cc LINK_LIBS calib::core_optim)
