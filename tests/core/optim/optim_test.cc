@@ -12,6 +12,7 @@
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/loss_function.h>
 #include <ceres/problem.h>
+#include <ceres/sized_cost_function.h>
 #include <gtest/gtest.h>
 
 #include "core/optim/covariance.h"
@@ -359,19 +360,27 @@ TEST(LossFreeCost, IgnoresTheRobustLoss) {
 // trial's own residuals and compare the mean prediction with the empirical variance of x over
 // the trials.
 
-// (x - p) / sigma_guess for a 3-D location x.
-struct LocationResidual {
+// (x - p) / sigma_guess for a 3-D location x. Analytic (the Jacobian is I / sigma_guess), so
+// that 600 Debug-built solves stay well under a second.
+class LocationResidual : public ceres::SizedCostFunction<3, 3> {
+ public:
   LocationResidual(const Eigen::Vector3d& p, double sigma_guess)
       : p_(p), sigma_guess_(sigma_guess) {}
-  template <typename T>
-  bool operator()(const T* const x, T* residuals) const {
-    for (int k = 0; k < 3; ++k) residuals[k] = (x[k] - T(p_(k))) / T(sigma_guess_);
+  bool Evaluate(double const* const* parameters,
+                double* residuals,
+                double** jacobians) const override {
+    for (int k = 0; k < 3; ++k) residuals[k] = (parameters[0][k] - p_(k)) / sigma_guess_;
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> d_residual_d_x(jacobians[0]);
+      d_residual_d_x = Eigen::Matrix3d::Identity() / sigma_guess_;
+    }
     return true;
   }
   static ceres::CostFunction* Create(const Eigen::Vector3d& p, double sigma_guess) {
-    return new ceres::AutoDiffCostFunction<LocationResidual, 3, 3>(
-        new LocationResidual(p, sigma_guess));
+    return new LocationResidual(p, sigma_guess);
   }
+
+ private:
   const Eigen::Vector3d p_;
   const double sigma_guess_;
 };
