@@ -1,3 +1,4 @@
+#include "core/report/report_format.h"
 #include "core/report/report_writers.h"
 
 #include <cmath>
@@ -5,17 +6,18 @@
 #include <optional>
 #include <string>
 
-#include "core/report/report_format.h"
-
 namespace calib {
 namespace {
 
 using json = nlohmann::json;
 
-// Length of the valid UTF-8 sequence starting at text[i], or 0 when it is not one
-// (overlong forms, surrogates and code points above U+10FFFF are invalid, RFC 3629).
+// Length of the valid UTF-8 sequence starting at text[i], or 0 when it is not
+// one (overlong forms, surrogates and code points above U+10FFFF are invalid,
+// RFC 3629).
 size_t Utf8SequenceLength(const std::string& text, size_t i) {
-  const auto byte = [&](size_t k) { return static_cast<unsigned char>(text[k]); };
+  const auto byte = [&](size_t k) {
+    return static_cast<unsigned char>(text[k]);
+  };
   const unsigned char lead = byte(i);
   if (lead < 0x80) return 1;
   size_t length = 0;
@@ -42,9 +44,9 @@ size_t Utf8SequenceLength(const std::string& text, size_t i) {
   return length;
 }
 
-// `text` as valid UTF-8, each invalid byte replaced by U+FFFD. Labels and paths may come from
-// file names in any encoding, and nlohmann::json::dump() throws on invalid UTF-8; a report
-// must always be writable.
+// `text` as valid UTF-8, each invalid byte replaced by U+FFFD. Labels and paths
+// may come from file names in any encoding, and nlohmann::json::dump() throws
+// on invalid UTF-8; a report must always be writable.
 json Utf8(const std::string& text) {
   std::string result;
   result.reserve(text.size());
@@ -77,7 +79,8 @@ json MatrixToJson(const ReportMatrix& matrix) {
   json data = json::array();
   for (Eigen::Index r = 0; r < matrix.value.rows(); ++r) {
     json row = json::array();
-    for (Eigen::Index c = 0; c < matrix.value.cols(); ++c) row.push_back(Number(matrix.value(r, c)));
+    for (Eigen::Index c = 0; c < matrix.value.cols(); ++c)
+      row.push_back(Number(matrix.value(r, c)));
     data.push_back(std::move(row));
   }
   return {{"name", Utf8(matrix.name)},
@@ -89,12 +92,14 @@ json MatrixToJson(const ReportMatrix& matrix) {
 
 json TableToJson(const ReportTable& table) {
   json columns = json::array();
-  for (const std::string& column : table.columns) columns.push_back(Utf8(column));
+  for (const std::string& column : table.columns)
+    columns.push_back(Utf8(column));
   json rows = json::array();
   const size_t num_rows = report_internal::TableRows(table);
   for (size_t i = 0; i < num_rows; ++i) {
     json values = json::array();
-    // Ragged rows are written as they are (a short row stays short); the writers accept them.
+    // Ragged rows are written as they are (a short row stays short); the
+    // writers accept them.
     if (i < table.values.size()) {
       for (double value : table.values[i]) values.push_back(Number(value));
     }
@@ -128,7 +133,8 @@ json ReportToJson(const Report& report) {
   result["notes"] = std::move(notes);
 
   json matrices = json::array();
-  for (const ReportMatrix& matrix : report.matrices) matrices.push_back(MatrixToJson(matrix));
+  for (const ReportMatrix& matrix : report.matrices)
+    matrices.push_back(MatrixToJson(matrix));
   result["matrices"] = std::move(matrices);
 
   json values = json::array();
@@ -154,7 +160,8 @@ json ReportToJson(const Report& report) {
   result["metrics"] = std::move(metrics);
 
   json tables = json::array();
-  for (const ReportTable& table : report.tables) tables.push_back(TableToJson(table));
+  for (const ReportTable& table : report.tables)
+    tables.push_back(TableToJson(table));
   result["tables"] = std::move(tables);
 
   json outliers = json::array();
@@ -180,12 +187,14 @@ json ReportToJson(const Report& report) {
   result["solver_runs"] = std::move(solver_runs);
 
   json warnings = json::array();
-  for (const std::string& warning : report.warnings) warnings.push_back(Utf8(warning));
+  for (const std::string& warning : report.warnings)
+    warnings.push_back(Utf8(warning));
   result["warnings"] = std::move(warnings);
 
   json images = json::array();
   for (const ReportImage& image : report.images) {
-    images.push_back({{"path", Utf8(image.path)}, {"caption", Utf8(image.caption)}});
+    images.push_back(
+        {{"path", Utf8(image.path)}, {"caption", Utf8(image.caption)}});
   }
   result["images"] = std::move(images);
   return result;

@@ -1,7 +1,10 @@
 #pragma once
 
-// Number formatting and row selection shared by the report writers (text, HTML), so both show
-// the same digits. Internal to core/report: not part of the writers' contract.
+// Number formatting and row selection shared by the report writers (text,
+// HTML), so both show the same digits. Internal to core/report: not part of the
+// writers' contract.
+
+#include "core/report/report.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,27 +13,27 @@
 #include <string>
 #include <vector>
 
-#include "core/report/report.h"
-
 namespace calib {
 namespace report_internal {
 
-// Fixed decimals used for a unit, or -1 for "6 significant digits" (units without a natural
-// resolution: m, rad, unitless). Degrees to 1e-4 deg (0.36 arcsec), millimetres and pixels to
-// 1e-3: finer than any calibration here resolves, coarse enough to read.
+// Fixed decimals used for a unit, or -1 for "6 significant digits" (units
+// without a natural resolution: m, rad, unitless). Degrees to 1e-4 deg (0.36
+// arcsec), millimetres and pixels to 1e-3: finer than any calibration here
+// resolves, coarse enough to read.
 inline int DecimalsForUnit(const std::string& unit) {
   if (unit == "deg") return 4;
   if (unit == "mm" || unit == "px") return 3;
   return -1;
 }
 
-// The unit a column name carries by convention ("error_mm" -> "mm", "angle_deg" -> "deg"),
-// or "" when its suffix is not a unit we know.
+// The unit a column name carries by convention ("error_mm" -> "mm", "angle_deg"
+// -> "deg"), or "" when its suffix is not a unit we know.
 inline std::string UnitFromColumnName(const std::string& column) {
   const size_t underscore = column.rfind('_');
   if (underscore == std::string::npos) return "";
   const std::string suffix = column.substr(underscore + 1);
-  static const char* const kUnits[] = {"deg", "mm", "px", "m", "rad", "s", "ms"};
+  static const char* const kUnits[] = {
+      "deg", "mm", "px", "m", "rad", "s", "ms"};
   for (const char* unit : kUnits) {
     if (suffix == unit) return suffix;
   }
@@ -43,7 +46,8 @@ std::string StringPrintf(const char* format, Args... args) {
   char buffer[64];
   const int size = std::snprintf(buffer, sizeof(buffer), format, args...);
   if (size < 0) return "";
-  if (static_cast<size_t>(size) < sizeof(buffer)) return std::string(buffer, size);
+  if (static_cast<size_t>(size) < sizeof(buffer))
+    return std::string(buffer, size);
   std::string result(static_cast<size_t>(size) + 1, '\0');
   std::snprintf(&result[0], result.size(), format, args...);
   result.resize(static_cast<size_t>(size));
@@ -58,8 +62,8 @@ inline bool IsPrintedZero(const std::string& text) {
   return true;
 }
 
-// "nan", "inf", "-inf" for non-finite values; otherwise `text` with the sign of a negative
-// zero removed ("-0.000" -> "0.000").
+// "nan", "inf", "-inf" for non-finite values; otherwise `text` with the sign of
+// a negative zero removed ("-0.000" -> "0.000").
 inline std::string CleanNegativeZero(std::string text) {
   if (!text.empty() && text[0] == '-' && IsPrintedZero(text)) text.erase(0, 1);
   return text;
@@ -84,8 +88,9 @@ inline std::string FormatNumber(double value, const std::string& unit) {
   return CleanNegativeZero(StringPrintf("%.6g", value));
 }
 
-// A 1-sigma in `unit`: like FormatNumber, but a positive sigma too small for the unit's fixed
-// decimals is shown with 2 significant digits rather than as a misleading 0.000.
+// A 1-sigma in `unit`: like FormatNumber, but a positive sigma too small for
+// the unit's fixed decimals is shown with 2 significant digits rather than as a
+// misleading 0.000.
 inline std::string FormatSigma(double sigma, const std::string& unit) {
   std::string text = FormatNumber(sigma, unit);
   if (std::isfinite(sigma) && sigma != 0.0 && IsPrintedZero(text)) {
@@ -100,8 +105,8 @@ inline std::string FormatGeneral(double value) {
   return CleanNegativeZero(StringPrintf("%.6g", value));
 }
 
-// The cell at (row, column), or NaN when the row is shorter than the column list (the writers
-// accept ragged tables rather than dropping a report).
+// The cell at (row, column), or NaN when the row is shorter than the column
+// list (the writers accept ragged tables rather than dropping a report).
 inline double TableCell(const ReportTable& table, size_t row, size_t column) {
   if (row >= table.values.size() || column >= table.values[row].size()) {
     return std::nan("");
@@ -120,13 +125,15 @@ inline std::string TableLabel(const ReportTable& table, size_t row) {
 
 // Number of rows of a table: the longest of labels, values and flagged.
 inline size_t TableRows(const ReportTable& table) {
-  return std::max({table.labels.size(), table.values.size(), table.flagged.size()});
+  return std::max(
+      {table.labels.size(), table.values.size(), table.flagged.size()});
 }
 
-// Indices of the rows to show when at most `max_rows` fit, in table order: every flagged row
-// (even when there are more than `max_rows` of them), then the first unflagged rows until
-// `max_rows` rows are chosen.
-inline std::vector<size_t> SelectRowsToShow(const ReportTable& table, size_t max_rows) {
+// Indices of the rows to show when at most `max_rows` fit, in table order:
+// every flagged row (even when there are more than `max_rows` of them), then
+// the first unflagged rows until `max_rows` rows are chosen.
+inline std::vector<size_t> SelectRowsToShow(const ReportTable& table,
+                                            size_t max_rows) {
   const size_t num_rows = TableRows(table);
   std::vector<size_t> rows;
   if (num_rows <= max_rows) {
@@ -135,7 +142,8 @@ inline std::vector<size_t> SelectRowsToShow(const ReportTable& table, size_t max
     return rows;
   }
   size_t num_flagged = 0;
-  for (size_t i = 0; i < num_rows; ++i) num_flagged += TableFlagged(table, i) ? 1 : 0;
+  for (size_t i = 0; i < num_rows; ++i)
+    num_flagged += TableFlagged(table, i) ? 1 : 0;
   size_t unflagged_budget = max_rows > num_flagged ? max_rows - num_flagged : 0;
   for (size_t i = 0; i < num_rows; ++i) {
     if (TableFlagged(table, i)) {
@@ -149,7 +157,8 @@ inline std::vector<size_t> SelectRowsToShow(const ReportTable& table, size_t max
 }
 
 // The finite values of one column.
-inline std::vector<double> FiniteColumn(const ReportTable& table, size_t column) {
+inline std::vector<double> FiniteColumn(const ReportTable& table,
+                                        size_t column) {
   std::vector<double> values;
   const size_t num_rows = TableRows(table);
   values.reserve(num_rows);
@@ -160,6 +169,46 @@ inline std::vector<double> FiniteColumn(const ReportTable& table, size_t column)
   return values;
 }
 
+// How every cell of one residual-table column is printed, so that the decimal
+// points line up: the unit's fixed decimals (DecimalsForUnit), or, for a column
+// without one, the fixed decimals that give the largest |value| 6 significant
+// digits; scientific notation (decimals == -1) when that largest |value| is
+// below 1e-4 or at least 1e9.
+struct ColumnFormat {
+  std::string unit;
+  int decimals = 6;
+};
+
+inline ColumnFormat MakeColumnFormat(const ReportTable& table, size_t column) {
+  ColumnFormat format;
+  if (column < table.columns.size())
+    format.unit = UnitFromColumnName(table.columns[column]);
+  format.decimals = DecimalsForUnit(format.unit);
+  if (format.decimals >= 0) return format;
+  double max_abs = 0.0;
+  const size_t num_rows = TableRows(table);
+  for (size_t i = 0; i < num_rows; ++i) {
+    const double value = TableCell(table, i, column);
+    if (std::isfinite(value)) max_abs = std::max(max_abs, std::abs(value));
+  }
+  if (max_abs == 0.0) {
+    format.decimals = 1;
+  } else if (max_abs < 1e-4 || max_abs >= 1e9) {
+    format.decimals = -1;
+  } else {
+    const int integer_digits =
+        static_cast<int>(std::floor(std::log10(max_abs))) + 1;
+    format.decimals = std::clamp(6 - integer_digits, 0, 9);
+  }
+  return format;
+}
+
+inline std::string FormatCell(const ColumnFormat& format, double value) {
+  if (!std::isfinite(value)) return FormatNonFinite(value);
+  if (format.decimals >= 0) return FormatFixed(value, format.decimals);
+  return CleanNegativeZero(StringPrintf("%.5e", value));
+}
+
 // Median of `values` (NaN when empty); reorders `values`.
 inline double Median(std::vector<double>* values) {
   if (values->empty()) return std::nan("");
@@ -167,7 +216,8 @@ inline double Median(std::vector<double>* values) {
   std::nth_element(values->begin(), values->begin() + middle, values->end());
   const double upper = (*values)[middle];
   if (values->size() % 2 == 1) return upper;
-  const double lower = *std::max_element(values->begin(), values->begin() + middle);
+  const double lower =
+      *std::max_element(values->begin(), values->begin() + middle);
   return 0.5 * (lower + upper);
 }
 

@@ -1,3 +1,6 @@
+#include "core/report/report_format.h"
+#include "core/report/report_writers.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -7,12 +10,10 @@
 #include <utility>
 #include <vector>
 
-#include "core/report/report_format.h"
-#include "core/report/report_writers.h"
-
 namespace calib {
 namespace {
 
+using report_internal::FormatCell;
 using report_internal::FormatFixed;
 using report_internal::FormatGeneral;
 using report_internal::FormatNumber;
@@ -29,8 +30,8 @@ std::string PadRight(const std::string& text, size_t width) {
   return text + std::string(width - text.size(), ' ');
 }
 
-// A plain-ASCII table: columns separated by " | ", a rule under the header, optional
-// full-width group lines ("rotation") between rows.
+// A plain-ASCII table: columns separated by " | ", a rule under the header,
+// optional full-width group lines ("rotation") between rows.
 class TextTable {
  public:
   enum class Align { kLeft, kRight };
@@ -63,13 +64,16 @@ class TextTable {
       rule += std::string(widths[c], '-');
     }
     std::ostringstream out;
-    out << indent << TrimRight(RenderCells(headers_, widths, /*header=*/true)) << "\n";
+    out << indent << TrimRight(RenderCells(headers_, widths, /*header=*/true))
+        << "\n";
     out << indent << rule << "\n";
     for (const Line& line : lines_) {
       if (line.is_group) {
         out << indent << (line.cells.empty() ? rule : line.cells[0]) << "\n";
       } else {
-        out << indent << TrimRight(RenderCells(line.cells, widths, /*header=*/false)) << "\n";
+        out << indent
+            << TrimRight(RenderCells(line.cells, widths, /*header=*/false))
+            << "\n";
       }
     }
     return out.str();
@@ -93,7 +97,8 @@ class TextTable {
     for (size_t c = 0; c < widths.size(); ++c) {
       if (c > 0) text += " | ";
       const bool right = !header && aligns_[c] == Align::kRight;
-      text += right ? PadLeft(cells[c], widths[c]) : PadRight(cells[c], widths[c]);
+      text +=
+          right ? PadLeft(cells[c], widths[c]) : PadRight(cells[c], widths[c]);
     }
     return text;
   }
@@ -108,29 +113,33 @@ void Heading(const std::string& title, std::ostringstream* out) {
   *out << "\n" << title << "\n" << std::string(title.size(), '-') << "\n";
 }
 
-// `text` with every line after the first indented by `indent`, so multi-line strings (a
-// brief report, a note) stay inside their section.
-std::string IndentContinuation(const std::string& text, const std::string& indent) {
+// `text` with every line after the first indented by `indent`, so multi-line
+// strings (a brief report, a note) stay inside their section.
+std::string IndentContinuation(const std::string& text,
+                               const std::string& indent) {
   std::string result;
   for (char c : text) {
     result += c;
     if (c == '\n') result += indent;
   }
-  while (!result.empty() && (result.back() == ' ' || result.back() == '\n')) result.pop_back();
+  while (!result.empty() && (result.back() == ' ' || result.back() == '\n'))
+    result.pop_back();
   return result;
 }
 
-// The "value +- sigma" cells of one column of the values table: the values right-aligned to
-// each other, so the "+-" line up.
-std::vector<std::string> ValueSigmaCells(const std::vector<std::optional<double>>& values,
-                                         const std::vector<std::optional<double>>& sigmas,
-                                         const std::vector<std::string>& units) {
+// The "value +- sigma" cells of one column of the values table: the values
+// right-aligned to each other, so the "+-" line up.
+std::vector<std::string> ValueSigmaCells(
+    const std::vector<std::optional<double>>& values,
+    const std::vector<std::optional<double>>& sigmas,
+    const std::vector<std::string>& units) {
   std::vector<std::string> value_text(values.size());
   std::vector<std::string> sigma_text(values.size());
   size_t value_width = 0;
   for (size_t i = 0; i < values.size(); ++i) {
     value_text[i] = values[i] ? FormatNumber(*values[i], units[i]) : "-";
-    if (values[i] && sigmas[i]) sigma_text[i] = FormatSigma(*sigmas[i], units[i]);
+    if (values[i] && sigmas[i])
+      sigma_text[i] = FormatSigma(*sigmas[i], units[i]);
     value_width = std::max(value_width, value_text[i].size());
   }
   std::vector<std::string> cells(values.size());
@@ -146,7 +155,8 @@ void WriteValues(const Report& report, std::ostringstream* out) {
   Heading("Closed form vs refined (+- 1 sigma)", out);
   const std::vector<ReportValue>& values = report.values;
   bool any_truth = false;
-  std::vector<std::optional<double>> closed_form, closed_form_sigma, refined, refined_sigma;
+  std::vector<std::optional<double>> closed_form, closed_form_sigma, refined,
+      refined_sigma;
   std::vector<std::string> units;
   for (const ReportValue& value : values) {
     any_truth = any_truth || value.truth.has_value();
@@ -158,10 +168,12 @@ void WriteValues(const Report& report, std::ostringstream* out) {
   }
   const std::vector<std::string> closed_form_cells =
       ValueSigmaCells(closed_form, closed_form_sigma, units);
-  const std::vector<std::string> refined_cells = ValueSigmaCells(refined, refined_sigma, units);
+  const std::vector<std::string> refined_cells =
+      ValueSigmaCells(refined, refined_sigma, units);
 
   using Align = TextTable::Align;
-  std::vector<std::string> headers = {"quantity", "closed form +- 1 sigma", "refined +- 1 sigma"};
+  std::vector<std::string> headers = {
+      "quantity", "closed form +- 1 sigma", "refined +- 1 sigma"};
   std::vector<Align> aligns = {Align::kLeft, Align::kLeft, Align::kLeft};
   if (any_truth) {
     headers.push_back("truth");
@@ -171,7 +183,8 @@ void WriteValues(const Report& report, std::ostringstream* out) {
   aligns.push_back(Align::kLeft);
   TextTable table(headers, aligns);
 
-  // Grouped by `group` in order of first appearance, keeping the order within a group.
+  // Grouped by `group` in order of first appearance, keeping the order within a
+  // group.
   std::vector<std::string> groups;
   for (const ReportValue& value : values) {
     if (std::find(groups.begin(), groups.end(), value.group) == groups.end()) {
@@ -184,9 +197,13 @@ void WriteValues(const Report& report, std::ostringstream* out) {
     for (size_t i = 0; i < values.size(); ++i) {
       if (values[i].group != group) continue;
       std::vector<std::string> cells = {
-          (show_groups ? "  " : "") + values[i].name, closed_form_cells[i], refined_cells[i]};
+          (show_groups ? "  " : "") + values[i].name,
+          closed_form_cells[i],
+          refined_cells[i]};
       if (any_truth) {
-        cells.push_back(values[i].truth ? FormatNumber(*values[i].truth, values[i].unit) : "-");
+        cells.push_back(values[i].truth
+                            ? FormatNumber(*values[i].truth, values[i].unit)
+                            : "-");
       }
       cells.push_back(values[i].unit);
       table.AddRow(cells);
@@ -202,24 +219,30 @@ void WriteMetrics(const Report& report, std::ostringstream* out) {
   TextTable table({"metric", "value", "unit", "description"},
                   {Align::kLeft, Align::kRight, Align::kLeft, Align::kLeft});
   for (const ReportMetric& metric : report.metrics) {
-    table.AddRow({metric.name, FormatNumber(metric.value, metric.unit), metric.unit,
+    table.AddRow({metric.name,
+                  FormatNumber(metric.value, metric.unit),
+                  metric.unit,
                   metric.description});
   }
   *out << table.Render("");
 }
 
-void WriteResidualTable(const ReportTable& table, int max_table_rows, std::ostringstream* out) {
+void WriteResidualTable(const ReportTable& table,
+                        int max_table_rows,
+                        std::ostringstream* out) {
   using report_internal::FiniteColumn;
   using report_internal::Median;
   using report_internal::TableCell;
   using report_internal::TableFlagged;
   using report_internal::TableLabel;
-  using report_internal::UnitFromColumnName;
 
   const size_t num_rows = report_internal::TableRows(table);
   size_t num_flagged = 0;
-  for (size_t i = 0; i < num_rows; ++i) num_flagged += TableFlagged(table, i) ? 1 : 0;
-  std::string title = "Residuals: " + table.name + " (" + std::to_string(num_rows) +
+  for (size_t i = 0; i < num_rows; ++i) {
+    num_flagged += TableFlagged(table, i) ? 1 : 0;
+  }
+  std::string title = "Residuals: " + table.name + " (" +
+                      std::to_string(num_rows) +
                       (num_rows == 1 ? " row" : " rows");
   if (num_flagged > 0) title += ", " + std::to_string(num_flagged) + " flagged";
   title += ")";
@@ -231,13 +254,14 @@ void WriteResidualTable(const ReportTable& table, int max_table_rows, std::ostri
   }
 
   using Align = TextTable::Align;
-  std::vector<std::string> headers = {table.label_column.empty() ? "row" : table.label_column};
+  std::vector<std::string> headers = {
+      table.label_column.empty() ? "row" : table.label_column};
   std::vector<Align> aligns = {Align::kLeft};
-  std::vector<std::string> units;
-  for (const std::string& column : table.columns) {
-    headers.push_back(column);
+  std::vector<report_internal::ColumnFormat> formats;
+  for (size_t c = 0; c < table.columns.size(); ++c) {
+    headers.push_back(table.columns[c]);
     aligns.push_back(Align::kRight);
-    units.push_back(UnitFromColumnName(column));
+    formats.push_back(report_internal::MakeColumnFormat(table, c));
   }
   const bool has_flag_column = num_flagged > 0;
   if (has_flag_column) {
@@ -245,8 +269,8 @@ void WriteResidualTable(const ReportTable& table, int max_table_rows, std::ostri
     aligns.push_back(Align::kLeft);
   }
   TextTable text_table(headers, aligns);
-  const std::vector<size_t> shown =
-      report_internal::SelectRowsToShow(table, static_cast<size_t>(std::max(max_table_rows, 0)));
+  const std::vector<size_t> shown = report_internal::SelectRowsToShow(
+      table, static_cast<size_t>(std::max(max_table_rows, 0)));
   size_t previous = 0;
   for (size_t k = 0; k < shown.size(); ++k) {
     const size_t row = shown[k];
@@ -255,14 +279,19 @@ void WriteResidualTable(const ReportTable& table, int max_table_rows, std::ostri
     previous = row;
     std::vector<std::string> cells = {TableLabel(table, row)};
     for (size_t c = 0; c < table.columns.size(); ++c) {
-      cells.push_back(FormatNumber(TableCell(table, row, c), units[c]));
+      cells.push_back(FormatCell(formats[c], TableCell(table, row, c)));
     }
-    if (has_flag_column) cells.push_back(TableFlagged(table, row) ? "OUTLIER" : "");
+    if (has_flag_column) {
+      cells.push_back(TableFlagged(table, row) ? "OUTLIER" : "");
+    }
     text_table.AddRow(cells);
   }
-  if (!shown.empty() && shown.back() + 1 != num_rows) text_table.AddGroup("...");
+  if (!shown.empty() && shown.back() + 1 != num_rows) {
+    text_table.AddGroup("...");
+  }
 
-  // Min / median / max over all rows, so a truncated table still summarises everything.
+  // Min / median / max over all rows, so a truncated table still summarises
+  // everything.
   if (!table.columns.empty()) {
     text_table.AddRule();
     const char* const kStatNames[] = {"min", "median", "max"};
@@ -275,16 +304,17 @@ void WriteResidualTable(const ReportTable& table, int max_table_rows, std::ostri
         continue;
       }
       const auto [min, max] = std::minmax_element(column.begin(), column.end());
-      stats[0].push_back(FormatNumber(*min, units[c]));
-      stats[2].push_back(FormatNumber(*max, units[c]));
-      stats[1].push_back(FormatNumber(Median(&column), units[c]));
+      stats[0].push_back(FormatCell(formats[c], *min));
+      stats[2].push_back(FormatCell(formats[c], *max));
+      stats[1].push_back(FormatCell(formats[c], Median(&column)));
     }
     for (int s = 0; s < 3; ++s) text_table.AddRow(stats[s]);
   }
   *out << text_table.Render("");
   if (shown.size() < num_rows) {
     const size_t left_out = num_rows - shown.size();
-    *out << left_out << " of " << num_rows << " rows left out (all flagged rows are shown); "
+    *out << left_out << " of " << num_rows
+         << " rows left out (all flagged rows are shown); "
          << "report.json has them all.\n";
   }
 }
@@ -296,8 +326,10 @@ void WriteOutliers(const Report& report, std::ostringstream* out) {
   TextTable table({"where", "value", "unit", "reason"},
                   {Align::kLeft, Align::kRight, Align::kLeft, Align::kLeft});
   for (const ReportOutlier& outlier : report.outliers) {
-    table.AddRow(
-        {outlier.where, FormatNumber(outlier.value, outlier.unit), outlier.unit, outlier.reason});
+    table.AddRow({outlier.where,
+                  FormatNumber(outlier.value, outlier.unit),
+                  outlier.unit,
+                  outlier.reason});
   }
   *out << table.Render("");
 }
@@ -310,8 +342,9 @@ void WriteSolverRuns(const Report& report, std::ostringstream* out) {
          << (run.termination.empty() ? "?" : run.termination) << ", "
          << (run.usable ? "usable" : "NOT USABLE") << ", " << run.iterations
          << (run.iterations == 1 ? " iteration" : " iterations") << ", cost "
-         << FormatGeneral(run.initial_cost) << " -> " << FormatGeneral(run.final_cost) << ", "
-         << FormatFixed(run.time_s, 3) << " s\n";
+         << FormatGeneral(run.initial_cost) << " -> "
+         << FormatGeneral(run.final_cost) << ", " << FormatFixed(run.time_s, 3)
+         << " s\n";
     if (!run.brief_report.empty()) {
       *out << "  " << IndentContinuation(run.brief_report, "  ") << "\n";
     }
@@ -323,8 +356,8 @@ void WriteSolverRuns(const Report& report, std::ostringstream* out) {
 std::string FormatMatrixNumpy(const Eigen::MatrixXd& matrix, int decimals) {
   decimals = std::clamp(decimals, 0, 30);
   if (matrix.size() == 0) return "[]";
-  // Every cell gets a sign column (a space when not negative), then all are right-aligned to
-  // the widest, as numpy does with sign=' '.
+  // Every cell gets a sign column (a space when not negative), then all are
+  // right-aligned to the widest, as numpy does with sign=' '.
   std::vector<std::string> cells;
   cells.reserve(static_cast<size_t>(matrix.size()));
   size_t width = 0;
@@ -353,7 +386,8 @@ std::string FormatMatrixNumpy(const Eigen::MatrixXd& matrix, int decimals) {
     text += "[";
     for (Eigen::Index c = 0; c < matrix.cols(); ++c) {
       if (c > 0) text += ", ";
-      // cells are stored row-major (the loops above), whatever Eigen's storage order.
+      // cells are stored row-major (the loops above), whatever Eigen's storage
+      // order.
       text += PadLeft(cells[k++], width);
     }
     text += "]";
@@ -364,12 +398,15 @@ std::string FormatMatrixNumpy(const Eigen::MatrixXd& matrix, int decimals) {
 
 std::string ReportToText(const Report& report, int max_table_rows) {
   std::ostringstream out;
-  const std::string title = report.title.empty() ? "calib report" : report.title;
+  const std::string title =
+      report.title.empty() ? "calib report" : report.title;
   out << title << "\n" << std::string(title.size(), '=') << "\n";
-  if (!report.command_line.empty()) out << "command line: " << report.command_line << "\n";
+  if (!report.command_line.empty())
+    out << "command line: " << report.command_line << "\n";
   if (!report.warnings.empty()) {
     out << "(" << report.warnings.size()
-        << (report.warnings.size() == 1 ? " warning" : " warnings") << ", listed below)\n";
+        << (report.warnings.size() == 1 ? " warning" : " warnings")
+        << ", listed below)\n";
   }
 
   if (!report.notes.empty()) {
@@ -384,7 +421,8 @@ std::string ReportToText(const Report& report, int max_table_rows) {
     for (size_t i = 0; i < report.matrices.size(); ++i) {
       const ReportMatrix& matrix = report.matrices[i];
       if (i > 0) out << "\n";
-      out << matrix.name << " (" << matrix.value.rows() << "x" << matrix.value.cols() << ")\n";
+      out << matrix.name << " (" << matrix.value.rows() << "x"
+          << matrix.value.cols() << ")\n";
       if (!matrix.description.empty()) {
         out << "  " << IndentContinuation(matrix.description, "  ") << "\n";
       }
@@ -394,7 +432,8 @@ std::string ReportToText(const Report& report, int max_table_rows) {
 
   WriteValues(report, &out);
   WriteMetrics(report, &out);
-  for (const ReportTable& table : report.tables) WriteResidualTable(table, max_table_rows, &out);
+  for (const ReportTable& table : report.tables)
+    WriteResidualTable(table, max_table_rows, &out);
   WriteOutliers(report, &out);
 
   if (!report.warnings.empty()) {
@@ -409,7 +448,8 @@ std::string ReportToText(const Report& report, int max_table_rows) {
   if (!report.inputs.empty()) {
     Heading("Inputs", &out);
     size_t key_width = 0;
-    for (const auto& [key, value] : report.inputs) key_width = std::max(key_width, key.size());
+    for (const auto& [key, value] : report.inputs)
+      key_width = std::max(key_width, key.size());
     for (const auto& [key, value] : report.inputs) {
       out << "  " << PadRight(key, key_width) << " : " << value << "\n";
     }

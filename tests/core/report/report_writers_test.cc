@@ -1,18 +1,18 @@
 #include "core/report/report_writers.h"
 
-#include <cmath>
-#include <cstdio>
-#include <fstream>
-#include <limits>
-#include <string>
-#include <vector>
+#include "core/report/report.h"
 
 #include <Eigen/Core>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "core/report/report.h"
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <vector>
 
 namespace calib {
 namespace {
@@ -22,7 +22,8 @@ using ::testing::Not;
 
 // A valid 1x1 red RGBA PNG (70 bytes: signature, IHDR, IDAT, IEND), as base64.
 constexpr char kTinyPngBase64[] =
-    "iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mP8z8DwHwAFBQIAX8jx0gAAAABJRU5ErkJggg==";
+    "iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mP8z8DwHwAFBQIAX8"
+    "jx0gAAAABJRU5ErkJggg==";
 
 std::string DecodeBase64(const std::string& text) {
   std::string bytes;
@@ -48,13 +49,15 @@ std::string DecodeBase64(const std::string& text) {
 
 size_t CountOccurrences(const std::string& text, const std::string& needle) {
   size_t count = 0;
-  for (size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) {
+  for (size_t at = text.find(needle); at != std::string::npos;
+       at = text.find(needle, at + 1)) {
     ++count;
   }
   return count;
 }
 
-// A test folder that exists (gtest's TempDir) holding a file `name` with `bytes`.
+// A test folder that exists (gtest's TempDir) holding a file `name` with
+// `bytes`.
 std::string WriteTempFile(const std::string& name, const std::string& bytes) {
   const std::string path = ::testing::TempDir() + "/" + name;
   std::ofstream file(path, std::ios::binary);
@@ -75,13 +78,18 @@ Eigen::MatrixXd IssueMatrix() {
 Report FullReport() {
   Report report;
   report.title = "calib_handeye --mode=points";
-  report.command_line = "calib_handeye --mode=points --input=data/calibration.txt --loss=cauchy";
-  report.inputs = {{"input", "data/calibration.txt"}, {"loss", "cauchy"}, {"loss_scale", "2"}};
+  report.command_line =
+      "calib_handeye --mode=points --input=data/calibration.txt --loss=cauchy";
+  report.inputs = {{"input", "data/calibration.txt"},
+                   {"loss", "cauchy"},
+                   {"loss_scale", "2"}};
   report.notes = {"p_in_robot = robot_from_camera * p_in_camera"};
   report.matrices.push_back(
-      {"robot_from_camera (refined)", "p_in_robot = robot_from_camera * p_in_camera; metres",
+      {"robot_from_camera (refined)",
+       "p_in_robot = robot_from_camera * p_in_camera; metres",
        IssueMatrix()});
-  report.matrices.push_back({"covariance (refined)", "deg^2", Eigen::MatrixXd::Identity(2, 2)});
+  report.matrices.push_back(
+      {"covariance (refined)", "deg^2", Eigen::MatrixXd::Identity(2, 2)});
 
   ReportValue rx;
   rx.group = "rotation";
@@ -105,7 +113,8 @@ Report FullReport() {
   scale.refined = 1.0000123456;
   report.values = {rx, tx, scale};
 
-  report.metrics.push_back({"rms_error_mm", 1.2345, "mm", "RMS of the 3-D point distances"});
+  report.metrics.push_back(
+      {"rms_error_mm", 1.2345, "mm", "RMS of the 3-D point distances"});
   report.metrics.push_back({"num_pairs", 5, "", "point pairs used"});
 
   ReportTable table;
@@ -122,12 +131,15 @@ Report FullReport() {
   table.flagged[3] = true;
   report.tables.push_back(table);
 
-  report.outliers.push_back(
-      {"data/calibration.txt:4", 52.1, "mm", "error 52.1 mm > 3.1 mm (3-sigma rule)"});
+  report.outliers.push_back({"data/calibration.txt:4",
+                             52.1,
+                             "mm",
+                             "error 52.1 mm > 3.1 mm (3-sigma rule)"});
 
   ReportSolverRun run;
   run.stage = "refinement";
-  run.brief_report = "Ceres Solver Report: Iterations: 7, Initial cost: 1.2e+02";
+  run.brief_report =
+      "Ceres Solver Report: Iterations: 7, Initial cost: 1.2e+02";
   run.iterations = 7;
   run.initial_cost = 120.0;
   run.final_cost = 0.34;
@@ -151,15 +163,18 @@ ReportTable LargeTable(int num_rows, int flag_every) {
   table.labels.reserve(num_rows);
   table.values.reserve(num_rows);
   for (int i = 0; i < num_rows; ++i) {
-    table.labels.push_back("left" + std::to_string(i / 54) + ".jpg:" + std::to_string(i % 54));
+    table.labels.push_back("left" + std::to_string(i / 54) +
+                           ".jpg:" + std::to_string(i % 54));
     const bool flagged = i % flag_every == flag_every - 1;
-    table.values.push_back({flagged ? 25.0 + i % 7 : 0.1 + 0.01 * (i % 37), 1.0});
+    table.values.push_back(
+        {flagged ? 25.0 + i % 7 : 0.1 + 0.01 * (i % 37), 1.0});
     table.flagged.push_back(flagged);
   }
   return table;
 }
 
-// --- FormatMatrixNumpy -------------------------------------------------------------------
+// --- FormatMatrixNumpy
+// -------------------------------------------------------------------
 
 TEST(FormatMatrixNumpy, MatchesNumpyOnTheIssueExample) {
   const std::string expected =
@@ -174,14 +189,18 @@ TEST(FormatMatrixNumpy, MatchesNumpyOnTheIssueExample) {
 TEST(FormatMatrixNumpy, NegativeZeroPrintsAsZero) {
   Eigen::MatrixXd matrix(1, 3);
   matrix << -0.0, -1e-12, 0.0;
-  EXPECT_EQ(FormatMatrixNumpy(matrix), "[[ 0.00000000,  0.00000000,  0.00000000]]");
+  EXPECT_EQ(FormatMatrixNumpy(matrix),
+            "[[ 0.00000000,  0.00000000,  0.00000000]]");
   matrix << -0.0, -0.5, 0.0;
-  EXPECT_EQ(FormatMatrixNumpy(matrix), "[[ 0.00000000, -0.50000000,  0.00000000]]");
+  EXPECT_EQ(FormatMatrixNumpy(matrix),
+            "[[ 0.00000000, -0.50000000,  0.00000000]]");
 }
 
 TEST(FormatMatrixNumpy, OneByOne) {
-  EXPECT_EQ(FormatMatrixNumpy(Eigen::MatrixXd::Constant(1, 1, 2.5)), "[[ 2.50000000]]");
-  EXPECT_EQ(FormatMatrixNumpy(Eigen::MatrixXd::Constant(1, 1, -2.5), 3), "[[-2.500]]");
+  EXPECT_EQ(FormatMatrixNumpy(Eigen::MatrixXd::Constant(1, 1, 2.5)),
+            "[[ 2.50000000]]");
+  EXPECT_EQ(FormatMatrixNumpy(Eigen::MatrixXd::Constant(1, 1, -2.5), 3),
+            "[[-2.500]]");
 }
 
 TEST(FormatMatrixNumpy, SixBySixIsAlignedToTheWidestEntry) {
@@ -189,8 +208,8 @@ TEST(FormatMatrixNumpy, SixBySixIsAlignedToTheWidestEntry) {
   matrix(0, 5) = -123.5;
   matrix(5, 0) = 42.0;
   const std::string text = FormatMatrixNumpy(matrix, 4);
-  // numpy 1.24: np.set_printoptions(precision=4, floatmode='fixed', suppress=True,
-  // linewidth=10000); np.array2string(matrix, separator=', ').
+  // numpy 1.24: np.set_printoptions(precision=4, floatmode='fixed',
+  // suppress=True, linewidth=10000); np.array2string(matrix, separator=', ').
   const std::string expected =
       "[[   0.0001,    0.0000,    0.0000,    0.0000,    0.0000, -123.5000],\n"
       " [   0.0000,    0.0001,    0.0000,    0.0000,    0.0000,    0.0000],\n"
@@ -209,32 +228,44 @@ TEST(FormatMatrixNumpy, EmptyAndNonFinite) {
   EXPECT_EQ(FormatMatrixNumpy(matrix, 2), "[[  nan,   inf, -1.00]]");
 }
 
-// --- ReportToText ------------------------------------------------------------------------
+// --- ReportToText
+// ------------------------------------------------------------------------
 
 TEST(ReportToText, ContainsEverySection) {
   const std::string text = ReportToText(FullReport());
-  for (const char* section : {"calib_handeye --mode=points", "command line: calib_handeye",
-                              "Notes", "Matrices", "Closed form vs refined", "Metrics",
-                              "Residuals: pairs", "Outliers (1)", "Warnings (1)", "Solver runs",
-                              "Inputs", "Images"}) {
+  for (const char* section : {"calib_handeye --mode=points",
+                              "command line: calib_handeye",
+                              "Notes",
+                              "Matrices",
+                              "Closed form vs refined",
+                              "Metrics",
+                              "Residuals: pairs",
+                              "Outliers (1)",
+                              "Warnings (1)",
+                              "Solver runs",
+                              "Inputs",
+                              "Images"}) {
     EXPECT_THAT(text, HasSubstr(section));
   }
   EXPECT_THAT(text, HasSubstr("p_in_robot = robot_from_camera * p_in_camera"));
-  EXPECT_THAT(text, HasSubstr(" [-0.04944292,  0.99873755, -0.00887158, -0.13002717],"));
+  EXPECT_THAT(
+      text,
+      HasSubstr(" [-0.04944292,  0.99873755, -0.00887158, -0.13002717],"));
   EXPECT_THAT(text, HasSubstr("data/calibration.txt:4"));
   EXPECT_THAT(text, HasSubstr("CONVERGENCE"));
   EXPECT_THAT(text, HasSubstr("loss_scale : 2"));
   EXPECT_THAT(text, HasSubstr("OUTLIER"));
   // Plain ASCII only: every terminal shows it.
-  for (char c : text) EXPECT_EQ(static_cast<unsigned char>(c) & 0x80, 0) << text;
+  for (char c : text)
+    EXPECT_EQ(static_cast<unsigned char>(c) & 0x80, 0) << text;
 }
 
 TEST(ReportToText, ValuesTableShowsPlusMinusPerUnitPrecisionAndTruth) {
   const std::string text = ReportToText(FullReport());
   EXPECT_THAT(text, HasSubstr("12.3457 +- 0.2500"));  // deg: 4 decimals
   EXPECT_THAT(text, HasSubstr("12.3000 +- 0.0123"));
-  EXPECT_THAT(text, HasSubstr("460.500 +- 0.700"));   // mm: 3 decimals
-  EXPECT_THAT(text, HasSubstr("1.00001"));            // unitless: 6 significant
+  EXPECT_THAT(text, HasSubstr("460.500 +- 0.700"));  // mm: 3 decimals
+  EXPECT_THAT(text, HasSubstr("1.00001"));           // unitless: 6 significant
   EXPECT_THAT(text, HasSubstr("| truth"));
   EXPECT_THAT(text, HasSubstr("12.3001"));
   EXPECT_THAT(text, HasSubstr("rotation\n"));
@@ -250,7 +281,8 @@ TEST(ReportToText, ValueColumnsAreAligned) {
   // The header's separators and every row's separators sit in the same columns.
   const size_t header = text.find("quantity");
   ASSERT_NE(header, std::string::npos);
-  const std::string header_line = text.substr(header, text.find('\n', header) - header);
+  const std::string header_line =
+      text.substr(header, text.find('\n', header) - header);
   const size_t row = text.find("  rx ");
   ASSERT_NE(row, std::string::npos);
   const std::string row_line = text.substr(row, text.find('\n', row) - row);
@@ -283,11 +315,13 @@ TEST(ReportToText, EmptyReportDoesNotCrash) {
   EXPECT_THAT(text, HasSubstr("calib report"));
 }
 
-// --- ReportToJson ------------------------------------------------------------------------
+// --- ReportToJson
+// ------------------------------------------------------------------------
 
 TEST(ReportToJson, RoundTripsEveryField) {
   const Report report = FullReport();
-  const nlohmann::json json = nlohmann::json::parse(ReportToJson(report).dump(2));
+  const nlohmann::json json =
+      nlohmann::json::parse(ReportToJson(report).dump(2));
   EXPECT_EQ(json.at("schema_version"), Report::kSchemaVersion);
   EXPECT_EQ(json.at("title"), report.title);
   EXPECT_EQ(json.at("command_line"), report.command_line);
@@ -307,7 +341,8 @@ TEST(ReportToJson, RoundTripsEveryField) {
   EXPECT_EQ(matrix.at("cols"), 4);
   for (int r = 0; r < 4; ++r) {
     for (int c = 0; c < 4; ++c) {
-      EXPECT_EQ(matrix.at("data")[r][c].get<double>(), report.matrices[0].value(r, c));
+      EXPECT_EQ(matrix.at("data")[r][c].get<double>(),
+                report.matrices[0].value(r, c));
     }
   }
 
@@ -330,20 +365,23 @@ TEST(ReportToJson, RoundTripsEveryField) {
   EXPECT_EQ(json["metrics"][0].at("name"), "rms_error_mm");
   EXPECT_EQ(json["metrics"][0].at("value"), 1.2345);
   EXPECT_EQ(json["metrics"][0].at("unit"), "mm");
-  EXPECT_EQ(json["metrics"][0].at("description"), "RMS of the 3-D point distances");
+  EXPECT_EQ(json["metrics"][0].at("description"),
+            "RMS of the 3-D point distances");
 
   ASSERT_EQ(json.at("tables").size(), 1u);
   const nlohmann::json& table = json["tables"][0];
   EXPECT_EQ(table.at("name"), "pairs");
   EXPECT_EQ(table.at("caption"), report.tables[0].caption);
   EXPECT_EQ(table.at("label_column"), "line");
-  EXPECT_EQ(table.at("columns").get<std::vector<std::string>>(), report.tables[0].columns);
+  EXPECT_EQ(table.at("columns").get<std::vector<std::string>>(),
+            report.tables[0].columns);
   ASSERT_EQ(table.at("rows").size(), 5u);
   for (size_t i = 0; i < 5; ++i) {
     EXPECT_EQ(table["rows"][i].at("label"), report.tables[0].labels[i]);
     EXPECT_EQ(table["rows"][i].at("values").get<std::vector<double>>(),
               report.tables[0].values[i]);
-    EXPECT_EQ(table["rows"][i].at("flagged").get<bool>(), report.tables[0].flagged[i]);
+    EXPECT_EQ(table["rows"][i].at("flagged").get<bool>(),
+              report.tables[0].flagged[i]);
   }
 
   ASSERT_EQ(json.at("outliers").size(), 1u);
@@ -363,7 +401,8 @@ TEST(ReportToJson, RoundTripsEveryField) {
   EXPECT_EQ(run.at("usable"), true);
   EXPECT_EQ(run.at("time_s"), 0.012);
 
-  EXPECT_EQ(json.at("warnings").get<std::vector<std::string>>(), report.warnings);
+  EXPECT_EQ(json.at("warnings").get<std::vector<std::string>>(),
+            report.warnings);
   ASSERT_EQ(json.at("images").size(), 1u);
   EXPECT_EQ(json["images"][0].at("path"), "residuals.png");
   EXPECT_EQ(json["images"][0].at("caption"), "residual per pair");
@@ -403,15 +442,17 @@ TEST(ReportToJson, NonFiniteNumbersAreNull) {
 TEST(ReportToJson, InvalidUtf8IsReplacedSoDumpNeverThrows) {
   Report report;
   report.title = "image \xE9t\xE9.png";  // Latin-1 bytes, not UTF-8
-  report.notes = {"ok \xC3\xA9"};         // valid UTF-8 stays as it is
+  report.notes = {"ok \xC3\xA9"};        // valid UTF-8 stays as it is
   const nlohmann::json json = ReportToJson(report);
   std::string text;
   EXPECT_NO_THROW(text = json.dump());
-  EXPECT_EQ(nlohmann::json::parse(text)["title"], "image \xEF\xBF\xBDt\xEF\xBF\xBD.png");
+  EXPECT_EQ(nlohmann::json::parse(text)["title"],
+            "image \xEF\xBF\xBDt\xEF\xBF\xBD.png");
   EXPECT_EQ(nlohmann::json::parse(text)["notes"][0], "ok \xC3\xA9");
 }
 
-// --- ReportToHtml ------------------------------------------------------------------------
+// --- ReportToHtml
+// ------------------------------------------------------------------------
 
 TEST(ReportToHtml, IsWellFormedAndEscaped) {
   Report report = FullReport();
@@ -422,14 +463,27 @@ TEST(ReportToHtml, IsWellFormedAndEscaped) {
   EXPECT_THAT(html, Not(HasSubstr("<script")));
   EXPECT_THAT(html, Not(HasSubstr("<b>")));
   EXPECT_THAT(html,
-              HasSubstr("&lt;script&gt;alert(&#39;x&#39;)&lt;/script&gt; &amp; &quot;more&quot;"));
-  for (const char* tag : {"html", "head", "body", "main", "header", "section", "table", "svg",
-                          "tr", "figure", "ul", "pre"}) {
+              HasSubstr("&lt;script&gt;alert(&#39;x&#39;)&lt;/script&gt; &amp; "
+                        "&quot;more&quot;"));
+  for (const char* tag : {"html",
+                          "head",
+                          "body",
+                          "main",
+                          "header",
+                          "section",
+                          "table",
+                          "svg",
+                          "tr",
+                          "figure",
+                          "ul",
+                          "pre"}) {
     const std::string open = std::string("<") + tag;
     const std::string close = std::string("</") + tag + ">";
-    // "<tr" also matches "<track"; none are written, so a plain count is exact here.
-    EXPECT_EQ(CountOccurrences(html, open + ">") + CountOccurrences(html, open + " "),
-              CountOccurrences(html, close))
+    // "<tr" also matches "<track"; none are written, so a plain count is exact
+    // here.
+    EXPECT_EQ(
+        CountOccurrences(html, open + ">") + CountOccurrences(html, open + " "),
+        CountOccurrences(html, close))
         << tag;
   }
   EXPECT_THAT(html, HasSubstr("<svg"));
@@ -445,13 +499,24 @@ TEST(ReportToHtml, IsWellFormedAndEscaped) {
 
 TEST(ReportToHtml, ContainsEverySection) {
   const std::string html = ReportToHtml(FullReport(), ::testing::TempDir());
-  for (const char* id : {"notes", "matrices", "values", "metrics", "residuals", "images",
-                         "outliers", "warnings", "solver", "inputs"}) {
-    EXPECT_THAT(html, HasSubstr(std::string("<section id=\"") + id + "\">")) << id;
+  for (const char* id : {"notes",
+                         "matrices",
+                         "values",
+                         "metrics",
+                         "residuals",
+                         "images",
+                         "outliers",
+                         "warnings",
+                         "solver",
+                         "inputs"}) {
+    EXPECT_THAT(html, HasSubstr(std::string("<section id=\"") + id + "\">"))
+        << id;
   }
   EXPECT_THAT(html, HasSubstr("12.3457"));
   EXPECT_THAT(html, HasSubstr("&plusmn; 0.2500"));
-  EXPECT_THAT(html, HasSubstr(" [-0.04944292,  0.99873755, -0.00887158, -0.13002717],"));
+  EXPECT_THAT(
+      html,
+      HasSubstr(" [-0.04944292,  0.99873755, -0.00887158, -0.13002717],"));
 }
 
 TEST(ReportToHtml, EmbedsImagesAsBase64AndNotesMissingOnes) {
@@ -463,18 +528,22 @@ TEST(ReportToHtml, EmbedsImagesAsBase64AndNotesMissingOnes) {
   Report report;
   report.images = {{"report_writers_test_tiny.png", "a red pixel"},
                    {"report_writers_test_missing.png", "not there"}};
-  std::remove((::testing::TempDir() + "/report_writers_test_missing.png").c_str());
+  std::remove(
+      (::testing::TempDir() + "/report_writers_test_missing.png").c_str());
   const std::string html = ReportToHtml(report, ::testing::TempDir());
-  EXPECT_THAT(html, HasSubstr(std::string("<img src=\"data:image/png;base64,") + kTinyPngBase64 +
-                              "\""));
+  EXPECT_THAT(html,
+              HasSubstr(std::string("<img src=\"data:image/png;base64,") +
+                        kTinyPngBase64 + "\""));
   EXPECT_THAT(html, HasSubstr("Image not found"));
   EXPECT_THAT(html, HasSubstr("report_writers_test_missing.png"));
 }
 
 TEST(ReportToHtml, Base64PaddingForEveryLengthRoundTrips) {
   // 1, 2 and 3 byte images: '==' , '=' and no padding.
-  for (const std::string& bytes : {std::string("\x89"), std::string("\x89P"),
-                                  std::string("\x89PN"), std::string("\0\xFF\x10\x80", 4)}) {
+  for (const std::string& bytes : {std::string("\x89"),
+                                   std::string("\x89P"),
+                                   std::string("\x89PN"),
+                                   std::string("\0\xFF\x10\x80", 4)}) {
     WriteTempFile("report_writers_test_bytes.png", bytes);
     Report report;
     report.images = {{"report_writers_test_bytes.png", ""}};
@@ -483,7 +552,8 @@ TEST(ReportToHtml, Base64PaddingForEveryLengthRoundTrips) {
     const size_t begin = html.find(prefix);
     ASSERT_NE(begin, std::string::npos);
     const size_t end = html.find('"', begin);
-    const std::string encoded = html.substr(begin + prefix.size(), end - begin - prefix.size());
+    const std::string encoded =
+        html.substr(begin + prefix.size(), end - begin - prefix.size());
     EXPECT_EQ(encoded.size() % 4, 0u);
     EXPECT_EQ(DecodeBase64(encoded), bytes);
   }
@@ -497,8 +567,10 @@ TEST(ReportToHtml, LargeTableStaysSmallAndShowsAHistogram) {
   EXPECT_THAT(html, HasSubstr("histogram of error_px"));
   EXPECT_THAT(html, HasSubstr("Showing 500 of 100000 rows"));
   EXPECT_THAT(html, HasSubstr("report.json has them all"));
-  // The 20 flagged rows all appear in the table, each with its badge, plus the first table's 1.
-  EXPECT_EQ(CountOccurrences(html, "<span class=\"badge bad\">outlier</span>"), 21u);
+  // The 20 flagged rows all appear in the table, each with its badge, plus the
+  // first table's 1.
+  EXPECT_EQ(CountOccurrences(html, "<span class=\"badge bad\">outlier</span>"),
+            21u);
 }
 
 TEST(ReportToHtml, MidSizeTableDrawsOneBarPerRow) {
