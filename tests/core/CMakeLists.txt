@@ -1,5 +1,6 @@
 add_subdirectory(geometry)
 add_subdirectory(optim)
+add_subdirectory(solvers)
 add_subdirectory(io)
 add_subdirectory(report)
 add_subdirectory(synthetic)
