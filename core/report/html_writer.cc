@@ -418,7 +418,7 @@ h2 { font-size: 19px; margin: 32px 0 12px; padding-bottom: 6px;
 h3 { font-size: 16px; margin: 24px 0 4px; }
 h3 .count { color: var(--muted); font-weight: normal; font-size: 14px; }
 .command { margin: 0; padding: 8px 12px; background: var(--soft); border: 1px solid var(--line);
-  border-radius: 6px; white-space: pre-wrap; word-break: break-all; }
+  border-radius: 6px; white-space: pre-wrap; overflow-wrap: anywhere; }
 .summary { margin: 12px 0 0; display: flex; flex-wrap: wrap; gap: 8px; }
 .chip { display: inline-block; padding: 2px 10px; border-radius: 999px; font-size: 13px;
   background: var(--soft); border: 1px solid var(--line); color: var(--text);
@@ -426,8 +426,8 @@ h3 .count { color: var(--muted); font-weight: normal; font-size: 14px; }
 .chip.warn { background: var(--amber-soft); border-color: #fcd34d; color: var(--amber); }
 .chip.bad { background: var(--red-soft); border-color: #fca5a5; color: var(--red); }
 .chip.good { background: var(--green-soft); border-color: #86efac; color: var(--green); }
-nav { margin-top: 12px; font-size: 14px; }
-nav a { color: var(--accent); text-decoration: none; margin-right: 14px; }
+nav { margin-top: 12px; font-size: 14px; display: flex; flex-wrap: wrap; gap: 2px 14px; }
+nav a { color: var(--accent); text-decoration: none; }
 nav a:hover { text-decoration: underline; }
 .caption { color: var(--muted); margin: 0 0 8px; }
 ul.notes { margin: 0; padding-left: 20px; }
@@ -510,6 +510,7 @@ figure.image figcaption { color: var(--muted); font-size: 13px; margin-top: 4px;
 pre.brief { margin: 0; white-space: pre-wrap; font-size: 12px; color: var(--muted); }
 footer { margin-top: 40px; padding-top: 12px; border-top: 1px solid var(--line);
   color: var(--muted); font-size: 12px; }
+@media (max-width: 640px) { body { padding: 16px 14px 32px; } }
 @media print {
   html { background: #fff; } body { padding: 0; } nav { display: none; }
   .table-wrap.scroll { max-height: none; overflow: visible; border: 0; }

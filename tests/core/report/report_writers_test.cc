@@ -310,6 +310,36 @@ TEST(ReportToText, LargeTableIsCappedButKeepsFlaggedRows) {
   EXPECT_EQ(CountOccurrences(ReportToText(many_flagged, 10), "OUTLIER"), 50u);
 }
 
+TEST(ReportToText, TinySigmaIsNotPrintedAsZero) {
+  Report report;
+  ReportValue value;
+  value.name = "rx";
+  value.unit = "deg";
+  value.refined = 1.0;
+  value.refined_sigma = 0.00002;
+  value.closed_form = -0.0;
+  report.values.push_back(value);
+  const std::string text = ReportToText(report);
+  EXPECT_THAT(text, HasSubstr("1.0000 +- 2e-05"));
+  EXPECT_THAT(text, Not(HasSubstr("-0.0000")));
+}
+
+TEST(ReportToText, ResidualColumnsShareTheirDecimals) {
+  Report report;
+  ReportTable table;
+  table.name = "t";
+  table.columns = {"weight"};
+  table.labels = {"a", "b", "c"};
+  table.values = {{0.99114}, {0.0493917}, {1.0}};
+  table.flagged = {false, false, false};
+  report.tables.push_back(table);
+  const std::string text = ReportToText(report);
+  // 6 significant digits of the largest value (1.00000), for every cell.
+  EXPECT_THAT(text, HasSubstr("a      | 0.99114"));
+  EXPECT_THAT(text, HasSubstr("b      | 0.04939"));
+  EXPECT_THAT(text, HasSubstr("c      | 1.00000"));
+}
+
 TEST(ReportToText, EmptyReportDoesNotCrash) {
   const std::string text = ReportToText(Report());
   EXPECT_THAT(text, HasSubstr("calib report"));
@@ -581,6 +611,17 @@ TEST(ReportToHtml, MidSizeTableDrawsOneBarPerRow) {
   EXPECT_EQ(CountOccurrences(html, "<rect class=\"bar"), 1500u);
   EXPECT_EQ(CountOccurrences(html, "<rect class=\"bar flagged\""), 15u);
   EXPECT_LT(html.size(), 1024u * 1024);
+}
+
+TEST(ReportToHtml, BarsUpTo2000RowsHistogramAbove) {
+  Report bars;
+  bars.tables.push_back(LargeTable(2000, 1000));
+  EXPECT_THAT(ReportToHtml(bars, ""), HasSubstr("bar chart of error_px"));
+  Report histogram;
+  histogram.tables.push_back(LargeTable(2001, 1000));
+  const std::string html = ReportToHtml(histogram, "");
+  EXPECT_THAT(html, HasSubstr("histogram of error_px"));
+  EXPECT_THAT(html, Not(HasSubstr("bar chart of")));
 }
 
 TEST(ReportToHtml, EmptyReportAndRaggedTableDoNotCrash) {
