@@ -32,7 +32,7 @@ namespace {
 constexpr char kUsage[] =
     "calib_synth --kind=point_pairs --out_dir=DIR [--num_pairs=40 --noise_m=0.001 ...]\n"
     "Writes DIR/calibration.txt (camera and robot points of known robot_from_camera, with noise\n"
-    "and gross outliers) and DIR/ground_truth.yaml.";
+    "and gross outliers) and DIR/calibration_ground_truth.yaml.";
 
 int Run(int argc, char** argv) {
   ParseAppCommandLine(kUsage, &argc, &argv);
@@ -81,7 +81,7 @@ int Run(int argc, char** argv) {
          << " --outlier_min_m=" << FLAGS_outlier_min_m << " --outlier_max_m=" << FLAGS_outlier_max_m
          << " --seed=" << FLAGS_seed << (FLAGS_truth.empty() ? "" : " --truth=" + FLAGS_truth) << "\n"
          << "Columns: camera point (m), then the same point in the robot frame (m).\n"
-         << "Ground truth: ground_truth.yaml next to this file.";
+         << "Ground truth: calibration_ground_truth.yaml next to this file.";
   // Write once to learn each pair's line, then name the outlier lines in the header.
   std::string text = FormatPointPairs(pairs, header.str() + "\nGross outliers at lines: (below)");
   PointPairs reread;
@@ -103,12 +103,12 @@ int Run(int argc, char** argv) {
   AtomicFileSet files;
   const std::filesystem::path dir(FLAGS_out_dir);
   files.Add((dir / "calibration.txt").string(), text);
-  files.Add((dir / "ground_truth.yaml").string(), TransformRecordsToYaml({truth}));
+  files.Add((dir / "calibration_ground_truth.yaml").string(), TransformRecordsToYaml({truth}));
   std::string error;
   if (!files.Commit(&error)) return Fail(kExitUsageError, "--out_dir: " + error);
   std::cout << "wrote " << (dir / "calibration.txt").string() << " (" << pairs.size() << " pairs, "
             << std::count(is_outlier.begin(), is_outlier.end(), true) << " gross outliers at lines "
-            << (lines.empty() ? "none" : lines) << ") and " << (dir / "ground_truth.yaml").string() << "\n";
+            << (lines.empty() ? "none" : lines) << ") and " << (dir / "calibration_ground_truth.yaml").string() << "\n";
   return kExitSuccess;
 }
 

@@ -1,1 +1,7 @@
-# tests for apps
+# End-to-end tests: run the built apps as a user would and check exit status, output and files.
+calib_add_test(NAME apps_end_to_end SRCS apps_end_to_end_test.cc LINK_LIBS calib::core)
+target_compile_definitions(apps_apps_end_to_end PRIVATE
+  CALIB_HANDEYE_BIN="$<TARGET_FILE:calib_handeye>"
+  CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
+  CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(apps_apps_end_to_end calib_handeye calib_synth)

@@ -145,6 +145,10 @@ TEST(Register, RobustErrorStaysCloseToTheCleanError) {
     dirty_t += eb.tail<3>().squaredNorm();
     closed_rot += ec.head<3>().squaredNorm();
   }
+  std::printf("RMS error with 20%% outliers / clean: refined rotation %.3f, translation %.3f; "
+              "closed form rotation %.1f\n",
+              std::sqrt(dirty_rot / clean_rot), std::sqrt(dirty_t / clean_t),
+              std::sqrt(closed_rot / clean_rot));
   EXPECT_LT(std::sqrt(dirty_rot / clean_rot), 1.5);
   EXPECT_LT(std::sqrt(dirty_t / clean_t), 1.5);
   EXPECT_GT(std::sqrt(closed_rot / clean_rot), 3.0);
