@@ -471,7 +471,7 @@ tr.stat.first td { border-top: 2px solid #d1d5db; }
 .metrics { display: grid; grid-template-columns: repeat(auto-fill, minmax(190px, 1fr));
   gap: 12px; }
 .metric { border: 1px solid var(--line); border-radius: 6px; padding: 10px 14px; }
-.metric .name { font-size: 13px; color: var(--muted); }
+.metric .name { font-size: 13px; color: var(--muted); overflow-wrap: anywhere; }
 .metric .value { font-size: 22px; font-weight: 600; font-variant-numeric: tabular-nums; }
 .metric .value .unit { font-size: 14px; color: var(--muted); font-weight: normal;
   margin-left: 4px; }
