@@ -6,10 +6,13 @@
 #include <yaml-cpp/yaml.h>
 
 #include <charconv>
+#include <cstdint>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <set>
 #include <string>
+#include <string_view>
 #include <system_error>
 
 namespace calib {
@@ -25,9 +28,13 @@ constexpr double kRotationTolerance = 1e-5;
 // `matrix` and `quaternion` + `translation` written by us agree to rounding; a
 // hand edit of one of them without the other shows as a much larger difference.
 constexpr double kConsistencyTolerance = 1e-6;
-// A covariance written by us is exactly symmetric; this allows for hand-rounded
-// values.
+// A covariance written by us is exactly symmetric; this allows for hand-rounded values.
 constexpr double kSymmetryTolerance = 1e-6;
+// |q|^2 - 1 of a quaternion normalized in double precision is a few ulps.
+constexpr double kUnitToRounding = 8.0 * std::numeric_limits<double>::epsilon();
+// `matrix` holds scale * R: a scale near the subnormal range would lose R's digits there.
+constexpr double kMinScale = 1e-100;
+constexpr double kMaxScale = 1e100;
 
 // The shortest text that reads back as exactly `value` (at most 17 significant
 // digits), independent of the C locale. A mantissa without '.' gets ".0"
@@ -43,6 +50,45 @@ std::string FormatDouble(double value) {
   const size_t e = text.find('e');
   if (e != std::string::npos && text.find('.') == std::string::npos) text.insert(e, ".0");
   return text;
+}
+
+// YAML text is Unicode. yaml-cpp reads invalid UTF-8 bytes through but its emitter replaces
+// them, so such a name or description would not survive a write/read round trip.
+bool IsValidUtf8(std::string_view text) {
+  size_t i = 0;
+  while (i < text.size()) {
+    const unsigned char lead = static_cast<unsigned char>(text[i]);
+    int length = 0;
+    uint32_t code_point = 0;
+    if (lead < 0x80) {
+      ++i;
+      continue;
+    } else if (lead >= 0xC2 && lead <= 0xDF) {
+      length = 2;
+      code_point = lead & 0x1F;
+    } else if (lead >= 0xE0 && lead <= 0xEF) {
+      length = 3;
+      code_point = lead & 0x0F;
+    } else if (lead >= 0xF0 && lead <= 0xF4) {
+      length = 4;
+      code_point = lead & 0x07;
+    } else {
+      return false;  // a continuation byte, an overlong lead (C0, C1) or past U+10FFFF
+    }
+    if (i + length > text.size()) return false;
+    for (int k = 1; k < length; ++k) {
+      const unsigned char next = static_cast<unsigned char>(text[i + k]);
+      if ((next & 0xC0) != 0x80) return false;
+      code_point = (code_point << 6) | (next & 0x3F);
+    }
+    const uint32_t smallest[] = {0, 0, 0x80, 0x800, 0x10000};
+    if (code_point < smallest[length] || code_point > 0x10FFFF ||
+        (code_point >= 0xD800 && code_point <= 0xDFFF)) {
+      return false;  // overlong, too large, or a UTF-16 surrogate
+    }
+    i += length;
+  }
+  return true;
 }
 
 template <typename Vector>
@@ -79,12 +125,14 @@ class RecordReader {
     std::vector<TransformRecord> parsed;
     std::set<std::string> names;
     for (YAML::const_iterator it = root.begin(); it != root.end(); ++it) {
-      const YAML::Node& key = it->first;
-      const YAML::Node& value = it->second;
+      // Copies: yaml-cpp's iterator hands out a proxy, so references into `it->` dangle.
+      const YAML::Node key = it->first;
+      const YAML::Node value = it->second;
       if (!key.IsScalar() || key.Scalar().empty()) {
         return Fail(key, "", "every top-level key must be a non-empty name");
       }
       const std::string& name = key.Scalar();
+      if (!IsValidUtf8(name)) return Fail(key, "", "a top-level key is not UTF-8 text");
       if (!names.insert(name).second) return Fail(key, name, "appears twice");
       if (name == kSchemaVersionKey) {
         if (!value.IsScalar() || value.Scalar() != std::to_string(kSchemaVersion)) {
@@ -111,13 +159,18 @@ class RecordReader {
     const YAML::Node description = node["description"];
     if (description.IsDefined() && !description.IsNull()) {
       if (!description.IsScalar()) return Fail(description, name + ".description", "must be text");
+      if (!IsValidUtf8(description.Scalar())) {
+        return Fail(description, name + ".description", "is not UTF-8 text");
+      }
       record->description = description.Scalar();
     }
 
     const YAML::Node scale = node["scale"];
     if (scale.IsDefined()) {
       if (!ReadNumber(scale, name + ".scale", &record->scale)) return false;
-      if (!(record->scale > 0.0)) return Fail(scale, name + ".scale", "must be positive");
+      if (!(record->scale >= kMinScale && record->scale <= kMaxScale)) {
+        return Fail(scale, name + ".scale", "must be in [1e-100, 1e100]");
+      }
     }
     const YAML::Node scale_variance = node["scale_variance"];
     if (scale_variance.IsDefined()) {
@@ -170,6 +223,11 @@ class RecordReader {
       }
       const Eigen::Quaterniond rotation(xyzw[3], xyzw[0], xyzw[1], xyzw[2]);
       record->transform = Rigid3(rotation, translation);
+      // Normalizing is not idempotent in floating point; a quaternion that is already unit
+      // to rounding (all that we write) is kept as written, so a round trip is exact.
+      if (std::abs(xyzw.squaredNorm() - 1.0) <= kUnitToRounding) {
+        record->transform.rotation = rotation;
+      }
       if (has_matrix) {
         const double angle = RotationAngleBetween(record->transform.rotation, from_matrix.rotation);
         const double offset = (record->transform.translation - from_matrix.translation).norm();

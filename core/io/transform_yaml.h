@@ -50,10 +50,11 @@ std::string TransformRecordsToYaml(const std::vector<TransformRecord>& records);
 // not finite or not a rotation. Checked: `schema_version` (optional) is 1; names are unique;
 // the matrix is [s*R t; 0 0 0 1] with R a rotation (1e-5), the quaternion has unit norm
 // (1e-5); when both `matrix` and `quaternion` + `translation` are given they agree (1e-6) and
-// the latter are used; scale > 0; variances >= 0; the covariance is symmetric. The sigma
-// fields and unknown keys are not read. A document with `schema_version` only gives zero
-// records; an empty document is an error. *records is only written on success. `path` is used
-// in messages.
+// the latter are used (kept bit for bit when already unit, so a round trip is exact); scale
+// in [1e-100, 1e100] (the matrix holds s*R); variances >= 0; the covariance is symmetric. The
+// sigma fields and unknown keys are not read. A document with `schema_version` only gives
+// zero records; an empty document is an error. *records is only written on success. `path` is
+// used in messages.
 bool TransformRecordsFromYaml(const std::string& yaml_text,
                               const std::string& path,
                               std::vector<TransformRecord>* records,

@@ -243,6 +243,20 @@ TEST(TransformRecordsFromYaml, WrongSizes) {
               HasSubstr("'a_from_b.matrix[1]' must be 4 lists of 4 numbers"));
 }
 
+TEST(TransformRecordsFromYaml, TextMustBeUtf8) {
+  const std::string transform = "quaternion: [0, 0, 0, 1], translation: [0, 0, 0]";
+  EXPECT_THAT(ReadFails("a_from_b: {description: \"caf\xE9\", " + transform + "}\n"),
+              HasSubstr("'a_from_b.description' is not UTF-8 text"));
+  EXPECT_THAT(ReadFails("a_\xC0\xAF: {" + transform + "}\n"),
+              HasSubstr("a top-level key is not UTF-8 text"));
+  const std::vector<TransformRecord> records =
+      ReadOk("a_from_b: {description: \"caf\xC3\xA9 \xE2\x86\x92 \xF0\x9F\x93\xB7\", " +
+             transform + "}\n");
+  ASSERT_EQ(records.size(), 1u);
+  EXPECT_EQ(records[0].description, "caf\xC3\xA9 \xE2\x86\x92 \xF0\x9F\x93\xB7");
+  EXPECT_EQ(ReadOk(TransformRecordsToYaml(records))[0].description, records[0].description);
+}
+
 TEST(TransformRecordsFromYaml, NotFiniteOrNotANumber) {
   EXPECT_THAT(ReadFails("a_from_b: {quaternion: [0, 0, 0, 1], translation: [0, .nan, 0]}\n"),
               HasSubstr("'a_from_b.translation[1]' '.nan' is not a finite number"));
@@ -276,7 +290,9 @@ TEST(TransformRecordsFromYaml, MatrixDisagreesWithQuaternion) {
 TEST(TransformRecordsFromYaml, BadScale) {
   const std::string transform = "quaternion: [0, 0, 0, 1], translation: [0, 0, 0]";
   EXPECT_THAT(ReadFails("a_from_b: {" + transform + ", scale: 0}\n"),
-              HasSubstr("'a_from_b.scale' must be positive"));
+              HasSubstr("'a_from_b.scale' must be in [1e-100, 1e100]"));
+  EXPECT_THAT(ReadFails("a_from_b: {" + transform + ", scale: 1e-300}\n"),
+              HasSubstr("'a_from_b.scale' must be in [1e-100, 1e100]"));
   EXPECT_THAT(ReadFails("a_from_b: {" + transform + ", scale_variance: -1}\n"),
               HasSubstr("'a_from_b.scale_variance' must not be negative"));
 }
