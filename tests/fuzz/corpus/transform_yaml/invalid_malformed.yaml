@@ -1,0 +1,2 @@
+a_from_b:
+  matrix: [[1, 0
