@@ -6,8 +6,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <charconv>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <exception>
 #include <limits>
 #include <set>

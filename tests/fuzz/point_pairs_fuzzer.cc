@@ -1,5 +1,8 @@
 // libFuzzer harness for the calibration.txt reader: ParsePointPairs with both column orders
 // and ParseNumericTable must never crash, and whatever they accept must be consistent.
+#include "core/io/point_pairs_io.h"
+#include "core/io/text_parsing.h"
+
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -8,9 +11,6 @@
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include "core/io/point_pairs_io.h"
-#include "core/io/text_parsing.h"
 
 namespace {
 
@@ -67,16 +67,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   calib::PointPairs target_first;
   calib::ParseError error_source_first;
   calib::ParseError error_target_first;
-  const bool ok_source_first = calib::ParsePointPairs(content,
-                                                      "fuzz.txt",
-                                                      calib::PairColumns::kSourceFirst,
-                                                      &source_first,
-                                                      &error_source_first);
-  const bool ok_target_first = calib::ParsePointPairs(content,
-                                                      "fuzz.txt",
-                                                      calib::PairColumns::kTargetFirst,
-                                                      &target_first,
-                                                      &error_target_first);
+  const bool ok_source_first = calib::ParsePointPairs(
+      content, "fuzz.txt", calib::PairColumns::kSourceFirst, &source_first, &error_source_first);
+  const bool ok_target_first = calib::ParsePointPairs(
+      content, "fuzz.txt", calib::PairColumns::kTargetFirst, &target_first, &error_target_first);
   Require(ok_source_first == ok_target_first, "column order does not change acceptance");
   if (ok_source_first) {
     CheckPairs(source_first, num_lines);
@@ -91,9 +85,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const std::string text = calib::FormatPointPairs(source_first, "fuzz\nround trip");
     calib::PointPairs again;
     calib::ParseError error;
-    Require(calib::ParsePointPairs(
-                text, "fuzz.txt", calib::PairColumns::kSourceFirst, &again, &error),
-            "formatted pairs parse");
+    Require(
+        calib::ParsePointPairs(text, "fuzz.txt", calib::PairColumns::kSourceFirst, &again, &error),
+        "formatted pairs parse");
     Require(again.size() == source_first.size(), "round trip keeps the count");
     for (int i = 0; i < again.size(); ++i) {
       for (int k = 0; k < 3; ++k) {

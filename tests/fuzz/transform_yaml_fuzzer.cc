@@ -1,5 +1,7 @@
 // libFuzzer harness for the transform YAML reader: arbitrary text must not crash it, and
 // whatever it accepts must be valid and survive a write/read round trip unchanged.
+#include "core/io/transform_yaml.h"
+
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -7,8 +9,6 @@
 #include <cstdlib>
 #include <string>
 #include <vector>
-
-#include "core/io/transform_yaml.h"
 
 namespace {
 

@@ -1,5 +1,7 @@
 #include "core/io/point_pairs_io.h"
 
+#include "tests/testing/random.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -8,8 +10,6 @@
 #include <fstream>
 #include <random>
 #include <string>
-
-#include "tests/testing/random.h"
 
 namespace calib {
 namespace {
@@ -114,8 +114,7 @@ TEST_F(PointPairsFileTest, ReadsFileAndSetsPath) {
   std::ofstream(path) << "# eye-to-hand\n1 2 3 4 5 6\n7 8 9 10 11 12\n";
   PointPairs pairs;
   ParseError error;
-  ASSERT_TRUE(ReadPointPairs(path, PairColumns::kSourceFirst, &pairs, &error))
-      << error.ToString();
+  ASSERT_TRUE(ReadPointPairs(path, PairColumns::kSourceFirst, &pairs, &error)) << error.ToString();
   EXPECT_EQ(pairs.size(), 2);
   EXPECT_EQ(pairs.path, path);
   EXPECT_THAT(pairs.line_numbers, ElementsAre(2, 3));

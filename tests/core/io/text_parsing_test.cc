@@ -113,10 +113,10 @@ TEST(ParseFiniteDouble, UnderflowReadsAsZero) {
 }
 
 TEST(ParseFiniteDouble, RejectsEverythingElse) {
-  for (const char* text : {"",      "nan",   "NaN",  "-nan", "inf",   "-inf",  "+inf",
-                           "infinity", "1e999", "-1e999", "1.0x", "1.0.0", "abc",  "1e",
-                           "1e+",   "+",     "-",    ".",    "++1",   "+-1",   " 1",
-                           "1 ",    "0x10",  "1_0",  "1,5",  "nan(1)"}) {
+  for (const char* text :
+       {"",       "nan",  "NaN",   "-nan", "inf",  "-inf", "+inf", "infinity", "1e999",
+        "-1e999", "1.0x", "1.0.0", "abc",  "1e",   "1e+",  "+",    "-",        ".",
+        "++1",    "+-1",  " 1",    "1 ",   "0x10", "1_0",  "1,5",  "nan(1)"}) {
     double value = 42.0;
     EXPECT_FALSE(ParseFiniteDouble(text, &value)) << "'" << text << "'";
     EXPECT_EQ(value, 42.0) << "value must be untouched for '" << text << "'";

@@ -1,5 +1,7 @@
 #include "core/io/transform_yaml.h"
 
+#include "core/io/text_parsing.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
@@ -7,8 +9,6 @@
 #include <cmath>
 #include <string>
 #include <vector>
-
-#include "core/io/text_parsing.h"
 
 namespace calib {
 namespace {
@@ -67,8 +67,7 @@ std::vector<double> Numbers(const YAML::Node& sequence) {
 TEST(TransformRecordsToYaml, LayoutOfARigidRecord) {
   const std::string yaml = TransformRecordsToYaml({MakeRecord()});
   EXPECT_THAT(yaml, StartsWith("schema_version: 1\nrobot_from_camera:\n"));
-  EXPECT_THAT(yaml,
-              HasSubstr("  description: \"p_in_robot = robot_from_camera * p_in_camera\"\n"));
+  EXPECT_THAT(yaml, HasSubstr("  description: \"p_in_robot = robot_from_camera * p_in_camera\"\n"));
   EXPECT_THAT(yaml, HasSubstr("  translation: [0.1, -0.25, 0.3333333333333333]\n"));
   EXPECT_THAT(yaml, HasSubstr(", [0, 0, 0, 1]]\n"));
   EXPECT_THAT(yaml, ::testing::Not(HasSubstr("scale")));
@@ -167,9 +166,9 @@ TEST(TransformRecordsFromYaml, MatrixOnly) {
       "  matrix: [[0, -1, 0, 0.5], [1, 0, 0, 0], [0, 0, 1, -2], [0, 0, 0, 1]]\n");
   ASSERT_EQ(records.size(), 1u);
   EXPECT_EQ(records[0].name, "a_from_b");
-  EXPECT_NEAR(RotationAngleBetween(records[0].transform.rotation,
-                                   Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2,
-                                                                        Eigen::Vector3d::UnitZ()))),
+  EXPECT_NEAR(RotationAngleBetween(
+                  records[0].transform.rotation,
+                  Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()))),
               0.0,
               kUnitConversionTol);
   EXPECT_EQ(records[0].transform.translation, Eigen::Vector3d(0.5, 0, -2));
@@ -225,8 +224,7 @@ TEST(TransformRecordsFromYaml, RecordMustBeAMap) {
 }
 
 TEST(TransformRecordsFromYaml, MissingTransform) {
-  EXPECT_THAT(ReadFails("a_from_b: {description: x}\n"),
-              HasSubstr("'a_from_b.matrix' is missing"));
+  EXPECT_THAT(ReadFails("a_from_b: {description: x}\n"), HasSubstr("'a_from_b.matrix' is missing"));
   EXPECT_THAT(ReadFails("a_from_b: {quaternion: [0, 0, 0, 1]}\n"),
               HasSubstr("'a_from_b.translation' is missing"));
   EXPECT_THAT(ReadFails("a_from_b: {translation: [0, 0, 0]}\n"),
@@ -250,8 +248,8 @@ TEST(TransformRecordsFromYaml, TextMustBeUtf8) {
   EXPECT_THAT(ReadFails("a_\xC0\xAF: {" + transform + "}\n"),
               HasSubstr("a top-level key is not UTF-8 text"));
   const std::vector<TransformRecord> records =
-      ReadOk("a_from_b: {description: \"caf\xC3\xA9 \xE2\x86\x92 \xF0\x9F\x93\xB7\", " +
-             transform + "}\n");
+      ReadOk("a_from_b: {description: \"caf\xC3\xA9 \xE2\x86\x92 \xF0\x9F\x93\xB7\", " + transform +
+             "}\n");
   ASSERT_EQ(records.size(), 1u);
   EXPECT_EQ(records[0].description, "caf\xC3\xA9 \xE2\x86\x92 \xF0\x9F\x93\xB7");
   EXPECT_EQ(ReadOk(TransformRecordsToYaml(records))[0].description, records[0].description);
