@@ -1,14 +1,14 @@
 #include "apps/app_util.h"
 
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <vector>
-
-#include <gflags/gflags.h>
-#include <glog/logging.h>
 
 namespace calib {
 namespace {
@@ -19,10 +19,12 @@ std::string& MutableAppName() {
 }
 
 bool IsBoolText(const std::string& v) {
-  static const char* kWords[] = {"true", "false", "1", "0", "yes", "no", "t", "f", "y", "n"};
+  static const char* kWords[] = {
+      "true", "false", "1", "0", "yes", "no", "t", "f", "y", "n"};
   std::string lower = v;
   std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
-  return std::find(std::begin(kWords), std::end(kWords), lower) != std::end(kWords);
+  return std::find(std::begin(kWords), std::end(kWords), lower) !=
+         std::end(kWords);
 }
 
 // Whether `value` parses as a gflags value of `type` ("int32", "double", ...).
@@ -50,17 +52,19 @@ bool ValueFits(const std::string& type, const std::string& value) {
   return true;
 }
 
-// --help: the app's own flags (those defined under apps/), with type, default and meaning.
+// --help: the app's own flags (those defined under apps/), with type, default
+// and meaning.
 void PrintHelp(const std::string& usage) {
   std::cout << usage << "\n\nFlags (default in brackets):\n";
   std::vector<gflags::CommandLineFlagInfo> flags;
   gflags::GetAllFlags(&flags);
   for (const gflags::CommandLineFlagInfo& flag : flags) {
     if (flag.filename.find("apps/") == std::string::npos) continue;
-    std::cout << "  --" << flag.name << " (" << flag.type << ") [" << flag.default_value
-              << "]\n      " << flag.description << "\n";
+    std::cout << "  --" << flag.name << " (" << flag.type << ") ["
+              << flag.default_value << "]\n      " << flag.description << "\n";
   }
-  std::cout << "\nExit status: 0 success, 1 the data could not be calibrated, 2 bad usage.\n";
+  std::cout << "\nExit status: 0 success, 1 the data could not be calibrated, "
+               "2 bad usage.\n";
 }
 
 }  // namespace
@@ -94,8 +98,9 @@ void ParseAppCommandLine(const std::string& usage, int* argc, char*** argv) {
     const std::string arg = (*argv)[i];
     if (arg == "--") break;
     if (arg.size() < 2 || arg[0] != '-') {
-      std::exit(Fail(kExitUsageError, "unexpected argument '" + arg +
-                                          "' (flags are --name=value; see --help)"));
+      std::exit(Fail(kExitUsageError,
+                     "unexpected argument '" + arg +
+                         "' (flags are --name=value; see --help)"));
     }
     const std::string body = arg.substr(arg[1] == '-' ? 2 : 1);
     const size_t eq = body.find('=');
@@ -109,17 +114,20 @@ void ParseAppCommandLine(const std::string& usage, int* argc, char*** argv) {
     bool found = gflags::GetCommandLineFlagInfo(flag_name.c_str(), &info);
     bool negated = false;
     if (!found && eq == std::string::npos && flag_name.rfind("no", 0) == 0) {
-      found = gflags::GetCommandLineFlagInfo(flag_name.substr(2).c_str(), &info) &&
-              info.type == "bool";
+      found =
+          gflags::GetCommandLineFlagInfo(flag_name.substr(2).c_str(), &info) &&
+          info.type == "bool";
       negated = found;
     }
     if (!found) {
-      std::exit(Fail(kExitUsageError, "unknown flag --" + flag_name + " (see --help)"));
+      std::exit(Fail(kExitUsageError,
+                     "unknown flag --" + flag_name + " (see --help)"));
     }
     if (negated || info.type == "bool") {
       if (eq != std::string::npos && !ValueFits("bool", body.substr(eq + 1))) {
         std::exit(Fail(kExitUsageError,
-                       "--" + flag_name + " takes true or false, got '" + body.substr(eq + 1) + "'"));
+                       "--" + flag_name + " takes true or false, got '" +
+                           body.substr(eq + 1) + "'"));
       }
       continue;
     }
@@ -129,22 +137,25 @@ void ParseAppCommandLine(const std::string& usage, int* argc, char*** argv) {
     } else if (i + 1 < *argc) {
       value = (*argv)[++i];
     } else {
-      std::exit(Fail(kExitUsageError, "--" + flag_name + " needs a value (see --help)"));
+      std::exit(Fail(kExitUsageError,
+                     "--" + flag_name + " needs a value (see --help)"));
     }
     if (!ValueFits(info.type, value)) {
-      std::exit(Fail(kExitUsageError, "--" + flag_name + " takes a " +
-                                          (info.type == "double" ? std::string("number")
-                                                                 : "whole number") +
-                                          ", got '" + value + "'"));
+      std::exit(Fail(
+          kExitUsageError,
+          "--" + flag_name + " takes a " +
+              (info.type == "double" ? std::string("number") : "whole number") +
+              ", got '" + value + "'"));
     }
   }
   gflags::ParseCommandLineFlags(argc, argv, /*remove_flags=*/true);
   if (*argc > 1) {
-    std::exit(Fail(kExitUsageError, std::string("unexpected argument '") + (*argv)[1] + "'"));
+    std::exit(Fail(kExitUsageError,
+                   std::string("unexpected argument '") + (*argv)[1] + "'"));
   }
   FLAGS_logtostderr = true;
-  // Warnings from the library are reasons the app also prints in its own words; show errors
-  // only unless --v asks for more.
+  // Warnings from the library are reasons the app also prints in its own words;
+  // show errors only unless --v asks for more.
   if (FLAGS_v == 0) FLAGS_minloglevel = google::GLOG_ERROR;
   google::InitGoogleLogging(MutableAppName().c_str());
 }

@@ -4,17 +4,18 @@
 
 namespace calib {
 
-// Exit statuses shared by every app (DESIGN.md): 0 success, 1 the data could not be
-// calibrated, 2 bad usage (unknown flag, bad flag value, missing file).
+// Exit statuses shared by every app (DESIGN.md): 0 success, 1 the data could
+// not be calibrated, 2 bad usage (unknown flag, bad flag value, missing file).
 constexpr int kExitSuccess = 0;
 constexpr int kExitDataError = 1;
 constexpr int kExitUsageError = 2;
 
-// Parses the command line with gflags, after checking it ourselves so that every usage error
-// exits with status 2 and a one-line message naming the flag (gflags alone exits with 1):
-// unknown flags, a non-bool flag without a value, values that do not parse as the flag's type,
-// and positional arguments. `usage` is the text --help prints above the flags. Also sets up
-// glog for an app (messages to stderr, warnings and above).
+// Parses the command line with gflags, after checking it ourselves so that
+// every usage error exits with status 2 and a one-line message naming the flag
+// (gflags alone exits with 1): unknown flags, a non-bool flag without a value,
+// values that do not parse as the flag's type, and positional arguments.
+// `usage` is the text --help prints above the flags. Also sets up glog for an
+// app (messages to stderr, warnings and above).
 void ParseAppCommandLine(const std::string& usage, int* argc, char*** argv);
 
 // Prints "<app>: error: <message>" to stderr and returns `status`, for
@@ -24,7 +25,8 @@ int Fail(int status, const std::string& message);
 // The program name set by ParseAppCommandLine ("calib_handeye").
 const std::string& AppName();
 
-// argv joined with spaces (each argument quoted when it holds a space), for reports.
+// argv joined with spaces (each argument quoted when it holds a space), for
+// reports.
 std::string CommandLineString(int argc, char** argv);
 
 }  // namespace calib

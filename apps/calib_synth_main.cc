@@ -1,12 +1,7 @@
-// calib_synth: synthetic data with known ground truth, for demos, tests and benchmarks.
-// --kind=point_pairs writes a calibration.txt and its ground truth (docs/handeye.md).
-#include <filesystem>
-#include <iostream>
-#include <random>
-#include <sstream>
-
-#include <gflags/gflags.h>
-
+// calib_synth: synthetic data with known ground truth, for demos, tests and
+// benchmarks.
+// --kind=point_pairs writes a calibration.txt and its ground truth
+// (docs/handeye.md).
 #include "apps/app_util.h"
 #include "core/io/atomic_file.h"
 #include "core/io/point_pairs_io.h"
@@ -14,39 +9,68 @@
 #include "core/io/transform_yaml.h"
 #include "core/synthetic/point_pairs.h"
 
-DEFINE_string(kind, "point_pairs", "What to make: point_pairs (a calibration.txt).");
-DEFINE_string(out_dir, "", "Folder to write into (created if needed). Required.");
+#include <gflags/gflags.h>
+
+#include <filesystem>
+#include <iostream>
+#include <random>
+#include <sstream>
+
+DEFINE_string(kind,
+              "point_pairs",
+              "What to make: point_pairs (a calibration.txt).");
+DEFINE_string(out_dir,
+              "",
+              "Folder to write into (created if needed). Required.");
 DEFINE_int32(num_pairs, 40, "Number of point pairs.");
-DEFINE_double(noise_m, 0.001, "1-sigma Gaussian noise added to each camera coordinate (m).");
-DEFINE_double(outlier_fraction, 0.1, "Fraction of pairs given a gross error (0 to 1).");
+DEFINE_double(noise_m,
+              0.001,
+              "1-sigma Gaussian noise added to each camera coordinate (m).");
+DEFINE_double(outlier_fraction,
+              0.1,
+              "Fraction of pairs given a gross error (0 to 1).");
 DEFINE_double(outlier_min_m, 0.02, "Smallest gross error (m).");
 DEFINE_double(outlier_max_m, 0.10, "Largest gross error (m).");
-DEFINE_string(truth, "",
-              "Ground-truth robot_from_camera as x,y,z,qx,qy,qz,qw (m, quaternion); empty = the "
+DEFINE_string(truth,
+              "",
+              "Ground-truth robot_from_camera as x,y,z,qx,qy,qz,qw (m, "
+              "quaternion); empty = the "
               "lab's example matrix.");
-DEFINE_uint64(seed, 1, "Seed of the random generator: the same seed gives the same files.");
+DEFINE_uint64(
+    seed,
+    1,
+    "Seed of the random generator: the same seed gives the same files.");
 
 namespace calib {
 namespace {
 
 constexpr char kUsage[] =
-    "calib_synth --kind=point_pairs --out_dir=DIR [--num_pairs=40 --noise_m=0.001 ...]\n"
-    "Writes DIR/calibration.txt (camera and robot points of known robot_from_camera, with noise\n"
+    "calib_synth --kind=point_pairs --out_dir=DIR [--num_pairs=40 "
+    "--noise_m=0.001 ...]\n"
+    "Writes DIR/calibration.txt (camera and robot points of known "
+    "robot_from_camera, with noise\n"
     "and gross outliers) and DIR/calibration_ground_truth.yaml.";
 
 int Run(int argc, char** argv) {
   ParseAppCommandLine(kUsage, &argc, &argv);
   if (FLAGS_kind != "point_pairs") {
-    return Fail(kExitUsageError, "--kind must be point_pairs, got '" + FLAGS_kind + "'");
+    return Fail(kExitUsageError,
+                "--kind must be point_pairs, got '" + FLAGS_kind + "'");
   }
-  if (FLAGS_out_dir.empty()) return Fail(kExitUsageError, "--out_dir is required");
-  if (FLAGS_num_pairs < 1) return Fail(kExitUsageError, "--num_pairs must be at least 1");
-  if (!(FLAGS_noise_m >= 0.0)) return Fail(kExitUsageError, "--noise_m must be >= 0");
+  if (FLAGS_out_dir.empty())
+    return Fail(kExitUsageError, "--out_dir is required");
+  if (FLAGS_num_pairs < 1)
+    return Fail(kExitUsageError, "--num_pairs must be at least 1");
+  if (!(FLAGS_noise_m >= 0.0))
+    return Fail(kExitUsageError, "--noise_m must be >= 0");
   if (!(FLAGS_outlier_fraction >= 0.0 && FLAGS_outlier_fraction <= 1.0)) {
     return Fail(kExitUsageError, "--outlier_fraction must be between 0 and 1");
   }
-  if (!(FLAGS_outlier_min_m >= 0.0 && FLAGS_outlier_max_m >= FLAGS_outlier_min_m)) {
-    return Fail(kExitUsageError, "--outlier_min_m and --outlier_max_m must satisfy 0 <= min <= max");
+  if (!(FLAGS_outlier_min_m >= 0.0 &&
+        FLAGS_outlier_max_m >= FLAGS_outlier_min_m)) {
+    return Fail(
+        kExitUsageError,
+        "--outlier_min_m and --outlier_max_m must satisfy 0 <= min <= max");
   }
   SyntheticPointPairsOptions options;
   options.num_pairs = FLAGS_num_pairs;
@@ -55,13 +79,16 @@ int Run(int argc, char** argv) {
     for (const std::string_view token : TokenizeNumericLine(FLAGS_truth)) {
       double value;
       if (!ParseFiniteDouble(token, &value)) {
-        return Fail(kExitUsageError, "--truth: '" + std::string(token) + "' is not a number");
+        return Fail(kExitUsageError,
+                    "--truth: '" + std::string(token) + "' is not a number");
       }
       v.push_back(value);
     }
-    if (v.size() != 7) return Fail(kExitUsageError, "--truth needs 7 numbers x,y,z,qx,qy,qz,qw");
+    if (v.size() != 7)
+      return Fail(kExitUsageError, "--truth needs 7 numbers x,y,z,qx,qy,qz,qw");
     const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
-    if (!(q.norm() > 1e-9)) return Fail(kExitUsageError, "--truth: the quaternion is zero");
+    if (!(q.norm() > 1e-9))
+      return Fail(kExitUsageError, "--truth: the quaternion is zero");
     options.target_from_source = Rigid3(q, Eigen::Vector3d(v[0], v[1], v[2]));
   }
   PointPairNoiseOptions noise;
@@ -76,39 +103,59 @@ int Run(int argc, char** argv) {
   SynthesizePointPairNoise(noise, &rng, &pairs, &is_outlier);
 
   std::ostringstream header;
-  header << "calibration.txt made by calib_synth --kind=point_pairs --num_pairs=" << FLAGS_num_pairs
-         << " --noise_m=" << FLAGS_noise_m << " --outlier_fraction=" << FLAGS_outlier_fraction
-         << " --outlier_min_m=" << FLAGS_outlier_min_m << " --outlier_max_m=" << FLAGS_outlier_max_m
-         << " --seed=" << FLAGS_seed << (FLAGS_truth.empty() ? "" : " --truth=" + FLAGS_truth) << "\n"
-         << "Columns: camera point (m), then the same point in the robot frame (m).\n"
-         << "Ground truth: calibration_ground_truth.yaml next to this file.";
-  // Write once to learn each pair's line, then name the outlier lines in the header.
-  std::string text = FormatPointPairs(pairs, header.str() + "\nGross outliers at lines: (below)");
+  header
+      << "calibration.txt made by calib_synth --kind=point_pairs --num_pairs="
+      << FLAGS_num_pairs << " --noise_m=" << FLAGS_noise_m
+      << " --outlier_fraction=" << FLAGS_outlier_fraction
+      << " --outlier_min_m=" << FLAGS_outlier_min_m
+      << " --outlier_max_m=" << FLAGS_outlier_max_m << " --seed=" << FLAGS_seed
+      << (FLAGS_truth.empty() ? "" : " --truth=" + FLAGS_truth) << "\n"
+      << "Columns: camera point (m), then the same point in the robot frame "
+         "(m).\n"
+      << "Ground truth: calibration_ground_truth.yaml next to this file.";
+  // Write once to learn each pair's line, then name the outlier lines in the
+  // header.
+  std::string text = FormatPointPairs(
+      pairs, header.str() + "\nGross outliers at lines: (below)");
   PointPairs reread;
   ParseError parse_error;
-  if (!ParsePointPairs(text, "calibration.txt", PairColumns::kSourceFirst, &reread, &parse_error)) {
+  if (!ParsePointPairs(text,
+                       "calibration.txt",
+                       PairColumns::kSourceFirst,
+                       &reread,
+                       &parse_error)) {
     return Fail(kExitDataError, "internal: " + parse_error.ToString());
   }
   std::string lines;
   for (int i = 0; i < pairs.size(); ++i) {
-    if (is_outlier[i]) lines += (lines.empty() ? "" : " ") + std::to_string(reread.line_numbers[i]);
+    if (is_outlier[i])
+      lines +=
+          (lines.empty() ? "" : " ") + std::to_string(reread.line_numbers[i]);
   }
-  text = FormatPointPairs(pairs, header.str() + "\nGross outliers at lines: " + (lines.empty() ? "none" : lines));
+  text = FormatPointPairs(pairs,
+                          header.str() + "\nGross outliers at lines: " +
+                              (lines.empty() ? "none" : lines));
 
   TransformRecord truth;
   truth.name = "robot_from_camera";
-  truth.description = "p_in_robot = robot_from_camera * p_in_camera (ground truth)";
+  truth.description =
+      "p_in_robot = robot_from_camera * p_in_camera (ground truth)";
   truth.transform = options.target_from_source;
 
   AtomicFileSet files;
   const std::filesystem::path dir(FLAGS_out_dir);
   files.Add((dir / "calibration.txt").string(), text);
-  files.Add((dir / "calibration_ground_truth.yaml").string(), TransformRecordsToYaml({truth}));
+  files.Add((dir / "calibration_ground_truth.yaml").string(),
+            TransformRecordsToYaml({truth}));
   std::string error;
-  if (!files.Commit(&error)) return Fail(kExitUsageError, "--out_dir: " + error);
-  std::cout << "wrote " << (dir / "calibration.txt").string() << " (" << pairs.size() << " pairs, "
-            << std::count(is_outlier.begin(), is_outlier.end(), true) << " gross outliers at lines "
-            << (lines.empty() ? "none" : lines) << ") and " << (dir / "calibration_ground_truth.yaml").string() << "\n";
+  if (!files.Commit(&error))
+    return Fail(kExitUsageError, "--out_dir: " + error);
+  std::cout << "wrote " << (dir / "calibration.txt").string() << " ("
+            << pairs.size() << " pairs, "
+            << std::count(is_outlier.begin(), is_outlier.end(), true)
+            << " gross outliers at lines " << (lines.empty() ? "none" : lines)
+            << ") and " << (dir / "calibration_ground_truth.yaml").string()
+            << "\n";
   return kExitSuccess;
 }
 

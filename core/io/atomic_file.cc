@@ -81,14 +81,15 @@ bool WriteTemporary(const std::string& path,
   }
   const std::string folder = FolderOf(path);
   std::string pattern =
-      (std::filesystem::path(folder) / ("." + name.substr(0, kMaxNameInTemporary) + ".tmp.XXXXXX"))
+      (std::filesystem::path(folder) /
+       ("." + name.substr(0, kMaxNameInTemporary) + ".tmp.XXXXXX"))
           .string();
   std::vector<char> buffer(pattern.begin(), pattern.end());
   buffer.push_back('\0');
   const int fd = ::mkstemp(buffer.data());
   if (fd < 0) {
-    *error = Quote(path) + ": cannot create a temporary file in " + Quote(folder) + ": " +
-             std::strerror(errno);
+    *error = Quote(path) + ": cannot create a temporary file in " +
+             Quote(folder) + ": " + std::strerror(errno);
     return false;
   }
   const std::string temporary_path(buffer.data());
@@ -96,33 +97,37 @@ bool WriteTemporary(const std::string& path,
     const int saved_errno = errno;
     ::close(fd);
     ::unlink(temporary_path.c_str());
-    *error = Quote(path) + ": cannot " + what + " " + Quote(temporary_path) + ": " +
-             std::strerror(saved_errno);
+    *error = Quote(path) + ": cannot " + what + " " + Quote(temporary_path) +
+             ": " + std::strerror(saved_errno);
     return false;
   };
   size_t written = 0;
   while (written < content.size()) {
-    const ssize_t count = ::write(fd, content.data() + written, content.size() - written);
+    const ssize_t count =
+        ::write(fd, content.data() + written, content.size() - written);
     if (count < 0) {
       if (errno == EINTR) continue;
       return fail("write");
     }
     written += static_cast<size_t>(count);
   }
-  if (::fchmod(fd, OutputMode(path)) != 0) return fail("set the permissions of");
+  if (::fchmod(fd, OutputMode(path)) != 0)
+    return fail("set the permissions of");
   if (::fsync(fd) != 0) return fail("flush");
   if (::close(fd) != 0) {
     const int saved_errno = errno;
     ::unlink(temporary_path.c_str());
-    *error =
-        Quote(path) + ": cannot close " + Quote(temporary_path) + ": " + std::strerror(saved_errno);
+    *error = Quote(path) + ": cannot close " + Quote(temporary_path) + ": " +
+             std::strerror(saved_errno);
     return false;
   }
   *temporary = temporary_path;
   return true;
 }
 
-bool RenameOver(const std::string& temporary, const std::string& path, std::string* error) {
+bool RenameOver(const std::string& temporary,
+                const std::string& path,
+                std::string* error) {
   if (::rename(temporary.c_str(), path.c_str()) != 0) {
     const int saved_errno = errno;
     ::unlink(temporary.c_str());
@@ -135,7 +140,9 @@ bool RenameOver(const std::string& temporary, const std::string& path, std::stri
 
 }  // namespace
 
-bool WriteFileAtomically(const std::string& path, std::string_view content, std::string* error) {
+bool WriteFileAtomically(const std::string& path,
+                         std::string_view content,
+                         std::string* error) {
   CHECK(error != nullptr);
   std::string temporary;
   if (!WriteTemporary(path, content, &temporary, error)) return false;
@@ -158,20 +165,22 @@ bool AtomicFileSet::Commit(std::string* error) {
   CHECK(error != nullptr);
   std::vector<std::string> temporaries;
   const auto remove_temporaries = [&temporaries](size_t from) {
-    for (size_t i = from; i < temporaries.size(); ++i) ::unlink(temporaries[i].c_str());
+    for (size_t i = from; i < temporaries.size(); ++i)
+      ::unlink(temporaries[i].c_str());
   };
 
   // Phase 1: every file to a temporary next to its target. Nothing visible
   // changes yet.
   for (const auto& [path, content] : files_) {
-    const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+    const std::filesystem::path parent =
+        std::filesystem::path(path).parent_path();
     if (!parent.empty()) {
       std::error_code code;
       std::filesystem::create_directories(parent, code);
       if (code) {
         remove_temporaries(0);
-        *error = Quote(path) + ": cannot create the folder " + Quote(parent.string()) + ": " +
-                 code.message();
+        *error = Quote(path) + ": cannot create the folder " +
+                 Quote(parent.string()) + ": " + code.message();
         return false;
       }
     }
@@ -198,7 +207,8 @@ bool AtomicFileSet::Commit(std::string* error) {
       remove_temporaries(i + 1);
       if (i > 0) {
         std::string replaced;
-        for (size_t k = 0; k < i; ++k) replaced += (k > 0 ? ", " : "") + Quote(files_[k].first);
+        for (size_t k = 0; k < i; ++k)
+          replaced += (k > 0 ? ", " : "") + Quote(files_[k].first);
         *error += " (already replaced: " + replaced + ")";
       }
       return false;

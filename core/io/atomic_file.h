@@ -7,29 +7,37 @@
 
 namespace calib {
 
-// Writes `content` to `path` so that `path` is either untouched or complete: the content goes
-// to a temporary file in the same folder, is flushed, and is renamed over `path`. False, with
-// *error naming the path and the reason, when any step fails; the temporary is removed and
-// `path` is unchanged. The parent folder must exist. The temporary is
-// "<folder>/.<name>.tmp.XXXXXX" (mkstemp), flushed with fsync before the rename. The new file
-// keeps the permission bits of the file it replaces, else gets 0666 minus the umask.
-bool WriteFileAtomically(const std::string& path, std::string_view content, std::string* error);
+// Writes `content` to `path` so that `path` is either untouched or complete:
+// the content goes to a temporary file in the same folder, is flushed, and is
+// renamed over `path`. False, with *error naming the path and the reason, when
+// any step fails; the temporary is removed and `path` is unchanged. The parent
+// folder must exist. The temporary is
+// "<folder>/.<name>.tmp.XXXXXX" (mkstemp), flushed with fsync before the
+// rename. The new file keeps the permission bits of the file it replaces, else
+// gets 0666 minus the umask.
+bool WriteFileAtomically(const std::string& path,
+                         std::string_view content,
+                         std::string* error);
 
-// Several output files written as one: Add() only remembers them; Commit() creates the
-// parent folder of each file if needed (std::filesystem::create_directories), writes every
-// file to a temporary next to it, and only when all of them are written renames them into
-// place. On failure no temporary is left and no target is changed (the folders may remain,
-// empty of our files), and *error names the file and the reason. The one exception: should a
-// rename fail after an earlier one succeeded (not expected, since each temporary is in its
-// target's folder and targets that are folders are refused before anything is written), the
-// earlier files stay replaced and *error lists them. An empty set commits trivially.
+// Several output files written as one: Add() only remembers them; Commit()
+// creates the parent folder of each file if needed
+// (std::filesystem::create_directories), writes every file to a temporary next
+// to it, and only when all of them are written renames them into place. On
+// failure no temporary is left and no target is changed (the folders may
+// remain, empty of our files), and *error names the file and the reason. The
+// one exception: should a rename fail after an earlier one succeeded (not
+// expected, since each temporary is in its target's folder and targets that are
+// folders are refused before anything is written), the earlier files stay
+// replaced and *error lists them. An empty set commits trivially.
 class AtomicFileSet {
  public:
-  // `path` is used as given (relative to the working folder or absolute). Adding the same
-  // path string again replaces the content remembered for it.
+  // `path` is used as given (relative to the working folder or absolute).
+  // Adding the same path string again replaces the content remembered for it.
   void Add(const std::string& path, std::string content);
   bool Commit(std::string* error);
-  const std::vector<std::pair<std::string, std::string>>& files() const { return files_; }
+  const std::vector<std::pair<std::string, std::string>>& files() const {
+    return files_;
+  }
 
  private:
   std::vector<std::pair<std::string, std::string>> files_;

@@ -11,16 +11,18 @@ namespace calib {
 namespace {
 
 constexpr int kNumbersPerPair = 6;
-constexpr char kSourceFirstHeader[] = "x_cam y_cam z_cam x_robot y_robot z_robot";
-constexpr char kTargetFirstHeader[] = "x_robot y_robot z_robot x_cam y_cam z_cam";
+constexpr char kSourceFirstHeader[] =
+    "x_cam y_cam z_cam x_robot y_robot z_robot";
+constexpr char kTargetFirstHeader[] =
+    "x_robot y_robot z_robot x_cam y_cam z_cam";
 
 // Fixed notation with 9 decimals, independent of the C locale (printf is not).
 void AppendFixed9(double value, std::string* out) {
   // The largest double has 309 integer digits; with sign, point and 9 decimals
   // 320 chars.
   char buffer[400];
-  const std::to_chars_result result =
-      std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::fixed, 9);
+  const std::to_chars_result result = std::to_chars(
+      buffer, buffer + sizeof(buffer), value, std::chars_format::fixed, 9);
   CHECK(result.ec == std::errc()) << "to_chars failed for " << value;
   out->append(buffer, result.ptr);
 }
@@ -35,12 +37,18 @@ bool ParsePointPairs(std::string_view content,
   CHECK(pairs != nullptr);
   CHECK(error != nullptr);
   NumericTable table;
-  if (!ParseNumericTable(content, path, {kNumbersPerPair}, &table, error)) return false;
+  if (!ParseNumericTable(content, path, {kNumbersPerPair}, &table, error))
+    return false;
   if (table.rows.empty()) {
-    const char* layout =
-        columns == PairColumns::kSourceFirst ? kSourceFirstHeader : kTargetFirstHeader;
+    const char* layout = columns == PairColumns::kSourceFirst
+                             ? kSourceFirstHeader
+                             : kTargetFirstHeader;
     *error = ParseError{
-        path, 0, "", std::string("no point pairs (expected lines of 6 numbers: ") + layout + ")"};
+        path,
+        0,
+        "",
+        std::string("no point pairs (expected lines of 6 numbers: ") + layout +
+            ")"};
     return false;
   }
   const int first = columns == PairColumns::kSourceFirst ? 0 : 3;
@@ -69,14 +77,16 @@ bool ReadPointPairs(const std::string& path,
   if (!ReadTextFile(path, &content, &read_error)) {
     // ReadTextFile says "<path>: <reason>"; ParseError adds the path itself.
     const std::string prefix = path + ": ";
-    if (read_error.compare(0, prefix.size(), prefix) == 0) read_error.erase(0, prefix.size());
+    if (read_error.compare(0, prefix.size(), prefix) == 0)
+      read_error.erase(0, prefix.size());
     *error = ParseError{path, 0, "", read_error};
     return false;
   }
   return ParsePointPairs(content, path, columns, pairs, error);
 }
 
-std::string FormatPointPairs(const PointPairs& pairs, const std::string& header_comment) {
+std::string FormatPointPairs(const PointPairs& pairs,
+                             const std::string& header_comment) {
   CHECK_EQ(pairs.source.size(), pairs.target.size());
   std::string out;
   if (!header_comment.empty()) {

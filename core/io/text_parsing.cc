@@ -23,13 +23,15 @@ enum class TokenKind {
   kNotANumber,  // anything else
 };
 
-bool IsAsciiLetter(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); }
+bool IsAsciiLetter(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z');
+}
 
 bool IsFieldSeparator(char c) {
   // '\r', '\v' and '\f' count as spaces too: a stray '\r' (a "\r\r\n" file, or
   // a CR-only line inside a CRLF file) must not glue two numbers together.
-  return c == ' ' || c == '\t' || c == ',' || c == '\r' || c == '\v' || c == '\f' || c == '[' ||
-         c == ']' || c == '(' || c == ')';
+  return c == ' ' || c == '\t' || c == ',' || c == '\r' || c == '\v' ||
+         c == '\f' || c == '[' || c == ']' || c == '(' || c == ')';
 }
 
 // For a token std::from_chars accepted as syntax but rejected as out of range:
@@ -61,7 +63,8 @@ bool IsOverflow(std::string_view token) {
   if (i < token.size()) {
     ++i;  // the 'e'
     bool negative = false;
-    if (i < token.size() && (token[i] == '+' || token[i] == '-')) negative = token[i++] == '-';
+    if (i < token.size() && (token[i] == '+' || token[i] == '-'))
+      negative = token[i++] == '-';
     for (; i < token.size(); ++i) {
       // Saturate: anything past a million is out of range either way.
       exponent = std::min(exponent * 10 + (token[i] - '0'), 1000000L);
@@ -124,12 +127,15 @@ std::string DescribeAllowedColumns(const std::vector<int>& allowed_columns) {
 
 std::string ParseError::ToString() const {
   if (line > 0) {
-    return path + ":" + std::to_string(line) + ": " + message + ": '" + text + "'";
+    return path + ":" + std::to_string(line) + ": " + message + ": '" + text +
+           "'";
   }
   return path + ": " + message;
 }
 
-bool ReadTextFile(const std::string& path, std::string* content, std::string* error) {
+bool ReadTextFile(const std::string& path,
+                  std::string* content,
+                  std::string* error) {
   CHECK(content != nullptr);
   CHECK(error != nullptr);
   std::FILE* file = std::fopen(path.c_str(), "rb");
@@ -176,7 +182,9 @@ std::vector<std::string_view> SplitLines(std::string_view content) {
   return lines;
 }
 
-std::string_view StripComment(std::string_view line) { return line.substr(0, line.find('#')); }
+std::string_view StripComment(std::string_view line) {
+  return line.substr(0, line.find('#'));
+}
 
 std::vector<std::string_view> TokenizeNumericLine(std::string_view line) {
   line = StripComment(line);
@@ -210,12 +218,15 @@ bool ParseNumericTable(std::string_view content,
   // A UTF-8 byte order mark (Windows editors write one) is not part of the
   // first line.
   constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
-  if (content.substr(0, kUtf8Bom.size()) == kUtf8Bom) content.remove_prefix(kUtf8Bom.size());
+  if (content.substr(0, kUtf8Bom.size()) == kUtf8Bom)
+    content.remove_prefix(kUtf8Bom.size());
 
-  const auto fail = [&](int line_number, std::string_view text, std::string message) {
-    *error = ParseError{path, line_number, std::string(text), std::move(message)};
-    return false;
-  };
+  const auto fail =
+      [&](int line_number, std::string_view text, std::string message) {
+        *error = ParseError{
+            path, line_number, std::string(text), std::move(message)};
+        return false;
+      };
 
   NumericTable parsed;
   bool seen_first_line = false;
@@ -237,7 +248,8 @@ bool ParseNumericTable(std::string_view content,
     if (!seen_first_line) {
       seen_first_line = true;
       const std::string_view stripped = StripComment(line);
-      const bool has_letter = std::any_of(stripped.begin(), stripped.end(), IsAsciiLetter);
+      const bool has_letter =
+          std::any_of(stripped.begin(), stripped.end(), IsAsciiLetter);
       if (has_letter && !any_number) {
         parsed.header = std::string(TrimSpaces(stripped));
         continue;
@@ -256,10 +268,13 @@ bool ParseNumericTable(std::string_view content,
         case TokenKind::kOverflow:
           return fail(line_number,
                       line,
-                      field + " '" + std::string(tokens[i]) + "' is too large for a double");
+                      field + " '" + std::string(tokens[i]) +
+                          "' is too large for a double");
         case TokenKind::kNotANumber:
           return fail(
-              line_number, line, field + " '" + std::string(tokens[i]) + "' is not a number");
+              line_number,
+              line,
+              field + " '" + std::string(tokens[i]) + "' is not a number");
       }
     }
     const int num_fields = static_cast<int>(tokens.size());
@@ -267,8 +282,8 @@ bool ParseNumericTable(std::string_view content,
         allowed_columns.end()) {
       return fail(line_number,
                   line,
-                  "expected " + DescribeAllowedColumns(allowed_columns) + " numbers, found " +
-                      std::to_string(num_fields));
+                  "expected " + DescribeAllowedColumns(allowed_columns) +
+                      " numbers, found " + std::to_string(num_fields));
     }
     parsed.rows.push_back(std::move(values));
     parsed.line_numbers.push_back(line_number);

@@ -7,41 +7,48 @@
 
 namespace calib {
 
-// A parse failure that names where it happened. ToString() gives the user-facing message
+// A parse failure that names where it happened. ToString() gives the
+// user-facing message
 //   "<path>:<line>: <message>: '<text>'"      (line > 0)
 //   "<path>: <message>"                        (line == 0: the file as a whole)
 struct ParseError {
   std::string path;
-  int line = 0;       // 1-based line number; 0 when the error is about the whole file
-  std::string text;   // the offending line, as in the file (without its newline)
+  int line =
+      0;  // 1-based line number; 0 when the error is about the whole file
+  std::string text;  // the offending line, as in the file (without its newline)
   std::string message;
   std::string ToString() const;
 };
 
-// The whole content of a file. False, with *error = "<path>: <reason>" (reason = strerror),
-// when it cannot be opened or read (missing, a directory, no permission); *content is then
-// unchanged.
-bool ReadTextFile(const std::string& path, std::string* content, std::string* error);
+// The whole content of a file. False, with *error = "<path>: <reason>" (reason
+// = strerror), when it cannot be opened or read (missing, a directory, no
+// permission); *content is then unchanged.
+bool ReadTextFile(const std::string& path,
+                  std::string* content,
+                  std::string* error);
 
-// The lines of `content`, split at '\n'; a trailing '\r' of each line is dropped (CRLF
-// files), and a final line without newline counts. A final '\n' does not start another line:
-// "a\nb\n" and "a\nb" both give {"a", "b"}; "" gives {}.
+// The lines of `content`, split at '\n'; a trailing '\r' of each line is
+// dropped (CRLF files), and a final line without newline counts. A final '\n'
+// does not start another line: "a\nb\n" and "a\nb" both give {"a", "b"}; ""
+// gives {}.
 std::vector<std::string_view> SplitLines(std::string_view content);
 
 // `line` up to its first '#' (a comment runs to the end of the line).
 std::string_view StripComment(std::string_view line);
 
-// The fields of a numeric line under the rules of docs/formats.md: spaces, tabs and commas
-// separate fields (runs of them count once); '[', ']', '(', ')' are ignored; '#' starts a
-// comment. "[1, 2, 3] (4,5,6)" -> {"1","2","3","4","5","6"}. Brackets separate like spaces
+// The fields of a numeric line under the rules of docs/formats.md: spaces, tabs
+// and commas separate fields (runs of them count once); '[', ']', '(', ')' are
+// ignored; '#' starts a comment. "[1, 2, 3] (4,5,6)" ->
+// {"1","2","3","4","5","6"}. Brackets separate like spaces
 // ("[1][2]" -> {"1","2"}), and so do '\r', '\v' and '\f'.
 std::vector<std::string_view> TokenizeNumericLine(std::string_view line);
 
-// Parses the whole token as a finite double (strtod syntax: "1", "-2.5e-3", "+.5").
-// False for anything else, including "nan", "inf", "1.0x", "" and values that overflow.
-// Decimal only (no hexadecimal "0x1p3"), no surrounding spaces, and independent of the C
-// locale ('.' is always the decimal point). A value too small for a double ("1e-400") is a
-// number and reads as (signed) zero. *value is unchanged when false.
+// Parses the whole token as a finite double (strtod syntax: "1", "-2.5e-3",
+// "+.5"). False for anything else, including "nan", "inf", "1.0x", "" and
+// values that overflow. Decimal only (no hexadecimal "0x1p3"), no surrounding
+// spaces, and independent of the C locale ('.' is always the decimal point). A
+// value too small for a double ("1e-400") is a number and reads as (signed)
+// zero. *value is unchanged when false.
 bool ParseFiniteDouble(std::string_view token, double* value);
 
 // A table of numbers read from text: one row per data line.
@@ -51,20 +58,22 @@ struct NumericTable {
   std::optional<std::string> header;  // the header line, when the file had one
 };
 
-// Parses `content` as a numeric table. Blank and comment-only lines are skipped (so is any
-// line without fields, such as a lone "]"). The first non-blank line is a header when it
-// contains a letter and none of its fields is a number (so "nan 1 2" is data, and an error);
-// for this test "nan", "inf" and "1e999" count as numbers, so a first line of NaNs is an
-// error, not a header. A header is kept without its comment and surrounding spaces. Every
-// data line must have a number of fields listed in `allowed_columns` (e.g. {6}, or
-// {14, 32}; must not be empty), each a finite number; the first line that does not gives
-// false and *error naming that line, its text and what is wrong. A bad field is reported
-// before a wrong count: "field 3 'abc' is not a number", "field 2 is NaN or infinite",
-// "field 2 '1e999' is too large for a double", "expected 6 numbers, found 5", "expected
-// 14 or 32 numbers, found 5". A header-like line after the first data line is a data line
-// with a bad field. A leading UTF-8 byte order mark is ignored. `path` is used only in
-// messages. An empty table is not an error here. *table is only written on success, *error
-// only on failure; neither may be null.
+// Parses `content` as a numeric table. Blank and comment-only lines are skipped
+// (so is any line without fields, such as a lone "]"). The first non-blank line
+// is a header when it contains a letter and none of its fields is a number (so
+// "nan 1 2" is data, and an error); for this test "nan", "inf" and "1e999"
+// count as numbers, so a first line of NaNs is an error, not a header. A header
+// is kept without its comment and surrounding spaces. Every data line must have
+// a number of fields listed in `allowed_columns` (e.g. {6}, or {14, 32}; must
+// not be empty), each a finite number; the first line that does not gives false
+// and *error naming that line, its text and what is wrong. A bad field is
+// reported before a wrong count: "field 3 'abc' is not a number", "field 2 is
+// NaN or infinite", "field 2 '1e999' is too large for a double", "expected 6
+// numbers, found 5", "expected 14 or 32 numbers, found 5". A header-like line
+// after the first data line is a data line with a bad field. A leading UTF-8
+// byte order mark is ignored. `path` is used only in messages. An empty table
+// is not an error here. *table is only written on success, *error only on
+// failure; neither may be null.
 bool ParseNumericTable(std::string_view content,
                        const std::string& path,
                        const std::vector<int>& allowed_columns,

@@ -28,11 +28,13 @@ constexpr double kRotationTolerance = 1e-5;
 // `matrix` and `quaternion` + `translation` written by us agree to rounding; a
 // hand edit of one of them without the other shows as a much larger difference.
 constexpr double kConsistencyTolerance = 1e-6;
-// A covariance written by us is exactly symmetric; this allows for hand-rounded values.
+// A covariance written by us is exactly symmetric; this allows for hand-rounded
+// values.
 constexpr double kSymmetryTolerance = 1e-6;
 // |q|^2 - 1 of a quaternion normalized in double precision is a few ulps.
 constexpr double kUnitToRounding = 8.0 * std::numeric_limits<double>::epsilon();
-// `matrix` holds scale * R: a scale near the subnormal range would lose R's digits there.
+// `matrix` holds scale * R: a scale near the subnormal range would lose R's
+// digits there.
 constexpr double kMinScale = 1e-100;
 constexpr double kMaxScale = 1e100;
 
@@ -44,16 +46,19 @@ std::string FormatDouble(double value) {
   if (std::isnan(value)) return ".nan";
   if (std::isinf(value)) return value > 0 ? ".inf" : "-.inf";
   char buffer[64];
-  const std::to_chars_result result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  const std::to_chars_result result =
+      std::to_chars(buffer, buffer + sizeof(buffer), value);
   CHECK(result.ec == std::errc());
   std::string text(buffer, result.ptr);
   const size_t e = text.find('e');
-  if (e != std::string::npos && text.find('.') == std::string::npos) text.insert(e, ".0");
+  if (e != std::string::npos && text.find('.') == std::string::npos)
+    text.insert(e, ".0");
   return text;
 }
 
-// YAML text is Unicode. yaml-cpp reads invalid UTF-8 bytes through but its emitter replaces
-// them, so such a name or description would not survive a write/read round trip.
+// YAML text is Unicode. yaml-cpp reads invalid UTF-8 bytes through but its
+// emitter replaces them, so such a name or description would not survive a
+// write/read round trip.
 bool IsValidUtf8(std::string_view text) {
   size_t i = 0;
   while (i < text.size()) {
@@ -73,7 +78,8 @@ bool IsValidUtf8(std::string_view text) {
       length = 4;
       code_point = lead & 0x07;
     } else {
-      return false;  // a continuation byte, an overlong lead (C0, C1) or past U+10FFFF
+      return false;  // a continuation byte, an overlong lead (C0, C1) or past
+                     // U+10FFFF
     }
     if (i + length > text.size()) return false;
     for (int k = 1; k < length; ++k) {
@@ -113,11 +119,14 @@ void EmitMatrix(const Matrix& matrix, YAML::Emitter* out) {
 // names the file, the line when known, and the key.
 class RecordReader {
  public:
-  RecordReader(const std::string& path, std::string* error) : path_(path), error_(error) {}
+  RecordReader(const std::string& path, std::string* error)
+      : path_(path), error_(error) {}
 
-  bool ReadDocument(const YAML::Node& root, std::vector<TransformRecord>* records) {
+  bool ReadDocument(const YAML::Node& root,
+                    std::vector<TransformRecord>* records) {
     if (!root.IsDefined() || root.IsNull()) {
-      return FailFile("empty document; expected 'schema_version: 1' and transform records");
+      return FailFile(
+          "empty document; expected 'schema_version: 1' and transform records");
     }
     if (!root.IsMap()) {
       return Fail(root, "", "the document must be a map of transform records");
@@ -125,21 +134,24 @@ class RecordReader {
     std::vector<TransformRecord> parsed;
     std::set<std::string> names;
     for (YAML::const_iterator it = root.begin(); it != root.end(); ++it) {
-      // Copies: yaml-cpp's iterator hands out a proxy, so references into `it->` dangle.
+      // Copies: yaml-cpp's iterator hands out a proxy, so references into
+      // `it->` dangle.
       const YAML::Node key = it->first;
       const YAML::Node value = it->second;
       if (!key.IsScalar() || key.Scalar().empty()) {
         return Fail(key, "", "every top-level key must be a non-empty name");
       }
       const std::string& name = key.Scalar();
-      if (!IsValidUtf8(name)) return Fail(key, "", "a top-level key is not UTF-8 text");
+      if (!IsValidUtf8(name))
+        return Fail(key, "", "a top-level key is not UTF-8 text");
       if (!names.insert(name).second) return Fail(key, name, "appears twice");
       if (name == kSchemaVersionKey) {
-        if (!value.IsScalar() || value.Scalar() != std::to_string(kSchemaVersion)) {
-          return Fail(
-              value,
-              name,
-              "is not supported (this reader knows " + std::to_string(kSchemaVersion) + ")");
+        if (!value.IsScalar() ||
+            value.Scalar() != std::to_string(kSchemaVersion)) {
+          return Fail(value,
+                      name,
+                      "is not supported (this reader knows " +
+                          std::to_string(kSchemaVersion) + ")");
         }
         continue;
       }
@@ -152,13 +164,17 @@ class RecordReader {
   }
 
  private:
-  bool ReadRecord(const std::string& name, const YAML::Node& node, TransformRecord* record) {
-    if (!node.IsMap()) return Fail(node, name, "must be a map (description, matrix, ...)");
+  bool ReadRecord(const std::string& name,
+                  const YAML::Node& node,
+                  TransformRecord* record) {
+    if (!node.IsMap())
+      return Fail(node, name, "must be a map (description, matrix, ...)");
     record->name = name;
 
     const YAML::Node description = node["description"];
     if (description.IsDefined() && !description.IsNull()) {
-      if (!description.IsScalar()) return Fail(description, name + ".description", "must be text");
+      if (!description.IsScalar())
+        return Fail(description, name + ".description", "must be text");
       if (!IsValidUtf8(description.Scalar())) {
         return Fail(description, name + ".description", "is not UTF-8 text");
       }
@@ -175,9 +191,11 @@ class RecordReader {
     const YAML::Node scale_variance = node["scale_variance"];
     if (scale_variance.IsDefined()) {
       double variance = 0.0;
-      if (!ReadNumber(scale_variance, name + ".scale_variance", &variance)) return false;
+      if (!ReadNumber(scale_variance, name + ".scale_variance", &variance))
+        return false;
       if (variance < 0.0) {
-        return Fail(scale_variance, name + ".scale_variance", "must not be negative");
+        return Fail(
+            scale_variance, name + ".scale_variance", "must not be negative");
       }
       record->scale_variance = variance;
     }
@@ -194,7 +212,9 @@ class RecordReader {
                   "is missing (quaternion and translation go together)");
     }
     if (!has_matrix && !has_quaternion) {
-      return Fail(node, name + ".matrix", "is missing (nor are quaternion and translation given)");
+      return Fail(node,
+                  name + ".matrix",
+                  "is missing (nor are quaternion and translation given)");
     }
 
     Rigid3 from_matrix;
@@ -218,22 +238,28 @@ class RecordReader {
         return false;
       }
       if (std::abs(xyzw.norm() - 1.0) > kRotationTolerance) {
-        return Fail(
-            quaternion_node, name + ".quaternion", "is not a unit quaternion [qx, qy, qz, qw]");
+        return Fail(quaternion_node,
+                    name + ".quaternion",
+                    "is not a unit quaternion [qx, qy, qz, qw]");
       }
       const Eigen::Quaterniond rotation(xyzw[3], xyzw[0], xyzw[1], xyzw[2]);
       record->transform = Rigid3(rotation, translation);
-      // Normalizing is not idempotent in floating point; a quaternion that is already unit
-      // to rounding (all that we write) is kept as written, so a round trip is exact.
+      // Normalizing is not idempotent in floating point; a quaternion that is
+      // already unit to rounding (all that we write) is kept as written, so a
+      // round trip is exact.
       if (std::abs(xyzw.squaredNorm() - 1.0) <= kUnitToRounding) {
         record->transform.rotation = rotation;
       }
       if (has_matrix) {
-        const double angle = RotationAngleBetween(record->transform.rotation, from_matrix.rotation);
-        const double offset = (record->transform.translation - from_matrix.translation).norm();
+        const double angle = RotationAngleBetween(record->transform.rotation,
+                                                  from_matrix.rotation);
+        const double offset =
+            (record->transform.translation - from_matrix.translation).norm();
         if (angle > kConsistencyTolerance ||
             offset > kConsistencyTolerance * (1.0 + translation.norm())) {
-          return Fail(matrix_node, name + ".matrix", "disagrees with quaternion and translation");
+          return Fail(matrix_node,
+                      name + ".matrix",
+                      "disagrees with quaternion and translation");
         }
       }
     }
@@ -241,14 +267,16 @@ class RecordReader {
     const YAML::Node covariance_node = node["covariance"];
     if (covariance_node.IsDefined()) {
       Eigen::Matrix<double, 6, 6> covariance;
-      if (!ReadMatrix(covariance_node, name + ".covariance", &covariance)) return false;
+      if (!ReadMatrix(covariance_node, name + ".covariance", &covariance))
+        return false;
       const double largest = covariance.cwiseAbs().maxCoeff();
       if ((covariance - covariance.transpose()).cwiseAbs().maxCoeff() >
           kSymmetryTolerance * largest) {
         return Fail(covariance_node, name + ".covariance", "is not symmetric");
       }
       if ((covariance.diagonal().array() < 0.0).any()) {
-        return Fail(covariance_node, name + ".covariance", "has a negative variance");
+        return Fail(
+            covariance_node, name + ".covariance", "has a negative variance");
       }
       record->covariance = covariance;
     }
@@ -257,7 +285,9 @@ class RecordReader {
     return true;
   }
 
-  bool ReadNumber(const YAML::Node& node, const std::string& key, double* value) {
+  bool ReadNumber(const YAML::Node& node,
+                  const std::string& key,
+                  double* value) {
     if (!node.IsScalar()) return Fail(node, key, "must be a number");
     if (!ParseFiniteDouble(node.Scalar(), value)) {
       return Fail(node, key, "'" + node.Scalar() + "' is not a finite number");
@@ -269,12 +299,15 @@ class RecordReader {
   bool ReadVector(const YAML::Node& node,
                   const std::string& key,
                   Eigen::Matrix<double, kSize, 1>* vector) {
-    const std::string expected = "must be a list of " + std::to_string(kSize) + " numbers";
+    const std::string expected =
+        "must be a list of " + std::to_string(kSize) + " numbers";
     if (!node.IsSequence() || static_cast<int>(node.size()) != kSize) {
       return Fail(node, key, expected);
     }
     for (int i = 0; i < kSize; ++i) {
-      if (!ReadNumber(node[i], key + "[" + std::to_string(i) + "]", &(*vector)[i])) return false;
+      if (!ReadNumber(
+              node[i], key + "[" + std::to_string(i) + "]", &(*vector)[i]))
+        return false;
     }
     return true;
   }
@@ -283,8 +316,9 @@ class RecordReader {
   bool ReadMatrix(const YAML::Node& node,
                   const std::string& key,
                   Eigen::Matrix<double, kRows, kCols>* matrix) {
-    const std::string expected =
-        "must be " + std::to_string(kRows) + " lists of " + std::to_string(kCols) + " numbers";
+    const std::string expected = "must be " + std::to_string(kRows) +
+                                 " lists of " + std::to_string(kCols) +
+                                 " numbers";
     if (!node.IsSequence() || static_cast<int>(node.size()) != kRows) {
       return Fail(node, key, expected);
     }
@@ -295,7 +329,9 @@ class RecordReader {
         return Fail(row, row_key, expected);
       }
       for (int c = 0; c < kCols; ++c) {
-        if (!ReadNumber(row[c], row_key + "[" + std::to_string(c) + "]", &(*matrix)(r, c))) {
+        if (!ReadNumber(row[c],
+                        row_key + "[" + std::to_string(c) + "]",
+                        &(*matrix)(r, c))) {
           return false;
         }
       }
@@ -304,7 +340,9 @@ class RecordReader {
   }
 
   // "<path>:<line>: '<key>' <what>"; the line when the node came from the text.
-  bool Fail(const YAML::Node& node, const std::string& key, const std::string& what) {
+  bool Fail(const YAML::Node& node,
+            const std::string& key,
+            const std::string& what) {
     std::string where = path_;
     if (node.IsDefined() && node.Mark().line >= 0) {
       where += ":" + std::to_string(node.Mark().line + 1);
@@ -324,7 +362,8 @@ class RecordReader {
 
 }  // namespace
 
-std::string TransformRecordsToYaml(const std::vector<TransformRecord>& records) {
+std::string TransformRecordsToYaml(
+    const std::vector<TransformRecord>& records) {
   YAML::Emitter out;
   out << YAML::BeginMap;
   out << YAML::Key << kSchemaVersionKey << YAML::Value << kSchemaVersion;
@@ -332,14 +371,16 @@ std::string TransformRecordsToYaml(const std::vector<TransformRecord>& records) 
   for (const TransformRecord& record : records) {
     CHECK(!record.name.empty()) << "a transform record needs a name";
     CHECK_NE(record.name, kSchemaVersionKey) << "reserved key";
-    CHECK(names.insert(record.name).second) << "two records named " << record.name;
+    CHECK(names.insert(record.name).second)
+        << "two records named " << record.name;
 
     Eigen::Matrix4d matrix = record.transform.ToMatrix4();
     matrix.topLeftCorner<3, 3>() *= record.scale;
     const Eigen::Quaterniond& q = record.transform.rotation;
 
     out << YAML::Key << record.name << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "description" << YAML::Value << YAML::DoubleQuoted << record.description;
+    out << YAML::Key << "description" << YAML::Value << YAML::DoubleQuoted
+        << record.description;
     out << YAML::Key << "matrix" << YAML::Value;
     EmitMatrix(matrix, &out);
     out << YAML::Key << "quaternion" << YAML::Value;
@@ -350,16 +391,22 @@ std::string TransformRecordsToYaml(const std::vector<TransformRecord>& records) 
       out << YAML::Key << "scale" << YAML::Value << FormatDouble(record.scale);
     }
     if (record.scale_variance.has_value()) {
-      out << YAML::Key << "scale_variance" << YAML::Value << FormatDouble(*record.scale_variance);
+      out << YAML::Key << "scale_variance" << YAML::Value
+          << FormatDouble(*record.scale_variance);
     }
     if (record.covariance.has_value()) {
-      const Eigen::Matrix<double, 6, 1> variances = record.covariance->diagonal();
+      const Eigen::Matrix<double, 6, 1> variances =
+          record.covariance->diagonal();
       out << YAML::Key << "covariance" << YAML::Value;
       EmitMatrix(*record.covariance, &out);
       out << YAML::Key << "sigma_rotation_deg" << YAML::Value;
-      EmitVector(Eigen::Vector3d(variances.head<3>().array().sqrt() * kRadToDeg), &out);
+      EmitVector(
+          Eigen::Vector3d(variances.head<3>().array().sqrt() * kRadToDeg),
+          &out);
       out << YAML::Key << "sigma_translation_mm" << YAML::Value;
-      EmitVector(Eigen::Vector3d(variances.tail<3>().array().sqrt() * kMetresToMm), &out);
+      EmitVector(
+          Eigen::Vector3d(variances.tail<3>().array().sqrt() * kMetresToMm),
+          &out);
     }
     out << YAML::EndMap;
   }
@@ -378,9 +425,10 @@ bool TransformRecordsFromYaml(const std::string& yaml_text,
     const YAML::Node root = YAML::Load(yaml_text);
     return RecordReader(path, error).ReadDocument(root, records);
   } catch (const YAML::ParserException& e) {
-    const std::string where = e.mark.is_null() ? path
-                                               : path + ":" + std::to_string(e.mark.line + 1) +
-                                                     ":" + std::to_string(e.mark.column + 1);
+    const std::string where =
+        e.mark.is_null() ? path
+                         : path + ":" + std::to_string(e.mark.line + 1) + ":" +
+                               std::to_string(e.mark.column + 1);
     *error = where + ": malformed YAML: " + e.msg;
   } catch (const YAML::Exception& e) {
     *error = path + ": cannot read the YAML: " + e.what();

@@ -1,23 +1,25 @@
 #include "core/optim/covariance.h"
 
-#include <memory>
-
 #include <ceres/covariance.h>
 #include <ceres/loss_function.h>
 #include <glog/logging.h>
 
+#include <memory>
+
 namespace calib {
 namespace {
 
-// Below this many residuals a dense SVD of the Jacobian is cheap and the most robust
-// rank test; above it, sparse QR keeps memory linear in the number of residuals.
+// Below this many residuals a dense SVD of the Jacobian is cheap and the most
+// robust rank test; above it, sparse QR keeps memory linear in the number of
+// residuals.
 constexpr int kDenseSvdMaxResiduals = 20000;
 
 }  // namespace
 
-CovarianceResult ComputeTangentCovariance(ceres::Problem* problem,
-                                          const std::vector<const double*>& blocks,
-                                          double scale) {
+CovarianceResult ComputeTangentCovariance(
+    ceres::Problem* problem,
+    const std::vector<const double*>& blocks,
+    double scale) {
   CHECK(problem != nullptr);
   CovarianceResult result;
   if (blocks.empty()) {
@@ -29,16 +31,19 @@ CovarianceResult ComputeTangentCovariance(ceres::Problem* problem,
                                ? ceres::DENSE_SVD
                                : ceres::SPARSE_QR;
   options.min_reciprocal_condition_number = 1e-14;
-  options.null_space_rank = 0;  // rank deficiency is reported, not pseudo-inverted
+  options.null_space_rank =
+      0;  // rank deficiency is reported, not pseudo-inverted
   ceres::Covariance covariance(options);
 
   std::vector<std::pair<const double*, const double*>> pairs;
   for (size_t i = 0; i < blocks.size(); ++i) {
-    for (size_t j = i; j < blocks.size(); ++j) pairs.emplace_back(blocks[i], blocks[j]);
+    for (size_t j = i; j < blocks.size(); ++j)
+      pairs.emplace_back(blocks[i], blocks[j]);
   }
   if (!covariance.Compute(pairs, problem)) {
     result.message =
-        "the Jacobian is rank deficient (some direction of the parameters is not observed by "
+        "the Jacobian is rank deficient (some direction of the parameters is "
+        "not observed by "
         "the data), or the covariance computation failed";
     return result;
   }
@@ -48,13 +53,15 @@ CovarianceResult ComputeTangentCovariance(ceres::Problem* problem,
     size += problem->ParameterBlockTangentSize(block);
   }
   result.tangent.resize(size, size);
-  if (!covariance.GetCovarianceMatrixInTangentSpace(blocks, result.tangent.data())) {
+  if (!covariance.GetCovarianceMatrixInTangentSpace(blocks,
+                                                    result.tangent.data())) {
     result.message = "GetCovarianceMatrixInTangentSpace() failed";
     result.tangent.resize(0, 0);
     result.offsets.clear();
     return result;
   }
-  // Ceres writes row-major; the matrix is symmetric, so the column-major read is the same.
+  // Ceres writes row-major; the matrix is symmetric, so the column-major read
+  // is the same.
   result.tangent *= scale;
   result.ok = true;
   return result;
@@ -68,15 +75,17 @@ std::optional<double> ResidualVariance(double loss_free_cost,
   return 2.0 * loss_free_cost / dof;
 }
 
-std::optional<double> RobustCovarianceScale(const std::vector<double>& squared_norms,
-                                            int block_dimension,
-                                            LossType loss,
-                                            double loss_scale,
-                                            int num_effective_parameters) {
+std::optional<double> RobustCovarianceScale(
+    const std::vector<double>& squared_norms,
+    int block_dimension,
+    LossType loss,
+    double loss_scale,
+    int num_effective_parameters) {
   CHECK_GT(block_dimension, 0);
   const double m = static_cast<double>(squared_norms.size()) * block_dimension;
   if (!(m > num_effective_parameters)) return std::nullopt;
-  std::unique_ptr<ceres::LossFunction> loss_function(CreateLoss(loss, loss_scale));
+  std::unique_ptr<ceres::LossFunction> loss_function(
+      CreateLoss(loss, loss_scale));
   double sum_weight = 0.0, sum_curvature = 0.0, sum_b = 0.0;
   for (const double s : squared_norms) {
     double rho[3] = {s, 1.0, 0.0};
@@ -92,14 +101,17 @@ std::optional<double> RobustCovarianceScale(const std::vector<double>& squared_n
   return b * a / (h * h);
 }
 
-Eigen::Matrix<double, 6, 6> PoseCovarianceFromTangent(const Eigen::Matrix<double, 6, 6>& tangent) {
-  Eigen::Matrix<double, 6, 6> jacobian = Eigen::Matrix<double, 6, 6>::Identity();
+Eigen::Matrix<double, 6, 6> PoseCovarianceFromTangent(
+    const Eigen::Matrix<double, 6, 6>& tangent) {
+  Eigen::Matrix<double, 6, 6> jacobian =
+      Eigen::Matrix<double, 6, 6>::Identity();
   jacobian.topLeftCorner<3, 3>() *= 2.0;  // rotation vector = 2 * delta_q
   return jacobian * tangent * jacobian.transpose();
 }
 
 Eigen::Matrix<double, 6, 6> InversePoseCovariance(
-    const Rigid3& a_from_b, const Eigen::Matrix<double, 6, 6>& a_from_b_covariance) {
+    const Rigid3& a_from_b,
+    const Eigen::Matrix<double, 6, 6>& a_from_b_covariance) {
   const Eigen::Matrix3d rt = a_from_b.rotation.toRotationMatrix().transpose();
   Eigen::Matrix<double, 6, 6> jacobian = Eigen::Matrix<double, 6, 6>::Zero();
   jacobian.topLeftCorner<3, 3>() = -rt;

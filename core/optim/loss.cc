@@ -1,11 +1,11 @@
 #include "core/optim/loss.h"
 
+#include <ceres/loss_function.h>
+#include <glog/logging.h>
+
 #include <array>
 #include <memory>
 #include <utility>
-
-#include <ceres/loss_function.h>
-#include <glog/logging.h>
 
 namespace calib {
 namespace {

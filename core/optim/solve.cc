@@ -6,11 +6,13 @@ namespace calib {
 
 bool SolveOptions::Check(std::string* error) const {
   if (max_iterations < 1) {
-    *error = "max_iterations must be at least 1, got " + std::to_string(max_iterations);
+    *error = "max_iterations must be at least 1, got " +
+             std::to_string(max_iterations);
     return false;
   }
   if (num_threads < 1) {
-    *error = "num_threads must be at least 1, got " + std::to_string(num_threads);
+    *error =
+        "num_threads must be at least 1, got " + std::to_string(num_threads);
     return false;
   }
   if (!(function_tolerance >= 0.0) || !(gradient_tolerance >= 0.0) ||
@@ -21,7 +23,9 @@ bool SolveOptions::Check(std::string* error) const {
   return true;
 }
 
-bool Solve(const SolveOptions& options, ceres::Problem* problem, ceres::Solver::Summary* summary) {
+bool Solve(const SolveOptions& options,
+           ceres::Problem* problem,
+           ceres::Solver::Summary* summary) {
   CHECK(problem != nullptr);
   CHECK(summary != nullptr);
   ceres::Solver::Options solver_options;
@@ -32,12 +36,14 @@ bool Solve(const SolveOptions& options, ceres::Problem* problem, ceres::Solver::
   solver_options.num_threads = options.num_threads;
   solver_options.linear_solver_type = options.linear_solver_type;
   solver_options.minimizer_progress_to_stdout = options.verbose;
-  solver_options.logging_type = options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  solver_options.logging_type =
+      options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
   ceres::Solve(solver_options, problem, summary);
   return summary->IsSolutionUsable();
 }
 
-double LossFreeCost(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks) {
+double LossFreeCost(ceres::Problem* problem,
+                    const std::vector<ceres::ResidualBlockId>& blocks) {
   CHECK(problem != nullptr);
   ceres::Problem::EvaluateOptions evaluate_options;
   evaluate_options.apply_loss_function = false;

@@ -1,19 +1,20 @@
 #pragma once
 
-#include <string>
-
 #include <ceres/problem.h>
 #include <ceres/solver.h>
 
+#include <string>
+
 namespace calib {
 
-// Solver settings shared by every refinement. Defaults suit the small and medium problems of
-// calib (a few to a few thousand parameters); each problem picks its linear solver.
+// Solver settings shared by every refinement. Defaults suit the small and
+// medium problems of calib (a few to a few thousand parameters); each problem
+// picks its linear solver.
 struct SolveOptions {
   // Levenberg-Marquardt iterations at most.
   int max_iterations = 100;
-  // Ceres' convergence tolerances (solver.h): relative cost change, max-norm of the
-  // projected gradient, relative step size.
+  // Ceres' convergence tolerances (solver.h): relative cost change, max-norm of
+  // the projected gradient, relative step size.
   double function_tolerance = 1e-12;
   double gradient_tolerance = 1e-12;
   double parameter_tolerance = 1e-12;
@@ -28,14 +29,16 @@ struct SolveOptions {
   bool Check(std::string* error) const;
 };
 
-// Runs Ceres on *problem with `options`, keeping the whole summary in *summary. Returns
-// summary->IsSolutionUsable(); a false return is a result (the summary says why), not an error.
+// Runs Ceres on *problem with `options`, keeping the whole summary in *summary.
+// Returns summary->IsSolutionUsable(); a false return is a result (the summary
+// says why), not an error.
 bool Solve(const SolveOptions& options,
            ceres::Problem* problem,
            ceres::Solver::Summary* summary);
 
-// The cost 1/2 sum |r_i|^2 of the listed residual blocks (all blocks when `blocks` is empty)
-// WITHOUT their robust losses: the quantity the residual-variance estimate needs.
+// The cost 1/2 sum |r_i|^2 of the listed residual blocks (all blocks when
+// `blocks` is empty) WITHOUT their robust losses: the quantity the
+// residual-variance estimate needs.
 double LossFreeCost(ceres::Problem* problem,
                     const std::vector<ceres::ResidualBlockId>& blocks = {});
 

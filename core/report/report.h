@@ -1,17 +1,17 @@
 #pragma once
 
+#include <Eigen/Core>
+
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include <Eigen/Core>
-
 namespace calib {
 
-// The report model every calibration fills and every writer (text, JSON, HTML) reads. It
-// knows no specific problem: a problem turns its Result into named values, matrices and
-// tables. Writers: core/report/report_writers.h.
+// The report model every calibration fills and every writer (text, JSON, HTML)
+// reads. It knows no specific problem: a problem turns its Result into named
+// values, matrices and tables. Writers: core/report/report_writers.h.
 
 // One scalar unknown (or derived figure), closed form next to refined.
 struct ReportValue {
@@ -19,16 +19,19 @@ struct ReportValue {
   std::string name;   // "rx", "tx", "fx", ...
   std::string unit;   // "deg", "mm", "px", "" (unitless)
   std::optional<double> closed_form;
-  std::optional<double> closed_form_sigma;  // 1-sigma of the closed form, when known
+  std::optional<double>
+      closed_form_sigma;  // 1-sigma of the closed form, when known
   std::optional<double> refined;
-  std::optional<double> refined_sigma;      // 1-sigma of the refined value, when known
-  std::optional<double> truth;              // ground truth, when the data is synthetic
+  std::optional<double>
+      refined_sigma;            // 1-sigma of the refined value, when known
+  std::optional<double> truth;  // ground truth, when the data is synthetic
 };
 
 // A matrix worth printing: a transform, a covariance.
 struct ReportMatrix {
-  std::string name;         // "robot_from_camera (refined)", "covariance (refined)"
-  std::string description;  // "p_in_robot = robot_from_camera * p_in_camera"; units of entries
+  std::string name;  // "robot_from_camera (refined)", "covariance (refined)"
+  std::string description;  // "p_in_robot = robot_from_camera * p_in_camera";
+                            // units of entries
   Eigen::MatrixXd value;
 };
 
@@ -40,23 +43,28 @@ struct ReportMetric {
   std::string description;  // one line saying what it is
 };
 
-// Per-observation residuals: one row per observation, labelled by where it came from.
+// Per-observation residuals: one row per observation, labelled by where it came
+// from.
 struct ReportTable {
-  std::string name;                   // "pairs" (a JSON key: snake_case)
-  std::string caption;                // one line for humans
-  std::string label_column;           // header of the label column: "line", "image:corner"
-  std::vector<std::string> columns;   // numeric column headers: "error_mm", "weight", ...
-  std::vector<std::string> labels;    // one per row: "12", "left02.jpg:17"
+  std::string name;     // "pairs" (a JSON key: snake_case)
+  std::string caption;  // one line for humans
+  std::string
+      label_column;  // header of the label column: "line", "image:corner"
+  std::vector<std::string>
+      columns;  // numeric column headers: "error_mm", "weight", ...
+  std::vector<std::string> labels;  // one per row: "12", "left02.jpg:17"
   std::vector<std::vector<double>> values;  // rows x columns
-  std::vector<bool> flagged;          // one per row: true for an outlier
+  std::vector<bool> flagged;                // one per row: true for an outlier
 };
 
-// An observation that looks wrong, located so the user can find it in the input.
+// An observation that looks wrong, located so the user can find it in the
+// input.
 struct ReportOutlier {
   std::string where;   // "data/calibration.txt:17"
   double value = 0.0;  // the figure that flagged it (e.g. error in mm)
   std::string unit;
-  std::string reason;  // "error 52.1 mm > 3.1 mm (3-sigma rule); robust weight 0.002"
+  std::string
+      reason;  // "error 52.1 mm > 3.1 mm (3-sigma rule); robust weight 0.002"
 };
 
 // One solver run (Ceres summary digest).
@@ -66,14 +74,15 @@ struct ReportSolverRun {
   int iterations = 0;
   double initial_cost = 0.0;
   double final_cost = 0.0;
-  std::string termination;   // "CONVERGENCE", "NO_CONVERGENCE", ...
+  std::string termination;  // "CONVERGENCE", "NO_CONVERGENCE", ...
   bool usable = false;
   double time_s = 0.0;
 };
 
-// A picture written next to the report (PNG), referenced by a path relative to the report.
+// A picture written next to the report (PNG), referenced by a path relative to
+// the report.
 struct ReportImage {
-  std::string path;     // "residuals.png"
+  std::string path;  // "residuals.png"
   std::string caption;
 };
 
@@ -82,7 +91,8 @@ struct Report {
 
   std::string title;         // "calib_handeye --mode=points"
   std::string command_line;  // how it was run, to re-solve
-  // Inputs and options used, in order: ("input", "data/calibration.txt"), ("loss", "cauchy").
+  // Inputs and options used, in order: ("input", "data/calibration.txt"),
+  // ("loss", "cauchy").
   std::vector<std::pair<std::string, std::string>> inputs;
   // Prose lines shown first: what the result means ("p_in_robot = ...").
   std::vector<std::string> notes;

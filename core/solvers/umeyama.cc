@@ -1,24 +1,26 @@
 #include "core/solvers/umeyama.h"
 
-#include <cmath>
-#include <limits>
-
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <glog/logging.h>
 
+#include <cmath>
+#include <limits>
+
 namespace calib {
 namespace {
 
-// Spread (RMS distance to the centroid) below which a point set is one point (m).
+// Spread (RMS distance to the centroid) below which a point set is one point
+// (m).
 constexpr double kCoincidentSpreadM = 1e-9;
-// Ratio of the second to the first singular value of the centred points below which a point
-// set is a line: then a rotation about that line is not fixed by the data.
+// Ratio of the second to the first singular value of the centred points below
+// which a point set is a line: then a rotation about that line is not fixed by
+// the data.
 constexpr double kCollinearRatio = 1e-6;
 
-// Sums of a point-pair set about fixed reference points (centred near the centroids so that
-// downdating stays exact to rounding): count, first moments, cross moment, second moment of
-// the source.
+// Sums of a point-pair set about fixed reference points (centred near the
+// centroids so that downdating stays exact to rounding): count, first moments,
+// cross moment, second moment of the source.
 struct PairMoments {
   double n = 0.0;
   Eigen::Vector3d sum_s = Eigen::Vector3d::Zero();
@@ -35,9 +37,9 @@ struct PairMoments {
   }
 };
 
-// Umeyama's closed form from moments about the references ref_s, ref_t; points in the
-// moments are relative to them. Returns false when the cross-covariance is too weak to fix
-// a rotation (rank < 2).
+// Umeyama's closed form from moments about the references ref_s, ref_t; points
+// in the moments are relative to them. Returns false when the cross-covariance
+// is too weak to fix a rotation (rank < 2).
 bool SolveFromMoments(const PairMoments& m,
                       const Eigen::Vector3d& ref_s,
                       const Eigen::Vector3d& ref_t,
@@ -49,24 +51,28 @@ bool SolveFromMoments(const PairMoments& m,
   const Eigen::Vector3d mean_t = m.sum_t / m.n;
   // Umeyama (38): Sigma = 1/n sum (t - mu_t)(s - mu_s)^T.
   const Eigen::Matrix3d sigma = m.sum_ts / m.n - mean_t * mean_s.transpose();
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(sigma, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(
+      sigma, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::Vector3d d = svd.singularValues();
   if (!(d(1) > kCollinearRatio * d(0))) return false;
-  // Umeyama (39)-(40): S = diag(1, 1, -1) when det(U) det(V) < 0, which turns a reflection
-  // (coplanar points, or noise) into the nearest rotation.
+  // Umeyama (39)-(40): S = diag(1, 1, -1) when det(U) det(V) < 0, which turns a
+  // reflection (coplanar points, or noise) into the nearest rotation.
   Eigen::Vector3d s_diag(1.0, 1.0, 1.0);
-  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0.0) s_diag(2) = -1.0;
+  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0.0)
+    s_diag(2) = -1.0;
   const Eigen::Matrix3d rotation =
       svd.matrixU() * s_diag.asDiagonal() * svd.matrixV().transpose();
   double c = 1.0;
   if (with_scale) {
-    // Umeyama (36), (42): sigma_s^2 = 1/n sum |s - mu_s|^2, c = tr(D S) / sigma_s^2.
+    // Umeyama (36), (42): sigma_s^2 = 1/n sum |s - mu_s|^2, c = tr(D S) /
+    // sigma_s^2.
     const double variance_s = m.sum_ss / m.n - mean_s.squaredNorm();
     if (!(variance_s > 0.0)) return false;
     c = d.dot(s_diag) / variance_s;
   }
   // Back to absolute coordinates: t = (ref_t + mu_t) - c R (ref_s + mu_s).
-  const Eigen::Vector3d translation = (ref_t + mean_t) - c * (rotation * (ref_s + mean_s));
+  const Eigen::Vector3d translation =
+      (ref_t + mean_t) - c * (rotation * (ref_s + mean_s));
   *target_from_source = Rigid3(Eigen::Quaterniond(rotation), translation);
   if (scale != nullptr) *scale = c;
   return true;
@@ -75,7 +81,9 @@ bool SolveFromMoments(const PairMoments& m,
 Eigen::Vector3d Centroid(const std::vector<Eigen::Vector3d>& points) {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (const Eigen::Vector3d& p : points) sum += p;
-  return points.empty() ? sum : Eigen::Vector3d(sum / static_cast<double>(points.size()));
+  return points.empty()
+             ? sum
+             : Eigen::Vector3d(sum / static_cast<double>(points.size()));
 }
 
 }  // namespace
@@ -88,7 +96,8 @@ bool CheckPointSet(const std::vector<Eigen::Vector3d>& points,
     return false;
   };
   if (points.size() < 3) {
-    return fail("needs at least 3 point pairs, got " + std::to_string(points.size()));
+    return fail("needs at least 3 point pairs, got " +
+                std::to_string(points.size()));
   }
   const Eigen::Vector3d centroid = Centroid(points);
   Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
@@ -97,48 +106,58 @@ bool CheckPointSet(const std::vector<Eigen::Vector3d>& points,
     scatter.noalias() += d * d.transpose();
   }
   const Eigen::Vector3d eigenvalues =
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter, Eigen::EigenvaluesOnly)
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter,
+                                                     Eigen::EigenvaluesOnly)
           .eigenvalues();  // ascending
-  const double spread = std::sqrt(std::max(0.0, eigenvalues.sum()) / points.size());
+  const double spread =
+      std::sqrt(std::max(0.0, eigenvalues.sum()) / points.size());
   if (!(spread > kCoincidentSpreadM)) {
-    return fail("all " + name + " points coincide (spread " + std::to_string(spread) +
+    return fail("all " + name + " points coincide (spread " +
+                std::to_string(spread) +
                 " m): a rotation needs points at 3 or more places");
   }
-  // Singular values of the centred points are the square roots of the scatter eigenvalues.
+  // Singular values of the centred points are the square roots of the scatter
+  // eigenvalues.
   const double first = std::sqrt(std::max(0.0, eigenvalues(2)));
   const double second = std::sqrt(std::max(0.0, eigenvalues(1)));
   if (!(second > kCollinearRatio * first)) {
     return fail("the " + name +
-                " points are collinear: a rotation about their line is not determined; add "
+                " points are collinear: a rotation about their line is not "
+                "determined; add "
                 "points off that line");
   }
   return true;
 }
 
-std::optional<Rigid3> SeedTargetFromSource(const std::vector<Eigen::Vector3d>& source,
-                                           const std::vector<Eigen::Vector3d>& target,
-                                           bool with_scale,
-                                           double* scale,
-                                           std::string* why) {
+std::optional<Rigid3> SeedTargetFromSource(
+    const std::vector<Eigen::Vector3d>& source,
+    const std::vector<Eigen::Vector3d>& target,
+    bool with_scale,
+    double* scale,
+    std::string* why) {
   CHECK_EQ(source.size(), target.size());
   CHECK(with_scale == false || scale != nullptr);
   std::string reason;
-  if (!CheckPointSet(source, "source", &reason) || !CheckPointSet(target, "target", &reason)) {
+  if (!CheckPointSet(source, "source", &reason) ||
+      !CheckPointSet(target, "target", &reason)) {
     VLOG(1) << "closed form: " << reason;
     if (why != nullptr) *why = reason;
     return std::nullopt;
   }
-  // Two passes: centroids first, then moments about them, so that points far from the
-  // origin lose no precision in the cross-covariance.
+  // Two passes: centroids first, then moments about them, so that points far
+  // from the origin lose no precision in the cross-covariance.
   const Eigen::Vector3d ref_s = Centroid(source);
   const Eigen::Vector3d ref_t = Centroid(target);
   PairMoments moments;
-  for (size_t i = 0; i < source.size(); ++i) moments.Add(source[i] - ref_s, target[i] - ref_t, 1);
+  for (size_t i = 0; i < source.size(); ++i)
+    moments.Add(source[i] - ref_s, target[i] - ref_t, 1);
   Rigid3 result;
   double c = 1.0;
   if (!SolveFromMoments(moments, ref_s, ref_t, with_scale, &result, &c)) {
-    reason = "the cross-covariance of the two point sets has rank < 2: the sets do not "
-             "correspond (or the scale is degenerate)";
+    reason =
+        "the cross-covariance of the two point sets has rank < 2: the sets do "
+        "not "
+        "correspond (or the scale is degenerate)";
     VLOG(1) << "closed form: " << reason;
     if (why != nullptr) *why = reason;
     return std::nullopt;
@@ -147,16 +166,18 @@ std::optional<Rigid3> SeedTargetFromSource(const std::vector<Eigen::Vector3d>& s
   return result;
 }
 
-std::vector<double> LeaveOneOutErrors(const std::vector<Eigen::Vector3d>& source,
-                                      const std::vector<Eigen::Vector3d>& target,
-                                      const std::vector<bool>& in_subset,
-                                      bool with_scale) {
+std::vector<double> LeaveOneOutErrors(
+    const std::vector<Eigen::Vector3d>& source,
+    const std::vector<Eigen::Vector3d>& target,
+    const std::vector<bool>& in_subset,
+    bool with_scale) {
   CHECK_EQ(source.size(), target.size());
   CHECK_EQ(source.size(), in_subset.size());
   const size_t n = source.size();
   std::vector<double> errors(n, std::numeric_limits<double>::quiet_NaN());
   // References: centroids of the subset.
-  Eigen::Vector3d ref_s = Eigen::Vector3d::Zero(), ref_t = Eigen::Vector3d::Zero();
+  Eigen::Vector3d ref_s = Eigen::Vector3d::Zero(),
+                  ref_t = Eigen::Vector3d::Zero();
   double count = 0.0;
   for (size_t i = 0; i < n; ++i) {
     if (!in_subset[i]) continue;
@@ -173,7 +194,8 @@ std::vector<double> LeaveOneOutErrors(const std::vector<Eigen::Vector3d>& source
   }
   Rigid3 full;
   double full_scale = 1.0;
-  const bool full_ok = SolveFromMoments(all, ref_s, ref_t, with_scale, &full, &full_scale);
+  const bool full_ok =
+      SolveFromMoments(all, ref_s, ref_t, with_scale, &full, &full_scale);
   for (size_t i = 0; i < n; ++i) {
     Rigid3 fit;
     double c = 1.0;
@@ -188,7 +210,8 @@ std::vector<double> LeaveOneOutErrors(const std::vector<Eigen::Vector3d>& source
       c = full_scale;
     }
     if (!ok) continue;
-    const Eigen::Vector3d predicted = c * (fit.rotation * source[i]) + fit.translation;
+    const Eigen::Vector3d predicted =
+        c * (fit.rotation * source[i]) + fit.translation;
     errors[i] = (predicted - target[i]).norm();
   }
   return errors;

@@ -1,10 +1,10 @@
 #include "core/synthetic/point_pairs.h"
 
+#include <glog/logging.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-
-#include <glog/logging.h>
 
 namespace calib {
 namespace {
@@ -21,10 +21,10 @@ Eigen::Vector3d UniformDirection(std::mt19937_64* rng) {
 }  // namespace
 
 Rigid3 DefaultRobotFromCamera() {
-  // The lab's example result, printed with 8 decimals; its rotation block is projected onto
-  // SO(3) so that the ground truth is an exact rotation.
+  // The lab's example result, printed with 8 decimals; its rotation block is
+  // projected onto SO(3) so that the ground truth is an exact rotation.
   Eigen::Matrix3d r;
-  r << 0.00609639, 0.00918406, 0.99993924,  //
+  r << 0.00609639, 0.00918406, 0.99993924,   //
       -0.04944292, 0.99873755, -0.00887158,  //
       -0.99875835, -0.04938583, 0.00654278;
   return Rigid3(Eigen::Quaterniond(NearestRotation(r)),
@@ -61,15 +61,17 @@ void SynthesizePointPairNoise(const PointPairNoiseOptions& options,
   const int n = pairs->size();
   std::normal_distribution<double> noise(0.0, options.noise_sigma_m);
   if (options.noise_sigma_m > 0.0) {
-    for (Eigen::Vector3d& p : pairs->source) p += Eigen::Vector3d(noise(*rng), noise(*rng), noise(*rng));
+    for (Eigen::Vector3d& p : pairs->source)
+      p += Eigen::Vector3d(noise(*rng), noise(*rng), noise(*rng));
   }
   std::vector<bool> outlier(n, false);
-  const int num_outliers =
-      std::clamp(static_cast<int>(std::lround(options.outlier_fraction * n)), 0, n);
+  const int num_outliers = std::clamp(
+      static_cast<int>(std::lround(options.outlier_fraction * n)), 0, n);
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::shuffle(order.begin(), order.end(), *rng);
-  std::uniform_real_distribution<double> length(options.outlier_min_m, options.outlier_max_m);
+  std::uniform_real_distribution<double> length(options.outlier_min_m,
+                                                options.outlier_max_m);
   for (int k = 0; k < num_outliers; ++k) {
     const int i = order[k];
     outlier[i] = true;

@@ -1,27 +1,35 @@
 #pragma once
 
+#include "core/parameter_blocks.h"
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <ceres/autodiff_cost_function.h>
 
-#include "core/parameter_blocks.h"
-
 namespace calib::registration {
 
-// The whitened 3-D distance of one point pair under a similarity target_from_source:
-//   r = (s * R * p_in_source + t - p_in_target) / sigma      (3 residuals, in sigmas)
-// Parameter blocks: the pose target_from_source (core/parameter_blocks.h, 7) and the scale s
-// (1; held constant at 1 for a rigid transform).
+// The whitened 3-D distance of one point pair under a similarity
+// target_from_source:
+//   r = (s * R * p_in_source + t - p_in_target) / sigma      (3 residuals, in
+//   sigmas)
+// Parameter blocks: the pose target_from_source (core/parameter_blocks.h, 7)
+// and the scale s (1; held constant at 1 for a rigid transform).
 struct PointDistanceResidual {
   PointDistanceResidual(const Eigen::Vector3d& p_in_source,
                         const Eigen::Vector3d& p_in_target,
                         double sigma_m)
-      : p_in_source_(p_in_source), p_in_target_(p_in_target), inv_sigma_(1.0 / sigma_m) {}
+      : p_in_source_(p_in_source),
+        p_in_target_(p_in_target),
+        inv_sigma_(1.0 / sigma_m) {}
 
   template <typename T>
-  bool operator()(const T* const target_from_source, const T* const scale, T* residuals) const {
-    const Eigen::Map<const Eigen::Quaternion<T>> rotation(target_from_source + kPoseQx);
-    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> translation(target_from_source + kPoseTx);
+  bool operator()(const T* const target_from_source,
+                  const T* const scale,
+                  T* residuals) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> rotation(target_from_source +
+                                                          kPoseQx);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> translation(
+        target_from_source + kPoseTx);
     Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residuals);
     r = (scale[0] * (rotation * p_in_source_.cast<T>()) + translation -
          p_in_target_.cast<T>()) *
@@ -33,8 +41,9 @@ struct PointDistanceResidual {
   static ceres::CostFunction* Create(const Eigen::Vector3d& p_in_source,
                                      const Eigen::Vector3d& p_in_target,
                                      double sigma_m) {
-    return new ceres::AutoDiffCostFunction<PointDistanceResidual, 3, kPoseBlockSize, 1>(
-        new PointDistanceResidual(p_in_source, p_in_target, sigma_m));
+    return new ceres::
+        AutoDiffCostFunction<PointDistanceResidual, 3, kPoseBlockSize, 1>(
+            new PointDistanceResidual(p_in_source, p_in_target, sigma_m));
   }
 
  private:

@@ -1,38 +1,42 @@
 #include "problems/registration/registration.h"
 
-#include <algorithm>
-#include <cmath>
-#include <limits>
-#include <memory>
-
-#include <ceres/problem.h>
-#include <glog/logging.h>
-
 #include "core/optim/covariance.h"
 #include "core/parameter_blocks.h"
 #include "core/solvers/umeyama.h"
 #include "problems/registration/cost_functions.h"
 
+#include <ceres/problem.h>
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+
 namespace calib::registration {
 namespace {
 
-// Median of chi^2 with 3 degrees of freedom: median(|r|^2) = kChi2Median3 sigma^2 for
-// isotropic Gaussian 3-D residuals, so sigma = sqrt(median / kChi2Median3) is an estimate
-// that ignores up to half of the pairs being outliers.
+// Median of chi^2 with 3 degrees of freedom: median(|r|^2) = kChi2Median3
+// sigma^2 for isotropic Gaussian 3-D residuals, so sigma = sqrt(median /
+// kChi2Median3) is an estimate that ignores up to half of the pairs being
+// outliers.
 constexpr double kChi2Median3 = 2.365973884;
-// Floor of the estimated sigma (m): noise-free data must still give finite whitened
-// residuals.
+// Floor of the estimated sigma (m): noise-free data must still give finite
+// whitened residuals.
 constexpr double kMinSigmaM = 1e-12;
-// Refinement stages: the first from the closed form's sigma estimate (inflated by outliers),
-// the second with the sigma re-estimated from the first's residuals.
+// Refinement stages: the first from the closed form's sigma estimate (inflated
+// by outliers), the second with the sigma re-estimated from the first's
+// residuals.
 constexpr int kNumStages = 2;
 
-std::vector<double> Errors(const PointPairs& pairs, const Rigid3& t_from_s, double scale) {
+std::vector<double> Errors(const PointPairs& pairs,
+                           const Rigid3& t_from_s,
+                           double scale) {
   std::vector<double> errors(pairs.size());
   for (int i = 0; i < pairs.size(); ++i) {
-    errors[i] =
-        (scale * (t_from_s.rotation * pairs.source[i]) + t_from_s.translation - pairs.target[i])
-            .norm();
+    errors[i] = (scale * (t_from_s.rotation * pairs.source[i]) +
+                 t_from_s.translation - pairs.target[i])
+                    .norm();
   }
   return errors;
 }
@@ -51,9 +55,9 @@ double RobustSigma(const std::vector<double>& errors) {
   return std::max(kMinSigmaM, std::sqrt(*middle / kChi2Median3));
 }
 
-// One least-squares problem over the pose (and scale) of target_from_source, every pair a
-// whitened residual block. Owns its parameter blocks, so the problem can be kept for the
-// covariance.
+// One least-squares problem over the pose (and scale) of target_from_source,
+// every pair a whitened residual block. Owns its parameter blocks, so the
+// problem can be kept for the covariance.
 struct PairProblem {
   std::array<double, kPoseBlockSize> pose;
   double scale = 1.0;
@@ -67,16 +71,17 @@ struct PairProblem {
               LossType loss,
               double loss_scale_sigmas)
       : pose(PoseBlockFromRigid3(initial)), scale(initial_scale) {
-    problem.AddParameterBlock(pose.data(), kPoseBlockSize, CreatePoseManifold());
+    problem.AddParameterBlock(
+        pose.data(), kPoseBlockSize, CreatePoseManifold());
     problem.AddParameterBlock(&scale, 1);
     // Without --with_scale the scale is not an unknown: the transform is rigid.
     if (!with_scale) problem.SetParameterBlockConstant(&scale);
     for (int i = 0; i < pairs.size(); ++i) {
-      problem.AddResidualBlock(
-          PointDistanceResidual::Create(pairs.source[i], pairs.target[i], sigma_m),
-          CreateLoss(loss, loss_scale_sigmas),
-          pose.data(),
-          &scale);
+      problem.AddResidualBlock(PointDistanceResidual::Create(
+                                   pairs.source[i], pairs.target[i], sigma_m),
+                               CreateLoss(loss, loss_scale_sigmas),
+                               pose.data(),
+                               &scale);
     }
   }
 
@@ -89,17 +94,22 @@ struct PairProblem {
   }
 };
 
-// The covariance of [rotation vector of a left correction (rad), translation (m), (scale)]
-// from a tangent covariance of [delta_q, delta_t, (scale)].
+// The covariance of [rotation vector of a left correction (rad), translation
+// (m), (scale)] from a tangent covariance of [delta_q, delta_t, (scale)].
 Eigen::MatrixXd UserCovariance(const Eigen::MatrixXd& tangent) {
-  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Identity(tangent.rows(), tangent.cols());
-  jacobian.topLeftCorner<3, 3>() *= 2.0;  // Ceres' quaternion tangent is half the rotation
+  Eigen::MatrixXd jacobian =
+      Eigen::MatrixXd::Identity(tangent.rows(), tangent.cols());
+  jacobian.topLeftCorner<3, 3>() *=
+      2.0;  // Ceres' quaternion tangent is half the rotation
   return jacobian * tangent * jacobian.transpose();
 }
 
-void FillCovariance(PairProblem* pp, bool with_scale, double factor, Estimate* estimate) {
-  const CovarianceResult covariance =
-      ComputeTangentCovariance(&pp->problem, pp->free_blocks(with_scale), factor);
+void FillCovariance(PairProblem* pp,
+                    bool with_scale,
+                    double factor,
+                    Estimate* estimate) {
+  const CovarianceResult covariance = ComputeTangentCovariance(
+      &pp->problem, pp->free_blocks(with_scale), factor);
   if (covariance.ok) {
     estimate->covariance = UserCovariance(covariance.tangent);
   } else {
@@ -125,8 +135,8 @@ Result Register(const PointPairs& pairs, const Options& options) {
 
   // 1. Closed form on all pairs.
   double seed_scale = 1.0;
-  const std::optional<Rigid3> seed =
-      SeedTargetFromSource(pairs.source, pairs.target, options.with_scale, &seed_scale, &why);
+  const std::optional<Rigid3> seed = SeedTargetFromSource(
+      pairs.source, pairs.target, options.with_scale, &seed_scale, &why);
   if (!seed) {
     result.message = why;
     return result;
@@ -138,34 +148,52 @@ Result Register(const PointPairs& pairs, const Options& options) {
   result.closed_form.errors_m = Errors(pairs, *seed, seed_scale);
   result.closed_form.rms_error_m = Rms(result.closed_form.errors_m);
 
-  // The closed form is the least-squares optimum over all pairs, so its covariance is the
-  // plain least-squares one, with the residual variance of all pairs (outliers included: it
-  // is as uncertain as its residuals say).
+  // The closed form is the least-squares optimum over all pairs, so its
+  // covariance is the plain least-squares one, with the residual variance of
+  // all pairs (outliers included: it is as uncertain as its residuals say).
   {
-    PairProblem ls(pairs, *seed, seed_scale, options.with_scale, 1.0, LossType::kNone, 1.0);
+    PairProblem ls(pairs,
+                   *seed,
+                   seed_scale,
+                   options.with_scale,
+                   1.0,
+                   LossType::kNone,
+                   1.0);
     const double factor =
         options.sigma_m > 0.0
             ? options.sigma_m * options.sigma_m
-            : ResidualVariance(LossFreeCost(&ls.problem), 3 * n, num_parameters).value_or(0.0);
-    if (3 * n > num_parameters) FillCovariance(&ls, options.with_scale, factor, &result.closed_form);
-    else result.closed_form.covariance_message = "no residual degrees of freedom";
+            : ResidualVariance(LossFreeCost(&ls.problem), 3 * n, num_parameters)
+                  .value_or(0.0);
+    if (3 * n > num_parameters)
+      FillCovariance(&ls, options.with_scale, factor, &result.closed_form);
+    else
+      result.closed_form.covariance_message = "no residual degrees of freedom";
   }
 
   // 2. Robust refinement, re-estimating the point sigma between stages.
   result.sigma_estimated = !(options.sigma_m > 0.0);
-  double sigma = result.sigma_estimated ? RobustSigma(result.closed_form.errors_m) : options.sigma_m;
+  double sigma = result.sigma_estimated
+                     ? RobustSigma(result.closed_form.errors_m)
+                     : options.sigma_m;
   Rigid3 current = *seed;
   double current_scale = seed_scale;
   std::unique_ptr<PairProblem> final_problem;
   double loss_scale_sigmas = kAutoLossScaleSigmas;
   const int stages = result.sigma_estimated ? kNumStages : 1;
   for (int stage = 0; stage < stages; ++stage) {
-    loss_scale_sigmas =
-        options.loss_scale_m > 0.0 ? options.loss_scale_m / sigma : kAutoLossScaleSigmas;
-    final_problem = std::make_unique<PairProblem>(
-        pairs, current, current_scale, options.with_scale, sigma, options.loss, loss_scale_sigmas);
+    loss_scale_sigmas = options.loss_scale_m > 0.0
+                            ? options.loss_scale_m / sigma
+                            : kAutoLossScaleSigmas;
+    final_problem = std::make_unique<PairProblem>(pairs,
+                                                  current,
+                                                  current_scale,
+                                                  options.with_scale,
+                                                  sigma,
+                                                  options.loss,
+                                                  loss_scale_sigmas);
     SolveOptions solve_options = options.solve;
-    solve_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 6-7 unknowns
+    solve_options.linear_solver_type =
+        ceres::DENSE_NORMAL_CHOLESKY;  // 6-7 unknowns
     if (!Solve(solve_options, &final_problem->problem, &result.summary)) {
       result.message = "the refinement failed: " + result.summary.BriefReport();
       return result;
@@ -173,18 +201,21 @@ Result Register(const PointPairs& pairs, const Options& options) {
     ++result.num_refinement_stages;
     current = final_problem->transform();
     current_scale = final_problem->scale;
-    if (stage + 1 < stages) sigma = RobustSigma(Errors(pairs, current, current_scale));
+    if (stage + 1 < stages)
+      sigma = RobustSigma(Errors(pairs, current, current_scale));
   }
   result.loss = options.loss;
-  result.loss_scale_m = options.loss == LossType::kNone ? 0.0 : loss_scale_sigmas * sigma;
+  result.loss_scale_m =
+      options.loss == LossType::kNone ? 0.0 : loss_scale_sigmas * sigma;
   result.refined.target_from_source = current;
   result.refined.scale = current_scale;
   result.refined.errors_m = Errors(pairs, current, current_scale);
   result.refined.rms_error_m = Rms(result.refined.errors_m);
 
   // 3. Outliers, weights, sigma, covariance.
-  const double flag_sigma =
-      result.sigma_estimated ? RobustSigma(result.refined.errors_m) : options.sigma_m;
+  const double flag_sigma = result.sigma_estimated
+                                ? RobustSigma(result.refined.errors_m)
+                                : options.sigma_m;
   result.outlier_threshold_m = options.outlier_sigma * flag_sigma;
   result.weights.resize(n);
   result.is_outlier.assign(n, false);
@@ -194,7 +225,8 @@ Result Register(const PointPairs& pairs, const Options& options) {
   for (int i = 0; i < n; ++i) {
     const double e = result.refined.errors_m[i];
     whitened_squared[i] = (e / sigma) * (e / sigma);
-    result.weights[i] = RobustWeight(options.loss, loss_scale_sigmas, whitened_squared[i]);
+    result.weights[i] =
+        RobustWeight(options.loss, loss_scale_sigmas, whitened_squared[i]);
     result.is_outlier[i] = e > result.outlier_threshold_m;
     if (result.is_outlier[i]) {
       ++result.num_outliers;
@@ -203,24 +235,29 @@ Result Register(const PointPairs& pairs, const Options& options) {
       ++num_inliers;
     }
   }
-  result.inlier_rms_error_m = num_inliers > 0 ? std::sqrt(inlier_sum / num_inliers) : 0.0;
+  result.inlier_rms_error_m =
+      num_inliers > 0 ? std::sqrt(inlier_sum / num_inliers) : 0.0;
   if (result.sigma_estimated) {
     const int dof = 3 * num_inliers - num_parameters;
     result.sigma_m = dof > 0 ? std::sqrt(inlier_sum / dof) : flag_sigma;
   } else {
     result.sigma_m = options.sigma_m;
   }
-  // With a known sigma the whitened problem's covariance is the covariance; otherwise the
-  // robust residual variance scales it (core/optim/covariance.h).
+  // With a known sigma the whitened problem's covariance is the covariance;
+  // otherwise the robust residual variance scales it (core/optim/covariance.h).
   const std::optional<double> factor =
-      result.sigma_estimated
-          ? RobustCovarianceScale(
-                whitened_squared, 3, options.loss, loss_scale_sigmas, num_parameters)
-          : std::optional<double>(1.0);
+      result.sigma_estimated ? RobustCovarianceScale(whitened_squared,
+                                                     3,
+                                                     options.loss,
+                                                     loss_scale_sigmas,
+                                                     num_parameters)
+                             : std::optional<double>(1.0);
   if (factor) {
-    FillCovariance(final_problem.get(), options.with_scale, *factor, &result.refined);
+    FillCovariance(
+        final_problem.get(), options.with_scale, *factor, &result.refined);
   } else {
-    result.refined.covariance_message = "no residual degrees of freedom to estimate the noise";
+    result.refined.covariance_message =
+        "no residual degrees of freedom to estimate the noise";
   }
 
   // 4. Leave-one-out prediction errors over the inliers.
@@ -228,8 +265,8 @@ Result Register(const PointPairs& pairs, const Options& options) {
   if (options.leave_one_out) {
     std::vector<bool> inliers(n);
     for (int i = 0; i < n; ++i) inliers[i] = !result.is_outlier[i];
-    result.loo_errors_m =
-        LeaveOneOutErrors(pairs.source, pairs.target, inliers, options.with_scale);
+    result.loo_errors_m = LeaveOneOutErrors(
+        pairs.source, pairs.target, inliers, options.with_scale);
     double sum = 0.0;
     int count = 0;
     for (int i = 0; i < n; ++i) {

@@ -1,17 +1,17 @@
 #include "problems/registration/registration_report.h"
 
+#include "core/optim/covariance.h"
+
 #include <cmath>
 #include <cstdio>
-
-#include "core/optim/covariance.h"
 
 namespace calib::registration {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 constexpr double kMToMm = 1000.0;
-// A closed form further than this many refined sigmas from the refined result is worth a
-// warning: outliers are pulling it.
+// A closed form further than this many refined sigmas from the refined result
+// is worth a warning: outliers are pulling it.
 constexpr double kClosedFormWarnSigmas = 3.0;
 // Above this fraction of flagged pairs, the data (not a few pairs) is suspect.
 constexpr double kManyOutliersFraction = 0.25;
@@ -26,14 +26,20 @@ std::string Fixed(double v, int decimals) {
 
 std::string Where(const PointPairs& pairs, int i) {
   const std::string file = pairs.path.empty() ? "pair" : pairs.path;
-  const int line = i < static_cast<int>(pairs.line_numbers.size()) ? pairs.line_numbers[i] : 0;
-  return line > 0 ? file + ":" + std::to_string(line) : file + " #" + std::to_string(i + 1);
+  const int line = i < static_cast<int>(pairs.line_numbers.size())
+                       ? pairs.line_numbers[i]
+                       : 0;
+  return line > 0 ? file + ":" + std::to_string(line)
+                  : file + " #" + std::to_string(i + 1);
 }
 
-PresentedTransform Present(const Estimate& estimate, const ReportOptions& options) {
+PresentedTransform Present(const Estimate& estimate,
+                           const ReportOptions& options) {
   PresentedTransform p;
-  const std::string forward = options.target_frame + "_from_" + options.source_frame;
-  const std::string backward = options.source_frame + "_from_" + options.target_frame;
+  const std::string forward =
+      options.target_frame + "_from_" + options.source_frame;
+  const std::string backward =
+      options.source_frame + "_from_" + options.target_frame;
   const Rigid3& t_from_s = estimate.target_from_source;
   const double s = estimate.scale;
   Eigen::Matrix4d forward_matrix = t_from_s.ToMatrix4();
@@ -41,12 +47,14 @@ PresentedTransform Present(const Estimate& estimate, const ReportOptions& option
   p.record.scale = options.invert ? 1.0 / s : s;
   if (!options.invert) {
     p.name = forward;
-    p.direction = "p_in_" + options.target_frame + " = " + forward + " * p_in_" + options.source_frame;
+    p.direction = "p_in_" + options.target_frame + " = " + forward +
+                  " * p_in_" + options.source_frame;
     p.matrix = forward_matrix;
     p.record.transform = t_from_s;
   } else {
     p.name = backward;
-    p.direction = "p_in_" + options.source_frame + " = " + backward + " * p_in_" + options.target_frame;
+    p.direction = "p_in_" + options.source_frame + " = " + backward +
+                  " * p_in_" + options.target_frame;
     p.matrix = forward_matrix.inverse();
     const Eigen::Quaterniond r_inv = t_from_s.rotation.conjugate();
     p.record.transform = Rigid3(r_inv, -(r_inv * t_from_s.translation) / s);
@@ -54,36 +62,47 @@ PresentedTransform Present(const Estimate& estimate, const ReportOptions& option
   p.record.name = p.name;
   p.record.description = p.direction;
   if (estimate.covariance.rows() >= 6) {
-    const Eigen::Matrix<double, 6, 6> pose_cov = estimate.covariance.topLeftCorner<6, 6>();
+    const Eigen::Matrix<double, 6, 6> pose_cov =
+        estimate.covariance.topLeftCorner<6, 6>();
     if (!options.invert) {
       p.record.covariance = pose_cov;
-      if (estimate.covariance.rows() == 7) p.record.scale_variance = estimate.covariance(6, 6);
+      if (estimate.covariance.rows() == 7)
+        p.record.scale_variance = estimate.covariance(6, 6);
     } else if (estimate.covariance.rows() == 6) {
       p.record.covariance = InversePoseCovariance(t_from_s, pose_cov);
     }
-    // With a scale and --invert, the inverse's covariance would need the scale's cross terms:
-    // it is left out rather than reported wrongly.
+    // With a scale and --invert, the inverse's covariance would need the
+    // scale's cross terms: it is left out rather than reported wrongly.
   }
   return p;
 }
 
-// 1-sigma of the rotation-vector components (rad) from a left-correction covariance.
-Eigen::Vector3d RotationVectorSigma(const Rigid3& t, const Eigen::Matrix3d& left_covariance) {
+// 1-sigma of the rotation-vector components (rad) from a left-correction
+// covariance.
+Eigen::Vector3d RotationVectorSigma(const Rigid3& t,
+                                    const Eigen::Matrix3d& left_covariance) {
   const Eigen::Matrix3d j = SO3LeftJacobianInverse(t.RotationVector());
-  return (j * left_covariance * j.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
+  return (j * left_covariance * j.transpose())
+      .diagonal()
+      .cwiseMax(0.0)
+      .cwiseSqrt();
 }
 
 }  // namespace
 
-PresentedTransform PresentRefined(const Result& result, const ReportOptions& options) {
+PresentedTransform PresentRefined(const Result& result,
+                                  const ReportOptions& options) {
   return Present(result.refined, options);
 }
 
-PresentedTransform PresentClosedForm(const Result& result, const ReportOptions& options) {
+PresentedTransform PresentClosedForm(const Result& result,
+                                     const ReportOptions& options) {
   return Present(result.closed_form, options);
 }
 
-Report MakeReport(const PointPairs& pairs, const Result& result, const ReportOptions& options) {
+Report MakeReport(const PointPairs& pairs,
+                  const Result& result,
+                  const ReportOptions& options) {
   Report report;
   report.title = options.title;
   report.command_line = options.command_line;
@@ -92,25 +111,30 @@ Report MakeReport(const PointPairs& pairs, const Result& result, const ReportOpt
   const PresentedTransform closed = PresentClosedForm(result, options);
   const int n = pairs.size();
 
-  report.notes.push_back(refined.name + " maps " +
-                         (options.invert ? options.target_frame : options.source_frame) +
-                         " coordinates to " +
-                         (options.invert ? options.source_frame : options.target_frame) +
-                         " coordinates: " + refined.direction + ".");
   report.notes.push_back(
-      "closed form: Arun/Umeyama SVD, least squares over all " + std::to_string(n) +
-      " pairs. refined: Ceres, one 3-D residual per pair with the " + LossTypeName(result.loss) +
-      " loss" +
+      refined.name + " maps " +
+      (options.invert ? options.target_frame : options.source_frame) +
+      " coordinates to " +
+      (options.invert ? options.source_frame : options.target_frame) +
+      " coordinates: " + refined.direction + ".");
+  report.notes.push_back(
+      "closed form: Arun/Umeyama SVD, least squares over all " +
+      std::to_string(n) +
+      " pairs. refined: Ceres, one 3-D residual per pair with the " +
+      LossTypeName(result.loss) + " loss" +
       (result.loss == LossType::kNone
            ? std::string(".")
            : " (scale " + Fixed(result.loss_scale_m * kMToMm, 3) + " mm)."));
-  report.notes.push_back(std::to_string(result.num_outliers) + " of " + std::to_string(n) +
-                         " pairs flagged as outliers; point sigma " +
-                         Fixed(result.sigma_m * kMToMm, 3) + " mm (" +
-                         (result.sigma_estimated ? "estimated from the inliers" : "given") + ").");
+  report.notes.push_back(
+      std::to_string(result.num_outliers) + " of " + std::to_string(n) +
+      " pairs flagged as outliers; point sigma " +
+      Fixed(result.sigma_m * kMToMm, 3) + " mm (" +
+      (result.sigma_estimated ? "estimated from the inliers" : "given") + ").");
 
-  report.matrices.push_back({refined.name + " (refined)", refined.direction, refined.matrix});
-  report.matrices.push_back({closed.name + " (closed form)", closed.direction, closed.matrix});
+  report.matrices.push_back(
+      {refined.name + " (refined)", refined.direction, refined.matrix});
+  report.matrices.push_back(
+      {closed.name + " (closed form)", closed.direction, closed.matrix});
   if (refined.record.covariance) {
     // In the user's units: degrees and millimetres.
     Eigen::Matrix<double, 6, 6> units = Eigen::Matrix<double, 6, 6>::Identity();
@@ -118,21 +142,30 @@ Report MakeReport(const PointPairs& pairs, const Result& result, const ReportOpt
     units.bottomRightCorner<3, 3>() *= kMToMm;
     report.matrices.push_back(
         {"covariance of " + refined.name + " (refined)",
-         "6x6 over [small rotation about the " + (options.invert ? options.source_frame : options.target_frame) +
+         "6x6 over [small rotation about the " +
+             (options.invert ? options.source_frame : options.target_frame) +
              " axes x, y, z (deg), translation x, y, z (mm)]",
          units * *refined.record.covariance * units});
   }
 
   // Values side by side.
   std::optional<Rigid3> truth;
-  if (options.truth) truth = options.invert ? options.truth->Inverse() : *options.truth;
+  if (options.truth)
+    truth = options.invert ? options.truth->Inverse() : *options.truth;
   const auto add_values = [&](const PresentedTransform& p, bool is_refined) {
-    const Eigen::Vector3d rotvec = p.record.transform.RotationVector() * kRadToDeg;
+    const Eigen::Vector3d rotvec =
+        p.record.transform.RotationVector() * kRadToDeg;
     const Eigen::Vector3d t = p.record.transform.translation * kMToMm;
     std::optional<Eigen::Vector3d> rot_sigma, t_sigma;
     if (p.record.covariance) {
-      rot_sigma = RotationVectorSigma(p.record.transform, p.record.covariance->topLeftCorner<3, 3>()) * kRadToDeg;
-      t_sigma = p.record.covariance->bottomRightCorner<3, 3>().diagonal().cwiseSqrt() * kMToMm;
+      rot_sigma =
+          RotationVectorSigma(p.record.transform,
+                              p.record.covariance->topLeftCorner<3, 3>()) *
+          kRadToDeg;
+      t_sigma = p.record.covariance->bottomRightCorner<3, 3>()
+                    .diagonal()
+                    .cwiseSqrt() *
+                kMToMm;
     }
     const char* axes[] = {"x", "y", "z"};
     for (int k = 0; k < 6; ++k) {
@@ -142,7 +175,8 @@ Report MakeReport(const PointPairs& pairs, const Result& result, const ReportOpt
         v.name = std::string(k < 3 ? "r" : "t") + axes[k % 3];
         v.unit = k < 3 ? "deg" : "mm";
         if (truth) {
-          v.truth = k < 3 ? (truth->RotationVector() * kRadToDeg)(k) : (truth->translation * kMToMm)(k - 3);
+          v.truth = k < 3 ? (truth->RotationVector() * kRadToDeg)(k)
+                          : (truth->translation * kMToMm)(k - 3);
         }
         report.values.push_back(v);
       }
@@ -157,53 +191,84 @@ Report MakeReport(const PointPairs& pairs, const Result& result, const ReportOpt
   };
   add_values(closed, false);
   add_values(refined, true);
-  if (result.refined.covariance.rows() == 7 || std::abs(result.refined.scale - 1.0) > 0.0) {
+  if (result.refined.covariance.rows() == 7 ||
+      std::abs(result.refined.scale - 1.0) > 0.0) {
     ReportValue v;
     v.group = "scale";
     v.name = "s";
     v.closed_form = closed.record.scale;
     v.refined = refined.record.scale;
-    if (refined.record.scale_variance) v.refined_sigma = std::sqrt(*refined.record.scale_variance);
+    if (refined.record.scale_variance)
+      v.refined_sigma = std::sqrt(*refined.record.scale_variance);
     report.values.push_back(v);
   }
 
   // Metrics.
-  const auto metric = [&](const std::string& name, double value, const std::string& unit,
+  const auto metric = [&](const std::string& name,
+                          double value,
+                          const std::string& unit,
                           const std::string& description) {
     report.metrics.push_back({name, value, unit, description});
   };
   metric("num_pairs", n, "", "point pairs read");
   metric("num_outliers", result.num_outliers, "", "pairs flagged as outliers");
-  metric("point_sigma_mm", result.sigma_m * kMToMm, "mm",
+  metric("point_sigma_mm",
+         result.sigma_m * kMToMm,
+         "mm",
          "1-sigma per coordinate of a pair's residual (inliers)");
-  metric("closed_form_rms_error_mm", result.closed_form.rms_error_m * kMToMm, "mm",
+  metric("closed_form_rms_error_mm",
+         result.closed_form.rms_error_m * kMToMm,
+         "mm",
          "RMS 3-D distance of all pairs under the closed form");
-  metric("refined_rms_error_mm", result.refined.rms_error_m * kMToMm, "mm",
+  metric("refined_rms_error_mm",
+         result.refined.rms_error_m * kMToMm,
+         "mm",
          "RMS 3-D distance of all pairs under the refined result");
-  metric("inlier_rms_error_mm", result.inlier_rms_error_m * kMToMm, "mm",
+  metric("inlier_rms_error_mm",
+         result.inlier_rms_error_m * kMToMm,
+         "mm",
          "RMS 3-D distance of the inliers under the refined result");
   if (result.loo_rms_error_m > 0.0) {
-    metric("leave_one_out_rms_error_mm", result.loo_rms_error_m * kMToMm, "mm",
-           "RMS error predicting each inlier from a fit without it: the accuracy to expect on a new point");
+    metric("leave_one_out_rms_error_mm",
+           result.loo_rms_error_m * kMToMm,
+           "mm",
+           "RMS error predicting each inlier from a fit without it: the "
+           "accuracy to expect on a new point");
   }
-  metric("loss_scale_mm", result.loss_scale_m * kMToMm, "mm", "where the robust loss stops being quadratic");
+  metric("loss_scale_mm",
+         result.loss_scale_m * kMToMm,
+         "mm",
+         "where the robust loss stops being quadratic");
   if (refined.record.covariance) {
-    const std::string frame = options.invert ? options.source_frame : options.target_frame;
-    const Eigen::Vector3d sr = refined.record.covariance->topLeftCorner<3, 3>().diagonal().cwiseSqrt() * kRadToDeg;
+    const std::string frame =
+        options.invert ? options.source_frame : options.target_frame;
+    const Eigen::Vector3d sr = refined.record.covariance->topLeftCorner<3, 3>()
+                                   .diagonal()
+                                   .cwiseSqrt() *
+                               kRadToDeg;
     const char* axes[] = {"x", "y", "z"};
     for (int k = 0; k < 3; ++k) {
-      metric(std::string("rotation_sigma_about_") + frame + "_" + axes[k] + "_deg", sr(k), "deg",
-             std::string("1-sigma of a small rotation about the ") + frame + " " + axes[k] + " axis");
+      metric(
+          std::string("rotation_sigma_about_") + frame + "_" + axes[k] + "_deg",
+          sr(k),
+          "deg",
+          std::string("1-sigma of a small rotation about the ") + frame + " " +
+              axes[k] + " axis");
     }
   }
   if (truth) {
     for (const auto* p : {&closed, &refined}) {
       const std::string prefix = p == &closed ? "closed_form" : "refined";
-      metric(prefix + "_rotation_error_deg",
-             RotationAngleBetween(p->record.transform.rotation, truth->rotation) * kRadToDeg, "deg",
-             "angle between the estimate and the ground truth");
+      metric(
+          prefix + "_rotation_error_deg",
+          RotationAngleBetween(p->record.transform.rotation, truth->rotation) *
+              kRadToDeg,
+          "deg",
+          "angle between the estimate and the ground truth");
       metric(prefix + "_translation_error_mm",
-             (p->record.transform.translation - truth->translation).norm() * kMToMm, "mm",
+             (p->record.transform.translation - truth->translation).norm() *
+                 kMToMm,
+             "mm",
              "distance between the estimated and the true translation");
     }
   }
@@ -211,13 +276,18 @@ Report MakeReport(const PointPairs& pairs, const Result& result, const ReportOpt
   // Per-pair table.
   ReportTable table;
   table.name = "pairs";
-  table.caption = "per pair: 3-D distance under the refined and the closed-form result, "
-                  "leave-one-out prediction error, robust weight";
+  table.caption =
+      "per pair: 3-D distance under the refined and the closed-form result, "
+      "leave-one-out prediction error, robust weight";
   table.label_column = "line";
-  table.columns = {"error_mm", "closed_form_error_mm", "leave_one_out_error_mm", "weight"};
+  table.columns = {
+      "error_mm", "closed_form_error_mm", "leave_one_out_error_mm", "weight"};
   for (int i = 0; i < n; ++i) {
-    const int line = i < static_cast<int>(pairs.line_numbers.size()) ? pairs.line_numbers[i] : 0;
-    table.labels.push_back(line > 0 ? std::to_string(line) : "#" + std::to_string(i + 1));
+    const int line = i < static_cast<int>(pairs.line_numbers.size())
+                         ? pairs.line_numbers[i]
+                         : 0;
+    table.labels.push_back(line > 0 ? std::to_string(line)
+                                    : "#" + std::to_string(i + 1));
     table.values.push_back({result.refined.errors_m[i] * kMToMm,
                             result.closed_form.errors_m[i] * kMToMm,
                             result.loo_errors_m[i] * kMToMm,
@@ -233,45 +303,55 @@ Report MakeReport(const PointPairs& pairs, const Result& result, const ReportOpt
     outlier.value = result.refined.errors_m[i] * kMToMm;
     outlier.unit = "mm";
     outlier.reason = "error " + Fixed(outlier.value, 2) + " mm > threshold " +
-                     Fixed(result.outlier_threshold_m * kMToMm, 2) + " mm; robust weight " +
-                     Fixed(result.weights[i], 4);
+                     Fixed(result.outlier_threshold_m * kMToMm, 2) +
+                     " mm; robust weight " + Fixed(result.weights[i], 4);
     report.outliers.push_back(outlier);
   }
 
   // Warnings.
   if (!result.refined.covariance_message.empty()) {
-    report.warnings.push_back("no covariance for the refined result: " + result.refined.covariance_message);
+    report.warnings.push_back("no covariance for the refined result: " +
+                              result.refined.covariance_message);
   }
   if (n > 0 && result.num_outliers > kManyOutliersFraction * n) {
-    report.warnings.push_back(std::to_string(result.num_outliers) + " of " + std::to_string(n) +
-                              " pairs are outliers: check the input (units, column order --columns, "
-                              "pairs that do not correspond)");
+    report.warnings.push_back(
+        std::to_string(result.num_outliers) + " of " + std::to_string(n) +
+        " pairs are outliers: check the input (units, column order --columns, "
+        "pairs that do not correspond)");
   }
   if (n < kFewPairs) {
-    report.warnings.push_back("only " + std::to_string(n) +
-                              " pairs: the noise estimate, and so the uncertainty, is rough");
+    report.warnings.push_back(
+        "only " + std::to_string(n) +
+        " pairs: the noise estimate, and so the uncertainty, is rough");
   }
   if (refined.record.covariance) {
     Eigen::Matrix<double, 6, 1> difference;
     difference.head<3>() = RotationVectorFromQuaternion(
-        closed.record.transform.rotation * refined.record.transform.rotation.conjugate());
-    difference.tail<3>() = closed.record.transform.translation - refined.record.transform.translation;
-    const Eigen::Matrix<double, 6, 1> sigma = refined.record.covariance->diagonal().cwiseSqrt();
-    const double worst = difference.cwiseQuotient(sigma.cwiseMax(1e-300)).cwiseAbs().maxCoeff();
+        closed.record.transform.rotation *
+        refined.record.transform.rotation.conjugate());
+    difference.tail<3>() = closed.record.transform.translation -
+                           refined.record.transform.translation;
+    const Eigen::Matrix<double, 6, 1> sigma =
+        refined.record.covariance->diagonal().cwiseSqrt();
+    const double worst =
+        difference.cwiseQuotient(sigma.cwiseMax(1e-300)).cwiseAbs().maxCoeff();
     if (worst > kClosedFormWarnSigmas) {
-      report.warnings.push_back("the closed form is " + Fixed(worst, 1) +
-                                " sigma from the refined result: the outliers pull the least-squares "
-                                "solution; use the refined one");
+      report.warnings.push_back(
+          "the closed form is " + Fixed(worst, 1) +
+          " sigma from the refined result: the outliers pull the least-squares "
+          "solution; use the refined one");
     }
   }
 
   ReportSolverRun run;
-  run.stage = "refinement (" + std::to_string(result.num_refinement_stages) + " stages)";
+  run.stage = "refinement (" + std::to_string(result.num_refinement_stages) +
+              " stages)";
   run.brief_report = result.summary.BriefReport();
   run.iterations = static_cast<int>(result.summary.iterations.size());
   run.initial_cost = result.summary.initial_cost;
   run.final_cost = result.summary.final_cost;
-  run.termination = ceres::TerminationTypeToString(result.summary.termination_type);
+  run.termination =
+      ceres::TerminationTypeToString(result.summary.termination_type);
   run.usable = result.summary.IsSolutionUsable();
   run.time_s = result.summary.total_time_in_seconds;
   report.solver_runs.push_back(run);

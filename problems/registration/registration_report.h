@@ -1,15 +1,15 @@
 #pragma once
 
-#include <optional>
-#include <string>
-#include <utility>
-#include <vector>
-
 #include "core/geometry/rigid3.h"
 #include "core/io/point_pairs_io.h"
 #include "core/io/transform_yaml.h"
 #include "core/report/report.h"
 #include "problems/registration/registration_types.h"
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace calib::registration {
 
@@ -20,28 +20,35 @@ struct ReportOptions {
   std::string target_frame = "target";
   // Present the inverse, `<source>_from_<target>`, instead (--invert).
   bool invert = false;
-  // Ground truth of target_from_source, when known (synthetic data): adds a truth column and
-  // the error against it.
+  // Ground truth of target_from_source, when known (synthetic data): adds a
+  // truth column and the error against it.
   std::optional<Rigid3> truth;
   std::string title;
   std::string command_line;
   std::vector<std::pair<std::string, std::string>> inputs;
 };
 
-// The presented transform: the refined target_from_source, or its inverse with --invert, and
-// its name ("robot_from_camera" / "camera_from_robot") and direction in words.
+// The presented transform: the refined target_from_source, or its inverse with
+// --invert, and its name ("robot_from_camera" / "camera_from_robot") and
+// direction in words.
 struct PresentedTransform {
   std::string name;
   std::string direction;  // "p_in_robot = robot_from_camera * p_in_camera"
   Eigen::Matrix4d matrix;
-  TransformRecord record;  // for handeye.yaml (covariance in the presented direction)
+  TransformRecord
+      record;  // for handeye.yaml (covariance in the presented direction)
 };
-PresentedTransform PresentRefined(const Result& result, const ReportOptions& options);
-PresentedTransform PresentClosedForm(const Result& result, const ReportOptions& options);
+PresentedTransform PresentRefined(const Result& result,
+                                  const ReportOptions& options);
+PresentedTransform PresentClosedForm(const Result& result,
+                                     const ReportOptions& options);
 
-// The report: both estimates side by side (rotation vector in degrees and translation in mm,
-// each with its 1-sigma), metrics, the per-pair table labelled by input line, outliers
-// located as "<file>:<line>", warnings, and the solver run.
-Report MakeReport(const PointPairs& pairs, const Result& result, const ReportOptions& options);
+// The report: both estimates side by side (rotation vector in degrees and
+// translation in mm, each with its 1-sigma), metrics, the per-pair table
+// labelled by input line, outliers located as "<file>:<line>", warnings, and
+// the solver run.
+Report MakeReport(const PointPairs& pairs,
+                  const Result& result,
+                  const ReportOptions& options);
 
 }  // namespace calib::registration

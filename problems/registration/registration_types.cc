@@ -6,11 +6,13 @@ namespace calib::registration {
 
 bool Options::Check(std::string* error) const {
   if (!(loss_scale_m >= 0.0) || !std::isfinite(loss_scale_m)) {
-    *error = "loss scale must be 0 (automatic) or a positive distance in metres";
+    *error =
+        "loss scale must be 0 (automatic) or a positive distance in metres";
     return false;
   }
   if (!(sigma_m >= 0.0) || !std::isfinite(sigma_m)) {
-    *error = "point sigma must be 0 (estimate it) or a positive distance in metres";
+    *error =
+        "point sigma must be 0 (estimate it) or a positive distance in metres";
     return false;
   }
   if (!(outlier_sigma > 0.0) || !std::isfinite(outlier_sigma)) {

@@ -1,5 +1,13 @@
-// End-to-end tests of calib_handeye and calib_synth: the binaries are run as a user would run
-// them, and exit status, printed output and written files are checked.
+// End-to-end tests of calib_handeye and calib_synth: the binaries are run as a
+// user would run them, and exit status, printed output and written files are
+// checked.
+#include "core/geometry/rigid3.h"
+#include "core/io/text_parsing.h"
+#include "core/io/transform_yaml.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <sys/wait.h>
 
 #include <cmath>
@@ -10,14 +18,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-
-#include "core/geometry/rigid3.h"
-#include "core/io/text_parsing.h"
-#include "core/io/transform_yaml.h"
 
 namespace calib {
 namespace {
@@ -47,17 +47,20 @@ void WriteAll(const fs::path& path, const std::string& text) {
 class EndToEnd : public ::testing::Test {
  protected:
   void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "calib_e2e_XXXXXX").string();
+    std::string pattern =
+        (fs::temp_directory_path() / "calib_e2e_XXXXXX").string();
     ASSERT_NE(mkdtemp(pattern.data()), nullptr);
     dir_ = pattern;
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  // Runs `binary args` in the source tree (so data/ paths work), capturing both streams.
+  // Runs `binary args` in the source tree (so data/ paths work), capturing both
+  // streams.
   RunResult Run(const std::string& binary, const std::string& args) {
     const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string command = "cd '" + std::string(CALIB_SOURCE_DIR) + "' && '" + binary +
-                                "' " + args + " >'" + out.string() + "' 2>'" + err.string() + "'";
+    const std::string command = "cd '" + std::string(CALIB_SOURCE_DIR) +
+                                "' && '" + binary + "' " + args + " >'" +
+                                out.string() + "' 2>'" + err.string() + "'";
     const int raw = std::system(command.c_str());
     RunResult result;
     result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
@@ -67,8 +70,12 @@ class EndToEnd : public ::testing::Test {
     fs::remove(err);
     return result;
   }
-  RunResult Handeye(const std::string& args) { return Run(CALIB_HANDEYE_BIN, args); }
-  RunResult Synth(const std::string& args) { return Run(CALIB_SYNTH_BIN, args); }
+  RunResult Handeye(const std::string& args) {
+    return Run(CALIB_HANDEYE_BIN, args);
+  }
+  RunResult Synth(const std::string& args) {
+    return Run(CALIB_SYNTH_BIN, args);
+  }
 
   fs::path dir_;
 };
@@ -93,7 +100,8 @@ bool ParsePrintedMatrix(const std::string& out, Eigen::Matrix4d* m) {
 Rigid3 TruthOfSample() {
   std::string yaml, error;
   std::vector<TransformRecord> records;
-  const std::string path = std::string(CALIB_SOURCE_DIR) + "/data/calibration_ground_truth.yaml";
+  const std::string path =
+      std::string(CALIB_SOURCE_DIR) + "/data/calibration_ground_truth.yaml";
   EXPECT_TRUE(ReadTextFile(path, &yaml, &error)) << error;
   EXPECT_TRUE(TransformRecordsFromYaml(yaml, path, &records, &error)) << error;
   return records.empty() ? Rigid3() : records[0].transform;
@@ -101,49 +109,62 @@ Rigid3 TruthOfSample() {
 
 TEST_F(EndToEnd, SampleDataPrintsTheMatrixWithinItsNoiseAndWritesTheFiles) {
   const fs::path out_dir = dir_ / "out";
-  const RunResult r = Handeye("--mode=points --input=data/calibration.txt --out_dir='" + out_dir.string() + "'");
+  const RunResult r =
+      Handeye("--mode=points --input=data/calibration.txt --out_dir='" +
+              out_dir.string() + "'");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(r.err, "");
   // The matrix first, 8 decimals, then its direction in words.
   EXPECT_THAT(r.out, ::testing::StartsWith("[[ "));
-  EXPECT_THAT(r.out, HasSubstr("1.00000000]]\np_in_robot = robot_from_camera * p_in_camera\n"));
+  EXPECT_THAT(
+      r.out,
+      HasSubstr(
+          "1.00000000]]\np_in_robot = robot_from_camera * p_in_camera\n"));
   Eigen::Matrix4d printed;
   ASSERT_TRUE(ParsePrintedMatrix(r.out, &printed));
   Rigid3 estimate;
   ASSERT_TRUE(Rigid3FromMatrix4(printed, &estimate, 1e-6));
 
   // Within 3 of the reported sigmas of the truth (report.json has them).
-  const nlohmann::json report = nlohmann::json::parse(ReadAll(out_dir / "report.json"));
+  const nlohmann::json report =
+      nlohmann::json::parse(ReadAll(out_dir / "report.json"));
   EXPECT_EQ(report["schema_version"], 1);
   const Rigid3 truth = TruthOfSample();
-  const Eigen::Vector3d rot_error =
-      RotationVectorFromQuaternion(estimate.rotation * truth.rotation.conjugate());
+  const Eigen::Vector3d rot_error = RotationVectorFromQuaternion(
+      estimate.rotation * truth.rotation.conjugate());
   const Eigen::Vector3d t_error = estimate.translation - truth.translation;
   std::string yaml, error;
-  ASSERT_TRUE(ReadTextFile((out_dir / "handeye.yaml").string(), &yaml, &error)) << error;
+  ASSERT_TRUE(ReadTextFile((out_dir / "handeye.yaml").string(), &yaml, &error))
+      << error;
   std::vector<TransformRecord> records;
-  ASSERT_TRUE(TransformRecordsFromYaml(yaml, "handeye.yaml", &records, &error)) << error;
+  ASSERT_TRUE(TransformRecordsFromYaml(yaml, "handeye.yaml", &records, &error))
+      << error;
   ASSERT_GE(records.size(), 1u);
   EXPECT_EQ(records[0].name, "robot_from_camera");
   ASSERT_TRUE(records[0].covariance.has_value());
-  const Eigen::Matrix<double, 6, 1> sigma = records[0].covariance->diagonal().cwiseSqrt();
+  const Eigen::Matrix<double, 6, 1> sigma =
+      records[0].covariance->diagonal().cwiseSqrt();
   for (int k = 0; k < 3; ++k) {
     EXPECT_LT(std::abs(rot_error(k)), 3 * sigma(k)) << "rotation axis " << k;
-    EXPECT_LT(std::abs(t_error(k)), 3 * sigma(3 + k)) << "translation axis " << k;
+    EXPECT_LT(std::abs(t_error(k)), 3 * sigma(3 + k))
+        << "translation axis " << k;
   }
   // The printed matrix is the one in handeye.yaml, to the 8 printed decimals.
-  EXPECT_LT((records[0].transform.ToMatrix4() - printed).cwiseAbs().maxCoeff(), 5.1e-9);
+  EXPECT_LT((records[0].transform.ToMatrix4() - printed).cwiseAbs().maxCoeff(),
+            5.1e-9);
 
   // The outliers named in the sample's header are listed by file and line.
   for (const char* line : {"17", "31", "38", "44"}) {
-    EXPECT_THAT(r.out, HasSubstr(std::string("data/calibration.txt:") + line + " "));
+    EXPECT_THAT(r.out,
+                HasSubstr(std::string("data/calibration.txt:") + line + " "));
   }
   EXPECT_THAT(r.out, HasSubstr("Closed form vs refined"));
   EXPECT_THAT(ReadAll(out_dir / "report.html"), HasSubstr("<svg"));
   // No temporary file left behind.
   int files = 0;
   for (const auto& entry : fs::directory_iterator(out_dir)) {
-    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos)
+        << entry.path();
     ++files;
   }
   EXPECT_EQ(files, 3);
@@ -154,7 +175,8 @@ TEST_F(EndToEnd, InvertPrintsCameraFromRobot) {
   const RunResult inverse = Handeye("--input=data/calibration.txt --invert");
   ASSERT_EQ(forward.status, 0);
   ASSERT_EQ(inverse.status, 0);
-  EXPECT_THAT(inverse.out, HasSubstr("p_in_camera = camera_from_robot * p_in_robot"));
+  EXPECT_THAT(inverse.out,
+              HasSubstr("p_in_camera = camera_from_robot * p_in_robot"));
   Eigen::Matrix4d a, b;
   ASSERT_TRUE(ParsePrintedMatrix(forward.out, &a));
   ASSERT_TRUE(ParsePrintedMatrix(inverse.out, &b));
@@ -165,42 +187,52 @@ TEST_F(EndToEnd, InvertPrintsCameraFromRobot) {
 TEST_F(EndToEnd, RobotFirstColumnsGiveTheSameResult) {
   // Swap the halves of every data line of the sample.
   std::string text, error;
-  ASSERT_TRUE(ReadTextFile(std::string(CALIB_SOURCE_DIR) + "/data/calibration.txt", &text, &error));
+  ASSERT_TRUE(ReadTextFile(
+      std::string(CALIB_SOURCE_DIR) + "/data/calibration.txt", &text, &error));
   std::ostringstream swapped;
   for (const std::string_view line : SplitLines(text)) {
     const auto tokens = TokenizeNumericLine(StripComment(line));
     double v;
     if (tokens.size() == 6 && ParseFiniteDouble(tokens[0], &v)) {
-      swapped << tokens[3] << "," << tokens[4] << "," << tokens[5] << "\t" << tokens[0] << " "
-              << tokens[1] << " " << tokens[2] << "\n";
+      swapped << tokens[3] << "," << tokens[4] << "," << tokens[5] << "\t"
+              << tokens[0] << " " << tokens[1] << " " << tokens[2] << "\n";
     } else {
       swapped << line << "\n";
     }
   }
   WriteAll(dir_ / "swapped.txt", swapped.str());
   const RunResult a = Handeye("--input=data/calibration.txt");
-  const RunResult b = Handeye("--input='" + (dir_ / "swapped.txt").string() + "' --columns=robot_first");
+  const RunResult b = Handeye("--input='" + (dir_ / "swapped.txt").string() +
+                              "' --columns=robot_first");
   ASSERT_EQ(a.status, 0);
   ASSERT_EQ(b.status, 0) << b.err;
-  EXPECT_EQ(a.out.substr(0, a.out.find("\n\n")), b.out.substr(0, b.out.find("\n\n")));
+  EXPECT_EQ(a.out.substr(0, a.out.find("\n\n")),
+            b.out.substr(0, b.out.find("\n\n")));
 }
 
 TEST_F(EndToEnd, TheInputIsNeverModified) {
-  const std::string before = ReadAll(std::string(CALIB_SOURCE_DIR) + "/data/calibration.txt");
-  ASSERT_EQ(Handeye("--input=data/calibration.txt --out_dir='" + (dir_ / "o").string() + "'").status, 0);
-  EXPECT_EQ(ReadAll(std::string(CALIB_SOURCE_DIR) + "/data/calibration.txt"), before);
+  const std::string before =
+      ReadAll(std::string(CALIB_SOURCE_DIR) + "/data/calibration.txt");
+  ASSERT_EQ(Handeye("--input=data/calibration.txt --out_dir='" +
+                    (dir_ / "o").string() + "'")
+                .status,
+            0);
+  EXPECT_EQ(ReadAll(std::string(CALIB_SOURCE_DIR) + "/data/calibration.txt"),
+            before);
 }
 
-// Bad input: a message naming the problem, the documented exit status, and nothing written.
+// Bad input: a message naming the problem, the documented exit status, and
+// nothing written.
 struct BadCase {
   const char* name;
   const char* file_content;  // written to bad.txt when not null
   const char* args;          // "{in}" is replaced by the path of bad.txt
   int status;
-  const char* message;       // expected in stderr
+  const char* message;  // expected in stderr
 };
 
-class BadInput : public EndToEnd, public ::testing::WithParamInterface<BadCase> {};
+class BadInput : public EndToEnd,
+                 public ::testing::WithParamInterface<BadCase> {};
 
 TEST_P(BadInput, ClearMessageExitStatusAndNoOutput) {
   const BadCase& c = GetParam();
@@ -218,38 +250,105 @@ TEST_P(BadInput, ClearMessageExitStatusAndNoOutput) {
   EXPECT_FALSE(fs::exists(out_dir)) << "output written on failure";
 }
 
-constexpr char kGoodLines[] = "0 0 1  0 0 1\n1 0 1  1 0 1\n0 1 1  0 1 1\n1 1 2  1 1 2\n";
+constexpr char kGoodLines[] =
+    "0 0 1  0 0 1\n1 0 1  1 0 1\n0 1 1  0 1 1\n1 1 2  1 1 2\n";
 
 INSTANTIATE_TEST_SUITE_P(
     Cases,
     BadInput,
     ::testing::Values(
-        BadCase{"missing_file", nullptr, "--input=/nonexistent/calibration.txt", 2,
+        BadCase{"missing_file",
+                nullptr,
+                "--input=/nonexistent/calibration.txt",
+                2,
                 "/nonexistent/calibration.txt does not exist"},
         BadCase{"no_input", nullptr, "--mode=points", 2, "--input is required"},
-        BadCase{"unknown_flag", kGoodLines, "--input={in} --bogus=1", 2, "unknown flag --bogus"},
-        BadCase{"bad_number_flag", kGoodLines, "--input={in} --threads=abc", 2, "--threads takes a whole number"},
-        BadCase{"bad_loss", kGoodLines, "--input={in} --loss=l2", 2, "--loss must be one of"},
-        BadCase{"bad_columns", kGoodLines, "--input={in} --columns=left", 2, "--columns must be"},
-        BadCase{"bad_mode", kGoodLines, "--input={in} --mode=foo", 2, "--mode must be points"},
-        BadCase{"negative_sigma", kGoodLines, "--input={in} --sigma_m=-1", 2, "sigma"},
-        BadCase{"positional", kGoodLines, "--input={in} extra", 2, "unexpected argument 'extra'"},
-        BadCase{"five_numbers", "0 0 1 0 0 1\n1 0 1 1 0\n", "--input={in}", 1, "bad.txt:2:"},
-        BadCase{"word_in_line", "x y z a b c\n0 0 1 0 0 1\n1 0 1 oops 0 1\n", "--input={in}", 1, "bad.txt:3:"},
-        BadCase{"nan", "0 0 1 0 0 1\n1 0 1 1 0 1\nnan 1 1 0 1 1\n", "--input={in}", 1, "bad.txt:3:"},
-        BadCase{"inf", "0 0 1 0 0 1\n1 0 1 1 0 inf\n", "--input={in}", 1, "bad.txt:2:"},
+        BadCase{"unknown_flag",
+                kGoodLines,
+                "--input={in} --bogus=1",
+                2,
+                "unknown flag --bogus"},
+        BadCase{"bad_number_flag",
+                kGoodLines,
+                "--input={in} --threads=abc",
+                2,
+                "--threads takes a whole number"},
+        BadCase{"bad_loss",
+                kGoodLines,
+                "--input={in} --loss=l2",
+                2,
+                "--loss must be one of"},
+        BadCase{"bad_columns",
+                kGoodLines,
+                "--input={in} --columns=left",
+                2,
+                "--columns must be"},
+        BadCase{"bad_mode",
+                kGoodLines,
+                "--input={in} --mode=foo",
+                2,
+                "--mode must be points"},
+        BadCase{"negative_sigma",
+                kGoodLines,
+                "--input={in} --sigma_m=-1",
+                2,
+                "sigma"},
+        BadCase{"positional",
+                kGoodLines,
+                "--input={in} extra",
+                2,
+                "unexpected argument 'extra'"},
+        BadCase{"five_numbers",
+                "0 0 1 0 0 1\n1 0 1 1 0\n",
+                "--input={in}",
+                1,
+                "bad.txt:2:"},
+        BadCase{"word_in_line",
+                "x y z a b c\n0 0 1 0 0 1\n1 0 1 oops 0 1\n",
+                "--input={in}",
+                1,
+                "bad.txt:3:"},
+        BadCase{"nan",
+                "0 0 1 0 0 1\n1 0 1 1 0 1\nnan 1 1 0 1 1\n",
+                "--input={in}",
+                1,
+                "bad.txt:3:"},
+        BadCase{"inf",
+                "0 0 1 0 0 1\n1 0 1 1 0 inf\n",
+                "--input={in}",
+                1,
+                "bad.txt:2:"},
         BadCase{"empty_file", "", "--input={in}", 1, "no point pairs"},
-        BadCase{"only_comments", "# nothing\n\n", "--input={in}", 1, "no point pairs"},
-        BadCase{"two_pairs", "0 0 1 0 0 1\n1 0 1 1 0 1\n", "--input={in}", 1, "at least 3"},
-        BadCase{"collinear", "0 0 1 0 0 1\n1 0 1 1 0 1\n2 0 1 2 0 1\n3 0 1 3 0 1\n", "--input={in}", 1,
+        BadCase{"only_comments",
+                "# nothing\n\n",
+                "--input={in}",
+                1,
+                "no point pairs"},
+        BadCase{"two_pairs",
+                "0 0 1 0 0 1\n1 0 1 1 0 1\n",
+                "--input={in}",
+                1,
+                "at least 3"},
+        BadCase{"collinear",
+                "0 0 1 0 0 1\n1 0 1 1 0 1\n2 0 1 2 0 1\n3 0 1 3 0 1\n",
+                "--input={in}",
+                1,
                 "camera points are collinear"},
-        BadCase{"a_directory", nullptr, "--input=/tmp", 2, "is not a regular file"}),
-    [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
+        BadCase{"a_directory",
+                nullptr,
+                "--input=/tmp",
+                2,
+                "is not a regular file"}),
+    [](const ::testing::TestParamInfo<BadCase>& info) {
+      return std::string(info.param.name);
+    });
 
 TEST_F(EndToEnd, UnwritableOutDirFailsWithoutPartialFiles) {
-  // A folder below a regular file cannot be made, whoever runs the test (root included).
+  // A folder below a regular file cannot be made, whoever runs the test (root
+  // included).
   WriteAll(dir_ / "a_file", "x");
-  const RunResult r = Handeye("--input=data/calibration.txt --out_dir='" + (dir_ / "a_file" / "out").string() + "'");
+  const RunResult r = Handeye("--input=data/calibration.txt --out_dir='" +
+                              (dir_ / "a_file" / "out").string() + "'");
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("--out_dir"));
   EXPECT_EQ(r.out, "");
@@ -258,43 +357,66 @@ TEST_F(EndToEnd, UnwritableOutDirFailsWithoutPartialFiles) {
 TEST_F(EndToEnd, HelpListsEveryFlagWithItsDefault) {
   const RunResult r = Handeye("--help");
   EXPECT_EQ(r.status, 0);
-  for (const char* flag : {"--mode (string) [points]", "--loss (string) [cauchy]", "--input", "--columns",
-                           "--with_scale", "--loss_scale", "--sigma_m", "--outlier_sigma", "--invert",
+  for (const char* flag : {"--mode (string) [points]",
+                           "--loss (string) [cauchy]",
+                           "--input",
+                           "--columns",
+                           "--with_scale",
+                           "--loss_scale",
+                           "--sigma_m",
+                           "--outlier_sigma",
+                           "--invert",
                            "--out_dir"}) {
     EXPECT_THAT(r.out, HasSubstr(flag));
   }
-  EXPECT_THAT(r.out, Not(HasSubstr("logtostderr")));  // glog's own flags are not ours
+  EXPECT_THAT(r.out,
+              Not(HasSubstr("logtostderr")));  // glog's own flags are not ours
 }
 
 TEST_F(EndToEnd, SynthReproducesTheBundledSample) {
-  // data/README.md says how data/calibration.txt was made; the same command must make it again.
-  const RunResult r = Synth("--kind=point_pairs --num_pairs=40 --noise_m=0.001 --outlier_fraction=0.1 --seed=2026 --out_dir='" +
-                            dir_.string() + "'");
+  // data/README.md says how data/calibration.txt was made; the same command
+  // must make it again.
+  const RunResult r = Synth(
+      "--kind=point_pairs --num_pairs=40 --noise_m=0.001 "
+      "--outlier_fraction=0.1 --seed=2026 --out_dir='" +
+      dir_.string() + "'");
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_EQ(ReadAll(dir_ / "calibration.txt"), ReadAll(std::string(CALIB_SOURCE_DIR) + "/data/calibration.txt"));
+  EXPECT_EQ(ReadAll(dir_ / "calibration.txt"),
+            ReadAll(std::string(CALIB_SOURCE_DIR) + "/data/calibration.txt"));
   EXPECT_EQ(ReadAll(dir_ / "calibration_ground_truth.yaml"),
-            ReadAll(std::string(CALIB_SOURCE_DIR) + "/data/calibration_ground_truth.yaml"));
+            ReadAll(std::string(CALIB_SOURCE_DIR) +
+                    "/data/calibration_ground_truth.yaml"));
 }
 
 TEST_F(EndToEnd, TwentyPercentOutliersKeepTheRefinedResultWithinItsSigma) {
-  // 200 pairs with 20 % gross outliers: the refined result is within 3 of its reported sigmas
-  // of the truth on every axis, the closed form is not. (The statistical claim "within 1.5x of
-  // the clean error" needs many trials: tests/problems/registration checks it.)
-  ASSERT_EQ(Synth("--num_pairs=200 --seed=7 --outlier_fraction=0.2 --out_dir='" + dir_.string() + "'").status, 0);
-  const RunResult r = Handeye("--input='" + (dir_ / "calibration.txt").string() + "' --out_dir='" + dir_.string() + "'");
+  // 200 pairs with 20 % gross outliers: the refined result is within 3 of its
+  // reported sigmas of the truth on every axis, the closed form is not. (The
+  // statistical claim "within 1.5x of the clean error" needs many trials:
+  // tests/problems/registration checks it.)
+  ASSERT_EQ(
+      Synth("--num_pairs=200 --seed=7 --outlier_fraction=0.2 --out_dir='" +
+            dir_.string() + "'")
+          .status,
+      0);
+  const RunResult r =
+      Handeye("--input='" + (dir_ / "calibration.txt").string() +
+              "' --out_dir='" + dir_.string() + "'");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("40 of 200 pairs flagged as outliers"));
   std::string yaml, error;
   std::vector<TransformRecord> records;
   ASSERT_TRUE(ReadTextFile((dir_ / "handeye.yaml").string(), &yaml, &error));
-  ASSERT_TRUE(TransformRecordsFromYaml(yaml, "handeye.yaml", &records, &error)) << error;
+  ASSERT_TRUE(TransformRecordsFromYaml(yaml, "handeye.yaml", &records, &error))
+      << error;
   ASSERT_EQ(records.size(), 2u);
   ASSERT_TRUE(records[0].covariance.has_value());
-  const Eigen::Matrix<double, 6, 1> sigma = records[0].covariance->diagonal().cwiseSqrt();
+  const Eigen::Matrix<double, 6, 1> sigma =
+      records[0].covariance->diagonal().cwiseSqrt();
   const Rigid3 truth = TruthOfSample();  // calib_synth's default truth
   const auto normalized_error = [&](const Rigid3& e) {
     Eigen::Matrix<double, 6, 1> v;
-    v.head<3>() = RotationVectorFromQuaternion(e.rotation * truth.rotation.conjugate());
+    v.head<3>() =
+        RotationVectorFromQuaternion(e.rotation * truth.rotation.conjugate());
     v.tail<3>() = e.translation - truth.translation;
     return v.cwiseQuotient(sigma).cwiseAbs().maxCoeff();
   };

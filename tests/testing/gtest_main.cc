@@ -1,12 +1,12 @@
-// The one main of every calib test: glog initialised, and a fixed seed for the PRNG before
-// every test, so each test is reproducible on its own and independent of test order (COLMAP's
-// gtest_main.cc does the same).
-#include <cstdlib>
+// The one main of every calib test: glog initialised, and a fixed seed for the
+// PRNG before every test, so each test is reproducible on its own and
+// independent of test order (COLMAP's gtest_main.cc does the same).
+#include "tests/testing/random.h"
 
 #include <glog/logging.h>
 #include <gtest/gtest.h>
 
-#include "tests/testing/random.h"
+#include <cstdlib>
 
 namespace {
 

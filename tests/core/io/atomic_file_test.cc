@@ -23,18 +23,22 @@ namespace fs = std::filesystem;
 class AtomicFileTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "calib_atomic_XXXXXX").string();
+    std::string pattern =
+        (fs::temp_directory_path() / "calib_atomic_XXXXXX").string();
     ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
     folder_ = pattern;
   }
   void TearDown() override { fs::remove_all(folder_); }
 
-  std::string PathOf(const std::string& name) const { return (folder_ / name).string(); }
+  std::string PathOf(const std::string& name) const {
+    return (folder_ / name).string();
+  }
 
   // Every entry below the test folder, relative to it: shows stray temporaries.
   std::vector<std::string> Entries() const {
     std::vector<std::string> names;
-    for (const fs::directory_entry& entry : fs::recursive_directory_iterator(folder_)) {
+    for (const fs::directory_entry& entry :
+         fs::recursive_directory_iterator(folder_)) {
       names.push_back(fs::relative(entry.path(), folder_).string());
     }
     return names;
@@ -93,7 +97,8 @@ TEST_F(AtomicFileTest, NewFileGetsModeFromUmask) {
   ASSERT_TRUE(written) << error;
   struct stat status;
   ASSERT_EQ(::stat(path.c_str(), &status), 0);
-  EXPECT_EQ(status.st_mode & 0777, 0640u) << "0666 minus umask 027, not mkstemp's 0600";
+  EXPECT_EQ(status.st_mode & 0777, 0640u)
+      << "0666 minus umask 027, not mkstemp's 0600";
 }
 
 TEST_F(AtomicFileTest, RelativePathInWorkingFolder) {
@@ -117,7 +122,8 @@ TEST_F(AtomicFileTest, MissingFolderFailsAndLeavesNothing) {
 }
 
 TEST_F(AtomicFileTest, ParentIsARegularFileFailsAndLeavesNothing) {
-  // The tests run as root, which ignores a read-only folder; a file as parent stops anyone.
+  // The tests run as root, which ignores a read-only folder; a file as parent
+  // stops anyone.
   const std::string blocker = PathOf("blocker");
   Write(blocker, "not a folder");
   const std::string path = blocker + "/out.txt";
@@ -147,7 +153,8 @@ TEST_F(AtomicFileTest, PathWithoutFileNameFails) {
 }
 
 TEST_F(AtomicFileTest, LongFileNameStillGetsATemporary) {
-  const std::string name(250, 'n');  // the temporary's name would pass NAME_MAX if not cut
+  const std::string name(
+      250, 'n');  // the temporary's name would pass NAME_MAX if not cut
   std::string error;
   ASSERT_TRUE(WriteFileAtomically(PathOf(name), "long", &error)) << error;
   EXPECT_THAT(Entries(), UnorderedElementsAre(name));
@@ -165,7 +172,8 @@ TEST_F(AtomicFileTest, FileSetCreatesFolderAndWritesAll) {
   EXPECT_EQ(Read(PathOf("out/images/c.png")), "c");
   EXPECT_THAT(
       Entries(),
-      UnorderedElementsAre("out", "out/a.yaml", "out/b.json", "out/images", "out/images/c.png"));
+      UnorderedElementsAre(
+          "out", "out/a.yaml", "out/b.json", "out/images", "out/images/c.png"));
 }
 
 TEST_F(AtomicFileTest, FileSetAddSamePathReplacesContent) {
@@ -186,8 +194,9 @@ TEST_F(AtomicFileTest, EmptyFileSetCommits) {
 }
 
 TEST_F(AtomicFileTest, FileSetIsAllOrNothing) {
-  // Two existing outputs, then a set whose last file cannot be written: by then the first
-  // two temporaries exist, and they must go while the old outputs stay as they were.
+  // Two existing outputs, then a set whose last file cannot be written: by then
+  // the first two temporaries exist, and they must go while the old outputs
+  // stay as they were.
   Write(PathOf("a.yaml"), "old a");
   Write(PathOf("b.json"), "old b");
   const std::string blocker = PathOf("blocker");

@@ -18,13 +18,16 @@ using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-// FormatPointPairs writes 9 decimals: the rounding is at most 5e-10, plus the read-back ulp.
+// FormatPointPairs writes 9 decimals: the rounding is at most 5e-10, plus the
+// read-back ulp.
 constexpr double kNineDecimalsTol = 1e-9;
 
-PointPairs ParseOk(std::string_view content, PairColumns columns = PairColumns::kSourceFirst) {
+PointPairs ParseOk(std::string_view content,
+                   PairColumns columns = PairColumns::kSourceFirst) {
   PointPairs pairs;
   ParseError error;
-  EXPECT_TRUE(ParsePointPairs(content, "calibration.txt", columns, &pairs, &error))
+  EXPECT_TRUE(
+      ParsePointPairs(content, "calibration.txt", columns, &pairs, &error))
       << error.ToString();
   return pairs;
 }
@@ -32,8 +35,8 @@ PointPairs ParseOk(std::string_view content, PairColumns columns = PairColumns::
 ParseError ParseFails(std::string_view content) {
   PointPairs pairs;
   ParseError error;
-  EXPECT_FALSE(
-      ParsePointPairs(content, "calibration.txt", PairColumns::kSourceFirst, &pairs, &error));
+  EXPECT_FALSE(ParsePointPairs(
+      content, "calibration.txt", PairColumns::kSourceFirst, &pairs, &error));
   EXPECT_EQ(pairs.size(), 0);
   return error;
 }
@@ -53,7 +56,8 @@ TEST(ParsePointPairs, SourceIsCameraTargetIsRobot) {
 }
 
 TEST(ParsePointPairs, RobotFirstSwapsHalves) {
-  const PointPairs pairs = ParseOk("1 2 3 4 5 6\n7 8 9 10 11 12\n", PairColumns::kTargetFirst);
+  const PointPairs pairs =
+      ParseOk("1 2 3 4 5 6\n7 8 9 10 11 12\n", PairColumns::kTargetFirst);
   ASSERT_EQ(pairs.size(), 2);
   EXPECT_EQ(pairs.source[0], Eigen::Vector3d(4, 5, 6));
   EXPECT_EQ(pairs.target[0], Eigen::Vector3d(1, 2, 3));
@@ -81,7 +85,8 @@ TEST(ParsePointPairs, EmptyFileHasNoPointPairs) {
 }
 
 TEST(ParsePointPairs, CommentsAndHeaderOnlyHaveNoPointPairs) {
-  EXPECT_THAT(ParseFails("# nothing\n\n   \n# here\n").message, StartsWith("no point pairs"));
+  EXPECT_THAT(ParseFails("# nothing\n\n   \n# here\n").message,
+              StartsWith("no point pairs"));
   EXPECT_THAT(ParseFails("x_cam y_cam z_cam x_robot y_robot z_robot\n").message,
               StartsWith("no point pairs"));
 }
@@ -89,18 +94,21 @@ TEST(ParsePointPairs, CommentsAndHeaderOnlyHaveNoPointPairs) {
 TEST(ParsePointPairs, MalformedLineIsNamed) {
   const ParseError error = ParseFails("1 2 3 4 5 6\n1 2 3 4 5 6\n1 2 3 4 5\n");
   EXPECT_EQ(error.line, 3);
-  EXPECT_EQ(error.ToString(), "calibration.txt:3: expected 6 numbers, found 5: '1 2 3 4 5'");
+  EXPECT_EQ(error.ToString(),
+            "calibration.txt:3: expected 6 numbers, found 5: '1 2 3 4 5'");
 }
 
 TEST(ParsePointPairs, ThreeOrTwelveNumbersAreErrors) {
   EXPECT_EQ(ParseFails("1 2 3\n").message, "expected 6 numbers, found 3");
-  EXPECT_EQ(ParseFails("1 2 3 4 5 6 7 8 9 10 11 12\n").message, "expected 6 numbers, found 12");
+  EXPECT_EQ(ParseFails("1 2 3 4 5 6 7 8 9 10 11 12\n").message,
+            "expected 6 numbers, found 12");
 }
 
 class PointPairsFileTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    std::string pattern = (std::filesystem::temp_directory_path() / "calib_io_XXXXXX").string();
+    std::string pattern =
+        (std::filesystem::temp_directory_path() / "calib_io_XXXXXX").string();
     ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
     folder_ = pattern;
   }
@@ -114,7 +122,8 @@ TEST_F(PointPairsFileTest, ReadsFileAndSetsPath) {
   std::ofstream(path) << "# eye-to-hand\n1 2 3 4 5 6\n7 8 9 10 11 12\n";
   PointPairs pairs;
   ParseError error;
-  ASSERT_TRUE(ReadPointPairs(path, PairColumns::kSourceFirst, &pairs, &error)) << error.ToString();
+  ASSERT_TRUE(ReadPointPairs(path, PairColumns::kSourceFirst, &pairs, &error))
+      << error.ToString();
   EXPECT_EQ(pairs.size(), 2);
   EXPECT_EQ(pairs.path, path);
   EXPECT_THAT(pairs.line_numbers, ElementsAre(2, 3));
@@ -135,7 +144,8 @@ TEST_F(PointPairsFileTest, ErrorNamesTheFile) {
   PointPairs pairs;
   ParseError error;
   EXPECT_FALSE(ReadPointPairs(path, PairColumns::kSourceFirst, &pairs, &error));
-  EXPECT_EQ(error.ToString(), path + ":2: field 3 'x' is not a number: '1 2 x 4 5 6'");
+  EXPECT_EQ(error.ToString(),
+            path + ":2: field 3 'x' is not a number: '1 2 x 4 5 6'");
 }
 
 TEST(FormatPointPairs, LayoutWithCommentAndHeader) {
@@ -147,11 +157,13 @@ TEST(FormatPointPairs, LayoutWithCommentAndHeader) {
             "#\n"
             "# seed 7\n"
             "x_cam y_cam z_cam x_robot y_robot z_robot\n"
-            "0.100000000 -0.200000000 0.300000000 1.000000000 2.000000000 -3.000000000\n");
+            "0.100000000 -0.200000000 0.300000000 1.000000000 2.000000000 "
+            "-3.000000000\n");
 }
 
 TEST(FormatPointPairs, NoCommentWhenEmpty) {
-  EXPECT_EQ(FormatPointPairs(PointPairs(), ""), "x_cam y_cam z_cam x_robot y_robot z_robot\n");
+  EXPECT_EQ(FormatPointPairs(PointPairs(), ""),
+            "x_cam y_cam z_cam x_robot y_robot z_robot\n");
 }
 
 TEST(FormatPointPairs, RoundTripWithinNineDecimals) {
@@ -167,16 +179,22 @@ TEST(FormatPointPairs, RoundTripWithinNineDecimals) {
     pairs.source.push_back(source);
     pairs.target.push_back(target);
   }
-  pairs.source[0] = Eigen::Vector3d(1e-12, -1e-12, 0.0);  // below the last decimal
+  pairs.source[0] =
+      Eigen::Vector3d(1e-12, -1e-12, 0.0);  // below the last decimal
   pairs.target[0] = Eigen::Vector3d(1234.5678901234, -0.0, 1e6);
 
   const std::string text = FormatPointPairs(pairs, "round trip\nsecond line");
   const PointPairs read = ParseOk(text);
   ASSERT_EQ(read.size(), pairs.size());
   for (int i = 0; i < pairs.size(); ++i) {
-    EXPECT_LE((read.source[i] - pairs.source[i]).cwiseAbs().maxCoeff(), kNineDecimalsTol) << i;
-    EXPECT_LE((read.target[i] - pairs.target[i]).cwiseAbs().maxCoeff(), kNineDecimalsTol) << i;
-    EXPECT_EQ(read.line_numbers[i], i + 4) << "two comment lines and the header come first";
+    EXPECT_LE((read.source[i] - pairs.source[i]).cwiseAbs().maxCoeff(),
+              kNineDecimalsTol)
+        << i;
+    EXPECT_LE((read.target[i] - pairs.target[i]).cwiseAbs().maxCoeff(),
+              kNineDecimalsTol)
+        << i;
+    EXPECT_EQ(read.line_numbers[i], i + 4)
+        << "two comment lines and the header come first";
   }
 }
 

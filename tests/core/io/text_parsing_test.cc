@@ -20,14 +20,17 @@ using ::testing::HasSubstr;
 // Decimal text parsed by from_chars is the nearest double: equality is exact.
 constexpr double kExact = 0.0;
 
-NumericTable ParseOk(std::string_view content, const std::vector<int>& columns = {6}) {
+NumericTable ParseOk(std::string_view content,
+                     const std::vector<int>& columns = {6}) {
   NumericTable table;
   ParseError error;
-  EXPECT_TRUE(ParseNumericTable(content, "in.txt", columns, &table, &error)) << error.ToString();
+  EXPECT_TRUE(ParseNumericTable(content, "in.txt", columns, &table, &error))
+      << error.ToString();
   return table;
 }
 
-ParseError ParseFails(std::string_view content, const std::vector<int>& columns = {6}) {
+ParseError ParseFails(std::string_view content,
+                      const std::vector<int>& columns = {6}) {
   NumericTable table;
   ParseError error;
   EXPECT_FALSE(ParseNumericTable(content, "in.txt", columns, &table, &error));
@@ -36,8 +39,10 @@ ParseError ParseFails(std::string_view content, const std::vector<int>& columns 
 }
 
 TEST(ParseError, ToStringWithLine) {
-  const ParseError error{"calibration.txt", 7, "1 2 x", "field 3 'x' is not a number"};
-  EXPECT_EQ(error.ToString(), "calibration.txt:7: field 3 'x' is not a number: '1 2 x'");
+  const ParseError error{
+      "calibration.txt", 7, "1 2 x", "field 3 'x' is not a number"};
+  EXPECT_EQ(error.ToString(),
+            "calibration.txt:7: field 3 'x' is not a number: '1 2 x'");
 }
 
 TEST(ParseError, ToStringForTheWholeFile) {
@@ -57,9 +62,13 @@ TEST(SplitLines, DropsCarriageReturnOfCrlf) {
   EXPECT_THAT(SplitLines("a\r\nb\r\n\r\nc"), ElementsAre("a", "b", "", "c"));
 }
 
-TEST(SplitLines, KeepsBlankLines) { EXPECT_THAT(SplitLines("\n\na\n"), ElementsAre("", "", "a")); }
+TEST(SplitLines, KeepsBlankLines) {
+  EXPECT_THAT(SplitLines("\n\na\n"), ElementsAre("", "", "a"));
+}
 
-TEST(SplitLines, EmptyContentHasNoLines) { EXPECT_TRUE(SplitLines("").empty()); }
+TEST(SplitLines, EmptyContentHasNoLines) {
+  EXPECT_TRUE(SplitLines("").empty());
+}
 
 TEST(StripComment, CutsAtFirstHash) {
   EXPECT_EQ(StripComment("1 2 3 # a # b"), "1 2 3 ");
@@ -68,11 +77,13 @@ TEST(StripComment, CutsAtFirstHash) {
 }
 
 TEST(TokenizeNumericLine, SeparatesBySpacesTabsAndCommas) {
-  EXPECT_THAT(TokenizeNumericLine("1 2\t3,4 ,\t 5,,6"), ElementsAre("1", "2", "3", "4", "5", "6"));
+  EXPECT_THAT(TokenizeNumericLine("1 2\t3,4 ,\t 5,,6"),
+              ElementsAre("1", "2", "3", "4", "5", "6"));
 }
 
 TEST(TokenizeNumericLine, IgnoresBrackets) {
-  EXPECT_THAT(TokenizeNumericLine("[1, 2, 3] (4,5,6)"), ElementsAre("1", "2", "3", "4", "5", "6"));
+  EXPECT_THAT(TokenizeNumericLine("[1, 2, 3] (4,5,6)"),
+              ElementsAre("1", "2", "3", "4", "5", "6"));
   EXPECT_THAT(TokenizeNumericLine("[[1][2]]"), ElementsAre("1", "2"));
 }
 
@@ -114,9 +125,10 @@ TEST(ParseFiniteDouble, UnderflowReadsAsZero) {
 
 TEST(ParseFiniteDouble, RejectsEverythingElse) {
   for (const char* text :
-       {"",       "nan",  "NaN",   "-nan", "inf",  "-inf", "+inf", "infinity", "1e999",
-        "-1e999", "1.0x", "1.0.0", "abc",  "1e",   "1e+",  "+",    "-",        ".",
-        "++1",    "+-1",  " 1",    "1 ",   "0x10", "1_0",  "1,5",  "nan(1)"}) {
+       {"",         "nan",   "NaN",    "-nan", "inf",   "-inf", "+inf",
+        "infinity", "1e999", "-1e999", "1.0x", "1.0.0", "abc",  "1e",
+        "1e+",      "+",     "-",      ".",    "++1",   "+-1",  " 1",
+        "1 ",       "0x10",  "1_0",    "1,5",  "nan(1)"}) {
     double value = 42.0;
     EXPECT_FALSE(ParseFiniteDouble(text, &value)) << "'" << text << "'";
     EXPECT_EQ(value, 42.0) << "value must be untouched for '" << text << "'";
@@ -139,7 +151,8 @@ TEST(ParseNumericTable, TabsCommasAndMixedSeparators) {
       "1, 2, 3, 4, 5, 6\n"
       "1 ,\t2,3  4\t,5 , 6\n");
   ASSERT_EQ(table.rows.size(), 4u);
-  for (const std::vector<double>& row : table.rows) EXPECT_THAT(row, ElementsAre(1, 2, 3, 4, 5, 6));
+  for (const std::vector<double>& row : table.rows)
+    EXPECT_THAT(row, ElementsAre(1, 2, 3, 4, 5, 6));
 }
 
 TEST(ParseNumericTable, SquareAndRoundBrackets) {
@@ -154,7 +167,8 @@ TEST(ParseNumericTable, SquareAndRoundBrackets) {
 }
 
 TEST(ParseNumericTable, NumpyPrintedArrayAcrossLines) {
-  // print(np.array(...)) puts the closing bracket on the last row; a lone "]" has no fields.
+  // print(np.array(...)) puts the closing bracket on the last row; a lone "]"
+  // has no fields.
   const NumericTable table = ParseOk(
       "[[0.1 0.2 0.3 0.4 0.5 0.6]\n"
       " [1.1 1.2 1.3 1.4 1.5 1.6]\n"
@@ -176,7 +190,8 @@ TEST(ParseNumericTable, CommentsFullLineAndTrailing) {
 }
 
 TEST(ParseNumericTable, BlankLinesAreSkipped) {
-  const NumericTable table = ParseOk("\n\n1 2 3 4 5 6\n   \n\t\n7 8 9 10 11 12\n\n");
+  const NumericTable table =
+      ParseOk("\n\n1 2 3 4 5 6\n   \n\t\n7 8 9 10 11 12\n\n");
   EXPECT_THAT(table.line_numbers, ElementsAre(3, 6));
 }
 
@@ -197,7 +212,8 @@ TEST(ParseNumericTable, HeaderWithCommasAndBrackets) {
 }
 
 TEST(ParseNumericTable, CrlfLineEndings) {
-  const NumericTable table = ParseOk("x y z a b c\r\n1 2 3 4 5 6\r\n\r\n7 8 9 10 11 12\r\n");
+  const NumericTable table =
+      ParseOk("x y z a b c\r\n1 2 3 4 5 6\r\n\r\n7 8 9 10 11 12\r\n");
   EXPECT_EQ(*table.header, "x y z a b c");
   EXPECT_THAT(table.line_numbers, ElementsAre(2, 4));
   EXPECT_THAT(table.rows[1], ElementsAre(7, 8, 9, 10, 11, 12));
@@ -236,12 +252,14 @@ TEST(ParseNumericTable, EmptyContentIsAnEmptyTable) {
 }
 
 TEST(ParseNumericTable, FiveNumbersNamesLineAndText) {
-  const ParseError error = ParseFails("# header comment\n1 2 3 4 5 6\n\n1 2 3 4 5\n1 2 3 4 5 6\n");
+  const ParseError error =
+      ParseFails("# header comment\n1 2 3 4 5 6\n\n1 2 3 4 5\n1 2 3 4 5 6\n");
   EXPECT_EQ(error.path, "in.txt");
   EXPECT_EQ(error.line, 4);
   EXPECT_EQ(error.text, "1 2 3 4 5");
   EXPECT_EQ(error.message, "expected 6 numbers, found 5");
-  EXPECT_EQ(error.ToString(), "in.txt:4: expected 6 numbers, found 5: '1 2 3 4 5'");
+  EXPECT_EQ(error.ToString(),
+            "in.txt:4: expected 6 numbers, found 5: '1 2 3 4 5'");
 }
 
 TEST(ParseNumericTable, SevenNumbers) {
@@ -252,8 +270,10 @@ TEST(ParseNumericTable, SevenNumbers) {
 }
 
 TEST(ParseNumericTable, CountMessageListsAllowedCounts) {
-  EXPECT_EQ(ParseFails("1 2 3 4 5\n", {14, 32}).message, "expected 14 or 32 numbers, found 5");
-  EXPECT_EQ(ParseFails("1 2\n", {3, 6, 9}).message, "expected 3, 6 or 9 numbers, found 2");
+  EXPECT_EQ(ParseFails("1 2 3 4 5\n", {14, 32}).message,
+            "expected 14 or 32 numbers, found 5");
+  EXPECT_EQ(ParseFails("1 2\n", {3, 6, 9}).message,
+            "expected 3, 6 or 9 numbers, found 2");
 }
 
 TEST(ParseNumericTable, WordInTheMiddle) {
@@ -279,7 +299,8 @@ TEST(ParseNumericTable, FirstLineOfNanIsDataNotHeader) {
   ParseError error = ParseFails("nan 1 2 3 4 5\n1 2 3 4 5 6\n");
   EXPECT_EQ(error.line, 1);
   EXPECT_EQ(error.message, "field 1 is NaN or infinite");
-  // Even a line of nothing but NaNs is data, so NaNs are never silently skipped.
+  // Even a line of nothing but NaNs is data, so NaNs are never silently
+  // skipped.
   error = ParseFails("nan nan nan nan nan nan\n1 2 3 4 5 6\n");
   EXPECT_EQ(error.line, 1);
 }
@@ -298,8 +319,8 @@ TEST(ParseNumericTable, TwoDecimalPoints) {
 }
 
 TEST(ParseNumericTable, SecondHeaderAfterDataIsAnError) {
-  const ParseError error =
-      ParseFails("x y z a b c\n1 2 3 4 5 6\nx_cam y_cam z_cam x_robot y_robot z_robot\n");
+  const ParseError error = ParseFails(
+      "x y z a b c\n1 2 3 4 5 6\nx_cam y_cam z_cam x_robot y_robot z_robot\n");
   EXPECT_EQ(error.line, 3);
   EXPECT_EQ(error.text, "x_cam y_cam z_cam x_robot y_robot z_robot");
   EXPECT_EQ(error.message, "field 1 'x_cam' is not a number");
@@ -312,7 +333,8 @@ TEST(ParseNumericTable, HeaderLikeLineAfterDataWithoutFirstHeader) {
 }
 
 TEST(ParseNumericTable, BadFieldIsReportedBeforeCount) {
-  EXPECT_EQ(ParseFails("1 2 3 4 5 6 m\n").message, "field 7 'm' is not a number");
+  EXPECT_EQ(ParseFails("1 2 3 4 5 6 m\n").message,
+            "field 7 'm' is not a number");
 }
 
 TEST(ParseNumericTable, ErrorTextIsTheLineWithoutCarriageReturn) {
@@ -327,14 +349,16 @@ TEST(ParseNumericTable, ErrorTextKeepsTheComment) {
 }
 
 TEST(ParseNumericTable, LineNumbersCountBlankAndCommentLines) {
-  const ParseError error = ParseFails("\n# c\n\nx y\n\n1 2 3 4 5 6\n# c\n1 2 3 4 5 six\n");
+  const ParseError error =
+      ParseFails("\n# c\n\nx y\n\n1 2 3 4 5 6\n# c\n1 2 3 4 5 six\n");
   EXPECT_EQ(error.line, 8);
 }
 
 class ReadTextFileTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    std::string pattern = (std::filesystem::temp_directory_path() / "calib_io_XXXXXX").string();
+    std::string pattern =
+        (std::filesystem::temp_directory_path() / "calib_io_XXXXXX").string();
     ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
     folder_ = pattern;
   }

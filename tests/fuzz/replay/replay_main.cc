@@ -1,5 +1,5 @@
-// Runs a libFuzzer harness over every file of a corpus folder, without libFuzzer: the seed
-// corpus becomes a regular test in the normal (g++) build.
+// Runs a libFuzzer harness over every file of a corpus folder, without
+// libFuzzer: the seed corpus becomes a regular test in the normal (g++) build.
 //   replay <corpus folder>
 #include <algorithm>
 #include <cstddef>
@@ -22,7 +22,8 @@ int main(int argc, char** argv) {
   const std::filesystem::path folder = argv[1];
   std::error_code code;
   std::vector<std::filesystem::path> inputs;
-  for (std::filesystem::directory_iterator it(folder, code), end; !code && it != end;
+  for (std::filesystem::directory_iterator it(folder, code), end;
+       !code && it != end;
        it.increment(code)) {
     if (it->is_regular_file()) inputs.push_back(it->path());
   }
@@ -43,7 +44,8 @@ int main(int argc, char** argv) {
     }
     const std::string data((std::istreambuf_iterator<char>(file)),
                            std::istreambuf_iterator<char>());
-    LLVMFuzzerTestOneInput(reinterpret_cast<const uint8_t*>(data.data()), data.size());
+    LLVMFuzzerTestOneInput(reinterpret_cast<const uint8_t*>(data.data()),
+                           data.size());
   }
   std::printf("replayed %zu inputs from %s\n", inputs.size(), folder.c_str());
   return 0;

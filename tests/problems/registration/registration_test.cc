@@ -1,14 +1,14 @@
 #include "problems/registration/registration.h"
 
-#include <cmath>
-#include <cstdio>
-#include <vector>
-
-#include <gtest/gtest.h>
-
 #include "core/geometry/rigid3.h"
 #include "core/synthetic/point_pairs.h"
 #include "tests/testing/random.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
 
 #ifndef CALIB_MONTE_CARLO_TRIALS
 #define CALIB_MONTE_CARLO_TRIALS 200
@@ -19,11 +19,13 @@ namespace {
 
 using calib::testing::Random;
 
-// The 6-vector [rotation vector of R_est R_true^-1 (rad, target frame), t_est - t_true (m)]:
-// the error in the parametrisation of Estimate::covariance.
-Eigen::Matrix<double, 6, 1> PoseError(const Rigid3& estimate, const Rigid3& truth) {
+// The 6-vector [rotation vector of R_est R_true^-1 (rad, target frame), t_est -
+// t_true (m)]: the error in the parametrisation of Estimate::covariance.
+Eigen::Matrix<double, 6, 1> PoseError(const Rigid3& estimate,
+                                      const Rigid3& truth) {
   Eigen::Matrix<double, 6, 1> error;
-  error.head<3>() = RotationVectorFromQuaternion(estimate.rotation * truth.rotation.conjugate());
+  error.head<3>() = RotationVectorFromQuaternion(estimate.rotation *
+                                                 truth.rotation.conjugate());
   error.tail<3>() = estimate.translation - truth.translation;
   return error;
 }
@@ -44,21 +46,25 @@ Dataset MakeDataset(int num_pairs, double noise_m, double outlier_fraction) {
   noise.noise_sigma_m = noise_m;
   noise.outlier_fraction = outlier_fraction;
   SynthesizePointPairNoise(noise, &Random(), &data.pairs, &data.is_outlier);
-  for (int i = 0; i < data.pairs.size(); ++i) data.pairs.line_numbers[i] = i + 1;
+  for (int i = 0; i < data.pairs.size(); ++i)
+    data.pairs.line_numbers[i] = i + 1;
   return data;
 }
 
 TEST(Register, ExactOnNoiseFreeData) {
-  // Noise-free pairs: both estimates must be the truth to rounding of metre-sized sums.
+  // Noise-free pairs: both estimates must be the truth to rounding of
+  // metre-sized sums.
   constexpr double kNoiseFreeTol = 1e-9;
   const Dataset data = MakeDataset(40, 0.0, 0.0);
   const Result result = Register(data.pairs, Options());
   ASSERT_TRUE(result.ok) << result.message;
   for (const Estimate* e : {&result.closed_form, &result.refined}) {
-    EXPECT_LT(RotationAngleBetween(e->target_from_source.rotation, data.truth.rotation),
+    EXPECT_LT(RotationAngleBetween(e->target_from_source.rotation,
+                                   data.truth.rotation),
               kNoiseFreeTol);
-    EXPECT_LT((e->target_from_source.translation - data.truth.translation).norm(),
-              kNoiseFreeTol);
+    EXPECT_LT(
+        (e->target_from_source.translation - data.truth.translation).norm(),
+        kNoiseFreeTol);
   }
   EXPECT_EQ(result.num_outliers, 0);
 }
@@ -72,20 +78,24 @@ TEST(Register, DegenerateInputIsReportedNotCrashed) {
   options.target_name = "robot";
   Result result = Register(pairs, options);
   EXPECT_FALSE(result.ok);
-  EXPECT_NE(result.message.find("at least 3"), std::string::npos) << result.message;
+  EXPECT_NE(result.message.find("at least 3"), std::string::npos)
+      << result.message;
 
-  pairs.source = {{0, 0, 1}, {0.1, 0, 1}, {0.2, 0, 1}, {0.3, 0, 1}};  // on a line
+  pairs.source = {
+      {0, 0, 1}, {0.1, 0, 1}, {0.2, 0, 1}, {0.3, 0, 1}};  // on a line
   pairs.target = {{0, 0, 1}, {0, 0.1, 1}, {0, 0.2, 1}, {0, 0.4, 1}};
   result = Register(pairs, options);
   EXPECT_FALSE(result.ok);
-  EXPECT_NE(result.message.find("camera points are collinear"), std::string::npos)
+  EXPECT_NE(result.message.find("camera points are collinear"),
+            std::string::npos)
       << result.message;
 
   pairs.source = {{0, 0, 1}, {0, 0, 1}, {0, 0, 1}};
   pairs.target = {{0, 0, 1}, {1, 0, 1}, {0, 1, 1}};
   result = Register(pairs, options);
   EXPECT_FALSE(result.ok);
-  EXPECT_NE(result.message.find("coincide"), std::string::npos) << result.message;
+  EXPECT_NE(result.message.find("coincide"), std::string::npos)
+      << result.message;
 }
 
 TEST(Register, OutliersDoNotMoveTheRefinedResult) {
@@ -94,7 +104,8 @@ TEST(Register, OutliersDoNotMoveTheRefinedResult) {
   const Result result = Register(data.pairs, Options());
   ASSERT_TRUE(result.ok) << result.message;
   ASSERT_EQ(result.refined.covariance.rows(), 6);
-  const Eigen::Matrix<double, 6, 1> sigma = result.refined.covariance.diagonal().cwiseSqrt();
+  const Eigen::Matrix<double, 6, 1> sigma =
+      result.refined.covariance.diagonal().cwiseSqrt();
   const Eigen::Matrix<double, 6, 1> refined_error =
       PoseError(result.refined.target_from_source, data.truth);
   const Eigen::Matrix<double, 6, 1> closed_error =
@@ -103,27 +114,32 @@ TEST(Register, OutliersDoNotMoveTheRefinedResult) {
   for (int k = 0; k < 6; ++k) {
     EXPECT_LT(std::abs(refined_error(k)), 3.0 * sigma(k)) << "parameter " << k;
   }
-  // The closed form is pulled far away by the outliers: some parameter beyond 3 sigma.
+  // The closed form is pulled far away by the outliers: some parameter beyond 3
+  // sigma.
   EXPECT_GT((closed_error.cwiseQuotient(sigma)).cwiseAbs().maxCoeff(), 3.0);
 
-  // Every gross error (>= 20 mm = 20 sigma) is flagged, at its line, and few clean pairs are.
+  // Every gross error (>= 20 mm = 20 sigma) is flagged, at its line, and few
+  // clean pairs are.
   int false_alarms = 0;
   for (int i = 0; i < data.pairs.size(); ++i) {
     if (data.is_outlier[i]) {
-      EXPECT_TRUE(result.is_outlier[i]) << "line " << data.pairs.line_numbers[i];
+      EXPECT_TRUE(result.is_outlier[i])
+          << "line " << data.pairs.line_numbers[i];
     } else if (result.is_outlier[i]) {
       ++false_alarms;
     }
   }
   EXPECT_LE(false_alarms, 1);
-  // The estimated sigma of the inliers is the noise (1 mm) within its sampling error
+  // The estimated sigma of the inliers is the noise (1 mm) within its sampling
+  // error
   // (~ 1/sqrt(2 * 3 * 36) = 7 %; 4 of those).
   EXPECT_NEAR(result.sigma_m, 0.001, 0.0003);
 }
 
 TEST(Register, RobustErrorStaysCloseToTheCleanError) {
-  // Same inliers with and without 20 % gross outliers, over many trials: the RMS error of the
-  // refined estimate grows by at most 1.5x, while the closed form's grows many times.
+  // Same inliers with and without 20 % gross outliers, over many trials: the
+  // RMS error of the refined estimate grows by at most 1.5x, while the closed
+  // form's grows many times.
   constexpr int kTrials = 40;
   double clean_rot = 0, clean_t = 0, dirty_rot = 0, dirty_t = 0, closed_rot = 0;
   for (int trial = 0; trial < kTrials; ++trial) {
@@ -132,7 +148,8 @@ TEST(Register, RobustErrorStaysCloseToTheCleanError) {
     PointPairNoiseOptions outliers;
     outliers.noise_sigma_m = 0.0;
     outliers.outlier_fraction = 0.2;
-    SynthesizePointPairNoise(outliers, &Random(), &dirty.pairs, &dirty.is_outlier);
+    SynthesizePointPairNoise(
+        outliers, &Random(), &dirty.pairs, &dirty.is_outlier);
     const Result a = Register(clean.pairs, Options());
     const Result b = Register(dirty.pairs, Options());
     ASSERT_TRUE(a.ok && b.ok);
@@ -145,10 +162,13 @@ TEST(Register, RobustErrorStaysCloseToTheCleanError) {
     dirty_t += eb.tail<3>().squaredNorm();
     closed_rot += ec.head<3>().squaredNorm();
   }
-  std::printf("RMS error with 20%% outliers / clean: refined rotation %.3f, translation %.3f; "
-              "closed form rotation %.1f\n",
-              std::sqrt(dirty_rot / clean_rot), std::sqrt(dirty_t / clean_t),
-              std::sqrt(closed_rot / clean_rot));
+  std::printf(
+      "RMS error with 20%% outliers / clean: refined rotation %.3f, "
+      "translation %.3f; "
+      "closed form rotation %.1f\n",
+      std::sqrt(dirty_rot / clean_rot),
+      std::sqrt(dirty_t / clean_t),
+      std::sqrt(closed_rot / clean_rot));
   EXPECT_LT(std::sqrt(dirty_rot / clean_rot), 1.5);
   EXPECT_LT(std::sqrt(dirty_t / clean_t), 1.5);
   EXPECT_GT(std::sqrt(closed_rot / clean_rot), 3.0);
@@ -157,7 +177,8 @@ TEST(Register, RobustErrorStaysCloseToTheCleanError) {
 TEST(Register, WithScaleRecoversASimilarity) {
   constexpr double kNoiseFreeTol = 1e-9;
   Dataset data = MakeDataset(30, 0.0, 0.0);
-  for (Eigen::Vector3d& t : data.pairs.target) t = 1.7 * (t - data.truth.translation) + data.truth.translation;
+  for (Eigen::Vector3d& t : data.pairs.target)
+    t = 1.7 * (t - data.truth.translation) + data.truth.translation;
   Options options;
   options.with_scale = true;
   const Result result = Register(data.pairs, options);
@@ -168,9 +189,9 @@ TEST(Register, WithScaleRecoversASimilarity) {
 }
 
 TEST(Register, LeaveOneOutErrorIsAnHonestPredictionError) {
-  // For Gaussian noise sigma the expected squared prediction error of a held-out pair is
-  // 3 sigma^2 (its own noise) plus the fit's error there, slightly more: check the RMS is
-  // within [1, 1.3] sqrt(3) sigma.
+  // For Gaussian noise sigma the expected squared prediction error of a
+  // held-out pair is 3 sigma^2 (its own noise) plus the fit's error there,
+  // slightly more: check the RMS is within [1, 1.3] sqrt(3) sigma.
   const Dataset data = MakeDataset(200, 0.001, 0.0);
   const Result result = Register(data.pairs, Options());
   ASSERT_TRUE(result.ok);
@@ -179,33 +200,43 @@ TEST(Register, LeaveOneOutErrorIsAnHonestPredictionError) {
   EXPECT_GT(result.loo_rms_error_m, result.inlier_rms_error_m);
 }
 
-// Predicted sigma vs the empirical spread of the estimate over noisy trials (mrcal's
-// test-projection-uncertainty.py idea). With T trials the sampling error of an empirical
-// sigma is about 1/sqrt(2T): 5 % at T = 200, 2.2 % at T = 1000; the bound of 15 % leaves room
-// for that plus the first-order approximations.
-void CheckMonteCarlo(const Options& options, double noise_m, double outlier_fraction) {
+// Predicted sigma vs the empirical spread of the estimate over noisy trials
+// (mrcal's test-projection-uncertainty.py idea). With T trials the sampling
+// error of an empirical sigma is about 1/sqrt(2T): 5 % at T = 200, 2.2 % at T =
+// 1000; the bound of 15 % leaves room for that plus the first-order
+// approximations.
+void CheckMonteCarlo(const Options& options,
+                     double noise_m,
+                     double outlier_fraction) {
   constexpr int kTrials = CALIB_MONTE_CARLO_TRIALS;
   constexpr double kSigmaRelTol = 0.15;
-  Eigen::Matrix<double, 6, 1> sum_squared_error = Eigen::Matrix<double, 6, 1>::Zero();
-  Eigen::Matrix<double, 6, 1> sum_predicted_variance = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Matrix<double, 6, 1> sum_squared_error =
+      Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Matrix<double, 6, 1> sum_predicted_variance =
+      Eigen::Matrix<double, 6, 1>::Zero();
   for (int trial = 0; trial < kTrials; ++trial) {
     const Dataset data = MakeDataset(40, noise_m, outlier_fraction);
     const Result result = Register(data.pairs, options);
     ASSERT_TRUE(result.ok) << result.message;
-    ASSERT_EQ(result.refined.covariance.rows(), 6) << result.refined.covariance_message;
+    ASSERT_EQ(result.refined.covariance.rows(), 6)
+        << result.refined.covariance_message;
     const auto error = PoseError(result.refined.target_from_source, data.truth);
     sum_squared_error += error.cwiseAbs2();
     sum_predicted_variance += result.refined.covariance.diagonal();
   }
-  const Eigen::Matrix<double, 6, 1> empirical = (sum_squared_error / kTrials).cwiseSqrt();
-  const Eigen::Matrix<double, 6, 1> predicted = (sum_predicted_variance / kTrials).cwiseSqrt();
+  const Eigen::Matrix<double, 6, 1> empirical =
+      (sum_squared_error / kTrials).cwiseSqrt();
+  const Eigen::Matrix<double, 6, 1> predicted =
+      (sum_predicted_variance / kTrials).cwiseSqrt();
   const char* names[] = {"rx", "ry", "rz", "tx", "ty", "tz"};
   std::printf("predicted/empirical sigma over %d trials:", kTrials);
-  for (int k = 0; k < 6; ++k) std::printf(" %s %.3f", names[k], predicted(k) / empirical(k));
+  for (int k = 0; k < 6; ++k)
+    std::printf(" %s %.3f", names[k], predicted(k) / empirical(k));
   std::printf("\n");
   for (int k = 0; k < 6; ++k) {
     EXPECT_NEAR(predicted(k) / empirical(k), 1.0, kSigmaRelTol)
-        << names[k] << ": predicted " << predicted(k) << " empirical " << empirical(k);
+        << names[k] << ": predicted " << predicted(k) << " empirical "
+        << empirical(k);
   }
 }
 
