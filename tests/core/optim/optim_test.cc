@@ -116,19 +116,23 @@ struct LinearProblem {
   double y[1] = {0.0};
   ceres::Problem problem;
 
-  LinearProblem() {
+  // `copies` times the 5 residuals: more than 20000 residuals take the sparse QR path of
+  // ComputeTangentCovariance.
+  explicit LinearProblem(int copies = 1) {
     design << 1.0, 0.0, 0.5,  //
         0.0, 2.0, -1.0,       //
         1.0, 1.0, 0.0,        //
         -1.0, 0.5, 2.0,       //
         0.3, -0.7, 1.0;
     rhs << 1.0, -2.0, 0.5, 3.0, 0.25;
-    for (int k = 0; k < 5; ++k) {
-      problem.AddResidualBlock(
-          LinearResidual::Create(design.block<1, 2>(k, 0).transpose(), design(k, 2), rhs(k)),
-          nullptr,
-          x,
-          y);
+    for (int copy = 0; copy < copies; ++copy) {
+      for (int k = 0; k < 5; ++k) {
+        problem.AddResidualBlock(
+            LinearResidual::Create(design.block<1, 2>(k, 0).transpose(), design(k, 2), rhs(k)),
+            nullptr,
+            x,
+            y);
+      }
     }
   }
 };
@@ -167,6 +171,20 @@ TEST(ComputeTangentCovariance, LinearLeastSquaresByHand) {
   EXPECT_TRUE(ComputeTangentCovariance(&linear.problem, {}, kScale).ok);
 }
 
+TEST(ComputeTangentCovariance, LargeProblemTakesTheSparsePath) {
+  constexpr int kCopies = 4001;  // 20005 residuals
+  LinearProblem linear(kCopies);
+  const Eigen::Matrix3d expected =
+      (kCopies * linear.design.transpose() * linear.design).inverse();
+  const CovarianceResult result =
+      ComputeTangentCovariance(&linear.problem, {linear.x, linear.y}, 1.0);
+  ASSERT_TRUE(result.ok) << result.message;
+  // Sparse QR of a 20005 x 3 Jacobian: round-off grows with the number of rows.
+  constexpr double kSparseTol = 1e-9;
+  EXPECT_LE((result.tangent - expected).cwiseAbs().maxCoeff(),
+            kSparseTol * expected.cwiseAbs().maxCoeff());
+}
+
 // r_k = (x + y) - b_k: x and y are only seen through their sum.
 struct SumResidual {
   explicit SumResidual(double b) : b_(b) {}
@@ -194,6 +212,15 @@ TEST(ComputeTangentCovariance, RankDeficientIsAResultNotACrash) {
   EXPECT_NE(result.message.find("rank deficient"), std::string::npos) << result.message;
   EXPECT_EQ(result.tangent.size(), 0);
   EXPECT_TRUE(result.offsets.empty());
+
+  // The same on the sparse QR path (more than 20000 residuals).
+  for (int k = 0; k < 20001; ++k) {
+    problem.AddResidualBlock(SumResidual::Create(1.0 + 1e-3 * (k % 7)), nullptr, &x, &y);
+  }
+  const CovarianceResult sparse = ComputeTangentCovariance(&problem, {&x, &y}, 1.0);
+  EXPECT_FALSE(sparse.ok);
+  EXPECT_NE(sparse.message.find("rank deficient"), std::string::npos) << sparse.message;
+  EXPECT_EQ(sparse.tangent.size(), 0);
 }
 
 TEST(ResidualVariance, NulloptWithoutDegreesOfFreedom) {
