@@ -1,19 +1,19 @@
 #include "core/geometry/rigid3.h"
 
-#include <array>
-#include <cmath>
-#include <limits>
-#include <memory>
-#include <random>
-#include <vector>
+#include "core/parameter_blocks.h"
+#include "tests/testing/random.h"
 
 #include <ceres/manifold.h>
 #include <ceres/manifold_test_utils.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "core/parameter_blocks.h"
-#include "tests/testing/random.h"
+#include <array>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <random>
+#include <vector>
 
 namespace calib {
 namespace {
@@ -32,7 +32,8 @@ Eigen::Quaterniond RandomRotation() {
   std::normal_distribution<double> normal(0.0, 1.0);
   Eigen::Quaterniond q;
   do {
-    q = Eigen::Quaterniond(normal(Random()), normal(Random()), normal(Random()), normal(Random()));
+    q = Eigen::Quaterniond(
+        normal(Random()), normal(Random()), normal(Random()), normal(Random()));
   } while (q.norm() < 1e-6);
   return q.normalized();
 }
@@ -54,8 +55,11 @@ Eigen::Vector3d RandomVector(double sigma) {
 Rigid3 RandomRigid3() { return Rigid3(RandomRotation(), RandomVector(1.0)); }
 
 // Rotations by angle, translations by norm (COLMAP's Rigid3dNear).
-void ExpectRigid3Near(const Rigid3& expected, const Rigid3& actual, double tolerance) {
-  EXPECT_LE(RotationAngleBetween(expected.rotation, actual.rotation), tolerance);
+void ExpectRigid3Near(const Rigid3& expected,
+                      const Rigid3& actual,
+                      double tolerance) {
+  EXPECT_LE(RotationAngleBetween(expected.rotation, actual.rotation),
+            tolerance);
   EXPECT_LE((expected.translation - actual.translation).norm(), tolerance);
 }
 
@@ -64,10 +68,12 @@ TEST(Rigid3, Matrix4RoundTrip) {
     const Rigid3 target_from_source = RandomRigid3();
     const Eigen::Matrix4d matrix = target_from_source.ToMatrix4();
     EXPECT_EQ(matrix.bottomRows<1>(), Eigen::RowVector4d(0.0, 0.0, 0.0, 1.0));
-    EXPECT_LE((matrix.topRows<3>() - target_from_source.ToMatrix3x4()).norm(), 0.0);
+    EXPECT_LE((matrix.topRows<3>() - target_from_source.ToMatrix3x4()).norm(),
+              0.0);
     // The matrix acts on points as the transform does.
     const Eigen::Vector3d p_in_source = RandomVector(1.0);
-    EXPECT_LE(((matrix * p_in_source.homogeneous()).head<3>() - target_from_source * p_in_source)
+    EXPECT_LE(((matrix * p_in_source.homogeneous()).head<3>() -
+               target_from_source * p_in_source)
                   .norm(),
               kRoundOffTol);
 
@@ -88,14 +94,19 @@ TEST(Rigid3, ComposeAndInverseIdentities) {
     ExpectRigid3Near(Rigid3(), a_from_b.Inverse() * a_from_b, kRoundOffTol);
     ExpectRigid3Near(a_from_b, a_from_b.Inverse().Inverse(), kRoundOffTol);
     ExpectRigid3Near(a_from_b, a_from_b * Rigid3(), kRoundOffTol);
-    ExpectRigid3Near((a_from_b * b_from_c) * c_from_d, a_from_b * (b_from_c * c_from_d),
+    ExpectRigid3Near((a_from_b * b_from_c) * c_from_d,
+                     a_from_b * (b_from_c * c_from_d),
                      kRoundOffTol);
-    ExpectRigid3Near((a_from_b * b_from_c).Inverse(), b_from_c.Inverse() * a_from_b.Inverse(),
+    ExpectRigid3Near((a_from_b * b_from_c).Inverse(),
+                     b_from_c.Inverse() * a_from_b.Inverse(),
                      kRoundOffTol);
-    EXPECT_LE(((a_from_b * b_from_c) * p_in_c - a_from_b * (b_from_c * p_in_c)).norm(),
+    EXPECT_LE(((a_from_b * b_from_c) * p_in_c - a_from_b * (b_from_c * p_in_c))
+                  .norm(),
               kRoundOffTol);
-    EXPECT_LE((a_from_b.Inverse() * (a_from_b * p_in_c) - p_in_c).norm(), kRoundOffTol);
-    EXPECT_LE(((a_from_b * b_from_c).ToMatrix4() - a_from_b.ToMatrix4() * b_from_c.ToMatrix4())
+    EXPECT_LE((a_from_b.Inverse() * (a_from_b * p_in_c) - p_in_c).norm(),
+              kRoundOffTol);
+    EXPECT_LE(((a_from_b * b_from_c).ToMatrix4() -
+               a_from_b.ToMatrix4() * b_from_c.ToMatrix4())
                   .cwiseAbs()
                   .maxCoeff(),
               kRoundOffTol);
@@ -103,52 +114,65 @@ TEST(Rigid3, ComposeAndInverseIdentities) {
 }
 
 TEST(Rigid3, ConstructorNormalizesTheQuaternion) {
-  const Rigid3 rigid(Eigen::Quaterniond(2.0, 0.0, 0.0, 2.0), Eigen::Vector3d(1.0, 2.0, 3.0));
+  const Rigid3 rigid(Eigen::Quaterniond(2.0, 0.0, 0.0, 2.0),
+                     Eigen::Vector3d(1.0, 2.0, 3.0));
   EXPECT_NEAR(rigid.rotation.norm(), 1.0, kRoundOffTol);
   EXPECT_NEAR(rigid.RotationVector().z(), kPi / 2.0, kRoundOffTol);
 }
 
 TEST(RotationVector, KnownValues) {
   // 90 degrees about z takes x to y.
-  const Eigen::Quaterniond q = QuaternionFromRotationVector(Eigen::Vector3d(0.0, 0.0, kPi / 2.0));
-  EXPECT_LE((q * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(), kRoundOffTol);
-  EXPECT_LE((RotationVectorFromQuaternion(Eigen::Quaterniond::Identity())).norm(), 0.0);
+  const Eigen::Quaterniond q =
+      QuaternionFromRotationVector(Eigen::Vector3d(0.0, 0.0, kPi / 2.0));
+  EXPECT_LE((q * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(),
+            kRoundOffTol);
+  EXPECT_LE(
+      (RotationVectorFromQuaternion(Eigen::Quaterniond::Identity())).norm(),
+      0.0);
   // Agrees with Eigen's AngleAxis.
   for (int trial = 0; trial < kNumRandomTrials; ++trial) {
     const Eigen::Vector3d axis = RandomUnitVector();
-    const double angle = std::uniform_real_distribution<double>(0.0, kPi)(Random());
+    const double angle =
+        std::uniform_real_distribution<double>(0.0, kPi)(Random());
     const Eigen::Quaterniond expected(Eigen::AngleAxisd(angle, axis));
-    EXPECT_LE(RotationAngleBetween(expected, QuaternionFromRotationVector(angle * axis)),
+    EXPECT_LE(RotationAngleBetween(expected,
+                                   QuaternionFromRotationVector(angle * axis)),
               kRoundOffTol);
   }
 }
 
 TEST(RotationVector, RoundTripOverRandomRotations) {
-  std::vector<double> angles = {0.0, 1e-300, 1e-20, 1e-12, 1e-10, 1e-8, 1e-6, 1e-4, 0.1, 1.0};
+  std::vector<double> angles = {
+      0.0, 1e-300, 1e-20, 1e-12, 1e-10, 1e-8, 1e-6, 1e-4, 0.1, 1.0};
   for (int trial = 0; trial < kNumRandomTrials; ++trial) {
-    angles.push_back(std::uniform_real_distribution<double>(0.0, kPi)(Random()));
+    angles.push_back(
+        std::uniform_real_distribution<double>(0.0, kPi)(Random()));
   }
   // Near pi (the round trip is unique for angles below pi).
-  for (const double gap : {1e-3, 1e-6, 1e-9, 1e-12}) angles.push_back(kPi - gap);
+  for (const double gap : {1e-3, 1e-6, 1e-9, 1e-12})
+    angles.push_back(kPi - gap);
   for (const double angle : angles) {
     const Eigen::Vector3d rotation_vector = angle * RandomUnitVector();
     const Eigen::Quaterniond q = QuaternionFromRotationVector(rotation_vector);
     EXPECT_NEAR(q.norm(), 1.0, kRoundOffTol);
     const Eigen::Vector3d read_back = RotationVectorFromQuaternion(q);
-    // Relative to the angle near 0 (the tiny-angle branches must keep full precision), absolute
-    // elsewhere.
-    const double tolerance = angle < 1.0 ? kRoundOffTol * std::max(angle, 1e-300) : kRoundOffTol;
-    EXPECT_LE((read_back - rotation_vector).norm(), tolerance) << "angle " << angle;
+    // Relative to the angle near 0 (the tiny-angle branches must keep full
+    // precision), absolute elsewhere.
+    const double tolerance =
+        angle < 1.0 ? kRoundOffTol * std::max(angle, 1e-300) : kRoundOffTol;
+    EXPECT_LE((read_back - rotation_vector).norm(), tolerance)
+        << "angle " << angle;
     // And back to the same rotation.
-    EXPECT_LE(RotationAngleBetween(q, QuaternionFromRotationVector(read_back)), kRoundOffTol);
+    EXPECT_LE(RotationAngleBetween(q, QuaternionFromRotationVector(read_back)),
+              kRoundOffTol);
   }
 }
 
 TEST(RotationVector, AngleExactlyPi) {
   // At pi, v and -v are the same rotation; either is a correct answer.
   const Eigen::Vector3d axis = RandomUnitVector();
-  const Eigen::Vector3d read_back =
-      RotationVectorFromQuaternion(Eigen::Quaterniond(0.0, axis.x(), axis.y(), axis.z()));
+  const Eigen::Vector3d read_back = RotationVectorFromQuaternion(
+      Eigen::Quaterniond(0.0, axis.x(), axis.y(), axis.z()));
   EXPECT_NEAR(read_back.norm(), kPi, kRoundOffTol);
   EXPECT_NEAR(std::abs(read_back.normalized().dot(axis)), 1.0, kRoundOffTol);
 }
@@ -161,10 +185,15 @@ TEST(RotationVector, QuaternionSignDoesNotMatter) {
     EXPECT_LE((RotationVectorFromQuaternion(minus_q) - v).norm(), kRoundOffTol);
     EXPECT_LE(v.norm(), kPi + kRoundOffTol);
   }
-  // A tiny rotation stored with w < 0: still a tiny rotation vector, not one of angle 2 pi.
-  const Eigen::Quaterniond tiny = QuaternionFromRotationVector(Eigen::Vector3d(1e-10, 0.0, 0.0));
-  const Eigen::Quaterniond minus_tiny(-tiny.w(), -tiny.x(), -tiny.y(), -tiny.z());
-  EXPECT_LE((RotationVectorFromQuaternion(minus_tiny) - Eigen::Vector3d(1e-10, 0.0, 0.0)).norm(),
+  // A tiny rotation stored with w < 0: still a tiny rotation vector, not one of
+  // angle 2 pi.
+  const Eigen::Quaterniond tiny =
+      QuaternionFromRotationVector(Eigen::Vector3d(1e-10, 0.0, 0.0));
+  const Eigen::Quaterniond minus_tiny(
+      -tiny.w(), -tiny.x(), -tiny.y(), -tiny.z());
+  EXPECT_LE((RotationVectorFromQuaternion(minus_tiny) -
+             Eigen::Vector3d(1e-10, 0.0, 0.0))
+                .norm(),
             1e-10 * kRoundOffTol);
 }
 
@@ -180,11 +209,13 @@ TEST(Rigid3FromMatrix4, RejectsNonFinite) {
   for (const double bad : {std::numeric_limits<double>::quiet_NaN(),
                            std::numeric_limits<double>::infinity(),
                            -std::numeric_limits<double>::infinity()}) {
-    for (const auto& [row, col] : std::vector<std::array<int, 2>>{{0, 0}, {1, 3}, {3, 2}}) {
+    for (const auto& [row, col] :
+         std::vector<std::array<int, 2>>{{0, 0}, {1, 3}, {3, 2}}) {
       Eigen::Matrix4d matrix = RandomRigid3().ToMatrix4();
       matrix(row, col) = bad;
       Rigid3 rigid = untouched;
-      EXPECT_FALSE(Rigid3FromMatrix4(matrix, &rigid)) << row << "," << col << " = " << bad;
+      EXPECT_FALSE(Rigid3FromMatrix4(matrix, &rigid))
+          << row << "," << col << " = " << bad;
       ExpectRigid3Near(untouched, rigid, 0.0);
     }
   }
@@ -207,9 +238,10 @@ TEST(Rigid3FromMatrix4, RejectsNonRotations) {
   const Rigid3 untouched = RandomRigid3();
   const Eigen::Matrix3d r = RandomRotation().toRotationMatrix();
   std::vector<Eigen::Matrix3d> bad_blocks;
-  bad_blocks.push_back(1.01 * r);                                                  // scaled
-  bad_blocks.push_back(Eigen::Matrix3d::Zero());                                   // singular
-  bad_blocks.push_back(r * Eigen::Vector3d(1.0, 1.0, 1e-3).asDiagonal());          // squashed
+  bad_blocks.push_back(1.01 * r);                 // scaled
+  bad_blocks.push_back(Eigen::Matrix3d::Zero());  // singular
+  bad_blocks.push_back(
+      r * Eigen::Vector3d(1.0, 1.0, 1e-3).asDiagonal());  // squashed
   Eigen::Matrix3d shear = Eigen::Matrix3d::Identity();
   shear(0, 1) = 1e-3;
   bad_blocks.push_back(r * shear);  // sheared
@@ -221,7 +253,8 @@ TEST(Rigid3FromMatrix4, RejectsNonRotations) {
     matrix.topLeftCorner<3, 3>() = bad_blocks[k];
     matrix.topRightCorner<3, 1>() = Eigen::Vector3d(0.1, 0.2, 0.3);
     Rigid3 rigid = untouched;
-    EXPECT_FALSE(Rigid3FromMatrix4(matrix, &rigid)) << "case " << k << "\n" << bad_blocks[k];
+    EXPECT_FALSE(Rigid3FromMatrix4(matrix, &rigid)) << "case " << k << "\n"
+                                                    << bad_blocks[k];
     ExpectRigid3Near(untouched, rigid, 0.0);
   }
 }
@@ -238,14 +271,15 @@ TEST(Rigid3FromMatrix4, AcceptsRotationPrintedWithEightDecimals) {
     ExpectRigid3Near(target_from_source, read_back, kPrintedTol);
     // The result is an exact rotation, not the rounded block.
     const Eigen::Matrix3d r = read_back.rotation.toRotationMatrix();
-    EXPECT_LE((r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(),
-              kRoundOffTol);
+    EXPECT_LE(
+        (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(),
+        kRoundOffTol);
   }
   // The lab's example, as printed.
   Eigen::Matrix4d lab;
   lab << 0.00609639, 0.00918406, 0.99993924, 0.46044048,  //
-      -0.04944292, 0.99873755, -0.00887158, -0.13002717,   //
-      -0.99875835, -0.04938583, 0.00654278, 0.61125747,    //
+      -0.04944292, 0.99873755, -0.00887158, -0.13002717,  //
+      -0.99875835, -0.04938583, 0.00654278, 0.61125747,   //
       0.0, 0.0, 0.0, 1.0;
   Rigid3 read_back;
   ASSERT_TRUE(Rigid3FromMatrix4(lab, &read_back));
@@ -262,19 +296,25 @@ TEST(NearestRotation, OfANoisyRotation) {
     Eigen::Matrix3d noisy = r;
     for (int k = 0; k < 9; ++k) noisy(k) += normal(Random());
     const Eigen::Matrix3d nearest = NearestRotation(noisy);
-    EXPECT_LE((nearest.transpose() * nearest - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(),
+    EXPECT_LE((nearest.transpose() * nearest - Eigen::Matrix3d::Identity())
+                  .cwiseAbs()
+                  .maxCoeff(),
               kRoundOffTol);
     EXPECT_NEAR(nearest.determinant(), 1.0, kRoundOffTol);
-    EXPECT_LE(RotationAngleBetween(Eigen::Quaterniond(r), Eigen::Quaterniond(nearest)),
+    EXPECT_LE(RotationAngleBetween(Eigen::Quaterniond(r),
+                                   Eigen::Quaterniond(nearest)),
               kAngleBound);
-    // Nearest in the Frobenius norm: at least as close as the true rotation, and as close as
-    // any nearby rotation.
+    // Nearest in the Frobenius norm: at least as close as the true rotation,
+    // and as close as any nearby rotation.
     EXPECT_LE((noisy - nearest).norm(), (noisy - r).norm() + kRoundOffTol);
     const Eigen::Matrix3d nudged =
-        QuaternionFromRotationVector(1e-4 * RandomUnitVector()).toRotationMatrix() * nearest;
+        QuaternionFromRotationVector(1e-4 * RandomUnitVector())
+            .toRotationMatrix() *
+        nearest;
     EXPECT_LE((noisy - nearest).norm(), (noisy - nudged).norm());
   }
-  // A rotation is its own nearest rotation; a reflection gives a proper rotation.
+  // A rotation is its own nearest rotation; a reflection gives a proper
+  // rotation.
   const Eigen::Matrix3d r = RandomRotation().toRotationMatrix();
   EXPECT_LE((NearestRotation(r) - r).cwiseAbs().maxCoeff(), kRoundOffTol);
   EXPECT_NEAR(NearestRotation(-r).determinant(), 1.0, kRoundOffTol);
@@ -287,29 +327,33 @@ TEST(SkewSymmetric, IsTheCrossProduct) {
   EXPECT_LE((SkewSymmetric(v) + SkewSymmetric(v).transpose()).norm(), 0.0);
 }
 
-// d RotationVector(exp(delta) exp(phi)) / d delta at delta = 0, by central differences.
+// d RotationVector(exp(delta) exp(phi)) / d delta at delta = 0, by central
+// differences.
 Eigen::Matrix3d NumericLeftJacobianInverse(const Eigen::Vector3d& phi) {
   constexpr double kStep = 1e-6;
   const Eigen::Quaterniond exp_phi = QuaternionFromRotationVector(phi);
   Eigen::Matrix3d jacobian;
   for (int k = 0; k < 3; ++k) {
     const Eigen::Vector3d delta = kStep * Eigen::Vector3d::Unit(k);
-    const Eigen::Vector3d plus =
-        RotationVectorFromQuaternion(QuaternionFromRotationVector(delta) * exp_phi);
-    const Eigen::Vector3d minus =
-        RotationVectorFromQuaternion(QuaternionFromRotationVector(-delta) * exp_phi);
+    const Eigen::Vector3d plus = RotationVectorFromQuaternion(
+        QuaternionFromRotationVector(delta) * exp_phi);
+    const Eigen::Vector3d minus = RotationVectorFromQuaternion(
+        QuaternionFromRotationVector(-delta) * exp_phi);
     jacobian.col(k) = (plus - minus) / (2.0 * kStep);
   }
   return jacobian;
 }
 
 TEST(SO3LeftJacobianInverse, MatchesNumericJacobian) {
-  // Central differences with step 1e-6: truncation ~1e-12 times the third derivative, round-off
-  // ~1e-16 / 1e-6 = 1e-10; the third derivative grows like 1/(pi - theta)^2, so stay below 3.
+  // Central differences with step 1e-6: truncation ~1e-12 times the third
+  // derivative, round-off ~1e-16 / 1e-6 = 1e-10; the third derivative grows
+  // like 1/(pi - theta)^2, so stay below 3.
   constexpr double kNumericTol = 1e-8;
-  std::vector<double> angles = {0.0, 1e-12, 1e-10, 1e-8, 1e-6, 1e-5, 9.9e-5, 1e-4, 1.01e-4, 1e-3};
+  std::vector<double> angles = {
+      0.0, 1e-12, 1e-10, 1e-8, 1e-6, 1e-5, 9.9e-5, 1e-4, 1.01e-4, 1e-3};
   for (int trial = 0; trial < kNumRandomTrials; ++trial) {
-    angles.push_back(std::uniform_real_distribution<double>(0.0, 3.0)(Random()));
+    angles.push_back(
+        std::uniform_real_distribution<double>(0.0, 3.0)(Random()));
   }
   for (const double angle : angles) {
     const Eigen::Vector3d phi = angle * RandomUnitVector();
@@ -321,16 +365,20 @@ TEST(SO3LeftJacobianInverse, MatchesNumericJacobian) {
         << expected;
     // The check tells left from right: J_r^-1 = (J_l^-1)^T differs by [phi]x.
     if (angle > 1e-3) {
-      EXPECT_GT((actual.transpose() - expected).cwiseAbs().maxCoeff(), 0.1 * angle);
+      EXPECT_GT((actual.transpose() - expected).cwiseAbs().maxCoeff(),
+                0.1 * angle);
     }
   }
 }
 
 TEST(SO3LeftJacobianInverse, KnownProperties) {
-  EXPECT_LE((SO3LeftJacobianInverse(Eigen::Vector3d::Zero()) - Eigen::Matrix3d::Identity()).norm(),
+  EXPECT_LE((SO3LeftJacobianInverse(Eigen::Vector3d::Zero()) -
+             Eigen::Matrix3d::Identity())
+                .norm(),
             0.0);
   for (int trial = 0; trial < kNumRandomTrials; ++trial) {
-    const double angle = std::uniform_real_distribution<double>(0.0, 3.0)(Random());
+    const double angle =
+        std::uniform_real_distribution<double>(0.0, 3.0)(Random());
     const Eigen::Vector3d phi = angle * RandomUnitVector();
     const Eigen::Matrix3d j_inv = SO3LeftJacobianInverse(phi);
     // phi is its own axis: J^-1 phi = phi.
@@ -359,12 +407,16 @@ TEST(RotationAngleBetween, KnownValues) {
     EXPECT_NEAR(RotationAngleBetween(a, minus_b), angle, kRoundOffTol) << angle;
   }
   // 90 degrees about x vs 90 degrees about y: 120 degrees apart.
-  const Eigen::Quaterniond about_x(Eigen::AngleAxisd(kPi / 2.0, Eigen::Vector3d::UnitX()));
-  const Eigen::Quaterniond about_y(Eigen::AngleAxisd(kPi / 2.0, Eigen::Vector3d::UnitY()));
-  EXPECT_NEAR(RotationAngleBetween(about_x, about_y), 2.0 * kPi / 3.0, kRoundOffTol);
+  const Eigen::Quaterniond about_x(
+      Eigen::AngleAxisd(kPi / 2.0, Eigen::Vector3d::UnitX()));
+  const Eigen::Quaterniond about_y(
+      Eigen::AngleAxisd(kPi / 2.0, Eigen::Vector3d::UnitY()));
+  EXPECT_NEAR(
+      RotationAngleBetween(about_x, about_y), 2.0 * kPi / 3.0, kRoundOffTol);
   // Angle between is at most pi.
   EXPECT_NEAR(RotationAngleBetween(identity,
-                                   QuaternionFromRotationVector(Eigen::Vector3d(0.0, 0.0, 1.5 * kPi))),
+                                   QuaternionFromRotationVector(
+                                       Eigen::Vector3d(0.0, 0.0, 1.5 * kPi))),
               0.5 * kPi,
               kRoundOffTol);
 }
@@ -372,8 +424,10 @@ TEST(RotationAngleBetween, KnownValues) {
 TEST(PoseBlock, Rigid3RoundTrip) {
   for (int trial = 0; trial < kNumRandomTrials; ++trial) {
     const Rigid3 target_from_source = RandomRigid3();
-    const std::array<double, kPoseBlockSize> block = PoseBlockFromRigid3(target_from_source);
-    // Layout [qx, qy, qz, qw, tx, ty, tz] (the quaternion is re-normalized on the way).
+    const std::array<double, kPoseBlockSize> block =
+        PoseBlockFromRigid3(target_from_source);
+    // Layout [qx, qy, qz, qw, tx, ty, tz] (the quaternion is re-normalized on
+    // the way).
     EXPECT_NEAR(block[kPoseQx], target_from_source.rotation.x(), kRoundOffTol);
     EXPECT_NEAR(block[kPoseQy], target_from_source.rotation.y(), kRoundOffTol);
     EXPECT_NEAR(block[kPoseQz], target_from_source.rotation.z(), kRoundOffTol);
@@ -381,17 +435,20 @@ TEST(PoseBlock, Rigid3RoundTrip) {
     EXPECT_EQ(block[kPoseTx], target_from_source.translation.x());
     EXPECT_EQ(block[kPoseTy], target_from_source.translation.y());
     EXPECT_EQ(block[kPoseTz], target_from_source.translation.z());
-    ExpectRigid3Near(target_from_source, Rigid3FromPoseBlock(block.data()), kRoundOffTol);
+    ExpectRigid3Near(
+        target_from_source, Rigid3FromPoseBlock(block.data()), kRoundOffTol);
   }
   // An unnormalized quaternion is written normalized.
   Rigid3 unnormalized;
   unnormalized.rotation = Eigen::Quaterniond(0.0, 0.0, 0.0, 3.0);
-  const std::array<double, kPoseBlockSize> block = PoseBlockFromRigid3(unnormalized);
+  const std::array<double, kPoseBlockSize> block =
+      PoseBlockFromRigid3(unnormalized);
   EXPECT_NEAR(block[kPoseQz], 1.0, kRoundOffTol);
 }
 
-// Ceres' generic manifold checks (manifold_test_utils.h): Plus(x, 0) = x, Minus(x, x) = 0,
-// Minus(Plus(x, d), x) = d, Plus(x, Minus(y, x)) = y, and the Jacobians against numeric ones.
+// Ceres' generic manifold checks (manifold_test_utils.h): Plus(x, 0) = x,
+// Minus(x, x) = 0, Minus(Plus(x, d), x) = d, Plus(x, Minus(y, x)) = y, and the
+// Jacobians against numeric ones.
 template <typename Manifold>
 void ExpectManifoldInvariants(const Manifold& manifold,
                               const ceres::Vector& x,
@@ -407,19 +464,24 @@ void ExpectManifoldInvariants(const Manifold& manifold,
   using ceres::Vector;
   using ceres::XMinusXIsZeroAt;
   using ceres::XPlusZeroIsXAt;
-  // Ceres' own manifold tests use 1e-9 (Ridders' numeric Jacobians are good to ~1e-12).
+  // Ceres' own manifold tests use 1e-9 (Ridders' numeric Jacobians are good to
+  // ~1e-12).
   constexpr double kManifoldTol = 1e-9;
   EXPECT_THAT_MANIFOLD_INVARIANTS_HOLD(manifold, x, delta, y, kManifoldTol);
 }
 
-ceres::Vector QuaternionCoeffs(const Eigen::Quaterniond& q) { return q.coeffs(); }  // x y z w
+ceres::Vector QuaternionCoeffs(const Eigen::Quaterniond& q) {
+  return q.coeffs();
+}  // x y z w
 
-// A tangent vector of norm below pi / 2: Minus(Plus(x, delta), x) = delta needs |delta| < pi.
+// A tangent vector of norm below pi / 2: Minus(Plus(x, delta), x) = delta needs
+// |delta| < pi.
 ceres::Vector RandomTangent(int size) {
   ceres::Vector delta(size);
   std::normal_distribution<double> normal(0.0, 0.5);
   for (int k = 0; k < size; ++k) delta(k) = normal(Random());
-  if (delta.head<3>().norm() > 1.5) delta.head<3>() *= 1.5 / delta.head<3>().norm();
+  if (delta.head<3>().norm() > 1.5)
+    delta.head<3>() *= 1.5 / delta.head<3>().norm();
   return delta;
 }
 
@@ -439,21 +501,26 @@ TEST(PoseManifold, PoseManifoldInvariantsHold) {
   ASSERT_EQ(manifold->TangentSize(), kPoseTangentSize);
   const PoseManifold pose_manifold;
   for (int trial = 0; trial < kNumRandomTrials; ++trial) {
-    const std::array<double, kPoseBlockSize> x = PoseBlockFromRigid3(RandomRigid3());
-    const std::array<double, kPoseBlockSize> y = PoseBlockFromRigid3(RandomRigid3());
-    ExpectManifoldInvariants(pose_manifold,
-                             Eigen::Map<const ceres::Vector>(x.data(), kPoseBlockSize),
-                             RandomTangent(kPoseTangentSize),
-                             Eigen::Map<const ceres::Vector>(y.data(), kPoseBlockSize));
+    const std::array<double, kPoseBlockSize> x =
+        PoseBlockFromRigid3(RandomRigid3());
+    const std::array<double, kPoseBlockSize> y =
+        PoseBlockFromRigid3(RandomRigid3());
+    ExpectManifoldInvariants(
+        pose_manifold,
+        Eigen::Map<const ceres::Vector>(x.data(), kPoseBlockSize),
+        RandomTangent(kPoseTangentSize),
+        Eigen::Map<const ceres::Vector>(y.data(), kPoseBlockSize));
   }
 }
 
-// parameter_blocks.h documents the tangent: delta_q is half the rotation vector of a rotation
-// applied on the left (target frame), delta_t adds to the translation.
+// parameter_blocks.h documents the tangent: delta_q is half the rotation vector
+// of a rotation applied on the left (target frame), delta_t adds to the
+// translation.
 TEST(PoseManifold, TangentIsHalfTheLeftRotationVector) {
   const PoseManifold manifold;
   const Rigid3 target_from_source = RandomRigid3();
-  const std::array<double, kPoseBlockSize> x = PoseBlockFromRigid3(target_from_source);
+  const std::array<double, kPoseBlockSize> x =
+      PoseBlockFromRigid3(target_from_source);
   const Eigen::Vector3d rotation_vector(0.02, -0.01, 0.03);
   const Eigen::Vector3d delta_t(0.1, 0.2, -0.3);
   Eigen::Matrix<double, kPoseTangentSize, 1> delta;
@@ -461,12 +528,13 @@ TEST(PoseManifold, TangentIsHalfTheLeftRotationVector) {
   std::array<double, kPoseBlockSize> x_plus_delta;
   ASSERT_TRUE(manifold.Plus(x.data(), delta.data(), x_plus_delta.data()));
   const Rigid3 moved = Rigid3FromPoseBlock(x_plus_delta.data());
-  EXPECT_LE(RotationAngleBetween(
-                QuaternionFromRotationVector(rotation_vector) * target_from_source.rotation,
-                moved.rotation),
+  EXPECT_LE(RotationAngleBetween(QuaternionFromRotationVector(rotation_vector) *
+                                     target_from_source.rotation,
+                                 moved.rotation),
             kRoundOffTol);
-  EXPECT_LE((moved.translation - (target_from_source.translation + delta_t)).norm(),
-            kRoundOffTol);
+  EXPECT_LE(
+      (moved.translation - (target_from_source.translation + delta_t)).norm(),
+      kRoundOffTol);
 }
 
 }  // namespace

@@ -1,12 +1,9 @@
-// Tests of core/optim: the robust-loss factory, Solve(), and the covariance helpers, with a
-// Monte-Carlo validation of RobustCovarianceScale().
-#include <cmath>
-#include <limits>
-#include <memory>
-#include <optional>
-#include <random>
-#include <string>
-#include <vector>
+// Tests of core/optim: the robust-loss factory, Solve(), and the covariance
+// helpers, with a Monte-Carlo validation of RobustCovarianceScale().
+#include "core/optim/covariance.h"
+#include "core/optim/loss.h"
+#include "core/optim/solve.h"
+#include "tests/testing/random.h"
 
 #include <Eigen/Dense>
 #include <ceres/autodiff_cost_function.h>
@@ -15,10 +12,13 @@
 #include <ceres/sized_cost_function.h>
 #include <gtest/gtest.h>
 
-#include "core/optim/covariance.h"
-#include "core/optim/loss.h"
-#include "core/optim/solve.h"
-#include "tests/testing/random.h"
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
 
 namespace calib {
 namespace {
@@ -46,8 +46,16 @@ TEST(Loss, NamesRoundTrip) {
 }
 
 TEST(Loss, UnknownNamesAreNullopt) {
-  for (const std::string name :
-       {"", "Huber", "CAUCHY", "cauchy ", " none", "l2", "softl1", "soft-l1", "trivial", "huber\n"}) {
+  for (const std::string name : {"",
+                                 "Huber",
+                                 "CAUCHY",
+                                 "cauchy ",
+                                 " none",
+                                 "l2",
+                                 "softl1",
+                                 "soft-l1",
+                                 "trivial",
+                                 "huber\n"}) {
     EXPECT_FALSE(LossTypeFromName(name).has_value()) << "'" << name << "'";
   }
 }
@@ -69,7 +77,8 @@ TEST(Loss, CreateLoss) {
 TEST(RobustWeight, OneAtZeroForEveryLoss) {
   for (const LossType type : kAllLosses) {
     for (const double scale : {0.1, 1.0, 3.0}) {
-      EXPECT_NEAR(RobustWeight(type, scale, 0.0), 1.0, kRoundOffTol) << LossTypeName(type);
+      EXPECT_NEAR(RobustWeight(type, scale, 0.0), 1.0, kRoundOffTol)
+          << LossTypeName(type);
     }
   }
 }
@@ -84,7 +93,8 @@ TEST(RobustWeight, KnownValues) {
   EXPECT_NEAR(RobustWeight(LossType::kTukey, a, 2.0), 0.25, kRoundOffTol);
   EXPECT_EQ(RobustWeight(LossType::kTukey, a, 4.0 + 1e-9), 0.0);
   EXPECT_EQ(RobustWeight(LossType::kTukey, a, 1e6), 0.0);
-  // Cauchy 1 / (1 + s/a^2), soft_l1 1 / sqrt(1 + s/a^2), arctan 1 / (1 + (s/a)^2).
+  // Cauchy 1 / (1 + s/a^2), soft_l1 1 / sqrt(1 + s/a^2), arctan 1 / (1 +
+  // (s/a)^2).
   EXPECT_NEAR(RobustWeight(LossType::kCauchy, a, 12.0), 0.25, kRoundOffTol);
   EXPECT_NEAR(RobustWeight(LossType::kSoftL1, a, 12.0), 0.5, kRoundOffTol);
   EXPECT_NEAR(RobustWeight(LossType::kArctan, a, 2.0), 0.5, kRoundOffTol);
@@ -92,16 +102,21 @@ TEST(RobustWeight, KnownValues) {
   EXPECT_EQ(RobustWeight(LossType::kNone, a, 1e6), 1.0);
 }
 
-// r = a . x + c y - b: one scalar residual, linear in a 2-block x and a 1-block y.
+// r = a . x + c y - b: one scalar residual, linear in a 2-block x and a 1-block
+// y.
 struct LinearResidual {
-  LinearResidual(const Eigen::Vector2d& a, double c, double b) : a_(a), c_(c), b_(b) {}
+  LinearResidual(const Eigen::Vector2d& a, double c, double b)
+      : a_(a), c_(c), b_(b) {}
   template <typename T>
   bool operator()(const T* const x, const T* const y, T* residual) const {
     residual[0] = T(a_(0)) * x[0] + T(a_(1)) * x[1] + T(c_) * y[0] - T(b_);
     return true;
   }
-  static ceres::CostFunction* Create(const Eigen::Vector2d& a, double c, double b) {
-    return new ceres::AutoDiffCostFunction<LinearResidual, 1, 2, 1>(new LinearResidual(a, c, b));
+  static ceres::CostFunction* Create(const Eigen::Vector2d& a,
+                                     double c,
+                                     double b) {
+    return new ceres::AutoDiffCostFunction<LinearResidual, 1, 2, 1>(
+        new LinearResidual(a, c, b));
   }
   const Eigen::Vector2d a_;
   const double c_;
@@ -116,8 +131,8 @@ struct LinearProblem {
   double y[1] = {0.0};
   ceres::Problem problem;
 
-  // `copies` times the 5 residuals: more than 20000 residuals take the sparse QR path of
-  // ComputeTangentCovariance.
+  // `copies` times the 5 residuals: more than 20000 residuals take the sparse
+  // QR path of ComputeTangentCovariance.
   explicit LinearProblem(int copies = 1) {
     design << 1.0, 0.0, 0.5,  //
         0.0, 2.0, -1.0,       //
@@ -128,7 +143,8 @@ struct LinearProblem {
     for (int copy = 0; copy < copies; ++copy) {
       for (int k = 0; k < 5; ++k) {
         problem.AddResidualBlock(
-            LinearResidual::Create(design.block<1, 2>(k, 0).transpose(), design(k, 2), rhs(k)),
+            LinearResidual::Create(
+                design.block<1, 2>(k, 0).transpose(), design(k, 2), rhs(k)),
             nullptr,
             x,
             y);
@@ -156,17 +172,21 @@ TEST(ComputeTangentCovariance, LinearLeastSquaresByHand) {
       << result.tangent << "\nexpected\n"
       << expected;
 
-  // One block alone: its marginal, the corresponding block of the joint inverse.
-  const CovarianceResult y_only = ComputeTangentCovariance(&linear.problem, {linear.y}, kScale);
+  // One block alone: its marginal, the corresponding block of the joint
+  // inverse.
+  const CovarianceResult y_only =
+      ComputeTangentCovariance(&linear.problem, {linear.y}, kScale);
   ASSERT_TRUE(y_only.ok) << y_only.message;
   ASSERT_EQ(y_only.tangent.rows(), 1);
-  EXPECT_NEAR(y_only.tangent(0, 0), expected(2, 2), kRoundOffTol * expected(2, 2));
+  EXPECT_NEAR(
+      y_only.tangent(0, 0), expected(2, 2), kRoundOffTol * expected(2, 2));
   // Order of the blocks is the order asked for.
   const CovarianceResult swapped =
       ComputeTangentCovariance(&linear.problem, {linear.y, linear.x}, kScale);
   ASSERT_TRUE(swapped.ok) << swapped.message;
   EXPECT_EQ(swapped.offsets, (std::vector<int>{0, 1}));
-  EXPECT_NEAR(swapped.tangent(0, 1), expected(2, 0), kRoundOffTol * expected.norm());
+  EXPECT_NEAR(
+      swapped.tangent(0, 1), expected(2, 0), kRoundOffTol * expected.norm());
 
   EXPECT_TRUE(ComputeTangentCovariance(&linear.problem, {}, kScale).ok);
 }
@@ -194,7 +214,8 @@ struct SumResidual {
     return true;
   }
   static ceres::CostFunction* Create(double b) {
-    return new ceres::AutoDiffCostFunction<SumResidual, 1, 1, 1>(new SumResidual(b));
+    return new ceres::AutoDiffCostFunction<SumResidual, 1, 1, 1>(
+        new SumResidual(b));
   }
   const double b_;
 };
@@ -206,20 +227,25 @@ TEST(ComputeTangentCovariance, RankDeficientIsAResultNotACrash) {
   for (const double b : {1.0, 1.1, 0.9, 1.05}) {
     problem.AddResidualBlock(SumResidual::Create(b), nullptr, &x, &y);
   }
-  const CovarianceResult result = ComputeTangentCovariance(&problem, {&x, &y}, 1.0);
+  const CovarianceResult result =
+      ComputeTangentCovariance(&problem, {&x, &y}, 1.0);
   EXPECT_FALSE(result.ok);
   EXPECT_FALSE(result.message.empty());
-  EXPECT_NE(result.message.find("rank deficient"), std::string::npos) << result.message;
+  EXPECT_NE(result.message.find("rank deficient"), std::string::npos)
+      << result.message;
   EXPECT_EQ(result.tangent.size(), 0);
   EXPECT_TRUE(result.offsets.empty());
 
   // The same on the sparse QR path (more than 20000 residuals).
   for (int k = 0; k < 20001; ++k) {
-    problem.AddResidualBlock(SumResidual::Create(1.0 + 1e-3 * (k % 7)), nullptr, &x, &y);
+    problem.AddResidualBlock(
+        SumResidual::Create(1.0 + 1e-3 * (k % 7)), nullptr, &x, &y);
   }
-  const CovarianceResult sparse = ComputeTangentCovariance(&problem, {&x, &y}, 1.0);
+  const CovarianceResult sparse =
+      ComputeTangentCovariance(&problem, {&x, &y}, 1.0);
   EXPECT_FALSE(sparse.ok);
-  EXPECT_NE(sparse.message.find("rank deficient"), std::string::npos) << sparse.message;
+  EXPECT_NE(sparse.message.find("rank deficient"), std::string::npos)
+      << sparse.message;
   EXPECT_EQ(sparse.tangent.size(), 0);
 }
 
@@ -249,9 +275,12 @@ TEST(RobustCovarianceScale, PlainResidualVarianceWithoutLoss) {
       squared_norms, kBlockDimension, LossType::kNone, 1.0, kNumParameters);
   ASSERT_TRUE(scale.has_value());
   EXPECT_NEAR(*scale, expected, kRoundOffTol * expected);
-  EXPECT_NEAR(*scale, *ResidualVariance(cost, m, kNumParameters), kRoundOffTol * expected);
+  EXPECT_NEAR(*scale,
+              *ResidualVariance(cost, m, kNumParameters),
+              kRoundOffTol * expected);
 
-  // Huber with every residual on its quadratic part is the plain least-squares estimate too.
+  // Huber with every residual on its quadratic part is the plain least-squares
+  // estimate too.
   const std::optional<double> huber = RobustCovarianceScale(
       squared_norms, kBlockDimension, LossType::kHuber, 1e3, kNumParameters);
   ASSERT_TRUE(huber.has_value());
@@ -266,11 +295,14 @@ TEST(RobustCovarianceScale, PlainResidualVarianceWithoutLoss) {
 
 TEST(RobustCovarianceScale, NulloptWhenNothingIsLeft) {
   // m = 2 * 3 = 6 residuals, 6 parameters.
-  EXPECT_FALSE(RobustCovarianceScale({1.0, 2.0}, 3, LossType::kNone, 1.0, 6).has_value());
-  EXPECT_FALSE(RobustCovarianceScale({}, 3, LossType::kCauchy, 1.0, 0).has_value());
+  EXPECT_FALSE(RobustCovarianceScale({1.0, 2.0}, 3, LossType::kNone, 1.0, 6)
+                   .has_value());
+  EXPECT_FALSE(
+      RobustCovarianceScale({}, 3, LossType::kCauchy, 1.0, 0).has_value());
   // Every residual beyond Tukey's scale: no curvature, no information.
   EXPECT_FALSE(
-      RobustCovarianceScale({10.0, 20.0, 30.0}, 3, LossType::kTukey, 1.0, 3).has_value());
+      RobustCovarianceScale({10.0, 20.0, 30.0}, 3, LossType::kTukey, 1.0, 3)
+          .has_value());
 }
 
 TEST(PoseCovarianceFromTangent, ScalesRotationByTwo) {
@@ -279,14 +311,20 @@ TEST(PoseCovarianceFromTangent, ScalesRotationByTwo) {
   for (int k = 0; k < 36; ++k) factor(k) = normal(Random());
   const Eigen::Matrix<double, 6, 6> tangent = factor * factor.transpose();
   const Eigen::Matrix<double, 6, 6> pose = PoseCovarianceFromTangent(tangent);
-  // rotation vector = 2 delta_q: rotation variances x4, rotation-translation covariances x2.
-  EXPECT_LE((pose.topLeftCorner<3, 3>() - 4.0 * tangent.topLeftCorner<3, 3>()).norm(),
+  // rotation vector = 2 delta_q: rotation variances x4, rotation-translation
+  // covariances x2.
+  EXPECT_LE(
+      (pose.topLeftCorner<3, 3>() - 4.0 * tangent.topLeftCorner<3, 3>()).norm(),
+      kRoundOffTol * tangent.norm());
+  EXPECT_LE((pose.topRightCorner<3, 3>() - 2.0 * tangent.topRightCorner<3, 3>())
+                .norm(),
             kRoundOffTol * tangent.norm());
-  EXPECT_LE((pose.topRightCorner<3, 3>() - 2.0 * tangent.topRightCorner<3, 3>()).norm(),
-            kRoundOffTol * tangent.norm());
-  EXPECT_LE((pose.bottomLeftCorner<3, 3>() - 2.0 * tangent.bottomLeftCorner<3, 3>()).norm(),
-            kRoundOffTol * tangent.norm());
-  EXPECT_LE((pose.bottomRightCorner<3, 3>() - tangent.bottomRightCorner<3, 3>()).norm(),
+  EXPECT_LE(
+      (pose.bottomLeftCorner<3, 3>() - 2.0 * tangent.bottomLeftCorner<3, 3>())
+          .norm(),
+      kRoundOffTol * tangent.norm());
+  EXPECT_LE((pose.bottomRightCorner<3, 3>() - tangent.bottomRightCorner<3, 3>())
+                .norm(),
             kRoundOffTol * tangent.norm());
 }
 
@@ -307,7 +345,8 @@ TEST(SolveOptions, CheckErrors) {
   for (double SolveOptions::*tolerance : {&SolveOptions::function_tolerance,
                                           &SolveOptions::gradient_tolerance,
                                           &SolveOptions::parameter_tolerance}) {
-    for (const double bad : {-1e-12, std::numeric_limits<double>::quiet_NaN()}) {
+    for (const double bad :
+         {-1e-12, std::numeric_limits<double>::quiet_NaN()}) {
       options = SolveOptions();
       options.*tolerance = bad;
       error.clear();
@@ -321,23 +360,29 @@ TEST(SolveOptions, CheckErrors) {
 }
 
 TEST(Solve, LinearProblemReachesTheNormalEquations) {
-  // LM stops once the relative cost decrease falls below function_tolerance = 1e-12; on this
-  // O(1) quadratic that leaves the parameters within ~sqrt(2e-12 cost / lambda_min) ~ 1e-6.
+  // LM stops once the relative cost decrease falls below function_tolerance =
+  // 1e-12; on this O(1) quadratic that leaves the parameters within ~sqrt(2e-12
+  // cost / lambda_min) ~ 1e-6.
   constexpr double kSolutionTol = 1e-6;
   LinearProblem linear;
   const Eigen::Vector3d expected =
-      (linear.design.transpose() * linear.design).ldlt().solve(linear.design.transpose() *
-                                                               linear.rhs);
+      (linear.design.transpose() * linear.design)
+          .ldlt()
+          .solve(linear.design.transpose() * linear.rhs);
   ceres::Solver::Summary summary;
-  EXPECT_TRUE(Solve(SolveOptions(), &linear.problem, &summary)) << summary.FullReport();
+  EXPECT_TRUE(Solve(SolveOptions(), &linear.problem, &summary))
+      << summary.FullReport();
   EXPECT_TRUE(summary.IsSolutionUsable());
-  EXPECT_LE((Eigen::Vector3d(linear.x[0], linear.x[1], linear.y[0]) - expected).norm(),
+  EXPECT_LE((Eigen::Vector3d(linear.x[0], linear.x[1], linear.y[0]) - expected)
+                .norm(),
             kSolutionTol);
   const double expected_cost =
       0.5 * (linear.design * expected - linear.rhs).squaredNorm();
   // The cost is stationary at the solution: its error is second order.
   EXPECT_NEAR(summary.final_cost, expected_cost, kSolutionTol * kSolutionTol);
-  EXPECT_NEAR(LossFreeCost(&linear.problem), expected_cost, kSolutionTol * kSolutionTol);
+  EXPECT_NEAR(LossFreeCost(&linear.problem),
+              expected_cost,
+              kSolutionTol * kSolutionTol);
 }
 
 // Rosenbrock as two residuals: (10 (y - x^2), 1 - x), minimum at (1, 1).
@@ -355,9 +400,12 @@ TEST(Solve, NonlinearProblemIsUsable) {
   double p[2] = {-1.2, 1.0};
   ceres::Problem problem;
   problem.AddResidualBlock(
-      new ceres::AutoDiffCostFunction<Rosenbrock, 2, 2>(new Rosenbrock), nullptr, p);
+      new ceres::AutoDiffCostFunction<Rosenbrock, 2, 2>(new Rosenbrock),
+      nullptr,
+      p);
   ceres::Solver::Summary summary;
-  ASSERT_TRUE(Solve(SolveOptions(), &problem, &summary)) << summary.FullReport();
+  ASSERT_TRUE(Solve(SolveOptions(), &problem, &summary))
+      << summary.FullReport();
   EXPECT_NEAR(p[0], 1.0, kSolutionTol);
   EXPECT_NEAR(p[1], 1.0, kSolutionTol);
   EXPECT_LE(summary.iterations.size(), 101u);
@@ -368,27 +416,28 @@ TEST(LossFreeCost, IgnoresTheRobustLoss) {
   double y[1] = {0.0};
   ceres::Problem problem;
   // Residuals -5 and +1 at x = y = 0 (SumResidual: x + y - b).
-  const ceres::ResidualBlockId big =
-      problem.AddResidualBlock(SumResidual::Create(5.0), new ceres::CauchyLoss(1.0), x, y);
-  const ceres::ResidualBlockId small =
-      problem.AddResidualBlock(SumResidual::Create(-1.0), new ceres::CauchyLoss(1.0), x, y);
+  const ceres::ResidualBlockId big = problem.AddResidualBlock(
+      SumResidual::Create(5.0), new ceres::CauchyLoss(1.0), x, y);
+  const ceres::ResidualBlockId small = problem.AddResidualBlock(
+      SumResidual::Create(-1.0), new ceres::CauchyLoss(1.0), x, y);
   EXPECT_NEAR(LossFreeCost(&problem), 0.5 * (25.0 + 1.0), kRoundOffTol);
   EXPECT_NEAR(LossFreeCost(&problem, {big}), 12.5, kRoundOffTol);
   EXPECT_NEAR(LossFreeCost(&problem, {small}), 0.5, kRoundOffTol);
 }
 
 // ---------------------------------------------------------------------------------------------
-// Monte-Carlo: does Ceres' covariance times RobustCovarianceScale predict the spread of a
-// robust estimate whose residuals are whitened by a WRONG sigma?
+// Monte-Carlo: does Ceres' covariance times RobustCovarianceScale predict the
+// spread of a robust estimate whose residuals are whitened by a WRONG sigma?
 //
-// The estimate is a 3-D location x from N points p_i = mu + e_i, e_i ~ N(0, sigma^2 I) (plus
-// optional gross outliers), residual (x - p_i) / sigma_guess with sigma_guess != sigma, in a
-// Cauchy loss of a given scale in those whitened units. Per trial we predict Var(x_k) from the
-// trial's own residuals and compare the mean prediction with the empirical variance of x over
-// the trials.
+// The estimate is a 3-D location x from N points p_i = mu + e_i,
+// e_i ~ N(0, sigma^2 I) (plus optional gross outliers), residual (x - p_i) /
+// sigma_guess with sigma_guess != sigma, in a Cauchy loss of a given scale in
+// those whitened units. Per trial we predict Var(x_k) from the trial's own
+// residuals and compare the mean prediction with the empirical variance of x
+// over the trials.
 
-// (x - p) / sigma_guess for a 3-D location x. Analytic (the Jacobian is I / sigma_guess), so
-// that 600 Debug-built solves stay well under a second.
+// (x - p) / sigma_guess for a 3-D location x. Analytic (the Jacobian is I /
+// sigma_guess), so that 600 Debug-built solves stay well under a second.
 class LocationResidual : public ceres::SizedCostFunction<3, 3> {
  public:
   LocationResidual(const Eigen::Vector3d& p, double sigma_guess)
@@ -396,14 +445,17 @@ class LocationResidual : public ceres::SizedCostFunction<3, 3> {
   bool Evaluate(double const* const* parameters,
                 double* residuals,
                 double** jacobians) const override {
-    for (int k = 0; k < 3; ++k) residuals[k] = (parameters[0][k] - p_(k)) / sigma_guess_;
+    for (int k = 0; k < 3; ++k)
+      residuals[k] = (parameters[0][k] - p_(k)) / sigma_guess_;
     if (jacobians != nullptr && jacobians[0] != nullptr) {
-      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> d_residual_d_x(jacobians[0]);
+      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> d_residual_d_x(
+          jacobians[0]);
       d_residual_d_x = Eigen::Matrix3d::Identity() / sigma_guess_;
     }
     return true;
   }
-  static ceres::CostFunction* Create(const Eigen::Vector3d& p, double sigma_guess) {
+  static ceres::CostFunction* Create(const Eigen::Vector3d& p,
+                                     double sigma_guess) {
     return new LocationResidual(p, sigma_guess);
   }
 
@@ -419,8 +471,8 @@ struct MonteCarloSetup {
   double sigma_guess = 2.0;
   // Cauchy scale in whitened units (sigma_guess).
   double loss_scale = 3.0;
-  // Fraction of points replaced by gross errors of sigma outlier_sigma (symmetric, so the
-  // location stays unbiased).
+  // Fraction of points replaced by gross errors of sigma outlier_sigma
+  // (symmetric, so the location stays unbiased).
   double outlier_fraction = 0.0;
   double outlier_sigma = 10.0;
 };
@@ -428,8 +480,9 @@ struct MonteCarloSetup {
 struct MonteCarloOutcome {
   // Pooled over the 3 (independent, identically distributed) coordinates.
   double empirical_variance = 0.0;
-  double predicted_variance = 0.0;           // mean over trials of Ceres cov * scale
-  double unscaled_predicted_variance = 0.0;  // mean over trials of Ceres cov alone
+  double predicted_variance = 0.0;  // mean over trials of Ceres cov * scale
+  double unscaled_predicted_variance =
+      0.0;  // mean over trials of Ceres cov alone
   int failed_trials = 0;
 };
 
@@ -445,8 +498,10 @@ MonteCarloOutcome RunLocationMonteCarlo(const MonteCarloSetup& setup) {
     std::vector<Eigen::Vector3d> points;
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (int i = 0; i < setup.num_points; ++i) {
-      std::normal_distribution<double>& e = unit(Random()) < setup.outlier_fraction ? gross : noise;
-      points.push_back(mu + Eigen::Vector3d(e(Random()), e(Random()), e(Random())));
+      std::normal_distribution<double>& e =
+          unit(Random()) < setup.outlier_fraction ? gross : noise;
+      points.push_back(mu +
+                       Eigen::Vector3d(e(Random()), e(Random()), e(Random())));
       mean += points.back() / setup.num_points;
     }
     double x[3] = {mean.x(), mean.y(), mean.z()};
@@ -457,16 +512,18 @@ MonteCarloOutcome RunLocationMonteCarlo(const MonteCarloSetup& setup) {
                                x);
     }
     ceres::Solver::Summary summary;
-    const CovarianceResult unscaled = Solve(SolveOptions(), &problem, &summary)
-                                          ? ComputeTangentCovariance(&problem, {x}, 1.0)
-                                          : CovarianceResult();
+    const CovarianceResult unscaled =
+        Solve(SolveOptions(), &problem, &summary)
+            ? ComputeTangentCovariance(&problem, {x}, 1.0)
+            : CovarianceResult();
     std::vector<double> squared_norms;
     const Eigen::Map<const Eigen::Vector3d> estimate(x);
     for (const Eigen::Vector3d& p : points) {
-      squared_norms.push_back((estimate - p).squaredNorm() / (setup.sigma_guess * setup.sigma_guess));
+      squared_norms.push_back((estimate - p).squaredNorm() /
+                              (setup.sigma_guess * setup.sigma_guess));
     }
-    const std::optional<double> scale =
-        RobustCovarianceScale(squared_norms, 3, LossType::kCauchy, setup.loss_scale, 3);
+    const std::optional<double> scale = RobustCovarianceScale(
+        squared_norms, 3, LossType::kCauchy, setup.loss_scale, 3);
     if (!unscaled.ok || !scale) {
       ++outcome.failed_trials;
       continue;
@@ -476,53 +533,66 @@ MonteCarloOutcome RunLocationMonteCarlo(const MonteCarloSetup& setup) {
     outcome.predicted_variance += *scale * unscaled.tangent.trace() / 3.0;
     outcome.unscaled_predicted_variance += unscaled.tangent.trace() / 3.0;
   }
-  // mu is known: the empirical variance about it has 3 * num_good degrees of freedom.
+  // mu is known: the empirical variance about it has 3 * num_good degrees of
+  // freedom.
   outcome.empirical_variance = sum_squared_error / (3.0 * num_good);
   outcome.predicted_variance /= num_good;
   outcome.unscaled_predicted_variance /= num_good;
   return outcome;
 }
 
-// The empirical variance of one coordinate over T = 300 trials has a relative standard error
-// of sqrt(2 / T) = 8.2 %; the three coordinates are independent and identically distributed
-// here (isotropic noise, identity Jacobian), so pooling them gives sqrt(2 / 900) = 4.7 %. The
-// mean prediction varies much less (it averages a smooth function of 50 residuals over 300
-// trials), and the asymptotic sandwich formula is off by O(1/N) ~ 2 % at N = 50. 15 % is then
-// about 3 standard errors: a correct scale fails this with probability ~0.3 %, a scale wrong
-// by 30 % passes it with probability ~1 %. (With outliers the coordinates of one point share
-// its outlier flag, so they are uncorrelated but not independent and the pooled error is a
-// little larger; still well inside 15 %.)
+// The empirical variance of one coordinate over T = 300 trials has a relative
+// standard error of sqrt(2 / T) = 8.2 %; the three coordinates are independent
+// and identically distributed here (isotropic noise, identity Jacobian), so
+// pooling them gives sqrt(2 / 900) = 4.7 %. The mean prediction varies much
+// less (it averages a smooth function of 50 residuals over 300 trials), and the
+// asymptotic sandwich formula is off by O(1/N) ~ 2 % at N = 50. 15 % is then
+// about 3 standard errors: a correct scale fails this with probability ~0.3 %,
+// a scale wrong by 30 % passes it with probability ~1 %. (With outliers the
+// coordinates of one point share its outlier flag, so they are uncorrelated but
+// not independent and the pooled error is a little larger; still well inside
+// 15 %.)
 constexpr double kMonteCarloRelTol = 0.15;
 
 TEST(RobustCovarianceScaleMonteCarlo, CauchyWithWrongSigmaGuess) {
-  const MonteCarloSetup setup;  // N = 50, sigma 1, sigma_guess 2, Cauchy at 3 whitened units
+  const MonteCarloSetup
+      setup;  // N = 50, sigma 1, sigma_guess 2, Cauchy at 3 whitened units
   const MonteCarloOutcome outcome = RunLocationMonteCarlo(setup);
   EXPECT_EQ(outcome.failed_trials, 0);
-  // The Cramer-Rao value sigma^2 / N, for scale: the estimate is nearly efficient here.
+  // The Cramer-Rao value sigma^2 / N, for scale: the estimate is nearly
+  // efficient here.
   EXPECT_NEAR(outcome.empirical_variance,
               setup.sigma * setup.sigma / setup.num_points,
               0.3 * setup.sigma * setup.sigma / setup.num_points);
-  EXPECT_NEAR(outcome.predicted_variance / outcome.empirical_variance, 1.0, kMonteCarloRelTol)
+  EXPECT_NEAR(outcome.predicted_variance / outcome.empirical_variance,
+              1.0,
+              kMonteCarloRelTol)
       << "predicted " << outcome.predicted_variance << " empirical "
       << outcome.empirical_variance;
-  // Without the scale, Ceres' covariance is off by about (sigma_guess / sigma)^2 = 4: the
-  // check above can tell.
-  EXPECT_GT(std::abs(outcome.unscaled_predicted_variance / outcome.empirical_variance - 1.0),
+  // Without the scale, Ceres' covariance is off by about (sigma_guess /
+  // sigma)^2 = 4: the check above can tell.
+  EXPECT_GT(std::abs(outcome.unscaled_predicted_variance /
+                         outcome.empirical_variance -
+                     1.0),
             3.0 * kMonteCarloRelTol);
 }
 
 TEST(RobustCovarianceScaleMonteCarlo, CauchyThatBitesWithOutliers) {
   MonteCarloSetup setup;
-  // Cauchy at 1 whitened unit = 2 true sigmas, 10 % symmetric gross errors of 10 sigma: the
-  // robust weights and curvature now matter.
+  // Cauchy at 1 whitened unit = 2 true sigmas, 10 % symmetric gross errors of
+  // 10 sigma: the robust weights and curvature now matter.
   setup.loss_scale = 1.0;
   setup.outlier_fraction = 0.1;
   const MonteCarloOutcome outcome = RunLocationMonteCarlo(setup);
   EXPECT_EQ(outcome.failed_trials, 0);
-  EXPECT_NEAR(outcome.predicted_variance / outcome.empirical_variance, 1.0, kMonteCarloRelTol)
+  EXPECT_NEAR(outcome.predicted_variance / outcome.empirical_variance,
+              1.0,
+              kMonteCarloRelTol)
       << "predicted " << outcome.predicted_variance << " empirical "
       << outcome.empirical_variance;
-  EXPECT_GT(std::abs(outcome.unscaled_predicted_variance / outcome.empirical_variance - 1.0),
+  EXPECT_GT(std::abs(outcome.unscaled_predicted_variance /
+                         outcome.empirical_variance -
+                     1.0),
             3.0 * kMonteCarloRelTol);
 }
 

@@ -1,24 +1,25 @@
 #include "core/solvers/umeyama.h"
 
+#include "core/geometry/rigid3.h"
+#include "core/synthetic/point_pairs.h"
+#include "tests/testing/random.h"
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <optional>
 #include <random>
 #include <string>
 #include <vector>
 
-#include <Eigen/Geometry>
-#include <gtest/gtest.h>
-
-#include "core/geometry/rigid3.h"
-#include "core/synthetic/point_pairs.h"
-#include "tests/testing/random.h"
-
 namespace calib {
 namespace {
 
 using calib::testing::Random;
 
-// Noise-free data of O(1) m: the closed form is exact up to a 3x3 SVD's round-off.
+// Noise-free data of O(1) m: the closed form is exact up to a 3x3 SVD's
+// round-off.
 constexpr double kNoiseFreeTol = 1e-9;
 // Two implementations of the same closed form in double precision on O(1) data.
 constexpr double kSameAlgorithmTol = 1e-10;
@@ -26,18 +27,26 @@ constexpr int kNumTrials = 50;
 
 Eigen::Quaterniond RandomRotation() {
   std::normal_distribution<double> normal(0.0, 1.0);
-  return Eigen::Quaterniond(normal(Random()), normal(Random()), normal(Random()), normal(Random()))
+  return Eigen::Quaterniond(normal(Random()),
+                            normal(Random()),
+                            normal(Random()),
+                            normal(Random()))
       .normalized();
 }
 
 Rigid3 RandomRigid3() {
   std::normal_distribution<double> normal(0.0, 1.0);
-  return Rigid3(RandomRotation(), Eigen::Vector3d(normal(Random()), normal(Random()), normal(Random())));
+  return Rigid3(
+      RandomRotation(),
+      Eigen::Vector3d(normal(Random()), normal(Random()), normal(Random())));
 }
 
 // Rotations by angle, translations by norm.
-void ExpectRigid3Near(const Rigid3& expected, const Rigid3& actual, double tolerance) {
-  EXPECT_LE(RotationAngleBetween(expected.rotation, actual.rotation), tolerance);
+void ExpectRigid3Near(const Rigid3& expected,
+                      const Rigid3& actual,
+                      double tolerance) {
+  EXPECT_LE(RotationAngleBetween(expected.rotation, actual.rotation),
+            tolerance);
   EXPECT_LE((expected.translation - actual.translation).norm(), tolerance);
 }
 
@@ -53,8 +62,9 @@ PointPairs SimilarityPairs(const Similarity& truth, int num_pairs) {
   options.target_from_source = truth.target_from_source;
   PointPairs pairs = SynthesizePointPairs(options, &Random());
   for (int i = 0; i < num_pairs; ++i) {
-    pairs.target[i] = truth.scale * (truth.target_from_source.rotation * pairs.source[i]) +
-                      truth.target_from_source.translation;
+    pairs.target[i] =
+        truth.scale * (truth.target_from_source.rotation * pairs.source[i]) +
+        truth.target_from_source.translation;
   }
   return pairs;
 }
@@ -78,18 +88,20 @@ Eigen::Matrix3Xd ToMatrix(const std::vector<Eigen::Vector3d>& points) {
   return matrix;
 }
 
-void ExpectExactRecovery(const Similarity& truth, int num_pairs, bool with_scale) {
+void ExpectExactRecovery(const Similarity& truth,
+                         int num_pairs,
+                         bool with_scale) {
   const PointPairs pairs = SimilarityPairs(truth, num_pairs);
   double scale = -1.0;
   std::string why;
-  const std::optional<Rigid3> estimate =
-      SeedTargetFromSource(pairs.source, pairs.target, with_scale, &scale, &why);
+  const std::optional<Rigid3> estimate = SeedTargetFromSource(
+      pairs.source, pairs.target, with_scale, &scale, &why);
   ASSERT_TRUE(estimate.has_value()) << why;
   ExpectRigid3Near(truth.target_from_source, *estimate, kNoiseFreeTol);
   EXPECT_NEAR(scale, truth.scale, kNoiseFreeTol);
   for (int i = 0; i < num_pairs; ++i) {
-    EXPECT_LE((scale * (estimate->rotation * pairs.source[i]) + estimate->translation -
-               pairs.target[i])
+    EXPECT_LE((scale * (estimate->rotation * pairs.source[i]) +
+               estimate->translation - pairs.target[i])
                   .norm(),
               kNoiseFreeTol);
   }
@@ -99,7 +111,8 @@ TEST(SeedTargetFromSource, ExactOnNoiseFreeMinimalData) {
   for (int trial = 0; trial < kNumTrials; ++trial) {
     ExpectExactRecovery({RandomRigid3(), 1.0}, 3, /*with_scale=*/false);
     ExpectExactRecovery({RandomRigid3(), 1.0}, 3, /*with_scale=*/true);
-    const double scale = std::uniform_real_distribution<double>(0.2, 5.0)(Random());
+    const double scale =
+        std::uniform_real_distribution<double>(0.2, 5.0)(Random());
     ExpectExactRecovery({RandomRigid3(), scale}, 3, /*with_scale=*/true);
   }
   ExpectExactRecovery({DefaultRobotFromCamera(), 1.0}, 3, false);
@@ -108,17 +121,20 @@ TEST(SeedTargetFromSource, ExactOnNoiseFreeMinimalData) {
 TEST(SeedTargetFromSource, ExactOnNoiseFreeOverdeterminedData) {
   for (int trial = 0; trial < kNumTrials; ++trial) {
     ExpectExactRecovery({RandomRigid3(), 1.0}, 40, /*with_scale=*/false);
-    const double scale = std::uniform_real_distribution<double>(0.2, 5.0)(Random());
+    const double scale =
+        std::uniform_real_distribution<double>(0.2, 5.0)(Random());
     ExpectExactRecovery({RandomRigid3(), scale}, 40, /*with_scale=*/true);
   }
   // Far from the origin: the centring must keep the precision.
-  Similarity far{Rigid3(RandomRotation(), Eigen::Vector3d(1e3, -2e3, 5e2)), 1.0};
+  Similarity far{Rigid3(RandomRotation(), Eigen::Vector3d(1e3, -2e3, 5e2)),
+                 1.0};
   ExpectExactRecovery(far, 100, false);
 }
 
 TEST(SeedTargetFromSource, ScaleIsNullableWithoutScale) {
   const PointPairs pairs = SimilarityPairs({RandomRigid3(), 1.0}, 10);
-  EXPECT_TRUE(SeedTargetFromSource(pairs.source, pairs.target, false, nullptr, nullptr));
+  EXPECT_TRUE(SeedTargetFromSource(
+      pairs.source, pairs.target, false, nullptr, nullptr));
 }
 
 TEST(SeedTargetFromSource, EqualsEigenUmeyamaOnNoisyData) {
@@ -129,23 +145,26 @@ TEST(SeedTargetFromSource, EqualsEigenUmeyamaOnNoisyData) {
     const Eigen::Matrix3Xd dst = ToMatrix(pairs.target);
 
     const Eigen::Matrix4d eigen_rigid = Eigen::umeyama(src, dst, false);
-    const std::optional<Rigid3> ours =
-        SeedTargetFromSource(pairs.source, pairs.target, false, nullptr, nullptr);
+    const std::optional<Rigid3> ours = SeedTargetFromSource(
+        pairs.source, pairs.target, false, nullptr, nullptr);
     ASSERT_TRUE(ours.has_value());
-    const Rigid3 expected(Eigen::Quaterniond(Eigen::Matrix3d(eigen_rigid.topLeftCorner<3, 3>())),
-                          eigen_rigid.topRightCorner<3, 1>());
+    const Rigid3 expected(
+        Eigen::Quaterniond(Eigen::Matrix3d(eigen_rigid.topLeftCorner<3, 3>())),
+        eigen_rigid.topRightCorner<3, 1>());
     ExpectRigid3Near(expected, *ours, kSameAlgorithmTol);
 
     const Eigen::Matrix4d eigen_similarity = Eigen::umeyama(src, dst, true);
-    const Eigen::Matrix3d scaled_rotation = eigen_similarity.topLeftCorner<3, 3>();
+    const Eigen::Matrix3d scaled_rotation =
+        eigen_similarity.topLeftCorner<3, 3>();
     const double eigen_scale = std::cbrt(scaled_rotation.determinant());
     double scale = -1.0;
     const std::optional<Rigid3> ours_scaled =
         SeedTargetFromSource(pairs.source, pairs.target, true, &scale, nullptr);
     ASSERT_TRUE(ours_scaled.has_value());
     EXPECT_NEAR(scale, eigen_scale, kSameAlgorithmTol * eigen_scale);
-    const Rigid3 expected_scaled(Eigen::Quaterniond(Eigen::Matrix3d(scaled_rotation / eigen_scale)),
-                                 eigen_similarity.topRightCorner<3, 1>());
+    const Rigid3 expected_scaled(
+        Eigen::Quaterniond(Eigen::Matrix3d(scaled_rotation / eigen_scale)),
+        eigen_similarity.topRightCorner<3, 1>());
     ExpectRigid3Near(expected_scaled, *ours_scaled, kSameAlgorithmTol);
   }
 }
@@ -158,46 +177,56 @@ TEST(SeedTargetFromSource, CoplanarPointsGiveARotation) {
     options.source_extent.z() = 0.0;
     options.target_from_source = RandomRigid3();
     PointPairs pairs = SynthesizePointPairs(options, &Random());
-    const std::optional<Rigid3> exact =
-        SeedTargetFromSource(pairs.source, pairs.target, false, nullptr, nullptr);
+    const std::optional<Rigid3> exact = SeedTargetFromSource(
+        pairs.source, pairs.target, false, nullptr, nullptr);
     ASSERT_TRUE(exact.has_value());
-    EXPECT_NEAR(exact->rotation.toRotationMatrix().determinant(), 1.0, kNoiseFreeTol);
+    EXPECT_NEAR(
+        exact->rotation.toRotationMatrix().determinant(), 1.0, kNoiseFreeTol);
     ExpectRigid3Near(options.target_from_source, *exact, kNoiseFreeTol);
 
     // Noisy, and matching Eigen there too.
     PointPairNoiseOptions noise;
     SynthesizePointPairNoise(noise, &Random(), &pairs, nullptr);
-    const std::optional<Rigid3> noisy =
-        SeedTargetFromSource(pairs.source, pairs.target, false, nullptr, nullptr);
+    const std::optional<Rigid3> noisy = SeedTargetFromSource(
+        pairs.source, pairs.target, false, nullptr, nullptr);
     ASSERT_TRUE(noisy.has_value());
-    EXPECT_NEAR(noisy->rotation.toRotationMatrix().determinant(), 1.0, kNoiseFreeTol);
+    EXPECT_NEAR(
+        noisy->rotation.toRotationMatrix().determinant(), 1.0, kNoiseFreeTol);
     const Eigen::Matrix4d eigen =
         Eigen::umeyama(ToMatrix(pairs.source), ToMatrix(pairs.target), false);
-    EXPECT_LE(RotationAngleBetween(
-                  Eigen::Quaterniond(Eigen::Matrix3d(eigen.topLeftCorner<3, 3>())),
-                  noisy->rotation),
-              kSameAlgorithmTol);
+    EXPECT_LE(
+        RotationAngleBetween(
+            Eigen::Quaterniond(Eigen::Matrix3d(eigen.topLeftCorner<3, 3>())),
+            noisy->rotation),
+        kSameAlgorithmTol);
   }
 }
 
 TEST(SeedTargetFromSource, MirroredTargetStillGivesARotation) {
-  // target = a reflection of the source: the least-squares ROTATION, never the reflection.
+  // target = a reflection of the source: the least-squares ROTATION, never the
+  // reflection.
   for (int trial = 0; trial < kNumTrials; ++trial) {
     SyntheticPointPairsOptions options;
     options.num_pairs = 20;
     PointPairs pairs = SynthesizePointPairs(options, &Random());
-    for (Eigen::Vector3d& p : pairs.target) p = Eigen::Vector3d(-p.x(), p.y(), p.z());
-    const std::optional<Rigid3> estimate =
-        SeedTargetFromSource(pairs.source, pairs.target, false, nullptr, nullptr);
+    for (Eigen::Vector3d& p : pairs.target)
+      p = Eigen::Vector3d(-p.x(), p.y(), p.z());
+    const std::optional<Rigid3> estimate = SeedTargetFromSource(
+        pairs.source, pairs.target, false, nullptr, nullptr);
     ASSERT_TRUE(estimate.has_value());
-    EXPECT_NEAR(estimate->rotation.toRotationMatrix().determinant(), 1.0, kNoiseFreeTol);
+    EXPECT_NEAR(estimate->rotation.toRotationMatrix().determinant(),
+                1.0,
+                kNoiseFreeTol);
     const Eigen::Matrix4d eigen =
         Eigen::umeyama(ToMatrix(pairs.source), ToMatrix(pairs.target), false);
-    EXPECT_NEAR(Eigen::Matrix3d(eigen.topLeftCorner<3, 3>()).determinant(), 1.0, kNoiseFreeTol);
-    EXPECT_LE(RotationAngleBetween(
-                  Eigen::Quaterniond(Eigen::Matrix3d(eigen.topLeftCorner<3, 3>())),
-                  estimate->rotation),
-              kSameAlgorithmTol);
+    EXPECT_NEAR(Eigen::Matrix3d(eigen.topLeftCorner<3, 3>()).determinant(),
+                1.0,
+                kNoiseFreeTol);
+    EXPECT_LE(
+        RotationAngleBetween(
+            Eigen::Quaterniond(Eigen::Matrix3d(eigen.topLeftCorner<3, 3>())),
+            estimate->rotation),
+        kSameAlgorithmTol);
   }
 }
 
@@ -208,11 +237,15 @@ void ExpectDegenerate(const std::vector<Eigen::Vector3d>& source,
   for (const bool with_scale : {false, true}) {
     std::string why;
     double scale = 0.0;
-    EXPECT_FALSE(SeedTargetFromSource(source, target, with_scale, &scale, &why).has_value())
+    EXPECT_FALSE(SeedTargetFromSource(source, target, with_scale, &scale, &why)
+                     .has_value())
         << expected;
-    EXPECT_NE(why.find(expected), std::string::npos) << "'" << why << "' lacks '" << expected << "'";
+    EXPECT_NE(why.find(expected), std::string::npos)
+        << "'" << why << "' lacks '" << expected << "'";
     // No reason asked for: still no crash.
-    EXPECT_FALSE(SeedTargetFromSource(source, target, with_scale, &scale, nullptr).has_value());
+    EXPECT_FALSE(
+        SeedTargetFromSource(source, target, with_scale, &scale, nullptr)
+            .has_value());
   }
 }
 
@@ -233,7 +266,8 @@ TEST(SeedTargetFromSource, DegenerateInputIsNullopt) {
   // All points in one place (exactly, and within 1e-12 m).
   const std::vector<Eigen::Vector3d> same = {a, a, a, a};
   ExpectDegenerate(same, transform(same), "coincide");
-  const std::vector<Eigen::Vector3d> nearly_same = {a, a + Eigen::Vector3d(1e-12, 0.0, 0.0), a};
+  const std::vector<Eigen::Vector3d> nearly_same = {
+      a, a + Eigen::Vector3d(1e-12, 0.0, 0.0), a};
   ExpectDegenerate(nearly_same, transform(nearly_same), "coincide");
   // Only the target set is degenerate: the reason names it.
   const std::vector<Eigen::Vector3d> good = {a, b, c};
@@ -273,27 +307,31 @@ std::vector<double> BruteForceLeaveOneOut(const PointPairs& pairs,
     Rigid3 rigid;
     double scale = 1.0;
     if (!fit(in_subset[i] ? i : -1, &rigid, &scale)) continue;
-    errors[i] = (scale * (rigid.rotation * pairs.source[i]) + rigid.translation - pairs.target[i])
+    errors[i] = (scale * (rigid.rotation * pairs.source[i]) +
+                 rigid.translation - pairs.target[i])
                     .norm();
   }
   return errors;
 }
 
 TEST(LeaveOneOutErrors, EqualsBruteForce) {
-  // Downdated sums vs a fresh closed form: both exact to round-off on mm-sized errors.
+  // Downdated sums vs a fresh closed form: both exact to round-off on mm-sized
+  // errors.
   constexpr double kLeaveOneOutTol = 1e-9;
   for (int trial = 0; trial < 10; ++trial) {
     const PointPairs pairs = NoisyPairs(40, RandomRigid3());
     std::vector<bool> in_subset(pairs.size(), true);
     if (trial % 2 == 1) {
-      // Leave some pairs out of the subset: they are predicted by the fit on the whole subset.
+      // Leave some pairs out of the subset: they are predicted by the fit on
+      // the whole subset.
       std::bernoulli_distribution out(0.3);
       for (int i = 0; i < pairs.size(); ++i) in_subset[i] = !out(Random());
     }
     for (const bool with_scale : {false, true}) {
       const std::vector<double> actual =
           LeaveOneOutErrors(pairs.source, pairs.target, in_subset, with_scale);
-      const std::vector<double> expected = BruteForceLeaveOneOut(pairs, in_subset, with_scale);
+      const std::vector<double> expected =
+          BruteForceLeaveOneOut(pairs, in_subset, with_scale);
       ASSERT_EQ(actual.size(), expected.size());
       for (int i = 0; i < pairs.size(); ++i) {
         ASSERT_TRUE(std::isfinite(expected[i]));
@@ -315,28 +353,34 @@ TEST(LeaveOneOutErrors, OutsideTheSubsetUsesTheFullSubsetFit) {
     source.push_back(pairs.source[i]);
     target.push_back(pairs.target[i]);
   }
-  const std::optional<Rigid3> fit = SeedTargetFromSource(source, target, false, nullptr, nullptr);
+  const std::optional<Rigid3> fit =
+      SeedTargetFromSource(source, target, false, nullptr, nullptr);
   ASSERT_TRUE(fit.has_value());
   const std::vector<double> errors =
       LeaveOneOutErrors(pairs.source, pairs.target, in_subset, false);
   for (int i = 0; i < pairs.size(); i += 3) {
-    EXPECT_NEAR(errors[i], (*fit * pairs.source[i] - pairs.target[i]).norm(), kNoiseFreeTol);
+    EXPECT_NEAR(errors[i],
+                (*fit * pairs.source[i] - pairs.target[i]).norm(),
+                kNoiseFreeTol);
   }
 }
 
 TEST(LeaveOneOutErrors, DegenerateSubsetsAreNaN) {
   const PointPairs pairs = NoisyPairs(10, RandomRigid3());
-  // Subset of 3: removing one leaves 2, which fixes no rotation; the others are predicted.
+  // Subset of 3: removing one leaves 2, which fixes no rotation; the others are
+  // predicted.
   std::vector<bool> three(pairs.size(), false);
   three[1] = three[4] = three[7] = true;
-  const std::vector<double> errors = LeaveOneOutErrors(pairs.source, pairs.target, three, false);
+  const std::vector<double> errors =
+      LeaveOneOutErrors(pairs.source, pairs.target, three, false);
   for (int i = 0; i < pairs.size(); ++i) {
     EXPECT_EQ(std::isnan(errors[i]), three[i]) << i;
   }
   // Fewer than 3 in the subset: nothing can be predicted.
   std::vector<bool> two(pairs.size(), false);
   two[0] = two[5] = true;
-  for (const double error : LeaveOneOutErrors(pairs.source, pairs.target, two, false)) {
+  for (const double error :
+       LeaveOneOutErrors(pairs.source, pairs.target, two, false)) {
     EXPECT_TRUE(std::isnan(error));
   }
 }
