@@ -1,0 +1,5 @@
+# Google Benchmark programs (CALIB_BUILD_BENCHMARKS=ON; find_package(benchmark) is done at the
+# top level). Run by scripts/bench, never by ctest.
+add_executable(calib_bench_registration registration_bench.cc)
+target_link_libraries(calib_bench_registration PRIVATE
+  benchmark::benchmark calib::core calib::registration)
