@@ -34,9 +34,14 @@ struct CovarianceResult {
 };
 
 // Joint tangent-space covariance of `blocks` (each must be in *problem), times
-// `scale`. Uses dense SVD for problems with few residuals and sparse QR
-// otherwise; both detect rank deficiency (reciprocal condition number below
-// 1e-14).
+// `scale`. Three algorithms, by problem size, each reporting rank deficiency:
+//  - at most 64 free tangent parameters in the whole problem: the normal
+//    equations J^T J accumulated block by block (linear in the number of
+//    residuals, no Jacobian stored), rank deficient when the smallest
+//    eigenvalue of the Jacobi-scaled J^T J is below 1e-14 of the largest;
+//  - else, up to 20000 residuals: Ceres' DENSE_SVD, rank deficient below a
+//    reciprocal condition number of 1e-14;
+//  - else Ceres' SPARSE_QR, with SuiteSparseQR's own rank test.
 CovarianceResult ComputeTangentCovariance(
     ceres::Problem* problem,
     const std::vector<const double*>& blocks,

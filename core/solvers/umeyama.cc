@@ -86,31 +86,26 @@ Eigen::Vector3d Centroid(const std::vector<Eigen::Vector3d>& points) {
              : Eigen::Vector3d(sum / static_cast<double>(points.size()));
 }
 
-}  // namespace
-
-bool CheckPointSet(const std::vector<Eigen::Vector3d>& points,
-                   const std::string& name,
-                   std::string* why) {
+// The degeneracy tests of CheckPointSet on the scatter matrix
+// sum (p - mu)(p - mu)^T of n points.
+bool CheckScatter(const Eigen::Matrix3d& scatter,
+                  size_t n,
+                  const std::string& name,
+                  std::string* why) {
   const auto fail = [&](const std::string& reason) {
     if (why != nullptr) *why = reason;
     return false;
   };
-  if (points.size() < 3) {
-    return fail("needs at least 3 point pairs, got " +
-                std::to_string(points.size()));
+  if (n < 3) {
+    return fail("needs at least 3 point pairs, got " + std::to_string(n));
   }
-  const Eigen::Vector3d centroid = Centroid(points);
-  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (const Eigen::Vector3d& p : points) {
-    const Eigen::Vector3d d = p - centroid;
-    scatter.noalias() += d * d.transpose();
-  }
-  const Eigen::Vector3d eigenvalues =
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter,
-                                                     Eigen::EigenvaluesOnly)
-          .eigenvalues();  // ascending
+  // The closed-form 3x3 eigensolver: its absolute error (~1e-16 of the largest
+  // eigenvalue) is far below the collinearity threshold (1e-12 of it).
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+  solver.computeDirect(scatter, Eigen::EigenvaluesOnly);
+  const Eigen::Vector3d eigenvalues = solver.eigenvalues();  // ascending
   const double spread =
-      std::sqrt(std::max(0.0, eigenvalues.sum()) / points.size());
+      std::sqrt(std::max(0.0, eigenvalues.sum()) / static_cast<double>(n));
   if (!(spread > kCoincidentSpreadM)) {
     return fail("all " + name + " points coincide (spread " +
                 std::to_string(spread) +
@@ -123,10 +118,23 @@ bool CheckPointSet(const std::vector<Eigen::Vector3d>& points,
   if (!(second > kCollinearRatio * first)) {
     return fail("the " + name +
                 " points are collinear: a rotation about their line is not "
-                "determined; add "
-                "points off that line");
+                "determined; add points off that line");
   }
   return true;
+}
+
+}  // namespace
+
+bool CheckPointSet(const std::vector<Eigen::Vector3d>& points,
+                   const std::string& name,
+                   std::string* why) {
+  const Eigen::Vector3d centroid = Centroid(points);
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : points) {
+    const Eigen::Vector3d d = p - centroid;
+    scatter.noalias() += d * d.transpose();
+  }
+  return CheckScatter(scatter, points.size(), name, why);
 }
 
 std::optional<Rigid3> SeedTargetFromSource(
@@ -137,30 +145,43 @@ std::optional<Rigid3> SeedTargetFromSource(
     std::string* why) {
   CHECK_EQ(source.size(), target.size());
   CHECK(with_scale == false || scale != nullptr);
-  std::string reason;
-  if (!CheckPointSet(source, "source", &reason) ||
-      !CheckPointSet(target, "target", &reason)) {
+  const size_t n = source.size();
+  const auto fail = [&](const std::string& reason) -> std::optional<Rigid3> {
     VLOG(1) << "closed form: " << reason;
     if (why != nullptr) *why = reason;
     return std::nullopt;
-  }
-  // Two passes: centroids first, then moments about them, so that points far
-  // from the origin lose no precision in the cross-covariance.
+  };
+  if (n < 3)
+    return fail("needs at least 3 point pairs, got " + std::to_string(n));
+  // Two passes: centroids first, then every second moment about them (the
+  // cross-covariance and both scatters, for the degeneracy tests), so that
+  // points far from the origin lose no precision.
   const Eigen::Vector3d ref_s = Centroid(source);
   const Eigen::Vector3d ref_t = Centroid(target);
+  Eigen::Matrix3d scatter_s = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d scatter_t = Eigen::Matrix3d::Zero();
   PairMoments moments;
-  for (size_t i = 0; i < source.size(); ++i)
-    moments.Add(source[i] - ref_s, target[i] - ref_t, 1);
+  moments.n = static_cast<double>(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d ds = source[i] - ref_s;
+    const Eigen::Vector3d dt = target[i] - ref_t;
+    scatter_s.noalias() += ds * ds.transpose();
+    scatter_t.noalias() += dt * dt.transpose();
+    moments.sum_ts.noalias() += dt * ds.transpose();
+  }
+  // About the centroids the first moments vanish; sum |s|^2 is the trace.
+  moments.sum_ss = scatter_s.trace();
+  std::string reason;
+  if (!CheckScatter(scatter_s, n, "source", &reason) ||
+      !CheckScatter(scatter_t, n, "target", &reason)) {
+    return fail(reason);
+  }
   Rigid3 result;
   double c = 1.0;
   if (!SolveFromMoments(moments, ref_s, ref_t, with_scale, &result, &c)) {
-    reason =
+    return fail(
         "the cross-covariance of the two point sets has rank < 2: the sets do "
-        "not "
-        "correspond (or the scale is degenerate)";
-    VLOG(1) << "closed form: " << reason;
-    if (why != nullptr) *why = reason;
-    return std::nullopt;
+        "not correspond (or the scale is degenerate)");
   }
   if (scale != nullptr) *scale = c;
   return result;

@@ -28,6 +28,9 @@ constexpr double kMinSigmaM = 1e-12;
 // by outliers), the second with the sigma re-estimated from the first's
 // residuals.
 constexpr int kNumStages = 2;
+// Outlier flagging passes when sigma is estimated: with the robust (median)
+// sigma, then with the sigma of the inliers of the first pass.
+constexpr int kFlagPasses = 2;
 
 std::vector<double> Errors(const PointPairs& pairs,
                            const Rigid3& t_from_s,
@@ -212,37 +215,46 @@ Result Register(const PointPairs& pairs, const Options& options) {
   result.refined.errors_m = Errors(pairs, current, current_scale);
   result.refined.rms_error_m = Rms(result.refined.errors_m);
 
-  // 3. Outliers, weights, sigma, covariance.
-  const double flag_sigma = result.sigma_estimated
-                                ? RobustSigma(result.refined.errors_m)
-                                : options.sigma_m;
-  result.outlier_threshold_m = options.outlier_sigma * flag_sigma;
-  result.weights.resize(n);
-  result.is_outlier.assign(n, false);
+  // 3. Outliers, weights, sigma, covariance. The median-based sigma is inflated
+  // by the outliers themselves (about 6 % with 10 % of them), so when sigma is
+  // estimated the outliers are flagged again with the sigma of the inliers
+  // (kFlagPasses); the flagging rate of clean pairs is then the documented one.
   std::vector<double> whitened_squared(n);
-  double inlier_sum = 0.0;
-  int num_inliers = 0;
+  result.weights.resize(n);
   for (int i = 0; i < n; ++i) {
     const double e = result.refined.errors_m[i];
     whitened_squared[i] = (e / sigma) * (e / sigma);
     result.weights[i] =
         RobustWeight(options.loss, loss_scale_sigmas, whitened_squared[i]);
-    result.is_outlier[i] = e > result.outlier_threshold_m;
-    if (result.is_outlier[i]) {
-      ++result.num_outliers;
-    } else {
-      inlier_sum += e * e;
-      ++num_inliers;
+  }
+  double flag_sigma = result.sigma_estimated
+                          ? RobustSigma(result.refined.errors_m)
+                          : options.sigma_m;
+  double inlier_sum = 0.0;
+  int num_inliers = 0;
+  for (int pass = 0; pass < (result.sigma_estimated ? kFlagPasses : 1);
+       ++pass) {
+    result.outlier_threshold_m = options.outlier_sigma * flag_sigma;
+    result.is_outlier.assign(n, false);
+    result.num_outliers = 0;
+    inlier_sum = 0.0;
+    num_inliers = 0;
+    for (int i = 0; i < n; ++i) {
+      const double e = result.refined.errors_m[i];
+      result.is_outlier[i] = e > result.outlier_threshold_m;
+      if (result.is_outlier[i]) {
+        ++result.num_outliers;
+      } else {
+        inlier_sum += e * e;
+        ++num_inliers;
+      }
     }
+    const int dof = 3 * num_inliers - num_parameters;
+    if (dof > 0) flag_sigma = std::max(kMinSigmaM, std::sqrt(inlier_sum / dof));
   }
   result.inlier_rms_error_m =
       num_inliers > 0 ? std::sqrt(inlier_sum / num_inliers) : 0.0;
-  if (result.sigma_estimated) {
-    const int dof = 3 * num_inliers - num_parameters;
-    result.sigma_m = dof > 0 ? std::sqrt(inlier_sum / dof) : flag_sigma;
-  } else {
-    result.sigma_m = options.sigma_m;
-  }
+  result.sigma_m = result.sigma_estimated ? flag_sigma : options.sigma_m;
   // With a known sigma the whitened problem's covariance is the covariance;
   // otherwise the robust residual variance scales it (core/optim/covariance.h).
   const std::optional<double> factor =

@@ -131,8 +131,9 @@ struct LinearProblem {
   double y[1] = {0.0};
   ceres::Problem problem;
 
-  // `copies` times the 5 residuals: more than 20000 residuals take the sparse
-  // QR path of ComputeTangentCovariance.
+  // `copies` times the 5 residuals (more than 20000 residuals: the sparse QR
+  // path of ComputeTangentCovariance when the problem also has many
+  // parameters).
   explicit LinearProblem(int copies = 1) {
     design << 1.0, 0.0, 0.5,  //
         0.0, 2.0, -1.0,       //
@@ -191,7 +192,7 @@ TEST(ComputeTangentCovariance, LinearLeastSquaresByHand) {
   EXPECT_TRUE(ComputeTangentCovariance(&linear.problem, {}, kScale).ok);
 }
 
-TEST(ComputeTangentCovariance, LargeProblemTakesTheSparsePath) {
+TEST(ComputeTangentCovariance, ManyResidualsFewParameters) {
   constexpr int kCopies = 4001;  // 20005 residuals
   LinearProblem linear(kCopies);
   const Eigen::Matrix3d expected =
@@ -199,7 +200,7 @@ TEST(ComputeTangentCovariance, LargeProblemTakesTheSparsePath) {
   const CovarianceResult result =
       ComputeTangentCovariance(&linear.problem, {linear.x, linear.y}, 1.0);
   ASSERT_TRUE(result.ok) << result.message;
-  // Sparse QR of a 20005 x 3 Jacobian: round-off grows with the number of rows.
+  // A 20005 x 3 Jacobian: round-off grows with the number of rows.
   constexpr double kSparseTol = 1e-9;
   EXPECT_LE((result.tangent - expected).cwiseAbs().maxCoeff(),
             kSparseTol * expected.cwiseAbs().maxCoeff());
@@ -236,7 +237,7 @@ TEST(ComputeTangentCovariance, RankDeficientIsAResultNotACrash) {
   EXPECT_EQ(result.tangent.size(), 0);
   EXPECT_TRUE(result.offsets.empty());
 
-  // The same on the sparse QR path (more than 20000 residuals).
+  // The same with more than 20000 residuals.
   for (int k = 0; k < 20001; ++k) {
     problem.AddResidualBlock(
         SumResidual::Create(1.0 + 1e-3 * (k % 7)), nullptr, &x, &y);
@@ -247,6 +248,83 @@ TEST(ComputeTangentCovariance, RankDeficientIsAResultNotACrash) {
   EXPECT_NE(sparse.message.find("rank deficient"), std::string::npos)
       << sparse.message;
   EXPECT_EQ(sparse.tangent.size(), 0);
+}
+
+// r = p - 1 on one scalar block: an independent, well-determined parameter.
+struct PaddingResidual {
+  template <typename T>
+  bool operator()(const T* const p, T* residual) const {
+    residual[0] = p[0] - T(1.0);
+    return true;
+  }
+};
+
+// Adds 65 independent scalar parameters so that the problem has more free
+// parameters than the normal-equations path of ComputeTangentCovariance takes
+// (64): the covariance then comes from Ceres' DENSE_SVD or SPARSE_QR.
+void AddPadding(ceres::Problem* problem, std::vector<double>* storage) {
+  storage->assign(65, 0.5);
+  for (double& p : *storage) {
+    problem->AddResidualBlock(
+        new ceres::AutoDiffCostFunction<PaddingResidual, 1, 1>(
+            new PaddingResidual),
+        nullptr,
+        &p);
+  }
+}
+
+TEST(ComputeTangentCovariance, AllThreeAlgorithmsAgree) {
+  // normal equations (few parameters), DENSE_SVD (many parameters, few
+  // residuals), SPARSE_QR (many of both): the same marginal covariance of
+  // (x, y), since the padding parameters are independent of them.
+  for (const int copies : {1, 4001}) {
+    for (const bool padded : {false, true}) {
+      LinearProblem linear(copies);
+      std::vector<double> padding;
+      if (padded) AddPadding(&linear.problem, &padding);
+      const Eigen::Matrix3d expected =
+          (copies * linear.design.transpose() * linear.design).inverse();
+      const CovarianceResult result =
+          ComputeTangentCovariance(&linear.problem, {linear.x, linear.y}, 1.0);
+      ASSERT_TRUE(result.ok) << result.message;
+      // Round-off grows with the number of rows (20005 for 4001 copies).
+      constexpr double kTol = 1e-9;
+      EXPECT_LE((result.tangent - expected).cwiseAbs().maxCoeff(),
+                kTol * expected.cwiseAbs().maxCoeff())
+          << "copies " << copies << " padded " << padded;
+    }
+  }
+}
+
+TEST(ComputeTangentCovariance, RankDeficientOnTheDenseSvdPath) {
+  double x = 0.3;
+  double y = -0.1;
+  ceres::Problem problem;
+  for (const double b : {1.0, 1.1, 0.9, 1.05}) {
+    problem.AddResidualBlock(SumResidual::Create(b), nullptr, &x, &y);
+  }
+  std::vector<double> padding;
+  AddPadding(&problem, &padding);
+  const CovarianceResult result =
+      ComputeTangentCovariance(&problem, {&x, &y}, 1.0);
+  EXPECT_FALSE(result.ok);
+  EXPECT_NE(result.message.find("rank deficient"), std::string::npos)
+      << result.message;
+}
+
+TEST(ComputeTangentCovariance, ConstantBlockHasZeroCovariance) {
+  LinearProblem linear;
+  linear.problem.SetParameterBlockConstant(linear.y);
+  const CovarianceResult result =
+      ComputeTangentCovariance(&linear.problem, {linear.x, linear.y}, 1.0);
+  ASSERT_TRUE(result.ok) << result.message;
+  const Eigen::Matrix2d expected =
+      (linear.design.leftCols<2>().transpose() * linear.design.leftCols<2>())
+          .inverse();
+  EXPECT_LE(
+      (result.tangent.topLeftCorner<2, 2>() - expected).cwiseAbs().maxCoeff(),
+      kRoundOffTol * expected.cwiseAbs().maxCoeff());
+  EXPECT_EQ(result.tangent.row(2).cwiseAbs().maxCoeff(), 0.0);
 }
 
 TEST(ResidualVariance, NulloptWithoutDegreesOfFreedom) {
