@@ -4,6 +4,7 @@
 #include "core/geometry/rigid3.h"
 #include "core/io/text_parsing.h"
 #include "core/io/transform_yaml.h"
+#include "tests/testing/temp_dir.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -50,14 +51,14 @@ class EndToEnd : public ::testing::Test {
     std::string pattern =
         (fs::temp_directory_path() / "calib_e2e_XXXXXX").string();
     ASSERT_NE(mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
+    folder_ = pattern;
   }
-  void TearDown() override { fs::remove_all(dir_); }
+  void TearDown() override { fs::remove_all(folder_); }
 
   // Runs `binary args` in the source tree (so data/ paths work), capturing both
   // streams.
   RunResult Run(const std::string& binary, const std::string& args) {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const fs::path out = folder_ / "stdout.txt", err = folder_ / "stderr.txt";
     const std::string command = "cd '" + std::string(CALIB_SOURCE_DIR) +
                                 "' && '" + binary + "' " + args + " >'" +
                                 out.string() + "' 2>'" + err.string() + "'";
@@ -77,7 +78,7 @@ class EndToEnd : public ::testing::Test {
     return Run(CALIB_SYNTH_BIN, args);
   }
 
-  fs::path dir_;
+  fs::path folder_;
 };
 
 // The 4x4 matrix printed first, numpy style.
@@ -108,7 +109,7 @@ Rigid3 TruthOfSample() {
 }
 
 TEST_F(EndToEnd, SampleDataPrintsTheMatrixWithinItsNoiseAndWritesTheFiles) {
-  const fs::path out_dir = dir_ / "out";
+  const fs::path out_dir = folder_ / "out";
   const RunResult r =
       Handeye("--mode=points --input=data/calibration.txt --out_dir='" +
               out_dir.string() + "'");
@@ -200,9 +201,9 @@ TEST_F(EndToEnd, RobotFirstColumnsGiveTheSameResult) {
       swapped << line << "\n";
     }
   }
-  WriteAll(dir_ / "swapped.txt", swapped.str());
+  WriteAll(folder_ / "swapped.txt", swapped.str());
   const RunResult a = Handeye("--input=data/calibration.txt");
-  const RunResult b = Handeye("--input='" + (dir_ / "swapped.txt").string() +
+  const RunResult b = Handeye("--input='" + (folder_ / "swapped.txt").string() +
                               "' --columns=robot_first");
   ASSERT_EQ(a.status, 0);
   ASSERT_EQ(b.status, 0) << b.err;
@@ -214,7 +215,7 @@ TEST_F(EndToEnd, TheInputIsNeverModified) {
   const std::string before =
       ReadAll(std::string(CALIB_SOURCE_DIR) + "/data/calibration.txt");
   ASSERT_EQ(Handeye("--input=data/calibration.txt --out_dir='" +
-                    (dir_ / "o").string() + "'")
+                    (folder_ / "o").string() + "'")
                 .status,
             0);
   EXPECT_EQ(ReadAll(std::string(CALIB_SOURCE_DIR) + "/data/calibration.txt"),
@@ -236,12 +237,12 @@ class BadInput : public EndToEnd,
 
 TEST_P(BadInput, ClearMessageExitStatusAndNoOutput) {
   const BadCase& c = GetParam();
-  const fs::path in = dir_ / "bad.txt";
+  const fs::path in = folder_ / "bad.txt";
   if (c.file_content != nullptr) WriteAll(in, c.file_content);
   std::string args = c.args;
   const size_t pos = args.find("{in}");
   if (pos != std::string::npos) args.replace(pos, 4, "'" + in.string() + "'");
-  const fs::path out_dir = dir_ / "never";
+  const fs::path out_dir = folder_ / "never";
   const RunResult r = Handeye(args + " --out_dir='" + out_dir.string() + "'");
   EXPECT_EQ(r.status, c.status) << r.err;
   EXPECT_THAT(r.err, HasSubstr(c.message));
@@ -346,9 +347,9 @@ INSTANTIATE_TEST_SUITE_P(
 TEST_F(EndToEnd, UnwritableOutDirFailsWithoutPartialFiles) {
   // A folder below a regular file cannot be made, whoever runs the test (root
   // included).
-  WriteAll(dir_ / "a_file", "x");
+  WriteAll(folder_ / "a_file", "x");
   const RunResult r = Handeye("--input=data/calibration.txt --out_dir='" +
-                              (dir_ / "a_file" / "out").string() + "'");
+                              (folder_ / "a_file" / "out").string() + "'");
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("--out_dir"));
   EXPECT_EQ(r.out, "");
@@ -379,11 +380,11 @@ TEST_F(EndToEnd, SynthReproducesTheBundledSample) {
   const RunResult r = Synth(
       "--kind=point_pairs --num_pairs=40 --noise_m=0.001 "
       "--outlier_fraction=0.1 --seed=2026 --out_dir='" +
-      dir_.string() + "'");
+      folder_.string() + "'");
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_EQ(ReadAll(dir_ / "calibration.txt"),
+  EXPECT_EQ(ReadAll(folder_ / "calibration.txt"),
             ReadAll(std::string(CALIB_SOURCE_DIR) + "/data/calibration.txt"));
-  EXPECT_EQ(ReadAll(dir_ / "calibration_ground_truth.yaml"),
+  EXPECT_EQ(ReadAll(folder_ / "calibration_ground_truth.yaml"),
             ReadAll(std::string(CALIB_SOURCE_DIR) +
                     "/data/calibration_ground_truth.yaml"));
 }
@@ -395,17 +396,17 @@ TEST_F(EndToEnd, TwentyPercentOutliersKeepTheRefinedResultWithinItsSigma) {
   // tests/problems/registration checks it.)
   ASSERT_EQ(
       Synth("--num_pairs=200 --seed=7 --outlier_fraction=0.2 --out_dir='" +
-            dir_.string() + "'")
+            folder_.string() + "'")
           .status,
       0);
   const RunResult r =
-      Handeye("--input='" + (dir_ / "calibration.txt").string() +
-              "' --out_dir='" + dir_.string() + "'");
+      Handeye("--input='" + (folder_ / "calibration.txt").string() +
+              "' --out_dir='" + folder_.string() + "'");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("40 of 200 pairs flagged as outliers"));
   std::string yaml, error;
   std::vector<TransformRecord> records;
-  ASSERT_TRUE(ReadTextFile((dir_ / "handeye.yaml").string(), &yaml, &error));
+  ASSERT_TRUE(ReadTextFile((folder_ / "handeye.yaml").string(), &yaml, &error));
   ASSERT_TRUE(TransformRecordsFromYaml(yaml, "handeye.yaml", &records, &error))
       << error;
   ASSERT_EQ(records.size(), 2u);

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <Eigen/Geometry>
+
 #include <cstdint>
 #include <random>
 
@@ -15,5 +17,16 @@ inline std::mt19937_64& Random() {
 }
 
 inline void ReseedRandom(uint64_t seed) { Random().seed(seed); }
+
+// A rotation uniform on SO(3): a normalized 4-D Gaussian.
+inline Eigen::Quaterniond RandomRotation() {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::Quaterniond q;
+  do {
+    q = Eigen::Quaterniond(
+        normal(Random()), normal(Random()), normal(Random()), normal(Random()));
+  } while (q.norm() < 1e-6);
+  return q.normalized();
+}
 
 }  // namespace calib::testing

@@ -19,6 +19,7 @@ namespace calib {
 namespace {
 
 using calib::testing::Random;
+using calib::testing::RandomRotation;
 
 // Round-off of a handful of double operations on O(1) quantities.
 constexpr double kRoundOffTol = 1e-12;
@@ -26,17 +27,6 @@ constexpr double kRoundOffTol = 1e-12;
 constexpr double kNoiseFreeTol = 1e-9;
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kNumRandomTrials = 200;
-
-Eigen::Quaterniond RandomRotation() {
-  // A normalized 4-D Gaussian is uniform on SO(3).
-  std::normal_distribution<double> normal(0.0, 1.0);
-  Eigen::Quaterniond q;
-  do {
-    q = Eigen::Quaterniond(
-        normal(Random()), normal(Random()), normal(Random()), normal(Random()));
-  } while (q.norm() < 1e-6);
-  return q.normalized();
-}
 
 Eigen::Vector3d RandomUnitVector() {
   std::normal_distribution<double> normal(0.0, 1.0);

@@ -1,5 +1,7 @@
 #include "core/io/atomic_file.h"
 
+#include "tests/testing/temp_dir.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -20,16 +22,8 @@ using ::testing::UnorderedElementsAre;
 
 namespace fs = std::filesystem;
 
-class AtomicFileTest : public ::testing::Test {
+class AtomicFileTest : public calib::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    std::string pattern =
-        (fs::temp_directory_path() / "calib_atomic_XXXXXX").string();
-    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-    folder_ = pattern;
-  }
-  void TearDown() override { fs::remove_all(folder_); }
-
   std::string PathOf(const std::string& name) const {
     return (folder_ / name).string();
   }
@@ -54,8 +48,6 @@ class AtomicFileTest : public ::testing::Test {
   static void Write(const std::string& path, const std::string& content) {
     std::ofstream(path, std::ios::binary) << content;
   }
-
-  fs::path folder_;
 };
 
 TEST_F(AtomicFileTest, WritesContent) {

@@ -1,6 +1,7 @@
 #include "core/io/point_pairs_io.h"
 
 #include "tests/testing/random.h"
+#include "tests/testing/temp_dir.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -104,17 +105,8 @@ TEST(ParsePointPairs, ThreeOrTwelveNumbersAreErrors) {
             "expected 6 numbers, found 12");
 }
 
-class PointPairsFileTest : public ::testing::Test {
+class PointPairsFileTest : public calib::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    std::string pattern =
-        (std::filesystem::temp_directory_path() / "calib_io_XXXXXX").string();
-    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-    folder_ = pattern;
-  }
-  void TearDown() override { std::filesystem::remove_all(folder_); }
-
-  std::filesystem::path folder_;
 };
 
 TEST_F(PointPairsFileTest, ReadsFileAndSetsPath) {

@@ -1,5 +1,7 @@
 #include "core/io/text_parsing.h"
 
+#include "tests/testing/temp_dir.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -354,17 +356,8 @@ TEST(ParseNumericTable, LineNumbersCountBlankAndCommentLines) {
   EXPECT_EQ(error.line, 8);
 }
 
-class ReadTextFileTest : public ::testing::Test {
+class ReadTextFileTest : public calib::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    std::string pattern =
-        (std::filesystem::temp_directory_path() / "calib_io_XXXXXX").string();
-    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-    folder_ = pattern;
-  }
-  void TearDown() override { std::filesystem::remove_all(folder_); }
-
-  std::filesystem::path folder_;
 };
 
 TEST_F(ReadTextFileTest, ReadsWholeFileIncludingNulBytes) {

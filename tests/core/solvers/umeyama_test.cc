@@ -17,6 +17,7 @@ namespace calib {
 namespace {
 
 using calib::testing::Random;
+using calib::testing::RandomRotation;
 
 // Noise-free data of O(1) m: the closed form is exact up to a 3x3 SVD's
 // round-off.
@@ -24,15 +25,6 @@ constexpr double kNoiseFreeTol = 1e-9;
 // Two implementations of the same closed form in double precision on O(1) data.
 constexpr double kSameAlgorithmTol = 1e-10;
 constexpr int kNumTrials = 50;
-
-Eigen::Quaterniond RandomRotation() {
-  std::normal_distribution<double> normal(0.0, 1.0);
-  return Eigen::Quaterniond(normal(Random()),
-                            normal(Random()),
-                            normal(Random()),
-                            normal(Random()))
-      .normalized();
-}
 
 Rigid3 RandomRigid3() {
   std::normal_distribution<double> normal(0.0, 1.0);
