@@ -1,9 +1,7 @@
 calib_add_test(NAME cost_functions SRCS cost_functions_test.cc LINK_LIBS calib::registration)
 calib_add_test(NAME registration SRCS registration_test.cc LINK_LIBS calib::registration)
-# Larger Monte-Carlo: 1000 trials (ctest -L slow).
-calib_add_test(NAME registration_monte_carlo_slow SRCS registration_test.cc
-               LINK_LIBS calib::registration LABELS slow)
-target_compile_definitions(problems_registration_registration_monte_carlo_slow PRIVATE
-                           CALIB_MONTE_CARLO_TRIALS=1000)
+# The same binary's Monte-Carlo tests with 1000 trials instead of 200 (ctest -L slow).
+add_test(NAME problems/registration/registration_monte_carlo_slow
+         COMMAND problems_registration_registration --gtest_filter=RegistrationMonteCarlo.*)
 set_tests_properties(problems/registration/registration_monte_carlo_slow PROPERTIES
-                     ENVIRONMENT "GTEST_FILTER=RegistrationMonteCarlo.*")
+                     LABELS slow ENVIRONMENT "CALIB_MONTE_CARLO_TRIALS=1000")

@@ -8,11 +8,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <vector>
-
-#ifndef CALIB_MONTE_CARLO_TRIALS
-#define CALIB_MONTE_CARLO_TRIALS 200
-#endif
 
 namespace calib::registration {
 namespace {
@@ -200,6 +197,14 @@ TEST(Register, LeaveOneOutErrorIsAnHonestPredictionError) {
   EXPECT_GT(result.loo_rms_error_m, result.inlier_rms_error_m);
 }
 
+// 200 trials by default; the environment variable CALIB_MONTE_CARLO_TRIALS
+// sets more (ctest's `slow` label runs 1000).
+int MonteCarloTrials() {
+  const char* value = std::getenv("CALIB_MONTE_CARLO_TRIALS");
+  const int trials = value != nullptr ? std::atoi(value) : 0;
+  return trials > 0 ? trials : 200;
+}
+
 // Predicted sigma vs the empirical spread of the estimate over noisy trials
 // (mrcal's test-projection-uncertainty.py idea). With T trials the sampling
 // error of an empirical sigma is about 1/sqrt(2T): 5 % at T = 200, 2.2 % at T =
@@ -208,13 +213,13 @@ TEST(Register, LeaveOneOutErrorIsAnHonestPredictionError) {
 void CheckMonteCarlo(const Options& options,
                      double noise_m,
                      double outlier_fraction) {
-  constexpr int kTrials = CALIB_MONTE_CARLO_TRIALS;
+  const int trials = MonteCarloTrials();
   constexpr double kSigmaRelTol = 0.15;
   Eigen::Matrix<double, 6, 1> sum_squared_error =
       Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::Matrix<double, 6, 1> sum_predicted_variance =
       Eigen::Matrix<double, 6, 1>::Zero();
-  for (int trial = 0; trial < kTrials; ++trial) {
+  for (int trial = 0; trial < trials; ++trial) {
     const Dataset data = MakeDataset(40, noise_m, outlier_fraction);
     const Result result = Register(data.pairs, options);
     ASSERT_TRUE(result.ok) << result.message;
@@ -225,11 +230,11 @@ void CheckMonteCarlo(const Options& options,
     sum_predicted_variance += result.refined.covariance.diagonal();
   }
   const Eigen::Matrix<double, 6, 1> empirical =
-      (sum_squared_error / kTrials).cwiseSqrt();
+      (sum_squared_error / trials).cwiseSqrt();
   const Eigen::Matrix<double, 6, 1> predicted =
-      (sum_predicted_variance / kTrials).cwiseSqrt();
+      (sum_predicted_variance / trials).cwiseSqrt();
   const char* names[] = {"rx", "ry", "rz", "tx", "ty", "tz"};
-  std::printf("predicted/empirical sigma over %d trials:", kTrials);
+  std::printf("predicted/empirical sigma over %d trials:", trials);
   for (int k = 0; k < 6; ++k)
     std::printf(" %s %.3f", names[k], predicted(k) / empirical(k));
   std::printf("\n");
