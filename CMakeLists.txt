@@ -18,6 +18,13 @@ if(CALIB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen turns its "malloc is already 16-byte aligned" assumption off under
+  # AddressSanitizer and then frees with its own scheme; Debian's libceres was
+  # built with the assumption on. An Eigen matrix allocated on one side and
+  # freed on the other (ceres::GradientChecker::ProbeResults, say) would then be
+  # a heap-buffer-overflow. ASan's malloc is 16-byte aligned on x86-64, so keep
+  # the assumption and the ABI of the installed libraries.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 add_compile_options(-Wall -Wextra)
 
