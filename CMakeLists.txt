@@ -34,6 +34,7 @@ find_package(glog REQUIRED)
 find_package(gflags REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio aruco)
 
 include(cmake/CalibHelpers.cmake)
 

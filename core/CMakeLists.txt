@@ -5,17 +5,26 @@ calib_add_library(NAME core_geometry
   SRCS geometry/rigid3.cc
   LINK_LIBS Eigen3::Eigen)
 
+calib_add_library(NAME core_camera
+  SRCS camera/camera_model.cc
+  LINK_LIBS Eigen3::Eigen Ceres::ceres glog::glog)
+
 calib_add_library(NAME core_optim
   SRCS optim/covariance.cc optim/loss.cc optim/solve.cc
   LINK_LIBS calib::core_geometry Ceres::ceres glog::glog)
 
 calib_add_library(NAME core_solvers
-  SRCS solvers/umeyama.cc
+  SRCS solvers/homography.cc solvers/umeyama.cc solvers/zhang.cc
   LINK_LIBS calib::core_geometry glog::glog)
 
 calib_add_library(NAME core_io
-  SRCS io/atomic_file.cc io/point_pairs_io.cc io/text_parsing.cc io/transform_yaml.cc
-  LINK_LIBS calib::core_geometry glog::glog yaml-cpp)
+  SRCS io/atomic_file.cc io/camera_yaml.cc io/corners_io.cc io/point_pairs_io.cc
+       io/text_parsing.cc io/transform_yaml.cc
+  LINK_LIBS calib::core_geometry glog::glog yaml-cpp opencv_core)
+
+calib_add_library(NAME core_detect
+  SRCS detect/chessboard.cc
+  LINK_LIBS Eigen3::Eigen glog::glog opencv_core opencv_imgproc opencv_calib3d)
 
 calib_add_library(NAME core_report
   SRCS report/html_writer.cc report/json_writer.cc report/text_writer.cc
@@ -28,5 +37,6 @@ calib_add_library(NAME core_synthetic
 add_library(calib_core INTERFACE)
 add_library(calib::core ALIAS calib_core)
 target_link_libraries(calib_core INTERFACE
-  calib::core_geometry calib::core_optim calib::core_solvers calib::core_io
+  calib::core_geometry calib::core_camera calib::core_optim calib::core_solvers
+  calib::core_io calib::core_detect
   calib::core_report calib::core_synthetic)

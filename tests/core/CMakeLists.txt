@@ -1,3 +1,5 @@
+add_subdirectory(camera)
+add_subdirectory(detect)
 add_subdirectory(geometry)
 add_subdirectory(optim)
 add_subdirectory(solvers)
