@@ -1,1 +1,2 @@
 # tests of core/camera
+calib_add_test(NAME camera_models SRCS camera_models_test.cc LINK_LIBS calib::core_camera ${OpenCV_LIBS})

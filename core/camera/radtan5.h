@@ -1,0 +1,93 @@
+#pragma once
+
+// OpenCV's 5-coefficient distortion model (radial k1, k2, k3 and tangential
+// p1, p2), which ROS calls `plumb_bob`. docs/camera_models.md has the equations
+// next to the other models; docs/conventions.md the frames and the pixel
+// convention.
+
+#include "core/camera/undistort.h"
+
+#include <cmath>
+
+namespace calib {
+
+// Perspective projection with Brown-Conrady radial-tangential distortion
+// (D. C. Brown, "Decentering distortion of lenses", Photogrammetric
+// Engineering 32(3), 1966, eqs. 8-9, with the sign and order of OpenCV's
+// calib3d "Detailed description"):
+//   x = X / Z,  y = Y / Z,  r^2 = x^2 + y^2,
+//   radial = 1 + k1 r^2 + k2 r^4 + k3 r^6,
+//   x_d = x radial + 2 p1 x y + p2 (r^2 + 2 x^2),
+//   y_d = y radial + p1 (r^2 + 2 y^2) + 2 p2 x y,
+//   u = fx x_d + cx,  v = fy y_d + cy,
+// pixel (0, 0) the centre of the top-left pixel. This is exactly
+// cv::projectPoints with distCoeffs = [k1, k2, p1, p2, k3].
+//
+// Parameters (kNumParams = 9), in this order:
+//   [fx, fy, cx, cy, k1, k2, p1, p2, k3]
+// fx..cy in pixels, the rest unitless; [k1, k2, p1, p2, k3] is OpenCV's
+// distCoeffs order and ROS plumb_bob's D.
+struct Radtan5Model {
+  static constexpr int kNumParams = 9;
+  // Indices into the parameter vector (libmv's OFFSET_* style).
+  enum ParamOffset : int { kFx = 0, kFy, kCx, kCy, kK1, kK2, kP1, kP2, kK3 };
+
+  // Normalized undistorted (x, y) -> normalized distorted (x_d, y_d), the
+  // equations above. Instantiable with ceres::Jet.
+  template <typename T>
+  static void Distort(const T* params, const T* undistorted, T* distorted) {
+    const T& x = undistorted[0];
+    const T& y = undistorted[1];
+    const T x2 = x * x;
+    const T y2 = y * y;
+    const T xy = x * y;
+    const T r2 = x2 + y2;
+    const T radial =
+        T(1.0) + r2 * (params[kK1] + r2 * (params[kK2] + r2 * params[kK3]));
+    distorted[0] = x * radial + T(2.0) * params[kP1] * xy +
+                   params[kP2] * (r2 + T(2.0) * x2);
+    distorted[1] = y * radial + params[kP1] * (r2 + T(2.0) * y2) +
+                   T(2.0) * params[kP2] * xy;
+  }
+
+  // The pixel of a point p_in_camera (any unit, only the direction matters).
+  // Returns false, leaving `pixel` untouched, when the point is not in front
+  // of the camera (Z <= 0). No other check: beyond the radius where the radial
+  // term stops being monotonic the projection folds back, as OpenCV's does.
+  // Instantiable with ceres::Jet.
+  template <typename T>
+  static bool Project(const T* params, const T* p_in_camera, T* pixel) {
+    if (!(p_in_camera[2] > T(0.0))) return false;
+    const T inverse_z = T(1.0) / p_in_camera[2];
+    const T undistorted[2] = {p_in_camera[0] * inverse_z,
+                              p_in_camera[1] * inverse_z};
+    T distorted[2];
+    Distort(params, undistorted, distorted);
+    pixel[0] = params[kFx] * distorted[0] + params[kCx];
+    pixel[1] = params[kFy] * distorted[1] + params[kCy];
+    return true;
+  }
+
+  // The ray (x, y, 1) with Project(ray) == pixel, by Newton's method on the
+  // distortion (camera_internal::UndistortByNewton). Returns false when a
+  // focal length is zero, or Newton does not converge to a point where the
+  // distortion is locally invertible (the pixel lies outside the image of the
+  // monotonic part of the lens).
+  static bool Unproject(const double* params,
+                        const double* pixel,
+                        double* ray) {
+    const double distorted[2] = {(pixel[0] - params[kCx]) / params[kFx],
+                                 (pixel[1] - params[kCy]) / params[kFy]};
+    if (!std::isfinite(distorted[0]) || !std::isfinite(distorted[1])) {
+      return false;
+    }
+    if (!camera_internal::UndistortByNewton<Radtan5Model>(
+            params, distorted, ray)) {
+      return false;
+    }
+    ray[2] = 1.0;
+    return true;
+  }
+};
+
+}  // namespace calib
