@@ -115,6 +115,34 @@ int Run(int argc, char** argv) {
                 "--loss must be one of " + LossTypeNames() + ", got '" +
                     FLAGS_loss + "'");
 
+  // Range checks that name the flag (Options::Check would name the field).
+  const auto in_range = [](double v, double lo, double hi) {
+    return v == 0.0 || (v >= lo && v <= hi);
+  };
+  if (!in_range(FLAGS_loss_scale, 1e-9, 1e3)) {
+    return Fail(kExitUsageError,
+                "--loss_scale must be 0 (automatic) or between 1e-9 and 1000 "
+                "metres, got " +
+                    std::to_string(FLAGS_loss_scale));
+  }
+  if (!in_range(FLAGS_sigma_m, 1e-12, 1e3)) {
+    return Fail(kExitUsageError,
+                "--sigma_m must be 0 (estimate it) or between 1e-12 and 1000 "
+                "metres, got " +
+                    std::to_string(FLAGS_sigma_m));
+  }
+  if (!(FLAGS_outlier_sigma > 0.0 && FLAGS_outlier_sigma <= 1e6)) {
+    return Fail(kExitUsageError,
+                "--outlier_sigma must be a positive number of sigmas, got " +
+                    std::to_string(FLAGS_outlier_sigma));
+  }
+  if (FLAGS_max_iterations < 1) {
+    return Fail(kExitUsageError, "--max_iterations must be at least 1");
+  }
+  if (FLAGS_threads < 1) {
+    return Fail(kExitUsageError, "--threads must be at least 1");
+  }
+
   registration::Options options;
   options.with_scale = FLAGS_with_scale;
   options.loss = *loss;

@@ -61,16 +61,19 @@ int Run(int argc, char** argv) {
     return Fail(kExitUsageError, "--out_dir is required");
   if (FLAGS_num_pairs < 1)
     return Fail(kExitUsageError, "--num_pairs must be at least 1");
-  if (!(FLAGS_noise_m >= 0.0))
-    return Fail(kExitUsageError, "--noise_m must be >= 0");
+  if (FLAGS_num_pairs > 10000000)
+    return Fail(kExitUsageError, "--num_pairs must be at most 10000000");
+  if (!(FLAGS_noise_m >= 0.0 && FLAGS_noise_m <= 1.0))
+    return Fail(kExitUsageError, "--noise_m must be between 0 and 1 metre");
   if (!(FLAGS_outlier_fraction >= 0.0 && FLAGS_outlier_fraction <= 1.0)) {
     return Fail(kExitUsageError, "--outlier_fraction must be between 0 and 1");
   }
   if (!(FLAGS_outlier_min_m >= 0.0 &&
-        FLAGS_outlier_max_m >= FLAGS_outlier_min_m)) {
-    return Fail(
-        kExitUsageError,
-        "--outlier_min_m and --outlier_max_m must satisfy 0 <= min <= max");
+        FLAGS_outlier_max_m >= FLAGS_outlier_min_m &&
+        FLAGS_outlier_max_m <= 100.0)) {
+    return Fail(kExitUsageError,
+                "--outlier_min_m and --outlier_max_m must satisfy 0 <= min <= "
+                "max <= 100 metres");
   }
   SyntheticPointPairsOptions options;
   options.num_pairs = FLAGS_num_pairs;

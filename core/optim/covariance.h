@@ -47,6 +47,22 @@ CovarianceResult ComputeTangentCovariance(
     const std::vector<const double*>& blocks,
     double scale);
 
+// The covariance of an M-estimator (a problem with robust losses) from the data
+// alone, to first order and without assuming the noise level or that blocks
+// behave alike: the sandwich (Huber, "Robust Statistics", 1981, sec. 7.6;
+// White 1980 for the m / (m - n) correction)
+//   C = m / (m - n)  H^-1 B H^-1,
+//   H = sum_i J_i^T (rho'_i I + 2 rho''_i r_i r_i^T) J_i,
+//   B = sum_i rho'_i^2 J_i^T r_i r_i^T J_i,
+// with r_i, J_i the whitened residuals and tangent Jacobians of block i without
+// its loss, rho' and rho'' the loss derivatives at |r_i|^2 (1 and 0 without a
+// loss), m residuals and n free tangent parameters in the whole problem. For
+// problems with at most 64 free parameters; ok == false with a message when H
+// is singular or not positive definite (a loss so tight that the cost is not
+// convex at the solution).
+CovarianceResult ComputeSandwichCovariance(
+    ceres::Problem* problem, const std::vector<const double*>& blocks);
+
 // The residual variance sigma^2 = 2 cost / (m - n) (cost = 1/2 sum of squared
 // residuals without robust losses, m residuals, n effective parameters).
 // std::nullopt when m <= n: nothing is left over to estimate the noise from.
@@ -54,38 +70,13 @@ std::optional<double> ResidualVariance(double loss_free_cost,
                                        int num_residuals,
                                        int num_effective_parameters);
 
-// The factor that turns Ceres' covariance of a problem with robust losses into
-// the covariance of the M-estimator, with the noise level estimated from the
-// residuals.
-//
-// With robust losses Ceres' Jacobian is J~ = sqrt(rho') J (corrector.cc drops
-// the second-order term since rho'' <= 0), so Covariance gives (J^T W J)^-1, W
-// = diag(rho'). The M-estimator's asymptotic covariance is the sandwich H^-1 B
-// H^-1 (Huber, "Robust Statistics", 1981, sec. 7.6). Assuming every block
-// contributes alike, it is (J^T W J)^-1 times
-//   f = B_c * A / H_c^2,   with, over the m = N d residual components of the N
-//   blocks, A   = 1/m sum_i d rho'_i                      (mean robust weight),
-//   H_c = 1/m sum_i (d rho'_i + 2 rho''_i s_i)    (mean curvature of the robust
-//   cost), B_c = 1/(m - n) sum_i rho'_i^2 s_i            (robust residual
-//   variance),
-// s_i the squared norm of whitened block i and n the number of effective
-// parameters. For loss none f = 2 cost / (m - n), the plain residual variance.
-// Validated by Monte-Carlo in tests/core/optim and tests/problems/registration.
-// std::nullopt when m <= n or the curvature is not positive (the loss gives no
-// information).
-std::optional<double> RobustCovarianceScale(
-    const std::vector<double>& squared_norms,
-    int block_dimension,
-    LossType loss,
-    double loss_scale,
-    int num_effective_parameters);
-
-// A 6x6 pose tangent covariance (core/parameter_blocks.h: [delta_q, delta_t])
-// turned into the covariance of [rotation vector (rad), translation (m)] of a
-// small correction applied on the left (in the target frame): the rotation rows
-// and columns are multiplied by 2.
-Eigen::Matrix<double, 6, 6> PoseCovarianceFromTangent(
-    const Eigen::Matrix<double, 6, 6>& tangent);
+// A tangent covariance whose first 6 rows are a pose block
+// (core/parameter_blocks.h: [delta_q, delta_t], possibly followed by more
+// parameters) turned into the covariance of [rotation vector (rad),
+// translation (m), ...] of a small correction applied on the left (in the
+// target frame): the rotation rows and columns are multiplied by 2. At least
+// 3 x 3 (CHECK).
+Eigen::MatrixXd PoseCovarianceFromTangent(const Eigen::MatrixXd& tangent);
 
 // The covariance of the inverse b_from_a, given the covariance
 // `a_from_b_covariance` of a_from_b in the [rotation vector of a left

@@ -5,6 +5,7 @@
 #include <glog/logging.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace calib {
@@ -99,6 +100,11 @@ bool CheckScatter(const Eigen::Matrix3d& scatter,
   if (n < 3) {
     return fail("needs at least 3 point pairs, got " + std::to_string(n));
   }
+  if (!scatter.allFinite()) {
+    return fail("the " + name +
+                " points are too far apart to compute with (coordinates near "
+                "the range of a double): check the units");
+  }
   // The closed-form 3x3 eigensolver: its absolute error (~1e-16 of the largest
   // eigenvalue) is far below the collinearity threshold (1e-12 of it).
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
@@ -107,8 +113,9 @@ bool CheckScatter(const Eigen::Matrix3d& scatter,
   const double spread =
       std::sqrt(std::max(0.0, eigenvalues.sum()) / static_cast<double>(n));
   if (!(spread > kCoincidentSpreadM)) {
-    return fail("all " + name + " points coincide (spread " +
-                std::to_string(spread) +
+    char spread_text[32];
+    std::snprintf(spread_text, sizeof(spread_text), "%.3g", spread);
+    return fail("all " + name + " points coincide (spread " + spread_text +
                 " m): a rotation needs points at 3 or more places");
   }
   // Singular values of the centred points are the square roots of the scatter

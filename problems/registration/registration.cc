@@ -97,24 +97,21 @@ struct PairProblem {
   }
 };
 
-// The covariance of [rotation vector of a left correction (rad), translation
-// (m), (scale)] from a tangent covariance of [delta_q, delta_t, (scale)].
-Eigen::MatrixXd UserCovariance(const Eigen::MatrixXd& tangent) {
-  Eigen::MatrixXd jacobian =
-      Eigen::MatrixXd::Identity(tangent.rows(), tangent.cols());
-  jacobian.topLeftCorner<3, 3>() *=
-      2.0;  // Ceres' quaternion tangent is half the rotation
-  return jacobian * tangent * jacobian.transpose();
-}
-
+// Least squares: Ceres' covariance times `factor` (1 for a known sigma, else
+// the residual variance). Robust loss: the sandwich, which needs no factor
+// (core/optim/covariance.h).
 void FillCovariance(PairProblem* pp,
                     bool with_scale,
+                    bool robust,
                     double factor,
                     Estimate* estimate) {
-  const CovarianceResult covariance = ComputeTangentCovariance(
-      &pp->problem, pp->free_blocks(with_scale), factor);
+  const CovarianceResult covariance =
+      robust
+          ? ComputeSandwichCovariance(&pp->problem, pp->free_blocks(with_scale))
+          : ComputeTangentCovariance(
+                &pp->problem, pp->free_blocks(with_scale), factor);
   if (covariance.ok) {
-    estimate->covariance = UserCovariance(covariance.tangent);
+    estimate->covariance = PoseCovarianceFromTangent(covariance.tangent);
   } else {
     estimate->covariance_message = covariance.message;
   }
@@ -168,7 +165,11 @@ Result Register(const PointPairs& pairs, const Options& options) {
             : ResidualVariance(LossFreeCost(&ls.problem), 3 * n, num_parameters)
                   .value_or(0.0);
     if (3 * n > num_parameters)
-      FillCovariance(&ls, options.with_scale, factor, &result.closed_form);
+      FillCovariance(&ls,
+                     options.with_scale,
+                     /*robust=*/false,
+                     factor,
+                     &result.closed_form);
     else
       result.closed_form.covariance_message = "no residual degrees of freedom";
   }
@@ -227,6 +228,7 @@ Result Register(const PointPairs& pairs, const Options& options) {
     result.weights[i] =
         RobustWeight(options.loss, loss_scale_sigmas, whitened_squared[i]);
   }
+  result.data_sigma_m = RobustSigma(result.refined.errors_m);
   double flag_sigma = result.sigma_estimated
                           ? RobustSigma(result.refined.errors_m)
                           : options.sigma_m;
@@ -255,18 +257,21 @@ Result Register(const PointPairs& pairs, const Options& options) {
   result.inlier_rms_error_m =
       num_inliers > 0 ? std::sqrt(inlier_sum / num_inliers) : 0.0;
   result.sigma_m = result.sigma_estimated ? flag_sigma : options.sigma_m;
-  // With a known sigma the whitened problem's covariance is the covariance;
-  // otherwise the robust residual variance scales it (core/optim/covariance.h).
+  // Least squares with a known sigma: the whitened problem's covariance is the
+  // covariance; with an estimated sigma it is scaled by the residual variance.
+  // A robust loss: the M-estimator's sandwich covariance, from the data alone.
+  const bool robust = options.loss != LossType::kNone;
   const std::optional<double> factor =
-      result.sigma_estimated ? RobustCovarianceScale(whitened_squared,
-                                                     3,
-                                                     options.loss,
-                                                     loss_scale_sigmas,
-                                                     num_parameters)
-                             : std::optional<double>(1.0);
+      robust || !result.sigma_estimated
+          ? std::optional<double>(1.0)
+          : ResidualVariance(
+                LossFreeCost(&final_problem->problem), 3 * n, num_parameters);
   if (factor) {
-    FillCovariance(
-        final_problem.get(), options.with_scale, *factor, &result.refined);
+    FillCovariance(final_problem.get(),
+                   options.with_scale,
+                   robust,
+                   *factor,
+                   &result.refined);
   } else {
     result.refined.covariance_message =
         "no residual degrees of freedom to estimate the noise";

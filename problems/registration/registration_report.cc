@@ -17,6 +17,13 @@ constexpr double kClosedFormWarnSigmas = 3.0;
 constexpr double kManyOutliersFraction = 0.25;
 // Below this many pairs the noise estimate has few degrees of freedom.
 constexpr int kFewPairs = 6;
+// A given sigma off the data's robust estimate by more than this factor (either
+// way) is worth a warning.
+constexpr double kSigmaMismatch = 0.5;
+// Loss scales, in point sigmas, outside which the robust loss either discounts
+// good pairs or does not act on bad ones.
+constexpr double kMinLossScaleSigmas = 2.0;
+constexpr double kMaxLossScaleSigmas = 30.0;
 
 std::string Fixed(double v, int decimals) {
   char buffer[64];
@@ -56,8 +63,9 @@ PresentedTransform Present(const Estimate& estimate,
     p.direction = "p_in_" + options.source_frame + " = " + backward +
                   " * p_in_" + options.target_frame;
     p.matrix = forward_matrix.inverse();
-    const Eigen::Quaterniond r_inv = t_from_s.rotation.conjugate();
-    p.record.transform = Rigid3(r_inv, -(r_inv * t_from_s.translation) / s);
+    // The inverse similarity: (s R)^-1 = R^T / s, translation -R^T t / s.
+    const Rigid3 inverse = t_from_s.Inverse();
+    p.record.transform = Rigid3(inverse.rotation, inverse.translation / s);
   }
   p.record.name = p.name;
   p.record.description = p.direction;
@@ -335,12 +343,52 @@ Report MakeReport(const PointPairs& pairs,
         refined.record.covariance->diagonal().cwiseSqrt();
     const double worst =
         difference.cwiseQuotient(sigma.cwiseMax(1e-300)).cwiseAbs().maxCoeff();
-    if (worst > kClosedFormWarnSigmas) {
+    if (worst > kClosedFormWarnSigmas && result.num_outliers > 0) {
       report.warnings.push_back(
           "the closed form is " + Fixed(worst, 1) +
           " sigma from the refined result: the outliers pull the least-squares "
           "solution; use the refined one");
     }
+  }
+
+  if (result.summary.termination_type != ceres::CONVERGENCE) {
+    report.warnings.push_back(
+        std::string("the refinement did not converge (") +
+        ceres::TerminationTypeToString(result.summary.termination_type) +
+        "): the result may not be the optimum; raise --max_iterations");
+  }
+  if (!result.sigma_estimated && result.data_sigma_m > 0.0) {
+    const double ratio = result.sigma_m / result.data_sigma_m;
+    if (ratio < kSigmaMismatch || ratio > 1.0 / kSigmaMismatch) {
+      report.warnings.push_back(
+          "the given point sigma (" + Fixed(result.sigma_m * kMToMm, 3) +
+          " mm) disagrees with the residuals (" +
+          Fixed(result.data_sigma_m * kMToMm, 3) +
+          " mm, robust estimate): the uncertainty and the outlier list assume "
+          "the given one; check --sigma_m, or leave it out to estimate it");
+    }
+  }
+  if (result.loss != LossType::kNone && result.data_sigma_m > 0.0) {
+    const double in_sigmas = result.loss_scale_m / result.data_sigma_m;
+    if (in_sigmas < kMinLossScaleSigmas) {
+      report.warnings.push_back(
+          "the loss scale (" + Fixed(result.loss_scale_m * kMToMm, 3) +
+          " mm) is below " + Fixed(kMinLossScaleSigmas, 0) +
+          " point sigmas: the loss discounts good pairs too, the result is "
+          "noisier and its uncertainty conservative; raise --loss_scale or "
+          "leave it at 0 (automatic)");
+    } else if (in_sigmas > kMaxLossScaleSigmas) {
+      report.warnings.push_back(
+          "the loss scale (" + Fixed(result.loss_scale_m * kMToMm, 3) +
+          " mm) is over " + Fixed(kMaxLossScaleSigmas, 0) +
+          " point sigmas: the robust loss hardly acts on outliers (is "
+          "--loss_scale in metres?)");
+    }
+  }
+  if (options.invert && result.refined.covariance.rows() == 7) {
+    report.warnings.push_back(
+        "--invert with --with_scale: the uncertainty of the inverted "
+        "similarity is not computed; run without --invert to get it");
   }
 
   ReportSolverRun run;

@@ -92,6 +92,9 @@ struct Result {
   // the inliers.
   double sigma_m = 0.0;
   bool sigma_estimated = true;
+  // The robust (median-based) sigma of the refined residuals, computed even
+  // when sigma was given, to check a given sigma against the data (m).
+  double data_sigma_m = 0.0;
   // Loss used and its scale (m).
   LossType loss = LossType::kCauchy;
   double loss_scale_m = 0.0;

@@ -1,5 +1,5 @@
 // Tests of core/optim: the robust-loss factory, Solve(), and the covariance
-// helpers, with a Monte-Carlo validation of RobustCovarianceScale().
+// helpers, with a Monte-Carlo validation of ComputeSandwichCovariance().
 #include "core/optim/covariance.h"
 #include "core/optim/loss.h"
 #include "core/optim/solve.h"
@@ -336,51 +336,54 @@ TEST(ResidualVariance, NulloptWithoutDegreesOfFreedom) {
   EXPECT_NEAR(*variance, 1.0, kRoundOffTol);  // 2 * 3 / (10 - 4)
 }
 
-TEST(RobustCovarianceScale, PlainResidualVarianceWithoutLoss) {
-  constexpr int kNumBlocks = 20;
-  constexpr int kBlockDimension = 3;
-  constexpr int kNumParameters = 6;
-  std::chi_squared_distribution<double> chi2(kBlockDimension);
-  std::vector<double> squared_norms;
-  double cost = 0.0;
-  for (int i = 0; i < kNumBlocks; ++i) {
-    squared_norms.push_back(chi2(Random()));
-    cost += 0.5 * squared_norms.back();
+TEST(ComputeSandwichCovariance, LinearProblemByHand) {
+  // Without a loss: H = J^T J, B = sum_k r_k^2 j_k j_k^T (one scalar residual
+  // per block), C = m / (m - n) H^-1 B H^-1, evaluated at the current point.
+  LinearProblem linear;
+  linear.x[0] = 0.2;
+  linear.x[1] = -0.3;
+  linear.y[0] = 0.7;
+  const Eigen::Vector3d point(linear.x[0], linear.x[1], linear.y[0]);
+  const Eigen::Matrix3d h = linear.design.transpose() * linear.design;
+  Eigen::Matrix3d b = Eigen::Matrix3d::Zero();
+  for (int k = 0; k < 5; ++k) {
+    const Eigen::Vector3d j = linear.design.row(k).transpose();
+    const double r = j.dot(point) - linear.rhs(k);
+    b += r * r * j * j.transpose();
   }
-  const int m = kNumBlocks * kBlockDimension;
-  const double expected = 2.0 * cost / (m - kNumParameters);
-  const std::optional<double> scale = RobustCovarianceScale(
-      squared_norms, kBlockDimension, LossType::kNone, 1.0, kNumParameters);
-  ASSERT_TRUE(scale.has_value());
-  EXPECT_NEAR(*scale, expected, kRoundOffTol * expected);
-  EXPECT_NEAR(*scale,
-              *ResidualVariance(cost, m, kNumParameters),
-              kRoundOffTol * expected);
-
-  // Huber with every residual on its quadratic part is the plain least-squares
-  // estimate too.
-  const std::optional<double> huber = RobustCovarianceScale(
-      squared_norms, kBlockDimension, LossType::kHuber, 1e3, kNumParameters);
-  ASSERT_TRUE(huber.has_value());
-  EXPECT_NEAR(*huber, expected, kRoundOffTol * expected);
-
-  // A robust loss that bites gives a different factor.
-  const std::optional<double> cauchy = RobustCovarianceScale(
-      squared_norms, kBlockDimension, LossType::kCauchy, 1.0, kNumParameters);
-  ASSERT_TRUE(cauchy.has_value());
-  EXPECT_GT(std::abs(*cauchy - expected), 0.01 * expected);
+  const Eigen::Matrix3d expected =
+      5.0 / (5.0 - 3.0) * h.inverse() * b * h.inverse();
+  const CovarianceResult result =
+      ComputeSandwichCovariance(&linear.problem, {linear.x, linear.y});
+  ASSERT_TRUE(result.ok) << result.message;
+  EXPECT_LE((result.tangent - expected).cwiseAbs().maxCoeff(),
+            kRoundOffTol * expected.cwiseAbs().maxCoeff());
 }
 
-TEST(RobustCovarianceScale, NulloptWhenNothingIsLeft) {
-  // m = 2 * 3 = 6 residuals, 6 parameters.
-  EXPECT_FALSE(RobustCovarianceScale({1.0, 2.0}, 3, LossType::kNone, 1.0, 6)
-                   .has_value());
-  EXPECT_FALSE(
-      RobustCovarianceScale({}, 3, LossType::kCauchy, 1.0, 0).has_value());
+TEST(ComputeSandwichCovariance, FailsWithoutDegreesOfFreedomOrCurvature) {
+  double x = 0.3;
+  ceres::Problem problem;
+  // One residual, one parameter: nothing left to estimate the spread from.
+  problem.AddResidualBlock(
+      new ceres::AutoDiffCostFunction<PaddingResidual, 1, 1>(
+          new PaddingResidual),
+      nullptr,
+      &x);
+  EXPECT_FALSE(ComputeSandwichCovariance(&problem, {&x}).ok);
   // Every residual beyond Tukey's scale: no curvature, no information.
-  EXPECT_FALSE(
-      RobustCovarianceScale({10.0, 20.0, 30.0}, 3, LossType::kTukey, 1.0, 3)
-          .has_value());
+  double y = 50.0;
+  ceres::Problem tukey;
+  for (int k = 0; k < 4; ++k) {
+    tukey.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<PaddingResidual, 1, 1>(
+            new PaddingResidual),
+        new ceres::TukeyLoss(1.0),
+        &y);
+  }
+  const CovarianceResult result = ComputeSandwichCovariance(&tukey, {&y});
+  EXPECT_FALSE(result.ok);
+  EXPECT_NE(result.message.find("rank deficient"), std::string::npos)
+      << result.message;
 }
 
 TEST(PoseCovarianceFromTangent, ScalesRotationByTwo) {
@@ -504,7 +507,7 @@ TEST(LossFreeCost, IgnoresTheRobustLoss) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Monte-Carlo: does Ceres' covariance times RobustCovarianceScale predict the
+// Monte-Carlo: does the sandwich covariance predict the
 // spread of a robust estimate whose residuals are whitened by a WRONG sigma?
 //
 // The estimate is a 3-D location x from N points p_i = mu + e_i,
@@ -558,7 +561,7 @@ struct MonteCarloSetup {
 struct MonteCarloOutcome {
   // Pooled over the 3 (independent, identically distributed) coordinates.
   double empirical_variance = 0.0;
-  double predicted_variance = 0.0;  // mean over trials of Ceres cov * scale
+  double predicted_variance = 0.0;  // mean over trials of the sandwich
   double unscaled_predicted_variance =
       0.0;  // mean over trials of Ceres cov alone
   int failed_trials = 0;
@@ -594,21 +597,17 @@ MonteCarloOutcome RunLocationMonteCarlo(const MonteCarloSetup& setup) {
         Solve(SolveOptions(), &problem, &summary)
             ? ComputeTangentCovariance(&problem, {x}, 1.0)
             : CovarianceResult();
-    std::vector<double> squared_norms;
     const Eigen::Map<const Eigen::Vector3d> estimate(x);
-    for (const Eigen::Vector3d& p : points) {
-      squared_norms.push_back((estimate - p).squaredNorm() /
-                              (setup.sigma_guess * setup.sigma_guess));
-    }
-    const std::optional<double> scale = RobustCovarianceScale(
-        squared_norms, 3, LossType::kCauchy, setup.loss_scale, 3);
-    if (!unscaled.ok || !scale) {
+    const CovarianceResult sandwich =
+        unscaled.ok ? ComputeSandwichCovariance(&problem, {x})
+                    : CovarianceResult();
+    if (!unscaled.ok || !sandwich.ok) {
       ++outcome.failed_trials;
       continue;
     }
     ++num_good;
     sum_squared_error += (estimate - mu).squaredNorm();
-    outcome.predicted_variance += *scale * unscaled.tangent.trace() / 3.0;
+    outcome.predicted_variance += sandwich.tangent.trace() / 3.0;
     outcome.unscaled_predicted_variance += unscaled.tangent.trace() / 3.0;
   }
   // mu is known: the empirical variance about it has 3 * num_good degrees of
@@ -632,7 +631,7 @@ MonteCarloOutcome RunLocationMonteCarlo(const MonteCarloSetup& setup) {
 // 15 %.)
 constexpr double kMonteCarloRelTol = 0.15;
 
-TEST(RobustCovarianceScaleMonteCarlo, CauchyWithWrongSigmaGuess) {
+TEST(SandwichCovarianceMonteCarlo, CauchyWithWrongSigmaGuess) {
   const MonteCarloSetup
       setup;  // N = 50, sigma 1, sigma_guess 2, Cauchy at 3 whitened units
   const MonteCarloOutcome outcome = RunLocationMonteCarlo(setup);
@@ -655,7 +654,7 @@ TEST(RobustCovarianceScaleMonteCarlo, CauchyWithWrongSigmaGuess) {
             3.0 * kMonteCarloRelTol);
 }
 
-TEST(RobustCovarianceScaleMonteCarlo, CauchyThatBitesWithOutliers) {
+TEST(SandwichCovarianceMonteCarlo, CauchyThatBitesWithOutliers) {
   MonteCarloSetup setup;
   // Cauchy at 1 whitened unit = 2 true sigmas, 10 % symmetric gross errors of
   // 10 sigma: the robust weights and curvature now matter.

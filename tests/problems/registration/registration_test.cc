@@ -192,8 +192,8 @@ TEST(Register, LeaveOneOutErrorIsAnHonestPredictionError) {
   const Dataset data = MakeDataset(200, 0.001, 0.0);
   const Result result = Register(data.pairs, Options());
   ASSERT_TRUE(result.ok);
-  EXPECT_GT(result.loo_rms_error_m, 0.9 * std::sqrt(3.0) * 0.001);
-  EXPECT_LT(result.loo_rms_error_m, 1.3 * std::sqrt(3.0) * 0.001);
+  EXPECT_GT(result.loo_rms_error_m, 0.92 * std::sqrt(3.0) * 0.001);
+  EXPECT_LT(result.loo_rms_error_m, 1.10 * std::sqrt(3.0) * 0.001);
   EXPECT_GT(result.loo_rms_error_m, result.inlier_rms_error_m);
 }
 
@@ -212,7 +212,8 @@ int MonteCarloTrials() {
 // approximations.
 void CheckMonteCarlo(const Options& options,
                      double noise_m,
-                     double outlier_fraction) {
+                     double outlier_fraction,
+                     double max_ratio = 1.15) {
   const int trials = MonteCarloTrials();
   constexpr double kSigmaRelTol = 0.15;
   Eigen::Matrix<double, 6, 1> sum_squared_error =
@@ -239,7 +240,10 @@ void CheckMonteCarlo(const Options& options,
     std::printf(" %s %.3f", names[k], predicted(k) / empirical(k));
   std::printf("\n");
   for (int k = 0; k < 6; ++k) {
-    EXPECT_NEAR(predicted(k) / empirical(k), 1.0, kSigmaRelTol)
+    EXPECT_GT(predicted(k) / empirical(k), 1.0 - kSigmaRelTol)
+        << names[k] << ": predicted " << predicted(k) << " empirical "
+        << empirical(k);
+    EXPECT_LT(predicted(k) / empirical(k), max_ratio)
         << names[k] << ": predicted " << predicted(k) << " empirical "
         << empirical(k);
   }
@@ -251,6 +255,25 @@ TEST(RegistrationMonteCarlo, PredictedSigmaMatchesSpreadDefaultOptions) {
 
 TEST(RegistrationMonteCarlo, PredictedSigmaMatchesSpreadWithOutliers) {
   CheckMonteCarlo(Options(), 0.001, 0.1);
+}
+
+TEST(RegistrationMonteCarlo, PredictedSigmaMatchesSpreadKnownSigmaCauchy) {
+  Options options;
+  options.sigma_m = 0.001;
+  CheckMonteCarlo(options, 0.001, 0.1);
+}
+
+TEST(RegistrationMonteCarlo, PredictedSigmaMatchesSpreadTightLossScale) {
+  // A loss scale of half the noise: every inlier is on the robust part, where a
+  // covariance that assumes all blocks behave alike was 20 % overconfident.
+  // The sandwich is never overconfident here, but with 40 pairs its estimate
+  // of the curvature H is noisy and E[H^-1] > E[H]^-1 makes it conservative,
+  // with a heavy tail (measured 1.17-1.29 over 200 trials, 1.32-1.53 over
+  // 1000): the guarantee tested is "not overconfident by more than 15 %", with
+  // 2x as a sanity bound above. calib_handeye warns about such loss scales.
+  Options options;
+  options.loss_scale_m = 0.0005;
+  CheckMonteCarlo(options, 0.001, 0.0, /*max_ratio=*/2.0);
 }
 
 TEST(RegistrationMonteCarlo, PredictedSigmaMatchesSpreadKnownSigmaNoLoss) {
