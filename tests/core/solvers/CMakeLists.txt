@@ -1,3 +1,7 @@
 # tests for core/solvers
 calib_add_test(NAME umeyama SRCS umeyama_test.cc
                LINK_LIBS calib::core_solvers calib::core_synthetic)
+calib_add_test(NAME homography SRCS homography_test.cc
+               LINK_LIBS calib::core_solvers ${OpenCV_LIBS})
+calib_add_test(NAME zhang SRCS zhang_test.cc
+               LINK_LIBS calib::core_solvers ${OpenCV_LIBS})
