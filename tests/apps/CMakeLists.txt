@@ -5,3 +5,8 @@ target_compile_definitions(apps_apps_end_to_end PRIVATE
   CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
   CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(apps_apps_end_to_end calib_handeye calib_synth)
+
+# The same apps after `cmake --install`, run from the install prefix.
+add_test(NAME apps/installed
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/installed_test.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR})

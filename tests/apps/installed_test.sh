@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# End-to-end on the INSTALLED apps: `cmake --install` into a temporary prefix, then run
+# calib_synth and calib_handeye from there as a user would (working folder = the source tree,
+# so data/ is found). Usage: installed_test.sh BUILD_DIR SOURCE_DIR
+set -euo pipefail
+build_dir="$1"
+source_dir="$2"
+prefix="$(mktemp -d)"
+trap 'rm -rf "$prefix"' EXIT
+fail() { echo "installed_test: $*" >&2; exit 1; }
+
+cmake --install "$build_dir" --prefix "$prefix" >/dev/null
+for app in calib_handeye calib_synth; do
+  [[ -x "$prefix/bin/$app" ]] || fail "$app was not installed to $prefix/bin"
+done
+cd "$source_dir"
+
+# The sample: the matrix first (the README shows it), its direction in words.
+out="$("$prefix/bin/calib_handeye" --mode=points --input=data/calibration.txt)"
+first="$(head -n 1 <<<"$out")"
+[[ "$first" == "[[ 0.005227"*" 0.46042"*"]," ]] || fail "unexpected first line: $first"
+grep -qx "p_in_robot = robot_from_camera \* p_in_camera" <<<"$out" || fail "no direction line"
+grep -q "data/calibration.txt:17 " <<<"$out" || fail "outlier at line 17 not listed"
+
+# Bad usage and bad data: exit statuses 2 and 1, nothing on stdout.
+set +e
+"$prefix/bin/calib_handeye" --input=/nonexistent/calibration.txt >"$prefix/o.txt" 2>/dev/null
+rc=$?
+set -e
+[[ $rc -eq 2 && ! -s "$prefix/o.txt" ]] || fail "missing input: exit $rc, expected 2 and no output"
+printf '0 0 1 0 0 1\n1 0 1 1 0\n' >"$prefix/bad.txt"
+set +e
+"$prefix/bin/calib_handeye" --input="$prefix/bad.txt" --out_dir="$prefix/never" 2>"$prefix/e.txt" >/dev/null
+rc=$?
+set -e
+[[ $rc -eq 1 ]] || fail "malformed line: exit $rc, expected 1"
+grep -q "bad.txt:2:" "$prefix/e.txt" || fail "message does not name the line: $(cat "$prefix/e.txt")"
+[[ ! -e "$prefix/never" ]] || fail "output written on failure"
+
+# A synthetic set made and solved by the installed apps, with every output file.
+"$prefix/bin/calib_synth" --kind=point_pairs --out_dir="$prefix/synth" >/dev/null
+"$prefix/bin/calib_handeye" --input="$prefix/synth/calibration.txt" --out_dir="$prefix/out" >/dev/null
+for f in handeye.yaml report.json report.html; do
+  [[ -s "$prefix/out/$f" ]] || fail "$f not written"
+done
+echo "installed apps: ok"
