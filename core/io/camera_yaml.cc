@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -31,6 +32,7 @@ constexpr char kAvgReprojectionError[] = "avg_reprojection_error";
 constexpr char kPerViewReprojectionErrors[] = "per_view_reprojection_errors";
 // ROS' default when a file names no camera (camera_calibration_parsers).
 constexpr char kUnknownCameraName[] = "unknown";
+constexpr size_t kMaxCameraNameBytes = 1024;
 
 // The shortest text that reads back as exactly `value`, independent of the C
 // locale; a mantissa without '.' gets ".0" ("1.0e-05") so that YAML 1.1
@@ -124,6 +126,22 @@ bool CheckValues(const CameraInfo& info, std::string* key, std::string* what) {
   if (!IsValidUtf8(info.camera_name)) {
     *key = kCameraName;
     *what = "is not UTF-8 text";
+    return false;
+  }
+  // cv::FileStorage writes strings as C strings (a NUL ends them) and does not
+  // escape the other control characters; its scalars are at most 4096 bytes.
+  // Names are short words ("narrow_stereo"), so both files get the same rule.
+  if (std::any_of(info.camera_name.begin(), info.camera_name.end(), [](char c) {
+        const unsigned char u = static_cast<unsigned char>(c);
+        return u < 0x20 || u == 0x7F;
+      })) {
+    *key = kCameraName;
+    *what = "has a control character (tab, newline, NUL, ...)";
+    return false;
+  }
+  if (info.camera_name.size() > kMaxCameraNameBytes) {
+    *key = kCameraName;
+    *what = "is longer than " + std::to_string(kMaxCameraNameBytes) + " bytes";
     return false;
   }
   const std::optional<int> count =

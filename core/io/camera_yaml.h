@@ -50,8 +50,9 @@ Eigen::Matrix<double, 3, 4> ProjectionFromCameraMatrix(
 
 // True when `info` is what the readers accept: positive image size, a known
 // distortion model with its number of coefficients, every number finite, a
-// camera name of UTF-8 text. Otherwise false with *error saying what is wrong
-// (without a path).
+// camera name of UTF-8 text without control characters (tab, newline, NUL:
+// cv::FileStorage does not keep them) and at most 1024 bytes. Otherwise false
+// with *error saying what is wrong (without a path).
 bool CheckCameraInfo(const CameraInfo& info, std::string* error);
 
 // ---- ost.yaml: ROS camera_info YAML --------------------------------------

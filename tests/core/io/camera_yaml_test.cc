@@ -297,6 +297,12 @@ TEST(CameraInfoFromRosYaml, CameraNameMustBeUtf8Text) {
               HasSubstr("'camera_name' must be text"));
   EXPECT_THAT(RosFails(RosWith("camera_name", "\"caf\xE9\"")),
               HasSubstr("'camera_name' is not UTF-8 text"));
+  EXPECT_THAT(RosFails(RosWith("camera_name", "\"a\\tb\"")),
+              HasSubstr("'camera_name' has a control character"));
+  EXPECT_THAT(RosFails(RosWith("camera_name", "\"a\\0b\"")),
+              HasSubstr("'camera_name' has a control character"));
+  EXPECT_THAT(RosFails(RosWith("camera_name", std::string(1025, 'a'))),
+              HasSubstr("'camera_name' is longer than 1024 bytes"));
 }
 
 TEST(CheckCameraInfo, ValidAndInvalid) {
