@@ -1,6 +1,7 @@
 #include "core/io/camera_yaml.h"
 
 #include "core/io/text_parsing.h"
+#include "core/io/yaml_text.h"
 
 #include <glog/logging.h>
 #include <opencv2/core.hpp>
@@ -33,63 +34,6 @@ constexpr char kPerViewReprojectionErrors[] = "per_view_reprojection_errors";
 // ROS' default when a file names no camera (camera_calibration_parsers).
 constexpr char kUnknownCameraName[] = "unknown";
 constexpr size_t kMaxCameraNameBytes = 1024;
-
-// The shortest text that reads back as exactly `value`, independent of the C
-// locale; a mantissa without '.' gets ".0" ("1.0e-05") so that YAML 1.1
-// readers (PyYAML) see a float. Non-finite values use YAML's spelling, which
-// the reader rejects.
-std::string FormatDouble(double value) {
-  if (std::isnan(value)) return ".nan";
-  if (std::isinf(value)) return value > 0 ? ".inf" : "-.inf";
-  char buffer[64];
-  const std::to_chars_result result =
-      std::to_chars(buffer, buffer + sizeof(buffer), value);
-  CHECK(result.ec == std::errc());
-  std::string text(buffer, result.ptr);
-  const size_t e = text.find('e');
-  if (e != std::string::npos && text.find('.') == std::string::npos)
-    text.insert(e, ".0");
-  return text;
-}
-
-// yaml-cpp's emitter replaces invalid UTF-8 bytes, so such a camera name would
-// not survive a write/read round trip; the readers refuse it.
-bool IsValidUtf8(std::string_view text) {
-  size_t i = 0;
-  while (i < text.size()) {
-    const unsigned char lead = static_cast<unsigned char>(text[i]);
-    int length = 0;
-    uint32_t code_point = 0;
-    if (lead < 0x80) {
-      ++i;
-      continue;
-    } else if (lead >= 0xC2 && lead <= 0xDF) {
-      length = 2;
-      code_point = lead & 0x1F;
-    } else if (lead >= 0xE0 && lead <= 0xEF) {
-      length = 3;
-      code_point = lead & 0x0F;
-    } else if (lead >= 0xF0 && lead <= 0xF4) {
-      length = 4;
-      code_point = lead & 0x07;
-    } else {
-      return false;
-    }
-    if (i + length > text.size()) return false;
-    for (int k = 1; k < length; ++k) {
-      const unsigned char next = static_cast<unsigned char>(text[i + k]);
-      if ((next & 0xC0) != 0x80) return false;
-      code_point = (code_point << 6) | (next & 0x3F);
-    }
-    const uint32_t smallest[] = {0, 0, 0x80, 0x800, 0x10000};
-    if (code_point < smallest[length] || code_point > 0x10FFFF ||
-        (code_point >= 0xD800 && code_point <= 0xDFFF)) {
-      return false;
-    }
-    i += length;
-  }
-  return true;
-}
 
 // A decimal integer token (an optional '+' or '-', digits) that fits an int.
 bool ParseInt(std::string_view token, int* value) {
