@@ -23,20 +23,26 @@ calib_add_library(NAME core_io
   LINK_LIBS calib::core_geometry glog::glog yaml-cpp opencv_core)
 
 calib_add_library(NAME core_detect
-  SRCS detect/chessboard.cc
-  LINK_LIBS Eigen3::Eigen glog::glog opencv_core opencv_imgproc opencv_calib3d)
+  SRCS detect/board.cc detect/charuco.cc detect/chessboard.cc detect/frame_selection.cc
+  LINK_LIBS Eigen3::Eigen glog::glog opencv_core opencv_imgproc opencv_calib3d opencv_aruco)
 
 calib_add_library(NAME core_report
   SRCS report/html_writer.cc report/json_writer.cc report/text_writer.cc
   LINK_LIBS Eigen3::Eigen glog::glog nlohmann_json::nlohmann_json)
 
+# PNG pictures of reports, drawn with OpenCV (kept apart so the text/JSON/HTML writers need no
+# OpenCV).
+calib_add_library(NAME core_plots
+  SRCS report/plots.cc
+  LINK_LIBS Eigen3::Eigen glog::glog opencv_core opencv_imgproc opencv_imgcodecs)
+
 calib_add_library(NAME core_synthetic
-  SRCS synthetic/point_pairs.cc
-  LINK_LIBS calib::core_io calib::core_geometry)
+  SRCS synthetic/board_images.cc synthetic/point_pairs.cc
+  LINK_LIBS calib::core_io calib::core_geometry calib::core_camera opencv_core opencv_imgproc)
 
 add_library(calib_core INTERFACE)
 add_library(calib::core ALIAS calib_core)
 target_link_libraries(calib_core INTERFACE
   calib::core_geometry calib::core_camera calib::core_optim calib::core_solvers
   calib::core_io calib::core_detect
-  calib::core_report calib::core_synthetic)
+  calib::core_report calib::core_plots calib::core_synthetic)
