@@ -1,1 +1,449 @@
-// Placeholder: filled in by the issue-3 work.
+#include "core/report/plots.h"
+
+#include <Eigen/Core>
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace calib {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool RedDominant(const cv::Vec3b& bgr) {
+  return bgr[2] > 150 && bgr[1] < 110 && bgr[0] < 110;
+}
+bool GreenDominant(const cv::Vec3b& bgr) {
+  return bgr[1] > 130 && bgr[2] < 110 && bgr[0] < 110;
+}
+bool BlueDominant(const cv::Vec3b& bgr) { return bgr[0] > 150 && bgr[2] < 90; }
+bool White(const cv::Vec3b& bgr) {
+  return bgr[0] > 245 && bgr[1] > 245 && bgr[2] > 245;
+}
+bool Grey(const cv::Vec3b& bgr) {
+  return std::abs(bgr[0] - bgr[1]) <= 12 && std::abs(bgr[1] - bgr[2]) <= 12 &&
+         bgr[1] > 120 && bgr[1] < 235;
+}
+
+// The index of the nearest colour of OpenCV's viridis, or -1 when the pixel is
+// not close to any (text, lines, anti-aliased edges).
+int ViridisIndex(const cv::Vec3b& bgr) {
+  static const cv::Mat table = [] {
+    cv::Mat ramp(256, 1, CV_8UC1);
+    for (int i = 0; i < 256; ++i) ramp.at<uchar>(i) = static_cast<uchar>(i);
+    cv::Mat colours;
+    cv::applyColorMap(ramp, colours, cv::COLORMAP_VIRIDIS);
+    return colours;
+  }();
+  int best = -1;
+  int best_distance = 3 * 5 * 5;
+  for (int i = 0; i < 256; ++i) {
+    const cv::Vec3b c = table.at<cv::Vec3b>(i);
+    int distance = 0;
+    for (int k = 0; k < 3; ++k) distance += (c[k] - bgr[k]) * (c[k] - bgr[k]);
+    if (distance < best_distance) {
+      best_distance = distance;
+      best = i;
+    }
+  }
+  return best;
+}
+
+// The (x, viridis index) of the leftmost stretch of viridis-coloured pixels
+// on `row` with gaps of at most 30 px (contour lines) and at least
+// `min_pixels` such pixels: the field of a scalar-field chart (its colour bar
+// is narrow and farther away). The rows used avoid the contour labels.
+std::vector<std::pair<int, int>> FirstViridisRun(const cv::Mat& chart,
+                                                 int row,
+                                                 size_t min_pixels) {
+  std::vector<std::pair<int, int>> run;
+  for (int x = 0; x < chart.cols; ++x) {
+    const int index = ViridisIndex(chart.at<cv::Vec3b>(row, x));
+    if (index < 0) continue;
+    if (!run.empty() && x - run.back().first > 30) {
+      if (run.size() >= min_pixels) return run;
+      run.clear();
+    }
+    run.emplace_back(x, index);
+  }
+  return run.size() >= min_pixels ? run : std::vector<std::pair<int, int>>{};
+}
+
+void ExpectChart(const cv::Mat& chart) {
+  EXPECT_EQ(chart.type(), CV_8UC3);
+  EXPECT_EQ(chart.cols, 800);
+  EXPECT_EQ(chart.rows, 500);
+}
+
+TEST(DrawViewResiduals, SizeAndTypeFollowTheImageScaledToAtMost1280) {
+  const cv::Mat gray(480, 640, CV_8UC1, cv::Scalar(128));
+  const cv::Mat view =
+      DrawViewResiduals(gray, {640, 480}, {}, {}, {}, 10.0, "left02.jpg");
+  EXPECT_EQ(view.type(), CV_8UC3);
+  EXPECT_EQ(view.cols, 640);
+  EXPECT_GT(view.rows, 480);
+  EXPECT_LT(view.rows, 480 + 80);
+
+  const cv::Mat big(3000, 4000, CV_8UC3, cv::Scalar(10, 20, 30));
+  const cv::Mat scaled =
+      DrawViewResiduals(big, {4000, 3000}, {}, {}, {}, 10.0, "big");
+  EXPECT_EQ(scaled.type(), CV_8UC3);
+  EXPECT_EQ(scaled.cols, 1280);
+  EXPECT_GT(scaled.rows, 960);
+  EXPECT_LT(scaled.rows, 960 + 80);
+
+  const cv::Mat depth16(100, 200, CV_16UC1, cv::Scalar(4000));
+  const cv::Mat narrow =
+      DrawViewResiduals(depth16, {200, 100}, {}, {}, {}, 1.0, "16 bit");
+  EXPECT_EQ(narrow.type(), CV_8UC3);
+  EXPECT_EQ(narrow.cols, 480);  // at least 480 wide for the band
+}
+
+TEST(DrawViewResiduals, ResidualArrowsColourTheirPixels) {
+  // White canvas (no image): an outlier at (100, 100) with residual (1, 0)
+  // and an inlier at (300, 200) with residual (0, 1), both x20.
+  const std::vector<Eigen::Vector2d> observed = {{100, 100}, {300, 200}};
+  const std::vector<Eigen::Vector2d> residuals = {{1, 0}, {0, 1}};
+  const cv::Mat view = DrawViewResiduals(cv::Mat(),
+                                         {400, 300},
+                                         observed,
+                                         residuals,
+                                         {true, false},
+                                         20.0,
+                                         "view: RMS 1.00 px");
+  ASSERT_EQ(view.type(), CV_8UC3);
+  ASSERT_EQ(view.cols, 480);
+  const int band = view.rows - 300;
+  ASSERT_GT(band, 0);
+  // Halfway along each arrow, and on the outlier's ring.
+  EXPECT_TRUE(RedDominant(view.at<cv::Vec3b>(band + 100, 110)))
+      << view.at<cv::Vec3b>(band + 100, 110);
+  EXPECT_TRUE(RedDominant(view.at<cv::Vec3b>(band + 100 - 5, 100)))
+      << view.at<cv::Vec3b>(band + 95, 100);
+  EXPECT_TRUE(GreenDominant(view.at<cv::Vec3b>(band + 210, 300)))
+      << view.at<cv::Vec3b>(band + 210, 300);
+  // Away from the marks the canvas stays white.
+  EXPECT_TRUE(White(view.at<cv::Vec3b>(band + 250, 50)));
+  EXPECT_TRUE(White(view.at<cv::Vec3b>(band + 100, 140)));
+}
+
+TEST(PlotResidualScatter, InliersBlueOutliersRedAndClipped) {
+  std::vector<Eigen::Vector2d> residuals = {{0.2, -0.1}, {-0.3, 0.25}};
+  std::vector<bool> outlier = {false, false};
+  residuals.push_back({50.0, 0.0});  // far beyond the inliers' range
+  outlier.push_back(true);
+  const cv::Mat chart =
+      PlotResidualScatter(residuals, outlier, 0.5, "3 sigma", "residuals");
+  ExpectChart(chart);
+  int blue = 0;
+  int red = 0;
+  for (int y = 0; y < chart.rows; ++y) {
+    for (int x = 0; x < chart.cols; ++x) {
+      blue += BlueDominant(chart.at<cv::Vec3b>(y, x));
+      red += RedDominant(chart.at<cv::Vec3b>(y, x));
+    }
+  }
+  EXPECT_GT(blue, 10);  // two dots and the legend dot
+  EXPECT_GT(red, 20);   // the clipped triangle, legend dot and triangle
+}
+
+TEST(PlotBars, TallestBarIsHighestAndRedAboveTheThreshold) {
+  const std::vector<std::string> labels = {"a.png", "b.png", "c.png", "d.png"};
+  const std::vector<double> values = {1.0, 2.0, 5.0, 1.5};
+  const cv::Mat chart =
+      PlotBars(labels, values, "px", 2.4, "overall RMS", 3.0, "RMS per view");
+  ExpectChart(chart);
+  // Bars are runs of columns with at least 20 bar-coloured pixels in a row;
+  // for each, its top row and whether it is red.
+  struct Bar {
+    int top = 1 << 30;
+    bool red = false;
+  };
+  std::vector<Bar> bars;
+  bool in_bar = false;
+  for (int x = 0; x < chart.cols; ++x) {
+    // The longest vertical run of bar colour in this column (the legend
+    // swatch above the plot is short).
+    int count = 0;
+    int top = -1;
+    bool red = false;
+    for (int y = 0, length = 0; y < chart.rows; ++y) {
+      const cv::Vec3b c = chart.at<cv::Vec3b>(y, x);
+      length = RedDominant(c) || BlueDominant(c) ? length + 1 : 0;
+      if (length > count) {
+        count = length;
+        top = y - length + 1;
+        red = RedDominant(chart.at<cv::Vec3b>(top, x));
+      }
+    }
+    if (count >= 20) {
+      if (!in_bar) bars.emplace_back();
+      bars.back().top = std::min(bars.back().top, top);
+      bars.back().red = bars.back().red || red;
+    }
+    in_bar = count >= 20;
+  }
+  ASSERT_EQ(bars.size(), 4u);
+  for (int i : {0, 1, 3}) {
+    EXPECT_LT(bars[2].top, bars[i].top) << i;
+    EXPECT_FALSE(bars[i].red) << i;
+  }
+  EXPECT_TRUE(bars[2].red);
+  EXPECT_LT(bars[1].top, bars[3].top);
+  EXPECT_LT(bars[3].top, bars[0].top);
+}
+
+TEST(PlotBars, ManyViewsStillDraw) {
+  std::vector<std::string> labels;
+  std::vector<double> values;
+  for (int i = 0; i < 300; ++i) {
+    labels.push_back("view_" + std::to_string(i) + ".png");
+    values.push_back(0.2 + 0.01 * (i % 17));
+  }
+  ExpectChart(PlotBars(labels, values, "px", 0.3, "RMS", 0.35, "many"));
+  labels.resize(40);
+  values.resize(40);
+  ExpectChart(PlotBars(labels, values, "px", 0.3, "RMS", 0.35, "rotated"));
+}
+
+TEST(PlotCoverage, CellWithPointsDiffersFromEmptyCell) {
+  // Ten points in the top-left 100 px cell of a 400x300 image, or ten in the
+  // bottom-right one: where the first chart has colour the second is white.
+  std::vector<Eigen::Vector2d> top_left;
+  std::vector<Eigen::Vector2d> bottom_right;
+  for (int k = 0; k < 10; ++k) {
+    top_left.push_back({10.0 + 8 * k, 20.0 + 5 * k});
+    bottom_right.push_back({310.0 + 8 * k, 220.0 + 5 * k});
+  }
+  const cv::Mat a = PlotCoverage({400, 300}, top_left, 100, "coverage");
+  const cv::Mat b = PlotCoverage({400, 300}, bottom_right, 100, "coverage");
+  ExpectChart(a);
+  ExpectChart(b);
+  int a_only = 0;
+  int b_only = 0;
+  for (int y = 0; y < a.rows; ++y) {
+    for (int x = 0; x < a.cols; ++x) {
+      const cv::Vec3b pa = a.at<cv::Vec3b>(y, x);
+      const cv::Vec3b pb = b.at<cv::Vec3b>(y, x);
+      a_only += ViridisIndex(pa) >= 0 && White(pb);
+      b_only += ViridisIndex(pb) >= 0 && White(pa);
+    }
+  }
+  EXPECT_GT(a_only, 5000);
+  EXPECT_GT(b_only, 5000);
+}
+
+TEST(PlotScalarField, MonotonicValuesGiveMonotonicColoursAlongX) {
+  Eigen::MatrixXd values(5, 9);
+  for (int i = 0; i < 5; ++i) {
+    for (int j = 0; j < 9; ++j) values(i, j) = 0.5 * j;
+  }
+  const cv::Mat chart =
+      PlotScalarField({640, 480}, values, "px", "distortion", "", {});
+  ExpectChart(chart);
+  const auto run = FirstViridisRun(chart, chart.rows / 2 + 60, 200);
+  ASSERT_FALSE(run.empty());
+  for (size_t k = 1; k < run.size(); ++k) {
+    EXPECT_GE(run[k].second, run[k - 1].second - 2) << "x " << run[k].first;
+  }
+  EXPECT_LT(run.front().second, 20);
+  EXPECT_GT(run.back().second, 235);
+}
+
+TEST(PlotScalarField, NanCellsAreGrey) {
+  // The right column is NaN: the right quarter of the field is grey, the rest
+  // coloured.
+  Eigen::MatrixXd values(3, 3);
+  values << 1.0, 2.0, kNaN, 1.5, 2.5, kNaN, 2.0, 3.0, kNaN;
+  const cv::Mat chart = PlotScalarField(
+      {600, 450}, values, "px", "uncertainty", "not invertible", {});
+  ExpectChart(chart);
+  const int row = chart.rows / 2 + 60;
+  const auto run = FirstViridisRun(chart, row, 100);
+  ASSERT_FALSE(run.empty());
+  const int end = run.back().first;
+  for (int dx = 4; dx < 40; dx += 3) {
+    EXPECT_TRUE(Grey(chart.at<cv::Vec3b>(row, end + dx)))
+        << dx << " " << chart.at<cv::Vec3b>(row, end + dx);
+  }
+  // Without NaN the same place is coloured.
+  values.col(2).setConstant(4.0);
+  const cv::Mat finite = PlotScalarField(
+      {600, 450}, values, "px", "uncertainty", "not invertible", {});
+  EXPECT_GE(ViridisIndex(finite.at<cv::Vec3b>(row, end + 20)), 0);
+}
+
+TEST(EncodePng, DecodesToTheSamePixels) {
+  cv::Mat image(37, 53, CV_8UC3);
+  cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(256));
+  const std::string png = EncodePng(image);
+  ASSERT_GT(png.size(), 8u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  const std::vector<uchar> bytes(png.begin(), png.end());
+  const cv::Mat decoded = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(decoded.type(), CV_8UC3);
+  ASSERT_EQ(decoded.size(), image.size());
+  EXPECT_EQ(cv::norm(decoded, image, cv::NORM_INF), 0.0);
+  EXPECT_TRUE(EncodePng(cv::Mat()).empty());
+}
+
+TEST(Plots, EmptyAndOddInputsDoNotCrash) {
+  EXPECT_EQ(DrawViewResiduals(cv::Mat(), {0, 0}, {}, {}, {}, 0.0, "").type(),
+            CV_8UC3);
+  EXPECT_EQ(DrawViewResiduals(cv::Mat(),
+                              {-5, 100000000},
+                              {{1, 2}, {kNaN, 3}},
+                              {{kNaN, 1}},
+                              {true, true, true},
+                              kNaN,
+                              std::string(500, 'x'))
+                .type(),
+            CV_8UC3);
+  ExpectChart(PlotResidualScatter({}, {}, 0.0, "", ""));
+  ExpectChart(PlotResidualScatter({{kNaN, 1}, {0, 0}}, {true}, kNaN, "c", "t"));
+  ExpectChart(PlotBars({}, {}, "", std::nullopt, "", std::nullopt, ""));
+  ExpectChart(PlotBars({"a"}, {kNaN, 1e300, -2}, "px", kNaN, "", 0.0, "t"));
+  ExpectChart(PlotCoverage({0, 0}, {}, 0, ""));
+  ExpectChart(PlotCoverage({640, 480}, {{kNaN, 1}, {-10, 5}, {1e9, 1}}, 1, ""));
+  ExpectChart(PlotScalarField({0, 0}, Eigen::MatrixXd(), "", "", "", {}));
+  ExpectChart(PlotScalarField(
+      {640, 480}, Eigen::MatrixXd::Constant(4, 4, kNaN), "px", "", "", {}));
+  ExpectChart(PlotScalarField(
+      {640, 480}, Eigen::MatrixXd::Constant(1, 1, 2.0), "px", "", "", {}));
+  ExpectChart(PlotScalarField(
+      {1, 1}, Eigen::MatrixXd::Constant(3, 2, 2.0), "px", "", "", {{0, 0}}));
+}
+
+// Sample pictures for looking at, written only when CALIB_PLOTS_PREVIEW_DIR
+// names an existing folder.
+TEST(Plots, WritesPreviewsWhenAsked) {
+  const char* folder = std::getenv("CALIB_PLOTS_PREVIEW_DIR");
+  if (folder == nullptr) GTEST_SKIP() << "CALIB_PLOTS_PREVIEW_DIR not set";
+  const std::string dir = folder;
+  std::mt19937 random(7);
+  std::normal_distribution<double> noise(0.0, 0.3);
+
+  // A synthetic checkerboard view with corners and residuals.
+  cv::Mat board(480, 640, CV_8UC1, cv::Scalar(200));
+  std::vector<Eigen::Vector2d> corners;
+  std::vector<Eigen::Vector2d> residuals;
+  std::vector<bool> outlier;
+  for (int r = 0; r < 7; ++r) {
+    for (int c = 0; c < 10; ++c) {
+      if ((r + c) % 2 == 0) {
+        cv::rectangle(board,
+                      cv::Rect(80 + c * 48, 60 + r * 48, 48, 48),
+                      cv::Scalar(20),
+                      cv::FILLED);
+      }
+      if (r > 0 && c > 0) {
+        corners.push_back({80.0 + c * 48, 60.0 + r * 48});
+        residuals.push_back({noise(random), noise(random)});
+        outlier.push_back(false);
+      }
+    }
+  }
+  residuals[10] = {1.8, -1.2};
+  outlier[10] = true;
+  residuals[30] = {-6.0, 4.0};
+  outlier[30] = true;
+  cv::imwrite(dir + "/view.png",
+              DrawViewResiduals(board,
+                                {640, 480},
+                                corners,
+                                residuals,
+                                outlier,
+                                20.0,
+                                "left02.jpg: RMS 0.31 px"));
+
+  std::vector<Eigen::Vector2d> all;
+  std::vector<bool> all_outlier;
+  for (int k = 0; k < 800; ++k) {
+    all.push_back({noise(random), noise(random)});
+    all_outlier.push_back(false);
+  }
+  all.push_back({1.5, 1.2});
+  all_outlier.push_back(true);
+  all.push_back({-12.0, 3.0});
+  all_outlier.push_back(true);
+  cv::imwrite(
+      dir + "/scatter.png",
+      PlotResidualScatter(
+          all, all_outlier, 0.9, "3 sigma", "All residuals (14 views)"));
+
+  std::vector<std::string> labels;
+  std::vector<double> rms;
+  for (int i = 0; i < 14; ++i) {
+    labels.push_back("left" + std::to_string(i + 1) + ".jpg");
+    rms.push_back(0.2 + 0.05 * (i % 5));
+  }
+  rms[6] = 0.71;
+  cv::imwrite(
+      dir + "/bars.png",
+      PlotBars(labels, rms, "px", 0.33, "overall RMS", 0.5, "RMS per view"));
+  for (int i = 14; i < 45; ++i) {
+    labels.push_back("camera0_frame_" + std::to_string(i + 1) + ".png");
+    rms.push_back(0.2 + 0.03 * (i % 7));
+  }
+  cv::imwrite(
+      dir + "/bars_rotated.png",
+      PlotBars(labels, rms, "px", 0.33, "overall RMS", 0.5, "RMS per view"));
+  for (int i = 45; i < 240; ++i) {
+    labels.push_back("f" + std::to_string(i));
+    rms.push_back(0.2 + 0.03 * (i % 11));
+  }
+  cv::imwrite(
+      dir + "/bars_many.png",
+      PlotBars(labels, rms, "px", 0.33, "overall RMS", 0.5, "RMS per view"));
+
+  std::vector<Eigen::Vector2d> points;
+  std::uniform_real_distribution<double> ux(0.0, 900.0);
+  std::uniform_real_distribution<double> uy(100.0, 720.0);
+  for (int k = 0; k < 600; ++k) points.push_back({ux(random), uy(random)});
+  cv::imwrite(dir + "/coverage.png",
+              PlotCoverage({1280, 720}, points, 80, "Corner coverage"));
+
+  Eigen::MatrixXd field(15, 20);
+  for (int i = 0; i < 15; ++i) {
+    for (int j = 0; j < 20; ++j) {
+      const double x = j / 19.0 - 0.5;
+      const double y = i / 14.0 - 0.5;
+      field(i, j) = 40.0 * (x * x + y * y) * (1 + x);
+      if (x > 0.4 && y > 0.3) field(i, j) = kNaN;
+    }
+  }
+  cv::imwrite(dir + "/field.png",
+              PlotScalarField({1280, 720},
+                              field,
+                              "px",
+                              "Distortion magnitude",
+                              "not invertible",
+                              points));
+  Eigen::MatrixXd ramp(5, 9);
+  for (int j = 0; j < 9; ++j) ramp.col(j).setConstant(0.5 * j);
+  cv::imwrite(dir + "/field_ramp.png",
+              PlotScalarField({640, 480}, ramp, "px", "Ramp", "", {}));
+  Eigen::MatrixXd with_nan(3, 3);
+  with_nan << 1.0, 2.0, kNaN, 1.5, 2.5, kNaN, 2.0, 3.0, kNaN;
+  cv::imwrite(
+      dir + "/field_nan.png",
+      PlotScalarField({600, 450}, with_nan, "px", "NaN column", "", {}));
+  cv::imwrite(dir + "/empty_scatter.png",
+              PlotResidualScatter({}, {}, 0.0, "", "No residuals"));
+  cv::imwrite(
+      dir + "/empty_field.png",
+      PlotScalarField({640, 480}, Eigen::MatrixXd(), "px", "Empty", "", {}));
+  cv::imwrite(dir + "/empty_bars.png",
+              PlotBars({}, {}, "px", std::nullopt, "", std::nullopt, "Empty"));
+}
+
+}  // namespace
+}  // namespace calib
