@@ -428,7 +428,7 @@ Frame ImageFrame(const cv::Rect& rect, int width, int height) {
   Frame frame;
   frame.rect = rect;
   frame.y_down = true;
-  frame.x = {-0.5, width - 0.5, NiceStep(width, std::max(2, rect.width / 80))};
+  frame.x = {-0.5, width - 0.5, NiceStep(width, std::max(2, rect.width / 60))};
   frame.y = {
       -0.5, height - 0.5, NiceStep(height, std::max(2, rect.height / 60))};
   return frame;
@@ -1196,7 +1196,7 @@ cv::Mat PlotScalarField(const Eigen::Vector2i& image_size,
     // a NaN pixel (those are not level lines). White under black, so they
     // show on dark and light colours.
     if (has_data && span > 0.0) {
-      const double step = NiceStep(hi - lo, 5);
+      const double step = NiceStep(hi - lo, 6);
       cv::Mat finite_mask = ~nan_mask;
       cv::Mat near_nan;
       cv::dilate(nan_mask, near_nan, cv::Mat::ones(3, 3, CV_8UC1));
@@ -1230,8 +1230,18 @@ cv::Mat PlotScalarField(const Eigen::Vector2i& image_size,
             longest = &run;
         }
         if (longest != nullptr && longest->size() >= 30) {
-          const cv::Point at = (*longest)[longest->size() / 2];
-          PutBoxedText(&chart, FormatTick(level, step), at, Align::kCenter);
+          // At the middle of the longest piece, kept inside the plot.
+          const std::string text = FormatTick(level, step);
+          const cv::Size size = TextSize(text, kSmallTextScale);
+          cv::Point at = (*longest)[longest->size() / 2];
+          at.x = std::clamp(at.x,
+                            area.x + size.width / 2 + 4,
+                            std::max(area.x, area.br().x - size.width / 2 - 4));
+          at.y =
+              std::clamp(at.y,
+                         area.y + size.height / 2 + 5,
+                         std::max(area.y, area.br().y - size.height / 2 - 5));
+          PutBoxedText(&chart, text, at, Align::kCenter);
         }
       }
     }
