@@ -169,6 +169,17 @@ std::string Shorten(const std::string& text, size_t max_chars) {
   return text.substr(0, max_chars - 2) + "..";
 }
 
+// `text` shortened (Shorten) until it is at most `max_width` px wide.
+std::string FitText(const std::string& text, double scale, int max_width) {
+  std::string fitted = text;
+  for (size_t chars = text.size();
+       chars > 3 && TextSize(fitted, scale).width > max_width;
+       --chars) {
+    fitted = Shorten(text, chars - 1);
+  }
+  return fitted;
+}
+
 // A value for a label: 3 significant digits, no exponent for ordinary sizes.
 std::string FormatValue(double value) {
   char buffer[64];
@@ -264,7 +275,7 @@ cv::Mat WhiteChart() {
 
 void DrawTitle(cv::Mat* canvas, const std::string& title) {
   PutText(canvas,
-          Shorten(title, 90),
+          FitText(title, kTitleScale, kChartWidth - 32),
           cv::Point(16, 24),
           Align::kLeft,
           kTitleScale,
@@ -580,10 +591,10 @@ cv::Mat DrawViewResiduals(const cv::Mat& image,
 
     // The band above: title left, legend right (or on a second line when
     // they do not fit side by side).
-    const std::string shown_title = Shorten(title, 100);
+    const int width = std::max(picture.cols, kMinViewWidth);
+    const std::string shown_title = FitText(title, kTitleScale, width - 20);
     const std::string legend = "residuals x" + FormatMagnification(mag);
     const int legend_width = TextSize(legend, kTextScale).width + 190;
-    const int width = std::max(picture.cols, kMinViewWidth);
     const bool one_line =
         TextSize(shown_title, kTitleScale).width + legend_width + 40 <= width;
     const int band = one_line ? 36 : 62;

@@ -364,6 +364,20 @@ TEST(Plots, WritesPreviewsWhenAsked) {
                                 20.0,
                                 "left02.jpg: RMS 0.31 px"));
 
+  cv::Mat small;
+  cv::resize(board, small, cv::Size(320, 240));
+  std::vector<Eigen::Vector2d> half;
+  for (const Eigen::Vector2d& c : corners) half.push_back(c / 2);
+  cv::imwrite(
+      dir + "/view_small.png",
+      DrawViewResiduals(small,
+                        {320, 240},
+                        half,
+                        residuals,
+                        outlier,
+                        10.0,
+                        "a_rather_long_file_name_0001.png: RMS 0.31 px"));
+
   std::vector<Eigen::Vector2d> all;
   std::vector<bool> all_outlier;
   for (int k = 0; k < 800; ++k) {
