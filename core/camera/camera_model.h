@@ -104,4 +104,27 @@ bool Unproject(CameraModelType type,
                const Eigen::Vector2d& pixel,
                Eigen::Vector3d* ray);
 
+// Calls visitor(Model{}) with the model struct of `type` (PinholeModel,
+// Radtan5Model, Rational8Model, KannalaBrandt4Model) and returns its result:
+// the one switch that turns the run-time enum into the compile-time struct
+// that templated code (cost functions) needs. Use as
+//   VisitCameraModel(type, [&](auto model) {
+//     using Model = decltype(model);
+//     ... Model::kNumParams, Model::Project(...) ...
+//   });
+template <typename Visitor>
+decltype(auto) VisitCameraModel(CameraModelType type, Visitor&& visitor) {
+  switch (type) {
+    case CameraModelType::kPinhole:
+      return visitor(PinholeModel{});
+    case CameraModelType::kRadtan5:
+      return visitor(Radtan5Model{});
+    case CameraModelType::kRational8:
+      return visitor(Rational8Model{});
+    case CameraModelType::kKannalaBrandt4:
+      break;
+  }
+  return visitor(KannalaBrandt4Model{});
+}
+
 }  // namespace calib

@@ -1,0 +1,1037 @@
+#include "problems/intrinsics/intrinsics.h"
+
+#include "core/optim/covariance.h"
+#include "core/parameter_blocks.h"
+#include "core/solvers/homography.h"
+#include "core/solvers/zhang.h"
+#include "problems/intrinsics/cost_functions.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <ceres/ceres.h>
+#include <ceres/manifold.h>
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
+#include <numeric>
+#include <sstream>
+
+namespace calib::intrinsics {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Median of |r| of a 2-D Gaussian residual with per-axis sigma s is
+// s sqrt(2 ln 2) (Rayleigh): a robust per-axis sigma is median / 1.1774.
+constexpr double kRayleighMedian = 1.1774100225154747;
+
+std::string Num(double value, int precision = 3) {
+  std::ostringstream out;
+  out.precision(precision);
+  out << value;
+  return out.str();
+}
+
+double RobustSigma(std::vector<double> norms) {
+  if (norms.empty()) return 0.0;
+  auto middle = norms.begin() + norms.size() / 2;
+  std::nth_element(norms.begin(), middle, norms.end());
+  return *middle / kRayleighMedian;
+}
+
+// A view that passed the input checks, with its board points.
+struct UsableView {
+  int input_index = 0;
+  std::vector<Eigen::Vector2d> p_on_board;
+};
+
+// One corner's residual block in the current problem.
+struct CornerBlock {
+  int view = 0;    // index into the usable views
+  int corner = 0;  // index into the view's corners
+  ceres::ResidualBlockId id = nullptr;
+};
+
+// Evaluates corner (view v, corner k) at params / pose: residual (px, before
+// the weight) and, when asked, the Jacobians of the weighted residual w.r.t.
+// the free intrinsics (2 x num_params, row-major) and the pose tangent (2 x 6).
+template <typename Model>
+bool EvaluateCorner(const Eigen::Vector2d& p_on_board,
+                    const Eigen::Vector2d& observed,
+                    double weight,
+                    const double* params,
+                    const double* pose,
+                    Eigen::Vector2d* residual,
+                    Eigen::Matrix<double, 2, Eigen::Dynamic>* jacobian_params,
+                    Eigen::Matrix<double, 2, 6>* jacobian_pose) {
+  std::unique_ptr<ceres::CostFunction> cost(
+      CornerReprojectionResidual<Model>::Create(p_on_board, observed, weight));
+  const double* blocks[2] = {params, pose};
+  double r[2];
+  Eigen::Matrix<double, 2, Model::kNumParams, Eigen::RowMajor> j_params;
+  Eigen::Matrix<double, 2, kPoseBlockSize, Eigen::RowMajor> j_pose;
+  double* jacobians[2] = {j_params.data(), j_pose.data()};
+  if (!cost->Evaluate(blocks, r, jacobian_params ? jacobians : nullptr)) {
+    return false;
+  }
+  if (residual) *residual = Eigen::Vector2d(r[0], r[1]) / weight;
+  if (jacobian_params) {
+    *jacobian_params = j_params;
+    Eigen::Matrix<double, kPoseBlockSize, 6, Eigen::RowMajor> plus;
+    PoseManifold().PlusJacobian(pose, plus.data());
+    *jacobian_pose = j_pose * plus;
+  }
+  return true;
+}
+
+bool EvaluateCornerAny(
+    CameraModelType type,
+    const Eigen::Vector2d& p_on_board,
+    const Eigen::Vector2d& observed,
+    double weight,
+    const double* params,
+    const double* pose,
+    Eigen::Vector2d* residual,
+    Eigen::Matrix<double, 2, Eigen::Dynamic>* jacobian_params,
+    Eigen::Matrix<double, 2, 6>* jacobian_pose) {
+  return VisitCameraModel(type, [&](auto model) {
+    using Model = decltype(model);
+    return EvaluateCorner<Model>(p_on_board,
+                                 observed,
+                                 weight,
+                                 params,
+                                 pose,
+                                 residual,
+                                 jacobian_params,
+                                 jacobian_pose);
+  });
+}
+
+ceres::CostFunction* CreateCornerCost(CameraModelType type,
+                                      const Eigen::Vector2d& p_on_board,
+                                      const Eigen::Vector2d& observed,
+                                      double weight) {
+  return VisitCameraModel(type, [&](auto model) {
+    using Model = decltype(model);
+    return CornerReprojectionResidual<Model>::Create(
+        p_on_board, observed, weight);
+  });
+}
+
+// The covariance of the intrinsics and of every pose from the Gauss-Newton
+// normal matrix H = J^T J of the included corners, by the Schur complement
+// of the pose blocks (H is block-arrow shaped: each corner touches the
+// intrinsics and one pose):
+//   S = H_kk - sum_v H_kv H_vv^-1 H_vk,     C_kk = sigma^2 S^-1,
+//   C_vv = sigma^2 (H_vv^-1 + H_vv^-1 H_vk S^-1 H_kv H_vv^-1),
+// with k the free intrinsics. Linear in the number of views.
+struct SchurCovariance {
+  bool ok = false;
+  std::string message;
+  Eigen::MatrixXd intrinsics;  // all parameters, zero rows for fixed ones
+  std::vector<Eigen::Matrix<double, 6, 6>> poses;  // tangent (half angle)
+};
+
+SchurCovariance ComputeSchurCovariance(
+    CameraModelType type,
+    const std::vector<double>& params,
+    const std::vector<bool>& fixed,
+    const std::vector<View>& views,
+    const std::vector<UsableView>& usable,
+    const std::vector<std::array<double, kPoseBlockSize>>& poses,
+    const std::vector<std::vector<bool>>& included,
+    double sigma2) {
+  SchurCovariance out;
+  const int n = static_cast<int>(params.size());
+  std::vector<int> free_index;
+  for (int i = 0; i < n; ++i) {
+    if (!fixed[i]) free_index.push_back(i);
+  }
+  const int k = static_cast<int>(free_index.size());
+  Eigen::MatrixXd h_kk = Eigen::MatrixXd::Zero(k, k);
+  Eigen::MatrixXd schur = Eigen::MatrixXd::Zero(k, k);
+  std::vector<Eigen::Matrix<double, 6, 6>> h_vv_inverse(usable.size());
+  std::vector<Eigen::MatrixXd> h_kv(usable.size());
+  Eigen::Matrix<double, 2, Eigen::Dynamic> j_all(2, n);
+  Eigen::Matrix<double, 2, 6> j_pose;
+  for (size_t v = 0; v < usable.size(); ++v) {
+    const View& view = views[usable[v].input_index];
+    Eigen::Matrix<double, 6, 6> h_vv = Eigen::Matrix<double, 6, 6>::Zero();
+    h_kv[v] = Eigen::MatrixXd::Zero(k, 6);
+    for (size_t c = 0; c < view.pixels.size(); ++c) {
+      if (!included[v][c]) continue;
+      const double w = view.weights.empty() ? 1.0 : view.weights[c];
+      if (!EvaluateCornerAny(type,
+                             usable[v].p_on_board[c],
+                             view.pixels[c],
+                             w,
+                             params.data(),
+                             poses[v].data(),
+                             nullptr,
+                             &j_all,
+                             &j_pose)) {
+        continue;
+      }
+      Eigen::Matrix<double, 2, Eigen::Dynamic> j_k(2, k);
+      for (int i = 0; i < k; ++i) j_k.col(i) = j_all.col(free_index[i]);
+      h_kk.noalias() += j_k.transpose() * j_k;
+      h_kv[v].noalias() += j_k.transpose() * j_pose;
+      h_vv.noalias() += j_pose.transpose() * j_pose;
+    }
+    Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(h_vv);
+    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0.0)) {
+      out.message = "the pose of view '" + view.name + "' is not determined";
+      return out;
+    }
+    h_vv_inverse[v] = ldlt.solve(Eigen::Matrix<double, 6, 6>::Identity());
+    schur.noalias() -= h_kv[v] * h_vv_inverse[v] * h_kv[v].transpose();
+  }
+  schur += h_kk;
+  // Rank test on the Jacobi-scaled Schur complement, as
+  // ComputeTangentCovariance does for small problems.
+  Eigen::VectorXd scale = schur.diagonal().cwiseMax(1e-300).cwiseSqrt();
+  const Eigen::MatrixXd scaled = scale.cwiseInverse().asDiagonal() * schur *
+                                 scale.cwiseInverse().asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(scaled);
+  const Eigen::VectorXd values = eigen.eigenvalues();
+  if (k > 0 && !(values.minCoeff() > 1e-14 * values.maxCoeff())) {
+    const Eigen::VectorXd weakest = eigen.eigenvectors().col(0);
+    int worst = 0;
+    weakest.cwiseAbs().maxCoeff(&worst);
+    out.message = "rank deficient: the data does not determine '" +
+                  ParamNames(type)[free_index[worst]] +
+                  "' (fix it with --fix, or add views that tilt the board)";
+    return out;
+  }
+  const Eigen::MatrixXd scaled_inverse = eigen.eigenvectors() *
+                                         values.cwiseInverse().asDiagonal() *
+                                         eigen.eigenvectors().transpose();
+  const Eigen::MatrixXd schur_inverse = scale.cwiseInverse().asDiagonal() *
+                                        scaled_inverse *
+                                        scale.cwiseInverse().asDiagonal();
+  out.intrinsics = Eigen::MatrixXd::Zero(n, n);
+  for (int a = 0; a < k; ++a) {
+    for (int b = 0; b < k; ++b) {
+      out.intrinsics(free_index[a], free_index[b]) =
+          sigma2 * schur_inverse(a, b);
+    }
+  }
+  out.poses.resize(usable.size());
+  for (size_t v = 0; v < usable.size(); ++v) {
+    const Eigen::MatrixXd g = h_kv[v] * h_vv_inverse[v];  // k x 6
+    out.poses[v] =
+        sigma2 * (h_vv_inverse[v] + g.transpose() * schur_inverse * g);
+  }
+  out.ok = true;
+  return out;
+}
+
+void SetPoseSigmas(const Eigen::Matrix<double, 6, 6>& tangent,
+                   ViewStats* stats) {
+  const Eigen::MatrixXd pose = PoseCovarianceFromTangent(tangent);
+  for (int i = 0; i < 3; ++i) {
+    stats->rotation_sigma_deg[i] =
+        std::sqrt(std::max(0.0, pose(i, i))) * 180.0 / M_PI;
+    stats->translation_sigma_m[i] =
+        std::sqrt(std::max(0.0, pose(i + 3, i + 3)));
+  }
+}
+
+ResidualStats StatsOf(const std::vector<CornerResidual>& corners,
+                      bool inliers_only) {
+  ResidualStats stats;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  Eigen::Vector2d sum2 = Eigen::Vector2d::Zero();
+  for (const CornerResidual& c : corners) {
+    if (inliers_only && c.outlier) continue;
+    ++stats.num_corners;
+    sum += c.residual;
+    sum2 += c.residual.cwiseProduct(c.residual);
+  }
+  if (stats.num_corners == 0) return stats;
+  const double m = stats.num_corners;
+  stats.mean_px = sum / m;
+  stats.rms_px = std::sqrt((sum2.x() + sum2.y()) / (2.0 * m));
+  const Eigen::Vector2d var =
+      sum2 / m - stats.mean_px.cwiseProduct(stats.mean_px);
+  stats.std_px = var.cwiseMax(0.0).cwiseSqrt();
+  return stats;
+}
+
+std::vector<Eigen::Vector2d> PointsOf(const Board& board, const View& view) {
+  std::vector<Eigen::Vector2d> points;
+  points.reserve(view.ids.size());
+  for (int id : view.ids) points.push_back(board.Point(id));
+  return points;
+}
+
+// Checks one view's arrays; empty when fine, else the reason.
+std::string CheckView(const Board& board, const View& view) {
+  if (view.ids.size() != view.pixels.size()) {
+    return "ids and pixels differ in size";
+  }
+  if (!view.weights.empty() && view.weights.size() != view.pixels.size()) {
+    return "weights and pixels differ in size";
+  }
+  std::vector<bool> seen(static_cast<size_t>(board.cols) * board.rows, false);
+  for (size_t i = 0; i < view.ids.size(); ++i) {
+    const int id = view.ids[i];
+    if (id < 0 || id >= board.cols * board.rows) {
+      return "corner id " + std::to_string(id) + " is not on the " +
+             std::to_string(board.cols) + "x" + std::to_string(board.rows) +
+             " board";
+    }
+    if (seen[id]) return "corner id " + std::to_string(id) + " given twice";
+    seen[id] = true;
+    if (!view.pixels[i].allFinite()) {
+      return "corner " + std::to_string(id) + " is not finite";
+    }
+    if (!view.weights.empty() &&
+        !(view.weights[i] > 0.0 && std::isfinite(view.weights[i]))) {
+      return "corner " + std::to_string(id) + " has weight " +
+             Num(view.weights[i]) + " (must be > 0)";
+    }
+  }
+  return "";
+}
+
+// Params from the seed for `type`: [fx, fy, cx, cy] from K and the seed's
+// distortion in the model's first slots, zeros elsewhere.
+std::vector<double> ParamsFromSeed(CameraModelType type,
+                                   const IntrinsicsSeed& seed) {
+  std::vector<double> params(NumParams(type), 0.0);
+  params[0] = seed.camera_matrix(0, 0);
+  params[1] = seed.camera_matrix(1, 1);
+  params[2] = seed.camera_matrix(0, 2);
+  params[3] = seed.camera_matrix(1, 2);
+  if (type == CameraModelType::kPinhole) return params;
+  // radtan5 / rational8: k1, k2 at 4, 5; kannala_brandt4: k1..k4 at 4..7.
+  for (int i = 0; i < seed.distortion.size() && 4 + i < NumParams(type); ++i) {
+    params[4 + i] = seed.distortion[i];
+  }
+  return params;
+}
+
+}  // namespace
+
+bool Options::Check(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  for (const std::string& name : fixed) {
+    if (!ParamIndex(model, name)) {
+      std::string known;
+      for (const std::string& p : ParamNames(model)) {
+        known += (known.empty() ? "" : ", ") + p;
+      }
+      return fail("parameter '" + name + "' is not a parameter of " +
+                  CameraModelName(model) + " (" + known + ")");
+    }
+  }
+  if (!(loss_scale_px >= 0.0 && std::isfinite(loss_scale_px))) {
+    return fail("loss scale must be >= 0 px (0 = automatic)");
+  }
+  if (!(outlier_sigma >= 0.0 && std::isfinite(outlier_sigma))) {
+    return fail("outlier sigma must be >= 0 (0 = flag nothing)");
+  }
+  if (map_columns < 2 || map_columns > 1000) {
+    return fail("map columns must be between 2 and 1000");
+  }
+  return solve.Check(error);
+}
+
+Result Calibrate(const Board& board,
+                 const std::vector<View>& views,
+                 const Eigen::Vector2i& image_size,
+                 const Options& options) {
+  Result result;
+  result.model = options.model;
+  result.image_size = image_size;
+  result.loss = options.loss;
+  std::string error;
+  if (!options.Check(&error)) {
+    result.message = "invalid options: " + error;
+    return result;
+  }
+  if (board.cols < 1 || board.rows < 1 || !(board.square_m > 0.0)) {
+    result.message = "invalid board";
+    return result;
+  }
+  if (image_size.x() < 2 || image_size.y() < 2) {
+    result.message = "invalid image size";
+    return result;
+  }
+  const CameraModelType type = options.model;
+  const int n = NumParams(type);
+  result.fixed.assign(n, false);
+  for (const std::string& name : options.fixed) {
+    result.fixed[*ParamIndex(type, name)] = true;
+  }
+
+  // Usable views.
+  std::vector<UsableView> usable;
+  for (size_t i = 0; i < views.size(); ++i) {
+    const View& view = views[i];
+    std::string why = CheckView(board, view);
+    if (why.empty() && view.pixels.size() < 4) {
+      why = std::to_string(view.pixels.size()) + " corners, at least 4 needed";
+    }
+    UsableView u;
+    u.input_index = static_cast<int>(i);
+    if (why.empty()) {
+      u.p_on_board = PointsOf(board, view);
+      if (!EstimateHomography(u.p_on_board, view.pixels, &why)) {
+        why = "no homography: " + why;
+      } else {
+        why.clear();
+      }
+    }
+    if (!why.empty()) {
+      result.skipped_views.push_back(view.name + ": " + why);
+      continue;
+    }
+    usable.push_back(std::move(u));
+  }
+  if (usable.size() < 2) {
+    result.message =
+        "need at least 2 usable views, have " + std::to_string(usable.size());
+    return result;
+  }
+
+  // 1. Seed.
+  std::vector<std::vector<Eigen::Vector2d>> seed_points, seed_pixels;
+  for (const UsableView& u : usable) {
+    seed_points.push_back(u.p_on_board);
+    seed_pixels.push_back(views[u.input_index].pixels);
+  }
+  std::string why;
+  const std::optional<IntrinsicsSeed> seed =
+      type == CameraModelType::kKannalaBrandt4
+          ? SeedKannalaBrandt(seed_points, seed_pixels, image_size, &why)
+          : SeedIntrinsics(seed_points, seed_pixels, image_size, &why);
+  if (!seed) {
+    result.message = "closed-form seed failed: " + why;
+    return result;
+  }
+  std::vector<double> params = ParamsFromSeed(type, *seed);
+  std::vector<std::array<double, kPoseBlockSize>> poses;
+  for (const Rigid3& pose : seed->camera_from_board) {
+    poses.push_back(PoseBlockFromRigid3(pose));
+  }
+
+  // Residuals of all corners at the current values.
+  auto residuals_at = [&](const std::vector<double>& p,
+                          const std::vector<std::array<double, 7>>& q) {
+    std::vector<std::vector<Eigen::Vector2d>> r(usable.size());
+    for (size_t v = 0; v < usable.size(); ++v) {
+      const View& view = views[usable[v].input_index];
+      r[v].resize(view.pixels.size(), Eigen::Vector2d::Constant(kNaN));
+      for (size_t c = 0; c < view.pixels.size(); ++c) {
+        EvaluateCornerAny(type,
+                          usable[v].p_on_board[c],
+                          view.pixels[c],
+                          1.0,
+                          p.data(),
+                          q[v].data(),
+                          &r[v][c],
+                          nullptr,
+                          nullptr);
+      }
+    }
+    return r;
+  };
+  auto norms_of = [&](const std::vector<std::vector<Eigen::Vector2d>>& r,
+                      const std::vector<std::vector<bool>>* mask) {
+    std::vector<double> norms;
+    for (size_t v = 0; v < r.size(); ++v) {
+      for (size_t c = 0; c < r[v].size(); ++c) {
+        if (mask && !(*mask)[v][c]) continue;
+        const double w = views[usable[v].input_index].weights.empty()
+                             ? 1.0
+                             : views[usable[v].input_index].weights[c];
+        norms.push_back(r[v][c].allFinite()
+                            ? w * r[v][c].norm()
+                            : std::numeric_limits<double>::infinity());
+      }
+    }
+    return norms;
+  };
+  auto rms_of = [&](const std::vector<std::vector<Eigen::Vector2d>>& r) {
+    double sum = 0.0;
+    int count = 0;
+    for (const auto& view : r) {
+      for (const Eigen::Vector2d& e : view) {
+        if (!e.allFinite()) continue;
+        sum += e.squaredNorm();
+        ++count;
+      }
+    }
+    return count ? std::sqrt(sum / (2.0 * count)) : kNaN;
+  };
+  result.closed_form.params = params;
+  result.closed_form.camera_from_board = seed->camera_from_board;
+  result.closed_form.rms_error_px = rms_of(residuals_at(params, poses));
+  result.closed_form.covariance_message =
+      "not computed: Zhang's closed form is a linear fit of homographies, "
+      "not a maximum-likelihood estimate";
+
+  // 2. Refinement stages.
+  std::vector<std::vector<bool>> included(usable.size());
+  for (size_t v = 0; v < usable.size(); ++v) {
+    included[v].assign(views[usable[v].input_index].pixels.size(), true);
+  }
+  auto solve_stage =
+      [&](const std::string& name, LossType loss, double loss_scale) -> bool {
+    ceres::Problem::Options problem_options;
+    problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(problem_options);
+    problem.AddParameterBlock(params.data(), n);
+    std::vector<int> held;
+    for (int i = 0; i < n; ++i) {
+      if (result.fixed[i]) held.push_back(i);
+    }
+    if (static_cast<int>(held.size()) == n) {
+      problem.SetParameterBlockConstant(params.data());
+    } else if (!held.empty()) {
+      problem.SetManifold(params.data(), new ceres::SubsetManifold(n, held));
+    }
+    for (size_t v = 0; v < usable.size(); ++v) {
+      problem.AddParameterBlock(
+          poses[v].data(), kPoseBlockSize, CreatePoseManifold());
+      const View& view = views[usable[v].input_index];
+      for (size_t c = 0; c < view.pixels.size(); ++c) {
+        if (!included[v][c]) continue;
+        const double w = view.weights.empty() ? 1.0 : view.weights[c];
+        problem.AddResidualBlock(
+            CreateCornerCost(type, usable[v].p_on_board[c], view.pixels[c], w),
+            CreateLoss(loss, loss_scale),
+            params.data(),
+            poses[v].data());
+      }
+    }
+    SolveOptions solve = options.solve;
+    solve.linear_solver_type = ceres::DENSE_SCHUR;
+    ceres::Solver::Summary summary;
+    const bool usable_solution = Solve(solve, &problem, &summary);
+    result.summaries.push_back(summary);
+    result.stage_names.push_back(name);
+    return usable_solution;
+  };
+
+  std::vector<bool> robust_flag_cache;
+  std::vector<std::vector<double>> robust_weights(usable.size());
+  for (size_t v = 0; v < usable.size(); ++v) {
+    robust_weights[v].assign(included[v].size(), 1.0);
+  }
+  double sigma_robust = 0.0;
+  if (options.loss == LossType::kNone) {
+    if (!solve_stage("least squares, all corners", LossType::kNone, 1.0)) {
+      result.message = "refinement failed: " + result.summaries.back().message;
+      return result;
+    }
+    sigma_robust = RobustSigma(norms_of(residuals_at(params, poses), nullptr));
+  } else {
+    double scale = options.loss_scale_px;
+    const bool automatic = scale == 0.0;
+    if (automatic) {
+      scale = std::max(
+          kMinAutoLossScalePx,
+          kAutoLossScaleSigmas *
+              RobustSigma(norms_of(residuals_at(params, poses), nullptr)));
+    }
+    for (int round = 0; round < (automatic ? 2 : 1); ++round) {
+      if (!solve_stage(LossTypeName(options.loss) + " at " + Num(scale) +
+                           " px, all corners",
+                       options.loss,
+                       scale)) {
+        result.message =
+            "refinement failed: " + result.summaries.back().message;
+        return result;
+      }
+      sigma_robust =
+          RobustSigma(norms_of(residuals_at(params, poses), nullptr));
+      if (automatic && round == 0) {
+        scale =
+            std::max(kMinAutoLossScalePx, kAutoLossScaleSigmas * sigma_robust);
+      }
+    }
+    result.loss_scale_px = scale;
+    const auto r = residuals_at(params, poses);
+    for (size_t v = 0; v < usable.size(); ++v) {
+      const View& view = views[usable[v].input_index];
+      for (size_t c = 0; c < r[v].size(); ++c) {
+        const double w = view.weights.empty() ? 1.0 : view.weights[c];
+        robust_weights[v][c] =
+            r[v][c].allFinite()
+                ? RobustWeight(options.loss, scale, (w * r[v][c]).squaredNorm())
+                : 0.0;
+      }
+    }
+  }
+
+  // Outliers by the k-sigma rule on the robust sigma.
+  result.outlier_threshold_px =
+      std::max(options.outlier_sigma * sigma_robust, kMinOutlierThresholdPx);
+  {
+    const auto r = residuals_at(params, poses);
+    for (size_t v = 0; v < usable.size(); ++v) {
+      const View& view = views[usable[v].input_index];
+      for (size_t c = 0; c < r[v].size(); ++c) {
+        const double w = view.weights.empty() ? 1.0 : view.weights[c];
+        const bool outlier =
+            options.outlier_sigma > 0.0 &&
+            !(w * r[v][c].norm() <= result.outlier_threshold_px);
+        if (outlier) {
+          ++result.num_outliers;
+          if (options.loss != LossType::kNone) included[v][c] = false;
+        }
+      }
+    }
+  }
+  if (options.loss != LossType::kNone) {
+    if (!solve_stage("least squares, inliers", LossType::kNone, 1.0)) {
+      result.message = "refinement failed: " + result.summaries.back().message;
+      return result;
+    }
+  }
+
+  // 3. Covariance of the final stage.
+  std::vector<std::vector<bool>> inlier_mask = included;
+  const auto r_final = residuals_at(params, poses);
+  if (options.loss == LossType::kNone) {
+    // Least squares on everything: the covariance uses every corner, as the
+    // fit did; outliers are only reported.
+    for (auto& view_mask : inlier_mask)
+      view_mask.assign(view_mask.size(), true);
+  }
+  double ssr = 0.0;
+  int m = 0;
+  for (size_t v = 0; v < usable.size(); ++v) {
+    const View& view = views[usable[v].input_index];
+    for (size_t c = 0; c < r_final[v].size(); ++c) {
+      if (!inlier_mask[v][c] || !r_final[v][c].allFinite()) continue;
+      const double w = view.weights.empty() ? 1.0 : view.weights[c];
+      ssr += (w * r_final[v][c]).squaredNorm();
+      m += 2;
+    }
+  }
+  const int free_params =
+      static_cast<int>(
+          std::count(result.fixed.begin(), result.fixed.end(), false)) +
+      6 * static_cast<int>(usable.size());
+  result.degrees_of_freedom = m - free_params;
+  const std::optional<double> variance =
+      ResidualVariance(0.5 * ssr, m, free_params);
+  SchurCovariance covariance;
+  if (!variance) {
+    result.refined.covariance_message = "not computed: " + std::to_string(m) +
+                                        " residuals for " +
+                                        std::to_string(free_params) +
+                                        " parameters leave nothing to estimate "
+                                        "the noise from";
+  } else {
+    result.sigma_px = std::sqrt(*variance);
+    covariance = ComputeSchurCovariance(type,
+                                        params,
+                                        result.fixed,
+                                        views,
+                                        usable,
+                                        poses,
+                                        inlier_mask,
+                                        *variance);
+    if (covariance.ok) {
+      result.refined.covariance = covariance.intrinsics;
+    } else {
+      result.refined.covariance_message = covariance.message;
+    }
+  }
+
+  // 4. Results.
+  result.refined.params = params;
+  for (const auto& pose : poses) {
+    result.refined.camera_from_board.push_back(
+        Rigid3FromPoseBlock(pose.data()));
+  }
+  result.refined.rms_error_px = rms_of(r_final);
+  for (size_t v = 0; v < usable.size(); ++v) {
+    const View& view = views[usable[v].input_index];
+    ViewStats stats;
+    stats.name = view.name;
+    stats.num_corners = static_cast<int>(view.pixels.size());
+    stats.camera_from_board = result.refined.camera_from_board[v];
+    if (covariance.ok) SetPoseSigmas(covariance.poses[v], &stats);
+    std::vector<bool> is_inlier(view.pixels.size(), true);
+    double sum_all = 0.0, sum_in = 0.0;
+    int n_in = 0;
+    for (size_t c = 0; c < view.pixels.size(); ++c) {
+      CornerResidual corner;
+      corner.view = static_cast<int>(v);
+      corner.id = view.ids[c];
+      corner.observed = view.pixels[c];
+      corner.residual = r_final[v][c];
+      corner.weight = view.weights.empty() ? 1.0 : view.weights[c];
+      corner.robust_weight = robust_weights[v][c];
+      corner.outlier = options.outlier_sigma > 0.0 &&
+                       !(corner.weight * corner.residual.norm() <=
+                         result.outlier_threshold_px);
+      if (options.loss != LossType::kNone) corner.outlier = !included[v][c];
+      is_inlier[c] = !corner.outlier;
+      const double e2 =
+          corner.residual.allFinite() ? corner.residual.squaredNorm() : 0.0;
+      sum_all += e2;
+      if (!corner.outlier) {
+        sum_in += e2;
+        ++n_in;
+      } else {
+        ++stats.num_outliers;
+      }
+      result.corners.push_back(corner);
+    }
+    stats.rms_error_px = std::sqrt(sum_all / (2.0 * stats.num_corners));
+    stats.inlier_rms_error_px = n_in ? std::sqrt(sum_in / (2.0 * n_in)) : kNaN;
+    stats.linearity_px = LinearityError(type, params, board, view, {});
+    stats.inlier_linearity_px =
+        LinearityError(type, params, board, view, is_inlier);
+    result.views.push_back(stats);
+  }
+  if (options.loss == LossType::kNone) {
+    result.num_outliers = 0;
+    for (const CornerResidual& c : result.corners)
+      result.num_outliers += c.outlier;
+  }
+  result.all = StatsOf(result.corners, false);
+  result.inliers = StatsOf(result.corners, true);
+  // Linearity over all views: RMS of the per-view values, weighted alike.
+  auto linearity_over_views = [&](bool inlier) {
+    double sum = 0.0;
+    int count = 0;
+    for (const ViewStats& s : result.views) {
+      const double value = inlier ? s.inlier_linearity_px : s.linearity_px;
+      if (!std::isfinite(value)) continue;
+      sum += value * value;
+      ++count;
+    }
+    return count ? std::sqrt(sum / count) : kNaN;
+  };
+  result.all.linearity_px = linearity_over_views(false);
+  result.inliers.linearity_px = linearity_over_views(true);
+
+  // Checks.
+  std::string monotonic_message;
+  result.distortion_monotonic =
+      RadialDistortionMonotonic(type, params, image_size, &monotonic_message);
+  if (!result.distortion_monotonic)
+    result.warnings.push_back(monotonic_message);
+  result.maps = ComputeImageMaps(
+      type, params, result.refined.covariance, image_size, options.map_columns);
+  result.invertible_over_image = result.maps.distortion_px.allFinite();
+  if (!result.invertible_over_image) {
+    result.warnings.push_back(
+        "the model cannot be inverted over the whole image (grey cells of the "
+        "distortion map): undistorting those pixels fails");
+  }
+  if (!result.refined.covariance.size()) {
+    result.warnings.push_back("no covariance: " +
+                              result.refined.covariance_message);
+  } else {
+    const std::vector<std::string> names = ParamNames(type);
+    for (int i = 0; i < n; ++i) {
+      if (result.fixed[i]) continue;
+      const double sigma =
+          std::sqrt(std::max(0.0, result.refined.covariance(i, i)));
+      if (sigma > std::abs(params[i])) {
+        result.warnings.push_back(
+            names[i] + " = " + Num(params[i], 4) + " has sigma " +
+            Num(sigma, 3) +
+            " larger than its value: the data does not determine it (consider "
+            "--fix=" +
+            names[i] + ")");
+      }
+    }
+  }
+  result.ok = true;
+  return result;
+}
+
+// ---- Verify -----------------------------------------------------------------
+
+VerifyResult Verify(CameraModelType type,
+                    const std::vector<double>& params,
+                    const Board& board,
+                    const std::vector<View>& views,
+                    const SolveOptions& solve) {
+  VerifyResult result;
+  CHECK_EQ(static_cast<int>(params.size()), NumParams(type));
+  for (size_t i = 0; i < views.size(); ++i) {
+    const View& view = views[i];
+    std::string why = CheckView(board, view);
+    if (why.empty() && view.pixels.size() < 4) {
+      why = std::to_string(view.pixels.size()) + " corners, at least 4 needed";
+    }
+    std::vector<Eigen::Vector2d> points = PointsOf(board, view);
+    std::vector<Eigen::Vector2d> normalized;
+    for (size_t c = 0; why.empty() && c < view.pixels.size(); ++c) {
+      Eigen::Vector3d ray;
+      if (!Unproject(type, params.data(), view.pixels[c], &ray) ||
+          !(ray.z() > 0.0)) {
+        why = "corner " + std::to_string(view.ids[c]) +
+              " cannot be unprojected with the given intrinsics";
+        break;
+      }
+      normalized.push_back(ray.head<2>() / ray.z());
+    }
+    std::optional<Rigid3> pose;
+    if (why.empty()) {
+      const auto h = EstimateHomography(points, normalized, &why);
+      if (h) pose = PoseFromHomography(Eigen::Matrix3d::Identity(), *h, &why);
+      if (!pose) why = "no pose: " + why;
+    }
+    if (!why.empty()) {
+      result.skipped_views.push_back(view.name + ": " + why);
+      continue;
+    }
+    std::array<double, kPoseBlockSize> block = PoseBlockFromRigid3(*pose);
+    std::vector<double> fixed_params = params;
+    ceres::Problem problem;
+    problem.AddParameterBlock(fixed_params.data(), NumParams(type));
+    problem.SetParameterBlockConstant(fixed_params.data());
+    problem.AddParameterBlock(
+        block.data(), kPoseBlockSize, CreatePoseManifold());
+    for (size_t c = 0; c < view.pixels.size(); ++c) {
+      problem.AddResidualBlock(
+          CreateCornerCost(type, points[c], view.pixels[c], 1.0),
+          nullptr,
+          fixed_params.data(),
+          block.data());
+    }
+    SolveOptions pose_solve = solve;
+    pose_solve.linear_solver_type = ceres::DENSE_QR;
+    ceres::Solver::Summary summary;
+    Solve(pose_solve, &problem, &summary);
+    ViewStats stats;
+    stats.name = view.name;
+    stats.num_corners = static_cast<int>(view.pixels.size());
+    stats.camera_from_board = Rigid3FromPoseBlock(block.data());
+    double sum = 0.0;
+    Eigen::Matrix<double, 6, 6> h = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 2, Eigen::Dynamic> j_params(2, NumParams(type));
+    Eigen::Matrix<double, 2, 6> j_pose;
+    for (size_t c = 0; c < view.pixels.size(); ++c) {
+      CornerResidual corner;
+      corner.view = static_cast<int>(result.views.size());
+      corner.id = view.ids[c];
+      corner.observed = view.pixels[c];
+      EvaluateCornerAny(type,
+                        points[c],
+                        view.pixels[c],
+                        1.0,
+                        params.data(),
+                        block.data(),
+                        &corner.residual,
+                        &j_params,
+                        &j_pose);
+      h += j_pose.transpose() * j_pose;
+      sum += corner.residual.squaredNorm();
+      result.corners.push_back(corner);
+    }
+    stats.rms_error_px = std::sqrt(sum / (2.0 * stats.num_corners));
+    stats.inlier_rms_error_px = stats.rms_error_px;
+    const int dof = 2 * stats.num_corners - 6;
+    if (dof > 0) {
+      Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(h);
+      if (ldlt.info() == Eigen::Success && ldlt.vectorD().minCoeff() > 0.0) {
+        SetPoseSigmas(
+            ldlt.solve(Eigen::Matrix<double, 6, 6>::Identity()) * (sum / dof),
+            &stats);
+      }
+    }
+    stats.linearity_px = LinearityError(type, params, board, view, {});
+    stats.inlier_linearity_px = stats.linearity_px;
+    result.views.push_back(stats);
+  }
+  if (result.views.empty()) {
+    result.message = "no view could be checked";
+    return result;
+  }
+  result.all = StatsOf(result.corners, false);
+  double lin_sum = 0.0;
+  int lin_count = 0;
+  for (const ViewStats& s : result.views) {
+    if (!std::isfinite(s.linearity_px)) continue;
+    lin_sum += s.linearity_px * s.linearity_px;
+    ++lin_count;
+  }
+  result.all.linearity_px = lin_count ? std::sqrt(lin_sum / lin_count) : kNaN;
+  result.ok = true;
+  return result;
+}
+
+// ---- Metrics ----------------------------------------------------------------
+
+double LinearityError(CameraModelType type,
+                      const std::vector<double>& params,
+                      const Board& board,
+                      const View& view,
+                      const std::vector<bool>& use) {
+  const Eigen::Matrix3d k = K(params.data());
+  // Board row -> (column, undistorted pixel).
+  std::map<int, std::vector<std::pair<int, Eigen::Vector2d>>> rows;
+  for (size_t c = 0; c < view.pixels.size(); ++c) {
+    if (!use.empty() && !use[c]) continue;
+    Eigen::Vector3d ray;
+    if (!Unproject(type, params.data(), view.pixels[c], &ray) ||
+        !(ray.z() > 0.0)) {
+      return kNaN;
+    }
+    const Eigen::Vector3d pixel = k * (ray / ray.z());
+    rows[view.ids[c] / board.cols].push_back(
+        {view.ids[c] % board.cols, pixel.head<2>()});
+  }
+  double sum = 0.0;
+  int count = 0;
+  for (auto& [row, corners] : rows) {
+    if (corners.size() < 3) continue;
+    std::sort(corners.begin(), corners.end(), [](const auto& a, const auto& b) {
+      return a.first < b.first;
+    });
+    const Eigen::Vector2d a = corners.front().second;
+    const Eigen::Vector2d b = corners.back().second;
+    const Eigen::Vector2d direction = (b - a).normalized();
+    for (size_t i = 1; i + 1 < corners.size(); ++i) {
+      const Eigen::Vector2d d = corners[i].second - a;
+      const double distance = direction.x() * d.y() - direction.y() * d.x();
+      sum += distance * distance;
+      ++count;
+    }
+  }
+  return count ? std::sqrt(sum / count) : kNaN;
+}
+
+double ProjectionSigmaPx(CameraModelType type,
+                         const std::vector<double>& params,
+                         const Eigen::MatrixXd& covariance,
+                         const Eigen::Vector3d& ray) {
+  const int n = NumParams(type);
+  CHECK_EQ(covariance.rows(), n);
+  Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor> jacobian(2, n);
+  double projected[2];
+  const bool evaluated = VisitCameraModel(type, [&](auto model) {
+    using Model = decltype(model);
+    std::unique_ptr<ceres::CostFunction> cost(
+        RayProjection<Model>::Create(ray));
+    const double* blocks[1] = {params.data()};
+    double* jacobians[1] = {jacobian.data()};
+    return cost->Evaluate(blocks, projected, jacobians);
+  });
+  if (!evaluated) return kNaN;
+  const Eigen::Matrix2d pixel_covariance =
+      jacobian * covariance * jacobian.transpose();
+  const double largest =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(pixel_covariance)
+          .eigenvalues()
+          .maxCoeff();
+  return std::sqrt(std::max(0.0, largest));
+}
+
+ImageMaps ComputeImageMaps(CameraModelType type,
+                           const std::vector<double>& params,
+                           const Eigen::MatrixXd& covariance,
+                           const Eigen::Vector2i& image_size,
+                           int columns) {
+  ImageMaps maps;
+  const int cols = std::max(2, columns);
+  const int rows =
+      std::max(2,
+               static_cast<int>(std::lround(cols * double(image_size.y()) /
+                                            image_size.x())));
+  maps.distortion_px = Eigen::MatrixXd::Constant(rows, cols, kNaN);
+  const bool with_sigma = covariance.size() > 0;
+  if (with_sigma)
+    maps.projection_sigma_px = Eigen::MatrixXd::Constant(rows, cols, kNaN);
+  const Eigen::Matrix3d k = K(params.data());
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < cols; ++j) {
+      const Eigen::Vector2d pixel(j * (image_size.x() - 1.0) / (cols - 1),
+                                  i * (image_size.y() - 1.0) / (rows - 1));
+      Eigen::Vector3d ray;
+      if (!Unproject(type, params.data(), pixel, &ray)) continue;
+      if (ray.z() > 0.0) {
+        const Eigen::Vector3d pinhole = k * (ray / ray.z());
+        maps.distortion_px(i, j) = (pinhole.head<2>() - pixel).norm();
+      }
+      if (!with_sigma) continue;
+      maps.projection_sigma_px(i, j) =
+          ProjectionSigmaPx(type, params, covariance, ray);
+    }
+  }
+  return maps;
+}
+
+bool RadialDistortionMonotonic(CameraModelType type,
+                               const std::vector<double>& params,
+                               const Eigen::Vector2i& image_size,
+                               std::string* message) {
+  if (type == CameraModelType::kPinhole) return true;
+  // The distorted normalized radius the lens must reach: the image corner
+  // farthest from the principal point.
+  double target = 0.0;
+  for (const double u : {0.0, image_size.x() - 1.0}) {
+    for (const double v : {0.0, image_size.y() - 1.0}) {
+      target = std::max(
+          target,
+          std::hypot((u - params[2]) / params[0], (v - params[3]) / params[1]));
+    }
+  }
+  const double* k = params.data() + 4;
+  auto mapped = [&](double r) {
+    const double r2 = r * r;
+    switch (type) {
+      case CameraModelType::kRadtan5:
+        return r * (1.0 + r2 * (k[0] + r2 * (k[1] + r2 * k[4])));
+      case CameraModelType::kRational8:
+        return r * (1.0 + r2 * (k[0] + r2 * (k[1] + r2 * k[4]))) /
+               (1.0 + r2 * (k[5] + r2 * (k[6] + r2 * k[7])));
+      case CameraModelType::kKannalaBrandt4:
+        return r * (1.0 + r2 * (k[0] + r2 * (k[1] + r2 * (k[2] + r2 * k[3]))));
+      case CameraModelType::kPinhole:
+        break;
+    }
+    return r;
+  };
+  // r: the undistorted radius (tan of the field angle; the angle itself for
+  // kannala_brandt4), walked outwards until the lens reaches the corner.
+  const double limit = type == CameraModelType::kKannalaBrandt4 ? M_PI : 50.0;
+  const int steps = 20000;
+  double previous = 0.0;
+  for (int s = 1; s <= steps; ++s) {
+    const double r = limit * s / steps;
+    const double value = mapped(r);
+    if (!(value > previous)) {
+      if (message) {
+        const double angle_deg =
+            (type == CameraModelType::kKannalaBrandt4 ? r : std::atan(r)) *
+            180.0 / M_PI;
+        *message = "radial distortion turns back at " + Num(angle_deg, 3) +
+                   " deg off axis (distorted radius " + Num(previous, 3) +
+                   "), before the image corner (radius " + Num(target, 3) +
+                   "): pixels beyond it have two rays";
+      }
+      return false;
+    }
+    if (value >= target) return true;
+    previous = value;
+  }
+  if (message) {
+    *message = "radial distortion does not reach the image corner (radius " +
+               Num(target, 3) + ")";
+  }
+  return false;
+}
+
+}  // namespace calib::intrinsics

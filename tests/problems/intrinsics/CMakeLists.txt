@@ -1,0 +1,8 @@
+calib_add_test(NAME intrinsics SRCS intrinsics_test.cc LINK_LIBS calib::intrinsics ${OpenCV_LIBS})
+# The Monte-Carlo test runs only under the slow label (it needs 100+ calibrations).
+set_tests_properties(problems/intrinsics/intrinsics PROPERTIES
+                     ENVIRONMENT "GTEST_FILTER=-CalibrateMonteCarlo.*")
+add_test(NAME problems/intrinsics/intrinsics_monte_carlo_slow
+         COMMAND problems_intrinsics_intrinsics --gtest_filter=CalibrateMonteCarlo.*)
+set_tests_properties(problems/intrinsics/intrinsics_monte_carlo_slow PROPERTIES
+                     LABELS slow ENVIRONMENT "CALIB_MONTE_CARLO_TRIALS=300")
