@@ -2,23 +2,43 @@
 // benchmarks.
 // --kind=point_pairs writes a calibration.txt and its ground truth
 // (docs/handeye.md).
+// --kind=board_images writes rendered chessboard views of a camera with known
+// intrinsics, their poses and true corners, and optionally a video
+// (docs/formats.md, "Synthetic board images").
 #include "apps/app_util.h"
+#include "core/camera/camera_model.h"
+#include "core/detect/board.h"
 #include "core/io/atomic_file.h"
+#include "core/io/camera_yaml.h"
+#include "core/io/corners_io.h"
 #include "core/io/point_pairs_io.h"
 #include "core/io/text_parsing.h"
 #include "core/io/transform_yaml.h"
+#include "core/io/yaml_text.h"
+#include "core/synthetic/board_images.h"
 #include "core/synthetic/point_pairs.h"
 
 #include <gflags/gflags.h>
+#include <glog/logging.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <random>
 #include <sstream>
+#include <string>
+#include <vector>
 
 DEFINE_string(kind,
               "point_pairs",
-              "What to make: point_pairs (a calibration.txt).");
+              "What to make: point_pairs (a calibration.txt for "
+              "calib_handeye) or board_images (rendered chessboard views "
+              "for calib_camera).");
 DEFINE_string(out_dir,
               "",
               "Folder to write into (created if needed). Required.");
@@ -41,6 +61,45 @@ DEFINE_uint64(
     1,
     "Seed of the random generator: the same seed gives the same files.");
 
+// --kind=board_images.
+DEFINE_int32(num_views, 20, "board_images: number of views (1 to 1000).");
+DEFINE_string(model,
+              "radtan5",
+              "board_images: camera model: pinhole, radtan5, rational8 or "
+              "kannala_brandt4.");
+DEFINE_string(intrinsics,
+              "",
+              "board_images: the model's parameters as a comma list in the "
+              "model's order (fx,fy,cx,cy, then the distortion in OpenCV's "
+              "order). Empty = a 640x480 camera with fx=fy=520, cx=319.5, "
+              "cy=239.5 and radtan5: k1=-0.25 k2=0.08; rational8: k1=-0.1 "
+              "k2=0.02 k4=0.15; kannala_brandt4: fx=fy=360 "
+              "k1..k4=-0.02,0.01,-0.005,0.001; pinhole: none. For another "
+              "--image_size the default focal lengths scale with the width "
+              "and the centre is the image's middle.");
+DEFINE_string(image_size, "640x480", "board_images: image size WxH (px).");
+DEFINE_string(board,
+              "chessboard:9x6:0.025",
+              "board_images: the board, chessboard:COLSxROWS:SQUARE_M (inner "
+              "corners, square side in metres).");
+DEFINE_double(noise,
+              2.0,
+              "board_images: 1-sigma Gaussian image noise (grey levels of "
+              "0..255).");
+DEFINE_double(blur_px,
+              0.5,
+              "board_images: sigma of the Gaussian blur (px); 0 = none.");
+DEFINE_int32(supersampling,
+             4,
+             "board_images: anti-aliasing, subsamples per pixel along each "
+             "axis (1 to 16).");
+DEFINE_string(video,
+              "",
+              "board_images: also write the views as an MJPG .avi video, with "
+              "the board held still at each view and moving between views "
+              "(some moves fast); empty = no video.");
+DEFINE_int32(video_fps, 15, "board_images: frame rate of --video.");
+
 namespace calib {
 namespace {
 
@@ -49,14 +108,14 @@ constexpr char kUsage[] =
     "--noise_m=0.001 ...]\n"
     "Writes DIR/calibration.txt (camera and robot points of known "
     "robot_from_camera, with noise\n"
-    "and gross outliers) and DIR/calibration_ground_truth.yaml.";
+    "and gross outliers) and DIR/calibration_ground_truth.yaml.\n"
+    "calib_synth --kind=board_images --out_dir=DIR [--num_views=20 "
+    "--model=radtan5 --video=FILE.avi ...]\n"
+    "Writes DIR/view_000.png ... (rendered chessboard views), "
+    "DIR/ground_truth.yaml (camera,\n"
+    "board, poses) and DIR/corners_truth.vnl (true corners).";
 
-int Run(int argc, char** argv) {
-  ParseAppCommandLine(kUsage, &argc, &argv);
-  if (FLAGS_kind != "point_pairs") {
-    return Fail(kExitUsageError,
-                "--kind must be point_pairs, got '" + FLAGS_kind + "'");
-  }
+int RunPointPairs() {
   if (FLAGS_out_dir.empty())
     return Fail(kExitUsageError, "--out_dir is required");
   if (FLAGS_num_pairs < 1)
@@ -162,7 +221,490 @@ int Run(int argc, char** argv) {
   return kExitSuccess;
 }
 
+// ---- --kind=board_images ---------------------------------------------------
+
+// The default intrinsics of --intrinsics for a 640x480 image, in model order.
+std::vector<double> DefaultIntrinsics640x480(CameraModelType type) {
+  switch (type) {
+    case CameraModelType::kPinhole:
+      return {520.0, 520.0, 319.5, 239.5};
+    case CameraModelType::kRadtan5:
+      return {520.0, 520.0, 319.5, 239.5, -0.25, 0.08, 0.0, 0.0, 0.0};
+    case CameraModelType::kRational8:
+      // Radial (1 - 0.1 r^2 + 0.02 r^4) / (1 + 0.15 r^2) ~ 1 - 0.25 r^2: the
+      // same barrel as the radtan5 default, in the rational form.
+      return {520.0,
+              520.0,
+              319.5,
+              239.5,
+              -0.1,
+              0.02,
+              0.0,
+              0.0,
+              0.0,
+              0.15,
+              0.0,
+              0.0};
+    case CameraModelType::kKannalaBrandt4:
+      // A wide-angle lens, about 100 degrees across the diagonal.
+      return {360.0, 360.0, 319.5, 239.5, -0.02, 0.01, -0.005, 0.001};
+  }
+  return {};
+}
+
+// "WxH" with 16 <= W, H <= 8192.
+bool ParseImageSize(const std::string& text, Eigen::Vector2i* size) {
+  const size_t x = text.find('x');
+  if (x == std::string::npos) return false;
+  double w, h;
+  if (!ParseFiniteDouble(std::string_view(text).substr(0, x), &w) ||
+      !ParseFiniteDouble(std::string_view(text).substr(x + 1), &h)) {
+    return false;
+  }
+  if (w != static_cast<int>(w) || h != static_cast<int>(h)) return false;
+  if (!(w >= 16 && w <= 8192 && h >= 16 && h <= 8192)) return false;
+  *size = Eigen::Vector2i(static_cast<int>(w), static_cast<int>(h));
+  return true;
+}
+
+std::string FormatList(const double* values, size_t n) {
+  std::string text = "[";
+  for (size_t i = 0; i < n; ++i) {
+    text += (i == 0 ? "" : ", ") + FormatDouble(values[i]);
+  }
+  return text + "]";
+}
+
+// Little-endian byte writer for the AVI container.
+class ByteWriter {
+ public:
+  void U16(uint16_t v) {
+    bytes_.push_back(static_cast<char>(v & 0xff));
+    bytes_.push_back(static_cast<char>(v >> 8));
+  }
+  void U32(uint32_t v) {
+    for (int i = 0; i < 4; ++i)
+      bytes_.push_back(static_cast<char>(v >> (8 * i)));
+  }
+  void FourCc(const char* code) { bytes_.append(code, 4); }
+  void Bytes(const std::string& data) { bytes_ += data; }
+  size_t size() const { return bytes_.size(); }
+  // Writes v at `offset` (a size field reserved earlier).
+  void PatchU32(size_t offset, uint32_t v) {
+    for (int i = 0; i < 4; ++i) {
+      bytes_[offset + i] = static_cast<char>(v >> (8 * i));
+    }
+  }
+  // Starts a RIFF list or chunk whose size is patched by End(); returns the
+  // offset of its size field.
+  size_t Begin(const char* code) {
+    FourCc(code);
+    const size_t at = size();
+    U32(0);
+    return at;
+  }
+  void End(size_t size_field) {
+    PatchU32(size_field, static_cast<uint32_t>(size() - size_field - 4));
+  }
+  std::string Take() { return std::move(bytes_); }
+
+ private:
+  std::string bytes_;
+};
+
+// An AVI 1.0 file (RIFF 'AVI ') with one MJPG video stream of the JPEG
+// `frames`, every frame a key frame, with the idx1 index. Written here rather
+// than by cv::VideoWriter so that the bytes go through AtomicFileSet like
+// every other output (and calib_synth needs no opencv_videoio). The layout is
+// Microsoft's AVI RIFF reference: hdrl (avih, strl (strh, strf =
+// BITMAPINFOHEADER)), movi ('00dc' chunks), idx1 (offsets from the 'movi'
+// four-cc). std::nullopt above the 1 GiB AVI 1.0 limit.
+std::optional<std::string> MjpegAvi(const std::vector<std::string>& frames,
+                                    int width,
+                                    int height,
+                                    int fps) {
+  size_t max_frame = 0, total = 0;
+  for (const std::string& frame : frames) {
+    max_frame = std::max(max_frame, frame.size());
+    total += frame.size() + 32;
+  }
+  if (total > (size_t{1} << 30)) return std::nullopt;
+  const uint32_t n = static_cast<uint32_t>(frames.size());
+  ByteWriter w;
+  const size_t riff = w.Begin("RIFF");
+  w.FourCc("AVI ");
+  const size_t hdrl = w.Begin("LIST");
+  w.FourCc("hdrl");
+  const size_t avih = w.Begin("avih");
+  w.U32(static_cast<uint32_t>(1000000 / fps));    // dwMicroSecPerFrame
+  w.U32(static_cast<uint32_t>(max_frame * fps));  // dwMaxBytesPerSec
+  w.U32(0);                                       // dwPaddingGranularity
+  w.U32(0x10);                                    // dwFlags: AVIF_HASINDEX
+  w.U32(n);                                       // dwTotalFrames
+  w.U32(0);                                       // dwInitialFrames
+  w.U32(1);                                       // dwStreams
+  w.U32(static_cast<uint32_t>(max_frame + 8));    // dwSuggestedBufferSize
+  w.U32(width);
+  w.U32(height);
+  for (int i = 0; i < 4; ++i) w.U32(0);  // dwReserved
+  w.End(avih);
+  const size_t strl = w.Begin("LIST");
+  w.FourCc("strl");
+  const size_t strh = w.Begin("strh");
+  w.FourCc("vids");
+  w.FourCc("MJPG");
+  w.U32(0);                           // dwFlags
+  w.U16(0);                           // wPriority
+  w.U16(0);                           // wLanguage
+  w.U32(0);                           // dwInitialFrames
+  w.U32(1);                           // dwScale
+  w.U32(static_cast<uint32_t>(fps));  // dwRate: frames per second
+  w.U32(0);                           // dwStart
+  w.U32(n);                           // dwLength
+  w.U32(static_cast<uint32_t>(max_frame + 8));
+  w.U32(0xffffffffu);  // dwQuality: default
+  w.U32(0);            // dwSampleSize: varies
+  w.U16(0);            // rcFrame
+  w.U16(0);
+  w.U16(static_cast<uint16_t>(width));
+  w.U16(static_cast<uint16_t>(height));
+  w.End(strh);
+  const size_t strf = w.Begin("strf");
+  w.U32(40);  // biSize
+  w.U32(width);
+  w.U32(height);
+  w.U16(1);   // biPlanes
+  w.U16(24);  // biBitCount
+  w.FourCc("MJPG");
+  w.U32(static_cast<uint32_t>(width) * height * 3);  // biSizeImage
+  for (int i = 0; i < 4; ++i) w.U32(0);              // resolution, colour table
+  w.End(strf);
+  w.End(strl);
+  w.End(hdrl);
+  const size_t movi = w.Begin("LIST");
+  const size_t movi_fourcc = w.size();
+  w.FourCc("movi");
+  std::vector<std::pair<uint32_t, uint32_t>> index;  // offset, size
+  for (const std::string& frame : frames) {
+    index.emplace_back(static_cast<uint32_t>(w.size() - movi_fourcc),
+                       static_cast<uint32_t>(frame.size()));
+    const size_t chunk = w.Begin("00dc");
+    w.Bytes(frame);
+    w.End(chunk);
+    if (frame.size() % 2 == 1) w.Bytes(std::string(1, '\0'));  // RIFF padding
+  }
+  w.End(movi);
+  const size_t idx1 = w.Begin("idx1");
+  for (const auto& [offset, size] : index) {
+    w.FourCc("00dc");
+    w.U32(0x10);  // AVIIF_KEYFRAME
+    w.U32(offset);
+    w.U32(size);
+  }
+  w.End(idx1);
+  w.End(riff);
+  return w.Take();
+}
+
+// The video of the views: each view held still for kStillFrames frames (fresh
+// noise in each, as a camera would record it), then a move to the next view
+// over a random number of in-between frames, with ease-in/ease-out
+// (smoothstep) so the board starts and stops smoothly. A quarter of the moves
+// take only kFastMoveFrames frames: those frames move fast, for testing frame
+// selection (a selector should keep the still frames and reject the fast
+// ones). *still_ranges gets the first and last frame index of each view.
+constexpr int kStillFrames = 3;
+constexpr int kFastMoveFrames = 1;
+constexpr int kMinSlowMoveFrames = 5;
+constexpr int kMaxSlowMoveFrames = 12;
+
+bool RenderVideo(const BoardRenderer& renderer,
+                 const std::vector<Rigid3>& views,
+                 std::mt19937_64* rng,
+                 std::vector<std::string>* jpeg_frames,
+                 std::vector<std::pair<int, int>>* still_ranges,
+                 std::vector<int>* move_frames) {
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  std::uniform_int_distribution<int> slow(kMinSlowMoveFrames,
+                                          kMaxSlowMoveFrames);
+  auto add_frame = [&](const Rigid3& pose) {
+    cv::Mat gray = renderer.Render(pose, rng), bgr;
+    cv::cvtColor(gray, bgr, cv::COLOR_GRAY2BGR);
+    std::vector<uchar> jpeg;
+    if (!cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, 95})) {
+      return false;
+    }
+    jpeg_frames->emplace_back(jpeg.begin(), jpeg.end());
+    return true;
+  };
+  for (size_t k = 0; k < views.size(); ++k) {
+    const int first = static_cast<int>(jpeg_frames->size());
+    for (int i = 0; i < kStillFrames; ++i) {
+      if (!add_frame(views[k])) return false;
+    }
+    still_ranges->emplace_back(first, first + kStillFrames - 1);
+    if (k + 1 == views.size()) break;
+    const int moves = uniform(*rng) < 0.25 ? kFastMoveFrames : slow(*rng);
+    move_frames->push_back(moves);
+    for (int m = 1; m <= moves; ++m) {
+      const double t = static_cast<double>(m) / (moves + 1);
+      const double eased = t * t * (3.0 - 2.0 * t);
+      if (!add_frame(InterpolatePose(views[k], views[k + 1], eased))) {
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+std::string ViewName(int k) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "view_%03d.png", k);
+  return name;
+}
+
+int RunBoardImages() {
+  if (FLAGS_out_dir.empty())
+    return Fail(kExitUsageError, "--out_dir is required");
+  if (FLAGS_num_views < 1 || FLAGS_num_views > 1000)
+    return Fail(kExitUsageError, "--num_views must be between 1 and 1000");
+  const std::optional<CameraModelType> type =
+      CameraModelTypeFromName(FLAGS_model);
+  if (!type) {
+    return Fail(kExitUsageError,
+                "--model must be pinhole, radtan5, rational8 or "
+                "kannala_brandt4, got '" +
+                    FLAGS_model + "'");
+  }
+  Eigen::Vector2i image_size;
+  if (!ParseImageSize(FLAGS_image_size, &image_size)) {
+    return Fail(kExitUsageError,
+                "--image_size must be WxH with whole numbers from 16 to 8192, "
+                "got '" +
+                    FLAGS_image_size + "'");
+  }
+  std::vector<double> params;
+  if (FLAGS_intrinsics.empty()) {
+    // The 640x480 default scaled to the image: same field of view, centre in
+    // the middle.
+    params = DefaultIntrinsics640x480(*type);
+    params[0] *= image_size.x() / 640.0;
+    params[1] *= image_size.x() / 640.0;
+    params[2] = (image_size.x() - 1) / 2.0;
+    params[3] = (image_size.y() - 1) / 2.0;
+  } else {
+    for (const std::string_view token : TokenizeNumericLine(FLAGS_intrinsics)) {
+      double value;
+      if (!ParseFiniteDouble(token, &value)) {
+        return Fail(
+            kExitUsageError,
+            "--intrinsics: '" + std::string(token) + "' is not a number");
+      }
+      params.push_back(value);
+    }
+    if (static_cast<int>(params.size()) != NumParams(*type)) {
+      std::string names;
+      for (const std::string& name : ParamNames(*type)) {
+        names += (names.empty() ? "" : ",") + name;
+      }
+      return Fail(kExitUsageError,
+                  "--intrinsics needs " + std::to_string(NumParams(*type)) +
+                      " numbers for --model=" + FLAGS_model + " (" + names +
+                      "), got " + std::to_string(params.size()));
+    }
+    if (!(params[0] > 0.0 && params[1] > 0.0)) {
+      return Fail(kExitUsageError, "--intrinsics: fx and fy must be positive");
+    }
+  }
+  BoardSpec spec;
+  std::string error;
+  if (!ParseBoardSpec(FLAGS_board, &spec, &error))
+    return Fail(kExitUsageError, "--board: " + error);
+  if (spec.kind != BoardKind::kChessboard) {
+    return Fail(kExitUsageError,
+                "--board: only chessboard boards can be rendered, got '" +
+                    FLAGS_board + "'");
+  }
+  if (!(FLAGS_noise >= 0.0 && FLAGS_noise <= 100.0))
+    return Fail(kExitUsageError, "--noise must be between 0 and 100");
+  if (!(FLAGS_blur_px >= 0.0 && FLAGS_blur_px <= 20.0))
+    return Fail(kExitUsageError, "--blur_px must be between 0 and 20");
+  if (FLAGS_supersampling < 1 || FLAGS_supersampling > 16)
+    return Fail(kExitUsageError, "--supersampling must be between 1 and 16");
+  if (!FLAGS_video.empty() &&
+      std::filesystem::path(FLAGS_video).extension() != ".avi") {
+    return Fail(kExitUsageError,
+                "--video must name an .avi file, got '" + FLAGS_video + "'");
+  }
+  if (FLAGS_video_fps < 1 || FLAGS_video_fps > 240)
+    return Fail(kExitUsageError, "--video_fps must be between 1 and 240");
+
+  BoardImageOptions options;
+  options.board.cols = spec.cols;
+  options.board.rows = spec.rows;
+  options.board.square_size_m = spec.square_m;
+  options.supersampling = FLAGS_supersampling;
+  options.blur_sigma_px = FLAGS_blur_px;
+  options.noise_sigma = FLAGS_noise;
+  CHECK(options.Check(&error)) << error;
+
+  std::mt19937_64 rng(FLAGS_seed);
+  RandomBoardPoseOptions pose_options;
+  pose_options.num_poses = FLAGS_num_views;
+  const std::optional<std::vector<Rigid3>> poses = RandomBoardPoses(
+      *type, params, image_size, options.board, pose_options, &rng);
+  if (!poses) {
+    return Fail(kExitUsageError,
+                "--board/--intrinsics/--image_size: cannot place the whole "
+                "board in view of this camera (board too large, or the lens "
+                "not invertible over the image)");
+  }
+
+  const BoardRenderer renderer(*type, params, image_size, options);
+  const std::filesystem::path dir(FLAGS_out_dir);
+  AtomicFileSet files;
+  BoardDetections truth;
+  for (int k = 0; k < FLAGS_num_views; ++k) {
+    const cv::Mat image = renderer.Render((*poses)[k], &rng);
+    std::vector<uchar> png;
+    if (!cv::imencode(".png", image, png))
+      return Fail(kExitDataError, "could not encode " + ViewName(k));
+    files.Add((dir / ViewName(k)).string(),
+              std::string(png.begin(), png.end()));
+    ImageCorners corners;
+    corners.filename = ViewName(k);
+    std::vector<Eigen::Vector2d> pixels;
+    CHECK(ProjectBoardCorners(
+        *type, params, options.board, (*poses)[k], &pixels));
+    for (const Eigen::Vector2d& pixel : pixels) {
+      corners.corners.push_back(pixel);
+      corners.weights.push_back(1.0);
+    }
+    truth.images.push_back(std::move(corners));
+  }
+  std::string corners_text;
+  if (!FormatCorners(truth, spec.cols, spec.rows, &corners_text, &error))
+    return Fail(kExitDataError, "internal: " + error);
+
+  // The video, after the views, so that adding --video changes no view.
+  std::vector<std::pair<int, int>> still_ranges;
+  std::vector<int> move_frames;
+  int num_video_frames = 0;
+  if (!FLAGS_video.empty()) {
+    std::vector<std::string> jpeg_frames;
+    if (!RenderVideo(renderer,
+                     *poses,
+                     &rng,
+                     &jpeg_frames,
+                     &still_ranges,
+                     &move_frames)) {
+      return Fail(kExitDataError, "could not encode a video frame");
+    }
+    num_video_frames = static_cast<int>(jpeg_frames.size());
+    const std::optional<std::string> avi =
+        MjpegAvi(jpeg_frames, image_size.x(), image_size.y(), FLAGS_video_fps);
+    if (!avi) {
+      return Fail(kExitUsageError,
+                  "--video: the video would exceed the 1 GiB AVI limit; use "
+                  "fewer --num_views or a smaller --image_size");
+    }
+    files.Add(FLAGS_video, *avi);
+  }
+
+  CameraInfo info;
+  info.camera_name = "calib_synth";
+  info.image_width = image_size.x();
+  info.image_height = image_size.y();
+  info.distortion_model = RosDistortionModelName(*type);
+  info.camera_matrix = K(params.data());
+  info.distortion_coefficients = OpenCVDistortion(*type, params.data());
+  info.projection_matrix = ProjectionFromCameraMatrix(info.camera_matrix);
+  std::ostringstream yaml;
+  yaml << "# Ground truth of calib_synth --kind=board_images "
+          "(docs/formats.md, \"Synthetic board images\").\n"
+       << "# The keys above calib_model are a ROS camera_info (ost.yaml).\n"
+       << CameraInfoToRosYaml(info) << "calib_model: " << FLAGS_model << "\n";
+  std::string names;
+  for (const std::string& name : ParamNames(*type)) {
+    names += (names.empty() ? "" : ", ") + name;
+  }
+  yaml << "calib_param_names: [" << names << "]\n"
+       << "calib_params: " << FormatList(params.data(), params.size()) << "\n"
+       << "board: \"" << BoardSpecToString(spec) << "\"\n"
+       << "board_cols: " << spec.cols << "\n"
+       << "board_rows: " << spec.rows << "\n"
+       << "square_size_m: " << FormatDouble(spec.square_m) << "\n"
+       << "noise_grey_levels: " << FormatDouble(FLAGS_noise) << "\n"
+       << "blur_px: " << FormatDouble(FLAGS_blur_px) << "\n"
+       << "supersampling: " << FLAGS_supersampling << "\n"
+       << "seed: " << FLAGS_seed << "\n"
+       << "corners: corners_truth.vnl\n"
+       << "views:\n";
+  for (int k = 0; k < FLAGS_num_views; ++k) {
+    const Rigid3& pose = (*poses)[k];
+    yaml << "  - image: " << ViewName(k) << "\n"
+         << "    camera_from_board:\n"
+         << "      quaternion: " << FormatList(pose.rotation.coeffs().data(), 4)
+         << "\n"
+         << "      translation: " << FormatList(pose.translation.data(), 3)
+         << "\n";
+  }
+  if (!FLAGS_video.empty()) {
+    yaml << "video:\n"
+         << "  file: \""
+         << std::filesystem::path(FLAGS_video).filename().string() << "\"\n"
+         << "  fps: " << FLAGS_video_fps << "\n"
+         << "  frames: " << num_video_frames << "\n"
+         << "  still_frames: [";
+    for (size_t k = 0; k < still_ranges.size(); ++k) {
+      yaml << (k == 0 ? "" : ", ") << "[" << still_ranges[k].first << ", "
+           << still_ranges[k].second << "]";
+    }
+    yaml << "]\n  move_frames: [";
+    for (size_t k = 0; k < move_frames.size(); ++k) {
+      yaml << (k == 0 ? "" : ", ") << move_frames[k];
+    }
+    yaml << "]\n";
+  }
+  files.Add((dir / "ground_truth.yaml").string(), yaml.str());
+  files.Add((dir / "corners_truth.vnl").string(), corners_text);
+  if (!files.Commit(&error)) {
+    return Fail(
+        kExitUsageError,
+        (FLAGS_video.empty() ? "--out_dir: " : "--out_dir/--video: ") + error);
+  }
+  std::cout << "wrote " << FLAGS_num_views << " views (" << image_size.x()
+            << "x" << image_size.y() << ", " << FLAGS_model << ") to "
+            << dir.string() << ": view_000.png ... "
+            << ViewName(FLAGS_num_views - 1)
+            << ", ground_truth.yaml, corners_truth.vnl";
+  if (!FLAGS_video.empty()) {
+    std::cout << "; video " << FLAGS_video << " (" << num_video_frames
+              << " frames at " << FLAGS_video_fps << " fps)";
+  }
+  std::cout << "\n";
+  return kExitSuccess;
+}
+
+int Run(int argc, char** argv) {
+  ParseAppCommandLine(kUsage, &argc, &argv);
+  if (FLAGS_kind == "point_pairs") return RunPointPairs();
+  if (FLAGS_kind == "board_images") return RunBoardImages();
+  return Fail(
+      kExitUsageError,
+      "--kind must be point_pairs or board_images, got '" + FLAGS_kind + "'");
+}
+
 }  // namespace
 }  // namespace calib
 
-int main(int argc, char** argv) { return calib::Run(argc, argv); }
+int main(int argc, char** argv) {
+  // OpenCV's encoders are the only code here that throws (DESIGN.md: catch in
+  // main only).
+  try {
+    return calib::Run(argc, argv);
+  } catch (const std::exception& e) {
+    return calib::Fail(calib::kExitDataError,
+                       std::string("unexpected error: ") + e.what());
+  }
+}
