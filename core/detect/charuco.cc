@@ -26,6 +26,13 @@ namespace {
 // starts to take in the marker's corner), 1.3: 0.13 / 0.44. With 1.5 px blur
 // 0.4 breaks down (0.46 / 1.5 px: the window is narrower than the blurred
 // edges), 0.7 gives 0.047 / 0.11. 0.7 leaves margin on both sides.
+// Smaller boards in the image are less accurate whatever the window: a 12x9
+// board at ~28 px spacing (3.5 px to the marker, h = 2) gives 0.10 / 0.09 /
+// 0.35 px RMS sharp / 0.8 px / 1.5 px blur, because no window both clears the
+// marker and covers a blurred edge. A minimum of 3 px helps there (0.08 px at
+// 1.5 px blur) but hurts elsewhere (8x6 at ~38 px, sharp: max 0.42 px instead
+// of 0.17), so the minimum stays 2. OpenCV's own corners are at 0.7 px RMS in
+// all these cases.
 constexpr double kWindowFactor = 0.7;
 constexpr int kMinHalfWindowPx = 2;
 constexpr int kMaxHalfWindowPx = 15;

@@ -61,10 +61,10 @@ double CoverageDistance(const BoardCoverage& a, const BoardCoverage& b);
 // Unlike the variance of the Laplacian it depends neither on the contrast nor
 // on the board's size in the image, and little on noise (docs/detection.md,
 // "Frame selection from video", has the measurements). A perfectly sharp edge
-// reads ~0.9 px (the discrete gradient of a step is at most C / 2 per px).
-// std::nullopt when the box is smaller than 8 px on a side or the contrast is
-// below 10 grey levels. CHECKs that corners has cols * rows entries and that
-// gray is CV_8UC1 when not empty.
+// reads ~0.8 px (the discrete gradient of a step is at most C / 2 per px), a
+// blurred one about sqrt(sigma^2 + 0.8^2). std::nullopt for an empty image,
+// a box smaller than 8 px on a side or a contrast below 10 grey levels. CHECKs
+// that corners has cols * rows entries and that gray is CV_8UC1 when not empty.
 std::optional<double> EstimateBoardBlur(
     const cv::Mat& gray,
     int cols,
@@ -122,13 +122,15 @@ class FrameSelector {
     kNoBoard,  // no detection, or one too small for ComputeBoardCoverage
   };
 
-  // Decides on the next frame. `gray`: the frame, 8-bit 1 channel (only read
-  // for the blur test, which runs last, on frames that passed the others);
+  // Decides on the next frame. `gray`: the frame, 8-bit 1 channel; its size
+  // is the image size of the coverage, its pixels are only read by the blur
+  // test, which runs last, on frames that passed the others;
   // `corners`: its detection, cols * rows entries by board position (empty =
   // no board). The tests run in the order no board, moving, similar, blurred.
   // Every frame with a detection becomes the reference for the next speed
   // test, whatever the decision. CHECKs that corners is empty or holds cols *
-  // rows entries, and that cols and rows stay the same from frame to frame.
+  // rows entries, that gray is not empty when there are corners, and that
+  // cols and rows stay the same from frame to frame.
   Decision Offer(const cv::Mat& gray,
                  int cols,
                  int rows,
