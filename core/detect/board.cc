@@ -97,9 +97,13 @@ bool ParseSize(std::string_view text, int* a, int* b) {
 }
 
 // A finite positive length in metres; strtod accepts "inf" and "nan", which
-// are refused by the finiteness test, and hex floats, which are harmless.
+// are refused by the finiteness test, and hex floats, which are harmless. It
+// also skips leading spaces, which are refused here so that the text form
+// stays canonical.
 bool ParseLength(std::string_view text, double* value) {
-  if (text.empty()) return false;
+  if (text.empty() || std::isspace(static_cast<unsigned char>(text[0]))) {
+    return false;
+  }
   const std::string copy(text);
   char* end = nullptr;
   const double v = std::strtod(copy.c_str(), &end);

@@ -99,7 +99,8 @@ TEST(BoardSpec, ErrorsQuoteTheBadPart) {
             "chessboard detectors need 3 per side)");
   EXPECT_EQ(ParseError("chessboard:9x6:-1"),
             "square size '-1' must be a positive number of metres");
-  for (const std::string bad : {"0", "inf", "nan", "0.02m", "", "1e400"}) {
+  for (const std::string bad :
+       {"0", "inf", "nan", "0.02m", "", "1e400", " 0.02"}) {
     EXPECT_EQ(ParseError("chessboard:9x6:" + bad),
               "square size '" + bad + "' must be a positive number of metres");
   }
