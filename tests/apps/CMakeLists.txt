@@ -10,3 +10,4 @@ add_dependencies(apps_apps_end_to_end calib_handeye calib_synth)
 add_test(NAME apps/installed
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/installed_test.sh ${PROJECT_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR})
+calib_add_test(NAME synth_board_images SRCS synth_board_images_test.cc LINK_LIBS calib::core ${OpenCV_LIBS})
