@@ -79,7 +79,8 @@ struct BoardImageOptions {
 // Renders a board seen by one camera. The rays of every subsample are
 // computed once in the constructor (one Unproject each; they do not depend on
 // the board pose), so each Render() is only a plane intersection per
-// subsample: ~25 ms for 640x480 at 4x4 supersampling on one core.
+// subsample. Measured for 640x480 at 4x4 supersampling on one (shared) core:
+// the constructor ~1.2 s, Render() ~25 ms without noise and 35-55 ms with it.
 //
 // Thread-safe for concurrent Render() calls with different rngs.
 class BoardRenderer {

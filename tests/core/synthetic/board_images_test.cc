@@ -217,15 +217,17 @@ AccuracyStats MeasureDetectionAccuracy(CameraModelType type,
 }
 
 // The error of the detector (SB + cornerSubPix) on noise-free images (4x4
-// supersampling, blur 0.5 px) against the projected truth. Measured over 10
-// random views (tilts up to 45 deg, corner spacing 13-40 px): RMS 0.04-0.06
-// px and max 0.15 px for both cameras. The renderer is not what limits it:
-// at 8x8 supersampling the max drops only to ~0.1 px (RMS 0.03-0.06 px), and
-// a distortion-free fronto-parallel board shows the same RMS, so the floor is
+// supersampling, blur 0.5 px) against the projected truth. Measured over the
+// 10 random views here (tilts up to 45 deg, corner spacing 13-40 px): RMS
+// 0.048 px, max 0.12 px (radtan5); RMS 0.057 px, max 0.21 px
+// (kannala_brandt4). The renderer is not what limits it: at 8x8
+// supersampling the max drops only to ~0.1 px (RMS 0.03-0.06 px), and a
+// distortion-free fronto-parallel board shows the same RMS, so the floor is
 // cornerSubPix's own bias on an 8-bit image with sharp edges (blur 1 px
-// lowers it to RMS ~0.035 px). The bounds leave ~1.5x room over the
-// measurement; RMS < 0.1 px is what the intrinsics tests rely on.
-constexpr double kMaxCornerErrorPx = 0.25;
+// lowers it to RMS ~0.035 px). A wrong pixel convention would show 0.5 px.
+// The bounds leave ~1.5x room on the measured values; RMS < 0.1 px is what
+// the intrinsics tests rely on.
+constexpr double kMaxCornerErrorPx = 0.3;
 constexpr double kRmsCornerErrorPx = 0.08;
 
 TEST(BoardRenderer, DetectedCornersMatchTheTruthRadtan5) {
