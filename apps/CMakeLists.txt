@@ -4,7 +4,10 @@ calib_add_library(NAME app SRCS app_util.cc LINK_LIBS calib::core gflags)
 add_executable(calib_handeye calib_handeye_main.cc)
 target_link_libraries(calib_handeye PRIVATE calib::app calib::registration)
 
+add_executable(calib_camera calib_camera_main.cc)
+target_link_libraries(calib_camera PRIVATE calib::app calib::intrinsics opencv_videoio)
+
 add_executable(calib_synth calib_synth_main.cc)
 target_link_libraries(calib_synth PRIVATE calib::app calib::core)
 
-install(TARGETS calib_handeye calib_synth RUNTIME DESTINATION bin)
+install(TARGETS calib_camera calib_handeye calib_synth RUNTIME DESTINATION bin)

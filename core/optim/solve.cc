@@ -53,4 +53,18 @@ double LossFreeCost(ceres::Problem* problem,
   return cost;
 }
 
+ReportSolverRun SolverRunFromSummary(const std::string& stage,
+                                     const ceres::Solver::Summary& summary) {
+  ReportSolverRun run;
+  run.stage = stage;
+  run.brief_report = summary.BriefReport();
+  run.iterations = static_cast<int>(summary.iterations.size());
+  run.initial_cost = summary.initial_cost;
+  run.final_cost = summary.final_cost;
+  run.termination = ceres::TerminationTypeToString(summary.termination_type);
+  run.usable = summary.IsSolutionUsable();
+  run.time_s = summary.total_time_in_seconds;
+  return run;
+}
+
 }  // namespace calib

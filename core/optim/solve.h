@@ -1,5 +1,7 @@
 #pragma once
 
+#include "core/report/report.h"
+
 #include <ceres/problem.h>
 #include <ceres/solver.h>
 
@@ -41,5 +43,9 @@ bool Solve(const SolveOptions& options,
 // residual-variance estimate needs.
 double LossFreeCost(ceres::Problem* problem,
                     const std::vector<ceres::ResidualBlockId>& blocks = {});
+
+// The report's digest of one Ceres run (core/report/report.h).
+ReportSolverRun SolverRunFromSummary(const std::string& stage,
+                                     const ceres::Solver::Summary& summary);
 
 }  // namespace calib

@@ -864,7 +864,9 @@ class HtmlWriter {
     for (const ReportImage& image : report_.images) {
       const std::string path =
           image_folder_.empty() ? image.path : image_folder_ + "/" + image.path;
-      const std::optional<std::string> bytes = ReadFile(path);
+      const std::optional<std::string> bytes =
+          image.bytes.empty() ? ReadFile(path)
+                              : std::optional<std::string>(image.bytes);
       out_ << "<figure class=\"image\">";
       if (bytes && !bytes->empty()) {
         out_ << "<img src=\"data:" << ImageMimeType(image.path) << ";base64,"

@@ -84,6 +84,10 @@ struct ReportSolverRun {
 struct ReportImage {
   std::string path;  // "residuals.png"
   std::string caption;
+  // The encoded picture when the caller holds it in memory (it writes the
+  // file itself, with the report, in one AtomicFileSet): the HTML writer
+  // embeds these bytes instead of reading `path`. Not written to JSON.
+  std::string bytes;
 };
 
 struct Report {

@@ -1,6 +1,7 @@
 #include "problems/registration/registration_report.h"
 
 #include "core/optim/covariance.h"
+#include "core/optim/solve.h"
 
 #include <cmath>
 #include <cstdio>
@@ -391,18 +392,10 @@ Report MakeReport(const PointPairs& pairs,
         "similarity is not computed; run without --invert to get it");
   }
 
-  ReportSolverRun run;
-  run.stage = "refinement (" + std::to_string(result.num_refinement_stages) +
-              " stages)";
-  run.brief_report = result.summary.BriefReport();
-  run.iterations = static_cast<int>(result.summary.iterations.size());
-  run.initial_cost = result.summary.initial_cost;
-  run.final_cost = result.summary.final_cost;
-  run.termination =
-      ceres::TerminationTypeToString(result.summary.termination_type);
-  run.usable = result.summary.IsSolutionUsable();
-  run.time_s = result.summary.total_time_in_seconds;
-  report.solver_runs.push_back(run);
+  report.solver_runs.push_back(SolverRunFromSummary(
+      "refinement (" + std::to_string(result.num_refinement_stages) +
+          " stages)",
+      result.summary));
   return report;
 }
 

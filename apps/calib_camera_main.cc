@@ -1,0 +1,806 @@
+// calib_camera: camera intrinsics from chessboard / ChArUco images, a video, or
+// a corners file (docs/calib_camera.md).
+#include "apps/app_util.h"
+#include "core/camera/camera_model.h"
+#include "core/detect/board.h"
+#include "core/detect/frame_selection.h"
+#include "core/io/atomic_file.h"
+#include "core/io/camera_yaml.h"
+#include "core/io/corners_io.h"
+#include "core/optim/loss.h"
+#include "core/report/report_writers.h"
+#include "problems/intrinsics/intrinsics.h"
+#include "problems/intrinsics/intrinsics_report.h"
+
+#include <gflags/gflags.h>
+#include <glob.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+DEFINE_string(images,
+              "",
+              "Images of the board: a folder (its *.png, *.jpg, *.jpeg, "
+              "*.bmp, *.tif, *.tiff, *.pgm, *.ppm files, sorted by name) or a "
+              "glob ('data/left*.jpg', quoted).");
+DEFINE_string(video,
+              "",
+              "A video file, or a camera device index (0, 1, ...): frames are "
+              "kept when the board is in a new place, size or tilt (ROS "
+              "camera_calibration's rule), and skipped when blurred or "
+              "moving fast.");
+DEFINE_string(corners,
+              "",
+              "Saved detections: mrcal's corners.vnl (# filename x y level), "
+              "as --save_corners writes.");
+DEFINE_string(board,
+              "",
+              "chessboard:COLSxROWS:SQUARE_M (inner corners, as OpenCV's "
+              "patternSize; the OpenCV samples are chessboard:9x6:0.025) or "
+              "charuco:SQUARES_XxSQUARES_Y:SQUARE_M:MARKER_M:DICT. Required.");
+DEFINE_string(model,
+              "radtan5",
+              "radtan5 (OpenCV / ROS plumb_bob), rational8 (ROS "
+              "rational_polynomial), kannala_brandt4 (OpenCV fisheye, ROS "
+              "equidistant) or pinhole.");
+DEFINE_string(fix,
+              "",
+              "Parameters held at their closed-form value, comma-separated, "
+              "e.g. k3 or k3,p1,p2.");
+DEFINE_string(loss,
+              "cauchy",
+              "Robust loss of each corner's residual: "
+              "none|huber|cauchy|soft_l1|tukey|arctan. none = plain least "
+              "squares over every corner (cv::calibrateCamera's fit).");
+DEFINE_double(loss_scale,
+              0.0,
+              "Where the loss stops being quadratic (px); 0 = 3 x the robust "
+              "residual sigma, at least 0.5 px.");
+DEFINE_double(outlier_sigma,
+              5.0,
+              "A corner is an outlier when its residual exceeds this many "
+              "residual sigmas (5: one false alarm in 270000 corners); 0 = "
+              "flag none.");
+DEFINE_int32(threads,
+             0,
+             "Threads for detection and the refinement; 0 = all cores.");
+DEFINE_string(save_corners,
+              "",
+              "Write the detections to this corners.vnl file (mrcal's "
+              "format), right after detection.");
+DEFINE_string(image_size,
+              "",
+              "WxH in px, needed with --corners when the images are not at "
+              "hand; otherwise read from the images.");
+DEFINE_string(verify,
+              "",
+              "An ost.yaml (or OpenCV camera.yaml) to check on the images "
+              "instead of calibrating (ROS cameracheck): per-view PnP error, "
+              "linearity and board pose.");
+DEFINE_string(out_dir,
+              "calibration",
+              "Folder for ost.yaml, camera.yaml, report.json, report.html and "
+              "the pictures (created if needed).");
+DEFINE_string(camera_name, "camera", "camera_name written to ost.yaml.");
+DEFINE_string(ground_truth,
+              "",
+              "Ground truth of synthetic images (calib_synth's "
+              "ground_truth.yaml): shown next to the estimates.");
+DEFINE_int32(max_view_pictures,
+             24,
+             "Draw residual pictures for at most this many views (largest "
+             "RMS first).");
+DEFINE_int32(max_views, 60, "--video: stop after keeping this many frames.");
+DEFINE_double(min_difference,
+              0.2,
+              "--video: a frame is kept when its board position/size/skew "
+              "differs from every kept one by more than this (ROS: 0.2).");
+DEFINE_int32(max_iterations, 100, "Ceres iterations per stage at most.");
+DEFINE_bool(verbose, false, "Print Ceres' iteration log.");
+
+namespace calib {
+namespace {
+
+constexpr char kUsage[] =
+    "calib_camera --images=DIR|GLOB | --video=FILE|DEVICE | --corners=FILE\n"
+    "             --board=chessboard:9x6:0.025 [--model=radtan5] "
+    "[--out_dir=calibration]\n"
+    "Camera intrinsics from views of a chessboard or ChArUco board: Zhang's "
+    "closed form, a robust\n"
+    "Ceres refinement and the covariance. Writes ost.yaml (ROS camera_info), "
+    "camera.yaml (OpenCV),\n"
+    "report.json, report.html and pictures into --out_dir.";
+
+struct Frame {
+  std::string name;  // file name or "frame_000123"
+  std::string path;  // where to read it again (empty for video frames)
+  cv::Mat image;     // kept only for video frames
+  Eigen::Vector2i size = Eigen::Vector2i::Zero();
+  BoardDetection detection;
+  std::vector<double> weights;  // per corner (corners file); empty = 1
+  bool readable = true;
+};
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) {
+    return std::tolower(c);
+  });
+  return s;
+}
+
+bool IsImageFile(const std::filesystem::path& path) {
+  static const char* kExtensions[] = {
+      ".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm"};
+  const std::string ext = Lower(path.extension().string());
+  return std::any_of(std::begin(kExtensions),
+                     std::end(kExtensions),
+                     [&](const char* e) { return ext == e; });
+}
+
+// The image files of --images; false with *error when there are none.
+bool ListImages(const std::string& spec,
+                std::vector<std::string>* paths,
+                std::string* error) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(spec, ec)) {
+    for (const auto& entry : fs::directory_iterator(spec, ec)) {
+      if (entry.is_regular_file(ec) && IsImageFile(entry.path())) {
+        paths->push_back(entry.path().string());
+      }
+    }
+    if (ec) {
+      *error = "--images: cannot list folder '" + spec + "': " + ec.message();
+      return false;
+    }
+    if (paths->empty()) {
+      *error = "--images: no image files in folder '" + spec +
+               "' (looked for .png .jpg .jpeg .bmp .tif .tiff .pgm .ppm)";
+      return false;
+    }
+  } else {
+    glob_t matches;
+    const int status = glob(spec.c_str(), 0, nullptr, &matches);
+    if (status == 0) {
+      for (size_t i = 0; i < matches.gl_pathc; ++i) {
+        if (fs::is_regular_file(matches.gl_pathv[i], ec)) {
+          paths->push_back(matches.gl_pathv[i]);
+        }
+      }
+    }
+    globfree(&matches);
+    if (paths->empty()) {
+      *error = spec.find_first_of("*?[") == std::string::npos
+                   ? "--images: '" + spec + "' is neither a folder nor a file"
+                   : "--images: no file matches '" + spec + "'";
+      return false;
+    }
+  }
+  std::sort(paths->begin(), paths->end());
+  return true;
+}
+
+int NumThreads() {
+  if (FLAGS_threads > 0) return FLAGS_threads;
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+// A one-line progress bar on stderr, only when it is a terminal.
+class Progress {
+ public:
+  Progress(const std::string& what, int total)
+      : what_(what), total_(total), enabled_(isatty(STDERR_FILENO)) {}
+  void Step() {
+    const int done = ++done_;
+    if (!enabled_) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    const int width = 30;
+    const int filled = total_ ? done * width / total_ : width;
+    std::cerr << "\r" << what_ << " [" << std::string(filled, '#')
+              << std::string(width - filled, ' ') << "] " << done << "/"
+              << total_ << std::flush;
+    if (done == total_) std::cerr << "\n";
+  }
+
+ private:
+  std::string what_;
+  int total_;
+  bool enabled_;
+  std::atomic<int> done_{0};
+  std::mutex mutex_;
+};
+
+// Reads and detects every image, over NumThreads() threads.
+std::vector<Frame> DetectImages(const std::vector<std::string>& paths,
+                                const BoardSpec& board) {
+  std::vector<Frame> frames(paths.size());
+  std::atomic<size_t> next{0};
+  Progress progress("detecting", static_cast<int>(paths.size()));
+  cv::setNumThreads(1);  // one image per thread; OpenCV's own threads off
+  auto work = [&]() {
+    for (size_t i = next++; i < paths.size(); i = next++) {
+      Frame& frame = frames[i];
+      frame.path = paths[i];
+      frame.name = std::filesystem::path(paths[i]).filename().string();
+      cv::Mat image;
+      try {
+        image = cv::imread(paths[i], cv::IMREAD_GRAYSCALE);
+      } catch (const cv::Exception&) {
+      }
+      if (image.empty()) {
+        frame.readable = false;
+      } else {
+        frame.size = Eigen::Vector2i(image.cols, image.rows);
+        frame.detection =
+            DetectBoard(image, board, ChessboardOptions(), frame.name);
+      }
+      progress.Step();
+    }
+  };
+  std::vector<std::thread> threads;
+  const int count = std::min<int>(NumThreads(), static_cast<int>(paths.size()));
+  for (int t = 0; t < count; ++t) threads.emplace_back(work);
+  for (std::thread& thread : threads) thread.join();
+  return frames;
+}
+
+// Frames of --video kept by the ROS-style selection; false with *error when
+// the video cannot be opened.
+bool DetectVideo(const std::string& source,
+                 const BoardSpec& board,
+                 std::vector<Frame>* frames,
+                 std::vector<std::string>* log,
+                 std::string* error) {
+  cv::VideoCapture capture;
+  const bool is_device =
+      !source.empty() && std::all_of(source.begin(), source.end(), ::isdigit);
+  try {
+    if (is_device) {
+      capture.open(std::stoi(source));
+    } else {
+      capture.open(source);
+    }
+  } catch (const cv::Exception& e) {
+  }
+  if (!capture.isOpened()) {
+    *error =
+        "--video: cannot open " +
+        (is_device ? "camera device " + source : "video file '" + source + "'");
+    return false;
+  }
+  FrameSelectionOptions options;
+  options.min_difference = FLAGS_min_difference;
+  FrameSelector selector(options);
+  const bool tty = isatty(STDERR_FILENO);
+  cv::Mat frame, gray;
+  int index = 0;
+  std::map<std::string, int> skipped;
+  while (static_cast<int>(frames->size()) < FLAGS_max_views &&
+         capture.read(frame) && !frame.empty()) {
+    if (frame.channels() == 1) {
+      gray = frame.clone();
+    } else {
+      cv::cvtColor(
+          frame,
+          gray,
+          frame.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+    }
+    char name[32];
+    std::snprintf(name, sizeof(name), "frame_%06d", index);
+    BoardDetection detection =
+        DetectBoard(gray, board, ChessboardOptions(), name);
+    const FrameSelector::Decision decision = selector.Offer(
+        gray,
+        board.cols,
+        board.rows,
+        detection.found ? detection.corners
+                        : std::vector<std::optional<Eigen::Vector2d>>());
+    if (decision == FrameSelector::Decision::kKeep) {
+      Frame kept;
+      kept.name = name;
+      kept.image = gray.clone();
+      kept.size = Eigen::Vector2i(gray.cols, gray.rows);
+      kept.detection = std::move(detection);
+      frames->push_back(std::move(kept));
+      log->push_back(std::string(name) + ": kept");
+    } else {
+      ++skipped[selector.last_reason().substr(
+          0, selector.last_reason().find(' '))];
+      log->push_back(std::string(name) +
+                     ": skipped: " + selector.last_reason());
+    }
+    if (tty) {
+      std::cerr << "\rvideo: frame " << index + 1 << ", kept " << frames->size()
+                << std::flush;
+    }
+    ++index;
+  }
+  if (tty) std::cerr << "\n";
+  if (index == 0) {
+    *error = "--video: no frame could be read from '" + source + "'";
+    return false;
+  }
+  return true;
+}
+
+bool ParseImageSize(const std::string& text, Eigen::Vector2i* size) {
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  std::istringstream in(text);
+  if (!(in >> w >> x >> h) || (x != 'x' && x != 'X') || (in >> extra))
+    return false;
+  if (w < 2 || h < 2 || w > 100000 || h > 100000) return false;
+  *size = Eigen::Vector2i(w, h);
+  return true;
+}
+
+bool ReadText(const std::string& path, std::string* text) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  *text = buffer.str();
+  return static_cast<bool>(in) || in.eof();
+}
+
+intrinsics::View ViewFromCorners(
+    const std::string& name,
+    const std::vector<std::optional<Eigen::Vector2d>>& corners,
+    const std::vector<double>& weights) {
+  intrinsics::View view;
+  view.name = name;
+  for (size_t i = 0; i < corners.size(); ++i) {
+    if (!corners[i]) continue;
+    view.ids.push_back(static_cast<int>(i));
+    view.pixels.push_back(*corners[i]);
+    view.weights.push_back(weights.empty() ? 1.0 : weights[i]);
+  }
+  return view;
+}
+
+// A camera file (ROS ost.yaml or OpenCV camera.yaml) as model parameters.
+bool ReadCamera(const std::string& flag,
+                const std::string& path,
+                CameraModelType* type,
+                std::vector<double>* params,
+                Eigen::Vector2i* size,
+                std::string* error) {
+  std::string text;
+  if (!ReadText(path, &text)) {
+    *error = flag + ": cannot read '" + path + "'";
+    return false;
+  }
+  CameraInfo info;
+  std::string ros_error, cv_error;
+  if (!CameraInfoFromRosYaml(text, path, &info, &ros_error) &&
+      !CameraInfoFromOpenCvYaml(text, path, &info, nullptr, &cv_error)) {
+    *error = flag + ": " + ros_error;
+    return false;
+  }
+  const auto model = CameraModelTypeFromRosName(info.distortion_model);
+  std::optional<std::vector<double>> p;
+  if (model)
+    p = ParamsFromOpenCV(
+        *model, info.camera_matrix, info.distortion_coefficients);
+  if (!p) {
+    *error = flag + ": " + path +
+             ": the camera matrix or distortion of model '" +
+             info.distortion_model + "' cannot be used";
+    return false;
+  }
+  *type = *model;
+  *params = *p;
+  *size = Eigen::Vector2i(info.image_width, info.image_height);
+  return true;
+}
+
+std::string Fixed(double value, int decimals) {
+  std::ostringstream out;
+  out.setf(std::ios::fixed);
+  out.precision(decimals);
+  out << value;
+  return out.str();
+}
+
+int Run(int argc, char** argv) {
+  const std::string command_line = CommandLineString(argc, argv);
+  ParseAppCommandLine(kUsage, &argc, &argv);
+  const int num_sources =
+      !FLAGS_images.empty() + !FLAGS_video.empty() + !FLAGS_corners.empty();
+  if (num_sources != 1) {
+    return Fail(kExitUsageError,
+                "give exactly one of --images, --video, --corners (got " +
+                    std::to_string(num_sources) + ")");
+  }
+  if (FLAGS_board.empty()) {
+    return Fail(kExitUsageError,
+                "--board is required, e.g. --board=chessboard:9x6:0.025");
+  }
+  BoardSpec board_spec;
+  std::string error;
+  if (!ParseBoardSpec(FLAGS_board, &board_spec, &error)) {
+    return Fail(kExitUsageError, "--board: " + error);
+  }
+  const auto model = CameraModelTypeFromName(FLAGS_model);
+  if (!model) {
+    return Fail(kExitUsageError,
+                "--model must be radtan5, rational8, kannala_brandt4 or "
+                "pinhole, got '" +
+                    FLAGS_model + "'");
+  }
+  const auto loss = LossTypeFromName(FLAGS_loss);
+  if (!loss) {
+    return Fail(kExitUsageError,
+                "--loss must be one of " + LossTypeNames() + ", got '" +
+                    FLAGS_loss + "'");
+  }
+  intrinsics::Options options;
+  options.model = *model;
+  options.loss = *loss;
+  options.loss_scale_px = FLAGS_loss_scale;
+  options.outlier_sigma = FLAGS_outlier_sigma;
+  options.solve.max_iterations = FLAGS_max_iterations;
+  options.solve.num_threads = NumThreads();
+  options.solve.verbose = FLAGS_verbose;
+  {
+    std::stringstream list(FLAGS_fix);
+    std::string name;
+    while (std::getline(list, name, ',')) {
+      if (!name.empty()) options.fixed.push_back(name);
+    }
+  }
+  if (!options.Check(&error)) {
+    const std::string flag =
+        error.find("parameter") != std::string::npos ? "--fix"
+        : error.find("loss") != std::string::npos    ? "--loss_scale"
+        : error.find("outlier") != std::string::npos ? "--outlier_sigma"
+                                                     : "--max_iterations";
+    return Fail(kExitUsageError, flag + ": " + error);
+  }
+  if (FLAGS_threads < 0) return Fail(kExitUsageError, "--threads must be >= 0");
+  if (FLAGS_max_view_pictures < 0) {
+    return Fail(kExitUsageError, "--max_view_pictures must be >= 0");
+  }
+  if (FLAGS_max_views < 2)
+    return Fail(kExitUsageError, "--max_views must be >= 2");
+  if (!(FLAGS_min_difference >= 0.0 && FLAGS_min_difference <= 4.0)) {
+    return Fail(kExitUsageError, "--min_difference must be between 0 and 4");
+  }
+  Eigen::Vector2i given_size = Eigen::Vector2i::Zero();
+  if (!FLAGS_image_size.empty() &&
+      !ParseImageSize(FLAGS_image_size, &given_size)) {
+    return Fail(kExitUsageError,
+                "--image_size must be WxH with W, H >= 2, e.g. 640x480; got '" +
+                    FLAGS_image_size + "'");
+  }
+  if (FLAGS_out_dir.empty())
+    return Fail(kExitUsageError, "--out_dir must not be empty");
+  if (!FLAGS_verify.empty() && !FLAGS_corners.empty() && given_size.x() == 0) {
+    // Verify reads the size from the camera file; fine.
+  }
+
+  intrinsics::Board board{
+      board_spec.cols, board_spec.rows, board_spec.square_m};
+
+  // Detections.
+  std::vector<Frame> frames;
+  std::vector<std::string> log;
+  Eigen::Vector2i image_size = given_size;
+  if (!FLAGS_images.empty() || !FLAGS_video.empty()) {
+    if (!FLAGS_images.empty()) {
+      std::vector<std::string> paths;
+      if (!ListImages(FLAGS_images, &paths, &error))
+        return Fail(kExitDataError, error);
+      frames = DetectImages(paths, board_spec);
+      for (const Frame& frame : frames) {
+        if (!frame.readable) {
+          return Fail(kExitDataError,
+                      frame.path + ": cannot be read as an image");
+        }
+      }
+    } else if (!DetectVideo(FLAGS_video, board_spec, &frames, &log, &error)) {
+      return Fail(kExitDataError, error);
+    }
+    for (const Frame& frame : frames) {
+      if (frame.size != frames.front().size) {
+        return Fail(kExitDataError,
+                    "image sizes differ: " + frames.front().name + " is " +
+                        std::to_string(frames.front().size.x()) + "x" +
+                        std::to_string(frames.front().size.y()) + ", " +
+                        frame.name + " is " + std::to_string(frame.size.x()) +
+                        "x" + std::to_string(frame.size.y()));
+      }
+    }
+    if (!frames.empty()) {
+      if (given_size.x() && given_size != frames.front().size) {
+        return Fail(kExitUsageError,
+                    "--image_size " + FLAGS_image_size +
+                        " disagrees with the images (" +
+                        std::to_string(frames.front().size.x()) + "x" +
+                        std::to_string(frames.front().size.y()) + ")");
+      }
+      image_size = frames.front().size;
+    }
+    for (const Frame& frame : frames)
+      std::cerr << frame.detection.description << "\n";
+  } else {
+    std::string text;
+    if (!ReadText(FLAGS_corners, &text)) {
+      return Fail(kExitDataError,
+                  "--corners: cannot read '" + FLAGS_corners + "'");
+    }
+    BoardDetections detections;
+    ParseError parse_error;
+    if (!ParseCorners(text,
+                      FLAGS_corners,
+                      board_spec.cols,
+                      board_spec.rows,
+                      &detections,
+                      &parse_error)) {
+      return Fail(kExitDataError, parse_error.ToString());
+    }
+    const std::filesystem::path folder =
+        std::filesystem::path(FLAGS_corners).parent_path();
+    for (const ImageCorners& image : detections.images) {
+      Frame frame;
+      frame.name = image.filename;
+      for (const std::filesystem::path& candidate :
+           {folder / image.filename, std::filesystem::path(image.filename)}) {
+        std::error_code ec;
+        if (std::filesystem::is_regular_file(candidate, ec)) {
+          frame.path = candidate.string();
+          break;
+        }
+      }
+      frame.detection.found = !image.corners.empty();
+      frame.detection.corners = image.corners;
+      frame.detection.reason =
+          frame.detection.found ? "" : "no detection in the corners file";
+      frames.push_back(frame);
+      if (frame.detection.found) {
+        frames.back().size = Eigen::Vector2i::Zero();
+      }
+    }
+    if (image_size.x() == 0) {
+      for (const Frame& frame : frames) {
+        if (frame.path.empty()) continue;
+        const cv::Mat image = cv::imread(frame.path, cv::IMREAD_GRAYSCALE);
+        if (!image.empty()) {
+          image_size = Eigen::Vector2i(image.cols, image.rows);
+          break;
+        }
+      }
+    }
+    if (image_size.x() == 0 && FLAGS_verify.empty()) {
+      return Fail(
+          kExitUsageError,
+          "--image_size is required: the corners file does not give the "
+          "image size and none of its images is at hand");
+    }
+    for (size_t i = 0; i < frames.size(); ++i) {
+      frames[i].weights = detections.images[i].weights;
+      frames[i].detection.detector = "corners file";
+    }
+  }
+  if (frames.empty())
+    return Fail(kExitDataError, "no images to calibrate from");
+
+  // --save_corners, written now so that a failed calibration keeps them.
+  if (!FLAGS_save_corners.empty()) {
+    BoardDetections detections;
+    for (const Frame& frame : frames) {
+      ImageCorners image;
+      image.filename = frame.name;
+      if (frame.detection.found) {
+        image.corners = frame.detection.corners;
+        for (const auto& corner : image.corners)
+          image.weights.push_back(corner ? 1.0 : 0.0);
+      }
+      detections.images.push_back(image);
+    }
+    std::string text;
+    if (!FormatCorners(
+            detections, board_spec.cols, board_spec.rows, &text, &error)) {
+      return Fail(kExitDataError, "--save_corners: " + error);
+    }
+    if (!WriteFileAtomically(FLAGS_save_corners, text, &error)) {
+      return Fail(kExitUsageError, "--save_corners: " + error);
+    }
+    std::cerr << "wrote " << FLAGS_save_corners << "\n";
+  }
+
+  // Views.
+  std::vector<intrinsics::View> views;
+  std::vector<int> frame_of_view;
+  int num_found = 0;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    if (!frames[i].detection.found) continue;
+    ++num_found;
+    views.push_back(ViewFromCorners(
+        frames[i].name, frames[i].detection.corners, frames[i].weights));
+    frame_of_view.push_back(static_cast<int>(i));
+  }
+  if (num_found == 0) {
+    std::string hint;
+    for (const Frame& frame : frames) {
+      if (frame.detection.reason.find("wrong board size") !=
+          std::string::npos) {
+        hint = " (" + frame.detection.reason + ")";
+        break;
+      }
+    }
+    return Fail(kExitDataError,
+                "no " + BoardSpecToString(board_spec) +
+                    " board found in any of the " +
+                    std::to_string(frames.size()) +
+                    (FLAGS_video.empty() ? " images" : " frames") + hint +
+                    "; check --board (inner corners, as OpenCV's patternSize)");
+  }
+  auto load_image = [&](const std::string& name) -> cv::Mat {
+    for (const Frame& frame : frames) {
+      if (frame.name != name) continue;
+      if (!frame.image.empty()) return frame.image;
+      if (frame.path.empty()) return cv::Mat();
+      try {
+        return cv::imread(frame.path, cv::IMREAD_COLOR);
+      } catch (const cv::Exception&) {
+        return cv::Mat();
+      }
+    }
+    return cv::Mat();
+  };
+  intrinsics::ReportOptions report_options;
+  report_options.command_line = command_line;
+  report_options.inputs = {
+      {"source",
+       !FLAGS_images.empty()  ? "--images=" + FLAGS_images
+       : !FLAGS_video.empty() ? "--video=" + FLAGS_video
+                              : "--corners=" + FLAGS_corners},
+      {"board", BoardSpecToString(board_spec)},
+      {"images", std::to_string(frames.size())},
+      {"boards found", std::to_string(num_found)}};
+  const std::string out = FLAGS_out_dir;
+  AtomicFileSet files;
+
+  // --verify: check given intrinsics, solve nothing.
+  if (!FLAGS_verify.empty()) {
+    CameraModelType type;
+    std::vector<double> params;
+    Eigen::Vector2i camera_size;
+    if (!ReadCamera(
+            "--verify", FLAGS_verify, &type, &params, &camera_size, &error)) {
+      return Fail(kExitDataError, error);
+    }
+    if (image_size.x() && camera_size != image_size) {
+      std::cerr << "warning: " << FLAGS_verify << " is for " << camera_size.x()
+                << "x" << camera_size.y() << " images, these are "
+                << image_size.x() << "x" << image_size.y() << "\n";
+    }
+    const intrinsics::VerifyResult verified =
+        intrinsics::Verify(type, params, board, views, options.solve);
+    if (!verified.ok)
+      return Fail(kExitDataError, "--verify: " + verified.message);
+    report_options.title = "calib_camera --verify";
+    report_options.inputs.push_back({"verify", FLAGS_verify});
+    Report report =
+        intrinsics::MakeVerifyReport(type, params, verified, report_options);
+    files.Add(out + "/report.json", ReportToJson(report).dump(2) + "\n");
+    files.Add(out + "/report.html", ReportToHtml(report, out));
+    if (!files.Commit(&error))
+      return Fail(kExitUsageError, "--out_dir: " + error);
+    std::cout << ReportToText(report, report_options.max_text_rows);
+    std::cout << "\nverified " << verified.views.size() << " views: RMS "
+              << Fixed(verified.all.rms_px, 3) << " px, linearity "
+              << Fixed(verified.all.linearity_px, 3) << " px\nwrote " << out
+              << "/report.json, " << out << "/report.html\n";
+    return kExitSuccess;
+  }
+
+  if (image_size.x() == 0) {
+    return Fail(kExitUsageError,
+                "--image_size is required with --corners here");
+  }
+  if (views.size() < 2) {
+    return Fail(kExitDataError,
+                "the board was found in only " + std::to_string(views.size()) +
+                    " image; at least 2 are needed (10-20 recommended)");
+  }
+  if (!FLAGS_ground_truth.empty()) {
+    CameraModelType type;
+    std::vector<double> params;
+    Eigen::Vector2i size;
+    if (!ReadCamera("--ground_truth",
+                    FLAGS_ground_truth,
+                    &type,
+                    &params,
+                    &size,
+                    &error)) {
+      return Fail(kExitDataError, error);
+    }
+    if (type == *model || (type == CameraModelType::kRadtan5 &&
+                           *model == CameraModelType::kPinhole)) {
+      params.resize(NumParams(*model));
+      report_options.truth = params;
+    } else {
+      std::cerr << "warning: --ground_truth is a " << CameraModelName(type)
+                << " camera, not compared with a " << CameraModelName(*model)
+                << " fit\n";
+    }
+  }
+  const intrinsics::Result result =
+      intrinsics::Calibrate(board, views, image_size, options);
+  if (!result.ok)
+    return Fail(kExitDataError, "calibration failed: " + result.message);
+
+  Report report = intrinsics::MakeReport(board, result, report_options);
+  const auto pictures = intrinsics::MakeReportPictures(
+      result,
+      [&](int v) { return load_image(result.views[v].name); },
+      FLAGS_max_view_pictures,
+      &report);
+  for (const auto& [name, bytes] : pictures) files.Add(out + "/" + name, bytes);
+
+  CameraInfo info;
+  info.camera_name = FLAGS_camera_name;
+  info.image_width = image_size.x();
+  info.image_height = image_size.y();
+  info.distortion_model = RosDistortionModelName(*model);
+  info.camera_matrix = K(result.refined.params.data());
+  info.distortion_coefficients =
+      OpenCVDistortion(*model, result.refined.params.data());
+  info.projection_matrix = ProjectionFromCameraMatrix(info.camera_matrix);
+  if (!CheckCameraInfo(info, &error)) {
+    return Fail(
+        error.find("camera name") != std::string::npos ? kExitUsageError
+                                                       : kExitDataError,
+        (error.find("camera name") != std::string::npos ? "--camera_name: "
+                                                        : "") +
+            error);
+  }
+  CalibrationQuality quality;
+  // OpenCV's definition: sqrt(mean |r|^2) over corners (2-D norm), what
+  // cv::calibrateCamera returns; our per-axis RMS times sqrt(2).
+  quality.avg_reprojection_error = result.all.rms_px * std::sqrt(2.0);
+  for (const auto& view : result.views) {
+    quality.per_view_reprojection_errors.push_back(view.rms_error_px *
+                                                   std::sqrt(2.0));
+  }
+  std::string opencv_yaml;
+  if (!CameraInfoToOpenCvYaml(info, quality, &opencv_yaml, &error)) {
+    return Fail(kExitDataError, error);
+  }
+  files.Add(out + "/ost.yaml", CameraInfoToRosYaml(info));
+  files.Add(out + "/camera.yaml", opencv_yaml);
+  files.Add(out + "/report.json", ReportToJson(report).dump(2) + "\n");
+  files.Add(out + "/report.html", ReportToHtml(report, out));
+  if (!files.Commit(&error))
+    return Fail(kExitUsageError, "--out_dir: " + error);
+
+  std::cout << ReportToText(report, report_options.max_text_rows);
+  std::cout << "\nRMS " << Fixed(result.all.rms_px, 3) << " px ("
+            << Fixed(result.inliers.rms_px, 3) << " px without the "
+            << result.num_outliers << " outliers), " << result.views.size()
+            << " views\n";
+  std::cout << "wrote " << out << "/ost.yaml (ROS camera_info), " << out
+            << "/camera.yaml (OpenCV), " << out << "/report.json, " << out
+            << "/report.html and " << pictures.size() << " pictures\n";
+  return kExitSuccess;
+}
+
+}  // namespace
+}  // namespace calib
+
+int main(int argc, char** argv) { return calib::Run(argc, argv); }
