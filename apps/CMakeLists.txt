@@ -8,6 +8,6 @@ add_executable(calib_camera calib_camera_main.cc)
 target_link_libraries(calib_camera PRIVATE calib::app calib::intrinsics opencv_videoio)
 
 add_executable(calib_synth calib_synth_main.cc)
-target_link_libraries(calib_synth PRIVATE calib::app calib::core)
+target_link_libraries(calib_synth PRIVATE calib::app calib::core opencv_videoio)
 
 install(TARGETS calib_camera calib_handeye calib_synth RUNTIME DESTINATION bin)

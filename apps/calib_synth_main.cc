@@ -22,11 +22,14 @@
 #include <glog/logging.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <optional>
 #include <random>
@@ -275,137 +278,6 @@ std::string FormatList(const double* values, size_t n) {
   return text + "]";
 }
 
-// Little-endian byte writer for the AVI container.
-class ByteWriter {
- public:
-  void U16(uint16_t v) {
-    bytes_.push_back(static_cast<char>(v & 0xff));
-    bytes_.push_back(static_cast<char>(v >> 8));
-  }
-  void U32(uint32_t v) {
-    for (int i = 0; i < 4; ++i)
-      bytes_.push_back(static_cast<char>(v >> (8 * i)));
-  }
-  void FourCc(const char* code) { bytes_.append(code, 4); }
-  void Bytes(const std::string& data) { bytes_ += data; }
-  size_t size() const { return bytes_.size(); }
-  // Writes v at `offset` (a size field reserved earlier).
-  void PatchU32(size_t offset, uint32_t v) {
-    for (int i = 0; i < 4; ++i) {
-      bytes_[offset + i] = static_cast<char>(v >> (8 * i));
-    }
-  }
-  // Starts a RIFF list or chunk whose size is patched by End(); returns the
-  // offset of its size field.
-  size_t Begin(const char* code) {
-    FourCc(code);
-    const size_t at = size();
-    U32(0);
-    return at;
-  }
-  void End(size_t size_field) {
-    PatchU32(size_field, static_cast<uint32_t>(size() - size_field - 4));
-  }
-  std::string Take() { return std::move(bytes_); }
-
- private:
-  std::string bytes_;
-};
-
-// An AVI 1.0 file (RIFF 'AVI ') with one MJPG video stream of the JPEG
-// `frames`, every frame a key frame, with the idx1 index. Written here rather
-// than by cv::VideoWriter so that the bytes go through AtomicFileSet like
-// every other output (and calib_synth needs no opencv_videoio). The layout is
-// Microsoft's AVI RIFF reference: hdrl (avih, strl (strh, strf =
-// BITMAPINFOHEADER)), movi ('00dc' chunks), idx1 (offsets from the 'movi'
-// four-cc). std::nullopt above the 1 GiB AVI 1.0 limit.
-std::optional<std::string> MjpegAvi(const std::vector<std::string>& frames,
-                                    int width,
-                                    int height,
-                                    int fps) {
-  size_t max_frame = 0, total = 0;
-  for (const std::string& frame : frames) {
-    max_frame = std::max(max_frame, frame.size());
-    total += frame.size() + 32;
-  }
-  if (total > (size_t{1} << 30)) return std::nullopt;
-  const uint32_t n = static_cast<uint32_t>(frames.size());
-  ByteWriter w;
-  const size_t riff = w.Begin("RIFF");
-  w.FourCc("AVI ");
-  const size_t hdrl = w.Begin("LIST");
-  w.FourCc("hdrl");
-  const size_t avih = w.Begin("avih");
-  w.U32(static_cast<uint32_t>(1000000 / fps));    // dwMicroSecPerFrame
-  w.U32(static_cast<uint32_t>(max_frame * fps));  // dwMaxBytesPerSec
-  w.U32(0);                                       // dwPaddingGranularity
-  w.U32(0x10);                                    // dwFlags: AVIF_HASINDEX
-  w.U32(n);                                       // dwTotalFrames
-  w.U32(0);                                       // dwInitialFrames
-  w.U32(1);                                       // dwStreams
-  w.U32(static_cast<uint32_t>(max_frame + 8));    // dwSuggestedBufferSize
-  w.U32(width);
-  w.U32(height);
-  for (int i = 0; i < 4; ++i) w.U32(0);  // dwReserved
-  w.End(avih);
-  const size_t strl = w.Begin("LIST");
-  w.FourCc("strl");
-  const size_t strh = w.Begin("strh");
-  w.FourCc("vids");
-  w.FourCc("MJPG");
-  w.U32(0);                           // dwFlags
-  w.U16(0);                           // wPriority
-  w.U16(0);                           // wLanguage
-  w.U32(0);                           // dwInitialFrames
-  w.U32(1);                           // dwScale
-  w.U32(static_cast<uint32_t>(fps));  // dwRate: frames per second
-  w.U32(0);                           // dwStart
-  w.U32(n);                           // dwLength
-  w.U32(static_cast<uint32_t>(max_frame + 8));
-  w.U32(0xffffffffu);  // dwQuality: default
-  w.U32(0);            // dwSampleSize: varies
-  w.U16(0);            // rcFrame
-  w.U16(0);
-  w.U16(static_cast<uint16_t>(width));
-  w.U16(static_cast<uint16_t>(height));
-  w.End(strh);
-  const size_t strf = w.Begin("strf");
-  w.U32(40);  // biSize
-  w.U32(width);
-  w.U32(height);
-  w.U16(1);   // biPlanes
-  w.U16(24);  // biBitCount
-  w.FourCc("MJPG");
-  w.U32(static_cast<uint32_t>(width) * height * 3);  // biSizeImage
-  for (int i = 0; i < 4; ++i) w.U32(0);              // resolution, colour table
-  w.End(strf);
-  w.End(strl);
-  w.End(hdrl);
-  const size_t movi = w.Begin("LIST");
-  const size_t movi_fourcc = w.size();
-  w.FourCc("movi");
-  std::vector<std::pair<uint32_t, uint32_t>> index;  // offset, size
-  for (const std::string& frame : frames) {
-    index.emplace_back(static_cast<uint32_t>(w.size() - movi_fourcc),
-                       static_cast<uint32_t>(frame.size()));
-    const size_t chunk = w.Begin("00dc");
-    w.Bytes(frame);
-    w.End(chunk);
-    if (frame.size() % 2 == 1) w.Bytes(std::string(1, '\0'));  // RIFF padding
-  }
-  w.End(movi);
-  const size_t idx1 = w.Begin("idx1");
-  for (const auto& [offset, size] : index) {
-    w.FourCc("00dc");
-    w.U32(0x10);  // AVIIF_KEYFRAME
-    w.U32(offset);
-    w.U32(size);
-  }
-  w.End(idx1);
-  w.End(riff);
-  return w.Take();
-}
-
 // The video of the views: each view held still for kStillFrames frames (fresh
 // noise in each, as a camera would record it), then a move to the next view
 // over a random number of in-between frames, with ease-in/ease-out
@@ -421,7 +293,8 @@ constexpr int kMaxSlowMoveFrames = 12;
 bool RenderVideo(const BoardRenderer& renderer,
                  const std::vector<Rigid3>& views,
                  std::mt19937_64* rng,
-                 std::vector<std::string>* jpeg_frames,
+                 cv::VideoWriter* writer,
+                 int* num_frames,
                  std::vector<std::pair<int, int>>* still_ranges,
                  std::vector<int>* move_frames) {
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
@@ -430,15 +303,12 @@ bool RenderVideo(const BoardRenderer& renderer,
   auto add_frame = [&](const Rigid3& pose) {
     cv::Mat gray = renderer.Render(pose, rng), bgr;
     cv::cvtColor(gray, bgr, cv::COLOR_GRAY2BGR);
-    std::vector<uchar> jpeg;
-    if (!cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, 95})) {
-      return false;
-    }
-    jpeg_frames->emplace_back(jpeg.begin(), jpeg.end());
+    writer->write(bgr);
+    ++*num_frames;
     return true;
   };
   for (size_t k = 0; k < views.size(); ++k) {
-    const int first = static_cast<int>(jpeg_frames->size());
+    const int first = *num_frames;
     for (int i = 0; i < kStillFrames; ++i) {
       if (!add_frame(views[k])) return false;
     }
@@ -591,24 +461,51 @@ int RunBoardImages() {
   std::vector<int> move_frames;
   int num_video_frames = 0;
   if (!FLAGS_video.empty()) {
-    std::vector<std::string> jpeg_frames;
-    if (!RenderVideo(renderer,
-                     *poses,
-                     &rng,
-                     &jpeg_frames,
-                     &still_ranges,
-                     &move_frames)) {
-      return Fail(kExitDataError, "could not encode a video frame");
+    // cv::VideoWriter (OpenCV's own MJPG/AVI writer) writes a temporary
+    // next to the target; its bytes then go through AtomicFileSet with the
+    // other outputs, so a failure leaves no half-written video.
+    const std::filesystem::path target(FLAGS_video);
+    std::filesystem::path folder = target.parent_path();
+    if (folder.empty()) folder = ".";
+    std::error_code ec;
+    std::filesystem::create_directories(folder, ec);
+    const std::filesystem::path temporary =
+        folder / ("." + target.stem().string() + ".tmp." +
+                  std::to_string(::getpid()) + ".avi");
+    std::string avi;
+    {
+      cv::VideoWriter writer;
+      try {
+        writer.open(temporary.string(),
+                    cv::CAP_OPENCV_MJPEG,
+                    cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                    FLAGS_video_fps,
+                    cv::Size(image_size.x(), image_size.y()));
+      } catch (const cv::Exception&) {
+      }
+      if (!writer.isOpened()) {
+        std::filesystem::remove(temporary, ec);
+        return Fail(kExitUsageError,
+                    "--video: cannot write '" + temporary.string() + "'");
+      }
+      RenderVideo(renderer,
+                  *poses,
+                  &rng,
+                  &writer,
+                  &num_video_frames,
+                  &still_ranges,
+                  &move_frames);
+      writer.release();
+      std::ifstream in(temporary, std::ios::binary);
+      std::ostringstream bytes;
+      bytes << in.rdbuf();
+      avi = bytes.str();
+      std::filesystem::remove(temporary, ec);
     }
-    num_video_frames = static_cast<int>(jpeg_frames.size());
-    const std::optional<std::string> avi =
-        MjpegAvi(jpeg_frames, image_size.x(), image_size.y(), FLAGS_video_fps);
-    if (!avi) {
-      return Fail(kExitUsageError,
-                  "--video: the video would exceed the 1 GiB AVI limit; use "
-                  "fewer --num_views or a smaller --image_size");
+    if (avi.empty()) {
+      return Fail(kExitUsageError, "--video: OpenCV wrote no video");
     }
-    files.Add(FLAGS_video, *avi);
+    files.Add(FLAGS_video, std::move(avi));
   }
 
   CameraInfo info;

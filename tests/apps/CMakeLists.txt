@@ -11,3 +11,14 @@ add_test(NAME apps/installed
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/installed_test.sh ${PROJECT_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR})
 calib_add_test(NAME synth_board_images SRCS synth_board_images_test.cc LINK_LIBS calib::core ${OpenCV_LIBS})
+target_compile_definitions(apps_synth_board_images PRIVATE
+  CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>")
+add_dependencies(apps_synth_board_images calib_synth)
+
+calib_add_test(NAME calib_camera SRCS calib_camera_test.cc
+               LINK_LIBS calib::core ${OpenCV_LIBS})
+target_compile_definitions(apps_calib_camera PRIVATE
+  CALIB_CAMERA_BIN="$<TARGET_FILE:calib_camera>"
+  CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
+  CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(apps_calib_camera calib_camera calib_synth)
