@@ -794,6 +794,24 @@ int Run(int argc, char** argv) {
             << Fixed(result.inliers.rms_px, 3) << " px without the "
             << result.num_outliers << " outliers), " << result.views.size()
             << " views\n";
+  if (report_options.truth) {
+    // The error of each refined parameter against the truth, in sigmas.
+    std::cout << "against the ground truth (refined - truth):";
+    const std::vector<std::string> names = ParamNames(*model);
+    for (size_t i = 0; i < names.size(); ++i) {
+      if (result.fixed[i]) continue;
+      const double error =
+          result.refined.params[i] - (*report_options.truth)[i];
+      std::cout << (i % 4 == 0 ? "\n  " : ", ") << names[i] << " "
+                << (error >= 0 ? "+" : "") << Fixed(error, i < 4 ? 3 : 6);
+      if (result.refined.covariance.size()) {
+        const double sigma = std::sqrt(result.refined.covariance(i, i));
+        if (sigma > 0)
+          std::cout << " (" << Fixed(error / sigma, 1) << " sigma)";
+      }
+    }
+    std::cout << "\n";
+  }
   std::cout << "wrote " << out << "/ost.yaml (ROS camera_info), " << out
             << "/camera.yaml (OpenCV), " << out << "/report.json, " << out
             << "/report.html and " << pictures.size() << " pictures\n";

@@ -226,7 +226,7 @@ TEST(Calibrate, LossNoneEqualsOpenCvCalibrateCamera) {
   float_board.square_m = static_cast<float>(board.square_m);
   const Result ours = Calibrate(float_board, rounded, kImageSize, options);
   ASSERT_TRUE(ours.ok);
-  cv::Mat camera_matrix, distortion;
+  cv::Mat camera_matrix, distortion, std_intrinsics, std_extrinsics, per_view;
   std::vector<cv::Mat> rvecs, tvecs;
   const double rms = cv::calibrateCamera(
       object_points,
@@ -236,9 +236,27 @@ TEST(Calibrate, LossNoneEqualsOpenCvCalibrateCamera) {
       distortion,
       rvecs,
       tvecs,
+      std_intrinsics,
+      std_extrinsics,
+      per_view,
       0,
       cv::TermCriteria(
           cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200, 1e-15));
+  // OpenCV 4.6 scales (J^T J)^-1 by sum r^2 / (m - n) with m the number of
+  // corners instead of residuals (2 per corner): its sigmas are too large by
+  // sqrt((2 N - n) / (N - n)), here sqrt((1620 - 99) / (810 - 99)) = 1.46.
+  {
+    const int corners = 15 * 54;
+    const int params = 9 + 6 * 15;
+    const double expected =
+        std::sqrt(double(2 * corners - params) / (corners - params));
+    for (int i : {0, 2, 4}) {
+      EXPECT_NEAR(std_intrinsics.at<double>(i) / Sigma(ours, i),
+                  expected,
+                  0.01 * expected)
+          << ParamNames(CameraModelType::kRadtan5)[i];
+    }
+  }
   EXPECT_NEAR(ours.refined.rms_error_px * std::sqrt(2.0), rms, 1e-6 * rms);
   const std::vector<double> opencv = {camera_matrix.at<double>(0, 0),
                                       camera_matrix.at<double>(1, 1),
