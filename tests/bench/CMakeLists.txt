@@ -3,3 +3,7 @@
 add_executable(calib_bench_registration registration_bench.cc)
 target_link_libraries(calib_bench_registration PRIVATE
   benchmark::benchmark calib::core calib::registration)
+
+add_executable(calib_bench_intrinsics intrinsics_bench.cc)
+target_link_libraries(calib_bench_intrinsics PRIVATE
+  benchmark::benchmark calib::intrinsics calib::core opencv_core opencv_imgcodecs opencv_calib3d)
