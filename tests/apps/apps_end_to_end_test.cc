@@ -4,12 +4,12 @@
 #include "core/geometry/rigid3.h"
 #include "core/io/text_parsing.h"
 #include "core/io/transform_yaml.h"
+#include "tests/testing/run_app.h"
 #include "tests/testing/temp_dir.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-#include <sys/wait.h>
 
 #include <cmath>
 #include <cstdio>
@@ -27,11 +27,7 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-struct RunResult {
-  int status = -1;
-  std::string out;
-  std::string err;
-};
+using calib::testing::RunResult;
 
 std::string ReadAll(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -56,20 +52,10 @@ class EndToEnd : public ::testing::Test {
   void TearDown() override { fs::remove_all(folder_); }
 
   // Runs `binary args` in the source tree (so data/ paths work), capturing both
-  // streams.
+  // streams; args is shell text (quoted by the caller).
   RunResult Run(const std::string& binary, const std::string& args) {
-    const fs::path out = folder_ / "stdout.txt", err = folder_ / "stderr.txt";
-    const std::string command = "cd '" + std::string(CALIB_SOURCE_DIR) +
-                                "' && '" + binary + "' " + args + " >'" +
-                                out.string() + "' 2>'" + err.string() + "'";
-    const int raw = std::system(command.c_str());
-    RunResult result;
-    result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    result.out = ReadAll(out);
-    result.err = ReadAll(err);
-    fs::remove(out);
-    fs::remove(err);
-    return result;
+    return calib::testing::RunApp(
+        calib::testing::ShellQuote(binary) + " " + args, CALIB_SOURCE_DIR);
   }
   RunResult Handeye(const std::string& args) {
     return Run(CALIB_HANDEYE_BIN, args);

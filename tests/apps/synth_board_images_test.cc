@@ -1,10 +1,7 @@
 // End-to-end tests of calib_synth --kind=board_images: the binary is run as a
 // user would run it, and exit status, messages and the written files (views,
 // ground_truth.yaml, corners_truth.vnl, the video) are checked.
-//
-// The binary is found next to this test in the build tree
-// (<build>/tests/apps/../../apps/calib_synth), or at $CALIB_SYNTH_BIN when
-// set; build the calib_synth target before running this test.
+// The binary is CALIB_SYNTH_BIN, set by tests/apps/CMakeLists.txt.
 #include "core/camera/camera_model.h"
 #include "core/detect/chessboard.h"
 #include "core/geometry/rigid3.h"
@@ -12,6 +9,7 @@
 #include "core/io/corners_io.h"
 #include "core/io/text_parsing.h"
 #include "core/synthetic/board_images.h"
+#include "tests/testing/run_app.h"
 #include "tests/testing/temp_dir.h"
 
 #include <gmock/gmock.h>
@@ -20,7 +18,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
-#include <sys/wait.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cstdlib>
@@ -43,34 +40,14 @@ std::string ReadAll(const fs::path& path) {
   return buffer.str();
 }
 
-std::string SynthBinary() {
-  if (const char* env = std::getenv("CALIB_SYNTH_BIN")) return env;
-  return (fs::read_symlink("/proc/self/exe").parent_path() / ".." / ".." /
-          "apps" / "calib_synth")
-      .lexically_normal()
-      .string();
-}
-
-struct RunResult {
-  int status = -1;
-  std::string out;
-  std::string err;
-};
+using calib::testing::RunResult;
 
 class SynthBoardImages : public calib::testing::TempDirTest {
  protected:
+  // args is shell text (quoted by the caller).
   RunResult Synth(const std::string& args) {
-    const fs::path out = folder_ / "stdout.txt", err = folder_ / "stderr.txt";
-    const std::string command = "'" + SynthBinary() + "' " + args + " >'" +
-                                out.string() + "' 2>'" + err.string() + "'";
-    const int raw = std::system(command.c_str());
-    RunResult result;
-    result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    result.out = ReadAll(out);
-    result.err = ReadAll(err);
-    fs::remove(out);
-    fs::remove(err);
-    return result;
+    return calib::testing::RunApp(calib::testing::ShellQuote(CALIB_SYNTH_BIN) +
+                                  " " + args);
   }
   std::string OutDir(const std::string& name = "out") const {
     return "--out_dir='" + (folder_ / name).string() + "'";
