@@ -7,6 +7,7 @@
 #include "core/io/atomic_file.h"
 #include "core/io/camera_yaml.h"
 #include "core/io/corners_io.h"
+#include "core/io/text_parsing.h"
 #include "core/optim/loss.h"
 #include "core/report/report_writers.h"
 #include "problems/intrinsics/intrinsics.h"
@@ -24,7 +25,6 @@
 #include <atomic>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -317,8 +317,7 @@ bool DetectVideo(const std::string& source,
       frames->push_back(std::move(kept));
       log->push_back(std::string(name) + ": kept");
     } else {
-      ++skipped[selector.last_reason().substr(
-          0, selector.last_reason().find(' '))];
+      ++skipped[DecisionName(decision)];
       log->push_back(std::string(name) +
                      ": skipped: " + selector.last_reason());
     }
@@ -329,6 +328,14 @@ bool DetectVideo(const std::string& source,
     ++index;
   }
   if (tty) std::cerr << "\n";
+  std::string counts;
+  for (const auto& [decision, count] : skipped) {
+    counts +=
+        (counts.empty() ? "" : ", ") + decision + " " + std::to_string(count);
+  }
+  log->push_back("video: " + std::to_string(index) + " frames read, " +
+                 std::to_string(frames->size()) + " kept" +
+                 (counts.empty() ? "" : "; skipped: " + counts));
   if (index == 0) {
     *error = "--video: no frame could be read from '" + source + "'";
     return false;
@@ -345,15 +352,6 @@ bool ParseImageSize(const std::string& text, Eigen::Vector2i* size) {
   if (w < 2 || h < 2 || w > 100000 || h > 100000) return false;
   *size = Eigen::Vector2i(w, h);
   return true;
-}
-
-bool ReadText(const std::string& path, std::string* text) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  *text = buffer.str();
-  return static_cast<bool>(in) || in.eof();
 }
 
 intrinsics::View ViewFromCorners(
@@ -379,8 +377,8 @@ bool ReadCamera(const std::string& flag,
                 Eigen::Vector2i* size,
                 std::string* error) {
   std::string text;
-  if (!ReadText(path, &text)) {
-    *error = flag + ": cannot read '" + path + "'";
+  if (!ReadTextFile(path, &text, error)) {
+    *error = flag + ": " + *error;
     return false;
   }
   CameraInfo info;
@@ -534,13 +532,17 @@ int Run(int argc, char** argv) {
       }
       image_size = frames.front().size;
     }
-    for (const Frame& frame : frames)
-      std::cerr << frame.detection.description << "\n";
+    if (FLAGS_video.empty()) {
+      for (const Frame& frame : frames) {
+        std::cerr << frame.detection.description << "\n";
+      }
+    } else {
+      for (const std::string& line : log) std::cerr << line << "\n";
+    }
   } else {
     std::string text;
-    if (!ReadText(FLAGS_corners, &text)) {
-      return Fail(kExitDataError,
-                  "--corners: cannot read '" + FLAGS_corners + "'");
+    if (!ReadTextFile(FLAGS_corners, &text, &error)) {
+      return Fail(kExitDataError, "--corners: " + error);
     }
     BoardDetections detections;
     ParseError parse_error;

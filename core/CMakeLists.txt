@@ -24,7 +24,7 @@ calib_add_library(NAME core_io
 
 calib_add_library(NAME core_detect
   SRCS detect/board.cc detect/charuco.cc detect/chessboard.cc detect/frame_selection.cc
-  LINK_LIBS Eigen3::Eigen glog::glog opencv_core opencv_imgproc opencv_calib3d opencv_aruco)
+  LINK_LIBS calib::core_io Eigen3::Eigen glog::glog opencv_core opencv_imgproc opencv_calib3d opencv_aruco)
 
 calib_add_library(NAME core_report
   SRCS report/html_writer.cc report/json_writer.cc report/text_writer.cc

@@ -1,6 +1,7 @@
 #include "core/detect/board.h"
 
 #include "core/detect/charuco.h"
+#include "core/io/text_parsing.h"
 
 #include <glog/logging.h>
 
@@ -50,7 +51,7 @@ std::string KnownDictionaries() {
 }
 
 std::string Quote(std::string_view text) {
-  return "'" + std::string(text) + "'";
+  return "'" + PrintableText(text, 80) + "'";
 }
 
 std::string_view Trim(std::string_view text) {

@@ -125,25 +125,27 @@ std::string DescribeAllowedColumns(const std::vector<int>& allowed_columns) {
 
 }  // namespace
 
+std::string PrintableText(std::string_view text, size_t max_chars) {
+  std::string shown;
+  for (size_t i = 0; i < text.size() && shown.size() < max_chars; ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      shown += static_cast<char>(c);
+    } else if (c == '\t') {
+      shown += "\\t";
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof(hex), "\\x%02X", c);
+      shown += hex;
+    }
+  }
+  if (shown.size() >= max_chars) shown += "...";
+  return shown;
+}
+
 std::string ParseError::ToString() const {
   if (line > 0) {
-    // The line as it is in the file, but safe for a terminal: non-printable
-    // bytes as \xNN, and at most kMaxShownChars characters of it.
-    constexpr size_t kMaxShownChars = 120;
-    std::string shown;
-    for (size_t i = 0; i < text.size() && shown.size() < kMaxShownChars; ++i) {
-      const unsigned char c = static_cast<unsigned char>(text[i]);
-      if (c >= 0x20 && c < 0x7f) {
-        shown += static_cast<char>(c);
-      } else if (c == '\t') {
-        shown += "\\t";
-      } else {
-        char hex[8];
-        std::snprintf(hex, sizeof(hex), "\\x%02X", c);
-        shown += hex;
-      }
-    }
-    if (shown.size() >= kMaxShownChars) shown += "...";
+    const std::string shown = PrintableText(text, 120);
     return path + ":" + std::to_string(line) + ": " + message + ": '" + shown +
            "'";
   }

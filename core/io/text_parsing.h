@@ -7,6 +7,11 @@
 
 namespace calib {
 
+// `text` made safe for a one-line terminal message: printable ASCII as is,
+// tab as \t, every other byte (newline, NUL, UTF-8) as \xNN; at most
+// max_chars characters, then "...".
+std::string PrintableText(std::string_view text, size_t max_chars = 120);
+
 // A parse failure that names where it happened. ToString() gives the
 // user-facing message
 //   "<path>:<line>: <message>: '<text>'"      (line > 0)

@@ -317,6 +317,28 @@ std::vector<double> ParamsFromSeed(CameraModelType type,
   return params;
 }
 
+// camera_from_board of one view with known intrinsics, in closed form: the
+// pixels unprojected to normalized points (x / z, y / z), their homography
+// from the board, and Zhang's pose from it with K = I.
+std::optional<Rigid3> PoseFromView(CameraModelType type,
+                                   const std::vector<double>& params,
+                                   const std::vector<Eigen::Vector2d>& points,
+                                   const std::vector<Eigen::Vector2d>& pixels,
+                                   std::string* why) {
+  std::vector<Eigen::Vector2d> normalized;
+  for (size_t c = 0; c < pixels.size(); ++c) {
+    Eigen::Vector3d ray;
+    if (!Unproject(type, params.data(), pixels[c], &ray) || !(ray.z() > 0.0)) {
+      *why = "a corner cannot be unprojected with the intrinsics";
+      return std::nullopt;
+    }
+    normalized.push_back(ray.head<2>() / ray.z());
+  }
+  const auto h = EstimateHomography(points, normalized, why);
+  if (!h) return std::nullopt;
+  return PoseFromHomography(Eigen::Matrix3d::Identity(), *h, why);
+}
+
 }  // namespace
 
 bool Options::Check(std::string* error) const {
@@ -404,11 +426,22 @@ Result Calibrate(const Board& board,
     return result;
   }
 
-  // 1. Seed.
+  // 1. Seed. Zhang's alternation redoes every view's homography each round
+  // (up to 50 rounds), so with many views it runs on kMaxSeedViews of them,
+  // evenly spaced; every view's pose then comes from the seed's camera
+  // (PoseFromView). K from 24 views is as good a start as from 1000.
+  std::vector<int> seed_views;
+  const int num_usable = static_cast<int>(usable.size());
+  for (int k = 0; k < std::min(num_usable, kMaxSeedViews); ++k) {
+    seed_views.push_back(
+        num_usable <= kMaxSeedViews
+            ? k
+            : static_cast<int>(int64_t{k} * num_usable / kMaxSeedViews));
+  }
   std::vector<std::vector<Eigen::Vector2d>> seed_points, seed_pixels;
-  for (const UsableView& u : usable) {
-    seed_points.push_back(u.p_on_board);
-    seed_pixels.push_back(views[u.input_index].pixels);
+  for (int v : seed_views) {
+    seed_points.push_back(usable[v].p_on_board);
+    seed_pixels.push_back(views[usable[v].input_index].pixels);
   }
   std::string why;
   const std::optional<IntrinsicsSeed> seed =
@@ -420,9 +453,37 @@ Result Calibrate(const Board& board,
     return result;
   }
   std::vector<double> params = ParamsFromSeed(type, *seed);
-  std::vector<std::array<double, kPoseBlockSize>> poses;
-  for (const Rigid3& pose : seed->camera_from_board) {
-    poses.push_back(PoseBlockFromRigid3(pose));
+  std::vector<std::array<double, kPoseBlockSize>> poses(usable.size());
+  std::vector<Rigid3> seed_poses(usable.size());
+  for (size_t k = 0; k < seed_views.size(); ++k) {
+    seed_poses[seed_views[k]] = seed->camera_from_board[k];
+  }
+  if (seed_views.size() < usable.size()) {
+    for (size_t v = 0; v < usable.size(); ++v) {
+      std::optional<Rigid3> pose =
+          PoseFromView(type,
+                       params,
+                       usable[v].p_on_board,
+                       views[usable[v].input_index].pixels,
+                       &why);
+      if (!pose) {
+        // The seed's distortion may not invert at the edge of the image
+        // (Zhang's k1, k2 are a fit to the corners only): the pinhole pose of
+        // the pixels' homography, as Zhang's first pass has it.
+        const auto h = EstimateHomography(
+            usable[v].p_on_board, views[usable[v].input_index].pixels, &why);
+        if (h) pose = PoseFromHomography(seed->camera_matrix, *h, &why);
+      }
+      if (!pose) {
+        result.message = "closed-form pose of view '" +
+                         views[usable[v].input_index].name + "' failed: " + why;
+        return result;
+      }
+      seed_poses[v] = *pose;
+    }
+  }
+  for (size_t v = 0; v < usable.size(); ++v) {
+    poses[v] = PoseBlockFromRigid3(seed_poses[v]);
   }
 
   // Residuals of all corners at the current values.
@@ -475,7 +536,7 @@ Result Calibrate(const Board& board,
     return count ? std::sqrt(sum / (2.0 * count)) : kNaN;
   };
   result.closed_form.params = params;
-  result.closed_form.camera_from_board = seed->camera_from_board;
+  result.closed_form.camera_from_board = seed_poses;
   result.closed_form.rms_error_px = rms_of(residuals_at(params, poses));
   result.closed_form.covariance_message =
       "not computed: Zhang's closed form is a linear fit of homographies, "
@@ -775,21 +836,9 @@ VerifyResult Verify(CameraModelType type,
       why = std::to_string(view.pixels.size()) + " corners, at least 4 needed";
     }
     std::vector<Eigen::Vector2d> points = PointsOf(board, view);
-    std::vector<Eigen::Vector2d> normalized;
-    for (size_t c = 0; why.empty() && c < view.pixels.size(); ++c) {
-      Eigen::Vector3d ray;
-      if (!Unproject(type, params.data(), view.pixels[c], &ray) ||
-          !(ray.z() > 0.0)) {
-        why = "corner " + std::to_string(view.ids[c]) +
-              " cannot be unprojected with the given intrinsics";
-        break;
-      }
-      normalized.push_back(ray.head<2>() / ray.z());
-    }
     std::optional<Rigid3> pose;
     if (why.empty()) {
-      const auto h = EstimateHomography(points, normalized, &why);
-      if (h) pose = PoseFromHomography(Eigen::Matrix3d::Identity(), *h, &why);
+      pose = PoseFromView(type, params, points, view.pixels, &why);
       if (!pose) why = "no pose: " + why;
     }
     if (!why.empty()) {

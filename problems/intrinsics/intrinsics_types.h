@@ -67,6 +67,9 @@ struct Options {
 };
 
 constexpr double kAutoLossScaleSigmas = 3.0;
+// The closed-form seed uses at most this many views (evenly spaced); the
+// refinement uses all.
+constexpr int kMaxSeedViews = 24;
 // The outlier threshold never goes below this (px), so that noise-free
 // (synthetic) data, whose sigma is rounding error, flags nothing.
 constexpr double kMinOutlierThresholdPx = 0.01;

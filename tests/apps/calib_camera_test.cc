@@ -578,9 +578,6 @@ TEST(CalibCameraVideo, KeepsSomeFramesAndRecoversTheTruth) {
   ExpectWithinSigmas(
       fit, ReadTruth(dir / "views" / "ground_truth.yaml"), kRadtanChecked);
   // The user sees which frames were kept and why the others were skipped.
-  // BUG (calib_camera_main.cc, DetectVideo): the per-frame log ("frame_000003:
-  // kept", "...: skipped: similar to kept frame 0 ...") and the skip counts
-  // are collected but never printed, so these fail.
   EXPECT_THAT(r.err, HasSubstr("kept"));
   EXPECT_THAT(r.err, HasSubstr("skipped"));
   EXPECT_TRUE(r.err.find("similar") != std::string::npos ||

@@ -159,8 +159,17 @@ void RunCalibrate(benchmark::State& state, LossType loss) {
     state.SkipWithError(result.message.c_str());
     return;
   }
+  // The seed as Calibrate runs it: Zhang on at most kMaxSeedViews views,
+  // evenly spaced (the per-view closed-form poses of the others are in
+  // "other").
   std::vector<std::vector<Eigen::Vector2d>> points, pixels;
-  for (const intrinsics::View& view : data.views) {
+  const int n = static_cast<int>(data.views.size());
+  for (int k = 0; k < std::min(n, intrinsics::kMaxSeedViews); ++k) {
+    const int v =
+        n <= intrinsics::kMaxSeedViews
+            ? k
+            : static_cast<int>(int64_t{k} * n / intrinsics::kMaxSeedViews);
+    const intrinsics::View& view = data.views[v];
     std::vector<Eigen::Vector2d> p;
     for (int id : view.ids) p.push_back(data.board.Point(id));
     points.push_back(std::move(p));
@@ -170,11 +179,13 @@ void RunCalibrate(benchmark::State& state, LossType loss) {
   const std::optional<IntrinsicsSeed> seed =
       SeedIntrinsics(points, pixels, kImageSize, nullptr);
   const double seed_s = Seconds(start);
-  // One homography per view, as each round of the seed's alternation (and
-  // Calibrate's check of the views) computes them.
+  // One homography per view, as Calibrate's check of the views computes them
+  // (and each round of the seed's alternation, on its views).
   start = std::chrono::steady_clock::now();
-  for (size_t v = 0; v < points.size(); ++v) {
-    benchmark::DoNotOptimize(EstimateHomography(points[v], pixels[v], nullptr));
+  for (const intrinsics::View& view : data.views) {
+    std::vector<Eigen::Vector2d> p;
+    for (int id : view.ids) p.push_back(data.board.Point(id));
+    benchmark::DoNotOptimize(EstimateHomography(p, view.pixels, nullptr));
   }
   const double homographies_s = Seconds(start);
   start = std::chrono::steady_clock::now();

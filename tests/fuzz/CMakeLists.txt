@@ -8,14 +8,14 @@ endif()
 # they get the coverage instrumentation (without libFuzzer's main) and ASan as well. Whatever
 # links them then needs the ASan runtime, which INTERFACE link options bring along (so tests
 # in the same build still link).
-foreach(library calib_core_io calib_core_geometry)
+foreach(library calib_core_io calib_core_geometry calib_core_detect)
   target_compile_options(${library} PRIVATE -fsanitize=fuzzer-no-link,address)
   target_link_options(${library} INTERFACE -fsanitize=fuzzer-no-link,address)
 endforeach()
 
-foreach(harness point_pairs transform_yaml camera_yaml corners)
+foreach(harness point_pairs transform_yaml camera_yaml corners board_spec)
   add_executable(fuzz_${harness} ${harness}_fuzzer.cc)
   target_compile_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer,address)
   target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer,address)
-  target_link_libraries(fuzz_${harness} PRIVATE calib::core_io)
+  target_link_libraries(fuzz_${harness} PRIVATE calib::core_io calib::core_detect)
 endforeach()
