@@ -490,6 +490,29 @@ int Run(int argc, char** argv) {
     // Verify reads the size from the camera file; fine.
   }
 
+  // A path that does not exist is a usage error (exit 2, as calib_handeye's
+  // --input); a file that exists but cannot be used is a data error (1).
+  {
+    const bool video_is_device =
+        !FLAGS_video.empty() &&
+        std::all_of(FLAGS_video.begin(), FLAGS_video.end(), ::isdigit);
+    const std::pair<const char*, std::string> paths[] = {
+        {"--images",
+         FLAGS_images.find_first_of("*?[") == std::string::npos ? FLAGS_images
+                                                                : ""},
+        {"--video", video_is_device ? "" : FLAGS_video},
+        {"--corners", FLAGS_corners},
+        {"--verify", FLAGS_verify},
+        {"--ground_truth", FLAGS_ground_truth}};
+    for (const auto& [flag, path] : paths) {
+      std::error_code ec;
+      if (!path.empty() && !std::filesystem::exists(path, ec)) {
+        return Fail(kExitUsageError,
+                    std::string(flag) + ": '" + path + "' does not exist");
+      }
+    }
+  }
+
   intrinsics::Board board{
       board_spec.cols, board_spec.rows, board_spec.square_m};
 

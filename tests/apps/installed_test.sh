@@ -10,7 +10,7 @@ trap 'rm -rf "$prefix"' EXIT
 fail() { echo "installed_test: $*" >&2; exit 1; }
 
 cmake --install "$build_dir" --prefix "$prefix" >/dev/null
-for app in calib_handeye calib_synth; do
+for app in calib_camera calib_handeye calib_synth; do
   [[ -x "$prefix/bin/$app" ]] || fail "$app was not installed to $prefix/bin"
 done
 cd "$source_dir"
@@ -43,4 +43,13 @@ grep -q "bad.txt:2:" "$prefix/e.txt" || fail "message does not name the line: $(
 for f in handeye.yaml report.json report.html; do
   [[ -s "$prefix/out/$f" ]] || fail "$f not written"
 done
+
+# Camera intrinsics from rendered images, by the installed apps.
+"$prefix/bin/calib_synth" --kind=board_images --num_views=6 --seed=5 --out_dir="$prefix/views" >/dev/null
+"$prefix/bin/calib_camera" --images="$prefix/views" --board=chessboard:9x6:0.025 \
+  --out_dir="$prefix/camera" >"$prefix/camera.txt" 2>/dev/null || fail "calib_camera failed"
+for f in ost.yaml camera.yaml report.json report.html uncertainty.png; do
+  [[ -s "$prefix/camera/$f" ]] || fail "calib_camera: $f not written"
+done
+grep -q "^distortion_model: plumb_bob$" "$prefix/camera/ost.yaml" || fail "ost.yaml: no plumb_bob model"
 echo "installed apps: ok"
