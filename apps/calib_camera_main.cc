@@ -290,14 +290,12 @@ bool DetectVideo(const std::string& source,
   std::map<std::string, int> skipped;
   while (static_cast<int>(frames->size()) < FLAGS_max_views &&
          capture.read(frame) && !frame.empty()) {
-    if (frame.channels() == 1) {
-      gray = frame.clone();
-    } else {
-      cv::cvtColor(
-          frame,
-          gray,
-          frame.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+    std::string why;
+    if (!ToGray(frame, &gray, &why)) {
+      *error = "--video: frame " + std::to_string(index) + ": " + why;
+      return false;
     }
+    gray = gray.clone();  // the capture reuses its buffer
     char name[32];
     std::snprintf(name, sizeof(name), "frame_%06d", index);
     BoardDetection detection =

@@ -37,34 +37,6 @@ constexpr double kWindowFactor = 0.7;
 constexpr int kMinHalfWindowPx = 2;
 constexpr int kMaxHalfWindowPx = 15;
 
-// The image as 8-bit gray, or false with the reason (as DetectChessboard).
-bool ToGray(const cv::Mat& image, cv::Mat* gray, std::string* reason) {
-  if (image.empty()) {
-    *reason = "empty image";
-    return false;
-  }
-  if (image.depth() != CV_8U) {
-    *reason = "unsupported image depth (need 8-bit gray, BGR or BGRA)";
-    return false;
-  }
-  switch (image.channels()) {
-    case 1:
-      *gray = image;
-      return true;
-    case 3:
-      cv::cvtColor(image, *gray, cv::COLOR_BGR2GRAY);
-      return true;
-    case 4:
-      cv::cvtColor(image, *gray, cv::COLOR_BGRA2GRAY);
-      return true;
-    default:
-      *reason = "unsupported number of channels " +
-                std::to_string(image.channels()) +
-                " (need 8-bit gray, BGR or BGRA)";
-      return false;
-  }
-}
-
 void CheckCharucoSpec(const BoardSpec& spec) {
   CHECK(spec.kind == BoardKind::kCharuco);
   CHECK_GE(spec.squares_x, 3);

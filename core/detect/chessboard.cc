@@ -17,34 +17,6 @@ std::string BoardName(const ChessboardOptions& options) {
   return std::to_string(options.cols) + "x" + std::to_string(options.rows);
 }
 
-// The image as 8-bit gray, or false with the reason.
-bool ToGray(const cv::Mat& image, cv::Mat* gray, std::string* reason) {
-  if (image.empty()) {
-    *reason = "empty image";
-    return false;
-  }
-  if (image.depth() != CV_8U) {
-    *reason = "unsupported image depth (need 8-bit gray, BGR or BGRA)";
-    return false;
-  }
-  switch (image.channels()) {
-    case 1:
-      *gray = image;
-      return true;
-    case 3:
-      cv::cvtColor(image, *gray, cv::COLOR_BGR2GRAY);
-      return true;
-    case 4:
-      cv::cvtColor(image, *gray, cv::COLOR_BGRA2GRAY);
-      return true;
-    default:
-      *reason = "unsupported number of channels " +
-                std::to_string(image.channels()) +
-                " (need 8-bit gray, BGR or BGRA)";
-      return false;
-  }
-}
-
 std::vector<Eigen::Vector2d> ToEigen(const std::vector<cv::Point2f>& points) {
   std::vector<Eigen::Vector2d> out;
   out.reserve(points.size());
@@ -282,6 +254,33 @@ std::string DescribeDetection(const std::string& image_name,
   }
   out << ")";
   return out.str();
+}
+
+bool ToGray(const cv::Mat& image, cv::Mat* gray, std::string* reason) {
+  if (image.empty()) {
+    *reason = "empty image";
+    return false;
+  }
+  if (image.depth() != CV_8U) {
+    *reason = "unsupported image depth (need 8-bit gray, BGR or BGRA)";
+    return false;
+  }
+  switch (image.channels()) {
+    case 1:
+      *gray = image;
+      return true;
+    case 3:
+      cv::cvtColor(image, *gray, cv::COLOR_BGR2GRAY);
+      return true;
+    case 4:
+      cv::cvtColor(image, *gray, cv::COLOR_BGRA2GRAY);
+      return true;
+    default:
+      *reason = "unsupported number of channels " +
+                std::to_string(image.channels()) +
+                " (need 8-bit gray, BGR or BGRA)";
+      return false;
+  }
 }
 
 }  // namespace calib

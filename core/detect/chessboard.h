@@ -116,4 +116,10 @@ double SmallestCornerSpacing(int cols,
 std::string DescribeDetection(const std::string& image_name,
                               const ChessboardDetection& detection);
 
+// `image` as 8-bit gray (a view of it when it already is), for the
+// detectors: 8-bit gray, BGR or BGRA are accepted; anything else is false
+// with the reason ("empty image", "unsupported image depth ...",
+// "unsupported number of channels 2 ...").
+bool ToGray(const cv::Mat& image, cv::Mat* gray, std::string* reason);
+
 }  // namespace calib

@@ -23,23 +23,14 @@
 namespace calib {
 namespace {
 
+using calib::testing::ReadAll;
+using calib::testing::WriteAll;
+
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
 using calib::testing::RunResult;
-
-std::string ReadAll(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
-
-void WriteAll(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
 
 class EndToEnd : public ::testing::Test {
  protected:

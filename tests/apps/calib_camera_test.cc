@@ -38,6 +38,9 @@
 namespace calib {
 namespace {
 
+using calib::testing::ReadAll;
+using calib::testing::WriteAll;
+
 namespace fs = std::filesystem;
 using calib::testing::RunApp;
 using calib::testing::RunResult;
@@ -49,18 +52,6 @@ using ::testing::Not;
 // detector is many sigmas off, while an honest fit is within 4 sigma with
 // probability 0.99994 per parameter.
 constexpr double kSigmas = 4.0;
-
-std::string ReadAll(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
-
-void WriteAll(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
 
 RunResult RunCamera(std::vector<std::string> args) {
   args.insert(args.begin(), CALIB_CAMERA_BIN);

@@ -30,15 +30,11 @@
 namespace calib {
 namespace {
 
+using calib::testing::ReadAll;
+using calib::testing::WriteAll;
+
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
-
-std::string ReadAll(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
 
 using calib::testing::RunResult;
 

@@ -4,6 +4,8 @@
 #include <stdlib.h>
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 namespace calib::testing {
@@ -22,5 +24,20 @@ class TempDirTest : public ::testing::Test {
 
   std::filesystem::path folder_;
 };
+
+// The whole content of a file ("" when it cannot be read).
+inline std::string ReadAll(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+// Writes `text` to `path` (replacing it), for test inputs.
+inline void WriteAll(const std::filesystem::path& path,
+                     const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
 
 }  // namespace calib::testing
