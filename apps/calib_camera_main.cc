@@ -104,6 +104,11 @@ DEFINE_int32(max_view_pictures,
              "Draw residual pictures for at most this many views (largest "
              "RMS first).");
 DEFINE_int32(max_views, 60, "--video: stop after keeping this many frames.");
+DEFINE_int32(
+    max_frames,
+    0,
+    "--video: read at most this many frames (0 = to the end of a "
+    "file; for a live camera, give a limit or stop with --max_views).");
 DEFINE_double(min_difference,
               0.2,
               "--video: a frame is kept when its board position/size/skew "
@@ -267,9 +272,13 @@ bool DetectVideo(const std::string& source,
   cv::VideoCapture capture;
   const bool is_device =
       !source.empty() && std::all_of(source.begin(), source.end(), ::isdigit);
+  if (is_device && source.size() > 4) {
+    *error = "--video: device index '" + source + "' is out of range";
+    return false;
+  }
   try {
     if (is_device) {
-      capture.open(std::stoi(source));
+      capture.open(std::atoi(source.c_str()));
     } else {
       capture.open(source);
     }
@@ -289,6 +298,7 @@ bool DetectVideo(const std::string& source,
   int index = 0;
   std::map<std::string, int> skipped;
   while (static_cast<int>(frames->size()) < FLAGS_max_views &&
+         (FLAGS_max_frames == 0 || index < FLAGS_max_frames) &&
          capture.read(frame) && !frame.empty()) {
     std::string why;
     if (!ToGray(frame, &gray, &why)) {
@@ -470,6 +480,9 @@ int Run(int argc, char** argv) {
   if (FLAGS_max_view_pictures < 0) {
     return Fail(kExitUsageError, "--max_view_pictures must be >= 0");
   }
+  if (FLAGS_max_frames < 0) {
+    return Fail(kExitUsageError, "--max_frames must be >= 0");
+  }
   if (FLAGS_max_views < 2)
     return Fail(kExitUsageError, "--max_views must be >= 2");
   if (!(FLAGS_min_difference >= 0.0 && FLAGS_min_difference <= 4.0)) {
@@ -481,6 +494,16 @@ int Run(int argc, char** argv) {
     return Fail(kExitUsageError,
                 "--image_size must be WxH with W, H >= 2, e.g. 640x480; got '" +
                     FLAGS_image_size + "'");
+  }
+  {
+    CameraInfo probe;
+    probe.camera_name = FLAGS_camera_name;
+    probe.image_width = probe.image_height = 1;
+    probe.distortion_coefficients.assign(5, 0.0);
+    std::string why;
+    if (!CheckCameraInfo(probe, &why)) {
+      return Fail(kExitUsageError, "--camera_name: " + why);
+    }
   }
   if (FLAGS_out_dir.empty())
     return Fail(kExitUsageError, "--out_dir must not be empty");
@@ -629,8 +652,12 @@ int Run(int argc, char** argv) {
       image.filename = frame.name;
       if (frame.detection.found) {
         image.corners = frame.detection.corners;
-        for (const auto& corner : image.corners)
-          image.weights.push_back(corner ? 1.0 : 0.0);
+        for (size_t k = 0; k < image.corners.size(); ++k) {
+          // Levels read from --corners are kept; detections have level 0.
+          const double weight =
+              k < frame.weights.size() ? frame.weights[k] : 1.0;
+          image.weights.push_back(image.corners[k] ? weight : 0.0);
+        }
       }
       detections.images.push_back(image);
     }
@@ -763,10 +790,30 @@ int Run(int argc, char** argv) {
                 << " fit\n";
     }
   }
+  // Corners must lie on the image (a swapped --image_size would give a
+  // wrong principal point without this).
+  for (const intrinsics::View& view : views) {
+    for (size_t c = 0; c < view.pixels.size(); ++c) {
+      const Eigen::Vector2d& p = view.pixels[c];
+      if (!(p.x() > -0.5 && p.y() > -0.5 && p.x() < image_size.x() - 0.5 &&
+            p.y() < image_size.y() - 0.5)) {
+        return Fail(kExitDataError,
+                    view.name + ": corner " + std::to_string(view.ids[c]) +
+                        " at (" + Fixed(p.x(), 1) + ", " + Fixed(p.y(), 1) +
+                        ") is outside the " + std::to_string(image_size.x()) +
+                        "x" + std::to_string(image_size.y()) +
+                        " image (check --image_size)");
+      }
+    }
+  }
   const intrinsics::Result result =
       intrinsics::Calibrate(board, views, image_size, options);
-  if (!result.ok)
+  if (!result.ok) {
+    for (const std::string& skipped : result.skipped_views) {
+      std::cerr << "skipped " << skipped << "\n";
+    }
     return Fail(kExitDataError, "calibration failed: " + result.message);
+  }
 
   Report report = intrinsics::MakeReport(board, result, report_options);
   const auto pictures = intrinsics::MakeReportPictures(

@@ -4,12 +4,14 @@
 #include "core/parameter_blocks.h"
 #include "core/solvers/homography.h"
 #include "core/solvers/zhang.h"
-#include "problems/intrinsics/cost_functions.h"
+#include "problems/intrinsics/corner_costs.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
-#include <ceres/ceres.h>
+#include <ceres/cost_function.h>
 #include <ceres/manifold.h>
+#include <ceres/problem.h>
+#include <ceres/solver.h>
 #include <glog/logging.h>
 
 #include <algorithm>
@@ -59,21 +61,23 @@ struct CornerBlock {
 
 // Evaluates corner (view v, corner k) at params / pose: residual (px, before
 // the weight) and, when asked, the Jacobians of the weighted residual w.r.t.
-// the free intrinsics (2 x num_params, row-major) and the pose tangent (2 x 6).
-template <typename Model>
-bool EvaluateCorner(const Eigen::Vector2d& p_on_board,
-                    const Eigen::Vector2d& observed,
-                    double weight,
-                    const double* params,
-                    const double* pose,
-                    Eigen::Vector2d* residual,
-                    Eigen::Matrix<double, 2, Eigen::Dynamic>* jacobian_params,
-                    Eigen::Matrix<double, 2, 6>* jacobian_pose) {
-  std::unique_ptr<ceres::CostFunction> cost(
-      CornerReprojectionResidual<Model>::Create(p_on_board, observed, weight));
+// all the intrinsics (2 x NumParams) and the pose tangent (2 x 6).
+bool EvaluateCornerAny(
+    CameraModelType type,
+    const Eigen::Vector2d& p_on_board,
+    const Eigen::Vector2d& observed,
+    double weight,
+    const double* params,
+    const double* pose,
+    Eigen::Vector2d* residual,
+    Eigen::Matrix<double, 2, Eigen::Dynamic>* jacobian_params,
+    Eigen::Matrix<double, 2, 6>* jacobian_pose) {
+  const std::unique_ptr<ceres::CostFunction> cost(
+      CreateCornerCost(type, p_on_board, observed, weight));
   const double* blocks[2] = {params, pose};
   double r[2];
-  Eigen::Matrix<double, 2, Model::kNumParams, Eigen::RowMajor> j_params;
+  Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor> j_params(
+      2, NumParams(type));
   Eigen::Matrix<double, 2, kPoseBlockSize, Eigen::RowMajor> j_pose;
   double* jacobians[2] = {j_params.data(), j_pose.data()};
   if (!cost->Evaluate(blocks, r, jacobian_params ? jacobians : nullptr)) {
@@ -87,40 +91,6 @@ bool EvaluateCorner(const Eigen::Vector2d& p_on_board,
     *jacobian_pose = j_pose * plus;
   }
   return true;
-}
-
-bool EvaluateCornerAny(
-    CameraModelType type,
-    const Eigen::Vector2d& p_on_board,
-    const Eigen::Vector2d& observed,
-    double weight,
-    const double* params,
-    const double* pose,
-    Eigen::Vector2d* residual,
-    Eigen::Matrix<double, 2, Eigen::Dynamic>* jacobian_params,
-    Eigen::Matrix<double, 2, 6>* jacobian_pose) {
-  return VisitCameraModel(type, [&](auto model) {
-    using Model = decltype(model);
-    return EvaluateCorner<Model>(p_on_board,
-                                 observed,
-                                 weight,
-                                 params,
-                                 pose,
-                                 residual,
-                                 jacobian_params,
-                                 jacobian_pose);
-  });
-}
-
-ceres::CostFunction* CreateCornerCost(CameraModelType type,
-                                      const Eigen::Vector2d& p_on_board,
-                                      const Eigen::Vector2d& observed,
-                                      double weight) {
-  return VisitCameraModel(type, [&](auto model) {
-    using Model = decltype(model);
-    return CornerReprojectionResidual<Model>::Create(
-        p_on_board, observed, weight);
-  });
 }
 
 // The covariance of the intrinsics and of every pose from the Gauss-Newton
@@ -183,15 +153,32 @@ SchurCovariance ComputeSchurCovariance(
       h_kv[v].noalias() += j_k.transpose() * j_pose;
       h_vv.noalias() += j_pose.transpose() * j_pose;
     }
-    Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(h_vv);
-    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0.0)) {
+    // The pose block must be well conditioned (relative to its own scale:
+    // a view with 1-2 used corners has rank 2-4 up to round-off).
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> pose_eigen(
+        h_vv);
+    const Eigen::Matrix<double, 6, 1> pose_values = pose_eigen.eigenvalues();
+    if (!(pose_values.minCoeff() > 1e-12 * pose_values.maxCoeff())) {
       out.message = "the pose of view '" + view.name + "' is not determined";
       return out;
     }
-    h_vv_inverse[v] = ldlt.solve(Eigen::Matrix<double, 6, 6>::Identity());
+    h_vv_inverse[v] = pose_eigen.eigenvectors() *
+                      pose_values.cwiseInverse().asDiagonal() *
+                      pose_eigen.eigenvectors().transpose();
     schur.noalias() -= h_kv[v] * h_vv_inverse[v] * h_kv[v].transpose();
   }
   schur += h_kk;
+  const int n_all = n;
+  if (k == 0) {
+    // Every intrinsic held: nothing to marginalize; each pose on its own.
+    out.intrinsics = Eigen::MatrixXd::Zero(n_all, n_all);
+    out.poses.resize(usable.size());
+    for (size_t v = 0; v < usable.size(); ++v) {
+      out.poses[v] = sigma2 * h_vv_inverse[v];
+    }
+    out.ok = true;
+    return out;
+  }
   // Rank test on the Jacobi-scaled Schur complement, as
   // ComputeTangentCovariance does for small problems.
   Eigen::VectorXd scale = schur.diagonal().cwiseMax(1e-300).cwiseSqrt();
@@ -199,7 +186,7 @@ SchurCovariance ComputeSchurCovariance(
                                  scale.cwiseInverse().asDiagonal();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(scaled);
   const Eigen::VectorXd values = eigen.eigenvalues();
-  if (k > 0 && !(values.minCoeff() > 1e-14 * values.maxCoeff())) {
+  if (!(values.minCoeff() > 1e-14 * values.maxCoeff())) {
     const Eigen::VectorXd weakest = eigen.eigenvectors().col(0);
     int worst = 0;
     weakest.cwiseAbs().maxCoeff(&worst);
@@ -249,6 +236,7 @@ ResidualStats StatsOf(const std::vector<CornerResidual>& corners,
   Eigen::Vector2d sum2 = Eigen::Vector2d::Zero();
   for (const CornerResidual& c : corners) {
     if (inliers_only && c.outlier) continue;
+    if (!c.residual.allFinite()) continue;
     ++stats.num_corners;
     sum += c.residual;
     sum2 += c.residual.cwiseProduct(c.residual);
@@ -636,30 +624,63 @@ Result Calibrate(const Board& board,
     }
   }
 
-  // Outliers by the k-sigma rule on the robust sigma.
+  // Outliers by the k-sigma rule on the robust sigma: |w r| > threshold.
   result.outlier_threshold_px =
       std::max(options.outlier_sigma * sigma_robust, kMinOutlierThresholdPx);
-  {
-    const auto r = residuals_at(params, poses);
-    for (size_t v = 0; v < usable.size(); ++v) {
-      const View& view = views[usable[v].input_index];
-      for (size_t c = 0; c < r[v].size(); ++c) {
-        const double w = view.weights.empty() ? 1.0 : view.weights[c];
-        const bool outlier =
-            options.outlier_sigma > 0.0 &&
-            !(w * r[v][c].norm() <= result.outlier_threshold_px);
-        if (outlier) {
-          ++result.num_outliers;
-          if (options.loss != LossType::kNone) included[v][c] = false;
+  auto is_outlier = [&](size_t v, size_t c, const Eigen::Vector2d& r) {
+    const View& view = views[usable[v].input_index];
+    const double w = view.weights.empty() ? 1.0 : view.weights[c];
+    return options.outlier_sigma > 0.0 &&
+           !(w * r.norm() <= result.outlier_threshold_px);
+  };
+  if (options.loss != LossType::kNone) {
+    // Remove the outliers and fit the inliers by least squares; then check
+    // the flags against the new residuals and threshold (the inliers' own
+    // robust sigma) and refit while they change, at most 3 times, so that
+    // the flags reported agree with the residuals reported.
+    for (int round = 0; round < 3; ++round) {
+      const auto r = residuals_at(params, poses);
+      bool changed = false;
+      for (size_t v = 0; v < usable.size(); ++v) {
+        for (size_t c = 0; c < r[v].size(); ++c) {
+          const bool keep = !is_outlier(v, c, r[v][c]);
+          changed |= keep != included[v][c];
+          included[v][c] = keep;
         }
       }
+      if (round > 0 && !changed) break;
+      // A view left with fewer than 4 inliers cannot hold its pose: it is
+      // dropped (and said so), with its corners.
+      for (size_t v = usable.size(); v-- > 0;) {
+        const int inliers = static_cast<int>(
+            std::count(included[v].begin(), included[v].end(), true));
+        if (inliers >= 4) continue;
+        result.skipped_views.push_back(
+            views[usable[v].input_index].name + ": " + std::to_string(inliers) +
+            " of " + std::to_string(included[v].size()) +
+            " corners left after outlier rejection, at least 4 needed");
+        usable.erase(usable.begin() + v);
+        poses.erase(poses.begin() + v);
+        included.erase(included.begin() + v);
+        robust_weights.erase(robust_weights.begin() + v);
+        seed_poses.erase(seed_poses.begin() + v);
+      }
+      if (usable.size() < 2) {
+        result.message = "fewer than 2 views left after outlier rejection";
+        return result;
+      }
+      if (!solve_stage("least squares, inliers", LossType::kNone, 1.0)) {
+        result.message =
+            "refinement failed: " + result.summaries.back().message;
+        return result;
+      }
+      std::vector<double> norms =
+          norms_of(residuals_at(params, poses), &included);
+      result.outlier_threshold_px =
+          std::max(options.outlier_sigma * RobustSigma(std::move(norms)),
+                   kMinOutlierThresholdPx);
     }
-  }
-  if (options.loss != LossType::kNone) {
-    if (!solve_stage("least squares, inliers", LossType::kNone, 1.0)) {
-      result.message = "refinement failed: " + result.summaries.back().message;
-      return result;
-    }
+    result.closed_form.camera_from_board = seed_poses;
   }
 
   // 3. Covariance of the final stage.
@@ -761,10 +782,9 @@ Result Calibrate(const Board& board,
         LinearityError(type, params, board, view, is_inlier);
     result.views.push_back(stats);
   }
-  if (options.loss == LossType::kNone) {
-    result.num_outliers = 0;
-    for (const CornerResidual& c : result.corners)
-      result.num_outliers += c.outlier;
+  result.num_outliers = 0;
+  for (const CornerResidual& c : result.corners) {
+    result.num_outliers += c.outlier;
   }
   result.all = StatsOf(result.corners, false);
   result.inliers = StatsOf(result.corners, true);
@@ -784,6 +804,13 @@ Result Calibrate(const Board& board,
   result.inliers.linearity_px = linearity_over_views(true);
 
   // Checks.
+  if (result.views.size() < 3) {
+    result.warnings.push_back(
+        "only " + std::to_string(result.views.size()) +
+        " views: the principal point and the distortion are barely "
+        "determined (no redundancy in Zhang's constraints); use 10-20 views "
+        "that tilt the board and cover the image");
+  }
   std::string monotonic_message;
   result.distortion_monotonic =
       RadialDistortionMonotonic(type, params, image_size, &monotonic_message);
@@ -791,7 +818,7 @@ Result Calibrate(const Board& board,
     result.warnings.push_back(monotonic_message);
   result.maps = ComputeImageMaps(
       type, params, result.refined.covariance, image_size, options.map_columns);
-  result.invertible_over_image = result.maps.distortion_px.allFinite();
+  result.invertible_over_image = result.maps.num_not_invertible == 0;
   if (!result.invertible_over_image) {
     result.warnings.push_back(
         "the model cannot be inverted over the whole image (grey cells of the "
@@ -808,11 +835,11 @@ Result Calibrate(const Board& board,
           std::sqrt(std::max(0.0, result.refined.covariance(i, i)));
       if (sigma > std::abs(params[i])) {
         result.warnings.push_back(
-            names[i] + " = " + Num(params[i], 4) + " has sigma " +
-            Num(sigma, 3) +
-            " larger than its value: the data does not determine it (consider "
-            "--fix=" +
-            names[i] + ")");
+            names[i] + " = " + Num(params[i], 4) + " +- " + Num(sigma, 3) +
+            (i < 4 ? ": not determined by the data (add views that tilt the "
+                     "board and cover the image)"
+                   : ": not significantly different from 0; --fix=" + names[i] +
+                         " would hold it at its seed value"));
       }
     }
   }
@@ -876,22 +903,33 @@ VerifyResult Verify(CameraModelType type,
       corner.view = static_cast<int>(result.views.size());
       corner.id = view.ids[c];
       corner.observed = view.pixels[c];
-      EvaluateCornerAny(type,
-                        points[c],
-                        view.pixels[c],
-                        1.0,
-                        params.data(),
-                        block.data(),
-                        &corner.residual,
-                        &j_params,
-                        &j_pose);
+      if (!EvaluateCornerAny(type,
+                             points[c],
+                             view.pixels[c],
+                             1.0,
+                             params.data(),
+                             block.data(),
+                             &corner.residual,
+                             &j_params,
+                             &j_pose)) {
+        // Behind the camera at the fitted pose: not a usable residual.
+        corner.residual = Eigen::Vector2d::Constant(kNaN);
+        corner.outlier = true;
+        result.corners.push_back(corner);
+        continue;
+      }
       h += j_pose.transpose() * j_pose;
       sum += corner.residual.squaredNorm();
       result.corners.push_back(corner);
     }
-    stats.rms_error_px = std::sqrt(sum / (2.0 * stats.num_corners));
+    const int evaluated = static_cast<int>(std::count_if(
+        result.corners.end() - view.pixels.size(),
+        result.corners.end(),
+        [](const CornerResidual& c) { return c.residual.allFinite(); }));
+    stats.num_outliers = stats.num_corners - evaluated;
+    stats.rms_error_px = evaluated ? std::sqrt(sum / (2.0 * evaluated)) : kNaN;
     stats.inlier_rms_error_px = stats.rms_error_px;
-    const int dof = 2 * stats.num_corners - 6;
+    const int dof = 2 * evaluated - 6;
     if (dof > 0) {
       Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(h);
       if (ldlt.info() == Eigen::Success && ldlt.vectorD().minCoeff() > 0.0) {
@@ -970,14 +1008,11 @@ double ProjectionSigmaPx(CameraModelType type,
   CHECK_EQ(covariance.rows(), n);
   Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor> jacobian(2, n);
   double projected[2];
-  const bool evaluated = VisitCameraModel(type, [&](auto model) {
-    using Model = decltype(model);
-    std::unique_ptr<ceres::CostFunction> cost(
-        RayProjection<Model>::Create(ray));
-    const double* blocks[1] = {params.data()};
-    double* jacobians[1] = {jacobian.data()};
-    return cost->Evaluate(blocks, projected, jacobians);
-  });
+  const std::unique_ptr<ceres::CostFunction> cost(
+      CreateRayProjection(type, ray));
+  const double* blocks[1] = {params.data()};
+  double* jacobians[1] = {jacobian.data()};
+  const bool evaluated = cost->Evaluate(blocks, projected, jacobians);
   if (!evaluated) return kNaN;
   const Eigen::Matrix2d pixel_covariance =
       jacobian * covariance * jacobian.transpose();
@@ -1009,7 +1044,10 @@ ImageMaps ComputeImageMaps(CameraModelType type,
       const Eigen::Vector2d pixel(j * (image_size.x() - 1.0) / (cols - 1),
                                   i * (image_size.y() - 1.0) / (rows - 1));
       Eigen::Vector3d ray;
-      if (!Unproject(type, params.data(), pixel, &ray)) continue;
+      if (!Unproject(type, params.data(), pixel, &ray)) {
+        ++maps.num_not_invertible;
+        continue;
+      }
       if (ray.z() > 0.0) {
         const Eigen::Vector3d pinhole = k * (ray / ray.z());
         maps.distortion_px(i, j) = (pinhole.head<2>() - pixel).norm();

@@ -95,7 +95,7 @@ struct CornerResidual {
   Eigen::Vector2d observed = Eigen::Vector2d::Zero();
   Eigen::Vector2d residual = Eigen::Vector2d::Zero();  // projected - observed
   double weight = 1.0;                                 // the input weight w
-  double robust_weight = 1.0;  // rho' of the first stage's loss
+  double robust_weight = 1.0;  // rho' of the last robust stage's loss
   bool outlier = false;
 };
 
@@ -129,8 +129,12 @@ struct ImageMaps {
   // The 1-sigma (largest axis of the 2x2 covariance) of the pixel of a fixed
   // camera-frame ray under the intrinsics' covariance (px).
   Eigen::MatrixXd projection_sigma_px;
-  // |pixel - pinhole pixel of the same ray| (px): how far the lens moves it.
+  // |pixel - pinhole pixel of the same ray| (px): how far the lens moves it;
+  // NaN also where the ray is not in front of the camera (fisheye beyond
+  // 90 deg).
   Eigen::MatrixXd distortion_px;
+  // Grid pixels the model could not unproject.
+  int num_not_invertible = 0;
 };
 
 struct Result {
@@ -148,8 +152,9 @@ struct Result {
   std::vector<CornerResidual> corners;
   LossType loss = LossType::kCauchy;
   double loss_scale_px = 0.0;
-  // Per-axis sigma of the inlier residuals, sqrt(SSR / (m - n)) with m the
-  // number of inlier residuals (2 per corner) and n the free parameters.
+  // Per-axis sigma of the final fit's residuals, sqrt(SSR / (m - n)) with m
+  // the number of residuals fitted (2 per corner: the inliers with a robust
+  // loss, every corner with kNone) and n the free parameters.
   double sigma_px = 0.0;
   int degrees_of_freedom = 0;  // m - n
   double outlier_threshold_px = 0.0;

@@ -22,3 +22,8 @@ target_compile_definitions(apps_calib_camera PRIVATE
   CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
   CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(apps_calib_camera calib_camera calib_synth)
+
+# The two rendering-heavy end-to-end tests run in the Release pass only (label slow): under
+# AddressSanitizer they take 3 and 2 minutes. apps/installed still runs calib_synth
+# --kind=board_images and calib_camera end to end under the sanitizers.
+set_tests_properties(apps/calib_camera apps/synth_board_images PROPERTIES LABELS slow)
