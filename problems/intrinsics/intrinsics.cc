@@ -649,16 +649,20 @@ Result Calibrate(const Board& board,
         }
       }
       if (round > 0 && !changed) break;
-      // A view left with fewer than 4 inliers cannot hold its pose: it is
-      // dropped (and said so), with its corners.
+      // A view left with fewer than 4 inliers cannot hold its pose, and one
+      // with more outliers than inliers is a misdetection (wrong corner
+      // order, another board) whose few "inliers" fit by chance: dropped,
+      // with its corners, and said so.
       for (size_t v = usable.size(); v-- > 0;) {
+        const int total = static_cast<int>(included[v].size());
         const int inliers = static_cast<int>(
             std::count(included[v].begin(), included[v].end(), true));
-        if (inliers >= 4) continue;
+        if (inliers >= 4 && 2 * inliers >= total) continue;
         result.skipped_views.push_back(
             views[usable[v].input_index].name + ": " + std::to_string(inliers) +
-            " of " + std::to_string(included[v].size()) +
-            " corners left after outlier rejection, at least 4 needed");
+            " of " + std::to_string(total) +
+            " corners left after outlier rejection (at least 4 and half "
+            "needed)");
         usable.erase(usable.begin() + v);
         poses.erase(poses.begin() + v);
         included.erase(included.begin() + v);

@@ -536,3 +536,54 @@ TEST(Verify, ReportsThePoseAndErrorOfEachView) {
 
 }  // namespace
 }  // namespace calib::intrinsics
+
+namespace calib::intrinsics {
+namespace {
+
+TEST(Calibrate, EveryParameterFixedStillGivesPosesAndNoCrash) {
+  const Board board = NineBySix();
+  const std::vector<double> pinhole = {520, 515, 322, 241};
+  const auto poses = RandomPoses(CameraModelType::kPinhole, pinhole, board, 5);
+  Options options;
+  options.model = CameraModelType::kPinhole;
+  options.fixed = {"fx", "fy", "cx", "cy"};
+  const Result result =
+      Calibrate(board,
+                ViewsOf(CameraModelType::kPinhole, pinhole, board, poses, 0.2),
+                kImageSize,
+                options);
+  ASSERT_TRUE(result.ok) << result.message;
+  ASSERT_EQ(result.refined.covariance.rows(), 4);
+  EXPECT_EQ(result.refined.covariance.norm(), 0.0);
+  // The poses still get their sigmas.
+  EXPECT_GT(result.views[0].translation_sigma_m.norm(), 0.0);
+}
+
+TEST(Calibrate, AViewWhoseCornersAreAllWrongIsDroppedAndListed) {
+  const Board board = NineBySix();
+  const auto poses = RandomPoses(CameraModelType::kRadtan5, kTruth, board, 8);
+  auto views = ViewsOf(CameraModelType::kRadtan5, kTruth, board, poses, 0.3);
+  // View 3's corners each moved 20-40 px in a random direction.
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (Eigen::Vector2d& pixel : views[3].pixels) {
+    const double angle = 2 * M_PI * unit(testing::Random());
+    pixel += (20 + 20 * unit(testing::Random())) *
+             Eigen::Vector2d(std::cos(angle), std::sin(angle));
+  }
+  const Result result = Calibrate(board, views, kImageSize, Options());
+  ASSERT_TRUE(result.ok) << result.message;
+  ASSERT_FALSE(result.skipped_views.empty())
+      << result.num_outliers << " outliers, threshold "
+      << result.outlier_threshold_px << ", view3 rms "
+      << result.views[3].rms_error_px << " outliers "
+      << result.views[3].num_outliers;
+  EXPECT_THAT(result.skipped_views.back(), HasSubstr("view3: "));
+  EXPECT_THAT(result.skipped_views.back(),
+              HasSubstr("after outlier rejection"));
+  EXPECT_EQ(result.views.size(), 7u);
+  ASSERT_GT(result.refined.covariance.size(), 0);
+  EXPECT_NEAR(result.refined.params[0], kTruth[0], 4 * Sigma(result, 0));
+}
+
+}  // namespace
+}  // namespace calib::intrinsics
