@@ -165,9 +165,11 @@ std::optional<Eigen::Matrix<double, kCols, 1>> SolveDistortion(
     const double norm = d_matrix.col(c).norm();
     scale(c) = norm > 0.0 ? 1.0 / norm : 0.0;
   }
-  const Eigen::Matrix<double, Eigen::Dynamic, kCols> scaled =
-      d_matrix * scale.asDiagonal();
-  const Eigen::JacobiSVD<Eigen::Matrix<double, Eigen::Dynamic, kCols>> svd(
+  // A dynamic-size SVD (the one instantiation of JacobiSVD this file shares
+  // with the B fit) rather than one per column count: JacobiSVD is the
+  // costliest Eigen template to compile.
+  const MatrixX scaled = d_matrix * scale.asDiagonal();
+  const Eigen::JacobiSVD<MatrixX> svd(
       scaled, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const auto& sigma = svd.singularValues();
   if (!(sigma(kCols - 1) > kDistortionRankRatio * sigma(0))) {

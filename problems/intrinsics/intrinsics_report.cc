@@ -46,10 +46,11 @@ ReportTable ViewsTable(const std::vector<ViewStats>& views) {
       "ROS linearity error, camera_from_board as rotation vector (deg) and "
       "translation (m) with 1-sigma";
   table.label_column = "view";
-  table.columns = {"corners",
-                   "outliers",
-                   "rms_px",
+  // rms_px first: the HTML report charts the first column.
+  table.columns = {"rms_px",
                    "inlier_rms_px",
+                   "corners",
+                   "outliers",
                    "lin_px",
                    "inlier_lin_px",
                    "rx_deg",
@@ -65,10 +66,10 @@ ReportTable ViewsTable(const std::vector<ViewStats>& views) {
         view.camera_from_board.RotationVector() * 180.0 / M_PI;
     const Eigen::Vector3d& t = view.camera_from_board.translation;
     table.labels.push_back(view.name);
-    table.values.push_back({double(view.num_corners),
-                            double(view.num_outliers),
-                            view.rms_error_px,
+    table.values.push_back({view.rms_error_px,
                             view.inlier_rms_error_px,
+                            double(view.num_corners),
+                            double(view.num_outliers),
                             view.linearity_px,
                             view.inlier_linearity_px,
                             r.x(),
@@ -94,18 +95,19 @@ ReportTable CornersTable(const std::vector<ViewStats>& views,
       "norm (px)" +
       std::string(with_weights ? ", input weight, robust weight" : "");
   table.label_column = "image:corner";
-  table.columns = {"x_px", "y_px", "dx_px", "dy_px", "error_px"};
+  // error_px first: the HTML report charts (histograms) the first column.
+  table.columns = {"error_px", "x_px", "y_px", "dx_px", "dy_px"};
   if (with_weights) {
     table.columns.push_back("weight");
     table.columns.push_back("robust_weight");
   }
   for (const CornerResidual& c : corners) {
     table.labels.push_back(views[c.view].name + ":" + std::to_string(c.id));
-    std::vector<double> row = {c.observed.x(),
+    std::vector<double> row = {c.residual.norm(),
+                               c.observed.x(),
                                c.observed.y(),
                                c.residual.x(),
-                               c.residual.y(),
-                               c.residual.norm()};
+                               c.residual.y()};
     if (with_weights) {
       row.push_back(c.weight);
       row.push_back(c.robust_weight);
