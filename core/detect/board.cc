@@ -81,6 +81,11 @@ std::vector<std::string_view> Split(std::string_view text, char separator) {
 
 // A decimal integer made of digits only (no sign, no spaces), at most 9
 // digits so it cannot overflow int.
+// At most this many corners (or squares) on a side: printable boards have
+// tens; the bound keeps every per-corner array small (the fuzzer asked for a
+// 57x9222222 board, 8 GB of corner points).
+constexpr int kMaxBoardSide = 1000;
+
 bool ParseCount(std::string_view text, int* value) {
   if (text.empty() || text.size() > 9) return false;
   for (char c : text) {
@@ -151,6 +156,11 @@ bool ParseChessboard(const std::vector<std::string_view>& parts,
                     "detectors need 3 per side)",
                 error);
   }
+  if (out.cols > kMaxBoardSide || out.rows > kMaxBoardSide) {
+    return Fail("board size " + Quote(parts[1]) + " has more than " +
+                    std::to_string(kMaxBoardSide) + " corners on a side",
+                error);
+  }
   if (!ParseLength(parts[2], &out.square_m)) {
     return Fail("square size " + Quote(parts[2]) +
                     " must be a positive number of metres",
@@ -182,6 +192,11 @@ bool ParseCharuco(const std::vector<std::string_view>& parts,
     // no homography, no calibration.
     return Fail("board size " + Quote(parts[1]) +
                     " needs at least 3x3 squares (2x2 inner corners)",
+                error);
+  }
+  if (out.squares_x > kMaxBoardSide || out.squares_y > kMaxBoardSide) {
+    return Fail("board size " + Quote(parts[1]) + " has more than " +
+                    std::to_string(kMaxBoardSide) + " squares on a side",
                 error);
   }
   out.cols = out.squares_x - 1;

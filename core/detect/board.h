@@ -41,16 +41,16 @@ struct BoardSpec {
 //   e.g.
 //     charuco:5x7:0.04:0.03:DICT_4X4_50
 // COLSxROWS counts inner corners (>= 3 each: OpenCV's chessboard detectors
-// refuse fewer); SQUARES_XxSQUARES_Y counts squares (>= 3 each, so that the
-// inner corners are not all on one line); sizes are finite positive metres,
-// the marker smaller than the square; DICT is one of the predefined ArUco
-// dictionaries and must hold at least the board's floor(squares_x * squares_y
-// / 2) markers (DICT_4X4_50 holds 50, a 5x7 board needs 17). Surrounding
-// whitespace is ignored, the kind and the dictionary name are case-sensitive.
-// On success fills *spec and returns true; otherwise returns false with one
-// line in *error (when not null) that says what is wrong and quotes the bad
-// part, without the flag name ("square size '-1' must be a positive number of
-// metres"). CHECKs that spec is not null.
+// refuse fewer; <= 1000 each); SQUARES_XxSQUARES_Y counts squares (>= 3 each,
+// so that the inner corners are not all on one line); sizes are finite positive
+// metres, the marker smaller than the square; DICT is one of the predefined
+// ArUco dictionaries and must hold at least the board's floor(squares_x *
+// squares_y / 2) markers (DICT_4X4_50 holds 50, a 5x7 board needs 17).
+// Surrounding whitespace is ignored, the kind and the dictionary name are
+// case-sensitive. On success fills *spec and returns true; otherwise returns
+// false with one line in *error (when not null) that says what is wrong and
+// quotes the bad part, without the flag name ("square size '-1' must be a
+// positive number of metres"). CHECKs that spec is not null.
 bool ParseBoardSpec(std::string_view text, BoardSpec* spec, std::string* error);
 
 // The text form ParseBoardSpec reads back to the same spec (sizes with the

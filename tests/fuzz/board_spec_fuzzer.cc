@@ -36,6 +36,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const int min_inner = spec.kind == calib::BoardKind::kCharuco ? 2 : 3;
   Require(spec.cols >= min_inner && spec.rows >= min_inner,
           "enough inner corners");
+  Require(spec.cols <= 1000 && spec.rows <= 1000, "at most 1000 per side");
   Require(std::isfinite(spec.square_m) && spec.square_m > 0.0,
           "square size finite and positive");
   if (spec.kind == calib::BoardKind::kCharuco) {

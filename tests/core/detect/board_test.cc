@@ -195,5 +195,17 @@ TEST(DetectBoard, ChessboardNotFound) {
   EXPECT_EQ(detection.description, "x.png: skipped: no 9x6 chessboard found");
 }
 
+TEST(BoardSpec, RefusesBoardsTooLargeToHold) {
+  // The fuzzer's 57 x 9222222 board would need 8 GB of corner points.
+  BoardSpec spec;
+  std::string error;
+  EXPECT_FALSE(ParseBoardSpec("chessboard:57x9222222:0.02", &spec, &error));
+  EXPECT_NE(error.find("more than 1000 corners on a side"), std::string::npos)
+      << error;
+  EXPECT_FALSE(
+      ParseBoardSpec("charuco:1002x5:0.04:0.03:DICT_4X4_1000", &spec, &error));
+  EXPECT_TRUE(ParseBoardSpec("chessboard:1000x3:0.02", &spec, &error)) << error;
+}
+
 }  // namespace
 }  // namespace calib
