@@ -10,4 +10,7 @@ target_link_libraries(calib_camera PRIVATE calib::app calib::intrinsics opencv_v
 add_executable(calib_synth calib_synth_main.cc)
 target_link_libraries(calib_synth PRIVATE calib::app calib::core opencv_videoio)
 
-install(TARGETS calib_camera calib_handeye calib_synth RUNTIME DESTINATION bin)
+add_executable(calib_thermal calib_thermal_main.cc)
+target_link_libraries(calib_thermal PRIVATE calib::app calib::thermal_rgb)
+
+install(TARGETS calib_camera calib_handeye calib_synth calib_thermal RUNTIME DESTINATION bin)

@@ -27,3 +27,11 @@ add_dependencies(apps_calib_camera calib_camera calib_synth)
 # AddressSanitizer they take 3 and 2 minutes. apps/installed still runs calib_synth
 # --kind=board_images and calib_camera end to end under the sanitizers.
 set_tests_properties(apps/calib_camera apps/synth_board_images PROPERTIES LABELS slow)
+
+calib_add_test(NAME calib_thermal SRCS calib_thermal_test.cc
+               LINK_LIBS calib::core ${OpenCV_LIBS})
+target_compile_definitions(apps_calib_thermal PRIVATE
+  CALIB_THERMAL_BIN="$<TARGET_FILE:calib_thermal>"
+  CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
+  CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(apps_calib_thermal calib_thermal calib_synth)

@@ -7,3 +7,7 @@ target_link_libraries(calib_bench_registration PRIVATE
 add_executable(calib_bench_intrinsics intrinsics_bench.cc)
 target_link_libraries(calib_bench_intrinsics PRIVATE
   benchmark::benchmark calib::intrinsics calib::core opencv_core opencv_imgcodecs opencv_calib3d)
+
+add_executable(calib_bench_thermal_warp thermal_warp_bench.cc)
+target_link_libraries(calib_bench_thermal_warp PRIVATE
+  benchmark::benchmark calib::thermal_rgb_warp calib::core opencv_core opencv_imgproc opencv_calib3d)

@@ -1,2 +1,3 @@
 add_subdirectory(registration)
 add_subdirectory(intrinsics)
+add_subdirectory(thermal_rgb)

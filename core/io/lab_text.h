@@ -1,0 +1,3 @@
+#pragma once
+
+// Placeholder: being written (issue 4).
