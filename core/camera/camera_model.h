@@ -104,6 +104,15 @@ bool Unproject(CameraModelType type,
                const Eigen::Vector2d& pixel,
                Eigen::Vector3d* ray);
 
+// One camera: its model, parameters (NumParams(type) values, see above) and
+// image size (width, height) in pixels. Used where two cameras meet (the
+// thermal-to-RGB rig, its synthetic frames, the warp).
+struct CameraSpec {
+  CameraModelType type = CameraModelType::kPinhole;
+  std::vector<double> params;
+  Eigen::Vector2i image_size = Eigen::Vector2i::Zero();
+};
+
 // Calls visitor(Model{}) with the model struct of `type` (PinholeModel,
 // Radtan5Model, Rational8Model, KannalaBrandt4Model) and returns its result:
 // the one switch that turns the run-time enum into the compile-time struct
