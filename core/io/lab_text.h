@@ -52,14 +52,21 @@ struct LabTextEntry {
   int line = 0;  // 1-based line number in the file
 };
 
-// All entries of a lab text file, in file order. False, with *error
-// "<path>:<line>: ..." on a malformed line (not `key: [numbers]`, e.g.
-// "<path>:2: expected 'key: [numbers]', found 'fx = 3'"), a value that is not
-// a finite number ("'rgb_intrinsic' value 2 'nan' is not a finite number"), a
-// key given twice ("<path>:3: 'thermal_intrinsic' given again (first on line
-// 1)"), or with "<path>: ..." on content > 1 MiB. The number of values is not
-// checked here. `path` is used only in messages. *entries is only written on
-// success, *error only on failure; neither may be null.
+// All entries of a lab text file, in file order. False, with *error on
+//   - a line that is not `key: [numbers]`: "<path>:2: expected 'key:
+//     [numbers]' (no ':' after the key), found 'fx = 3'" (the reasons: no
+//     key, no ':' after the key, no '[' after ':', no closing ']', text after
+//     ']');
+//   - an empty value: "<path>:4: 'origin' value 2 is empty" ("[1,,2]");
+//   - a value that is not a finite number: "<path>:1: 'rgb_intrinsic' value 2
+//     'nan' is not a finite number";
+//   - a key given twice: "<path>:3: 'thermal_intrinsic' given again (first on
+//     line 1)";
+//   - content > 1 MiB: "<path>: 2000000 bytes, more than the 1 MiB a lab text
+//     file may have".
+// The number of values is not checked here. `path` is used only in messages.
+// *entries is only written on success, *error only on failure; neither may be
+// null.
 bool ParseLabText(std::string_view content,
                   const std::string& path,
                   std::vector<LabTextEntry>* entries,
@@ -85,7 +92,9 @@ struct LabIntrinsics {
 //    only one intrinsic key"
 //   "<path>:<line>: 'rgb_intrinsic' has 3 values, expected 4 (fx, fy, cx, cy)"
 //   "<path>:<line>: 'fx' must be positive, found -612.7"
-//   "<path>:<line>: 'distortion' without 'intrinsic'"
+//   "<path>: no 'thermal_intrinsic' line (for 'thermal_distortion' on line 2)"
+//   "<path>:<line>: 'thermal_distortion' does not go with 'rgb_intrinsic'
+//    (line 1)"
 // *intrinsics is only written on success; neither output may be null.
 bool ParseLabIntrinsics(std::string_view content,
                         const std::string& path,
