@@ -1,1 +1,467 @@
-// Placeholder: being written (issue 4).
+#include "core/detect/thermal.h"
+
+#include <glog/logging.h>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <sstream>
+#include <utility>
+
+namespace calib {
+namespace {
+
+constexpr char kAccepted[] =
+    "need 8-bit gray, BGR or BGRA, or 16-bit 1-channel counts";
+
+std::string SizeName(int cols, int rows) {
+  return std::to_string(cols) + "x" + std::to_string(rows);
+}
+
+std::string FormatFixed(double value, int precision) {
+  std::ostringstream out;
+  out.setf(std::ios::fixed);
+  out.precision(precision);
+  out << value;
+  return out.str();
+}
+
+// Percentile stretch of a CV_16UC1 image to CV_8UC1 (see ThermalTo8Bit).
+void Stretch16(const cv::Mat& image,
+               double low_percent,
+               double high_percent,
+               cv::Mat* gray,
+               cv::Vec2d* range) {
+  std::vector<int64_t> histogram(65536, 0);
+  for (int y = 0; y < image.rows; ++y) {
+    const uint16_t* row = image.ptr<uint16_t>(y);
+    for (int x = 0; x < image.cols; ++x) ++histogram[row[x]];
+  }
+  const int64_t n = static_cast<int64_t>(image.rows) * image.cols;
+  // The value of rank floor(p / 100 * (n - 1)) in the sorted pixels.
+  const auto percentile = [&](double p) {
+    const int64_t rank = static_cast<int64_t>(
+        std::floor(p / 100.0 * static_cast<double>(n - 1)));
+    int64_t seen = 0;
+    for (int v = 0; v < 65536; ++v) {
+      seen += histogram[v];
+      if (seen > rank) return v;
+    }
+    return 65535;
+  };
+  const int low = percentile(low_percent);
+  const int high = percentile(high_percent);
+  if (range != nullptr) *range = cv::Vec2d(low, high);
+  if (high <= low) {
+    *gray = cv::Mat::zeros(image.size(), CV_8UC1);
+    return;
+  }
+  const double scale = 255.0 / (high - low);
+  image.convertTo(*gray, CV_8U, scale, -low * scale);  // saturates
+}
+
+}  // namespace
+
+bool PlausibleChessboardGrid(int cols,
+                             int rows,
+                             const std::vector<Eigen::Vector2d>& corners,
+                             const cv::Size& image_size,
+                             double max_step_change,
+                             std::string* why) {
+  CHECK(why != nullptr);
+  CHECK_GE(cols, 2);
+  CHECK_GE(rows, 2);
+  CHECK_EQ(static_cast<int>(corners.size()), cols * rows);
+  const auto at = [&](int r, int c) -> const Eigen::Vector2d& {
+    return corners[r * cols + c];
+  };
+  for (size_t i = 0; i < corners.size(); ++i) {
+    const Eigen::Vector2d& p = corners[i];
+    if (!(p.x() >= 0.0 && p.y() >= 0.0 && p.x() <= image_size.width - 1 &&
+          p.y() <= image_size.height - 1)) {
+      *why = "corner " + std::to_string(i) + " lies outside the image";
+      return false;
+    }
+  }
+  // Orientation of every corner of every cell (p00, p01, p11, p10 in turn).
+  int sign = 0;
+  for (int r = 0; r + 1 < rows; ++r) {
+    for (int c = 0; c + 1 < cols; ++c) {
+      const Eigen::Vector2d quad[4] = {
+          at(r, c), at(r, c + 1), at(r + 1, c + 1), at(r + 1, c)};
+      for (int k = 0; k < 4; ++k) {
+        const Eigen::Vector2d a = quad[(k + 1) % 4] - quad[k];
+        const Eigen::Vector2d b = quad[(k + 2) % 4] - quad[(k + 1) % 4];
+        const double cross = a.x() * b.y() - a.y() * b.x();
+        const int s = cross > 0.0 ? 1 : (cross < 0.0 ? -1 : 0);
+        if (s == 0 || (sign != 0 && s != sign)) {
+          *why = "the square between corners " + std::to_string(r * cols + c) +
+                 " and " + std::to_string((r + 1) * cols + c + 1) +
+                 " is folded or not convex";
+          return false;
+        }
+        sign = s;
+      }
+    }
+  }
+  // Step changes along rows (dr = 0, dc = 1) and columns (dr = 1, dc = 0).
+  const auto check_line = [&](int r0, int c0, int dr, int dc, int n,
+                              const std::string& line) {
+    for (int k = 0; k + 2 < n; ++k) {
+      const Eigen::Vector2d& p0 = at(r0 + k * dr, c0 + k * dc);
+      const Eigen::Vector2d& p1 = at(r0 + (k + 1) * dr, c0 + (k + 1) * dc);
+      const Eigen::Vector2d& p2 = at(r0 + (k + 2) * dr, c0 + (k + 2) * dc);
+      const Eigen::Vector2d d1 = p1 - p0;
+      const Eigen::Vector2d d2 = p2 - p1;
+      const double mean_length = 0.5 * (d1.norm() + d2.norm());
+      const double change = (d2 - d1).norm();
+      if (!(change <= max_step_change * mean_length)) {
+        *why = "the corner step changes by " +
+               std::to_string(static_cast<int>(std::lround(
+                   mean_length > 0.0 ? 100.0 * change / mean_length : 999.0))) +
+               " % along " + line + " (at most " +
+               std::to_string(
+                   static_cast<int>(std::lround(100.0 * max_step_change))) +
+               " %)";
+        return false;
+      }
+    }
+    return true;
+  };
+  for (int r = 0; r < rows; ++r) {
+    if (!check_line(r, 0, 0, 1, cols, "row " + std::to_string(r))) {
+      return false;
+    }
+  }
+  for (int c = 0; c < cols; ++c) {
+    if (!check_line(0, c, 1, 0, rows, "column " + std::to_string(c))) {
+      return false;
+    }
+  }
+  return true;
+}
+
+namespace {
+
+// Whether every corner of `small` lies within `tolerance_px` of a corner of
+// `large`.
+bool ContainedIn(const std::vector<Eigen::Vector2d>& small,
+                 const std::vector<Eigen::Vector2d>& large,
+                 double tolerance_px) {
+  for (const Eigen::Vector2d& p : small) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector2d& q : large) {
+      nearest = std::min(nearest, (q - p).norm());
+    }
+    if (!(nearest <= tolerance_px)) return false;
+  }
+  return true;
+}
+
+// The board's levels from its corners (see ThermalDetection::polarity): the
+// mean grey of the cells with (r + c) even, the colour of the outer square
+// beyond corner 0, against the others, sampled in a window around each cell
+// centre on `gray` (the levels before any inversion).
+ThermalPolarity MeasurePolarity(const cv::Mat& gray,
+                                int cols,
+                                int rows,
+                                const std::vector<Eigen::Vector2d>& corners,
+                                double spacing_px) {
+  const int half = std::max(1, static_cast<int>(0.15 * spacing_px));
+  double sum_even = 0.0;
+  double sum_odd = 0.0;
+  int num_even = 0;
+  int num_odd = 0;
+  for (int r = 0; r + 1 < rows; ++r) {
+    for (int c = 0; c + 1 < cols; ++c) {
+      const Eigen::Vector2d centre =
+          0.25 * (corners[r * cols + c] + corners[r * cols + c + 1] +
+                  corners[(r + 1) * cols + c] + corners[(r + 1) * cols + c + 1]);
+      const int x = static_cast<int>(std::lround(centre.x()));
+      const int y = static_cast<int>(std::lround(centre.y()));
+      const cv::Rect window = cv::Rect(x - half, y - half, 2 * half + 1,
+                                       2 * half + 1) &
+                              cv::Rect(0, 0, gray.cols, gray.rows);
+      if (window.area() == 0) continue;
+      const double mean = cv::mean(gray(window))[0];
+      if ((r + c) % 2 == 0) {
+        sum_even += mean;
+        ++num_even;
+      } else {
+        sum_odd += mean;
+        ++num_odd;
+      }
+    }
+  }
+  if (num_even == 0 || num_odd == 0) return ThermalPolarity::kNormal;
+  return sum_even / num_even <= sum_odd / num_odd ? ThermalPolarity::kNormal
+                                                   : ThermalPolarity::kInverted;
+}
+
+}  // namespace
+
+std::string ThermalPolarityName(ThermalPolarity p) {
+  switch (p) {
+    case ThermalPolarity::kAuto:
+      return "auto";
+    case ThermalPolarity::kNormal:
+      return "normal";
+    case ThermalPolarity::kInverted:
+      return "inverted";
+  }
+  LOG(FATAL) << "unknown ThermalPolarity " << static_cast<int>(p);
+  return "";
+}
+
+std::optional<ThermalPolarity> ThermalPolarityFromName(std::string_view name) {
+  for (ThermalPolarity p : {ThermalPolarity::kAuto,
+                            ThermalPolarity::kNormal,
+                            ThermalPolarity::kInverted}) {
+    if (name == ThermalPolarityName(p)) return p;
+  }
+  return std::nullopt;
+}
+
+bool ThermalDetectionOptions::Check(std::string* error) const {
+  std::string why;
+  ChessboardOptions sized = chessboard;
+  sized.cols = 3;
+  sized.rows = 3;
+  if (polarity != ThermalPolarity::kAuto &&
+      polarity != ThermalPolarity::kNormal &&
+      polarity != ThermalPolarity::kInverted) {
+    why = "unknown polarity " + std::to_string(static_cast<int>(polarity));
+  } else if (!(stretch_low_percent >= 0.0 &&
+               stretch_low_percent < stretch_high_percent &&
+               stretch_high_percent <= 100.0)) {
+    why = "need 0 <= stretch_low_percent < stretch_high_percent <= 100, got " +
+          std::to_string(stretch_low_percent) + " and " +
+          std::to_string(stretch_high_percent);
+  } else if (!(clahe_clip_limit >= 0.0 && std::isfinite(clahe_clip_limit))) {
+    why = "clahe_clip_limit must be finite and >= 0, got " +
+          std::to_string(clahe_clip_limit);
+  } else if (clahe_tiles < 1 || clahe_tiles > 64) {
+    why = "clahe_tiles must be in [1, 64], got " + std::to_string(clahe_tiles);
+  } else if (!(max_step_change > 0.0 && max_step_change <= 2.0)) {
+    why = "max_step_change must be in (0, 2], got " +
+          std::to_string(max_step_change);
+  } else if (!sized.Check(&why)) {
+    why = "chessboard options: " + why;
+  }
+  if (why.empty()) return true;
+  if (error != nullptr) *error = why;
+  return false;
+}
+
+bool ThermalTo8Bit(const cv::Mat& image,
+                   double low_percent,
+                   double high_percent,
+                   cv::Mat* gray,
+                   std::string* reason,
+                   cv::Vec2d* range) {
+  CHECK(gray != nullptr);
+  CHECK(reason != nullptr);
+  CHECK(low_percent >= 0.0 && low_percent < high_percent &&
+        high_percent <= 100.0)
+      << "bad percentiles " << low_percent << ", " << high_percent;
+  try {
+    if (image.empty()) {
+      *reason = "empty image";
+      return false;
+    }
+    if (image.depth() != CV_8U && image.depth() != CV_16U) {
+      *reason = "unsupported image type " + cv::typeToString(image.type()) +
+                " (" + kAccepted + ")";
+      return false;
+    }
+    if (image.depth() == CV_16U) {
+      if (image.channels() != 1) {
+        *reason = "unsupported number of channels " +
+                  std::to_string(image.channels()) + " for a 16-bit image (" +
+                  kAccepted + ")";
+        return false;
+      }
+      Stretch16(image, low_percent, high_percent, gray, range);
+      return true;
+    }
+    if (image.channels() != 1 && image.channels() != 3 &&
+        image.channels() != 4) {
+      *reason = "unsupported number of channels " +
+                std::to_string(image.channels()) + " (" + kAccepted + ")";
+      return false;
+    }
+    if (range != nullptr) *range = cv::Vec2d(0.0, 255.0);
+    return ToGray(image, gray, reason);
+  } catch (const cv::Exception& e) {
+    *reason = std::string("OpenCV error: ") + e.what();
+    return false;
+  }
+}
+
+bool ThermalTo8Bit(const cv::Mat& image, cv::Mat* gray, std::string* reason) {
+  const ThermalDetectionOptions defaults;
+  return ThermalTo8Bit(image,
+                       defaults.stretch_low_percent,
+                       defaults.stretch_high_percent,
+                       gray,
+                       reason);
+}
+
+ThermalDetection DetectThermalChessboard(const cv::Mat& image,
+                                         int cols,
+                                         int rows,
+                                         const ThermalDetectionOptions& options,
+                                         const std::string& image_name) {
+  std::string options_error;
+  CHECK(options.Check(&options_error)) << options_error;
+  CHECK_GE(cols, 3);
+  CHECK_GE(rows, 3);
+  ThermalDetection detection;
+  const auto fail = [&](const std::string& reason) {
+    detection = ThermalDetection();
+    detection.reason = reason;
+    detection.description = image_name + ": skipped: " + reason;
+    return detection;
+  };
+  try {
+    cv::Mat gray;
+    cv::Vec2d range;
+    std::string reason;
+    if (!ThermalTo8Bit(image,
+                       options.stretch_low_percent,
+                       options.stretch_high_percent,
+                       &gray,
+                       &reason,
+                       &range)) {
+      return fail(reason);
+    }
+    std::string base;
+    if (image.depth() == CV_16U) {
+      base = "16-bit stretch " + FormatFixed(options.stretch_low_percent, 0) +
+             ".." + FormatFixed(options.stretch_high_percent, 0) + " % (" +
+             FormatFixed(range[0], 0) + ".." + FormatFixed(range[1], 0) +
+             " counts), ";
+    }
+
+    // The pre-processed images, in the order tried (thermal.h).
+    std::vector<ThermalPolarity> polarities;
+    if (options.polarity == ThermalPolarity::kAuto) {
+      polarities = {ThermalPolarity::kInverted, ThermalPolarity::kNormal};
+    } else {
+      polarities = {options.polarity};
+    }
+    struct Attempt {
+      bool clahe;
+      ThermalPolarity polarity;
+    };
+    std::vector<Attempt> attempts;
+    if (options.clahe_clip_limit > 0.0) {
+      for (ThermalPolarity p : polarities) attempts.push_back({true, p});
+    }
+    for (ThermalPolarity p : polarities) attempts.push_back({false, p});
+    cv::Mat equalised;
+    if (options.clahe_clip_limit > 0.0) {
+      cv::createCLAHE(options.clahe_clip_limit,
+                      cv::Size(options.clahe_tiles, options.clahe_tiles))
+          ->apply(gray, equalised);
+    }
+    const std::string clahe_name =
+        "CLAHE " + FormatFixed(options.clahe_clip_limit, 1) + "/" +
+        std::to_string(options.clahe_tiles) + "x" +
+        std::to_string(options.clahe_tiles);
+
+    ChessboardOptions chessboard = options.chessboard;
+    chessboard.cols = cols;
+    chessboard.rows = rows;
+    const std::string board = SizeName(cols, rows);
+    std::string last_rejection;
+    for (const Attempt& attempt : attempts) {
+      const std::string preprocessing =
+          base + (attempt.clahe ? clahe_name : std::string("no CLAHE")) + ", " +
+          ThermalPolarityName(attempt.polarity);
+      cv::Mat input = attempt.clahe ? equalised : gray;
+      if (attempt.polarity == ThermalPolarity::kInverted) {
+        cv::Mat inverted;
+        cv::bitwise_not(input, inverted);
+        input = inverted;
+      }
+      const ChessboardDetection found = DetectChessboard(input, chessboard);
+      if (!found.found) {
+        // DetectChessboard's rejections (a larger grid, non-finite corners)
+        // are worth reporting; plain "not found" is not.
+        if (found.reason != "no " + board + " chessboard found") {
+          last_rejection = preprocessing + ": " + found.reason;
+        }
+        continue;
+      }
+      std::string why;
+      if (!PlausibleChessboardGrid(cols, rows, found.corners, input.size(),
+                         options.max_step_change, &why)) {
+        last_rejection = preprocessing + ": implausible grid: " + why;
+        continue;
+      }
+      if (options.check_larger_board) {
+        ChessboardOptions larger = chessboard;
+        // SB only: for a classic detection DetectChessboard has already run
+        // the classic larger-grid check (chessboard.check_larger_board), and
+        // classic calls on a larger size cost 0.2-0.7 s each on the real
+        // frame (FAST_CHECK passes, the grid search then fails).
+        larger.use_sb = true;
+        larger.use_classic = false;
+        larger.refine = false;
+        larger.check_larger_board = false;
+        for (const std::pair<int, int>& size :
+             {std::make_pair(cols + 1, rows), std::make_pair(cols, rows + 1)}) {
+          larger.cols = size.first;
+          larger.rows = size.second;
+          const ChessboardDetection big = DetectChessboard(input, larger);
+          std::string big_why;
+          if (!big.found ||
+              !PlausibleChessboardGrid(size.first, size.second, big.corners,
+                             input.size(), options.max_step_change,
+                             &big_why)) {
+            continue;
+          }
+          const std::string big_name = SizeName(size.first, size.second);
+          if (ContainedIn(found.corners, big.corners,
+                          0.25 * found.corner_spacing_px)) {
+            why = "a " + big_name + " grid fits too (wrong board size?)";
+          } else {
+            why = "a " + big_name + " grid fits elsewhere too (ambiguous)";
+          }
+          break;
+        }
+        if (!why.empty()) {
+          last_rejection = preprocessing + ": " + why;
+          continue;
+        }
+      }
+      detection.found = true;
+      detection.corners = found.corners;
+      detection.detector = found.detector;
+      detection.preprocessing = preprocessing;
+      detection.corner_spacing_px = found.corner_spacing_px;
+      detection.refine_half_window_px = found.refine_half_window_px;
+      detection.polarity = MeasurePolarity(
+          gray, cols, rows, found.corners, found.corner_spacing_px);
+      std::string line = DescribeDetection(image_name, found);
+      line.pop_back();  // the closing parenthesis
+      detection.description = line + "; " + preprocessing + "; board " +
+                              ThermalPolarityName(detection.polarity) + ")";
+      return detection;
+    }
+    std::string reason_text = "no " + board + " chessboard found";
+    if (!last_rejection.empty()) {
+      reason_text += " (rejected: " + last_rejection + ")";
+    }
+    reason_text += " (tried " + std::to_string(attempts.size()) +
+                   " pre-processed images)";
+    return fail(reason_text);
+  } catch (const cv::Exception& e) {
+    return fail(std::string("OpenCV error: ") + e.what());
+  }
+}
+
+}  // namespace calib
