@@ -31,7 +31,13 @@ double BoardColour(const BoardImageOptions& options, double x, double y) {
     return options.background_level;
   }
   if (sx < 0.0 || sx >= board.cols + 1 || sy < 0.0 || sy >= board.rows + 1) {
-    return options.white_level;
+    const double w = options.rim_width_squares;
+    if (w > 0.0 && sx >= -w && sx < board.cols + 1 + w && sy >= -w &&
+        sy < board.rows + 1 + w) {
+      return options.rim_level;
+    }
+    return options.margin_level < 0.0 ? options.white_level
+                                       : options.margin_level;
   }
   const int parity = (static_cast<int>(sx) + static_cast<int>(sy)) % 2;
   return parity == 0 ? options.black_level : options.white_level;
@@ -130,10 +136,17 @@ bool BoardImageOptions::Check(std::string* error) const {
   } else if (!(noise_sigma >= 0.0 && noise_sigma <= 255.0)) {
     reason = "noise_sigma must be in [0, 255]";
   } else {
-    for (const double level : {black_level, white_level, background_level}) {
+    for (const double level :
+         {black_level, white_level, background_level, rim_level}) {
       if (!(level >= 0.0 && level <= 255.0)) {
         reason = "grey levels must be in [0, 255]";
       }
+    }
+    if (!(margin_level < 0.0 || margin_level <= 255.0)) {
+      reason = "margin_level must be negative (= white_level) or in [0, 255]";
+    } else if (!(rim_width_squares >= 0.0 &&
+                 rim_width_squares <= board.margin_squares)) {
+      reason = "rim_width_squares must be in [0, margin_squares]";
     }
   }
   if (reason.empty()) return true;

@@ -70,6 +70,16 @@ struct BoardImageOptions {
   double black_level = 25.0;
   double white_level = 230.0;
   double background_level = 128.0;
+  // Grey level (0..255) of the margin (the paper around the squares);
+  // negative (the default) = white_level. A thermal image of a heated board
+  // has a margin unlike either square colour.
+  double margin_level = -1.0;
+  // A rim of grey level rim_level (0..255) just outside the squares: a band
+  // of this width (squares, in [0, board.margin_squares]) on the inner side
+  // of the margin; 0 (the default) = no rim. The bright edge of a heated
+  // board in a thermal image.
+  double rim_width_squares = 0.0;
+  double rim_level = 255.0;
 
   // Whether the options are usable; if not, false with the reason in *error
   // (when not null).
