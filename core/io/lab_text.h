@@ -31,9 +31,10 @@ namespace calib {
 // mark are accepted; a key is [A-Za-z_][A-Za-z0-9_]*, followed by ':' and a
 // bracketed list of values separated by commas ("[]" is an empty list); every
 // value must be a finite number (ParseFiniteDouble of core/io/text_parsing.h:
-// no "nan", "inf", "1e999", hexadecimal or empty values). Keys the reader does
-// not need are ignored (the lab may add lines). Content larger than 1 MiB
-// (1048576 bytes) is refused.
+// no "nan", "inf", "1e999", hexadecimal or empty values). Keys the typed
+// readers do not need are ignored silently (the lab may add lines; there is no
+// warnings list: a caller who cares uses ParseLabText). A key given twice is an
+// error. Content larger than 1 MiB (1048576 bytes) is refused.
 //
 // The writers produce exactly what the lab's own (fragile) reader needs: one
 // line per key, `key: [v1, v2, ...]\n` with ", " between values, no comments,
