@@ -1,6 +1,7 @@
 #include "problems/intrinsics/intrinsics.h"
 
 #include "core/optim/covariance.h"
+#include "core/optim/robust_scale.h"
 #include "core/parameter_blocks.h"
 #include "core/solvers/homography.h"
 #include "core/solvers/zhang.h"
@@ -28,10 +29,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Median of |r| of a 2-D Gaussian residual with per-axis sigma s is
-// s sqrt(2 ln 2) (Rayleigh): a robust per-axis sigma is median / 1.1774.
-constexpr double kRayleighMedian = 1.1774100225154747;
-
 std::string Num(double value, int precision = 3) {
   std::ostringstream out;
   out.precision(precision);
@@ -40,10 +37,7 @@ std::string Num(double value, int precision = 3) {
 }
 
 double RobustSigma(std::vector<double> norms) {
-  if (norms.empty()) return 0.0;
-  auto middle = norms.begin() + norms.size() / 2;
-  std::nth_element(norms.begin(), middle, norms.end());
-  return *middle / kRayleighMedian;
+  return RobustSigma2d(std::move(norms));
 }
 
 // A view that passed the input checks, with its board points.

@@ -1,1 +1,747 @@
-// Placeholder: being written (issue 4).
+#include "problems/thermal_rgb/thermal_rgb.h"
+
+#include "core/optim/covariance.h"
+#include "core/optim/robust_scale.h"
+#include "core/parameter_blocks.h"
+#include "core/solvers/zhang.h"
+#include "problems/thermal_rgb/cost_functions.h"
+
+#include <ceres/manifold.h>
+#include <ceres/problem.h>
+#include <ceres/solver.h>
+#include <glog/logging.h>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace calib::thermal_rgb {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kRadToDeg = 180.0 / M_PI;
+// Frames need this many corners with a point (PnP needs 4; 6 leaves some
+// redundancy for the order decision).
+constexpr int kMinCornersPerFrame = 6;
+// The automatic loss scale: 3 robust sigmas, at least 0.5 px; outlier
+// thresholds at least 0.05 px (as calib_camera's).
+constexpr double kAutoLossScaleSigmas = 3.0;
+constexpr double kMinAutoLossScalePx = 0.5;
+constexpr double kMinOutlierThresholdPx = 0.05;
+// A frame whose PnP pose is further than this from the seed disagrees with
+// the others (wrong board, wrong order, moved rig): warned.
+constexpr double kFrameDisagreementDeg = 5.0;
+constexpr double kFrameDisagreementM = 0.02;
+
+std::string Num(double value, int precision = 3) {
+  std::ostringstream out;
+  out.precision(precision);
+  out << value;
+  return out.str();
+}
+
+double AngleDeg(const Rigid3& pose) {
+  return pose.RotationVector().norm() * kRadToDeg;
+}
+
+// One frame during the solve: its used corners and their thermal pixels in
+// the RGB order.
+struct WorkFrame {
+  int input = 0;
+  std::vector<int> corners;               // indices with a point
+  std::vector<Eigen::Vector3d> p_in_rgb;  // per used corner (lifted)
+  std::vector<Eigen::Vector2d> rgb_px;    // per used corner
+  std::vector<Eigen::Vector2d> thermal_px;  // per used corner, order resolved
+  std::vector<bool> included;             // per used corner: not an outlier
+  std::vector<std::array<double, 3>> points;  // per used corner: the point
+                                              // parameter (depth prior)
+};
+
+}  // namespace
+
+bool Options::Check(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (cols < 2 || rows < 2 || !(square_m > 0.0)) {
+    return fail("the board needs cols, rows >= 2 and a positive square size");
+  }
+  if (thermal_image_size.x() < 2 || thermal_image_size.y() < 2) {
+    return fail("the thermal image size is not set");
+  }
+  if (thermal_guess) {
+    if (static_cast<int>(thermal_guess->size()) != NumParams(kThermalModel)) {
+      return fail("the thermal guess needs 9 radtan5 parameters");
+    }
+    for (double v : *thermal_guess) {
+      if (!std::isfinite(v)) return fail("the thermal guess is not finite");
+    }
+    if (!((*thermal_guess)[0] > 0.0 && (*thermal_guess)[1] > 0.0)) {
+      return fail("the thermal guess needs fx, fy > 0");
+    }
+  }
+  for (const std::string& name : fixed) {
+    if (!ParamIndex(kThermalModel, name)) {
+      return fail("unknown thermal parameter '" + name + "' (radtan5 has fx, "
+                  "fy, cx, cy, k1, k2, p1, p2, k3)");
+    }
+  }
+  if (!(loss_scale_px >= 0.0 && std::isfinite(loss_scale_px))) {
+    return fail("loss_scale_px must be >= 0");
+  }
+  if (!(outlier_sigma >= 0.0 && std::isfinite(outlier_sigma))) {
+    return fail("outlier_sigma must be >= 0");
+  }
+  if (!(depth_sigma_m >= 0.0 && std::isfinite(depth_sigma_m))) {
+    return fail("depth_sigma_m must be >= 0");
+  }
+  if (depth_sigma_m > 0.0) {
+    if (!(rgb_sigma_px > 0.0 && std::isfinite(rgb_sigma_px))) {
+      return fail("rgb_sigma_px must be > 0");
+    }
+    if (static_cast<int>(rgb.params.size()) != NumParams(rgb.type)) {
+      return fail("the RGB camera is needed to model depth noise");
+    }
+  }
+  return solve.Check(error);
+}
+
+std::optional<Rigid3> SolvePnP(const std::vector<double>& params,
+                               const std::vector<Eigen::Vector3d>& p_in_rgb,
+                               const std::vector<Eigen::Vector2d>& pixels,
+                               double* rms_px) {
+  CHECK_EQ(params.size(), 9u);
+  CHECK_EQ(p_in_rgb.size(), pixels.size());
+  if (p_in_rgb.size() < 4) return std::nullopt;
+  std::vector<cv::Point3d> object;
+  std::vector<cv::Point2d> image;
+  for (size_t i = 0; i < p_in_rgb.size(); ++i) {
+    object.emplace_back(p_in_rgb[i].x(), p_in_rgb[i].y(), p_in_rgb[i].z());
+    image.emplace_back(pixels[i].x(), pixels[i].y());
+  }
+  const cv::Matx33d k(
+      params[0], 0.0, params[2], 0.0, params[1], params[3], 0.0, 0.0, 1.0);
+  const std::vector<double> distortion(params.begin() + 4, params.end());
+  cv::Mat rvec, tvec;
+  try {
+    if (!cv::solvePnP(object, image, k, distortion, rvec, tvec, false,
+                      cv::SOLVEPNP_SQPNP)) {
+      return std::nullopt;
+    }
+    cv::solvePnPRefineLM(object, image, k, distortion, rvec, tvec);
+  } catch (const cv::Exception&) {
+    return std::nullopt;
+  }
+  const Eigen::Vector3d r(rvec.at<double>(0), rvec.at<double>(1),
+                          rvec.at<double>(2));
+  const Eigen::Vector3d t(tvec.at<double>(0), tvec.at<double>(1),
+                          tvec.at<double>(2));
+  if (!r.allFinite() || !t.allFinite()) return std::nullopt;
+  const Rigid3 pose(QuaternionFromRotationVector(r), t);
+  if (rms_px) {
+    double ss = 0.0;
+    for (size_t i = 0; i < p_in_rgb.size(); ++i) {
+      Eigen::Vector2d pixel;
+      if (!Project(kThermalModel, params.data(), pose * p_in_rgb[i], &pixel)) {
+        return std::nullopt;
+      }
+      ss += (pixel - pixels[i]).squaredNorm();
+    }
+    *rms_px = std::sqrt(ss / (2.0 * p_in_rgb.size()));
+  }
+  return pose;
+}
+
+Rigid3 RobustMeanPose(const std::vector<Rigid3>& poses) {
+  CHECK(!poses.empty());
+  auto distance = [](const Rigid3& a, const Rigid3& b) {
+    return RotationAngleBetween(a.rotation, b.rotation) * kRadToDeg / 1.0 +
+           (a.translation - b.translation).norm() / 0.010;
+  };
+  // The medoid.
+  size_t best = 0;
+  double best_sum = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < poses.size(); ++i) {
+    double sum = 0.0;
+    for (const Rigid3& other : poses) sum += distance(poses[i], other);
+    if (sum < best_sum) {
+      best_sum = sum;
+      best = i;
+    }
+  }
+  Rigid3 mean = poses[best];
+  for (int iteration = 0; iteration < 20; ++iteration) {
+    Eigen::Vector4d q_sum = Eigen::Vector4d::Zero();
+    Eigen::Vector3d t_sum = Eigen::Vector3d::Zero();
+    double w_sum = 0.0;
+    for (const Rigid3& pose : poses) {
+      const double w = 1.0 / std::max(distance(mean, pose), 1e-3);
+      Eigen::Vector4d q = pose.rotation.coeffs();
+      if (q.dot(mean.rotation.coeffs()) < 0.0) q = -q;
+      q_sum += w * q;
+      t_sum += w * pose.translation;
+      w_sum += w;
+    }
+    Eigen::Quaterniond q;
+    q.coeffs() = q_sum.normalized();
+    const Rigid3 next(q, t_sum / w_sum);
+    const double step = distance(mean, next);
+    mean = next;
+    if (step < 1e-9) break;
+  }
+  return mean;
+}
+
+Result Calibrate(const std::vector<FrameObservations>& frames,
+                 const Options& options) {
+  Result result;
+  std::string error;
+  if (!options.Check(&error)) {
+    result.message = error;
+    return result;
+  }
+  const int n_corners = options.cols * options.rows;
+  const bool depth_prior = options.depth_sigma_m > 0.0;
+
+  // Frames with enough corners with a point.
+  std::vector<WorkFrame> work;
+  result.frames.resize(frames.size());
+  for (size_t f = 0; f < frames.size(); ++f) {
+    const FrameObservations& frame = frames[f];
+    FrameResult& out = result.frames[f];
+    out.name = frame.name;
+    out.num_corners = static_cast<int>(frame.rgb_px.size());
+    out.residuals_px.assign(frame.rgb_px.size(),
+                            Eigen::Vector2d::Constant(kNaN));
+    out.outlier.assign(frame.rgb_px.size(), false);
+    if (static_cast<int>(frame.rgb_px.size()) != n_corners ||
+        frame.p_in_rgb.size() != frame.rgb_px.size() ||
+        frame.thermal_px.size() != frame.rgb_px.size()) {
+      result.warnings.push_back(
+          frame.name + ": skipped: " + std::to_string(frame.rgb_px.size()) +
+          " RGB corners, " + std::to_string(frame.p_in_rgb.size()) +
+          " points, " + std::to_string(frame.thermal_px.size()) +
+          " thermal corners; the board has " + std::to_string(n_corners));
+      continue;
+    }
+    WorkFrame w;
+    w.input = static_cast<int>(f);
+    for (int i = 0; i < n_corners; ++i) {
+      if (frame.p_in_rgb[i] && frame.p_in_rgb[i]->allFinite()) {
+        w.corners.push_back(i);
+      } else {
+        ++out.num_without_depth;
+      }
+    }
+    if (static_cast<int>(w.corners.size()) < kMinCornersPerFrame) {
+      result.warnings.push_back(
+          frame.name + ": skipped: only " + std::to_string(w.corners.size()) +
+          " of " + std::to_string(n_corners) + " corners have depth (at least " +
+          std::to_string(kMinCornersPerFrame) + " needed)");
+      continue;
+    }
+    for (int i : w.corners) {
+      w.p_in_rgb.push_back(*frame.p_in_rgb[i]);
+      w.rgb_px.push_back(frame.rgb_px[i]);
+    }
+    work.push_back(std::move(w));
+  }
+  if (work.empty()) {
+    result.message = "no frame has at least " +
+                     std::to_string(kMinCornersPerFrame) +
+                     " corners with depth and matching thermal corners";
+    return result;
+  }
+  const int num_frames = static_cast<int>(work.size());
+
+  // 1a. Seed intrinsics: the guess, or Zhang on the thermal views (the board
+  // frame's labelling does not matter to Zhang, so the order need not be
+  // known yet).
+  if (options.thermal_guess) {
+    result.seed_params = *options.thermal_guess;
+    result.seed_method = "thermal intrinsics: the given guess; ";
+  } else {
+    if (num_frames < 3) {
+      result.message =
+          "without a thermal intrinsics guess at least 3 usable frames are "
+          "needed (Zhang's closed form), " +
+          std::to_string(num_frames) + " given: pass --thermal_intrinsics";
+      return result;
+    }
+    std::vector<std::vector<Eigen::Vector2d>> p_on_board, pixels;
+    for (const WorkFrame& w : work) {
+      const FrameObservations& frame = frames[w.input];
+      std::vector<Eigen::Vector2d> board, px;
+      for (int i = 0; i < n_corners; ++i) {
+        board.emplace_back((i % options.cols) * options.square_m,
+                           (i / options.cols) * options.square_m);
+        px.push_back(frame.thermal_px[i]);
+      }
+      p_on_board.push_back(board);
+      pixels.push_back(px);
+    }
+    std::string why;
+    const auto seed =
+        SeedIntrinsics(p_on_board, pixels, options.thermal_image_size, &why);
+    if (!seed) {
+      result.message = "Zhang's closed form failed on the thermal views: " + why;
+      return result;
+    }
+    const Eigen::Matrix3d& k = seed->camera_matrix;
+    result.seed_params = {k(0, 0), k(1, 1), k(0, 2), k(1, 2), 0, 0, 0, 0, 0};
+    for (int i = 0; i < std::min<int>(2, seed->distortion.size()); ++i) {
+      result.seed_params[4 + i] = seed->distortion[i];
+    }
+    result.seed_method = "thermal intrinsics: Zhang's closed form on " +
+                         std::to_string(num_frames) + " thermal views (RMS " +
+                         Num(seed->rms_error_px) + " px); ";
+  }
+
+  // 1b. Corner order and per-frame PnP.
+  std::vector<Rigid3> frame_poses;
+  for (WorkFrame& w : work) {
+    const FrameObservations& frame = frames[w.input];
+    FrameResult& out = result.frames[w.input];
+    std::vector<Eigen::Vector2d> as_detected, reversed;
+    for (int i : w.corners) {
+      as_detected.push_back(frame.thermal_px[i]);
+      reversed.push_back(frame.thermal_px[n_corners - 1 - i]);
+    }
+    double rms_a = kNaN, rms_r = kNaN;
+    const auto pose_a = SolvePnP(result.seed_params, w.p_in_rgb, as_detected,
+                                 &rms_a);
+    const auto pose_r = SolvePnP(result.seed_params, w.p_in_rgb, reversed,
+                                 &rms_r);
+    out.angle_as_detected_deg = pose_a ? AngleDeg(*pose_a) : kNaN;
+    out.angle_reversed_deg = pose_r ? AngleDeg(*pose_r) : kNaN;
+    out.pnp_rms_as_detected_px = pose_a ? rms_a : kNaN;
+    out.pnp_rms_reversed_px = pose_r ? rms_r : kNaN;
+    bool use_reversed = false;
+    switch (options.order) {
+      case CornerOrder::kAsDetected:
+        use_reversed = false;
+        break;
+      case CornerOrder::kReversed:
+        use_reversed = true;
+        break;
+      case CornerOrder::kAuto:
+        use_reversed = !pose_a || (pose_r && out.angle_reversed_deg <
+                                                 out.angle_as_detected_deg);
+        break;
+    }
+    const auto& pose = use_reversed ? pose_r : pose_a;
+    if (!pose) {
+      result.message = frame.name + ": PnP of the thermal corners failed";
+      return result;
+    }
+    out.reversed = use_reversed;
+    out.pnp_thermal_from_rgb = *pose;
+    result.num_reversed_frames += use_reversed;
+    if (options.order == CornerOrder::kAuto && AngleDeg(*pose) >= 90.0) {
+      result.warnings.push_back(
+          frame.name + ": neither corner order gives a rotation under 90 deg (" +
+          Num(out.angle_as_detected_deg) + " as detected, " +
+          Num(out.angle_reversed_deg) +
+          " reversed): are the cameras really looking the same way?");
+    }
+    w.thermal_px = use_reversed ? reversed : as_detected;
+    w.included.assign(w.corners.size(), true);
+    frame_poses.push_back(*pose);
+  }
+
+  // 1c. Seed pose: the robust mean of the frames' poses.
+  result.seed_thermal_from_rgb = RobustMeanPose(frame_poses);
+  result.seed_method +=
+      "thermal_from_rgb: " +
+      std::string(num_frames == 1 ? "PnP of the frame"
+                                  : "robust mean of the " +
+                                        std::to_string(num_frames) +
+                                        " frames' PnP poses") +
+      " (SQPnP + LM)";
+  for (const WorkFrame& w : work) {
+    const Rigid3& pose = result.frames[w.input].pnp_thermal_from_rgb;
+    const double angle = RotationAngleBetween(
+                             pose.rotation,
+                             result.seed_thermal_from_rgb.rotation) *
+                         kRadToDeg;
+    const double shift =
+        (pose.translation - result.seed_thermal_from_rgb.translation).norm();
+    if (num_frames > 1 &&
+        (angle > kFrameDisagreementDeg || shift > kFrameDisagreementM)) {
+      result.warnings.push_back(
+          frames[w.input].name + ": its PnP pose is " + Num(angle) + " deg, " +
+          Num(shift * 1e3) + " mm from the other frames' mean");
+    }
+  }
+
+  // Which intrinsics are refined.
+  const int n_params = NumParams(kThermalModel);
+  std::vector<int> held;
+  if (options.fix_intrinsics || num_frames < 2) {
+    result.intrinsics_refined = false;
+    result.intrinsics_note =
+        options.fix_intrinsics
+            ? "thermal intrinsics held at the " +
+                  std::string(options.thermal_guess ? "guess" : "Zhang seed") +
+                  " (--fix_intrinsics)"
+            : "thermal intrinsics held at the guess: one frame (a planar "
+              "board in one view) cannot determine them together with the "
+              "pose";
+    for (int i = 0; i < n_params; ++i) held.push_back(i);
+  } else {
+    result.intrinsics_refined = true;
+    for (const std::string& name : options.fixed) {
+      held.push_back(*ParamIndex(kThermalModel, name));
+    }
+    std::sort(held.begin(), held.end());
+    held.erase(std::unique(held.begin(), held.end()), held.end());
+    result.intrinsics_note =
+        "thermal intrinsics refined from " + std::to_string(num_frames) +
+        " frames";
+    if (!held.empty()) {
+      std::string names;
+      for (int i : held) {
+        names += (names.empty() ? "" : ", ") + ParamNames(kThermalModel)[i];
+      }
+      result.intrinsics_note += "; held at the seed: " + names;
+    }
+    if (static_cast<int>(held.size()) == n_params) {
+      result.intrinsics_refined = false;
+    }
+  }
+  for (int i = 0; i < n_params; ++i) {
+    if (std::find(held.begin(), held.end(), i) == held.end()) {
+      result.free_params.push_back(i);
+    }
+  }
+
+  // 2. Refinement.
+  std::vector<double> params = result.seed_params;
+  std::array<double, kPoseBlockSize> pose =
+      PoseBlockFromRigid3(result.seed_thermal_from_rgb);
+  for (WorkFrame& w : work) {
+    w.points.clear();
+    for (const Eigen::Vector3d& p : w.p_in_rgb) {
+      w.points.push_back({p.x(), p.y(), p.z()});
+    }
+  }
+  // Thermal residuals (predicted - observed) at the current parameters, per
+  // used corner.
+  auto residuals_at = [&](const std::vector<double>& at_params,
+                          const std::array<double, kPoseBlockSize>& at_pose,
+                          bool use_points) {
+    std::vector<std::vector<Eigen::Vector2d>> out(work.size());
+    for (size_t f = 0; f < work.size(); ++f) {
+      const WorkFrame& w = work[f];
+      for (size_t c = 0; c < w.corners.size(); ++c) {
+        const double* p = use_points ? w.points[c].data() : w.p_in_rgb[c].data();
+        double pixel[2];
+        Eigen::Vector2d r = Eigen::Vector2d::Constant(kNaN);
+        if (ThermalCornerResidual::ProjectThrough(
+                at_params.data(), at_pose.data(), p, pixel)) {
+          r = Eigen::Vector2d(pixel[0], pixel[1]) - w.thermal_px[c];
+        }
+        out[f].push_back(r);
+      }
+    }
+    return out;
+  };
+  auto norms_of = [&](const std::vector<std::vector<Eigen::Vector2d>>& r,
+                      bool inliers_only) {
+    std::vector<double> norms;
+    for (size_t f = 0; f < work.size(); ++f) {
+      for (size_t c = 0; c < r[f].size(); ++c) {
+        if (inliers_only && !work[f].included[c]) continue;
+        norms.push_back(r[f][c].allFinite()
+                            ? r[f][c].norm()
+                            : std::numeric_limits<double>::infinity());
+      }
+    }
+    return norms;
+  };
+
+  // Builds the problem of one stage into *problem.
+  double thermal_weight = 1.0;
+  auto build = [&](ceres::Problem* problem,
+                   std::vector<double>* at_params,
+                   std::array<double, kPoseBlockSize>* at_pose,
+                   LossType loss,
+                   double loss_scale,
+                   bool free_points,
+                   bool hold_intrinsics) {
+    problem->AddParameterBlock(at_params->data(), n_params);
+    if (hold_intrinsics || static_cast<int>(held.size()) == n_params) {
+      problem->SetParameterBlockConstant(at_params->data());
+    } else if (!held.empty()) {
+      problem->SetManifold(at_params->data(),
+                           new ceres::SubsetManifold(n_params, held));
+    }
+    problem->AddParameterBlock(
+        at_pose->data(), kPoseBlockSize, CreatePoseManifold());
+    for (WorkFrame& w : work) {
+      for (size_t c = 0; c < w.corners.size(); ++c) {
+        if (!w.included[c]) continue;
+        if (free_points) {
+          problem->AddResidualBlock(
+              ThermalPointResidual::Create(w.thermal_px[c], thermal_weight),
+              CreateLoss(loss, loss_scale * thermal_weight),
+              at_params->data(),
+              at_pose->data(),
+              w.points[c].data());
+          ceres::CostFunction* prior =
+              VisitCameraModel(options.rgb.type, [&](auto model) {
+                using Model = decltype(model);
+                return RgbDepthPrior<Model>::Create(options.rgb.params,
+                                                    w.rgb_px[c],
+                                                    w.p_in_rgb[c].z(),
+                                                    options.rgb_sigma_px,
+                                                    options.depth_sigma_m);
+              });
+          problem->AddResidualBlock(prior, nullptr, w.points[c].data());
+        } else {
+          problem->AddResidualBlock(
+              ThermalCornerResidual::Create(w.p_in_rgb[c], w.thermal_px[c],
+                                            1.0),
+              CreateLoss(loss, loss_scale),
+              at_params->data(),
+              at_pose->data());
+        }
+      }
+    }
+  };
+  auto solve_stage = [&](const std::string& name,
+                         LossType loss,
+                         double loss_scale,
+                         bool free_points) -> bool {
+    ceres::Problem::Options problem_options;
+    problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(problem_options);
+    build(&problem, &params, &pose, loss, loss_scale, free_points, false);
+    SolveOptions solve = options.solve;
+    solve.linear_solver_type =
+        free_points ? ceres::DENSE_SCHUR : ceres::DENSE_QR;
+    ceres::Solver::Summary summary;
+    const bool usable = Solve(solve, &problem, &summary);
+    result.solver_runs.push_back(SolverRunFromSummary(name, summary));
+    if (!usable) {
+      result.message = "refinement failed (" + name + "): " + summary.message;
+    }
+    return usable;
+  };
+
+  result.seed_rms_px = 0.0;
+  {
+    const std::vector<double> norms =
+        norms_of(residuals_at(params, pose, false), false);
+    double ss = 0.0;
+    for (double v : norms) ss += v * v;
+    result.seed_rms_px = std::sqrt(ss / (2.0 * norms.size()));
+  }
+
+  double sigma_robust =
+      RobustSigma2d(norms_of(residuals_at(params, pose, false), false));
+  if (options.loss != LossType::kNone) {
+    double scale = options.loss_scale_px;
+    const bool automatic = scale == 0.0;
+    if (automatic) {
+      scale = std::max(kMinAutoLossScalePx, kAutoLossScaleSigmas * sigma_robust);
+    }
+    for (int round = 0; round < (automatic ? 2 : 1); ++round) {
+      if (!solve_stage(LossTypeName(options.loss) + " at " + Num(scale) +
+                           " px, all corners",
+                       options.loss, scale, false)) {
+        return result;
+      }
+      sigma_robust =
+          RobustSigma2d(norms_of(residuals_at(params, pose, false), false));
+      if (automatic && round == 0) {
+        scale =
+            std::max(kMinAutoLossScalePx, kAutoLossScaleSigmas * sigma_robust);
+      }
+    }
+    result.loss_scale_px = scale;
+  } else if (!solve_stage("least squares, all corners", LossType::kNone, 1.0,
+                          false)) {
+    return result;
+  } else {
+    sigma_robust =
+        RobustSigma2d(norms_of(residuals_at(params, pose, false), false));
+  }
+
+  // Outliers (k-sigma rule on the robust sigma), then least squares on the
+  // inliers, re-checked while the flags change (at most 3 fits).
+  result.outlier_threshold_px =
+      std::max(options.outlier_sigma * sigma_robust, kMinOutlierThresholdPx);
+  for (int round = 0; round < 3; ++round) {
+    const auto r = residuals_at(params, pose, false);
+    bool changed = false;
+    for (size_t f = 0; f < work.size(); ++f) {
+      for (size_t c = 0; c < r[f].size(); ++c) {
+        const bool keep = options.outlier_sigma <= 0.0 ||
+                          options.loss == LossType::kNone ||
+                          r[f][c].norm() <= result.outlier_threshold_px;
+        changed |= keep != work[f].included[c];
+        work[f].included[c] = keep;
+      }
+    }
+    if (round > 0 && !changed) break;
+    if (!solve_stage("least squares, inliers", LossType::kNone, 1.0, false)) {
+      return result;
+    }
+    result.outlier_threshold_px = std::max(
+        options.outlier_sigma *
+            RobustSigma2d(norms_of(residuals_at(params, pose, false), true)),
+        kMinOutlierThresholdPx);
+  }
+  int num_inliers = 0;
+  for (const WorkFrame& w : work) {
+    num_inliers += static_cast<int>(
+        std::count(w.included.begin(), w.included.end(), true));
+  }
+  if (num_inliers < kMinCornersPerFrame) {
+    result.message = "fewer than " + std::to_string(kMinCornersPerFrame) +
+                     " corners left after outlier rejection";
+    return result;
+  }
+
+  // With depth noise modelled: one more least squares with the points free,
+  // the thermal residuals whitened by their own sigma (from the fit above,
+  // with the degrees of freedom counted).
+  if (depth_prior) {
+    const auto r = residuals_at(params, pose, false);
+    double ss = 0.0;
+    for (size_t f = 0; f < work.size(); ++f) {
+      for (size_t c = 0; c < r[f].size(); ++c) {
+        if (work[f].included[c]) ss += r[f][c].squaredNorm();
+      }
+    }
+    const int dof = 2 * num_inliers - 6 -
+                    static_cast<int>(result.free_params.size());
+    const double sigma_t = dof > 0 ? std::sqrt(ss / dof) : 1.0;
+    thermal_weight = 1.0 / std::max(sigma_t, 0.01);
+    if (!solve_stage("least squares, inliers, points free (depth sigma " +
+                         Num(options.depth_sigma_m * 1e3) + " mm)",
+                     LossType::kNone, 1.0, true)) {
+      return result;
+    }
+  }
+
+  // Results per corner and frame.
+  const auto r_final = residuals_at(params, pose, depth_prior);
+  double ss_all = 0.0, ss_in = 0.0;
+  int n_all = 0, n_in = 0;
+  for (size_t f = 0; f < work.size(); ++f) {
+    const WorkFrame& w = work[f];
+    FrameResult& out = result.frames[w.input];
+    double ss_frame = 0.0;
+    int n_frame = 0;
+    for (size_t c = 0; c < w.corners.size(); ++c) {
+      const Eigen::Vector2d& res = r_final[f][c];
+      out.residuals_px[w.corners[c]] = res;
+      out.outlier[w.corners[c]] = !w.included[c];
+      if (!res.allFinite()) continue;
+      ss_all += res.squaredNorm();
+      ++n_all;
+      if (w.included[c]) {
+        ss_in += res.squaredNorm();
+        ++n_in;
+        ss_frame += res.squaredNorm();
+        ++n_frame;
+      } else {
+        ++out.num_outliers;
+        ++result.num_outliers;
+      }
+    }
+    out.rms_px = n_frame ? std::sqrt(ss_frame / (2.0 * n_frame)) : kNaN;
+    result.num_used += static_cast<int>(w.corners.size());
+    if (out.num_outliers * 2 > static_cast<int>(w.corners.size())) {
+      result.warnings.push_back(
+          out.name + ": " + std::to_string(out.num_outliers) + " of " +
+          std::to_string(w.corners.size()) +
+          " corners are outliers (another board, or a misdetection?)");
+    }
+  }
+  result.rms_px = n_all ? std::sqrt(ss_all / (2.0 * n_all)) : kNaN;
+  result.inlier_rms_px = n_in ? std::sqrt(ss_in / (2.0 * n_in)) : kNaN;
+  result.params = params;
+  result.thermal_from_rgb = Rigid3(
+      Eigen::Quaterniond(pose[kPoseQw], pose[kPoseQx], pose[kPoseQy],
+                         pose[kPoseQz]),
+      Eigen::Vector3d(pose[kPoseTx], pose[kPoseTy], pose[kPoseTz]));
+
+  // 3. Covariance of the final fit, scaled by its residual variance.
+  {
+    ceres::Problem::Options problem_options;
+    problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(problem_options);
+    build(&problem, &params, &pose, LossType::kNone, 1.0, depth_prior, false);
+    const int n_free = 6 + static_cast<int>(result.free_params.size()) +
+                       (depth_prior ? 3 * num_inliers : 0);
+    const int m = (depth_prior ? 5 : 2) * num_inliers;
+    const auto variance = ResidualVariance(LossFreeCost(&problem), m, n_free);
+    result.sigma_px =
+        variance ? std::sqrt(*variance) / (depth_prior ? thermal_weight : 1.0)
+                 : kNaN;
+    if (!variance) {
+      result.covariance_message =
+          "not computed: no redundancy (" + std::to_string(m) +
+          " residuals, " + std::to_string(n_free) + " parameters)";
+    } else {
+      std::vector<const double*> blocks = {pose.data()};
+      if (!result.free_params.empty()) blocks.push_back(params.data());
+      const CovarianceResult cov =
+          ComputeTangentCovariance(&problem, blocks, *variance);
+      if (!cov.ok) {
+        result.covariance_message = "not computed: " + cov.message;
+      } else {
+        const Eigen::MatrixXd full = PoseCovarianceFromTangent(cov.tangent);
+        result.pose_covariance = full.topLeftCorner<6, 6>();
+        if (!result.free_params.empty()) {
+          const int k = static_cast<int>(result.free_params.size());
+          result.intrinsics_covariance = full.block(6, 6, k, k);
+        }
+        result.has_covariance = true;
+      }
+    }
+  }
+  // The seed's covariance: the same residuals at the seed, intrinsics held.
+  {
+    std::vector<double> seed_params = result.seed_params;
+    std::array<double, kPoseBlockSize> seed_pose =
+        PoseBlockFromRigid3(result.seed_thermal_from_rgb);
+    ceres::Problem::Options problem_options;
+    problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(problem_options);
+    const double saved_weight = thermal_weight;
+    thermal_weight = 1.0;
+    build(&problem, &seed_params, &seed_pose, LossType::kNone, 1.0, false,
+          true);
+    thermal_weight = saved_weight;
+    const auto variance =
+        ResidualVariance(LossFreeCost(&problem), 2 * num_inliers, 6);
+    if (variance) {
+      const CovarianceResult cov =
+          ComputeTangentCovariance(&problem, {seed_pose.data()}, *variance);
+      if (cov.ok) {
+        result.seed_pose_covariance =
+            PoseCovarianceFromTangent(cov.tangent).topLeftCorner<6, 6>();
+        result.has_seed_covariance = true;
+      }
+    }
+  }
+
+  if (AngleDeg(result.thermal_from_rgb) >= 90.0) {
+    result.warnings.push_back(
+        "thermal_from_rgb rotates by " + Num(AngleDeg(result.thermal_from_rgb)) +
+        " deg: the corner order is probably wrong");
+  }
+  result.ok = true;
+  return result;
+}
+
+}  // namespace calib::thermal_rgb
