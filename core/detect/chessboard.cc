@@ -34,6 +34,31 @@ double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return a.x() * b.y() - a.y() * b.x();
 }
 
+// cornerSubPix with the adaptive window (RefineChessboardCorners); the
+// half-size used, or 0 when a corner came out non-finite (*points is then
+// changed all the same).
+int RefineSubPix(const cv::Mat& gray,
+                 const ChessboardOptions& options,
+                 double spacing_px,
+                 std::vector<cv::Point2f>* points) {
+  // The window must stay inside the four squares around the corner: any
+  // edge in it that does not pass through the corner biases cornerSubPix. On
+  // the OpenCV sample left02 (spacing 21.6 px) a fixed half-size 11 (23x23
+  // px) pulls corners up to 7.5 px off.
+  const int half_window = std::clamp(
+      static_cast<int>(std::lround(options.window_factor * spacing_px)),
+      options.min_half_window_px,
+      options.max_half_window_px);
+  cv::cornerSubPix(
+      gray,
+      *points,
+      cv::Size(half_window, half_window),
+      cv::Size(-1, -1),
+      cv::TermCriteria(
+          cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 0.001));
+  return AllFinite(*points) ? half_window : 0;
+}
+
 }  // namespace
 
 bool ChessboardOptions::Check(std::string* error) const {
@@ -204,23 +229,9 @@ ChessboardDetection DetectChessboard(const cv::Mat& image,
     detection.corner_spacing_px =
         SmallestCornerSpacing(options.cols, options.rows, ToEigen(points));
     if (options.refine) {
-      // The window must stay inside the four squares around the corner: any
-      // edge in it that does not pass through the corner biases
-      // cornerSubPix. On the OpenCV sample left02 (spacing 21.6 px) a fixed
-      // half-size 11 (23x23 px) pulls corners up to 7.5 px off.
       const int half_window =
-          std::clamp(static_cast<int>(std::lround(options.window_factor *
-                                                  detection.corner_spacing_px)),
-                     options.min_half_window_px,
-                     options.max_half_window_px);
-      cv::cornerSubPix(
-          gray,
-          points,
-          cv::Size(half_window, half_window),
-          cv::Size(-1, -1),
-          cv::TermCriteria(
-              cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 0.001));
-      if (!AllFinite(points)) {
+          RefineSubPix(gray, options, detection.corner_spacing_px, &points);
+      if (half_window == 0) {
         detection.detector.clear();
         detection.reason = "sub-pixel refinement gave non-finite corners";
         return detection;
@@ -235,6 +246,23 @@ ChessboardDetection DetectChessboard(const cv::Mat& image,
     detection.reason = std::string("OpenCV error: ") + e.what();
   }
   return detection;
+}
+
+int RefineChessboardCorners(const cv::Mat& gray,
+                            const ChessboardOptions& options,
+                            double spacing_px,
+                            std::vector<Eigen::Vector2d>* corners) {
+  CHECK(corners != nullptr);
+  CHECK(gray.type() == CV_8UC1 || gray.type() == CV_32FC1)
+      << "RefineChessboardCorners needs an 8-bit or float 1-channel image";
+  std::vector<cv::Point2f> points;
+  points.reserve(corners->size());
+  for (const Eigen::Vector2d& p : *corners) {
+    points.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+  }
+  const int half_window = RefineSubPix(gray, options, spacing_px, &points);
+  if (half_window > 0) *corners = ToEigen(points);
+  return half_window;
 }
 
 std::string DescribeDetection(const std::string& image_name,

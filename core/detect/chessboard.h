@@ -110,6 +110,20 @@ double SmallestCornerSpacing(int cols,
                              int rows,
                              const std::vector<Eigen::Vector2d>& corners);
 
+// The sub-pixel step of DetectChessboard on its own: cv::cornerSubPix of
+// `corners` (any number, in place) on `gray` (1 channel, 8-bit or float,
+// CHECKed)
+// with the window of options (half-size round(window_factor * spacing_px)
+// clamped to [min_half_window_px, max_half_window_px]; options.refine and the
+// board size are not used). Returns the half-size used, or 0, leaving
+// *corners untouched, when a corner came out non-finite. For detectors that
+// find the board on a pre-processed image and refine on the original one
+// (thermal.h: CLAHE moves cornerSubPix's corners by up to 0.7 px).
+int RefineChessboardCorners(const cv::Mat& gray,
+                            const ChessboardOptions& options,
+                            double spacing_px,
+                            std::vector<Eigen::Vector2d>* corners);
+
 // One line for the per-image log / report:
 //   "left01.jpg: 54 corners (sb, spacing 28.2 px, window 8 px)"
 //   "left10.jpg: skipped: no 9x6 chessboard found"

@@ -375,6 +375,18 @@ ThermalDetection DetectThermalChessboard(const cv::Mat& image,
     ChessboardOptions chessboard = options.chessboard;
     chessboard.cols = cols;
     chessboard.rows = rows;
+    // The detectors run on the pre-processed images, cornerSubPix on the
+    // levels before CLAHE: CLAHE's tile-wise mapping biases it (on the real
+    // frames its corners fit a homography worse, 0.50 vs 0.46 px RMS on the
+    // thermal, 0.47 vs 0.35 px on the RGB frame). For 16-bit input on the
+    // stretched counts as floats, without the 8-bit rounding.
+    ChessboardOptions unrefined = chessboard;
+    unrefined.refine = false;
+    cv::Mat refine_image = gray;
+    if (image.depth() == CV_16U && range[1] > range[0]) {
+      const double scale = 255.0 / (range[1] - range[0]);
+      image.convertTo(refine_image, CV_32F, scale, -range[0] * scale);
+    }
     const std::string board = SizeName(cols, rows);
     std::string last_rejection;
     for (const Attempt& attempt : attempts) {
@@ -387,7 +399,7 @@ ThermalDetection DetectThermalChessboard(const cv::Mat& image,
         cv::bitwise_not(input, inverted);
         input = inverted;
       }
-      const ChessboardDetection found = DetectChessboard(input, chessboard);
+      ChessboardDetection found = DetectChessboard(input, unrefined);
       if (!found.found) {
         // DetectChessboard's rejections (a larger grid, non-finite corners)
         // are worth reporting; plain "not found" is not.
@@ -435,6 +447,21 @@ ThermalDetection DetectThermalChessboard(const cv::Mat& image,
         }
         if (!why.empty()) {
           last_rejection = preprocessing + ": " + why;
+          continue;
+        }
+      }
+      if (chessboard.refine) {
+        found.refine_half_window_px = RefineChessboardCorners(
+            refine_image, chessboard, found.corner_spacing_px, &found.corners);
+        if (found.refine_half_window_px == 0) {
+          last_rejection =
+              preprocessing + ": sub-pixel refinement gave non-finite corners";
+          continue;
+        }
+        if (!PlausibleChessboardGrid(cols, rows, found.corners, input.size(),
+                                     options.max_step_change, &why)) {
+          last_rejection =
+              preprocessing + ": implausible grid after refinement: " + why;
           continue;
         }
       }
