@@ -102,23 +102,29 @@ double InlierDistance(const LiftOptions& options, const Eigen::Vector3d& p) {
                   options.plane_inlier_fraction * p.z());
 }
 
+// Points within max(InlierDistance, floor_m) of the plane.
 std::vector<int> Inliers(const LiftOptions& options,
                          const std::vector<Eigen::Vector3d>& points,
-                         const Plane& plane) {
+                         const Plane& plane,
+                         double floor_m = 0.0) {
   std::vector<int> inliers;
   for (size_t i = 0; i < points.size(); ++i) {
-    if (plane.Distance(points[i]) <= InlierDistance(options, points[i])) {
+    if (plane.Distance(points[i]) <=
+        std::max(floor_m, InlierDistance(options, points[i]))) {
       inliers.push_back(static_cast<int>(i));
     }
   }
   return inliers;
 }
 
-// RANSAC over 3-point planes (fixed seed, 300 draws), then two least-squares
-// refits on the inliers. Fails (std::nullopt) with fewer than 3 points or no
+// RANSAC over 3-point planes (fixed seed, 300 draws), then three
+// least-squares refits on the inliers; *noise_floor_m gets the final inlier
+// distance floor (3 robust sigmas). Fails (std::nullopt) with fewer than 3 points or no
 // plane with 3 inliers.
 std::optional<Plane> RobustPlane(const LiftOptions& options,
-                                 const std::vector<Eigen::Vector3d>& points) {
+                                 const std::vector<Eigen::Vector3d>& points,
+                                 double* noise_floor_m) {
+  *noise_floor_m = 0.0;
   if (points.size() < 3) return std::nullopt;
   std::mt19937 rng(12345);
   std::uniform_int_distribution<int> pick(0,
@@ -140,10 +146,24 @@ std::optional<Plane> RobustPlane(const LiftOptions& options,
     }
   }
   if (!best || best_count < 3) return std::nullopt;
-  for (int round = 0; round < 2; ++round) {
-    const std::vector<int> inliers = Inliers(options, points, *best);
+  // Least-squares refits; the inlier distance grows to 3 robust sigmas of the
+  // depth noise (1.4826 MAD of the signed distances) when the noise is larger
+  // than the option's distance, so that the fit is not a truncated one.
+  for (int round = 0; round < 3; ++round) {
+    const std::vector<int> inliers =
+        Inliers(options, points, *best, *noise_floor_m);
     if (inliers.size() < 3) return std::nullopt;
     best = FitPlane(points, inliers);
+    std::vector<double> signed_distances;
+    for (const Eigen::Vector3d& p : points) {
+      signed_distances.push_back(best->normal.dot(p) + best->offset);
+    }
+    auto middle = signed_distances.begin() + signed_distances.size() / 2;
+    std::nth_element(signed_distances.begin(), middle, signed_distances.end());
+    const double median = *middle;
+    for (double& d : signed_distances) d = std::abs(d - median);
+    std::nth_element(signed_distances.begin(), middle, signed_distances.end());
+    *noise_floor_m = 3.0 * 1.4826 * *middle;
   }
   return best;
 }
@@ -233,13 +253,15 @@ LiftResult LiftCorners(const CameraSpec& rgb,
                       std::to_string(valid) + " of " + std::to_string(inside) +
                       " pixels have depth, at least " +
                       std::to_string(options.min_plane_pixels) + " needed)";
-    } else if (const auto plane = RobustPlane(options, points)) {
+    } else if (double floor_m = 0.0;
+               const auto plane = RobustPlane(options, points, &floor_m)) {
       BoardPlane board;
       board.normal = plane->normal;
       board.offset_m = plane->offset;
       board.num_pixels = valid;
       board.outline_px = outline;
-      const std::vector<int> inliers = Inliers(options, points, *plane);
+      const std::vector<int> inliers =
+          Inliers(options, points, *plane, floor_m);
       double ss = 0.0;
       for (int i : inliers) ss += std::pow(plane->Distance(points[i]), 2);
       board.rms_m = inliers.empty() ? 0.0 : std::sqrt(ss / inliers.size());

@@ -49,8 +49,10 @@ struct LiftOptions {
   // into the background).
   double outline_margin_squares = 0.5;
   // kPlane: a depth pixel is an inlier of the plane when its distance to it
-  // is below max(plane_inlier_min_m, plane_inlier_fraction * z). RealSense
-  // D435 noise is ~1 % of z at short range.
+  // is below max(plane_inlier_min_m, plane_inlier_fraction * z) (RealSense
+  // D435 noise is ~1 % of z at short range), or below 3 robust sigmas of the
+  // depth noise (1.4826 x the median absolute deviation of the distances)
+  // when that is larger.
   double plane_inlier_min_m = 0.003;
   double plane_inlier_fraction = 0.01;
   // kPlane: at least this many valid depth pixels inside the outline.
