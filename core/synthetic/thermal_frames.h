@@ -105,15 +105,18 @@ struct ThermalFrameOptions {
   double thermal_blur_sigma_px = 1.0;
   double thermal_noise_sigma = 2.0;
   // Grey levels (0..255) of the RGB-black squares (hot: bright), the
-  // RGB-white squares (dark), the margin, the rim and the background.
+  // RGB-white squares (dark), the margin, the rim and the background. As in
+  // the lab's example, the margin looks like the background (the board's
+  // edge shows only as the rim).
   double thermal_black_square_level = 210.0;
   double thermal_white_square_level = 70.0;
-  double thermal_margin_level = 70.0;
+  double thermal_margin_level = 100.0;
   double thermal_rim_level = 170.0;
   double thermal_background_level = 100.0;
   // Width of the rim (in squares), a band just outside the squares, inside
-  // the margin: in [0, board.margin_squares]; 0 = no rim.
-  double thermal_rim_width_squares = 0.15;
+  // the margin: in [0, board.margin_squares]; 0 = no rim. 0.08 squares is
+  // ~4 px at the default distances.
+  double thermal_rim_width_squares = 0.08;
 
   // ---- Depth image (CV_16UC1, aligned to the RGB pixel grid). ----
   // One ray per RGB pixel centre (no supersampling): depth = z in the RGB
