@@ -5,18 +5,24 @@
 // --kind=board_images writes rendered chessboard views of a camera with known
 // intrinsics, their poses and true corners, and optionally a video
 // (docs/formats.md, "Synthetic board images").
+// --kind=thermal_frames writes RGB + depth + thermal triplets of a heated
+// chessboard seen by an RGB-D camera and a thermal camera of known intrinsics
+// and thermal_from_rgb, with the lab's text files of the truth
+// (docs/formats.md, "Synthetic thermal frames").
 #include "apps/app_util.h"
 #include "core/camera/camera_model.h"
 #include "core/detect/board.h"
 #include "core/io/atomic_file.h"
 #include "core/io/camera_yaml.h"
 #include "core/io/corners_io.h"
+#include "core/io/lab_text.h"
 #include "core/io/point_pairs_io.h"
 #include "core/io/text_parsing.h"
 #include "core/io/transform_yaml.h"
 #include "core/io/yaml_text.h"
 #include "core/synthetic/board_images.h"
 #include "core/synthetic/point_pairs.h"
+#include "core/synthetic/thermal_frames.h"
 
 #include <gflags/gflags.h>
 #include <glog/logging.h>
@@ -35,13 +41,15 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 DEFINE_string(kind,
               "point_pairs",
               "What to make: point_pairs (a calibration.txt for "
-              "calib_handeye) or board_images (rendered chessboard views "
-              "for calib_camera).");
+              "calib_handeye), board_images (rendered chessboard views "
+              "for calib_camera) or thermal_frames (RGB + depth + thermal "
+              "triplets for calib_thermal).");
 DEFINE_string(out_dir,
               "",
               "Folder to write into (created if needed). Required.");
@@ -65,7 +73,10 @@ DEFINE_uint64(
     "Seed of the random generator: the same seed gives the same files.");
 
 // --kind=board_images.
-DEFINE_int32(num_views, 20, "board_images: number of views (1 to 1000).");
+DEFINE_int32(num_views,
+             20,
+             "board_images: number of views (1 to 1000). thermal_frames: "
+             "number of frames (1 to 1000), 6 when not given.");
 DEFINE_string(model,
               "radtan5",
               "board_images: camera model: pinhole, radtan5, rational8 or "
@@ -84,24 +95,53 @@ DEFINE_string(image_size, "640x480", "board_images: image size WxH (px).");
 DEFINE_string(board,
               "chessboard:9x6:0.025",
               "board_images: the board, chessboard:COLSxROWS:SQUARE_M (inner "
-              "corners, square side in metres).");
+              "corners, square side in metres). thermal_frames: the same, "
+              "the lab's chessboard:6x5:0.0205 when not given.");
 DEFINE_double(noise,
               2.0,
               "board_images: 1-sigma Gaussian image noise (grey levels of "
-              "0..255).");
+              "0..255). thermal_frames: the same, in the RGB and the thermal "
+              "image.");
 DEFINE_double(blur_px,
               0.5,
-              "board_images: sigma of the Gaussian blur (px); 0 = none.");
+              "board_images: sigma of the Gaussian blur (px); 0 = none. "
+              "thermal_frames: the same, of the RGB image.");
 DEFINE_int32(supersampling,
              4,
-             "board_images: anti-aliasing, subsamples per pixel along each "
-             "axis (1 to 16).");
+             "board_images, thermal_frames: anti-aliasing, subsamples per "
+             "pixel along each axis (1 to 16).");
 DEFINE_string(video,
               "",
               "board_images: also write the views as an MJPG .avi video, with "
               "the board held still at each view and moving between views "
               "(some moves fast); empty = no video.");
 DEFINE_int32(video_fps, 15, "board_images: frame rate of --video.");
+
+// --kind=thermal_frames (also --num_views, --seed, --board, --noise,
+// --blur_px, --supersampling; --model, --intrinsics, --image_size and --video
+// are refused: the rig is DefaultThermalRig()).
+DEFINE_double(thermal_blur_px,
+              1.0,
+              "thermal_frames: sigma of the Gaussian blur of the thermal image "
+              "(px); 0 = none.");
+DEFINE_double(depth_noise_m,
+              0.0005,
+              "thermal_frames: 1-sigma Gaussian noise of the depth (m, before "
+              "rounding to millimetres; 0 to 0.1, default 0.5 mm).");
+DEFINE_int32(depth_holes_at_corners,
+             1,
+             "thermal_frames: per frame, this many zero-depth discs (radius "
+             "0.3 squares) centred on random inner corners (0 to "
+             "cols*rows).");
+DEFINE_double(depth_hole_fraction,
+              0.02,
+              "thermal_frames: random zero-depth blobs (radius 0.6 squares) "
+              "on the board, their summed area this fraction of the board's "
+              "(0 to 1).");
+DEFINE_double(depth_background_m,
+              0.8,
+              "thermal_frames: depth (m) of a wall behind the board, 0.62 to "
+              "60 (default 0.8 m); 0 = no depth off the board.");
 
 namespace calib {
 namespace {
@@ -116,7 +156,15 @@ constexpr char kUsage[] =
     "--model=radtan5 --video=FILE.avi ...]\n"
     "Writes DIR/view_000.png ... (rendered chessboard views), "
     "DIR/ground_truth.yaml (camera,\n"
-    "board, poses) and DIR/corners_truth.vnl (true corners).";
+    "board, poses) and DIR/corners_truth.vnl (true corners).\n"
+    "calib_synth --kind=thermal_frames --out_dir=DIR [--num_views=6 "
+    "--depth_noise_m=0.0005 ...]\n"
+    "Writes DIR/rgb_0000.png, depth_0000.png (16-bit, mm), thermal_0000.png "
+    "..., DIR/frames.txt,\n"
+    "the lab's rgb_intrinsic.txt and thermal_intrinsic.txt, "
+    "camera_model_truth.txt (true thermal\n"
+    "intrinsics and thermal_from_rgb), ground_truth.yaml and the true "
+    "corners.";
 
 int RunPointPairs() {
   if (FLAGS_out_dir.empty())
@@ -583,13 +631,260 @@ int RunBoardImages() {
   return kExitSuccess;
 }
 
+// ---- --kind=thermal_frames -------------------------------------------------
+
+std::string FrameFileName(const char* prefix, int k) {
+  char name[48];
+  std::snprintf(name, sizeof(name), "%s_%04d.png", prefix, k);
+  return name;
+}
+
+bool FlagGiven(const char* name) {
+  return !gflags::GetCommandLineFlagInfoOrDie(name).is_default;
+}
+
+std::string PoseYaml(const std::string& indent, const Rigid3& pose) {
+  return indent + "quaternion: " + FormatList(pose.rotation.coeffs().data(), 4) +
+         "\n" + indent + "translation: " +
+         FormatList(pose.translation.data(), 3) + "\n";
+}
+
+std::string CameraYaml(const std::string& indent, const CameraSpec& camera) {
+  std::string names;
+  for (const std::string& name : ParamNames(camera.type)) {
+    names += (names.empty() ? "" : ", ") + name;
+  }
+  return indent + "model: " + CameraModelName(camera.type) + "\n" + indent +
+         "param_names: [" + names + "]\n" + indent +
+         "params: " + FormatList(camera.params.data(), camera.params.size()) +
+         "\n" + indent + "image_size: [" +
+         std::to_string(camera.image_size.x()) + ", " +
+         std::to_string(camera.image_size.y()) + "]\n";
+}
+
+int RunThermalFrames() {
+  if (FLAGS_out_dir.empty())
+    return Fail(kExitUsageError, "--out_dir is required");
+  for (const char* name :
+       {"model", "intrinsics", "image_size", "video", "video_fps"}) {
+    if (FlagGiven(name)) {
+      return Fail(kExitUsageError,
+                  std::string("--") + name +
+                      " is not used by --kind=thermal_frames (the cameras "
+                      "are those of DefaultThermalRig, docs/formats.md)");
+    }
+  }
+  const int num_frames = FlagGiven("num_views") ? FLAGS_num_views : 6;
+  if (num_frames < 1 || num_frames > 1000)
+    return Fail(kExitUsageError, "--num_views must be between 1 and 1000");
+  const std::string board_text =
+      FlagGiven("board") ? FLAGS_board : "chessboard:6x5:0.0205";
+  BoardSpec spec;
+  std::string error;
+  if (!ParseBoardSpec(board_text, &spec, &error))
+    return Fail(kExitUsageError, "--board: " + error);
+  if (spec.kind != BoardKind::kChessboard) {
+    return Fail(kExitUsageError,
+                "--board: only chessboard boards can be rendered, got '" +
+                    board_text + "'");
+  }
+  if (!(FLAGS_noise >= 0.0 && FLAGS_noise <= 100.0))
+    return Fail(kExitUsageError, "--noise must be between 0 and 100");
+  if (!(FLAGS_blur_px >= 0.0 && FLAGS_blur_px <= 20.0))
+    return Fail(kExitUsageError, "--blur_px must be between 0 and 20");
+  if (!(FLAGS_thermal_blur_px >= 0.0 && FLAGS_thermal_blur_px <= 20.0))
+    return Fail(kExitUsageError, "--thermal_blur_px must be between 0 and 20");
+  if (FLAGS_supersampling < 1 || FLAGS_supersampling > 16)
+    return Fail(kExitUsageError, "--supersampling must be between 1 and 16");
+  if (!(FLAGS_depth_noise_m >= 0.0 && FLAGS_depth_noise_m <= 0.1))
+    return Fail(kExitUsageError, "--depth_noise_m must be between 0 and 0.1");
+  if (FLAGS_depth_holes_at_corners < 0 ||
+      FLAGS_depth_holes_at_corners > spec.cols * spec.rows) {
+    return Fail(kExitUsageError,
+                "--depth_holes_at_corners must be between 0 and " +
+                    std::to_string(spec.cols * spec.rows) +
+                    " (the board's inner corners)");
+  }
+  if (!(FLAGS_depth_hole_fraction >= 0.0 && FLAGS_depth_hole_fraction <= 1.0))
+    return Fail(kExitUsageError, "--depth_hole_fraction must be between 0 and 1");
+
+  ThermalFrameOptions options;
+  options.board.cols = spec.cols;
+  options.board.rows = spec.rows;
+  options.board.square_size_m = spec.square_m;
+  options.num_frames = num_frames;
+  options.supersampling = FLAGS_supersampling;
+  options.rgb_noise_sigma = FLAGS_noise;
+  options.thermal_noise_sigma = FLAGS_noise;
+  options.rgb_blur_sigma_px = FLAGS_blur_px;
+  options.thermal_blur_sigma_px = FLAGS_thermal_blur_px;
+  options.depth_noise_m = FLAGS_depth_noise_m;
+  options.num_corner_holes = FLAGS_depth_holes_at_corners;
+  options.depth_blob_fraction = FLAGS_depth_hole_fraction;
+  if (!(FLAGS_depth_background_m == 0.0 ||
+        (FLAGS_depth_background_m >= options.max_distance_m + 0.2 &&
+         FLAGS_depth_background_m <= 60.0))) {
+    return Fail(kExitUsageError,
+                "--depth_background_m must be 0 or between " +
+                    FormatDouble(options.max_distance_m + 0.2) +
+                    " (behind the farthest board) and 60");
+  }
+  options.background_depth_m = FLAGS_depth_background_m;
+  if (!options.Check(&error)) return Fail(kExitUsageError, error);
+
+  const ThermalRig rig = DefaultThermalRig();
+  std::mt19937_64 rng(FLAGS_seed);
+  const std::optional<std::vector<ThermalFrame>> frames =
+      RenderThermalFrames(rig, options, &rng);
+  if (!frames) {
+    return Fail(kExitUsageError,
+                "--board: cannot place the whole board in view of both "
+                "cameras (board too large for the images at 0.28-0.42 m)");
+  }
+
+  const std::filesystem::path dir(FLAGS_out_dir);
+  AtomicFileSet files;
+  std::string frames_txt = "# rgb,depth,thermal\n";
+  BoardDetections rgb_truth, thermal_truth;
+  int corners_in_holes = 0;
+  for (int k = 0; k < num_frames; ++k) {
+    const ThermalFrame& frame = (*frames)[k];
+    const std::string names[3] = {FrameFileName("rgb", k),
+                                  FrameFileName("depth", k),
+                                  FrameFileName("thermal", k)};
+    const cv::Mat* images[3] = {&frame.rgb, &frame.depth, &frame.thermal};
+    for (int i = 0; i < 3; ++i) {
+      std::vector<uchar> png;
+      if (!cv::imencode(".png", *images[i], png))
+        return Fail(kExitDataError, "could not encode " + names[i]);
+      files.Add((dir / names[i]).string(), std::string(png.begin(), png.end()));
+    }
+    frames_txt += names[0] + "," + names[1] + "," + names[2] + "\n";
+    for (auto [detections, corners, name] :
+         {std::make_tuple(&rgb_truth, &frame.rgb_corners, names[0]),
+          std::make_tuple(&thermal_truth, &frame.thermal_corners, names[2])}) {
+      ImageCorners image;
+      image.filename = name;
+      for (const Eigen::Vector2d& pixel : *corners) {
+        image.corners.push_back(pixel);
+        image.weights.push_back(1.0);
+      }
+      detections->images.push_back(std::move(image));
+    }
+    corners_in_holes += static_cast<int>(frame.corners_in_holes.size());
+  }
+  std::string rgb_corners_text, thermal_corners_text;
+  if (!FormatCorners(
+          rgb_truth, spec.cols, spec.rows, &rgb_corners_text, &error) ||
+      !FormatCorners(
+          thermal_truth, spec.cols, spec.rows, &thermal_corners_text, &error)) {
+    return Fail(kExitDataError, "internal: " + error);
+  }
+
+  // The lab's files: rgb_intrinsic.txt holds a pinhole only, so a distorted
+  // RGB camera also gets an ost.yaml.
+  LabIntrinsics rgb_intrinsics;
+  std::copy_n(rig.rgb.params.begin(), 4, rgb_intrinsics.intrinsic.begin());
+  files.Add((dir / "rgb_intrinsic.txt").string(),
+            LabIntrinsicsToText("rgb", rgb_intrinsics));
+  if (rig.rgb.type != CameraModelType::kPinhole) {
+    CameraInfo info;
+    info.camera_name = "rgb";
+    info.image_width = rig.rgb.image_size.x();
+    info.image_height = rig.rgb.image_size.y();
+    info.distortion_model = RosDistortionModelName(rig.rgb.type);
+    info.camera_matrix = K(rig.rgb.params.data());
+    info.distortion_coefficients =
+        OpenCVDistortion(rig.rgb.type, rig.rgb.params.data());
+    info.projection_matrix = ProjectionFromCameraMatrix(info.camera_matrix);
+    files.Add((dir / "rgb_ost.yaml").string(), CameraInfoToRosYaml(info));
+  }
+  CHECK(rig.thermal.type == CameraModelType::kRadtan5);
+  LabIntrinsics thermal_intrinsics;
+  std::copy_n(
+      rig.thermal.params.begin(), 4, thermal_intrinsics.intrinsic.begin());
+  thermal_intrinsics.distortion.emplace();
+  std::copy_n(rig.thermal.params.begin() + 4,
+              5,
+              thermal_intrinsics.distortion->begin());
+  files.Add((dir / "thermal_intrinsic.txt").string(),
+            LabIntrinsicsToText("thermal", thermal_intrinsics));
+  LabCameraModel truth;
+  truth.intrinsic = thermal_intrinsics.intrinsic;
+  truth.distortion = *thermal_intrinsics.distortion;
+  truth.thermal_from_rgb = rig.thermal_from_rgb;
+  files.Add((dir / "camera_model_truth.txt").string(),
+            LabCameraModelToText(truth));
+
+  std::ostringstream yaml;
+  yaml << "# Ground truth of calib_synth --kind=thermal_frames "
+          "(docs/formats.md, \"Synthetic thermal frames\").\n"
+       << "rgb:\n"
+       << CameraYaml("  ", rig.rgb) << "thermal:\n"
+       << CameraYaml("  ", rig.thermal)
+       << "thermal_from_rgb:  # p_in_thermal = thermal_from_rgb * p_in_rgb\n"
+       << PoseYaml("  ", rig.thermal_from_rgb) << "board: \""
+       << BoardSpecToString(spec) << "\"\n"
+       << "board_cols: " << spec.cols << "\n"
+       << "board_rows: " << spec.rows << "\n"
+       << "square_size_m: " << FormatDouble(spec.square_m) << "\n"
+       << "margin_squares: " << FormatDouble(options.board.margin_squares)
+       << "\n"
+       << "noise_grey_levels: " << FormatDouble(FLAGS_noise) << "\n"
+       << "blur_px: " << FormatDouble(FLAGS_blur_px) << "\n"
+       << "thermal_blur_px: " << FormatDouble(FLAGS_thermal_blur_px) << "\n"
+       << "supersampling: " << FLAGS_supersampling << "\n"
+       << "depth_unit_m: " << FormatDouble(options.depth_unit_m) << "\n"
+       << "depth_noise_m: " << FormatDouble(FLAGS_depth_noise_m) << "\n"
+       << "depth_background_m: " << FormatDouble(FLAGS_depth_background_m)
+       << "\n"
+       << "seed: " << FLAGS_seed << "\n"
+       << "rgb_corners: rgb_corners_truth.vnl\n"
+       << "thermal_corners: thermal_corners_truth.vnl\n"
+       << "frames:\n";
+  for (int k = 0; k < num_frames; ++k) {
+    const ThermalFrame& frame = (*frames)[k];
+    yaml << "  - rgb: " << FrameFileName("rgb", k) << "\n"
+         << "    depth: " << FrameFileName("depth", k) << "\n"
+         << "    thermal: " << FrameFileName("thermal", k) << "\n"
+         << "    rgb_from_board:\n"
+         << PoseYaml("      ", frame.rgb_from_board)
+         << "    corners_in_holes: [";
+    for (size_t i = 0; i < frame.corners_in_holes.size(); ++i) {
+      yaml << (i == 0 ? "" : ", ") << frame.corners_in_holes[i];
+    }
+    yaml << "]\n";
+  }
+  files.Add((dir / "frames.txt").string(), frames_txt);
+  files.Add((dir / "ground_truth.yaml").string(), yaml.str());
+  files.Add((dir / "rgb_corners_truth.vnl").string(), rgb_corners_text);
+  files.Add((dir / "thermal_corners_truth.vnl").string(),
+            thermal_corners_text);
+  if (!files.Commit(&error)) return Fail(kExitUsageError, "--out_dir: " + error);
+  std::cout << "wrote " << num_frames << " frames (rgb "
+            << rig.rgb.image_size.x() << "x" << rig.rgb.image_size.y() << " "
+            << CameraModelName(rig.rgb.type) << ", depth in mm, thermal "
+            << rig.thermal.image_size.x() << "x" << rig.thermal.image_size.y()
+            << " " << CameraModelName(rig.thermal.type) << ", board "
+            << BoardSpecToString(spec) << ") to " << dir.string()
+            << ": rgb/depth/thermal_0000.png ... "
+            << FrameFileName("thermal", num_frames - 1)
+            << ", frames.txt, rgb_intrinsic.txt, thermal_intrinsic.txt, "
+               "camera_model_truth.txt, ground_truth.yaml, "
+               "rgb_corners_truth.vnl, thermal_corners_truth.vnl; "
+            << corners_in_holes << " corners on zero depth\n";
+  return kExitSuccess;
+}
+
 int Run(int argc, char** argv) {
   ParseAppCommandLine(kUsage, &argc, &argv);
   if (FLAGS_kind == "point_pairs") return RunPointPairs();
   if (FLAGS_kind == "board_images") return RunBoardImages();
-  return Fail(
-      kExitUsageError,
-      "--kind must be point_pairs or board_images, got '" + FLAGS_kind + "'");
+  if (FLAGS_kind == "thermal_frames") return RunThermalFrames();
+  return Fail(kExitUsageError,
+              "--kind must be point_pairs, board_images or thermal_frames, "
+              "got '" +
+                  FLAGS_kind + "'");
 }
 
 }  // namespace

@@ -35,3 +35,11 @@ target_compile_definitions(apps_calib_thermal PRIVATE
   CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
   CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(apps_calib_thermal calib_thermal calib_synth)
+
+calib_add_test(NAME synth_thermal_frames SRCS synth_thermal_frames_test.cc
+               LINK_LIBS calib::core ${OpenCV_LIBS})
+target_compile_definitions(apps_synth_thermal_frames PRIVATE
+  CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>")
+add_dependencies(apps_synth_thermal_frames calib_synth)
+# Rendering-heavy (five runs of calib_synth), like apps/synth_board_images.
+set_tests_properties(apps/synth_thermal_frames PROPERTIES LABELS slow)
