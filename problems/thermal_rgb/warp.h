@@ -51,15 +51,16 @@ struct WarpOptions {
 // Warps thermal images into the RGB image of a fixed rig. Construction does
 // the per-camera work once (the RGB ray of every pixel, already rotated into
 // the thermal frame); ComputeMaps / Warp then cost one transform, one
-// projection (in float, within 1e-3 px of the double-precision Project) and,
+// projection (in float, within 0.01 px of the double-precision Project) and,
 // for Warp, one bilinear lookup per pixel. Thread-safe: the const methods
 // may be called concurrently.
 class ThermalToRgbWarper {
  public:
   // rgb, thermal: the two cameras (any CameraModelType; params of
-  // NumParams(type) values, positive image sizes), thermal_from_rgb maps
-  // p_in_rgb (metres) to p_in_thermal. CHECK-fails on a parameter vector of
-  // the wrong length, a non-positive image size, or options with
+  // NumParams(type) values; a positive RGB image size, a thermal one of at
+  // least 2x2), thermal_from_rgb maps p_in_rgb (metres) to p_in_thermal.
+  // CHECK-fails on a parameter vector of the wrong length, smaller image
+  // sizes, or options with
   // depth_scale_m <= 0 (or not finite) or num_threads < 0: these are
   // programming errors, the caller validates user input first. RGB pixels
   // whose Unproject fails, or whose kannala_brandt4 ray has z <= 0, get no ray
@@ -74,9 +75,13 @@ class ThermalToRgbWarper {
   // pixel is invalid: no depth (0) and not covered by `fill` (nullptr = no
   // fill; a covered pixel whose ray meets the plane at z <= 0 or not at all
   // stays invalid), no RGB ray, the 3-D point at z <= 0 in the thermal frame
-  // (behind the camera; for kannala_brandt4 thermal cameras wherever Project
-  // fails), or the pixel outside [0, width - 1] x [0, height - 1] of the
-  // thermal image. The maps can be given to cv::remap as they are. Pixels
+  // (behind the camera, for every model including kannala_brandt4), the
+  // projection failing, or the pixel outside [0, width - 1] x [0, height - 1]
+  // of the thermal image (within 1e-3 px of that border counts as inside and
+  // is clamped onto it, so that float round-off does not lose the border
+  // pixels of an identity rig). Valid (u, v) are within 0.01 px of the
+  // double-precision Project of the same point (float round-off, amplified
+  // by the distortion's slope: ~1e-3 px for a 640x512 radtan5). The maps can be given to cv::remap as they are. Pixels
   // with a depth keep it even when `fill` covers them. depth: CV_16UC1 of the
   // RGB size, value * depth_scale_m = z of the point in the RGB frame
   // (CHECK-fails otherwise, and on null outputs).
@@ -106,13 +111,14 @@ class ThermalToRgbWarper {
   // stripes as documented for WarpOptions::num_threads.
   template <typename RowFunction>
   void ForEachRowStripe(const RowFunction& row_function) const;
-  // The maps of rows [first_row, end_row) into map_x / map_y rows.
-  void ComputeMapRows(const cv::Mat& depth,
-                      const PlaneFill* fill,
-                      int first_row,
-                      int end_row,
-                      cv::Mat* map_x,
-                      cv::Mat* map_y) const;
+  // The maps of RGB row y into map_x_row / map_y_row (width floats each);
+  // z_m: a scratch row of width floats (the row's depths in metres).
+  void ComputeMapRow(const cv::Mat& depth,
+                     const PlaneFill* fill,
+                     int y,
+                     float* z_m,
+                     float* map_x_row,
+                     float* map_y_row) const;
 
   CameraSpec rgb_;
   CameraSpec thermal_;
