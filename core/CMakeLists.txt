@@ -19,7 +19,7 @@ calib_add_library(NAME core_solvers
 
 calib_add_library(NAME core_io
   SRCS io/atomic_file.cc io/camera_yaml.cc io/corners_io.cc io/point_pairs_io.cc
-       io/lab_text.cc io/text_parsing.cc io/transform_yaml.cc io/yaml_text.cc
+       io/frame_list.cc io/lab_text.cc io/text_parsing.cc io/transform_yaml.cc io/yaml_text.cc
   LINK_LIBS calib::core_geometry glog::glog yaml-cpp opencv_core)
 
 calib_add_library(NAME core_detect

@@ -13,7 +13,7 @@ namespace calib {
 //   # rgb,depth,thermal
 //   frame_000_rgb.png,frame_000_depth.png,frame_000_thermal.png
 //   rgb/001.jpg, depth/001.png, thermal/001.jpg   # spaces around paths: fine
-//   /data/rgb/002.jpg	/data/depth/002.png	/data/thermal/002.jpg
+//   /data/rgb/002.jpg  /data/depth/002.png  /data/thermal/002.jpg  # no ','
 //
 // Field rules (both readers): a line (a value) with at least one ',' is split
 // at every ',' and must give exactly 3 fields; spaces and tabs around each
@@ -26,7 +26,8 @@ namespace calib {
 //
 // Comments (ParseFrameList only): a '#' starts a comment, running to the end
 // of the line, when it is the first non-space character of the line or when it
-// follows a space or tab; a '#' after any other character is part of a path.
+// follows a space or tab (or '\r', '\v', '\f'); a '#' after any other
+// character is part of a path.
 // So "a#1.png,b.png,c.png" is three paths, "a.png,b.png,c.png  # frame 1" is a
 // triplet with a comment, and a path in which '#' follows a space ("shot
 // #1.png") cannot be written in a list (it is cut there, and the line then

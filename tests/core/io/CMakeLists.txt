@@ -6,3 +6,4 @@ calib_add_test(NAME transform_yaml_test SRCS transform_yaml_test.cc LINK_LIBS ca
 calib_add_test(NAME camera_yaml_test SRCS camera_yaml_test.cc LINK_LIBS calib::core_io ${OpenCV_LIBS})
 calib_add_test(NAME corners_io_test SRCS corners_io_test.cc LINK_LIBS calib::core_io)
 calib_add_test(NAME lab_text_test SRCS lab_text_test.cc LINK_LIBS calib::core_io)
+calib_add_test(NAME frame_list_test SRCS frame_list_test.cc LINK_LIBS calib::core_io)
