@@ -160,33 +160,81 @@ bool ContainedIn(const std::vector<Eigen::Vector2d>& small,
   return true;
 }
 
-// The board's levels from its corners (see ThermalDetection::polarity): the
-// mean grey of the cells with (r + c) even, the colour of the outer square
-// beyond corner 0, against the others, sampled in a window around each cell
-// centre on `gray` (the levels before any inversion).
-ThermalPolarity MeasurePolarity(const cv::Mat& gray,
-                                int cols,
-                                int rows,
-                                const std::vector<Eigen::Vector2d>& corners,
-                                double spacing_px) {
+// The squares of a cols x rows grid of inner corners: the (cols + 1) x
+// (rows + 1) squares of the board, the outer ring by extrapolating the corner
+// grid one step outwards (p_outside = 2 p_edge - p_inner, good to a few px
+// under the lens distortion of the real frame). Square (i, j), i in [0, rows],
+// j in [0, cols], lies between extended corners (i - 1 .. i, j - 1 .. j);
+// square (0, 0) is the outer square beyond corner 0, and squares with i + j
+// even have its colour.
+struct Squares {
+  int num_rows = 0;  // rows + 1
+  int num_cols = 0;  // cols + 1
+  // Mean grey in a window around each square's centre, row-major; NaN where
+  // the window leaves the image.
+  std::vector<double> mean;
+  double at(int i, int j) const { return mean[i * num_cols + j]; }
+};
+
+Squares SampleSquares(const cv::Mat& gray,
+                      int cols,
+                      int rows,
+                      const std::vector<Eigen::Vector2d>& corners,
+                      double spacing_px) {
+  // Extended corners (rows + 2) x (cols + 2); extended (a, b) = corner
+  // (a - 1, b - 1).
+  const int ext_cols = cols + 2;
+  std::vector<Eigen::Vector2d> ext((rows + 2) * ext_cols);
+  const auto e = [&](int a, int b) -> Eigen::Vector2d& {
+    return ext[a * ext_cols + b];
+  };
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) e(r + 1, c + 1) = corners[r * cols + c];
+    e(r + 1, 0) = 2.0 * e(r + 1, 1) - e(r + 1, 2);
+    e(r + 1, cols + 1) = 2.0 * e(r + 1, cols) - e(r + 1, cols - 1);
+  }
+  for (int b = 0; b < ext_cols; ++b) {
+    e(0, b) = 2.0 * e(1, b) - e(2, b);
+    e(rows + 1, b) = 2.0 * e(rows, b) - e(rows - 1, b);
+  }
+  Squares squares;
+  squares.num_rows = rows + 1;
+  squares.num_cols = cols + 1;
+  squares.mean.assign(squares.num_rows * squares.num_cols,
+                      std::numeric_limits<double>::quiet_NaN());
   const int half = std::max(1, static_cast<int>(0.15 * spacing_px));
+  const cv::Rect inside(0, 0, gray.cols, gray.rows);
+  for (int i = 0; i < squares.num_rows; ++i) {
+    for (int j = 0; j < squares.num_cols; ++j) {
+      const Eigen::Vector2d centre =
+          0.25 * (e(i, j) + e(i, j + 1) + e(i + 1, j) + e(i + 1, j + 1));
+      if (!std::isfinite(centre.x()) || !std::isfinite(centre.y()) ||
+          std::abs(centre.x()) > 1e6 || std::abs(centre.y()) > 1e6) {
+        continue;
+      }
+      const cv::Rect window(static_cast<int>(std::lround(centre.x())) - half,
+                            static_cast<int>(std::lround(centre.y())) - half,
+                            2 * half + 1,
+                            2 * half + 1);
+      if ((window & inside) != window) continue;
+      squares.mean[i * squares.num_cols + j] = cv::mean(gray(window))[0];
+    }
+  }
+  return squares;
+}
+
+// The board's levels (ThermalDetection::polarity) from the squares between
+// inner corners only (the outer ring may be cut by the image border).
+ThermalPolarity MeasurePolarity(const Squares& squares) {
   double sum_even = 0.0;
   double sum_odd = 0.0;
   int num_even = 0;
   int num_odd = 0;
-  for (int r = 0; r + 1 < rows; ++r) {
-    for (int c = 0; c + 1 < cols; ++c) {
-      const Eigen::Vector2d centre =
-          0.25 * (corners[r * cols + c] + corners[r * cols + c + 1] +
-                  corners[(r + 1) * cols + c] + corners[(r + 1) * cols + c + 1]);
-      const int x = static_cast<int>(std::lround(centre.x()));
-      const int y = static_cast<int>(std::lround(centre.y()));
-      const cv::Rect window = cv::Rect(x - half, y - half, 2 * half + 1,
-                                       2 * half + 1) &
-                              cv::Rect(0, 0, gray.cols, gray.rows);
-      if (window.area() == 0) continue;
-      const double mean = cv::mean(gray(window))[0];
-      if ((r + c) % 2 == 0) {
+  for (int i = 1; i + 1 < squares.num_rows; ++i) {
+    for (int j = 1; j + 1 < squares.num_cols; ++j) {
+      const double mean = squares.at(i, j);
+      if (std::isnan(mean)) continue;
+      if ((i + j) % 2 == 0) {
         sum_even += mean;
         ++num_even;
       } else {
@@ -198,6 +246,83 @@ ThermalPolarity MeasurePolarity(const cv::Mat& gray,
   if (num_even == 0 || num_odd == 0) return ThermalPolarity::kNormal;
   return sum_even / num_even <= sum_odd / num_odd ? ThermalPolarity::kNormal
                                                    : ThermalPolarity::kInverted;
+}
+
+// The square check of DetectThermalChessboard: every two neighbouring squares
+// (outer ring included, where inside the image) differ in the board's sense
+// by at least min_fraction of the median difference between neighbouring
+// squares inside the corners.
+bool SquaresAlternate(const Squares& squares,
+                      int cols,
+                      double min_fraction,
+                      std::string* why) {
+  const ThermalPolarity polarity = MeasurePolarity(squares);
+  // Sign that makes (even square - odd square) positive.
+  const double sense = polarity == ThermalPolarity::kInverted ? 1.0 : -1.0;
+  struct Pair {
+    int i0, j0, i1, j1;
+  };
+  std::vector<Pair> pairs;
+  for (int i = 0; i < squares.num_rows; ++i) {
+    for (int j = 0; j < squares.num_cols; ++j) {
+      if (j + 1 < squares.num_cols) pairs.push_back({i, j, i, j + 1});
+      if (i + 1 < squares.num_rows) pairs.push_back({i, j, i + 1, j});
+    }
+  }
+  const auto inner = [&](int i, int j) {
+    return i >= 1 && j >= 1 && i + 1 < squares.num_rows &&
+           j + 1 < squares.num_cols;
+  };
+  const auto contrast = [&](const Pair& p) {
+    const double even_minus_odd =
+        (p.i0 + p.j0) % 2 == 0 ? squares.at(p.i0, p.j0) - squares.at(p.i1, p.j1)
+                               : squares.at(p.i1, p.j1) - squares.at(p.i0, p.j0);
+    return sense * even_minus_odd;
+  };
+  std::vector<double> inner_contrasts;
+  for (const Pair& p : pairs) {
+    if (inner(p.i0, p.j0) && inner(p.i1, p.j1)) {
+      const double c = contrast(p);
+      if (!std::isnan(c)) inner_contrasts.push_back(c);
+    }
+  }
+  if (inner_contrasts.empty()) {
+    *why = "no square between the corners lies inside the image";
+    return false;
+  }
+  std::nth_element(inner_contrasts.begin(),
+                   inner_contrasts.begin() + inner_contrasts.size() / 2,
+                   inner_contrasts.end());
+  const double reference = inner_contrasts[inner_contrasts.size() / 2];
+  if (!(reference > 0.0)) {
+    *why = "the squares between the corners do not alternate";
+    return false;
+  }
+  // The weakest pair.
+  const Pair* weakest = nullptr;
+  double weakest_contrast = std::numeric_limits<double>::infinity();
+  for (const Pair& p : pairs) {
+    const double c = contrast(p);
+    if (!std::isnan(c) && c < weakest_contrast) {
+      weakest_contrast = c;
+      weakest = &p;
+    }
+  }
+  if (weakest != nullptr && weakest_contrast < min_fraction * reference) {
+    // Name the squares by the inner corner nearest to them.
+    const int r = std::clamp(weakest->i1 - 1, 0, squares.num_rows - 2);
+    const int k = std::clamp(weakest->j1 - 1, 0, squares.num_cols - 2);
+    *why = "the squares near corner " + std::to_string(r * cols + k) +
+           " do not alternate (contrast " +
+           std::to_string(static_cast<int>(
+               std::lround(100.0 * weakest_contrast / reference))) +
+           " % of the board's median " + FormatFixed(reference, 1) +
+           " grey levels, at least " +
+           std::to_string(static_cast<int>(std::lround(100.0 * min_fraction))) +
+           " %)";
+    return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -247,6 +372,9 @@ bool ThermalDetectionOptions::Check(std::string* error) const {
   } else if (!(max_step_change > 0.0 && max_step_change <= 2.0)) {
     why = "max_step_change must be in (0, 2], got " +
           std::to_string(max_step_change);
+  } else if (!(min_square_contrast >= 0.0 && min_square_contrast < 1.0)) {
+    why = "min_square_contrast must be in [0, 1), got " +
+          std::to_string(min_square_contrast);
   } else if (!sized.Check(&why)) {
     why = "chessboard options: " + why;
   }
@@ -410,7 +538,10 @@ ThermalDetection DetectThermalChessboard(const cv::Mat& image,
       }
       std::string why;
       if (!PlausibleChessboardGrid(cols, rows, found.corners, input.size(),
-                         options.max_step_change, &why)) {
+                         options.max_step_change, &why) ||
+          !SquaresAlternate(SampleSquares(gray, cols, rows, found.corners,
+                                          found.corner_spacing_px),
+                            cols, options.min_square_contrast, &why)) {
         last_rejection = preprocessing + ": implausible grid: " + why;
         continue;
       }
@@ -433,7 +564,11 @@ ThermalDetection DetectThermalChessboard(const cv::Mat& image,
           if (!big.found ||
               !PlausibleChessboardGrid(size.first, size.second, big.corners,
                              input.size(), options.max_step_change,
-                             &big_why)) {
+                             &big_why) ||
+              !SquaresAlternate(
+                  SampleSquares(gray, size.first, size.second, big.corners,
+                                big.corner_spacing_px),
+                  size.first, options.min_square_contrast, &big_why)) {
             continue;
           }
           const std::string big_name = SizeName(size.first, size.second);
@@ -471,8 +606,8 @@ ThermalDetection DetectThermalChessboard(const cv::Mat& image,
       detection.preprocessing = preprocessing;
       detection.corner_spacing_px = found.corner_spacing_px;
       detection.refine_half_window_px = found.refine_half_window_px;
-      detection.polarity = MeasurePolarity(
-          gray, cols, rows, found.corners, found.corner_spacing_px);
+      detection.polarity = MeasurePolarity(SampleSquares(
+          gray, cols, rows, found.corners, found.corner_spacing_px));
       std::string line = DescribeDetection(image_name, found);
       line.pop_back();  // the closing parenthesis
       detection.description = line + "; " + preprocessing + "; board " +
@@ -484,7 +619,8 @@ ThermalDetection DetectThermalChessboard(const cv::Mat& image,
       reason_text += " (rejected: " + last_rejection + ")";
     }
     reason_text += " (tried " + std::to_string(attempts.size()) +
-                   " pre-processed images)";
+                   (attempts.size() == 1 ? " pre-processed image)"
+                                         : " pre-processed images)");
     return fail(reason_text);
   } catch (const cv::Exception& e) {
     return fail(std::string("OpenCV error: ") + e.what());

@@ -77,6 +77,15 @@ struct ThermalDetectionOptions {
   // from one square to the next on the real frame, with its strong barrel
   // distortion); a grid snapped to a rim or to clutter jumps. In (0, 2].
   double max_step_change = 0.4;
+  // The square check (below): every two neighbouring squares of the board,
+  // its outer ring included, must differ in the board's sense by at least
+  // this fraction of the median difference between neighbouring squares
+  // inside the corners. Measured weakest pair: 19 % on the real thermal frame
+  // (cool outer squares at the bottom left), 56 % on the RGB frame, ~100 % on
+  // renders; a false grid with a row or column on the bright rim has a ring
+  // of background squares beyond it, 0 % (renders) and -4 % (the false 7x5
+  // that SB finds on the real frame). In [0, 1).
+  double min_square_contrast = 0.1;
   // Look for a grid one column or one row larger on the same pre-processed
   // image after a detection (the larger-grid check below). Off only for tests
   // and known-good data.
@@ -155,8 +164,9 @@ bool ThermalTo8Bit(const cv::Mat& image,
                    std::string* reason,
                    cv::Vec2d* range = nullptr);
 
-// The grid checks of DetectThermalChessboard except the larger-grid one (see
-// there) on a cols x rows row-major grid of corners: true, or false with the
+// The geometric grid checks of DetectThermalChessboard (the first three
+// there: inside the image, no fold, steady steps) on a cols x rows row-major
+// grid of corners: true, or false with the
 // reason in *why ("corner 3 lies outside the image", "the square between
 // corners 7 and 14 is folded or not convex", "the corner step changes by 63 %
 // along row 2 (at most 40 %)"). CHECKs the sizes (cols, rows >= 2,
@@ -177,6 +187,14 @@ bool PlausibleChessboardGrid(int cols,
 //     of the same orientation as the others (no fold);
 //   - along every row and every column, consecutive steps between corners
 //     differ by at most max_step_change times their mean length;
+//   - the squares alternate: the (cols + 1) x (rows + 1) squares, the outer
+//     ring found by extrapolating the corner grid one step outwards, are
+//     sampled around their centres (on the levels before CLAHE; squares
+//     whose window leaves the image are skipped), and every two neighbouring
+//     squares must differ in the board's sense by at least
+//     min_square_contrast of the median difference inside the corners. This
+//     is what catches a grid snapped to a bright rim: beyond a row of corners
+//     on the rim there is no row of squares, only background;
 //   - (check_larger_board) no (cols + 1) x rows or cols x (rows + 1) grid that
 //     passes the checks above is found by SB (non-exhaustive) in the same
 //     pre-processed image (for a classic detection, DetectChessboard has
