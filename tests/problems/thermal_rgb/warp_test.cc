@@ -233,6 +233,33 @@ TEST(ThermalToRgbWarper, KannalaBrandtRgbUsesZDepthRays) {
   EXPECT_GT(c.num_valid, 50000);
 }
 
+// The other thermal models: rational8 through the vectorized row loop,
+// kannala_brandt4 through its own Project (the scalar loop).
+TEST(ThermalToRgbWarper, OtherThermalModelsAgreeWithTheDoubleProjection) {
+  const CameraSpec rgb = RgbPinhole();
+  const Rigid3 thermal_from_rgb = ThermalFromRgb();
+  const cv::Mat depth = PlaneDepth(rgb, Plane(), cv::Rect(100, 80, 40, 30));
+  const CameraSpec thermals[] = {
+      {CameraModelType::kRational8,
+       {480.0, 482.0, 318.0, 258.0, -0.2, 0.08, 1e-3, -5e-4, -0.01, 0.05, 0.01, 0.0},
+       {640, 512}},
+      {CameraModelType::kKannalaBrandt4,
+       {400.0, 401.0, 320.0, 256.0, 0.05, -0.01, 0.002, 0.0},
+       {640, 512}}};
+  for (const CameraSpec& thermal : thermals) {
+    SCOPED_TRACE(CameraModelName(thermal.type));
+    const ThermalToRgbWarper warper(rgb, thermal, thermal_from_rgb, {});
+    cv::Mat map_x, map_y;
+    warper.ComputeMaps(depth, nullptr, &map_x, &map_y);
+    const MapComparison c = CompareMaps(
+        rgb, thermal, thermal_from_rgb, map_x, map_y,
+        [&](int x, int y) { return depth.at<uint16_t>(y, x) * 1e-3; });
+    EXPECT_EQ(c.num_validity_mismatches, 0);
+    EXPECT_LT(c.max_error_px, kMapTolPx);
+    EXPECT_GT(c.num_valid, 200000);
+  }
+}
+
 TEST(ThermalToRgbWarper, WarpedValueIsTheThermalFunctionAtTheProjection) {
   const CameraSpec rgb = RgbPinhole();
   const CameraSpec thermal = ThermalRadtan5();
