@@ -87,6 +87,29 @@ TEST(ParseFrameList, CommentsBlankLinesAndSpaces) {
                 "my photos/r4.png | my depth/d4.png | my thermal/t4.png @8"}));
 }
 
+// The example of docs/formats.md, "Frame lists".
+TEST(ParseFrameList, TheDocumentedExample) {
+  const std::string content =
+      "# rgb,depth,thermal                                     <- what the "
+      "writer puts first\n"
+      "frame_000_rgb.png,frame_000_depth.png,frame_000_thermal.png\n"
+      "rgb/001.jpg , depth/001.png , /data/thermal/001.jpg     # spaces around "
+      "paths are trimmed\n"
+      "rgb/002.jpg\tdepth/002.png\tthermal/002.jpg             # no comma: "
+      "tabs or spaces separate\n"
+      "my photos/take#3.jpg,depth/003.png,thermal/003.jpg      # 'take#3': '#' "
+      "after a non-space\n";
+  EXPECT_EQ(
+      Describe(ListOk(content, "/lists")),
+      (std::vector<std::string>{
+          "/lists/frame_000_rgb.png | /lists/frame_000_depth.png | "
+          "/lists/frame_000_thermal.png @2",
+          "/lists/rgb/001.jpg | /lists/depth/001.png | /data/thermal/001.jpg @3",
+          "/lists/rgb/002.jpg | /lists/depth/002.png | /lists/thermal/002.jpg @4",
+          "/lists/my photos/take#3.jpg | /lists/depth/003.png | "
+          "/lists/thermal/003.jpg @5"}));
+}
+
 TEST(ParseFrameList, HashAfterANonSpaceIsPartOfAPath) {
   EXPECT_EQ(Describe(ListOk("rgb/a#1.png,depth/#2.png,t#.png\n")),
             (std::vector<std::string>{"rgb/a#1.png | depth/#2.png | t#.png @1"}));
