@@ -54,10 +54,10 @@ SplitResult SplitFields(std::string_view text,
     size_t begin = 0;
     while (true) {
       const size_t comma = text.find(',', begin);
-      parts.push_back(Trim(text.substr(
-          begin,
-          comma == std::string_view::npos ? std::string_view::npos
-                                          : comma - begin)));
+      parts.push_back(Trim(text.substr(begin,
+                                       comma == std::string_view::npos
+                                           ? std::string_view::npos
+                                           : comma - begin)));
       if (comma == std::string_view::npos) break;
       begin = comma + 1;
     }
@@ -112,13 +112,13 @@ bool ParseFrameList(std::string_view content,
   if (content.substr(0, kUtf8Bom.size()) == kUtf8Bom)
     content.remove_prefix(kUtf8Bom.size());
 
-  const auto fail = [&](int line_number,
-                        std::string_view text,
-                        std::string message) {
-    *error = ParseError{path, line_number, std::string(text), std::move(message)}
-                 .ToString();
-    return false;
-  };
+  const auto fail =
+      [&](int line_number, std::string_view text, std::string message) {
+        *error =
+            ParseError{path, line_number, std::string(text), std::move(message)}
+                .ToString();
+        return false;
+      };
 
   std::vector<FrameTriplet> parsed;
   const std::vector<std::string_view> lines = SplitLines(content);
@@ -182,7 +182,8 @@ bool ParseFrameTriplet(std::string_view value,
     case SplitResult::kOk:
       break;
     case SplitResult::kWrongCount:
-      *error = quoted + "expected 3 paths rgb,depth,thermal separated by commas";
+      *error =
+          quoted + "expected 3 paths rgb,depth,thermal separated by commas";
       return false;
     case SplitResult::kEmptyField:
       *error = quoted + EmptyFieldMessage(empty_field);
@@ -211,7 +212,8 @@ bool CanWriteFramePath(std::string_view path) {
 std::string FrameListToText(const std::vector<FrameTriplet>& frames) {
   std::string text = "# rgb,depth,thermal\n";
   for (const FrameTriplet& frame : frames) {
-    for (const std::string* field : {&frame.rgb, &frame.depth, &frame.thermal}) {
+    for (const std::string* field :
+         {&frame.rgb, &frame.depth, &frame.thermal}) {
       CHECK(CanWriteFramePath(*field))
           << "frame list path cannot be written readably: '"
           << PrintableText(*field) << "'";

@@ -70,7 +70,8 @@ void CheckRoundTrip(const std::vector<calib::FrameTriplet>& frames) {
     Require(SamePaths(again[i], frames[i]), "round trip keeps the paths");
     Require(again[i].line == static_cast<int>(i) + 2, "one frame per line");
   }
-  Require(calib::FrameListToText(again) == text, "written text is a fixed point");
+  Require(calib::FrameListToText(again) == text,
+          "written text is a fixed point");
 }
 
 void FuzzList(std::string_view content) {
@@ -82,8 +83,8 @@ void FuzzList(std::string_view content) {
     // The base folder changes paths, never whether the list is accepted.
     std::vector<calib::FrameTriplet> based;
     std::string based_error;
-    Require(!calib::ParseFrameList(content, kPath, kBaseDir, &based,
-                                   &based_error) &&
+    Require(!calib::ParseFrameList(
+                content, kPath, kBaseDir, &based, &based_error) &&
                 based_error == error,
             "base_dir does not change a refusal");
     return;
@@ -114,9 +115,9 @@ void FuzzList(std::string_view content) {
     const std::string* resolved[] = {
         &based[i].rgb, &based[i].depth, &based[i].thermal};
     for (int k = 0; k < 3; ++k) {
-      const std::string expected = plain[k]->front() == '/'
-                                       ? *plain[k]
-                                       : std::string(kBaseDir) + "/" + *plain[k];
+      const std::string expected =
+          plain[k]->front() == '/' ? *plain[k]
+                                   : std::string(kBaseDir) + "/" + *plain[k];
       Require(*resolved[k] == expected, "relative paths resolved on base_dir");
     }
     Require(based[i].line == frames[i].line, "base_dir keeps the lines");

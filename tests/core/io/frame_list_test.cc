@@ -62,11 +62,11 @@ std::string TripletFails(const std::string& value) {
 // ---- ParseFrameList: accepted lists -----------------------------------------
 
 TEST(ParseFrameList, OneTripletPerLineWithLineNumbers) {
-  EXPECT_EQ(Describe(ListOk("a_rgb.png,a_depth.png,a_thermal.png\n"
-                            "b_rgb.png,b_depth.png,b_thermal.png\n")),
-            (std::vector<std::string>{
-                "a_rgb.png | a_depth.png | a_thermal.png @1",
-                "b_rgb.png | b_depth.png | b_thermal.png @2"}));
+  EXPECT_EQ(
+      Describe(ListOk("a_rgb.png,a_depth.png,a_thermal.png\n"
+                      "b_rgb.png,b_depth.png,b_thermal.png\n")),
+      (std::vector<std::string>{"a_rgb.png | a_depth.png | a_thermal.png @1",
+                                "b_rgb.png | b_depth.png | b_thermal.png @2"}));
 }
 
 TEST(ParseFrameList, CommentsBlankLinesAndSpaces) {
@@ -99,20 +99,22 @@ TEST(ParseFrameList, TheDocumentedExample) {
       "tabs or spaces separate\n"
       "my photos/take#3.jpg,depth/003.png,thermal/003.jpg      # 'take#3': '#' "
       "after a non-space\n";
-  EXPECT_EQ(
-      Describe(ListOk(content, "/lists")),
-      (std::vector<std::string>{
-          "/lists/frame_000_rgb.png | /lists/frame_000_depth.png | "
-          "/lists/frame_000_thermal.png @2",
-          "/lists/rgb/001.jpg | /lists/depth/001.png | /data/thermal/001.jpg @3",
-          "/lists/rgb/002.jpg | /lists/depth/002.png | /lists/thermal/002.jpg @4",
-          "/lists/my photos/take#3.jpg | /lists/depth/003.png | "
-          "/lists/thermal/003.jpg @5"}));
+  EXPECT_EQ(Describe(ListOk(content, "/lists")),
+            (std::vector<std::string>{
+                "/lists/frame_000_rgb.png | /lists/frame_000_depth.png | "
+                "/lists/frame_000_thermal.png @2",
+                "/lists/rgb/001.jpg | /lists/depth/001.png | "
+                "/data/thermal/001.jpg @3",
+                "/lists/rgb/002.jpg | /lists/depth/002.png | "
+                "/lists/thermal/002.jpg @4",
+                "/lists/my photos/take#3.jpg | /lists/depth/003.png | "
+                "/lists/thermal/003.jpg @5"}));
 }
 
 TEST(ParseFrameList, HashAfterANonSpaceIsPartOfAPath) {
-  EXPECT_EQ(Describe(ListOk("rgb/a#1.png,depth/#2.png,t#.png\n")),
-            (std::vector<std::string>{"rgb/a#1.png | depth/#2.png | t#.png @1"}));
+  EXPECT_EQ(
+      Describe(ListOk("rgb/a#1.png,depth/#2.png,t#.png\n")),
+      (std::vector<std::string>{"rgb/a#1.png | depth/#2.png | t#.png @1"}));
 }
 
 TEST(ParseFrameList, CrlfAndByteOrderMark) {
@@ -149,12 +151,12 @@ TEST(ParseFrameList, RelativePathsResolvedAgainstBaseDir) {
                 "/data/session/../thermal/1.png @1",
                 "/data/session/./r.png | /data/session/d.png | /t.png @2"}));
   // One '/' when base_dir already ends with one; a relative base_dir.
-  EXPECT_EQ(Describe(ListOk("r.png,d.png,t.png\n", "/data/")),
-            (std::vector<std::string>{
-                "/data/r.png | /data/d.png | /data/t.png @1"}));
-  EXPECT_EQ(Describe(ListOk("r.png,d.png,/t.png\n", "session")),
-            (std::vector<std::string>{
-                "session/r.png | session/d.png | /t.png @1"}));
+  EXPECT_EQ(
+      Describe(ListOk("r.png,d.png,t.png\n", "/data/")),
+      (std::vector<std::string>{"/data/r.png | /data/d.png | /data/t.png @1"}));
+  EXPECT_EQ(
+      Describe(ListOk("r.png,d.png,/t.png\n", "session")),
+      (std::vector<std::string>{"session/r.png | session/d.png | /t.png @1"}));
   // base_dir "": as given.
   EXPECT_EQ(Describe(ListOk("r.png,d.png,/t.png\n", "")),
             (std::vector<std::string>{"r.png | d.png | /t.png @1"}));
@@ -233,14 +235,16 @@ TEST(ParseFrameList, MoreThanTenThousandFrames) {
   std::string content = "# header\n";
   for (int i = 0; i < 10001; ++i) content += "r,d,t\n";
   // Frame 10001 is on line 10002 (after the comment).
-  EXPECT_EQ(ListFails(content), "frames.txt:10002: more than 10000 frames: 'r,d,t'");
+  EXPECT_EQ(ListFails(content),
+            "frames.txt:10002: more than 10000 frames: 'r,d,t'");
 }
 
 TEST(ParseFrameList, ContentOverOneMebibyte) {
   // One frame and a long comment: the size alone decides.
   const std::string frame = "r.png,d.png,t.png\n";
   const size_t one_mib = size_t{1} << 20;
-  std::string content = frame + "#" + std::string(one_mib - frame.size() - 2, 'x') + "\n";
+  std::string content =
+      frame + "#" + std::string(one_mib - frame.size() - 2, 'x') + "\n";
   ASSERT_EQ(content.size(), one_mib);
   EXPECT_EQ(ListOk(content).size(), 1u) << "exactly 1 MiB is accepted";
   content += "\n";
@@ -269,14 +273,17 @@ TEST(ParseFrameTriplet, Errors) {
   EXPECT_EQ(TripletFails("rgb.jpg,depth.png"),
             "'rgb.jpg,depth.png': expected 3 paths rgb,depth,thermal separated "
             "by commas");
-  EXPECT_EQ(TripletFails("a,b,c,d"),
-            "'a,b,c,d': expected 3 paths rgb,depth,thermal separated by commas");
-  EXPECT_EQ(TripletFails("rgb.jpg"),
-            "'rgb.jpg': expected 3 paths rgb,depth,thermal separated by commas");
+  EXPECT_EQ(
+      TripletFails("a,b,c,d"),
+      "'a,b,c,d': expected 3 paths rgb,depth,thermal separated by commas");
+  EXPECT_EQ(
+      TripletFails("rgb.jpg"),
+      "'rgb.jpg': expected 3 paths rgb,depth,thermal separated by commas");
   EXPECT_EQ(TripletFails(""),
             "'': expected 3 paths rgb,depth,thermal separated by commas");
-  EXPECT_EQ(TripletFails("a b c d"),
-            "'a b c d': expected 3 paths rgb,depth,thermal separated by commas");
+  EXPECT_EQ(
+      TripletFails("a b c d"),
+      "'a b c d': expected 3 paths rgb,depth,thermal separated by commas");
   EXPECT_EQ(TripletFails("r,d, "),
             "'r,d, ': the thermal path (field 3) is empty");
   EXPECT_EQ(TripletFails(",d,t"), "',d,t': the rgb path (field 1) is empty");
@@ -305,15 +312,19 @@ TEST(FrameListToText, RoundTripIsExact) {
   // a BOM-like prefix on the first path, backslashes, quotes.
   const std::vector<FrameTriplet> frames = {
       {"rgb/0.png", "depth/0.png", "thermal/0.png", 0},
-      {"\xEF\xBB\xBF" "r.png", "d\\x.png", "'t'.png", 0},
+      {"\xEF\xBB\xBF"
+       "r.png",
+       "d\\x.png",
+       "'t'.png",
+       0},
       {"my photos/caf\xC3\xA9.jpg", "a#b", "c  d\te", 0},
       {"/abs/r.png", "../d.png", "./t.png", 0},
       {"r\rx.png", "d", "t", 0},
   };
   std::vector<FrameTriplet> again;
   std::string error;
-  ASSERT_TRUE(ParseFrameList(
-      FrameListToText(frames), "frames.txt", "", &again, &error))
+  ASSERT_TRUE(
+      ParseFrameList(FrameListToText(frames), "frames.txt", "", &again, &error))
       << error;
   ASSERT_EQ(again.size(), frames.size());
   for (size_t i = 0; i < frames.size(); ++i) {
@@ -341,11 +352,9 @@ TEST(CanWriteFramePath, WhatTheWriterRefuses) {
 }
 
 TEST(FrameListToTextDeathTest, RefusesPathsItCannotWriteReadably) {
-  for (const std::string bad :
-       {"a,b", "a\nb", " a", "a ", "#a", "a #b", ""}) {
+  for (const std::string bad : {"a,b", "a\nb", " a", "a ", "#a", "a #b", ""}) {
     const std::vector<FrameTriplet> frames = {{"r.png", bad, "t.png", 0}};
-    EXPECT_DEATH(FrameListToText(frames), "cannot be written readably")
-        << bad;
+    EXPECT_DEATH(FrameListToText(frames), "cannot be written readably") << bad;
   }
 }
 
