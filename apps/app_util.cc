@@ -1,5 +1,9 @@
 #include "apps/app_util.h"
 
+#include "core/io/camera_yaml.h"
+#include "core/io/lab_text.h"
+#include "core/io/text_parsing.h"
+
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
@@ -8,6 +12,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <sstream>
 #include <vector>
 
 namespace calib {
@@ -158,6 +163,70 @@ void ParseAppCommandLine(const std::string& usage, int* argc, char*** argv) {
   // show errors only unless --v asks for more.
   if (FLAGS_v == 0) FLAGS_minloglevel = google::GLOG_ERROR;
   google::InitGoogleLogging(MutableAppName().c_str());
+}
+
+bool ReadCameraFile(const std::string& flag,
+                    const std::string& path,
+                    CameraSpec* camera,
+                    std::string* error) {
+  std::string text;
+  if (!ReadTextFile(path, &text, error)) {
+    *error = flag + ": " + *error;
+    return false;
+  }
+  // The lab's text (`key: [numbers]` lines) when the file reads as such, or
+  // looks like it (an `intrinsic` key: then its error is the one to show).
+  std::vector<LabTextEntry> entries;
+  std::string lab_error;
+  const bool lab_text = ParseLabText(text, path, &entries, &lab_error);
+  if (lab_text || (text.find("intrinsic") != std::string::npos &&
+                   text.find("camera_matrix") == std::string::npos)) {
+    LabIntrinsics lab;
+    if (!ParseLabIntrinsics(text, path, &lab, error)) {
+      *error = flag + ": " + *error;
+      return false;
+    }
+    camera->type = lab.distortion ? CameraModelType::kRadtan5
+                                  : CameraModelType::kPinhole;
+    camera->params.assign(lab.intrinsic.begin(), lab.intrinsic.end());
+    if (lab.distortion) {
+      camera->params.insert(
+          camera->params.end(), lab.distortion->begin(), lab.distortion->end());
+    }
+    camera->image_size = Eigen::Vector2i::Zero();
+    return true;
+  }
+  CameraInfo info;
+  std::string ros_error, cv_error;
+  if (!CameraInfoFromRosYaml(text, path, &info, &ros_error) &&
+      !CameraInfoFromOpenCvYaml(text, path, &info, nullptr, &cv_error)) {
+    *error = flag + ": " + ros_error;
+    return false;
+  }
+  const auto model = CameraModelTypeFromRosName(info.distortion_model);
+  std::optional<std::vector<double>> p;
+  if (model) {
+    p = ParamsFromOpenCV(
+        *model, info.camera_matrix, info.distortion_coefficients);
+  }
+  if (!p) {
+    *error = flag + ": " + path +
+             ": the camera matrix or distortion of model '" +
+             info.distortion_model + "' cannot be used";
+    return false;
+  }
+  camera->type = *model;
+  camera->params = *p;
+  camera->image_size = Eigen::Vector2i(info.image_width, info.image_height);
+  return true;
+}
+
+std::string Fixed(double value, int decimals) {
+  std::ostringstream out;
+  out.setf(std::ios::fixed);
+  out.precision(decimals);
+  out << value;
+  return out.str();
 }
 
 }  // namespace calib

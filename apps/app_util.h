@@ -1,5 +1,7 @@
 #pragma once
 
+#include "core/camera/camera_model.h"
+
 #include <string>
 
 namespace calib {
@@ -28,5 +30,18 @@ const std::string& AppName();
 // argv joined with spaces (each argument quoted when it holds a space), for
 // reports.
 std::string CommandLineString(int argc, char** argv);
+
+// Reads a camera file given to `flag`: a ROS camera_info YAML (ost.yaml) or an
+// OpenCV FileStorage camera.yaml (what calib_camera writes), or the lab's
+// intrinsics text (rgb_intrinsic.txt: pinhole; thermal_intrinsic.txt or
+// camera_model.txt: radtan5), which has no image size (image_size is then 0x0).
+// False with *error = "<flag>: <path>[:line]: <what>" otherwise.
+bool ReadCameraFile(const std::string& flag,
+                    const std::string& path,
+                    CameraSpec* camera,
+                    std::string* error);
+
+// `value` with a fixed number of decimals.
+std::string Fixed(double value, int decimals);
 
 }  // namespace calib

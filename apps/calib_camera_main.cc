@@ -377,50 +377,6 @@ intrinsics::View ViewFromCorners(
   return view;
 }
 
-// A camera file (ROS ost.yaml or OpenCV camera.yaml) as model parameters.
-bool ReadCamera(const std::string& flag,
-                const std::string& path,
-                CameraModelType* type,
-                std::vector<double>* params,
-                Eigen::Vector2i* size,
-                std::string* error) {
-  std::string text;
-  if (!ReadTextFile(path, &text, error)) {
-    *error = flag + ": " + *error;
-    return false;
-  }
-  CameraInfo info;
-  std::string ros_error, cv_error;
-  if (!CameraInfoFromRosYaml(text, path, &info, &ros_error) &&
-      !CameraInfoFromOpenCvYaml(text, path, &info, nullptr, &cv_error)) {
-    *error = flag + ": " + ros_error;
-    return false;
-  }
-  const auto model = CameraModelTypeFromRosName(info.distortion_model);
-  std::optional<std::vector<double>> p;
-  if (model)
-    p = ParamsFromOpenCV(
-        *model, info.camera_matrix, info.distortion_coefficients);
-  if (!p) {
-    *error = flag + ": " + path +
-             ": the camera matrix or distortion of model '" +
-             info.distortion_model + "' cannot be used";
-    return false;
-  }
-  *type = *model;
-  *params = *p;
-  *size = Eigen::Vector2i(info.image_width, info.image_height);
-  return true;
-}
-
-std::string Fixed(double value, int decimals) {
-  std::ostringstream out;
-  out.setf(std::ios::fixed);
-  out.precision(decimals);
-  out << value;
-  return out.str();
-}
-
 int Run(int argc, char** argv) {
   const std::string command_line = CommandLineString(argc, argv);
   ParseAppCommandLine(kUsage, &argc, &argv);
@@ -727,14 +683,14 @@ int Run(int argc, char** argv) {
 
   // --verify: check given intrinsics, solve nothing.
   if (!FLAGS_verify.empty()) {
-    CameraModelType type;
-    std::vector<double> params;
-    Eigen::Vector2i camera_size;
-    if (!ReadCamera(
-            "--verify", FLAGS_verify, &type, &params, &camera_size, &error)) {
+    CameraSpec camera;
+    if (!ReadCameraFile("--verify", FLAGS_verify, &camera, &error)) {
       return Fail(kExitDataError, error);
     }
-    if (image_size.x() && camera_size != image_size) {
+    const CameraModelType type = camera.type;
+    const std::vector<double>& params = camera.params;
+    const Eigen::Vector2i& camera_size = camera.image_size;
+    if (image_size.x() && camera_size.x() && camera_size != image_size) {
       std::cerr << "warning: " << FLAGS_verify << " is for " << camera_size.x()
                 << "x" << camera_size.y() << " images, these are "
                 << image_size.x() << "x" << image_size.y() << "\n";
@@ -769,17 +725,12 @@ int Run(int argc, char** argv) {
                     " image; at least 2 are needed (10-20 recommended)");
   }
   if (!FLAGS_ground_truth.empty()) {
-    CameraModelType type;
-    std::vector<double> params;
-    Eigen::Vector2i size;
-    if (!ReadCamera("--ground_truth",
-                    FLAGS_ground_truth,
-                    &type,
-                    &params,
-                    &size,
-                    &error)) {
+    CameraSpec camera;
+    if (!ReadCameraFile("--ground_truth", FLAGS_ground_truth, &camera, &error)) {
       return Fail(kExitDataError, error);
     }
+    const CameraModelType type = camera.type;
+    std::vector<double> params = camera.params;
     if (type == *model || (type == CameraModelType::kRadtan5 &&
                            *model == CameraModelType::kPinhole)) {
       params.resize(NumParams(*model));

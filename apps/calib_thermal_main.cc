@@ -1,2 +1,765 @@
-// Placeholder: being written (issue 4).
-int main() { return 0; }
+// calib_thermal: thermal camera intrinsics and thermal_from_rgb from a heated
+// chessboard seen by an RGB-D camera and a thermal camera; the thermal image
+// warped into the RGB image (docs/calib_thermal.md).
+#include "apps/app_util.h"
+#include "core/camera/camera_model.h"
+#include "core/detect/board.h"
+#include "core/detect/thermal.h"
+#include "core/io/atomic_file.h"
+#include "core/io/camera_yaml.h"
+#include "core/io/frame_list.h"
+#include "core/io/lab_text.h"
+#include "core/io/text_parsing.h"
+#include "core/io/yaml_text.h"
+#include "core/optim/loss.h"
+#include "core/report/plots.h"
+#include "core/report/report_writers.h"
+#include "problems/thermal_rgb/lifting.h"
+#include "problems/thermal_rgb/thermal_rgb.h"
+#include "problems/thermal_rgb/thermal_rgb_report.h"
+#include "problems/thermal_rgb/warp.h"
+
+#include <gflags/gflags.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+DEFINE_string(rgb_intrinsics,
+              "",
+              "The RGB camera: the lab's rgb_intrinsic.txt "
+              "(rgb_intrinsic: [fx, fy, cx, cy], no distortion) or an "
+              "ost.yaml / camera.yaml written by calib_camera (its distortion "
+              "is then used when lifting). Required.");
+DEFINE_string(thermal_intrinsics,
+              "",
+              "Optional guess of the thermal camera: the lab's "
+              "thermal_intrinsic.txt (thermal_intrinsic, thermal_distortion), "
+              "a camera_model.txt, or an ost.yaml / camera.yaml / thermal.yaml "
+              "(plumb_bob). Without it at least 3 frames are needed.");
+DEFINE_string(frames,
+              "",
+              "One frame: rgb,depth,thermal image paths. Give the flag once "
+              "per frame (--frames=a.jpg,a.png,a_t.jpg --frames=b.jpg,...).");
+DEFINE_string(frames_list,
+              "",
+              "A file with one rgb,depth,thermal triplet per line (paths "
+              "relative to the file's folder; # comments).");
+DEFINE_string(board,
+              "",
+              "chessboard:COLSxROWS:SQUARE_M (inner corners; the lab's board "
+              "is chessboard:6x5:0.0205). Required.");
+DEFINE_double(depth_scale, 0.001, "Metres per depth unit (RealSense: 0.001).");
+DEFINE_string(lift,
+              "plane",
+              "How RGB corners get their 3-D point: plane (the board plane "
+              "fitted robustly to the depth inside the board, each corner's "
+              "ray intersected with it) or window (the depth at the corner; "
+              "where 0, the mean of the non-zero depths in a --kernel_size "
+              "window: the reference tool's method).");
+DEFINE_int32(kernel_size,
+             7,
+             "--lift=window: side of the hole-filling window (odd, 1..51).");
+DEFINE_string(thermal_polarity,
+              "auto",
+              "auto (try both), normal (black squares dark) or inverted "
+              "(black squares bright: a heated board's usual look).");
+DEFINE_bool(fix_intrinsics,
+            false,
+            "Hold the thermal intrinsics at the guess; solve only "
+            "thermal_from_rgb. (Always so with a single frame.)");
+DEFINE_string(fix,
+              "k3",
+              "Thermal intrinsics held at their seed when the others are "
+              "refined (radtan5 names fx,fy,cx,cy,k1,k2,p1,p2,k3; empty = none).");
+DEFINE_string(loss,
+              "cauchy",
+              "Robust loss on the thermal reprojection error: none, huber, "
+              "cauchy, soft_l1, tukey, arctan.");
+DEFINE_double(loss_scale,
+              0.0,
+              "Robust loss scale (px); 0 = automatic (3 robust sigmas).");
+DEFINE_double(outlier_sigma,
+              5.0,
+              "Thermal corners beyond this many robust sigmas are outliers "
+              "(0 = none).");
+DEFINE_double(depth_sigma_m,
+              0.0,
+              "> 0: model depth noise: the 3-D points become parameters tied "
+              "to their lifted depth with this sigma (m) and to their RGB pixel "
+              "with --rgb_sigma_px.");
+DEFINE_double(rgb_sigma_px,
+              0.1,
+              "With --depth_sigma_m: sigma of an RGB corner (px).");
+DEFINE_string(out_dir,
+              "thermal_calibration",
+              "Folder for camera_model.txt, thermal.yaml, thermal_to_rgb.png, "
+              "combined.png, report.json, report.html and pictures.");
+DEFINE_string(ground_truth,
+              "",
+              "A camera_model.txt with the true thermal intrinsics and "
+              "thermal_from_rgb (calib_synth --kind=thermal_frames writes "
+              "camera_model_truth.txt): each value's error is printed in "
+              "sigmas.");
+DEFINE_int32(max_frame_pictures,
+             4,
+             "Frames with detection, residual and alignment pictures in the "
+             "report.");
+DEFINE_double(alpha,
+              0.3,
+              "Weight of the colour-mapped thermal image in combined.png.");
+DEFINE_int32(max_iterations, 100, "Ceres iterations at most per stage.");
+DEFINE_bool(verbose, false, "Print Ceres' iteration log.");
+
+namespace calib {
+namespace {
+
+constexpr char kUsage[] =
+    "calib_thermal --rgb_intrinsics=rgb_intrinsic.txt "
+    "[--thermal_intrinsics=thermal_intrinsic.txt]\n"
+    "    --frames=rgb.jpg,depth.png,thermal.jpg [--frames=...] | "
+    "--frames_list=frames.txt\n"
+    "    --board=chessboard:6x5:0.0205 [--out_dir=DIR]\n"
+    "Thermal-to-RGB calibration: chessboard corners in the RGB image are "
+    "lifted to 3-D with the depth\n"
+    "image, the same corners are found in the thermal image, and the thermal "
+    "intrinsics and\n"
+    "thermal_from_rgb (p_in_thermal = thermal_from_rgb * p_in_rgb) are "
+    "solved; the thermal image is\n"
+    "then warped into the RGB image.";
+
+std::string ImageSizeText(int width, int height) {
+  return std::to_string(width) + "x" + std::to_string(height);
+}
+
+// All --frames=... values of the command line (gflags keeps only the last).
+std::vector<std::string> AllFramesFlags(int argc, char** argv) {
+  std::vector<std::string> values;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    for (const std::string prefix : {"--frames=", "-frames="}) {
+      if (arg.rfind(prefix, 0) == 0) values.push_back(arg.substr(prefix.size()));
+    }
+    if ((arg == "--frames" || arg == "-frames") && i + 1 < argc) {
+      values.push_back(argv[i + 1]);
+    }
+  }
+  return values;
+}
+
+struct LoadedFrame {
+  std::string name;
+  FrameTriplet paths;
+  cv::Mat rgb, depth, thermal;
+  thermal_rgb::LiftResult lift;
+  std::vector<Eigen::Vector2d> rgb_px, thermal_px;
+};
+
+// Reads one image; the message names the file and what is wrong.
+bool ReadImage(const std::string& what,
+               const std::string& path,
+               int flags,
+               cv::Mat* image,
+               std::string* error) {
+  try {
+    *image = cv::imread(path, flags);
+  } catch (const cv::Exception& e) {
+    image->release();
+  }
+  if (image->empty()) {
+    *error = path + ": cannot read the " + what +
+             " image (missing, unreadable or not an image)";
+    return false;
+  }
+  return true;
+}
+
+// The thermal.yaml text: the thermal camera as a ROS camera_info (so that it
+// reads back as --thermal_intrinsics, and in ROS), then thermal_from_rgb with
+// its covariance and the fit's figures.
+std::string ThermalYaml(const CameraInfo& info,
+                        const thermal_rgb::Result& result) {
+  std::ostringstream out;
+  out << CameraInfoToRosYaml(info);
+  auto list = [](const auto& values) {
+    std::string s = "[";
+    for (size_t i = 0; i < values.size(); ++i) {
+      s += (i ? ", " : "") + FormatDouble(values[i]);
+    }
+    return s + "]";
+  };
+  const Rigid3& pose = result.thermal_from_rgb;
+  const Eigen::Quaterniond q = pose.rotation.w() < 0
+                                   ? Eigen::Quaterniond(-pose.rotation.coeffs())
+                                   : pose.rotation;
+  out << "# p_in_thermal = thermal_from_rgb * p_in_rgb (m)\n"
+      << "thermal_from_rgb:\n"
+      << "  quaternion_xyzw: "
+      << list(std::vector<double>{q.x(), q.y(), q.z(), q.w()}) << "\n"
+      << "  translation_m: "
+      << list(std::vector<double>{pose.translation.x(), pose.translation.y(),
+                                  pose.translation.z()})
+      << "\n";
+  const Eigen::Matrix4d m = pose.ToMatrix4();
+  std::vector<double> row_major;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) row_major.push_back(m(r, c));
+  out << "  matrix: {rows: 4, cols: 4, data: " << list(row_major) << "}\n";
+  if (result.has_covariance) {
+    std::vector<double> cov;
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c) cov.push_back(result.pose_covariance(r, c));
+    const thermal_rgb::PresentedPose p =
+        thermal_rgb::PresentPose(pose, &result.pose_covariance);
+    out << "  # over [small rotation about the thermal axes (rad), translation "
+           "(m)]\n"
+        << "  covariance: {rows: 6, cols: 6, data: " << list(cov) << "}\n"
+        << "  sigma_rotation_vector_deg: "
+        << list(std::vector<double>(p.rotation_sigma_deg.data(),
+                                    p.rotation_sigma_deg.data() + 3))
+        << "\n"
+        << "  sigma_translation_mm: "
+        << list(std::vector<double>(p.translation_sigma_mm.data(),
+                                    p.translation_sigma_mm.data() + 3))
+        << "\n";
+  }
+  if (!result.free_params.empty() && result.intrinsics_covariance.size()) {
+    std::vector<std::string> names;
+    for (int i : result.free_params) {
+      names.push_back(ParamNames(thermal_rgb::kThermalModel)[i]);
+    }
+    std::vector<double> cov;
+    const int k = static_cast<int>(result.free_params.size());
+    for (int r = 0; r < k; ++r)
+      for (int c = 0; c < k; ++c) cov.push_back(result.intrinsics_covariance(r, c));
+    out << "thermal_intrinsics_covariance:\n  parameters: [";
+    for (size_t i = 0; i < names.size(); ++i) out << (i ? ", " : "") << names[i];
+    out << "]\n  matrix: {rows: " << k << ", cols: " << k
+        << ", data: " << list(cov) << "}\n";
+  }
+  out << "rms_px: " << FormatDouble(result.rms_px) << "\n"
+      << "inlier_rms_px: " << FormatDouble(result.inlier_rms_px) << "\n"
+      << "num_corners: " << result.num_used << "\n"
+      << "num_outliers: " << result.num_outliers << "\n";
+  return out.str();
+}
+
+int Run(int argc, char** argv) {
+  const std::string command_line = CommandLineString(argc, argv);
+  const std::vector<std::string> frames_flags = AllFramesFlags(argc, argv);
+  ParseAppCommandLine(kUsage, &argc, &argv);
+  std::string error;
+
+  // Flags.
+  if (FLAGS_rgb_intrinsics.empty()) {
+    return Fail(kExitUsageError,
+                "--rgb_intrinsics is required (rgb_intrinsic.txt or an "
+                "ost.yaml from calib_camera)");
+  }
+  if (FLAGS_board.empty()) {
+    return Fail(kExitUsageError,
+                "--board is required, e.g. --board=chessboard:6x5:0.0205");
+  }
+  BoardSpec board;
+  if (!ParseBoardSpec(FLAGS_board, &board, &error)) {
+    return Fail(kExitUsageError, "--board: " + error);
+  }
+  if (board.kind != BoardKind::kChessboard) {
+    return Fail(kExitUsageError,
+                "--board: calib_thermal needs a chessboard (a heated ChArUco "
+                "board's markers do not show in a thermal image)");
+  }
+  if (frames_flags.empty() == FLAGS_frames_list.empty()) {
+    return Fail(kExitUsageError,
+                "give the frames with --frames=rgb,depth,thermal (repeated) "
+                "or with --frames_list=FILE, not both and not neither");
+  }
+  if (!(FLAGS_depth_scale > 0.0 && std::isfinite(FLAGS_depth_scale))) {
+    return Fail(kExitUsageError, "--depth_scale must be a positive number of "
+                                 "metres per depth unit");
+  }
+  const auto lift_method = thermal_rgb::LiftMethodFromName(FLAGS_lift);
+  if (!lift_method) {
+    return Fail(kExitUsageError,
+                "--lift must be plane or window, got '" +
+                    PrintableText(FLAGS_lift) + "'");
+  }
+  const auto polarity = ThermalPolarityFromName(FLAGS_thermal_polarity);
+  if (!polarity) {
+    return Fail(kExitUsageError,
+                "--thermal_polarity must be auto, normal or inverted, got '" +
+                    PrintableText(FLAGS_thermal_polarity) + "'");
+  }
+  const auto loss = LossTypeFromName(FLAGS_loss);
+  if (!loss) {
+    return Fail(kExitUsageError, "--loss must be one of " + LossTypeNames() +
+                                     ", got '" + PrintableText(FLAGS_loss) +
+                                     "'");
+  }
+  thermal_rgb::LiftOptions lift_options;
+  lift_options.method = *lift_method;
+  lift_options.depth_scale_m = FLAGS_depth_scale;
+  lift_options.kernel_size = FLAGS_kernel_size;
+  if (!lift_options.Check(&error)) {
+    return Fail(kExitUsageError, "--kernel_size: " + error);
+  }
+  thermal_rgb::Options options;
+  options.cols = board.cols;
+  options.rows = board.rows;
+  options.square_m = board.square_m;
+  options.fix_intrinsics = FLAGS_fix_intrinsics;
+  options.fixed.clear();
+  {
+    std::stringstream list(FLAGS_fix);
+    std::string name;
+    while (std::getline(list, name, ',')) {
+      if (!name.empty()) options.fixed.push_back(name);
+    }
+  }
+  options.loss = *loss;
+  options.loss_scale_px = FLAGS_loss_scale;
+  options.outlier_sigma = FLAGS_outlier_sigma;
+  options.depth_sigma_m = FLAGS_depth_sigma_m;
+  options.rgb_sigma_px = FLAGS_rgb_sigma_px;
+  options.solve.max_iterations = FLAGS_max_iterations;
+  options.solve.verbose = FLAGS_verbose;
+  if (FLAGS_max_frame_pictures < 0) {
+    return Fail(kExitUsageError, "--max_frame_pictures must be >= 0");
+  }
+  if (!(FLAGS_alpha >= 0.0 && FLAGS_alpha <= 1.0)) {
+    return Fail(kExitUsageError, "--alpha must be in [0, 1]");
+  }
+  if (FLAGS_out_dir.empty()) {
+    return Fail(kExitUsageError, "--out_dir must not be empty");
+  }
+
+  // Files named on the command line must exist (usage error, exit 2).
+  std::vector<FrameTriplet> triplets;
+  {
+    const std::pair<const char*, std::string> paths[] = {
+        {"--rgb_intrinsics", FLAGS_rgb_intrinsics},
+        {"--thermal_intrinsics", FLAGS_thermal_intrinsics},
+        {"--frames_list", FLAGS_frames_list},
+        {"--ground_truth", FLAGS_ground_truth}};
+    for (const auto& [flag, path] : paths) {
+      std::error_code ec;
+      if (!path.empty() && !std::filesystem::exists(path, ec)) {
+        return Fail(kExitUsageError,
+                    std::string(flag) + ": '" + path + "' does not exist");
+      }
+    }
+  }
+  if (!FLAGS_frames_list.empty()) {
+    std::string text;
+    if (!ReadTextFile(FLAGS_frames_list, &text, &error)) {
+      return Fail(kExitDataError, "--frames_list: " + error);
+    }
+    const std::string base =
+        std::filesystem::path(FLAGS_frames_list).parent_path().string();
+    if (!ParseFrameList(text, FLAGS_frames_list, base, &triplets, &error)) {
+      return Fail(kExitDataError, "--frames_list: " + error);
+    }
+  } else {
+    for (const std::string& value : frames_flags) {
+      FrameTriplet triplet;
+      if (!ParseFrameTriplet(value, &triplet, &error)) {
+        return Fail(kExitUsageError, "--frames: " + error);
+      }
+      triplets.push_back(triplet);
+    }
+  }
+  for (const FrameTriplet& t : triplets) {
+    for (const std::string& path : {t.rgb, t.depth, t.thermal}) {
+      std::error_code ec;
+      if (!std::filesystem::exists(path, ec)) {
+        const std::string where =
+            t.line > 0 ? FLAGS_frames_list + ":" + std::to_string(t.line) + ": "
+                       : "--frames: ";
+        return Fail(FLAGS_frames_list.empty() ? kExitUsageError : kExitDataError,
+                    where + "'" + path + "' does not exist");
+      }
+    }
+  }
+
+  // Cameras.
+  CameraSpec rgb;
+  if (!ReadCameraFile("--rgb_intrinsics", FLAGS_rgb_intrinsics, &rgb, &error)) {
+    return Fail(kExitDataError, error);
+  }
+  std::optional<std::vector<double>> thermal_guess;
+  Eigen::Vector2i thermal_file_size = Eigen::Vector2i::Zero();
+  if (!FLAGS_thermal_intrinsics.empty()) {
+    CameraSpec guess;
+    if (!ReadCameraFile("--thermal_intrinsics", FLAGS_thermal_intrinsics,
+                        &guess, &error)) {
+      return Fail(kExitDataError, error);
+    }
+    if (guess.type == CameraModelType::kPinhole) {
+      guess.params.resize(NumParams(thermal_rgb::kThermalModel), 0.0);
+    } else if (guess.type != thermal_rgb::kThermalModel) {
+      return Fail(kExitDataError,
+                  "--thermal_intrinsics: " + FLAGS_thermal_intrinsics +
+                      " is a " + CameraModelName(guess.type) +
+                      " camera; the thermal camera is calibrated as radtan5 "
+                      "(plumb_bob), the model of camera_model.txt");
+    }
+    thermal_guess = guess.params;
+    thermal_file_size = guess.image_size;
+  }
+
+  // Frames: read, detect in both images, lift.
+  ChessboardOptions chessboard;
+  chessboard.cols = board.cols;
+  chessboard.rows = board.rows;
+  ThermalDetectionOptions thermal_detection;
+  thermal_detection.polarity = *polarity;
+  std::vector<LoadedFrame> frames;
+  std::vector<std::string> skipped;
+  Eigen::Vector2i rgb_size = Eigen::Vector2i::Zero();
+  Eigen::Vector2i thermal_size = Eigen::Vector2i::Zero();
+  int num_dropped = 0;
+  for (size_t f = 0; f < triplets.size(); ++f) {
+    LoadedFrame frame;
+    frame.paths = triplets[f];
+    frame.name = "frame " + std::to_string(f) + " (" +
+                 std::filesystem::path(triplets[f].rgb).filename().string() +
+                 ")";
+    if (!ReadImage("RGB", frame.paths.rgb, cv::IMREAD_COLOR, &frame.rgb,
+                   &error) ||
+        !ReadImage("depth", frame.paths.depth, cv::IMREAD_UNCHANGED,
+                   &frame.depth, &error) ||
+        !ReadImage("thermal", frame.paths.thermal, cv::IMREAD_UNCHANGED,
+                   &frame.thermal, &error)) {
+      return Fail(kExitDataError, error);
+    }
+    if (frame.depth.type() != CV_16UC1) {
+      return Fail(kExitDataError,
+                  frame.paths.depth + ": the depth image must be 16-bit, one "
+                  "channel (a RealSense depth PNG); this one is " +
+                      std::to_string(8 * frame.depth.elemSize1()) + "-bit with " +
+                      std::to_string(frame.depth.channels()) +
+                      " channel(s) (an 8-bit depth has lost its metric values)");
+    }
+    if (frame.depth.size() != frame.rgb.size()) {
+      return Fail(kExitDataError,
+                  frame.paths.depth + ": the depth image is " +
+                      ImageSizeText(frame.depth.cols, frame.depth.rows) +
+                      ", its RGB image " + frame.paths.rgb + " is " +
+                      ImageSizeText(frame.rgb.cols, frame.rgb.rows) +
+                      ": the depth must be aligned to the colour image");
+    }
+    const Eigen::Vector2i this_rgb(frame.rgb.cols, frame.rgb.rows);
+    const Eigen::Vector2i this_thermal(frame.thermal.cols, frame.thermal.rows);
+    if (f == 0) {
+      rgb_size = this_rgb;
+      thermal_size = this_thermal;
+    } else if (this_rgb != rgb_size || this_thermal != thermal_size) {
+      return Fail(kExitDataError,
+                  frame.name + ": images are " +
+                      ImageSizeText(this_rgb.x(), this_rgb.y()) + " (RGB) and " +
+                      ImageSizeText(this_thermal.x(), this_thermal.y()) +
+                      " (thermal), the first frame's " +
+                      ImageSizeText(rgb_size.x(), rgb_size.y()) + " and " +
+                      ImageSizeText(thermal_size.x(), thermal_size.y()));
+    }
+    // Detection.
+    const BoardDetection rgb_detection =
+        DetectBoard(frame.rgb, board, chessboard, frame.paths.rgb);
+    if (!rgb_detection.found) {
+      skipped.push_back(frame.name + ": no board in the RGB image: " +
+                        rgb_detection.reason);
+      continue;
+    }
+    const ThermalDetection thermal_found = DetectThermalChessboard(
+        frame.thermal, board.cols, board.rows, thermal_detection,
+        frame.paths.thermal);
+    if (!thermal_found.found) {
+      skipped.push_back(frame.name + ": no board in the thermal image: " +
+                        thermal_found.reason);
+      continue;
+    }
+    for (const auto& c : rgb_detection.corners) frame.rgb_px.push_back(*c);
+    frame.thermal_px = thermal_found.corners;
+    if (frame.rgb_px.size() != frame.thermal_px.size()) {
+      skipped.push_back(frame.name + ": " + std::to_string(frame.rgb_px.size()) +
+                        " corners in the RGB image, " +
+                        std::to_string(frame.thermal_px.size()) +
+                        " in the thermal image");
+      continue;
+    }
+    std::cout << rgb_detection.description << "\n"
+              << thermal_found.description << "\n";
+    frames.push_back(std::move(frame));
+  }
+  if (triplets.empty()) return Fail(kExitUsageError, "no frames given");
+
+  // The cameras' sizes against the images.
+  if (rgb.image_size.x() == 0) {
+    rgb.image_size = rgb_size;
+  } else if (rgb.image_size != rgb_size) {
+    return Fail(kExitDataError,
+                "--rgb_intrinsics: " + FLAGS_rgb_intrinsics + " is for " +
+                    ImageSizeText(rgb.image_size.x(), rgb.image_size.y()) +
+                    " images, the RGB images are " +
+                    ImageSizeText(rgb_size.x(), rgb_size.y()));
+  }
+  if (thermal_file_size.x() != 0 && thermal_file_size != thermal_size) {
+    return Fail(kExitDataError,
+                "--thermal_intrinsics: " + FLAGS_thermal_intrinsics +
+                    " is for " +
+                    ImageSizeText(thermal_file_size.x(), thermal_file_size.y()) +
+                    " images, the thermal images are " +
+                    ImageSizeText(thermal_size.x(), thermal_size.y()));
+  }
+  // A principal point outside the image: the intrinsics are for another
+  // camera or resolution.
+  auto principal_point_inside = [](const std::vector<double>& p,
+                                   const Eigen::Vector2i& size) {
+    return p[2] > 0 && p[3] > 0 && p[2] < size.x() && p[3] < size.y();
+  };
+  if (!principal_point_inside(rgb.params, rgb_size)) {
+    return Fail(kExitDataError,
+                "--rgb_intrinsics: " + FLAGS_rgb_intrinsics +
+                    ": the principal point (" + Fixed(rgb.params[2], 1) + ", " +
+                    Fixed(rgb.params[3], 1) + ") is outside the " +
+                    ImageSizeText(rgb_size.x(), rgb_size.y()) +
+                    " RGB image: intrinsics of another camera or resolution?");
+  }
+  if (thermal_guess && !principal_point_inside(*thermal_guess, thermal_size)) {
+    return Fail(kExitDataError,
+                "--thermal_intrinsics: " + FLAGS_thermal_intrinsics +
+                    ": the principal point (" +
+                    Fixed((*thermal_guess)[2], 1) + ", " +
+                    Fixed((*thermal_guess)[3], 1) + ") is outside the " +
+                    ImageSizeText(thermal_size.x(), thermal_size.y()) +
+                    " thermal image: intrinsics of another camera?");
+  }
+
+  // Lifting.
+  std::vector<thermal_rgb::FrameObservations> observations;
+  std::vector<int> used;  // index into frames per observation
+  for (size_t f = 0; f < frames.size(); ++f) {
+    LoadedFrame& frame = frames[f];
+    frame.lift = thermal_rgb::LiftCorners(rgb, frame.depth, board.cols,
+                                          board.rows, frame.rgb_px,
+                                          lift_options);
+    if (!frame.lift.failure.empty()) {
+      skipped.push_back(frame.name + ": " + frame.paths.depth + ": " +
+                        frame.lift.failure);
+      continue;
+    }
+    num_dropped += frame.lift.num_dropped;
+    thermal_rgb::FrameObservations o;
+    o.name = frame.name;
+    o.rgb_px = frame.rgb_px;
+    o.p_in_rgb = frame.lift.p_in_rgb;
+    o.thermal_px = frame.thermal_px;
+    observations.push_back(o);
+    used.push_back(static_cast<int>(f));
+    std::cout << frame.name << ": lifted "
+              << frame.rgb_px.size() - frame.lift.num_dropped << " of "
+              << frame.rgb_px.size() << " corners ("
+              << thermal_rgb::LiftMethodName(lift_options.method);
+    if (frame.lift.plane) {
+      std::cout << ", board plane from " << frame.lift.plane->num_pixels
+                << " depth pixels, RMS "
+                << Fixed(frame.lift.plane->rms_m * 1e3, 2) << " mm";
+    }
+    if (frame.lift.num_filled) {
+      std::cout << ", " << frame.lift.num_filled << " filled from the window";
+    }
+    std::cout << ")\n";
+  }
+  for (const std::string& s : skipped) std::cerr << "skipped " << s << "\n";
+  if (observations.empty()) {
+    return Fail(kExitDataError,
+                "no usable frame: " + std::to_string(triplets.size()) +
+                    " given, " + std::to_string(skipped.size()) +
+                    " skipped (see above)");
+  }
+
+  options.thermal_image_size = thermal_size;
+  options.rgb = rgb;
+  options.thermal_guess = thermal_guess;
+  if (!options.Check(&error)) {
+    const std::string flag =
+        error.find("parameter") != std::string::npos ? "--fix"
+        : error.find("loss") != std::string::npos    ? "--loss_scale"
+        : error.find("outlier") != std::string::npos ? "--outlier_sigma"
+        : error.find("depth") != std::string::npos   ? "--depth_sigma_m"
+        : error.find("rgb_sigma") != std::string::npos ? "--rgb_sigma_px"
+        : error.find("guess") != std::string::npos
+            ? "--thermal_intrinsics"
+            : "--max_iterations";
+    return Fail(flag == "--thermal_intrinsics" ? kExitDataError
+                                               : kExitUsageError,
+                flag + ": " + error);
+  }
+  const thermal_rgb::Result result =
+      thermal_rgb::Calibrate(observations, options);
+  if (!result.ok) {
+    for (const std::string& w : result.warnings) std::cerr << "warning: " << w << "\n";
+    return Fail(kExitDataError, "calibration failed: " + result.message);
+  }
+
+  // Ground truth.
+  thermal_rgb::ReportOptions report_options;
+  report_options.command_line = command_line;
+  report_options.inputs = {
+      {"rgb_intrinsics", FLAGS_rgb_intrinsics + " (" +
+                             CameraModelName(rgb.type) + ")"},
+      {"thermal_intrinsics",
+       FLAGS_thermal_intrinsics.empty() ? "(none: Zhang seed)"
+                                        : FLAGS_thermal_intrinsics},
+      {"frames", std::to_string(triplets.size()) + " given, " +
+                     std::to_string(observations.size()) + " used"},
+      {"board", BoardSpecToString(board)},
+      {"lift", thermal_rgb::LiftMethodName(lift_options.method)},
+      {"depth_scale", FormatDouble(FLAGS_depth_scale) + " m per unit"}};
+  for (const std::string& s : skipped) report_options.notes.push_back("skipped " + s);
+  if (!FLAGS_ground_truth.empty()) {
+    std::string text;
+    LabCameraModel truth;
+    if (!ReadTextFile(FLAGS_ground_truth, &text, &error) ||
+        !ParseLabCameraModel(text, FLAGS_ground_truth, &truth, &error)) {
+      return Fail(kExitDataError, "--ground_truth: " + error);
+    }
+    std::vector<double> p(truth.intrinsic.begin(), truth.intrinsic.end());
+    p.insert(p.end(), truth.distortion.begin(), truth.distortion.end());
+    report_options.truth_params = p;
+    report_options.truth_thermal_from_rgb = truth.thermal_from_rgb;
+  }
+  Report report = thermal_rgb::MakeReport(result, report_options);
+
+  // Warp of the first used frame, and pictures.
+  const std::string out = FLAGS_out_dir;
+  AtomicFileSet files;
+  CameraSpec thermal_camera{thermal_rgb::kThermalModel, result.params,
+                            thermal_size};
+  thermal_rgb::WarpOptions warp_options;
+  warp_options.depth_scale_m = FLAGS_depth_scale;
+  const thermal_rgb::ThermalToRgbWarper warper(rgb, thermal_camera,
+                                               result.thermal_from_rgb,
+                                               warp_options);
+  auto plane_fill = [](const LoadedFrame& frame)
+      -> std::optional<thermal_rgb::PlaneFill> {
+    if (!frame.lift.plane) return std::nullopt;
+    thermal_rgb::PlaneFill fill;
+    fill.normal_in_rgb = frame.lift.plane->normal;
+    fill.offset_m = frame.lift.plane->offset_m;
+    fill.outline_px = frame.lift.plane->outline_px;
+    return fill;
+  };
+  int num_pictures = 0;
+  for (size_t k = 0; k < used.size(); ++k) {
+    const LoadedFrame& frame = frames[used[k]];
+    cv::Mat thermal8;
+    std::string why;
+    if (!ThermalTo8Bit(frame.thermal, &thermal8, &why)) {
+      return Fail(kExitDataError, frame.paths.thermal + ": " + why);
+    }
+    const auto fill = plane_fill(frame);
+    cv::Mat valid;
+    const cv::Mat warped8 =
+        warper.Warp(frame.depth, thermal8, fill ? &*fill : nullptr, &valid);
+    if (k == 0) {
+      cv::Mat valid_raw;
+      const cv::Mat warped = warper.Warp(frame.depth, frame.thermal,
+                                         fill ? &*fill : nullptr, &valid_raw);
+      files.Add(out + "/thermal_to_rgb.png", EncodePng(warped));
+      const cv::Mat combined =
+          thermal_rgb::CombinedOverlay(frame.rgb, warped8, valid, FLAGS_alpha);
+      const std::string combined_png = EncodePng(combined);
+      files.Add(out + "/combined.png", combined_png);
+      report.images.push_back(
+          {"combined.png",
+           frame.name + ": the RGB image with the warped thermal image in "
+                        "JET colours (alpha " + Fixed(FLAGS_alpha, 2) + ")",
+           combined_png});
+    }
+    if (num_pictures >= FLAGS_max_frame_pictures) continue;
+    ++num_pictures;
+    const cv::Mat alignment =
+        thermal_rgb::EdgeAlignmentImage(frame.rgb, warped8, valid);
+    const auto pictures = thermal_rgb::MakeFramePictures(
+        result, static_cast<int>(k), frame.rgb, thermal8, frame.rgb_px,
+        frame.thermal_px, board.cols, alignment, &report);
+    for (const auto& [name, bytes] : pictures) files.Add(out + "/" + name, bytes);
+  }
+
+  // Camera files.
+  LabCameraModel model;
+  std::copy(result.params.begin(), result.params.begin() + 4,
+            model.intrinsic.begin());
+  std::copy(result.params.begin() + 4, result.params.end(),
+            model.distortion.begin());
+  model.thermal_from_rgb = result.thermal_from_rgb;
+  CameraInfo info;
+  info.camera_name = "thermal";
+  info.image_width = thermal_size.x();
+  info.image_height = thermal_size.y();
+  info.distortion_model = "plumb_bob";
+  info.camera_matrix = K(result.params.data());
+  info.distortion_coefficients =
+      OpenCVDistortion(thermal_rgb::kThermalModel, result.params.data());
+  info.projection_matrix = ProjectionFromCameraMatrix(info.camera_matrix);
+  if (!CheckCameraInfo(info, &error)) return Fail(kExitDataError, error);
+  files.Add(out + "/camera_model.txt", LabCameraModelToText(model));
+  files.Add(out + "/thermal.yaml", ThermalYaml(info, result));
+  files.Add(out + "/report.json", ReportToJson(report).dump(2) + "\n");
+  files.Add(out + "/report.html", ReportToHtml(report, out));
+  if (!files.Commit(&error)) return Fail(kExitUsageError, "--out_dir: " + error);
+
+  // Terminal.
+  std::cout << "\nthermal_from_rgb (p_in_thermal = thermal_from_rgb * "
+               "p_in_rgb, m):\n"
+            << FormatMatrixNumpy(result.thermal_from_rgb.ToMatrix4(), 8)
+            << "\n\n"
+            << ReportToText(report, 40);
+  const thermal_rgb::PresentedPose p = thermal_rgb::PresentPose(
+      result.thermal_from_rgb,
+      result.has_covariance ? &result.pose_covariance : nullptr);
+  std::cout << "\nthermal RMS " << Fixed(result.rms_px, 3) << " px ("
+            << Fixed(result.inlier_rms_px, 3) << " px without the "
+            << result.num_outliers << " outliers), " << result.num_used
+            << " corners in " << observations.size() << " frame(s), "
+            << num_dropped << " corner(s) dropped without depth; rotation "
+            << Fixed(p.angle_deg, 2) << " deg; corner order: "
+            << result.num_reversed_frames << " of " << observations.size()
+            << " frame(s) reversed\n"
+            << result.intrinsics_note << "\n";
+  if (report_options.truth_thermal_from_rgb) {
+    const Rigid3& truth = *report_options.truth_thermal_from_rgb;
+    const Eigen::Vector3d dr =
+        RotationVectorFromQuaternion(result.thermal_from_rgb.rotation *
+                                     truth.rotation.inverse());
+    const Eigen::Vector3d dt = result.thermal_from_rgb.translation -
+                               truth.translation;
+    std::cout << "against the ground truth: rotation error "
+              << Fixed(dr.norm() * 180.0 / M_PI, 3) << " deg, translation error "
+              << Fixed(dt.norm() * 1e3, 2) << " mm";
+    if (result.has_covariance) {
+      std::cout << " (per axis in sigmas:";
+      for (int i = 0; i < 3; ++i) {
+        std::cout << " " << Fixed(dr[i] / std::sqrt(result.pose_covariance(i, i)), 1);
+      }
+      for (int i = 0; i < 3; ++i) {
+        std::cout << " " << Fixed(dt[i] / std::sqrt(result.pose_covariance(3 + i, 3 + i)), 1);
+      }
+      std::cout << ")";
+    }
+    std::cout << "\n";
+  }
+  std::cout << "wrote " << out << "/camera_model.txt, thermal.yaml, "
+            << "thermal_to_rgb.png, combined.png, report.json, report.html\n";
+  return kExitSuccess;
+}
+
+}  // namespace
+}  // namespace calib
+
+int main(int argc, char** argv) { return calib::Run(argc, argv); }
