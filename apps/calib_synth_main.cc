@@ -15,6 +15,7 @@
 #include "core/io/atomic_file.h"
 #include "core/io/camera_yaml.h"
 #include "core/io/corners_io.h"
+#include "core/io/frame_list.h"
 #include "core/io/lab_text.h"
 #include "core/io/point_pairs_io.h"
 #include "core/io/text_parsing.h"
@@ -744,7 +745,7 @@ int RunThermalFrames() {
 
   const std::filesystem::path dir(FLAGS_out_dir);
   AtomicFileSet files;
-  std::string frames_txt = "# rgb,depth,thermal\n";
+  std::vector<FrameTriplet> frame_list;
   BoardDetections rgb_truth, thermal_truth;
   int corners_in_holes = 0;
   for (int k = 0; k < num_frames; ++k) {
@@ -759,7 +760,7 @@ int RunThermalFrames() {
         return Fail(kExitDataError, "could not encode " + names[i]);
       files.Add((dir / names[i]).string(), std::string(png.begin(), png.end()));
     }
-    frames_txt += names[0] + "," + names[1] + "," + names[2] + "\n";
+    frame_list.push_back({names[0], names[1], names[2]});
     for (auto [detections, corners, name] :
          {std::make_tuple(&rgb_truth, &frame.rgb_corners, names[0]),
           std::make_tuple(&thermal_truth, &frame.thermal_corners, names[2])}) {
@@ -855,7 +856,7 @@ int RunThermalFrames() {
     }
     yaml << "]\n";
   }
-  files.Add((dir / "frames.txt").string(), frames_txt);
+  files.Add((dir / "frames.txt").string(), FrameListToText(frame_list));
   files.Add((dir / "ground_truth.yaml").string(), yaml.str());
   files.Add((dir / "rgb_corners_truth.vnl").string(), rgb_corners_text);
   files.Add((dir / "thermal_corners_truth.vnl").string(),
