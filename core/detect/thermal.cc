@@ -107,29 +107,30 @@ bool PlausibleChessboardGrid(int cols,
     }
   }
   // Step changes along rows (dr = 0, dc = 1) and columns (dr = 1, dc = 0).
-  const auto check_line = [&](int r0, int c0, int dr, int dc, int n,
-                              const std::string& line) {
-    for (int k = 0; k + 2 < n; ++k) {
-      const Eigen::Vector2d& p0 = at(r0 + k * dr, c0 + k * dc);
-      const Eigen::Vector2d& p1 = at(r0 + (k + 1) * dr, c0 + (k + 1) * dc);
-      const Eigen::Vector2d& p2 = at(r0 + (k + 2) * dr, c0 + (k + 2) * dc);
-      const Eigen::Vector2d d1 = p1 - p0;
-      const Eigen::Vector2d d2 = p2 - p1;
-      const double mean_length = 0.5 * (d1.norm() + d2.norm());
-      const double change = (d2 - d1).norm();
-      if (!(change <= max_step_change * mean_length)) {
-        *why = "the corner step changes by " +
-               std::to_string(static_cast<int>(std::lround(
-                   mean_length > 0.0 ? 100.0 * change / mean_length : 999.0))) +
-               " % along " + line + " (at most " +
-               std::to_string(
-                   static_cast<int>(std::lround(100.0 * max_step_change))) +
-               " %)";
-        return false;
-      }
-    }
-    return true;
-  };
+  const auto check_line =
+      [&](int r0, int c0, int dr, int dc, int n, const std::string& line) {
+        for (int k = 0; k + 2 < n; ++k) {
+          const Eigen::Vector2d& p0 = at(r0 + k * dr, c0 + k * dc);
+          const Eigen::Vector2d& p1 = at(r0 + (k + 1) * dr, c0 + (k + 1) * dc);
+          const Eigen::Vector2d& p2 = at(r0 + (k + 2) * dr, c0 + (k + 2) * dc);
+          const Eigen::Vector2d d1 = p1 - p0;
+          const Eigen::Vector2d d2 = p2 - p1;
+          const double mean_length = 0.5 * (d1.norm() + d2.norm());
+          const double change = (d2 - d1).norm();
+          if (!(change <= max_step_change * mean_length)) {
+            *why = "the corner step changes by " +
+                   std::to_string(static_cast<int>(std::lround(
+                       mean_length > 0.0 ? 100.0 * change / mean_length
+                                         : 999.0))) +
+                   " % along " + line + " (at most " +
+                   std::to_string(
+                       static_cast<int>(std::lround(100.0 * max_step_change))) +
+                   " %)";
+            return false;
+          }
+        }
+        return true;
+      };
   for (int r = 0; r < rows; ++r) {
     if (!check_line(r, 0, 0, 1, cols, "row " + std::to_string(r))) {
       return false;
@@ -245,7 +246,7 @@ ThermalPolarity MeasurePolarity(const Squares& squares) {
   }
   if (num_even == 0 || num_odd == 0) return ThermalPolarity::kNormal;
   return sum_even / num_even <= sum_odd / num_odd ? ThermalPolarity::kNormal
-                                                   : ThermalPolarity::kInverted;
+                                                  : ThermalPolarity::kInverted;
 }
 
 // The square check of DetectThermalChessboard: every two neighbouring squares
@@ -275,8 +276,9 @@ bool SquaresAlternate(const Squares& squares,
   };
   const auto contrast = [&](const Pair& p) {
     const double even_minus_odd =
-        (p.i0 + p.j0) % 2 == 0 ? squares.at(p.i0, p.j0) - squares.at(p.i1, p.j1)
-                               : squares.at(p.i1, p.j1) - squares.at(p.i0, p.j0);
+        (p.i0 + p.j0) % 2 == 0
+            ? squares.at(p.i0, p.j0) - squares.at(p.i1, p.j1)
+            : squares.at(p.i1, p.j1) - squares.at(p.i0, p.j0);
     return sense * even_minus_odd;
   };
   std::vector<double> inner_contrasts;
@@ -495,10 +497,10 @@ ThermalDetection DetectThermalChessboard(const cv::Mat& image,
                       cv::Size(options.clahe_tiles, options.clahe_tiles))
           ->apply(gray, equalised);
     }
-    const std::string clahe_name =
-        "CLAHE " + FormatFixed(options.clahe_clip_limit, 1) + "/" +
-        std::to_string(options.clahe_tiles) + "x" +
-        std::to_string(options.clahe_tiles);
+    const std::string clahe_name = "CLAHE " +
+                                   FormatFixed(options.clahe_clip_limit, 1) +
+                                   "/" + std::to_string(options.clahe_tiles) +
+                                   "x" + std::to_string(options.clahe_tiles);
 
     ChessboardOptions chessboard = options.chessboard;
     chessboard.cols = cols;
@@ -537,11 +539,18 @@ ThermalDetection DetectThermalChessboard(const cv::Mat& image,
         continue;
       }
       std::string why;
-      if (!PlausibleChessboardGrid(cols, rows, found.corners, input.size(),
-                         options.max_step_change, &why) ||
-          !SquaresAlternate(SampleSquares(gray, cols, rows, found.corners,
-                                          found.corner_spacing_px),
-                            cols, options.min_square_contrast, &why)) {
+      if (!PlausibleChessboardGrid(cols,
+                                   rows,
+                                   found.corners,
+                                   input.size(),
+                                   options.max_step_change,
+                                   &why) ||
+          !SquaresAlternate(
+              SampleSquares(
+                  gray, cols, rows, found.corners, found.corner_spacing_px),
+              cols,
+              options.min_square_contrast,
+              &why)) {
         last_rejection = preprocessing + ": implausible grid: " + why;
         continue;
       }
@@ -562,18 +571,25 @@ ThermalDetection DetectThermalChessboard(const cv::Mat& image,
           const ChessboardDetection big = DetectChessboard(input, larger);
           std::string big_why;
           if (!big.found ||
-              !PlausibleChessboardGrid(size.first, size.second, big.corners,
-                             input.size(), options.max_step_change,
-                             &big_why) ||
-              !SquaresAlternate(
-                  SampleSquares(gray, size.first, size.second, big.corners,
-                                big.corner_spacing_px),
-                  size.first, options.min_square_contrast, &big_why)) {
+              !PlausibleChessboardGrid(size.first,
+                                       size.second,
+                                       big.corners,
+                                       input.size(),
+                                       options.max_step_change,
+                                       &big_why) ||
+              !SquaresAlternate(SampleSquares(gray,
+                                              size.first,
+                                              size.second,
+                                              big.corners,
+                                              big.corner_spacing_px),
+                                size.first,
+                                options.min_square_contrast,
+                                &big_why)) {
             continue;
           }
           const std::string big_name = SizeName(size.first, size.second);
-          if (ContainedIn(found.corners, big.corners,
-                          0.25 * found.corner_spacing_px)) {
+          if (ContainedIn(
+                  found.corners, big.corners, 0.25 * found.corner_spacing_px)) {
             why = "a " + big_name + " grid fits too (wrong board size?)";
           } else {
             why = "a " + big_name + " grid fits elsewhere too (ambiguous)";
@@ -593,8 +609,12 @@ ThermalDetection DetectThermalChessboard(const cv::Mat& image,
               preprocessing + ": sub-pixel refinement gave non-finite corners";
           continue;
         }
-        if (!PlausibleChessboardGrid(cols, rows, found.corners, input.size(),
-                                     options.max_step_change, &why)) {
+        if (!PlausibleChessboardGrid(cols,
+                                     rows,
+                                     found.corners,
+                                     input.size(),
+                                     options.max_step_change,
+                                     &why)) {
           last_rejection =
               preprocessing + ": implausible grid after refinement: " + why;
           continue;

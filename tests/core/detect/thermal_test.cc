@@ -86,14 +86,16 @@ Rigid3 CameraFromBoard() {
 // One renderer per level set (the constructor takes ~1-2 s: the rays).
 const BoardRenderer& Renderer(bool inverted) {
   if (inverted) {
-    static const BoardRenderer renderer(
-        CameraModelType::kRadtan5, ThermalParams(), kImageSize,
-        ImageOptions(true));
+    static const BoardRenderer renderer(CameraModelType::kRadtan5,
+                                        ThermalParams(),
+                                        kImageSize,
+                                        ImageOptions(true));
     return renderer;
   }
-  static const BoardRenderer renderer(
-      CameraModelType::kRadtan5, ThermalParams(), kImageSize,
-      ImageOptions(false));
+  static const BoardRenderer renderer(CameraModelType::kRadtan5,
+                                      ThermalParams(),
+                                      kImageSize,
+                                      ImageOptions(false));
   return renderer;
 }
 
@@ -141,11 +143,10 @@ void DrawRim(const Rigid3& camera_from_board,
              cv::Mat* image) {
   const double s = kSquareM;
   const double d = offset_squares * s;
-  const Eigen::Vector2d outline[4] = {
-      {-s - d, -s - d},
-      {kCols * s + d, -s - d},
-      {kCols * s + d, kRows * s + d},
-      {-s - d, kRows * s + d}};
+  const Eigen::Vector2d outline[4] = {{-s - d, -s - d},
+                                      {kCols * s + d, -s - d},
+                                      {kCols * s + d, kRows * s + d},
+                                      {-s - d, kRows * s + d}};
   const std::vector<double> params = ThermalParams();
   std::vector<cv::Point> polygon;
   constexpr int kSamples = 40;
@@ -197,15 +198,15 @@ TEST(ThermalLens, IsInvertibleOverTheImage) {
         << "r = " << r;
   }
   // Every image corner unprojects and projects back.
-  for (const Eigen::Vector2d& corner :
-       {Eigen::Vector2d(0, 0), Eigen::Vector2d(639, 0),
-        Eigen::Vector2d(0, 511), Eigen::Vector2d(639, 511)}) {
+  for (const Eigen::Vector2d& corner : {Eigen::Vector2d(0, 0),
+                                        Eigen::Vector2d(639, 0),
+                                        Eigen::Vector2d(0, 511),
+                                        Eigen::Vector2d(639, 511)}) {
     Eigen::Vector3d ray;
-    ASSERT_TRUE(Unproject(
-        CameraModelType::kRadtan5, params.data(), corner, &ray));
-    Eigen::Vector2d back;
     ASSERT_TRUE(
-        Project(CameraModelType::kRadtan5, params.data(), ray, &back));
+        Unproject(CameraModelType::kRadtan5, params.data(), corner, &ray));
+    Eigen::Vector2d back;
+    ASSERT_TRUE(Project(CameraModelType::kRadtan5, params.data(), ray, &back));
     EXPECT_LT((back - corner).norm(), 1e-6);
   }
 }
@@ -283,9 +284,9 @@ TEST(DetectThermalChessboard, FindsANormalRenderWithTheSameCornerOrder) {
   // (both within the tolerance of the same truth, which is in board order),
   // whichever polarity the detector ran on.
   const ThermalDetection a = Detect(normal, ThermalPolarity::kAuto);
-  for (ThermalPolarity polarity :
-       {ThermalPolarity::kAuto, ThermalPolarity::kNormal,
-        ThermalPolarity::kInverted}) {
+  for (ThermalPolarity polarity : {ThermalPolarity::kAuto,
+                                   ThermalPolarity::kNormal,
+                                   ThermalPolarity::kInverted}) {
     const ThermalDetection b = Detect(inverted, polarity);
     ASSERT_TRUE(a.found && b.found);
     EXPECT_LT(CornerErrors(a.corners, b.corners).max_px, 2 * kMaxTolPx)
@@ -312,8 +313,8 @@ TEST(DetectThermalChessboard, Finds16BitCounts) {
               << " px, max " << errors.max_px << " px";
     EXPECT_LT(errors.rms_px, kRmsTolPx);
     EXPECT_LT(errors.max_px, kMaxTolPx);
-    EXPECT_EQ(detection.polarity, inverted ? ThermalPolarity::kInverted
-                                           : ThermalPolarity::kNormal);
+    EXPECT_EQ(detection.polarity,
+              inverted ? ThermalPolarity::kInverted : ThermalPolarity::kNormal);
     EXPECT_EQ(detection.preprocessing.rfind("16-bit stretch 1..99 % (", 0), 0u)
         << detection.preprocessing;
   }
@@ -333,18 +334,18 @@ TEST(ThermalTo8Bit, StretchesBetweenThePercentiles) {
   EXPECT_EQ(range[0], 1099.0);
   EXPECT_EQ(range[1], 10899.0);
   ASSERT_EQ(gray.type(), CV_8UC1);
-  EXPECT_EQ(gray.at<uint8_t>(0, 0), 0);       // below the range: clipped
-  EXPECT_EQ(gray.at<uint8_t>(0, 99), 0);      // 1099
-  EXPECT_EQ(gray.at<uint8_t>(49, 98), 127);   // 5998: 127.47
-  EXPECT_EQ(gray.at<uint8_t>(98, 99), 255);   // 10899
-  EXPECT_EQ(gray.at<uint8_t>(99, 99), 255);   // above: clipped
+  EXPECT_EQ(gray.at<uint8_t>(0, 0), 0);      // below the range: clipped
+  EXPECT_EQ(gray.at<uint8_t>(0, 99), 0);     // 1099
+  EXPECT_EQ(gray.at<uint8_t>(49, 98), 127);  // 5998: 127.47
+  EXPECT_EQ(gray.at<uint8_t>(98, 99), 255);  // 10899
+  EXPECT_EQ(gray.at<uint8_t>(99, 99), 255);  // above: clipped
   // The default overload uses 1 and 99 too.
   cv::Mat same;
   ASSERT_TRUE(ThermalTo8Bit(counts, &same, &reason));
   EXPECT_EQ(cv::norm(gray, same, cv::NORM_INF), 0.0);
   // A flat frame maps to 0.
-  ASSERT_TRUE(ThermalTo8Bit(cv::Mat(10, 10, CV_16UC1, cv::Scalar(5000)),
-                            &gray, &reason));
+  ASSERT_TRUE(ThermalTo8Bit(
+      cv::Mat(10, 10, CV_16UC1, cv::Scalar(5000)), &gray, &reason));
   EXPECT_EQ(cv::countNonZero(gray), 0);
   // 8-bit input passes through ToGray.
   const cv::Mat bgr(4, 4, CV_8UC3, cv::Scalar(10, 20, 30));
@@ -373,16 +374,16 @@ TEST(DetectThermalChessboard, FindsTheTrueBoardInsideABrightRim) {
               << " px, max " << errors.max_px << " px";
     EXPECT_LT(errors.rms_px, kRmsTolPx);
     EXPECT_LT(errors.max_px, kMaxTolPx);
-    EXPECT_EQ(detection.polarity, inverted ? ThermalPolarity::kInverted
-                                           : ThermalPolarity::kNormal);
+    EXPECT_EQ(detection.polarity,
+              inverted ? ThermalPolarity::kInverted : ThermalPolarity::kNormal);
     // A 7x5 or 6x6 board is not there. SB does find a 7x5 grid with a
     // column on the rim, on some of the pre-processed images of the inverted
     // render: the grid checks must reject it (the classic detector is left
     // out: it finds none, slowly, 1-5 s per call here).
     ThermalDetectionOptions sb_only;
     sb_only.chessboard.use_classic = false;
-    for (const cv::Size& larger : {cv::Size(kCols + 1, kRows),
-                                   cv::Size(kCols, kRows + 1)}) {
+    for (const cv::Size& larger :
+         {cv::Size(kCols + 1, kRows), cv::Size(kCols, kRows + 1)}) {
       const ThermalDetection wrong = DetectThermalChessboard(
           image, larger.width, larger.height, sb_only, "rim");
       EXPECT_FALSE(wrong.found) << larger << ": " << wrong.description;
@@ -400,8 +401,8 @@ TEST(DetectThermalChessboard, RejectsPartOfALargerBoard) {
   const BoardRenderer renderer(
       CameraModelType::kRadtan5, ThermalParams(), kImageSize, options);
   const cv::Mat image = renderer.Render(CameraFromBoard(), &Random());
-  ASSERT_TRUE(DetectThermalChessboard(image, kCols + 1, kRows,
-                                      ThermalDetectionOptions(), "7x5")
+  ASSERT_TRUE(DetectThermalChessboard(
+                  image, kCols + 1, kRows, ThermalDetectionOptions(), "7x5")
                   .found);
   const ThermalDetection detection =
       Detect(image, ThermalPolarity::kAuto, "7x5");
@@ -515,7 +516,8 @@ TEST(PlausibleChessboardGrid, AcceptsARegularGridAndRejectsBadOnes) {
 }
 
 TEST(ThermalPolarity, NamesRoundTrip) {
-  for (ThermalPolarity p : {ThermalPolarity::kAuto, ThermalPolarity::kNormal,
+  for (ThermalPolarity p : {ThermalPolarity::kAuto,
+                            ThermalPolarity::kNormal,
                             ThermalPolarity::kInverted}) {
     EXPECT_EQ(ThermalPolarityFromName(ThermalPolarityName(p)), p);
   }
@@ -555,9 +557,11 @@ TEST(ThermalDetectionOptions, CheckNamesTheBadField) {
 
 std::filesystem::path ThermalDataDir() {
   // This file is <repo>/tests/core/detect/thermal_test.cc.
-  const std::filesystem::path repo =
-      std::filesystem::path(__FILE__).parent_path().parent_path()
-          .parent_path().parent_path();
+  const std::filesystem::path repo = std::filesystem::path(__FILE__)
+                                         .parent_path()
+                                         .parent_path()
+                                         .parent_path()
+                                         .parent_path();
   return repo / ".." / "shared" / "data" / "cali_thermal" / "example_input";
 }
 
@@ -650,8 +654,8 @@ TEST_F(RealFrames, ThermalFrame) {
 }
 
 TEST_F(RealFrames, RgbFrame) {
-  const cv::Mat image = cv::imread(
-      (ThermalDataDir() / "rgb0000.jpg").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat image = cv::imread((ThermalDataDir() / "rgb0000.jpg").string(),
+                                   cv::IMREAD_UNCHANGED);
   ASSERT_FALSE(image.empty());
   const ThermalDetection detection =
       Detect(image, ThermalPolarity::kAuto, "rgb0000.jpg");
