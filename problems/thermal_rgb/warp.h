@@ -60,11 +60,11 @@ class ThermalToRgbWarper {
   // NumParams(type) values; a positive RGB image size, a thermal one of at
   // least 2x2), thermal_from_rgb maps p_in_rgb (metres) to p_in_thermal.
   // CHECK-fails on a parameter vector of the wrong length, smaller image
-  // sizes, or options with
-  // depth_scale_m <= 0 (or not finite) or num_threads < 0: these are
-  // programming errors, the caller validates user input first. RGB pixels
-  // whose Unproject fails, or whose kannala_brandt4 ray has z <= 0, get no ray
-  // and are never valid.
+  // sizes, or options with depth_scale_m <= 0 (or not finite) or
+  // num_threads < 0: these are programming errors, the caller validates user
+  // input first. RGB pixels whose Unproject fails, or whose kannala_brandt4
+  // ray has z <= 0, get no ray and are never valid. Costs one Unproject per
+  // RGB pixel (~1 ms for 640x480 pinhole).
   ThermalToRgbWarper(const CameraSpec& rgb,
                      const CameraSpec& thermal,
                      const Rigid3& thermal_from_rgb,
@@ -72,19 +72,24 @@ class ThermalToRgbWarper {
 
   // The thermal pixel (u, v) seen by every RGB pixel: map_x, map_y (CV_32FC1,
   // RGB size, reallocated as needed) hold u and v, or -1 in both where the
-  // pixel is invalid: no depth (0) and not covered by `fill` (nullptr = no
-  // fill; a covered pixel whose ray meets the plane at z <= 0 or not at all
-  // stays invalid), no RGB ray, the 3-D point at z <= 0 in the thermal frame
-  // (behind the camera, for every model including kannala_brandt4), the
-  // projection failing, or the pixel outside [0, width - 1] x [0, height - 1]
-  // of the thermal image (within 1e-3 px of that border counts as inside and
-  // is clamped onto it, so that float round-off does not lose the border
-  // pixels of an identity rig). Valid (u, v) are within 0.01 px of the
-  // double-precision Project of the same point (float round-off, amplified
-  // by the distortion's slope: ~1e-3 px for a 640x512 radtan5). The maps can be given to cv::remap as they are. Pixels
-  // with a depth keep it even when `fill` covers them. depth: CV_16UC1 of the
-  // RGB size, value * depth_scale_m = z of the point in the RGB frame
-  // (CHECK-fails otherwise, and on null outputs).
+  // pixel is invalid:
+  //   - no depth (0) and not covered by `fill` (nullptr = no fill; a covered
+  //     pixel whose ray meets the plane at z <= 0 or not at all stays
+  //     invalid; pixels with a depth keep it even when `fill` covers them);
+  //   - no RGB ray;
+  //   - the 3-D point at z <= 0 in the thermal frame (behind the camera, for
+  //     every model including kannala_brandt4), or the projection failing;
+  //   - the pixel outside [0, width - 1] x [0, height - 1] of the thermal
+  //     image (within 1e-3 px of that border counts as inside and is clamped
+  //     onto it, so that float round-off does not lose the border pixels of
+  //     an identity rig).
+  // Valid (u, v) are within 0.01 px of the double-precision Project of the
+  // same point (float round-off amplified by the distortion's slope: ~1e-3
+  // px for a 640x512 radtan5). As Project, no check of the lens's monotonic
+  // range: a point far outside a strongly distorted field of view can fold
+  // back into the image. The maps can be given to cv::remap as they are.
+  // depth: CV_16UC1 of the RGB size, value * depth_scale_m = z of the point
+  // in the RGB frame (CHECK-fails otherwise, and on null outputs).
   void ComputeMaps(const cv::Mat& depth,
                    const PlaneFill* fill,
                    cv::Mat* map_x,
