@@ -23,8 +23,12 @@ namespace calib {
 // the outer squares, with no quiet zone. The pipeline:
 //   1. ThermalTo8Bit (16-bit radiometric counts -> 8-bit by a percentile
 //      stretch);
-//   2. for each pre-processed image in turn (below), DetectChessboard;
-//   3. the first detection that passes the grid checks (below) is returned.
+//   2. for each pre-processed image in turn (below), DetectChessboard
+//      without sub-pixel refinement;
+//   3. the first detection that passes the grid checks (below) is refined by
+//      RefineChessboardCorners on the levels before CLAHE (CLAHE biases
+//      cornerSubPix; 16-bit input: on the stretched counts as floats) and
+//      returned.
 // The pre-processed images, in the order tried: CLAHE (contrast-limited
 // adaptive histogram equalisation) in the first polarity, CLAHE in the second
 // polarity, then without CLAHE in the first and in the second polarity (only
