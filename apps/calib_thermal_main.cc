@@ -470,15 +470,16 @@ int Run(int argc, char** argv) {
     const BoardDetection rgb_detection =
         DetectBoard(frame.rgb, board, chessboard, frame.paths.rgb);
     if (!rgb_detection.found) {
-      skipped.push_back(frame.name + ": no board in the RGB image: " +
-                        rgb_detection.reason);
+      skipped.push_back(frame.name + ": " + frame.paths.rgb +
+                        ": no board in the RGB image: " + rgb_detection.reason);
       continue;
     }
     const ThermalDetection thermal_found = DetectThermalChessboard(
         frame.thermal, board.cols, board.rows, thermal_detection,
         frame.paths.thermal);
     if (!thermal_found.found) {
-      skipped.push_back(frame.name + ": no board in the thermal image: " +
+      skipped.push_back(frame.name + ": " + frame.paths.thermal +
+                        ": no board in the thermal image: " +
                         thermal_found.reason);
       continue;
     }
@@ -668,8 +669,13 @@ int Run(int argc, char** argv) {
         warper.Warp(frame.depth, thermal8, fill ? &*fill : nullptr, &valid);
     if (k == 0) {
       cv::Mat valid_raw;
-      const cv::Mat warped = warper.Warp(frame.depth, frame.thermal,
-                                         fill ? &*fill : nullptr, &valid_raw);
+      // thermal_to_rgb.png keeps the thermal image's levels (8 or 16 bit,
+      // one channel); a colour thermal image is warped as its grey version.
+      const bool raw_ok = frame.thermal.type() == CV_8UC1 ||
+                          frame.thermal.type() == CV_16UC1;
+      const cv::Mat warped =
+          warper.Warp(frame.depth, raw_ok ? frame.thermal : thermal8,
+                      fill ? &*fill : nullptr, &valid_raw);
       files.Add(out + "/thermal_to_rgb.png", EncodePng(warped));
       const cv::Mat combined =
           thermal_rgb::CombinedOverlay(frame.rgb, warped8, valid, FLAGS_alpha);
