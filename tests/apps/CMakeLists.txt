@@ -43,3 +43,7 @@ target_compile_definitions(apps_synth_thermal_frames PRIVATE
 add_dependencies(apps_synth_thermal_frames calib_synth)
 # Rendering-heavy (five runs of calib_synth), like apps/synth_board_images.
 set_tests_properties(apps/synth_thermal_frames PROPERTIES LABELS slow)
+
+# calib_thermal end to end renders two synthetic sets and detects ~20 thermal boards (1 min in
+# Release): Release pass only, like calib_camera's.
+set_tests_properties(apps/calib_thermal PROPERTIES LABELS slow)

@@ -10,7 +10,7 @@ trap 'rm -rf "$prefix"' EXIT
 fail() { echo "installed_test: $*" >&2; exit 1; }
 
 cmake --install "$build_dir" --prefix "$prefix" >/dev/null
-for app in calib_camera calib_handeye calib_synth; do
+for app in calib_camera calib_handeye calib_synth calib_thermal; do
   [[ -x "$prefix/bin/$app" ]] || fail "$app was not installed to $prefix/bin"
 done
 cd "$source_dir"
@@ -52,4 +52,22 @@ for f in ost.yaml camera.yaml report.json report.html uncertainty.png; do
   [[ -s "$prefix/camera/$f" ]] || fail "calib_camera: $f not written"
 done
 grep -q "^distortion_model: plumb_bob$" "$prefix/camera/ost.yaml" || fail "ost.yaml: no plumb_bob model"
+
+# Thermal-to-RGB from rendered frames, by the installed apps (3 frames: Zhang's seed).
+"$prefix/bin/calib_synth" --kind=thermal_frames --num_views=3 --seed=5 --out_dir="$prefix/tf" >/dev/null
+"$prefix/bin/calib_thermal" --rgb_intrinsics="$prefix/tf/rgb_intrinsic.txt" \
+  --frames_list="$prefix/tf/frames.txt" --board=chessboard:6x5:0.0205 \
+  --ground_truth="$prefix/tf/camera_model_truth.txt" --out_dir="$prefix/thermal" \
+  >"$prefix/thermal.txt" 2>/dev/null || fail "calib_thermal failed"
+for f in camera_model.txt thermal.yaml thermal_to_rgb.png combined.png report.json report.html; do
+  [[ -s "$prefix/thermal/$f" ]] || fail "calib_thermal: $f not written"
+done
+grep -q "^quaternion: \[" "$prefix/thermal/camera_model.txt" || fail "camera_model.txt: no quaternion line"
+# Every pose component within 4 of its reported sigmas of the truth.
+truth_line="$(grep '^against the ground truth' "$prefix/thermal.txt")" || fail "calib_thermal: no ground-truth line"
+sigmas="$(sed -n 's/.*per axis in sigmas: \([^)]*\)).*/\1/p' <<<"$truth_line")"
+[[ -n "$sigmas" ]] || fail "calib_thermal: no sigmas in: $truth_line"
+for s in $sigmas; do
+  awk -v s="$s" 'BEGIN { exit !(s < 4 && s > -4) }' || fail "calib_thermal: $s sigma off the truth: $truth_line"
+done
 echo "installed apps: ok"

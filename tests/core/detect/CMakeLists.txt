@@ -9,3 +9,12 @@ calib_add_test(NAME frame_selection SRCS frame_selection_test.cc
                LINK_LIBS calib::core_detect ${OpenCV_LIBS})
 calib_add_test(NAME thermal SRCS thermal_test.cc
                LINK_LIBS calib::core_detect calib::core_synthetic ${OpenCV_LIBS})
+# The three slowest thermal cases (10 s each in Release: the larger-grid checks on a whole
+# rendered board) run in the Release pass only (label slow); the rest run under the sanitizers.
+set(thermal_slow_cases
+    "DetectThermalChessboard.RejectsPartOfALargerBoard:DetectThermalChessboard.NormalAloneOnAnInvertedRender:DetectThermalChessboard.FindsTheTrueBoardInsideABrightRim")
+set_tests_properties(core/detect/thermal PROPERTIES
+                     ENVIRONMENT "GTEST_FILTER=-${thermal_slow_cases}")
+add_test(NAME core/detect/thermal_slow
+         COMMAND core_detect_thermal --gtest_filter=${thermal_slow_cases})
+set_tests_properties(core/detect/thermal_slow PROPERTIES LABELS slow)
