@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 #include <vector>
@@ -174,13 +175,13 @@ bool ReadCameraFile(const std::string& flag,
     *error = flag + ": " + *error;
     return false;
   }
-  // The lab's text (`key: [numbers]` lines) when the file reads as such, or
-  // looks like it (an `intrinsic` key: then its error is the one to show).
+  // The lab's text when the file reads as `key: [numbers]` lines, or is a
+  // .txt (then the lab reader's error is the one to show); YAML otherwise.
   std::vector<LabTextEntry> entries;
   std::string lab_error;
   const bool lab_text = ParseLabText(text, path, &entries, &lab_error);
-  if (lab_text || (text.find("intrinsic") != std::string::npos &&
-                   text.find("camera_matrix") == std::string::npos)) {
+  const bool txt = std::filesystem::path(path).extension() == ".txt";
+  if (lab_text || txt) {
     LabIntrinsics lab;
     if (!ParseLabIntrinsics(text, path, &lab, error)) {
       *error = flag + ": " + *error;

@@ -35,6 +35,8 @@ std::string CommandLineString(int argc, char** argv);
 // OpenCV FileStorage camera.yaml (what calib_camera writes), or the lab's
 // intrinsics text (rgb_intrinsic.txt: pinhole; thermal_intrinsic.txt or
 // camera_model.txt: radtan5), which has no image size (image_size is then 0x0).
+// The lab's reader is used when the text parses as `key: [numbers]` lines or
+// the file name ends in .txt; the YAML readers otherwise.
 // False with *error = "<flag>: <path>[:line]: <what>" otherwise.
 bool ReadCameraFile(const std::string& flag,
                     const std::string& path,

@@ -24,6 +24,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -327,6 +328,29 @@ int Run(int argc, char** argv) {
   options.rgb_sigma_px = FLAGS_rgb_sigma_px;
   options.solve.max_iterations = FLAGS_max_iterations;
   options.solve.verbose = FLAGS_verbose;
+  // The solver's flags, each checked here (before any image is read).
+  for (const std::string& name : options.fixed) {
+    if (!ParamIndex(thermal_rgb::kThermalModel, name)) {
+      return Fail(kExitUsageError,
+                  "--fix: unknown thermal parameter '" + PrintableText(name) +
+                      "' (radtan5 has fx, fy, cx, cy, k1, k2, p1, p2, k3)");
+    }
+  }
+  if (!(FLAGS_loss_scale >= 0.0 && std::isfinite(FLAGS_loss_scale))) {
+    return Fail(kExitUsageError, "--loss_scale must be >= 0 (px; 0 = automatic)");
+  }
+  if (!(FLAGS_outlier_sigma >= 0.0 && std::isfinite(FLAGS_outlier_sigma))) {
+    return Fail(kExitUsageError, "--outlier_sigma must be >= 0");
+  }
+  if (!(FLAGS_depth_sigma_m >= 0.0 && std::isfinite(FLAGS_depth_sigma_m))) {
+    return Fail(kExitUsageError, "--depth_sigma_m must be >= 0 (m; 0 = off)");
+  }
+  if (!(FLAGS_rgb_sigma_px > 0.0 && std::isfinite(FLAGS_rgb_sigma_px))) {
+    return Fail(kExitUsageError, "--rgb_sigma_px must be > 0");
+  }
+  if (!options.solve.Check(&error)) {
+    return Fail(kExitUsageError, "--max_iterations: " + error);
+  }
   if (FLAGS_max_frame_pictures < 0) {
     return Fail(kExitUsageError, "--max_frame_pictures must be >= 0");
   }
@@ -575,6 +599,41 @@ int Run(int argc, char** argv) {
     }
     std::cout << ")\n";
   }
+  // The lifted board must have the board's squares: a wrong --depth_scale,
+  // RGB intrinsics of another resolution or a wrong --board square size shows
+  // as a scaled board (and would give a scaled thermal_from_rgb).
+  {
+    std::vector<double> ratios;
+    for (const thermal_rgb::FrameObservations& o : observations) {
+      for (int r = 0; r < board.rows; ++r) {
+        for (int c = 0; c < board.cols; ++c) {
+          const int i = r * board.cols + c;
+          for (int j : {c + 1 < board.cols ? i + 1 : -1,
+                        r + 1 < board.rows ? i + board.cols : -1}) {
+            if (j < 0 || !o.p_in_rgb[i] || !o.p_in_rgb[j]) continue;
+            ratios.push_back((*o.p_in_rgb[i] - *o.p_in_rgb[j]).norm() /
+                             board.square_m);
+          }
+        }
+      }
+    }
+    if (!ratios.empty()) {
+      std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2,
+                       ratios.end());
+      const double ratio = ratios[ratios.size() / 2];
+      if (!(ratio > 0.9 && ratio < 1.1)) {
+        return Fail(kExitDataError,
+                    "the board lifted with the depth has " +
+                        Fixed(ratio * board.square_m * 1e3, 2) +
+                        " mm squares, --board says " +
+                        Fixed(board.square_m * 1e3, 2) +
+                        " mm: check --depth_scale (" +
+                        FormatDouble(FLAGS_depth_scale) +
+                        " m per unit), --rgb_intrinsics and the square size "
+                        "of --board");
+      }
+    }
+  }
   for (const std::string& s : skipped) std::cerr << "skipped " << s << "\n";
   if (observations.empty()) {
     return Fail(kExitDataError,
@@ -586,19 +645,9 @@ int Run(int argc, char** argv) {
   options.thermal_image_size = thermal_size;
   options.rgb = rgb;
   options.thermal_guess = thermal_guess;
+  // The flags were checked above; what is left is the data (the guess).
   if (!options.Check(&error)) {
-    const std::string flag =
-        error.find("parameter") != std::string::npos ? "--fix"
-        : error.find("loss") != std::string::npos    ? "--loss_scale"
-        : error.find("outlier") != std::string::npos ? "--outlier_sigma"
-        : error.find("depth") != std::string::npos   ? "--depth_sigma_m"
-        : error.find("rgb_sigma") != std::string::npos ? "--rgb_sigma_px"
-        : error.find("guess") != std::string::npos
-            ? "--thermal_intrinsics"
-            : "--max_iterations";
-    return Fail(flag == "--thermal_intrinsics" ? kExitDataError
-                                               : kExitUsageError,
-                flag + ": " + error);
+    return Fail(kExitDataError, "--thermal_intrinsics: " + error);
   }
   const thermal_rgb::Result result =
       thermal_rgb::Calibrate(observations, options);
@@ -606,6 +655,12 @@ int Run(int argc, char** argv) {
     for (const std::string& w : result.warnings) std::cerr << "warning: " << w << "\n";
     return Fail(kExitDataError, "calibration failed: " + result.message);
   }
+
+  int num_used_frames = 0;
+  for (const thermal_rgb::FrameResult& f : result.frames) {
+    num_used_frames += std::isfinite(f.rms_px) ? 1 : 0;
+  }
+  for (const std::string& w : result.warnings) std::cerr << "warning: " << w << "\n";
 
   // Ground truth.
   thermal_rgb::ReportOptions report_options;
@@ -617,7 +672,7 @@ int Run(int argc, char** argv) {
        FLAGS_thermal_intrinsics.empty() ? "(none: Zhang seed)"
                                         : FLAGS_thermal_intrinsics},
       {"frames", std::to_string(triplets.size()) + " given, " +
-                     std::to_string(observations.size()) + " used"},
+                     std::to_string(num_used_frames) + " used"},
       {"board", BoardSpecToString(board)},
       {"lift", thermal_rgb::LiftMethodName(lift_options.method)},
       {"depth_scale", FormatDouble(FLAGS_depth_scale) + " m per unit"}};
@@ -732,10 +787,10 @@ int Run(int argc, char** argv) {
   std::cout << "\nthermal RMS " << Fixed(result.rms_px, 3) << " px ("
             << Fixed(result.inlier_rms_px, 3) << " px without the "
             << result.num_outliers << " outliers), " << result.num_used
-            << " corners in " << observations.size() << " frame(s), "
+            << " corners in " << num_used_frames << " frame(s), "
             << num_dropped << " corner(s) dropped without depth; rotation "
             << Fixed(p.angle_deg, 2) << " deg; corner order: "
-            << result.num_reversed_frames << " of " << observations.size()
+            << result.num_reversed_frames << " of " << num_used_frames
             << " frame(s) reversed\n"
             << result.intrinsics_note << "\n";
   if (report_options.truth_thermal_from_rgb) {

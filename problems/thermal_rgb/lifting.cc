@@ -147,16 +147,18 @@ std::optional<Plane> RobustPlane(const LiftOptions& options,
   }
   if (!best || best_count < 3) return std::nullopt;
   // Least-squares refits; the inlier distance grows to 3 robust sigmas of the
-  // depth noise (1.4826 MAD of the signed distances) when the noise is larger
+  // depth noise (1.4826 MAD of the inliers' signed distances) when the noise is larger
   // than the option's distance, so that the fit is not a truncated one.
   for (int round = 0; round < 3; ++round) {
     const std::vector<int> inliers =
         Inliers(options, points, *best, *noise_floor_m);
     if (inliers.size() < 3) return std::nullopt;
     best = FitPlane(points, inliers);
+    // The MAD over the current inliers (over all points, glare or background
+    // inside the outline would inflate it and let themselves back in).
     std::vector<double> signed_distances;
-    for (const Eigen::Vector3d& p : points) {
-      signed_distances.push_back(best->normal.dot(p) + best->offset);
+    for (int i : inliers) {
+      signed_distances.push_back(best->normal.dot(points[i]) + best->offset);
     }
     auto middle = signed_distances.begin() + signed_distances.size() / 2;
     std::nth_element(signed_distances.begin(), middle, signed_distances.end());

@@ -1,11 +1,13 @@
 #include "problems/thermal_rgb/thermal_rgb.h"
 
+#include "core/detect/board.h"
 #include "core/optim/covariance.h"
 #include "core/optim/robust_scale.h"
 #include "core/parameter_blocks.h"
 #include "core/solvers/zhang.h"
 #include "problems/thermal_rgb/cost_functions.h"
 
+#include <Eigen/Eigenvalues>
 #include <ceres/manifold.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
@@ -36,6 +38,9 @@ constexpr double kMinOutlierThresholdPx = 0.05;
 // the others (wrong board, wrong order, moved rig): warned.
 constexpr double kFrameDisagreementDeg = 5.0;
 constexpr double kFrameDisagreementM = 0.02;
+// Boards whose normals all lie within this angle of each other are one
+// orientation: the intrinsics are then held (Zhang's closed form refuses 2).
+constexpr double kMinNormalSpreadDeg = 5.0;
 
 std::string Num(double value, int precision = 3) {
   std::ostringstream out;
@@ -273,16 +278,17 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
           std::to_string(num_frames) + " given: pass --thermal_intrinsics";
       return result;
     }
+    BoardSpec spec;
+    spec.cols = options.cols;
+    spec.rows = options.rows;
+    spec.square_m = options.square_m;
+    const std::vector<Eigen::Vector2d> board_points = BoardCornerPoints(spec);
     std::vector<std::vector<Eigen::Vector2d>> p_on_board, pixels;
     for (const WorkFrame& w : work) {
       const FrameObservations& frame = frames[w.input];
-      std::vector<Eigen::Vector2d> board, px;
-      for (int i = 0; i < n_corners; ++i) {
-        board.emplace_back((i % options.cols) * options.square_m,
-                           (i / options.cols) * options.square_m);
-        px.push_back(frame.thermal_px[i]);
-      }
-      p_on_board.push_back(board);
+      std::vector<Eigen::Vector2d> px;
+      for (int i = 0; i < n_corners; ++i) px.push_back(frame.thermal_px[i]);
+      p_on_board.push_back(board_points);
       pixels.push_back(px);
     }
     std::string why;
@@ -302,8 +308,9 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
                          Num(seed->rms_error_px) + " px); ";
   }
 
-  // 1b. Corner order and per-frame PnP.
+  // 1b. Corner order and per-frame PnP. A frame whose PnP fails is skipped.
   std::vector<Rigid3> frame_poses;
+  std::vector<WorkFrame> posed;
   for (WorkFrame& w : work) {
     const FrameObservations& frame = frames[w.input];
     FrameResult& out = result.frames[w.input];
@@ -336,8 +343,9 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     }
     const auto& pose = use_reversed ? pose_r : pose_a;
     if (!pose) {
-      result.message = frame.name + ": PnP of the thermal corners failed";
-      return result;
+      result.warnings.push_back(frame.name +
+                                ": skipped: PnP of the thermal corners failed");
+      continue;
     }
     out.reversed = use_reversed;
     out.pnp_thermal_from_rgb = *pose;
@@ -352,46 +360,81 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     w.thermal_px = use_reversed ? reversed : as_detected;
     w.included.assign(w.corners.size(), true);
     frame_poses.push_back(*pose);
+    posed.push_back(std::move(w));
+  }
+  work = std::move(posed);
+  if (work.empty()) {
+    result.message = "PnP of the thermal corners failed in every frame";
+    return result;
+  }
+  const int num_posed = static_cast<int>(work.size());
+  // calib's detectors number the corners geometrically, so the frames should
+  // agree on the order; a mixed choice means a frame is not what it seems.
+  if (result.num_reversed_frames > 0 &&
+      result.num_reversed_frames < num_posed) {
+    result.warnings.push_back(
+        "the corner order differs between frames (" +
+        std::to_string(result.num_reversed_frames) + " of " +
+        std::to_string(num_posed) +
+        " reversed): check the detections pictures of those frames");
   }
 
   // 1c. Seed pose: the robust mean of the frames' poses.
   result.seed_thermal_from_rgb = RobustMeanPose(frame_poses);
   result.seed_method +=
       "thermal_from_rgb: " +
-      std::string(num_frames == 1 ? "PnP of the frame"
-                                  : "robust mean of the " +
-                                        std::to_string(num_frames) +
+      std::string(num_posed == 1 ? "PnP of the frame"
+                                 : "robust mean of the " +
+                                       std::to_string(num_posed) +
                                         " frames' PnP poses") +
       " (SQPnP + LM)";
-  for (const WorkFrame& w : work) {
-    const Rigid3& pose = result.frames[w.input].pnp_thermal_from_rgb;
-    const double angle = RotationAngleBetween(
-                             pose.rotation,
-                             result.seed_thermal_from_rgb.rotation) *
-                         kRadToDeg;
-    const double shift =
-        (pose.translation - result.seed_thermal_from_rgb.translation).norm();
-    if (num_frames > 1 &&
-        (angle > kFrameDisagreementDeg || shift > kFrameDisagreementM)) {
-      result.warnings.push_back(
-          frames[w.input].name + ": its PnP pose is " + Num(angle) + " deg, " +
-          Num(shift * 1e3) + " mm from the other frames' mean");
+  // Which intrinsics are refined: not with one frame, nor when all boards
+  // are (nearly) parallel, e.g. one static scene recorded several times: a
+  // planar board in one orientation cannot determine them with the pose.
+  const int n_params = NumParams(kThermalModel);
+  double normal_spread_deg = 0.0;
+  {
+    std::vector<Eigen::Vector3d> normals;
+    for (const WorkFrame& w : work) {
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (const Eigen::Vector3d& p : w.p_in_rgb) mean += p;
+      mean /= static_cast<double>(w.p_in_rgb.size());
+      Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+      for (const Eigen::Vector3d& p : w.p_in_rgb) {
+        scatter += (p - mean) * (p - mean).transpose();
+      }
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+      normals.push_back(eigen.eigenvectors().col(0));
+    }
+    for (size_t a = 0; a < normals.size(); ++a) {
+      for (size_t b = a + 1; b < normals.size(); ++b) {
+        const double c = std::min(1.0, std::abs(normals[a].dot(normals[b])));
+        normal_spread_deg = std::max(normal_spread_deg, std::acos(c) * kRadToDeg);
+      }
     }
   }
-
-  // Which intrinsics are refined.
-  const int n_params = NumParams(kThermalModel);
+  const bool one_orientation =
+      num_posed < 2 || normal_spread_deg < kMinNormalSpreadDeg;
   std::vector<int> held;
-  if (options.fix_intrinsics || num_frames < 2) {
+  if (options.fix_intrinsics || one_orientation) {
     result.intrinsics_refined = false;
+    const std::string at =
+        options.thermal_guess ? "the guess" : "Zhang's seed";
     result.intrinsics_note =
         options.fix_intrinsics
-            ? "thermal intrinsics held at the " +
-                  std::string(options.thermal_guess ? "guess" : "Zhang seed") +
-                  " (--fix_intrinsics)"
-            : "thermal intrinsics held at the guess: one frame (a planar "
-              "board in one view) cannot determine them together with the "
-              "pose";
+            ? "thermal intrinsics held at " + at + " (--fix_intrinsics)"
+        : num_posed < 2
+            ? "thermal intrinsics held at " + at +
+                  ": one frame (a planar board in one view) cannot determine "
+                  "them together with the pose"
+            : "thermal intrinsics held at " + at + ": the boards of the " +
+                  std::to_string(num_posed) + " frames are within " +
+                  Num(normal_spread_deg, 2) +
+                  " deg of parallel (the same view recorded again?), which "
+                  "cannot determine them; tilt the board differently";
+    if (!options.fix_intrinsics && num_posed >= 2) {
+      result.warnings.push_back(result.intrinsics_note);
+    }
     for (int i = 0; i < n_params; ++i) held.push_back(i);
   } else {
     result.intrinsics_refined = true;
@@ -401,8 +444,9 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     std::sort(held.begin(), held.end());
     held.erase(std::unique(held.begin(), held.end()), held.end());
     result.intrinsics_note =
-        "thermal intrinsics refined from " + std::to_string(num_frames) +
-        " frames";
+        "thermal intrinsics refined from " + std::to_string(num_posed) +
+        " frames (board normals up to " + Num(normal_spread_deg, 3) +
+        " deg apart)";
     if (!held.empty()) {
       std::string names;
       for (int i : held) {
@@ -575,16 +619,17 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
 
   // Outliers (k-sigma rule on the robust sigma), then least squares on the
   // inliers, re-checked while the flags change (at most 3 fits).
-  result.outlier_threshold_px =
+  double threshold =
       std::max(options.outlier_sigma * sigma_robust, kMinOutlierThresholdPx);
   for (int round = 0; round < 3; ++round) {
+    result.outlier_threshold_px = threshold;
     const auto r = residuals_at(params, pose, false);
     bool changed = false;
     for (size_t f = 0; f < work.size(); ++f) {
       for (size_t c = 0; c < r[f].size(); ++c) {
         const bool keep = options.outlier_sigma <= 0.0 ||
                           options.loss == LossType::kNone ||
-                          r[f][c].norm() <= result.outlier_threshold_px;
+                          r[f][c].norm() <= threshold;
         changed |= keep != work[f].included[c];
         work[f].included[c] = keep;
       }
@@ -593,7 +638,7 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     if (!solve_stage("least squares, inliers", LossType::kNone, 1.0, false)) {
       return result;
     }
-    result.outlier_threshold_px = std::max(
+    threshold = std::max(
         options.outlier_sigma *
             RobustSigma2d(norms_of(residuals_at(params, pose, false), true)),
         kMinOutlierThresholdPx);
@@ -609,25 +654,61 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     return result;
   }
 
-  // With depth noise modelled: one more least squares with the points free,
-  // the thermal residuals whitened by their own sigma (from the fit above,
-  // with the degrees of freedom counted).
+  // With depth noise modelled: least squares with the points free. The RGB
+  // and depth sigmas are given; the thermal one is estimated so that the
+  // whitened cost matches its degrees of freedom: sigma_t^2 = SS_thermal /
+  // (m - n - chi2_priors), m - n = 2 inliers - 6 - free intrinsics (each point
+  // adds 3 residuals and 3 parameters), re-solved until it settles (3 rounds).
+  // Its covariance is then that of known sigmas (scale 1).
+  double sigma_thermal_px = 0.0;
   if (depth_prior) {
-    const auto r = residuals_at(params, pose, false);
-    double ss = 0.0;
-    for (size_t f = 0; f < work.size(); ++f) {
-      for (size_t c = 0; c < r[f].size(); ++c) {
-        if (work[f].included[c]) ss += r[f][c].squaredNorm();
-      }
-    }
     const int dof = 2 * num_inliers - 6 -
                     static_cast<int>(result.free_params.size());
-    const double sigma_t = dof > 0 ? std::sqrt(ss / dof) : 1.0;
-    thermal_weight = 1.0 / std::max(sigma_t, 0.01);
-    if (!solve_stage("least squares, inliers, points free (depth sigma " +
-                         Num(options.depth_sigma_m * 1e3) + " mm)",
-                     LossType::kNone, 1.0, true)) {
-      return result;
+    auto thermal_ss = [&](bool use_points) {
+      const auto r = residuals_at(params, pose, use_points);
+      double ss = 0.0;
+      for (size_t f = 0; f < work.size(); ++f) {
+        for (size_t c = 0; c < r[f].size(); ++c) {
+          if (work[f].included[c]) ss += r[f][c].squaredNorm();
+        }
+      }
+      return ss;
+    };
+    sigma_thermal_px =
+        dof > 0 ? std::sqrt(thermal_ss(false) / dof) : 1.0;
+    for (int round = 0; round < 3; ++round) {
+      thermal_weight = 1.0 / std::max(sigma_thermal_px, 1e-3);
+      if (!solve_stage("least squares, inliers, points free (depth sigma " +
+                           Num(options.depth_sigma_m * 1e3) +
+                           " mm, thermal sigma " + Num(sigma_thermal_px) +
+                           " px)",
+                       LossType::kNone, 1.0, true)) {
+        return result;
+      }
+      double prior_chi2 = 0.0;
+      for (WorkFrame& w : work) {
+        for (size_t c = 0; c < w.corners.size(); ++c) {
+          if (!w.included[c]) continue;
+          const Eigen::Vector3d p(w.points[c][0], w.points[c][1],
+                                  w.points[c][2]);
+          Eigen::Vector2d pixel;
+          if (Project(options.rgb.type, options.rgb.params.data(), p,
+                      &pixel)) {
+            prior_chi2 += (pixel - w.rgb_px[c]).squaredNorm() /
+                          (options.rgb_sigma_px * options.rgb_sigma_px);
+          }
+          prior_chi2 += std::pow((p.z() - w.p_in_rgb[c].z()) /
+                                     options.depth_sigma_m,
+                                 2);
+        }
+      }
+      const double left = std::max(dof - prior_chi2, 0.25 * dof);
+      const double next =
+          dof > 0 ? std::sqrt(thermal_ss(true) / left) : sigma_thermal_px;
+      const bool settled =
+          std::abs(next - sigma_thermal_px) < 0.01 * sigma_thermal_px;
+      sigma_thermal_px = next;
+      if (settled) break;
     }
   }
 
@@ -674,6 +755,33 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
                          pose[kPoseQz]),
       Eigen::Vector3d(pose[kPoseTx], pose[kPoseTy], pose[kPoseTz]));
 
+  // Each frame's own PnP at the refined intrinsics against the joint pose: a
+  // frame far from it disagrees with the others (another board, a moved rig).
+  if (work.size() > 1) {
+    for (const WorkFrame& w : work) {
+      std::vector<Eigen::Vector3d> points;
+      std::vector<Eigen::Vector2d> pixels;
+      for (size_t c = 0; c < w.corners.size(); ++c) {
+        if (!w.included[c]) continue;
+        points.push_back(w.p_in_rgb[c]);
+        pixels.push_back(w.thermal_px[c]);
+      }
+      const auto own = SolvePnP(result.params, points, pixels, nullptr);
+      if (!own) continue;
+      const double angle = RotationAngleBetween(
+                               own->rotation, result.thermal_from_rgb.rotation) *
+                           kRadToDeg;
+      const double shift =
+          (own->translation - result.thermal_from_rgb.translation).norm();
+      if (angle > kFrameDisagreementDeg || shift > kFrameDisagreementM) {
+        result.warnings.push_back(
+            frames[w.input].name + ": its own PnP pose (at the refined "
+            "intrinsics) is " + Num(angle) + " deg, " + Num(shift * 1e3) +
+            " mm from the joint thermal_from_rgb");
+      }
+    }
+  }
+
   // 3. Covariance of the final fit, scaled by its residual variance.
   {
     ceres::Problem::Options problem_options;
@@ -683,10 +791,14 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     const int n_free = 6 + static_cast<int>(result.free_params.size()) +
                        (depth_prior ? 3 * num_inliers : 0);
     const int m = (depth_prior ? 5 : 2) * num_inliers;
-    const auto variance = ResidualVariance(LossFreeCost(&problem), m, n_free);
-    result.sigma_px =
-        variance ? std::sqrt(*variance) / (depth_prior ? thermal_weight : 1.0)
-                 : kNaN;
+    // Known sigmas with the depth prior (scale 1); else the residual
+    // variance of the thermal residuals.
+    const auto variance =
+        depth_prior ? (m > n_free ? std::optional<double>(1.0) : std::nullopt)
+                    : ResidualVariance(LossFreeCost(&problem), m, n_free);
+    result.sigma_px = depth_prior ? sigma_thermal_px
+                      : variance  ? std::sqrt(*variance)
+                                  : kNaN;
     if (!variance) {
       result.covariance_message =
           "not computed: no redundancy (" + std::to_string(m) +

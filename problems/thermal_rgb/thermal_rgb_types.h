@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -91,7 +92,9 @@ struct FrameResult {
   int num_corners = 0;         // in the frame
   int num_without_depth = 0;   // dropped: no lifted point
   int num_outliers = 0;        // flagged by the k-sigma rule
-  double rms_px = 0.0;         // thermal RMS per axis over the used inliers
+  // Thermal RMS per axis over the used inliers (px); NaN for a frame that
+  // was not used.
+  double rms_px = std::numeric_limits<double>::quiet_NaN();
   // Per corner (RGB order): thermal residual (predicted - observed, px); NaN
   // for a corner without a point.
   std::vector<Eigen::Vector2d> residuals_px;

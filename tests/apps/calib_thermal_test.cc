@@ -831,7 +831,24 @@ INSTANTIATE_TEST_SUITE_P(
                 Prepare::kNothing,
                 {kRgb, kGuess, kFrame0, "--board=chessboard:5x4:0.0205"},
                 1,
-                {"no board in the RGB image", "no usable frame"}}),
+                {"no board in the RGB image", "no usable frame"}},
+        // A wrong depth scale lifts a board 1000x too large: refused, not a
+        // thermal_from_rgb 1000x too long.
+        BadCase{"wrong_depth_scale",
+                Prepare::kNothing,
+                {kRgb, kGuess, kFrame0, kBoard, "--depth_scale=1"},
+                1,
+                {"mm squares, --board says 20.50 mm", "--depth_scale"}},
+        BadCase{"unknown_fixed_parameter",
+                Prepare::kNothing,
+                {kRgb, kFrame0, kBoard, "--fix=K3"},
+                2,
+                {"--fix: unknown thermal parameter 'K3'"}},
+        BadCase{"negative_depth_sigma",
+                Prepare::kNothing,
+                {kRgb, kFrame0, kBoard, "--depth_sigma_m=-1"},
+                2,
+                {"--depth_sigma_m must be >= 0"}}),
     [](const ::testing::TestParamInfo<BadCase>& info) {
       return std::string(info.param.name);
     });

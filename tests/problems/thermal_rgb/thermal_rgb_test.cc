@@ -247,6 +247,28 @@ TEST(Calibrate, OneFrameHoldsTheIntrinsics) {
   }
 }
 
+TEST(Calibrate, TheSameViewRecordedAgainHoldsTheIntrinsics) {
+  // A static rig recorded three times: three frames, one board orientation,
+  // which cannot determine the intrinsics (refitting them moved fx by 40 % on
+  // the lab's example given three times).
+  const Scene one = MakeScene(1);
+  std::vector<FrameObservations> frames(3, one.frames[0]);
+  AddThermalNoise(0.3, &frames);
+  Options options = DefaultOptions();
+  options.thermal_guess = PerturbedGuess();
+  const Result result = Calibrate(frames, options);
+  ASSERT_TRUE(result.ok) << result.message;
+  EXPECT_FALSE(result.intrinsics_refined);
+  EXPECT_NE(result.intrinsics_note.find("parallel"), std::string::npos)
+      << result.intrinsics_note;
+  EXPECT_EQ(result.params, PerturbedGuess());
+  EXPECT_FALSE(result.warnings.empty());
+  // Different tilts do free them.
+  const Result varied = Calibrate(MakeScene(3).frames, options);
+  ASSERT_TRUE(varied.ok);
+  EXPECT_TRUE(varied.intrinsics_refined) << varied.intrinsics_note;
+}
+
 TEST(Calibrate, CornersWithoutDepthAreDroppedAndCounted) {
   Scene scene = MakeScene(3);
   scene.frames[0].p_in_rgb[3].reset();
