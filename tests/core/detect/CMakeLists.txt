@@ -13,8 +13,15 @@ calib_add_test(NAME thermal SRCS thermal_test.cc
 # rendered board) run in the Release pass only (label slow); the rest run under the sanitizers.
 set(thermal_slow_cases
     "DetectThermalChessboard.RejectsPartOfALargerBoard:DetectThermalChessboard.NormalAloneOnAnInvertedRender:DetectThermalChessboard.FindsTheTrueBoardInsideABrightRim")
-set_tests_properties(core/detect/thermal PROPERTIES
-                     ENVIRONMENT "GTEST_FILTER=-${thermal_slow_cases}")
+if(CALIB_SANITIZE)
+  # Under the sanitizers (the detectors are OpenCV's, uninstrumented; the renders are slow):
+  # the pre-processing, the grid checks, bad images, one 16-bit render and the real frame.
+  set_tests_properties(core/detect/thermal PROPERTIES ENVIRONMENT
+    "GTEST_FILTER=ThermalLens.*:ThermalTo8Bit.*:PlausibleChessboardGrid.*:ThermalPolarity.*:ThermalDetectionOptions.*:DetectThermalChessboard.Finds16BitCounts:DetectThermalChessboard.BadImagesAreReasonsNotCrashes:RealFrames.ThermalFrame")
+else()
+  set_tests_properties(core/detect/thermal PROPERTIES
+                       ENVIRONMENT "GTEST_FILTER=-${thermal_slow_cases}")
+endif()
 add_test(NAME core/detect/thermal_slow
          COMMAND core_detect_thermal --gtest_filter=${thermal_slow_cases})
 set_tests_properties(core/detect/thermal_slow PROPERTIES LABELS slow)

@@ -3,3 +3,9 @@ calib_add_test(NAME board_images SRCS board_images_test.cc
                LINK_LIBS calib::core_synthetic calib::core_detect calib::core_camera ${OpenCV_LIBS})
 calib_add_test(NAME thermal_frames SRCS thermal_frames_test.cc
                LINK_LIBS calib::core_synthetic calib::core_detect calib::core_camera ${OpenCV_LIBS})
+if(CALIB_SANITIZE)
+  # The shared render of six frames takes ~40 s under the sanitizers; the thermal frames
+  # renderer runs there end to end in apps/installed (calib_synth --kind=thermal_frames).
+  set_tests_properties(core/synthetic/thermal_frames PROPERTIES ENVIRONMENT
+    "GTEST_FILTER=DefaultThermalRig.*:ThermalFrameOptions.*:RenderDepth.*")
+endif()
