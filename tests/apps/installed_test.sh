@@ -54,7 +54,7 @@ done
 grep -q "^distortion_model: plumb_bob$" "$prefix/camera/ost.yaml" || fail "ost.yaml: no plumb_bob model"
 
 # Thermal-to-RGB from rendered frames, by the installed apps (3 frames: Zhang's seed).
-"$prefix/bin/calib_synth" --kind=thermal_frames --num_views=3 --seed=5 --supersampling=2 \
+"$prefix/bin/calib_synth" --kind=thermal_frames --num_views=3 --seed=5 --supersampling=1 \
   --out_dir="$prefix/tf" >/dev/null
 "$prefix/bin/calib_thermal" --rgb_intrinsics="$prefix/tf/rgb_intrinsic.txt" \
   --frames_list="$prefix/tf/frames.txt" --board=chessboard:6x5:0.0205 \

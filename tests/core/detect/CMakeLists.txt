@@ -14,10 +14,10 @@ calib_add_test(NAME thermal SRCS thermal_test.cc
 set(thermal_slow_cases
     "DetectThermalChessboard.RejectsPartOfALargerBoard:DetectThermalChessboard.NormalAloneOnAnInvertedRender:DetectThermalChessboard.FindsTheTrueBoardInsideABrightRim")
 if(CALIB_SANITIZE)
-  # Under the sanitizers (the detectors are OpenCV's, uninstrumented; the renders are slow):
-  # the pre-processing, the grid checks, bad images, one 16-bit render and the real frame.
+  # Under the sanitizers (the detectors are OpenCV's, uninstrumented; a render takes ~70 s
+  # there): the pre-processing, the grid checks, bad images and the real frame (when present).
   set_tests_properties(core/detect/thermal PROPERTIES ENVIRONMENT
-    "GTEST_FILTER=ThermalLens.*:ThermalTo8Bit.*:PlausibleChessboardGrid.*:ThermalPolarity.*:ThermalDetectionOptions.*:DetectThermalChessboard.Finds16BitCounts:DetectThermalChessboard.BadImagesAreReasonsNotCrashes:RealFrames.ThermalFrame")
+    "GTEST_FILTER=ThermalLens.*:ThermalTo8Bit.*:PlausibleChessboardGrid.*:ThermalPolarity.*:ThermalDetectionOptions.*:DetectThermalChessboard.BadImagesAreReasonsNotCrashes:RealFrames.ThermalFrame")
 else()
   set_tests_properties(core/detect/thermal PROPERTIES
                        ENVIRONMENT "GTEST_FILTER=-${thermal_slow_cases}")

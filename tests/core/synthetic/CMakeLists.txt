@@ -9,3 +9,8 @@ if(CALIB_SANITIZE)
   set_tests_properties(core/synthetic/thermal_frames PROPERTIES ENVIRONMENT
     "GTEST_FILTER=DefaultThermalRig.*:ThermalFrameOptions.*:RenderDepth.*")
 endif()
+if(CALIB_SANITIZE)
+  # One of the two detect-the-render cases under the sanitizers (~40 s each there).
+  set_tests_properties(core/synthetic/board_images PROPERTIES ENVIRONMENT
+    "GTEST_FILTER=-BoardRenderer.DetectedCornersMatchTheTruthKannalaBrandt4")
+endif()

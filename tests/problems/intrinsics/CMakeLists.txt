@@ -1,7 +1,13 @@
 calib_add_test(NAME intrinsics SRCS intrinsics_test.cc LINK_LIBS calib::intrinsics ${OpenCV_LIBS})
 # The Monte-Carlo test runs only under the slow label (it needs 100+ calibrations).
-set_tests_properties(problems/intrinsics/intrinsics PROPERTIES
-                     ENVIRONMENT "GTEST_FILTER=-CalibrateMonteCarlo.*")
+if(CALIB_SANITIZE)
+  # The displaced-corners case is 50 calibrations (~60 s under the sanitizers): Release only.
+  set_tests_properties(problems/intrinsics/intrinsics PROPERTIES ENVIRONMENT
+    "GTEST_FILTER=-CalibrateMonteCarlo.*:Calibrate.DisplacedCornersAreFlaggedAndDoNotMoveTheResult")
+else()
+  set_tests_properties(problems/intrinsics/intrinsics PROPERTIES
+                       ENVIRONMENT "GTEST_FILTER=-CalibrateMonteCarlo.*")
+endif()
 add_test(NAME problems/intrinsics/intrinsics_monte_carlo_slow
          COMMAND problems_intrinsics_intrinsics --gtest_filter=CalibrateMonteCarlo.*)
 set_tests_properties(problems/intrinsics/intrinsics_monte_carlo_slow PROPERTIES
