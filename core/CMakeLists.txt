@@ -14,12 +14,12 @@ calib_add_library(NAME core_optim
   LINK_LIBS calib::core_geometry Ceres::ceres glog::glog)
 
 calib_add_library(NAME core_solvers
-  SRCS solvers/homography.cc solvers/umeyama.cc solvers/zhang.cc
+  SRCS solvers/hand_eye.cc solvers/homography.cc solvers/umeyama.cc solvers/zhang.cc
   LINK_LIBS calib::core_geometry glog::glog)
 
 calib_add_library(NAME core_io
   SRCS io/atomic_file.cc io/camera_yaml.cc io/corners_io.cc io/point_pairs_io.cc
-       io/frame_list.cc io/lab_text.cc io/text_parsing.cc io/transform_yaml.cc io/yaml_text.cc
+       io/frame_list.cc io/lab_text.cc io/station_poses_io.cc io/text_parsing.cc io/transform_yaml.cc io/yaml_text.cc
   LINK_LIBS calib::core_geometry glog::glog yaml-cpp opencv_core)
 
 calib_add_library(NAME core_detect
@@ -37,7 +37,7 @@ calib_add_library(NAME core_plots
   LINK_LIBS Eigen3::Eigen glog::glog opencv_core opencv_imgproc opencv_imgcodecs)
 
 calib_add_library(NAME core_synthetic
-  SRCS synthetic/board_images.cc synthetic/point_pairs.cc synthetic/thermal_frames.cc
+  SRCS synthetic/board_images.cc synthetic/point_pairs.cc synthetic/robot_motions.cc synthetic/thermal_frames.cc
   LINK_LIBS calib::core_io calib::core_geometry calib::core_camera opencv_core opencv_imgproc)
 
 add_library(calib_core INTERFACE)

@@ -1,0 +1,3 @@
+#include "core/io/station_poses_io.h"
+
+// Placeholder: implemented in the next commits.

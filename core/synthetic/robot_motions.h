@@ -1,0 +1,74 @@
+#pragma once
+// Synthetic hand-eye stations with known X and Y (core/solvers/hand_eye.h's A_i X = Y C_i).
+#include "core/camera/camera_model.h"
+#include "core/geometry/rigid3.h"
+#include "core/io/station_poses_io.h"
+#include "core/solvers/hand_eye.h"
+
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace calib {
+
+enum class RobotMotionKind {
+  kGeneral,          // rotations about varied axes, 15-60 deg apart
+  kSingleAxis,       // every station rotated about one axis (gripper z): degenerate
+  kPureTranslation,  // one orientation for all stations: degenerate
+};
+
+struct RobotMotionOptions {
+  HandEyeSetup setup = HandEyeSetup::kEyeInHand;
+  RobotMotionKind kind = RobotMotionKind::kGeneral;
+  int num_stations = 20;
+  // X and Y; default (nullopt): a plausible rig for the setup (eye_in_hand: camera ~10 cm
+  // from the flange, looking along the gripper's z; target on a table 0.6 m in front of the
+  // base. eye_to_hand: camera 1 m in front of the base looking back at the workspace; target
+  // ~8 cm from the flange).
+  std::optional<Rigid3> x;
+  std::optional<Rigid3> y;
+  // Camera-to-target distance range (m) and the largest angle between the camera's optical
+  // axis and the target normal (deg).
+  double min_distance_m = 0.4;
+  double max_distance_m = 0.8;
+  double max_tilt_deg = 40.0;
+
+  // Noise: each measured camera_from_target is the true one times a small random rigid motion
+  // (rotation vector and translation, each component N(0, sigma)); the same for the robot.
+  double camera_rotation_sigma_deg = 0.1;
+  double camera_translation_sigma_m = 0.001;
+  double robot_rotation_sigma_deg = 0.0;
+  double robot_translation_sigma_m = 0.0;
+  // Fraction of stations whose camera pose is corrupted by a gross error: rotation of
+  // 5-20 deg about a random axis and translation of 30-100 mm in a random direction.
+  double corrupted_fraction = 0.0;
+
+  // When set, every board corner must project inside the image with this margin (px), so
+  // that board images can be rendered for every station.
+  std::optional<CameraSpec> camera;
+  int board_cols = 9;
+  int board_rows = 6;
+  double square_size_m = 0.03;
+  double border_margin_px = 20.0;
+
+  bool Check(std::string* error) const;
+};
+
+struct RobotMotions {
+  HandEyeSetup setup = HandEyeSetup::kEyeInHand;
+  Rigid3 x;  // gripper_from_camera (eye_in_hand) or gripper_from_target (eye_to_hand)
+  Rigid3 y;  // base_from_target (eye_in_hand) or base_from_camera (eye_to_hand)
+  StationPoses measured;  // the noisy poses, as a user's file would hold them (labels "station k")
+  std::vector<Rigid3> true_base_from_gripper;
+  std::vector<Rigid3> true_camera_from_target;
+  std::vector<bool> corrupted;  // per station
+};
+
+// Stations drawn from `rng`; nullopt with *error when options fail Check or the poses cannot
+// be placed (e.g. the board cannot be kept in view).
+std::optional<RobotMotions> SynthesizeRobotMotions(const RobotMotionOptions& options,
+                                                   std::mt19937_64* rng,
+                                                   std::string* error);
+
+}  // namespace calib

@@ -1,0 +1,3 @@
+#include "problems/handeye/handeye.h"
+
+// Placeholder: implemented in the next commits.

@@ -1,0 +1,2 @@
+#pragma once
+// Placeholder: the report of a hand-eye calibration.
