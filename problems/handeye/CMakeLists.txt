@@ -1,5 +1,5 @@
 calib_add_library(
-  NAME handeye
+  NAME hand_eye
   SRCS handeye.cc handeye_report.cc
   LINK_LIBS calib::core
 )
