@@ -14,3 +14,5 @@ if(CALIB_SANITIZE)
   set_tests_properties(core/synthetic/board_images PROPERTIES ENVIRONMENT
     "GTEST_FILTER=-BoardRenderer.DetectedCornersMatchTheTruthKannalaBrandt4")
 endif()
+calib_add_test(NAME robot_motions SRCS robot_motions_test.cc
+               LINK_LIBS calib::core_synthetic calib::core_camera)
