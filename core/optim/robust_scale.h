@@ -13,4 +13,12 @@ inline constexpr double kRayleighMedian = 1.1774100225154747;
 // gross errors. 0 for no residuals.
 double RobustSigma2d(std::vector<double> norms);
 
+// sqrt of the median of chi^2 with 3 degrees of freedom: the median of |r| of a
+// 3-D residual with i.i.d. Gaussian components of sigma s is s * kChi3Median.
+inline constexpr double kChi3Median = 1.5381722544550522;
+
+// A robust per-axis sigma of 3-D residuals (metres, radians) from their norms:
+// the median norm / kChi3Median. 0 for no residuals.
+double RobustSigma3d(std::vector<double> norms);
+
 }  // namespace calib

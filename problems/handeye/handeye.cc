@@ -1,3 +1,683 @@
 #include "problems/handeye/handeye.h"
 
-// Placeholder: implemented in the next commits.
+#include "core/optim/covariance.h"
+#include "core/optim/robust_scale.h"
+#include "core/parameter_blocks.h"
+#include "problems/handeye/cost_functions.h"
+
+#include <Eigen/Eigenvalues>
+#include <ceres/problem.h>
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <numeric>
+#include <array>
+#include <iomanip>
+#include <sstream>
+
+namespace calib::handeye {
+namespace {
+
+constexpr double kDegPerRad = 180.0 / M_PI;
+// Floors of estimated sigmas: noise-free data must still give finite whitened
+// residuals.
+constexpr double kMinSigmaRad = 1e-12;
+constexpr double kMinSigmaM = 1e-12;
+// Automatic loss scale, in sigmas of the whitened 6-D residual.
+constexpr double kAutoLossScale = 3.0;
+// Robust stages when the sigmas are estimated: the first from the seed's
+// (outlier-inflated) sigmas, the second re-estimated from the first's
+// residuals.
+constexpr int kRobustStages = 2;
+// Motion diversity thresholds.
+constexpr double kMinAxisSpread = 0.02;
+constexpr double kMinMaxPairRotationDeg = 20.0;
+// The direction check calls the given inputs suspicious when a variant fits
+// this many times better (RMS rotation residual).
+constexpr double kDirectionRatio = 5.0;
+
+double Seconds(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                       start)
+      .count();
+}
+
+double Median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  auto middle = values.begin() + values.size() / 2;
+  std::nth_element(values.begin(), middle, values.end());
+  return *middle;
+}
+
+// Rotation residual (rad, camera frame) and translation residual (m) of every
+// station.
+void StationResiduals(HandEyeSetup setup,
+                      const Rigid3& x,
+                      const Rigid3& y,
+                      const std::vector<Rigid3>& a,
+                      const std::vector<Rigid3>& b,
+                      std::vector<Eigen::Vector3d>* rotation,
+                      std::vector<Eigen::Vector3d>* translation) {
+  const std::vector<Rigid3> predicted =
+      PredictCameraFromTarget(setup, x, y, a);
+  rotation->resize(a.size());
+  translation->resize(a.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    (*rotation)[i] = RotationVectorFromQuaternion(predicted[i].rotation *
+                                                  b[i].rotation.conjugate());
+    (*translation)[i] = predicted[i].translation - b[i].translation;
+  }
+}
+
+double Rms(const std::vector<double>& values) {
+  double sum = 0.0;
+  for (double v : values) sum += v * v;
+  return values.empty() ? 0.0 : std::sqrt(sum / values.size());
+}
+
+// Robust sigmas (rad, m) of the residuals of X, Y.
+void RobustSigmas(HandEyeSetup setup,
+                  const Rigid3& x,
+                  const Rigid3& y,
+                  const std::vector<Rigid3>& a,
+                  const std::vector<Rigid3>& b,
+                  const std::vector<bool>* use,
+                  double* sigma_r,
+                  double* sigma_t) {
+  std::vector<Eigen::Vector3d> rot, trans;
+  StationResiduals(setup, x, y, a, b, &rot, &trans);
+  std::vector<double> r, t;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (use && !(*use)[i]) continue;
+    r.push_back(rot[i].norm());
+    t.push_back(trans[i].norm());
+  }
+  *sigma_r = std::max(kMinSigmaRad, RobustSigma3d(r));
+  *sigma_t = std::max(kMinSigmaM, RobustSigma3d(t));
+}
+
+// The Ceres problem over X and Y with one block per used station.
+struct StationProblem {
+  std::array<double, kPoseBlockSize> x;
+  std::array<double, kPoseBlockSize> y;
+  ceres::Problem problem;
+  std::vector<ceres::ResidualBlockId> blocks;
+  int num_residuals = 0;
+
+  StationProblem(HandEyeSetup setup,
+                 const Rigid3& x0,
+                 const Rigid3& y0,
+                 const std::vector<Rigid3>& a,
+                 const std::vector<Rigid3>& b,
+                 const std::vector<bool>& use,
+                 double sigma_r,
+                 double sigma_t,
+                 LossType loss,
+                 double loss_scale)
+      : x(PoseBlockFromRigid3(x0)), y(PoseBlockFromRigid3(y0)) {
+    problem.AddParameterBlock(x.data(), kPoseBlockSize, CreatePoseManifold());
+    problem.AddParameterBlock(y.data(), kPoseBlockSize, CreatePoseManifold());
+    for (size_t i = 0; i < a.size(); ++i) {
+      if (!use[i]) continue;
+      blocks.push_back(problem.AddResidualBlock(
+          StationResidual::Create(setup, a[i], b[i], sigma_r, sigma_t),
+          CreateLoss(loss, loss_scale),
+          x.data(),
+          y.data()));
+      num_residuals += 6;
+    }
+  }
+  Rigid3 X() const { return Rigid3FromPoseBlock(x.data()); }
+  Rigid3 Y() const { return Rigid3FromPoseBlock(y.data()); }
+};
+
+SolveOptions SmallSolve(const SolveOptions& options) {
+  SolveOptions solve = options;
+  solve.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 12 unknowns
+  return solve;
+}
+
+// [X rotation vector, X translation, Y rotation vector, Y translation] from
+// the tangent covariance of the two pose blocks (Ceres' quaternion tangent is
+// half the rotation vector).
+Eigen::MatrixXd TwoPoseCovariance(const Eigen::MatrixXd& tangent) {
+  Eigen::VectorXd d(12);
+  d << 2, 2, 2, 1, 1, 1, 2, 2, 2, 1, 1, 1;
+  return d.asDiagonal() * tangent * d.asDiagonal();
+}
+
+// Least-squares covariance of X, Y at their current values in *sp (whitened
+// residuals, scaled by the residual variance).
+void FillCovariance(StationProblem* sp, Estimate* estimate) {
+  const std::optional<double> variance =
+      ResidualVariance(LossFreeCost(&sp->problem), sp->num_residuals, 12);
+  if (!variance) {
+    estimate->covariance_message =
+        "no residual degrees of freedom (need 3 stations or more)";
+    return;
+  }
+  const CovarianceResult cov = ComputeTangentCovariance(
+      &sp->problem, {sp->x.data(), sp->y.data()}, *variance);
+  if (!cov.ok) {
+    estimate->covariance_message = cov.message;
+    return;
+  }
+  estimate->covariance = TwoPoseCovariance(cov.tangent);
+}
+
+std::vector<Rigid3> Inverted(const std::vector<Rigid3>& poses) {
+  std::vector<Rigid3> out(poses.size());
+  for (size_t i = 0; i < poses.size(); ++i) out[i] = poses[i].Inverse();
+  return out;
+}
+
+std::vector<Rigid3> StationCs(HandEyeSetup setup,
+                              const std::vector<Rigid3>& b) {
+  std::vector<Rigid3> c(b.size());
+  for (size_t i = 0; i < b.size(); ++i) c[i] = StationC(setup, b[i]);
+  return c;
+}
+
+// One closed form; errors filled, covariance at the seed.
+Estimate RunSeed(const std::string& name,
+                 HandEyeSetup setup,
+                 const std::vector<Rigid3>& a,
+                 const std::vector<Rigid3>& b,
+                 const std::vector<MotionPair>& pairs) {
+  const auto start = std::chrono::steady_clock::now();
+  Estimate e;
+  e.name = name;
+  const std::vector<Rigid3> c = StationCs(setup, b);
+  std::string why;
+  if (name == "shah") {
+    const auto xy = SolveAxybShah(a, c, &why);
+    if (xy) {
+      e.ok = true;
+      e.x = xy->first;
+      e.y = xy->second;
+    }
+  } else {
+    const AxxbMethod method = name == "park"   ? AxxbMethod::kParkMartin
+                              : name == "tsai" ? AxxbMethod::kTsaiLenz
+                                               : AxxbMethod::kDaniilidis;
+    const auto x = SolveAxxb(method, pairs, &why);
+    if (x) {
+      e.ok = true;
+      e.x = *x;
+      e.y = SolveYGivenX(a, c, *x);
+    }
+  }
+  e.seconds = Seconds(start);
+  if (!e.ok) {
+    e.message = why;
+    return e;
+  }
+  FillStationErrors(setup, a, b, &e);
+  return e;
+}
+
+MotionDiversity CheckDiversity(const std::vector<MotionPair>& pairs,
+                               int num_skipped) {
+  MotionDiversity d;
+  d.num_pairs = static_cast<int>(pairs.size());
+  d.num_pairs_skipped = num_skipped;
+  std::vector<double> angles;
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const MotionPair& p : pairs) {
+    const Eigen::Vector3d w = p.a.RotationVector();
+    const double angle = w.norm();
+    angles.push_back(angle * kDegPerRad);
+    if (angle > 0) scatter += (w / angle) * (w / angle).transpose();
+  }
+  if (!angles.empty()) {
+    d.max_pair_rotation_deg = *std::max_element(angles.begin(), angles.end());
+    d.median_pair_rotation_deg = Median(angles);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+    const Eigen::Vector3d ev = eig.eigenvalues();  // ascending
+    d.axis_spread = ev(2) > 0 ? ev(0) / ev(2) : 0.0;
+    d.dominant_axis = eig.eigenvectors().col(2);
+  }
+  std::ostringstream warning;
+  if (pairs.empty()) {
+    d.ok = false;
+    warning << "no two stations differ in rotation by the "
+               "minimum: rotate the gripper between stations (by 30 deg or "
+               "more, about different axes)";
+  } else {
+    if (d.axis_spread < kMinAxisSpread) {
+      d.ok = false;
+      const Eigen::Vector3d& ax = d.dominant_axis;
+      warning.precision(2);
+      warning << std::fixed
+              << "the robot's rotations between stations are nearly all "
+                 "about one axis (gripper frame ("
+              << ax.x() << ", " << ax.y() << ", " << ax.z()
+              << "); axis spread " << std::setprecision(3) << d.axis_spread
+              << "): the translation along it is poorly determined; add "
+                 "stations rotated about the two other axes";
+    }
+    if (d.max_pair_rotation_deg < kMinMaxPairRotationDeg) {
+      if (!d.ok) warning << "; ";
+      d.ok = false;
+      warning.precision(1);
+      warning << std::fixed << "the largest rotation between two stations is "
+              << d.max_pair_rotation_deg
+              << " deg: add stations rotated by 30 deg or more";
+    }
+  }
+  d.warning = warning.str();
+  return d;
+}
+
+DirectionCheck CheckDirection(HandEyeSetup setup,
+                              const std::vector<Rigid3>& a,
+                              const std::vector<Rigid3>& b,
+                              const MotionPairOptions& pair_options,
+                              double given_rms_rotation_deg) {
+  DirectionCheck d;
+  d.given_rms_rotation_deg = given_rms_rotation_deg;
+  d.best_rms_rotation_deg = given_rms_rotation_deg;
+  // Inverting the robot poses fits exactly as well as inverting the camera
+  // poses or switching the setup (docs/handeye_poses.md), so two variants
+  // cover all the mistakes: one input inverted, and both inverted.
+  for (int variant = 0; variant < 2; ++variant) {
+    const bool invert_camera = variant == 1;
+    const std::vector<Rigid3> va = Inverted(a);
+    const std::vector<Rigid3> vb = invert_camera ? Inverted(b) : b;
+    int skipped = 0;
+    const std::vector<MotionPair> pairs =
+        SelectMotionPairs(va, StationCs(setup, vb), pair_options, &skipped);
+    const Estimate e = RunSeed("park", setup, va, vb, pairs);
+    if (!e.ok) continue;
+    if (e.rms_rotation_deg < d.best_rms_rotation_deg) {
+      d.best_rms_rotation_deg = e.rms_rotation_deg;
+      d.invert_robot = true;
+      d.invert_camera = invert_camera;
+    }
+  }
+  d.suspicious = d.invert_robot && d.best_rms_rotation_deg * kDirectionRatio <
+                                       d.given_rms_rotation_deg;
+  if (!d.suspicious) {
+    d.invert_robot = d.invert_camera = false;
+    return d;
+  }
+  std::ostringstream advice;
+  advice.precision(3);
+  advice << "the poses fit far better with ";
+  if (!d.invert_camera) {
+    const std::string other =
+        setup == HandEyeSetup::kEyeInHand ? "eye_to_hand" : "eye_in_hand";
+    advice << "one input inverted (RMS rotation residual "
+           << d.best_rms_rotation_deg << " deg instead of "
+           << d.given_rms_rotation_deg
+           << " deg): either the robot poses are gripper_from_base (invert "
+              "them, or pass --invert_robot), or the camera poses are "
+              "target_from_camera (--invert_camera), or the camera is "
+              "mounted the other way (--setup="
+           << other << ")";
+  } else {
+    advice << "both inputs inverted (RMS rotation residual "
+           << d.best_rms_rotation_deg << " deg instead of "
+           << d.given_rms_rotation_deg
+           << " deg): the robot poses look like gripper_from_base and the "
+              "camera poses like target_from_camera; invert both (or pass "
+              "--invert_robot --invert_camera)";
+  }
+  d.advice = advice.str();
+  return d;
+}
+
+// Indices in an order that depends only on the data (robot translation, then
+// rotation), so that the folds do not change when the stations are shuffled.
+std::vector<int> CanonicalOrder(const std::vector<Rigid3>& a) {
+  std::vector<int> order(a.size());
+  std::iota(order.begin(), order.end(), 0);
+  auto key = [&](int i) {
+    const Rigid3& p = a[i];
+    return std::array<double, 7>{p.translation.x(),
+                                 p.translation.y(),
+                                 p.translation.z(),
+                                 p.rotation.x(),
+                                 p.rotation.y(),
+                                 p.rotation.z(),
+                                 p.rotation.w()};
+  };
+  std::sort(order.begin(), order.end(), [&](int i, int j) {
+    return key(i) < key(j);
+  });
+  return order;
+}
+
+}  // namespace
+
+bool Options::Check(std::string* error) const {
+  auto fail = [&](const std::string& message) {
+    *error = message;
+    return false;
+  };
+  const std::vector<std::string> names = SeedNames(mode);
+  if (seed != "auto" &&
+      std::find(names.begin(), names.end(), seed) == names.end()) {
+    std::string list;
+    for (const auto& n : names) list += (list.empty() ? "" : "|") + n;
+    return fail("seed '" + seed + "' is not auto|" + list + " for this mode");
+  }
+  if (!(pairs.min_rotation_deg >= 0.0 && pairs.min_rotation_deg < 90.0))
+    return fail("min_rotation_deg must be in [0, 90)");
+  if (!(loss_scale >= 0.0) || !std::isfinite(loss_scale))
+    return fail("loss_scale must be >= 0");
+  if (!(sigma_rotation_deg >= 0.0) || !std::isfinite(sigma_rotation_deg))
+    return fail("sigma_rotation_deg must be >= 0");
+  if (!(sigma_translation_m >= 0.0) || !std::isfinite(sigma_translation_m))
+    return fail("sigma_translation_m must be >= 0");
+  if ((sigma_rotation_deg > 0.0) != (sigma_translation_m > 0.0))
+    return fail(
+        "give both sigmas (rotation and translation) or neither");
+  if (!(outlier_sigma > 0.0) || !std::isfinite(outlier_sigma))
+    return fail("outlier_sigma must be > 0");
+  if (folds < 0 || folds == 1) return fail("folds must be 0 or >= 2");
+  return solve.Check(error);
+}
+
+std::vector<std::string> SeedNames(Mode mode) {
+  if (mode == Mode::kAxyb) return {"shah"};
+  return {"park", "tsai", "daniilidis"};
+}
+
+void FillStationErrors(HandEyeSetup setup,
+                       const std::vector<Rigid3>& a,
+                       const std::vector<Rigid3>& b,
+                       Estimate* estimate) {
+  std::vector<Eigen::Vector3d> rot, trans;
+  StationResiduals(setup, estimate->x, estimate->y, a, b, &rot, &trans);
+  estimate->errors.resize(a.size());
+  std::vector<double> r(a.size()), t(a.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    r[i] = rot[i].norm() * kDegPerRad;
+    t[i] = trans[i].norm() * 1e3;
+    estimate->errors[i] = {r[i], t[i]};
+  }
+  estimate->rms_rotation_deg = Rms(r);
+  estimate->rms_translation_mm = Rms(t);
+}
+
+std::vector<Rigid3> PredictCameraFromTarget(
+    HandEyeSetup setup,
+    const Rigid3& x,
+    const Rigid3& y,
+    const std::vector<Rigid3>& base_from_gripper) {
+  std::vector<Rigid3> out(base_from_gripper.size());
+  for (size_t i = 0; i < out.size(); ++i) {
+    const Rigid3& a = base_from_gripper[i];
+    out[i] = setup == HandEyeSetup::kEyeInHand
+                 ? x.Inverse() * a.Inverse() * y
+                 : y.Inverse() * a * x;
+  }
+  return out;
+}
+
+Result Calibrate(const std::vector<Rigid3>& a,
+                 const std::vector<Rigid3>& b,
+                 const Options& options) {
+  CHECK_EQ(a.size(), b.size());
+  Result result;
+  result.setup = options.setup;
+  result.mode = options.mode;
+  std::string why;
+  if (!options.Check(&why)) {
+    result.message = "invalid options: " + why;
+    return result;
+  }
+  const int n = static_cast<int>(a.size());
+  if (n < 3) {
+    result.message = "need at least 3 stations, got " + std::to_string(n);
+    return result;
+  }
+  const HandEyeSetup setup = options.setup;
+
+  // 1. Closed forms.
+  int num_skipped = 0;
+  const std::vector<MotionPair> pairs =
+      SelectMotionPairs(a, StationCs(setup, b), options.pairs, &num_skipped);
+  result.diversity = CheckDiversity(pairs, num_skipped);
+  for (const std::string& name : SeedNames(options.mode))
+    result.seeds.push_back(RunSeed(name, setup, a, b, pairs));
+  // Kept seed: the forced one, or the lowest sum of median residuals relative
+  // to the best median of each kind (rotation, translation).
+  double best_r = std::numeric_limits<double>::infinity();
+  double best_t = best_r;
+  for (Estimate& e : result.seeds) {
+    if (!e.ok) continue;
+    std::vector<double> r, t;
+    for (const StationError& s : e.errors) {
+      r.push_back(s.rotation_deg);
+      t.push_back(s.translation_mm);
+    }
+    e.robust_cost = Median(r);  // temporarily the rotation median
+    best_r = std::min(best_r, Median(r));
+    best_t = std::min(best_t, Median(t));
+  }
+  double kept_cost = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < result.seeds.size(); ++k) {
+    Estimate& e = result.seeds[k];
+    if (!e.ok) continue;
+    std::vector<double> t;
+    for (const StationError& s : e.errors) t.push_back(s.translation_mm);
+    e.robust_cost = e.robust_cost / std::max(best_r, 1e-300) +
+                    Median(t) / std::max(best_t, 1e-300);
+    const bool forced = options.seed == e.name;
+    if (forced || (options.seed == "auto" && e.robust_cost < kept_cost)) {
+      kept_cost = forced ? -1.0 : e.robust_cost;
+      result.kept_seed = static_cast<int>(k);
+    }
+  }
+  if (result.kept_seed < 0) {
+    std::string reasons;
+    for (const Estimate& e : result.seeds)
+      reasons += (reasons.empty() ? "" : "; ") + e.name + ": " + e.message;
+    result.message = "no closed form could be computed (" + reasons + ")";
+    if (!result.diversity.warning.empty())
+      result.message += "; " + result.diversity.warning;
+    return result;
+  }
+  const Estimate& kept = result.seeds[result.kept_seed];
+  if (options.check_direction)
+    result.direction = CheckDirection(
+        setup, a, b, options.pairs, kept.rms_rotation_deg);
+
+  // Covariance of every closed form: least squares at the seed with the
+  // sigmas of its own residuals.
+  const std::vector<bool> all(n, true);
+  for (Estimate& e : result.seeds) {
+    if (!e.ok) continue;
+    double sr, st;
+    RobustSigmas(setup, e.x, e.y, a, b, nullptr, &sr, &st);
+    StationProblem sp(setup, e.x, e.y, a, b, all, sr, st, LossType::kNone, 1);
+    FillCovariance(&sp, &e);
+  }
+
+  // 2. Robust refinement.
+  const auto refine_start = std::chrono::steady_clock::now();
+  result.sigma_estimated = !(options.sigma_rotation_deg > 0.0);
+  double sigma_r = options.sigma_rotation_deg / kDegPerRad;
+  double sigma_t = options.sigma_translation_m;
+  if (result.sigma_estimated)
+    RobustSigmas(setup, kept.x, kept.y, a, b, nullptr, &sigma_r, &sigma_t);
+  result.loss = options.loss;
+  result.loss_scale =
+      options.loss_scale > 0.0 ? options.loss_scale : kAutoLossScale;
+  Rigid3 x = kept.x, y = kept.y;
+  const SolveOptions solve = SmallSolve(options.solve);
+  const int robust_stages =
+      options.loss == LossType::kNone ? 0
+                                      : (result.sigma_estimated ? kRobustStages
+                                                                : 1);
+  for (int stage = 0; stage < robust_stages; ++stage) {
+    StationProblem sp(setup, x, y, a, b, all, sigma_r, sigma_t, options.loss,
+                      result.loss_scale);
+    ceres::Solver::Summary summary;
+    if (!Solve(solve, &sp.problem, &summary)) {
+      result.message = "the robust refinement failed: " + summary.BriefReport();
+      return result;
+    }
+    result.solver_runs.push_back(SolverRunFromSummary(
+        "robust " + LossTypeName(options.loss) + " " +
+            std::to_string(stage + 1),
+        summary));
+    x = sp.X();
+    y = sp.Y();
+    if (result.sigma_estimated)
+      RobustSigmas(setup, x, y, a, b, nullptr, &sigma_r, &sigma_t);
+  }
+
+  result.outlier_threshold = options.outlier_sigma;
+  // 3. Outliers: whitened norm above outlier_sigma; with estimated sigmas,
+  // flagged twice (the second time with the sigmas of the first inliers).
+  auto flag = [&]() {
+    std::vector<Eigen::Vector3d> rot, trans;
+    StationResiduals(setup, x, y, a, b, &rot, &trans);
+    result.whitened_norms.assign(n, 0.0);
+    result.weights.assign(n, 1.0);
+    result.is_outlier.assign(n, false);
+    result.num_outliers = 0;
+    for (int i = 0; i < n; ++i) {
+      const double s2 = (rot[i] / sigma_r).squaredNorm() +
+                        (trans[i] / sigma_t).squaredNorm();
+      result.whitened_norms[i] = std::sqrt(s2);
+      result.weights[i] =
+          RobustWeight(options.loss, result.loss_scale, s2);
+      result.is_outlier[i] = result.whitened_norms[i] > options.outlier_sigma;
+      result.num_outliers += result.is_outlier[i];
+    }
+  };
+  flag();
+  if (result.sigma_estimated && result.num_outliers > 0 &&
+      result.num_outliers < n - 3) {
+    std::vector<bool> inliers(n);
+    for (int i = 0; i < n; ++i) inliers[i] = !result.is_outlier[i];
+    RobustSigmas(setup, x, y, a, b, &inliers, &sigma_r, &sigma_t);
+    flag();
+  }
+  std::vector<bool> inliers(n);
+  for (int i = 0; i < n; ++i) inliers[i] = !result.is_outlier[i];
+  if (n - result.num_outliers < 3) {
+    result.message = "fewer than 3 stations are left after removing " +
+                     std::to_string(result.num_outliers) + " outliers";
+    return result;
+  }
+
+  // 4. Least squares on the inliers; the sigmas (when estimated) become the
+  // RMS of the inliers' residual components, and the covariance is scaled by
+  // the residual variance.
+  if (result.sigma_estimated) {
+    for (int pass = 0; pass < 2; ++pass) {
+      std::vector<Eigen::Vector3d> rot, trans;
+      StationResiduals(setup, x, y, a, b, &rot, &trans);
+      double sr = 0, st = 0;
+      int m = 0;
+      for (int i = 0; i < n; ++i) {
+        if (!inliers[i]) continue;
+        sr += rot[i].squaredNorm();
+        st += trans[i].squaredNorm();
+        ++m;
+      }
+      // Each kind has 3 m components and shares the 12 unknowns with the other.
+      const double dof = std::max(1.0, 3.0 * m - 6.0);
+      sigma_r = std::max(kMinSigmaRad, std::sqrt(sr / dof));
+      sigma_t = std::max(kMinSigmaM, std::sqrt(st / dof));
+      StationProblem sp(setup, x, y, a, b, inliers, sigma_r, sigma_t,
+                        LossType::kNone, 1.0);
+      if (!Solve(solve, &sp.problem, &result.summary)) {
+        result.message =
+            "the least-squares refinement failed: " + result.summary.BriefReport();
+        return result;
+      }
+      x = sp.X();
+      y = sp.Y();
+      if (pass == 1) {
+        result.solver_runs.push_back(
+            SolverRunFromSummary("least squares on the inliers", result.summary));
+        result.refined.x = x;
+        result.refined.y = y;
+        FillCovariance(&sp, &result.refined);
+      }
+    }
+  } else {
+    StationProblem sp(setup, x, y, a, b, inliers, sigma_r, sigma_t,
+                      LossType::kNone, 1.0);
+    if (!Solve(solve, &sp.problem, &result.summary)) {
+      result.message =
+          "the least-squares refinement failed: " + result.summary.BriefReport();
+      return result;
+    }
+    result.solver_runs.push_back(
+        SolverRunFromSummary("least squares on the inliers", result.summary));
+    x = sp.X();
+    y = sp.Y();
+    result.refined.x = x;
+    result.refined.y = y;
+    // Known sigmas: the covariance is (J^T J)^-1 itself.
+    const CovarianceResult cov =
+        ComputeTangentCovariance(&sp.problem, {sp.x.data(), sp.y.data()}, 1.0);
+    if (cov.ok)
+      result.refined.covariance = TwoPoseCovariance(cov.tangent);
+    else
+      result.refined.covariance_message = cov.message;
+  }
+  result.refined.name = "refined";
+  result.refined.ok = true;
+  result.sigma_rotation_deg = sigma_r * kDegPerRad;
+  result.sigma_translation_m = sigma_t;
+  flag();  // final weights and whitened norms at the refined solution
+  for (int i = 0; i < n; ++i) result.is_outlier[i] = !inliers[i];
+  result.num_outliers =
+      static_cast<int>(std::count(inliers.begin(), inliers.end(), false));
+  FillStationErrors(setup, a, b, &result.refined);
+  result.refined.seconds = Seconds(refine_start);
+
+  // 5. k-fold held-out prediction of the camera poses.
+  result.folds = std::min(options.folds, n - result.num_outliers);
+  result.holdout_errors.assign(
+      n, {std::numeric_limits<double>::quiet_NaN(),
+          std::numeric_limits<double>::quiet_NaN()});
+  if (result.folds >= 2) {
+    const std::vector<int> order = CanonicalOrder(a);
+    std::vector<int> fold_of(n);
+    for (int k = 0; k < n; ++k) fold_of[order[k]] = k % result.folds;
+    std::vector<double> hr, ht;
+    for (int f = 0; f < result.folds; ++f) {
+      std::vector<bool> train(n);
+      int num_train = 0;
+      for (int i = 0; i < n; ++i) {
+        train[i] = inliers[i] && fold_of[i] != f;
+        num_train += train[i];
+      }
+      if (num_train < 3) continue;
+      StationProblem sp(setup, x, y, a, b, train, sigma_r, sigma_t,
+                        LossType::kNone, 1.0);
+      ceres::Solver::Summary summary;
+      if (!Solve(solve, &sp.problem, &summary)) continue;
+      std::vector<Eigen::Vector3d> rot, trans;
+      StationResiduals(setup, sp.X(), sp.Y(), a, b, &rot, &trans);
+      for (int i = 0; i < n; ++i) {
+        if (fold_of[i] != f) continue;
+        result.holdout_errors[i] = {rot[i].norm() * kDegPerRad,
+                                    trans[i].norm() * 1e3};
+        if (inliers[i]) {
+          hr.push_back(result.holdout_errors[i].rotation_deg);
+          ht.push_back(result.holdout_errors[i].translation_mm);
+        }
+      }
+    }
+    result.holdout_rms_rotation_deg = Rms(hr);
+    result.holdout_rms_translation_mm = Rms(ht);
+  }
+  result.ok = true;
+  return result;
+}
+
+}  // namespace calib::handeye

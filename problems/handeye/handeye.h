@@ -24,4 +24,11 @@ std::vector<Rigid3> PredictCameraFromTarget(HandEyeSetup setup,
                                             const Rigid3& y,
                                             const std::vector<Rigid3>& base_from_gripper);
 
+// The camera-pose residual of every station under estimate->x, ->y: fills
+// estimate->errors and the RMS values.
+void FillStationErrors(HandEyeSetup setup,
+                       const std::vector<Rigid3>& base_from_gripper,
+                       const std::vector<Rigid3>& camera_from_target,
+                       Estimate* estimate);
+
 }  // namespace calib::handeye

@@ -1,3 +1,421 @@
 #include "problems/handeye/handeye_report.h"
 
-// Placeholder: implemented in the next commits.
+#include "core/optim/covariance.h"
+#include "core/report/plots.h"
+
+#include <cmath>
+#include <cstdio>
+
+namespace calib::handeye {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+constexpr double kMToMm = 1000.0;
+// A kept closed form further than this many refined sigmas from the refined
+// result is worth a warning.
+constexpr double kClosedFormWarnSigmas = 3.0;
+// Above this fraction of outlier stations, the data (not a few stations) is
+// suspect.
+constexpr double kManyOutliersFraction = 0.25;
+constexpr int kFewStations = 8;
+
+std::string FormatFixed(double v, int decimals) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.*f", decimals, v);
+  return buffer;
+}
+
+std::string Where(const StationPoses& poses, int i) {
+  const std::string label = i < static_cast<int>(poses.labels.size())
+                                ? poses.labels[i]
+                                : "station " + std::to_string(i + 1);
+  const int line = i < static_cast<int>(poses.line_numbers.size())
+                       ? poses.line_numbers[i]
+                       : 0;
+  if (poses.path.empty()) return label;
+  if (line > 0 && label.rfind("line ", 0) == 0)
+    return poses.path + ":" + std::to_string(line);
+  return poses.path + ":" + (line > 0 ? std::to_string(line) + " (" : "") +
+         label + (line > 0 ? ")" : "");
+}
+
+std::string Label(const StationPoses& poses, int i) {
+  return i < static_cast<int>(poses.labels.size())
+             ? poses.labels[i]
+             : "station " + std::to_string(i + 1);
+}
+
+std::string Frame(const std::string& name, bool target) {
+  // "gripper_from_camera": target frame "gripper", source frame "camera".
+  const size_t at = name.find("_from_");
+  return target ? name.substr(0, at) : name.substr(at + 6);
+}
+
+// 1-sigma of the rotation-vector components (rad) from a left-correction
+// covariance.
+Eigen::Vector3d RotationVectorSigma(const Rigid3& t,
+                                    const Eigen::Matrix3d& left_covariance) {
+  const Eigen::Matrix3d j = SO3LeftJacobianInverse(t.RotationVector());
+  return (j * left_covariance * j.transpose())
+      .diagonal()
+      .cwiseMax(0.0)
+      .cwiseSqrt();
+}
+
+std::optional<Eigen::Matrix<double, 6, 6>> Block(const Estimate& e, int k) {
+  if (e.covariance.rows() != 12) return std::nullopt;
+  return Eigen::Matrix<double, 6, 6>(e.covariance.block<6, 6>(6 * k, 6 * k));
+}
+
+}  // namespace
+
+std::pair<std::string, std::string> UnknownNames(HandEyeSetup setup) {
+  if (setup == HandEyeSetup::kEyeInHand)
+    return {"gripper_from_camera", "base_from_target"};
+  return {"gripper_from_target", "base_from_camera"};
+}
+
+std::vector<PresentedPose> PresentPoses(const Result& result,
+                                        const Estimate& estimate) {
+  const auto names = UnknownNames(result.setup);
+  const bool in_hand = result.setup == HandEyeSetup::kEyeInHand;
+  // Camera's transform first: X for eye_in_hand, Y for eye_to_hand.
+  const int first = in_hand ? 0 : 1;
+  std::vector<PresentedPose> out;
+  for (int k : {first, 1 - first}) {
+    PresentedPose p;
+    p.name = k == 0 ? names.first : names.second;
+    const std::string to = Frame(p.name, true), from = Frame(p.name, false);
+    p.direction = "p_in_" + to + " = " + p.name + " * p_in_" + from +
+                  " (the " + from + "'s pose in the " + to + " frame)";
+    const Rigid3& pose = k == 0 ? estimate.x : estimate.y;
+    p.matrix = pose.ToMatrix4();
+    p.record.name = p.name;
+    p.record.description = p.direction;
+    p.record.transform = pose;
+    p.record.covariance = Block(estimate, k);
+    out.push_back(p);
+  }
+  return out;
+}
+
+Report MakeReport(const StationPoses& poses,
+                  const Result& result,
+                  const ReportOptions& options) {
+  Report report;
+  report.title = options.title;
+  report.command_line = options.command_line;
+  report.inputs = options.inputs;
+  const int n = poses.size();
+  const auto names = UnknownNames(result.setup);
+  const bool in_hand = result.setup == HandEyeSetup::kEyeInHand;
+  const Estimate* kept =
+      result.kept_seed >= 0 ? &result.seeds[result.kept_seed] : nullptr;
+  const std::vector<PresentedPose> refined = PresentPoses(result, result.refined);
+  const std::vector<PresentedPose> closed =
+      kept ? PresentPoses(result, *kept) : std::vector<PresentedPose>{};
+
+  report.notes.push_back(
+      std::string("setup ") + HandEyeSetupName(result.setup) + ": every station i "
+      "satisfies base_from_gripper_i * " + names.first + " = " + names.second +
+      " * " + (in_hand ? "target_from_camera_i" : "camera_from_target_i") +
+      "; the residual of a station is its measured camera_from_target against "
+      "the one predicted from the robot pose (rotation angle, translation), in "
+      "the camera frame.");
+  if (kept) {
+    report.notes.push_back(
+        "closed forms: " +
+        std::string(result.mode == Mode::kAxyb
+                        ? "Shah (AX=YB, both unknowns at once)"
+                        : "Park-Martin, Tsai-Lenz, Daniilidis (AX=XB over " +
+                              std::to_string(result.diversity.num_pairs) +
+                              " station pairs, " +
+                              std::to_string(result.diversity.num_pairs_skipped) +
+                              " skipped for too little rotation), then Y "
+                              "given X") +
+        "; kept: " + kept->name +
+        " (lowest median residual). refined: Ceres over both unknowns, one "
+        "whitened 6-D residual per station, " +
+        LossTypeName(result.loss) + " loss at " +
+        FormatFixed(result.loss_scale, 1) +
+        " sigmas, then least squares on the inliers.");
+  }
+  report.notes.push_back(
+      std::to_string(result.num_outliers) + " of " + std::to_string(n) +
+      " stations flagged as outliers; station sigmas " +
+      FormatFixed(result.sigma_rotation_deg, 4) + " deg, " +
+      FormatFixed(result.sigma_translation_m * kMToMm, 3) + " mm per axis (" +
+      (result.sigma_estimated ? "estimated from the inliers" : "given") + ").");
+
+  for (size_t k = 0; k < refined.size(); ++k) {
+    report.matrices.push_back({refined[k].name + " (refined)",
+                               refined[k].direction, refined[k].matrix});
+  }
+  for (size_t k = 0; k < closed.size(); ++k) {
+    report.matrices.push_back({closed[k].name + " (closed form " + kept->name +
+                                   ")",
+                               closed[k].direction, closed[k].matrix});
+  }
+  if (result.refined.covariance.rows() == 12) {
+    Eigen::VectorXd units(12);
+    units << kRadToDeg, kRadToDeg, kRadToDeg, kMToMm, kMToMm, kMToMm,
+        kRadToDeg, kRadToDeg, kRadToDeg, kMToMm, kMToMm, kMToMm;
+    report.matrices.push_back(
+        {"covariance of " + names.first + " and " + names.second + " (refined)",
+         "12x12 over [small rotation of " + names.first +
+             " about its target axes (deg), translation (mm), the same for " +
+             names.second + "]",
+         units.asDiagonal() * result.refined.covariance * units.asDiagonal()});
+  }
+
+  // Values side by side: the camera's transform first.
+  const auto add_values = [&](const std::vector<PresentedPose>& presented,
+                              bool is_refined) {
+    for (size_t p = 0; p < presented.size(); ++p) {
+      const PresentedPose& pose = presented[p];
+      const Rigid3& t = pose.record.transform;
+      const Eigen::Vector3d rotvec = t.RotationVector() * kRadToDeg;
+      const Eigen::Vector3d trans = t.translation * kMToMm;
+      std::optional<Eigen::Vector3d> rs, ts;
+      if (pose.record.covariance) {
+        rs = RotationVectorSigma(t, pose.record.covariance->topLeftCorner<3, 3>()) *
+             kRadToDeg;
+        ts = pose.record.covariance->bottomRightCorner<3, 3>()
+                 .diagonal()
+                 .cwiseMax(0.0)
+                 .cwiseSqrt() *
+             kMToMm;
+      }
+      const bool is_x = pose.name == names.first;
+      const std::optional<Rigid3>& truth =
+          is_x ? options.truth_x : options.truth_y;
+      const char* axes[] = {"x", "y", "z"};
+      for (int k = 0; k < 6; ++k) {
+        const size_t index = p * 6 + k;
+        if (report.values.size() <= index) {
+          ReportValue v;
+          v.group = pose.name + (k < 3 ? " rotation vector" : " translation");
+          v.name = std::string(k < 3 ? "r" : "t") + axes[k % 3];
+          v.unit = k < 3 ? "deg" : "mm";
+          if (truth)
+            v.truth = k < 3 ? (truth->RotationVector() * kRadToDeg)(k)
+                            : (truth->translation * kMToMm)(k - 3);
+          report.values.push_back(v);
+        }
+        ReportValue& v = report.values[index];
+        const double value = k < 3 ? rotvec(k) : trans(k - 3);
+        std::optional<double> sigma;
+        if (k < 3 && rs) sigma = (*rs)(k);
+        if (k >= 3 && ts) sigma = (*ts)(k - 3);
+        (is_refined ? v.refined : v.closed_form) = value;
+        (is_refined ? v.refined_sigma : v.closed_form_sigma) = sigma;
+      }
+    }
+  };
+  if (kept) add_values(closed, false);
+  add_values(refined, true);
+
+  // Metrics.
+  const auto metric = [&](const std::string& name, double value,
+                          const std::string& unit,
+                          const std::string& description) {
+    report.metrics.push_back({name, value, unit, description});
+  };
+  metric("num_stations", n, "", "stations read");
+  metric("num_outliers", result.num_outliers, "", "stations flagged as outliers");
+  metric("station_sigma_rotation_deg", result.sigma_rotation_deg, "deg",
+         "1-sigma per axis of a station's rotation residual (inliers)");
+  metric("station_sigma_translation_mm", result.sigma_translation_m * kMToMm,
+         "mm", "1-sigma per axis of a station's translation residual (inliers)");
+  metric("refined_rms_rotation_deg", result.refined.rms_rotation_deg, "deg",
+         "RMS rotation residual of all stations under the refined result");
+  metric("refined_rms_translation_mm", result.refined.rms_translation_mm, "mm",
+         "RMS translation residual of all stations under the refined result");
+  if (kept) {
+    metric("closed_form_rms_rotation_deg", kept->rms_rotation_deg, "deg",
+           "the same under the kept closed form (" + kept->name + ")");
+    metric("closed_form_rms_translation_mm", kept->rms_translation_mm, "mm",
+           "the same under the kept closed form (" + kept->name + ")");
+  }
+  if (result.folds >= 2) {
+    metric("holdout_rms_rotation_deg", result.holdout_rms_rotation_deg, "deg",
+           std::to_string(result.folds) +
+               "-fold held-out error of the predicted camera pose (inliers): "
+               "the accuracy to expect at a new station");
+    metric("holdout_rms_translation_mm", result.holdout_rms_translation_mm, "mm",
+           std::to_string(result.folds) +
+               "-fold held-out error of the predicted camera position");
+  }
+  metric("motion_pairs", result.diversity.num_pairs, "",
+         "station pairs used by the AX=XB closed forms");
+  metric("max_pair_rotation_deg", result.diversity.max_pair_rotation_deg, "deg",
+         "largest robot rotation between two stations");
+  metric("axis_spread", result.diversity.axis_spread, "",
+         "smallest / largest eigenvalue of the scatter of the rotation axes "
+         "between stations (0: one axis only)");
+  if (options.truth_x && options.truth_y) {
+    const auto errors = [&](const Estimate& e, const std::string& prefix) {
+      metric(prefix + "_" + names.first + "_rotation_error_deg",
+             RotationAngleBetween(e.x.rotation, options.truth_x->rotation) *
+                 kRadToDeg,
+             "deg", "angle between the estimate and the ground truth");
+      metric(prefix + "_" + names.first + "_translation_error_mm",
+             (e.x.translation - options.truth_x->translation).norm() * kMToMm,
+             "mm", "distance between the estimated and the true translation");
+      metric(prefix + "_" + names.second + "_rotation_error_deg",
+             RotationAngleBetween(e.y.rotation, options.truth_y->rotation) *
+                 kRadToDeg,
+             "deg", "angle between the estimate and the ground truth");
+      metric(prefix + "_" + names.second + "_translation_error_mm",
+             (e.y.translation - options.truth_y->translation).norm() * kMToMm,
+             "mm", "distance between the estimated and the true translation");
+    };
+    if (kept) errors(*kept, "closed_form");
+    errors(result.refined, "refined");
+  }
+
+  // Every closed form (ours and the others) in one table.
+  {
+    ReportTable table;
+    table.name = "closed_forms";
+    table.caption =
+        "every closed form: " + names.first + " and " + names.second +
+        " (rotation vector deg, translation mm), RMS station residuals, time";
+    table.label_column = "method";
+    const char* axes[] = {"x", "y", "z"};
+    for (const std::string& who : {names.first, names.second}) {
+      for (int k = 0; k < 3; ++k) table.columns.push_back(who + "_r" + axes[k] + "_deg");
+      for (int k = 0; k < 3; ++k) table.columns.push_back(who + "_t" + axes[k] + "_mm");
+    }
+    table.columns.push_back("rms_rotation_deg");
+    table.columns.push_back("rms_translation_mm");
+    table.columns.push_back("time_ms");
+    std::vector<const Estimate*> rows;
+    for (const Estimate& e : result.seeds) rows.push_back(&e);
+    for (const Estimate& e : options.others) rows.push_back(&e);
+    rows.push_back(&result.refined);
+    for (const Estimate* e : rows) {
+      table.labels.push_back(e->name + (e == kept ? " (kept)" : ""));
+      std::vector<double> row;
+      for (const Rigid3* t : {&e->x, &e->y}) {
+        const Eigen::Vector3d r = t->RotationVector() * kRadToDeg;
+        const Eigen::Vector3d tr = t->translation * kMToMm;
+        for (int k = 0; k < 3; ++k) row.push_back(e->ok ? r(k) : NAN);
+        for (int k = 0; k < 3; ++k) row.push_back(e->ok ? tr(k) : NAN);
+      }
+      row.push_back(e->ok ? e->rms_rotation_deg : NAN);
+      row.push_back(e->ok ? e->rms_translation_mm : NAN);
+      row.push_back(e->seconds * 1e3);
+      table.values.push_back(row);
+      table.flagged.push_back(!e->ok);
+      if (!e->ok)
+        report.notes.push_back(e->name + " could not be computed: " + e->message);
+    }
+    report.tables.push_back(table);
+  }
+
+  // Per-station table.
+  {
+    ReportTable table;
+    table.name = "stations";
+    table.caption =
+        "per station: residual of the measured camera pose under the refined "
+        "result, whitened norm (sigmas), robust weight, held-out prediction "
+        "error";
+    table.label_column = "station";
+    table.columns = {"rotation_deg", "translation_mm", "whitened_norm",
+                     "weight", "holdout_rotation_deg", "holdout_translation_mm"};
+    for (int i = 0; i < n; ++i) {
+      table.labels.push_back(Label(poses, i));
+      table.values.push_back(
+          {result.refined.errors[i].rotation_deg,
+           result.refined.errors[i].translation_mm, result.whitened_norms[i],
+           result.weights[i], result.holdout_errors[i].rotation_deg,
+           result.holdout_errors[i].translation_mm});
+      table.flagged.push_back(result.is_outlier[i]);
+    }
+    report.tables.push_back(table);
+  }
+  for (int i = 0; i < n; ++i) {
+    if (!result.is_outlier[i]) continue;
+    ReportOutlier outlier;
+    outlier.where = Where(poses, i);
+    outlier.value = result.whitened_norms[i];
+    outlier.unit = "sigma";
+    outlier.reason =
+        "residual " + FormatFixed(result.refined.errors[i].rotation_deg, 3) +
+        " deg, " + FormatFixed(result.refined.errors[i].translation_mm, 2) +
+        " mm = " + FormatFixed(result.whitened_norms[i], 1) +
+        " sigmas > outlier threshold; robust weight " +
+        FormatFixed(result.weights[i], 4);
+    report.outliers.push_back(outlier);
+  }
+
+  // Warnings.
+  if (!result.diversity.ok)
+    report.warnings.push_back("motion diversity: " + result.diversity.warning);
+  if (result.direction.suspicious)
+    report.warnings.push_back("direction: " + result.direction.advice);
+  if (!result.refined.covariance_message.empty())
+    report.warnings.push_back("no covariance for the refined result: " +
+                              result.refined.covariance_message);
+  if (n > 0 && result.num_outliers > kManyOutliersFraction * n) {
+    report.warnings.push_back(
+        std::to_string(result.num_outliers) + " of " + std::to_string(n) +
+        " stations are outliers: check the input (pose directions, units, "
+        "robot and camera poses that were not recorded together)");
+  }
+  if (n < kFewStations) {
+    report.warnings.push_back(
+        "only " + std::to_string(n) +
+        " stations: the noise estimate, and so the uncertainty, is rough; "
+        "record 10-20");
+  }
+  if (kept && result.refined.covariance.rows() == 12) {
+    Eigen::Matrix<double, 12, 1> difference;
+    difference.segment<3>(0) = RotationVectorFromQuaternion(
+        kept->x.rotation * result.refined.x.rotation.conjugate());
+    difference.segment<3>(3) = kept->x.translation - result.refined.x.translation;
+    difference.segment<3>(6) = RotationVectorFromQuaternion(
+        kept->y.rotation * result.refined.y.rotation.conjugate());
+    difference.segment<3>(9) = kept->y.translation - result.refined.y.translation;
+    const Eigen::Matrix<double, 12, 1> sigma =
+        result.refined.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+    const double worst =
+        difference.cwiseQuotient(sigma.cwiseMax(1e-300)).cwiseAbs().maxCoeff();
+    if (worst > kClosedFormWarnSigmas && result.num_outliers > 0) {
+      report.warnings.push_back(
+          "the closed form is " + FormatFixed(worst, 1) +
+          " sigma from the refined result: the outliers pull the closed forms; "
+          "use the refined one");
+    }
+  }
+  if (result.summary.termination_type != ceres::CONVERGENCE) {
+    report.warnings.push_back(
+        std::string("the refinement did not converge (") +
+        ceres::TerminationTypeToString(result.summary.termination_type) +
+        "): raise --max_iterations");
+  }
+  report.solver_runs = result.solver_runs;
+
+  // Pictures.
+  {
+    std::vector<std::string> labels;
+    std::vector<double> values;
+    for (int i = 0; i < n; ++i) {
+      labels.push_back(Label(poses, i));
+      values.push_back(result.whitened_norms[i]);
+    }
+    const cv::Mat bars = PlotBars(
+        labels, values, "sigmas", std::sqrt(6.0), "expected",
+        std::optional<double>(result.outlier_threshold),
+        "whitened residual of each station (outliers red)");
+    report.images.push_back(
+        {"station_residuals.png",
+         "whitened 6-D residual of each station under the refined result",
+         EncodePng(bars)});
+  }
+  return report;
+}
+
+}  // namespace calib::handeye

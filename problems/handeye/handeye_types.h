@@ -119,6 +119,7 @@ struct Result {
   std::vector<double> weights;
   std::vector<bool> is_outlier;
   int num_outliers = 0;
+  double outlier_threshold = 0.0;  // whitened norm above which a station is one
 
   MotionDiversity diversity;
   DirectionCheck direction;
