@@ -34,7 +34,7 @@ calib_add_library(NAME core_report
 # OpenCV).
 calib_add_library(NAME core_plots
   SRCS report/plots.cc
-  LINK_LIBS Eigen3::Eigen glog::glog opencv_core opencv_imgproc opencv_imgcodecs)
+  LINK_LIBS calib::core_geometry Eigen3::Eigen glog::glog opencv_core opencv_imgproc opencv_imgcodecs)
 
 calib_add_library(NAME core_synthetic
   SRCS synthetic/board_images.cc synthetic/point_pairs.cc synthetic/robot_motions.cc synthetic/thermal_frames.cc

@@ -1,5 +1,7 @@
 #pragma once
 
+#include "core/geometry/rigid3.h"
+
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
@@ -99,6 +101,44 @@ cv::Mat PlotScalarField(const Eigen::Vector2i& image_size,
                         const std::string& title,
                         const std::string& nan_label,
                         const std::vector<Eigen::Vector2d>& overlay_points);
+
+// One coordinate frame of PlotFrames3d.
+struct PlotFrame {
+  Rigid3 world_from_frame;
+  std::string label;  // written next to the origin ("" = none)
+  // The length of the drawn axes in metres; a non-finite or non-positive
+  // length counts as 0.05.
+  double axis_length_m = 0.05;
+  bool highlight = false;  // thicker axes and an orange ring (an outlier)
+};
+
+// A straight line between two points in world coordinates (metres), e.g. the
+// link from a gripper to the camera.
+struct PlotSegment {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  bool dashed = false;
+};
+
+// A sketch of coordinate frames in 3-D (world z up), `width` x `height` px
+// (each clamped to [400, 4000]; defaults 900 x 700). Below the title is a
+// legend row (axis colours, the highlight ring, skipped inputs) with a scale
+// bar at its right; under it are two orthographic views side by side, drawn at
+// the same scale: left an oblique view (the viewer 35 degrees from -y towards
+// +x and 25 degrees above the xy plane: world x points right and a little down,
+// y into the picture to the upper right, z up), right the top view (x right, y
+// up). Each frame is its origin (a dark dot) and its x, y and z axes drawn red,
+// green and blue from the origin to the tips; far frames are drawn first.
+// Segments are grey lines (dashed when asked) under the frames. Both views are
+// fitted to the origins, axis tips and segment ends with a margin; when these
+// all coincide (or there are none) the views span 0.2 m. Frames with a
+// non-finite pose and segments with a non-finite end are skipped (the legend
+// counts them). Never throws (see above).
+cv::Mat PlotFrames3d(const std::vector<PlotFrame>& frames,
+                     const std::vector<PlotSegment>& segments,
+                     const std::string& title,
+                     int width = 900,
+                     int height = 700);
 
 // The PNG file bytes of `image` (cv::imencode), to hand to AtomicFileSet; the
 // caller writes the file. Empty when the image is empty or cannot be encoded.

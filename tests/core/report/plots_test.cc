@@ -1,6 +1,7 @@
 #include "core/report/plots.h"
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -457,6 +458,206 @@ TEST(Plots, WritesPreviewsWhenAsked) {
       PlotScalarField({640, 480}, Eigen::MatrixXd(), "px", "Empty", "", {}));
   cv::imwrite(dir + "/empty_bars.png",
               PlotBars({}, {}, "px", std::nullopt, "", std::nullopt, "Empty"));
+}
+
+// The centroid (x, y) in px of the pixels of `chart` within `rect` that pass
+// `is_colour`, and their count.
+template <typename Predicate>
+std::pair<cv::Point2d, int> Centroid(const cv::Mat& chart,
+                                     const cv::Rect& rect,
+                                     Predicate is_colour) {
+  cv::Point2d sum(0, 0);
+  int count = 0;
+  for (int y = rect.y; y < rect.br().y; ++y) {
+    for (int x = rect.x; x < rect.br().x; ++x) {
+      if (!is_colour(chart.at<cv::Vec3b>(y, x))) continue;
+      sum += cv::Point2d(x, y);
+      ++count;
+    }
+  }
+  return {count > 0 ? sum / count : sum, count};
+}
+
+TEST(PlotFrames3d, SizeAndType) {
+  const cv::Mat chart = PlotFrames3d({PlotFrame{}}, {}, "one frame");
+  EXPECT_EQ(chart.type(), CV_8UC3);
+  EXPECT_EQ(chart.cols, 900);
+  EXPECT_EQ(chart.rows, 700);
+  const cv::Mat small = PlotFrames3d({}, {}, "small", 640, 480);
+  EXPECT_EQ(small.cols, 640);
+  EXPECT_EQ(small.rows, 480);
+  const cv::Mat clamped = PlotFrames3d({}, {}, "clamped", -1, 100000);
+  EXPECT_EQ(clamped.type(), CV_8UC3);
+  EXPECT_EQ(clamped.cols, 400);
+  EXPECT_EQ(clamped.rows, 4000);
+}
+
+// A frame turned 90 degrees about world z: its x axis points along world +y,
+// its y axis along world -x. In the top view (right half, x right, y up) the
+// red axis goes up and the green one left; in the oblique view (left half)
+// world +y goes to the upper right, world -x to the upper left, and z (blue)
+// straight up. The inverse rotation (or a mirrored view) puts red below or
+// left of green.
+TEST(PlotFrames3d, AxesPointTheirWayInBothViews) {
+  PlotFrame frame;
+  frame.world_from_frame = Rigid3(
+      Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ())),
+      Eigen::Vector3d(0.3, -0.2, 1.0));
+  frame.axis_length_m = 0.1;
+  const cv::Mat chart = PlotFrames3d({frame}, {}, "turned frame");
+  // Below the title and legend rows.
+  const cv::Rect left(0, 80, chart.cols / 2, chart.rows - 80);
+  const cv::Rect right(chart.cols / 2, 80, chart.cols / 2, chart.rows - 80);
+
+  const auto [top_red, top_red_n] = Centroid(chart, right, RedDominant);
+  const auto [top_green, top_green_n] = Centroid(chart, right, GreenDominant);
+  ASSERT_GT(top_red_n, 50);
+  ASSERT_GT(top_green_n, 50);
+  EXPECT_LT(top_red.y, top_green.y - 20);  // red above
+  EXPECT_GT(top_red.x, top_green.x + 20);  // green left
+  // Both start at the origin, red straight up and green straight left, equally
+  // long: their midpoints are as far apart in x as in y.
+  EXPECT_NEAR(top_red.x - top_green.x, top_green.y - top_red.y, 4.0);
+
+  const auto [red, red_n] = Centroid(chart, left, RedDominant);
+  const auto [green, green_n] = Centroid(chart, left, GreenDominant);
+  const auto [blue, blue_n] = Centroid(chart, left, BlueDominant);
+  ASSERT_GT(red_n, 30);
+  ASSERT_GT(green_n, 30);
+  ASSERT_GT(blue_n, 30);
+  EXPECT_GT(red.x, green.x + 20);  // +y right of -x
+  EXPECT_LT(blue.y, red.y - 10);   // z above both
+  EXPECT_LT(blue.y, green.y - 10);
+  // z is vertical: its centroid lies between the other two horizontally.
+  EXPECT_GT(blue.x, green.x);
+  EXPECT_LT(blue.x, red.x);
+}
+
+// Two frames, the second at (1, 0.5, 0) m and highlighted: in the top view its
+// orange ring sits right of and above the mean of both frames' red axes.
+TEST(PlotFrames3d, PositionsKeepTheirOrderInTheTopView) {
+  PlotFrame near_origin;
+  near_origin.axis_length_m = 0.05;
+  PlotFrame far;
+  far.world_from_frame.translation = Eigen::Vector3d(1.0, 0.5, 0.0);
+  far.highlight = true;
+  const cv::Mat chart = PlotFrames3d({near_origin, far}, {}, "two frames");
+  const cv::Rect right(chart.cols / 2, 80, chart.cols / 2, chart.rows - 80);
+  auto orange = [](const cv::Vec3b& bgr) {
+    return bgr[2] > 200 && bgr[1] > 90 && bgr[1] < 170 && bgr[0] < 60;
+  };
+  const auto [ring, ring_n] = Centroid(chart, right, orange);
+  const auto [red, red_n] = Centroid(chart, right, RedDominant);
+  ASSERT_GT(ring_n, 20);
+  ASSERT_GT(red_n, 20);
+  // The red pixels are shared by both frames; the ring is at the far one,
+  // right of and above their mean.
+  EXPECT_GT(ring.x, red.x + 50);
+  EXPECT_LT(ring.y, red.y - 20);
+}
+
+TEST(PlotFrames3d, EmptyAndNonFiniteInputsDoNotCrash) {
+  const cv::Mat empty = PlotFrames3d({}, {}, "");
+  EXPECT_EQ(empty.type(), CV_8UC3);
+  EXPECT_EQ(empty.cols, 900);
+  // Nothing coloured in the views.
+  const cv::Rect views(0, 80, empty.cols, empty.rows - 80);
+  EXPECT_EQ(Centroid(empty, views, RedDominant).second, 0);
+
+  PlotFrame nan_frame;
+  nan_frame.world_from_frame.translation.x() = kNaN;
+  PlotFrame nan_rotation;
+  nan_rotation.world_from_frame.rotation.coeffs() << kNaN, 0, 0, 1;
+  PlotFrame zero_rotation;
+  zero_rotation.world_from_frame.rotation.coeffs().setZero();
+  PlotFrame odd_length;
+  odd_length.axis_length_m = kNaN;
+  PlotFrame huge;
+  huge.world_from_frame.translation = Eigen::Vector3d(1e300, -1e300, 1e300);
+  PlotSegment nan_segment;
+  nan_segment.a.y() = kNaN;
+  const cv::Mat only_nan =
+      PlotFrames3d({nan_frame, nan_rotation, zero_rotation}, {nan_segment}, "");
+  EXPECT_EQ(only_nan.type(), CV_8UC3);
+  EXPECT_EQ(only_nan.cols, 900);
+  EXPECT_EQ(Centroid(only_nan, views, RedDominant).second, 0);
+
+  // All frames at one point: drawn at the default extent.
+  const cv::Mat same_point =
+      PlotFrames3d({PlotFrame{}, PlotFrame{}, odd_length}, {PlotSegment{}}, "");
+  EXPECT_GT(Centroid(same_point, views, RedDominant).second, 20);
+  EXPECT_EQ(PlotFrames3d({huge, PlotFrame{}}, {}, "").type(), CV_8UC3);
+}
+
+// A hand-eye layout for looking at, written only when CALIB_PLOTS_PREVIEW_DIR
+// names an existing folder.
+TEST(PlotFrames3d, WritesPreviewWhenAsked) {
+  const char* folder = std::getenv("CALIB_PLOTS_PREVIEW_DIR");
+  if (folder == nullptr) GTEST_SKIP() << "CALIB_PLOTS_PREVIEW_DIR not set";
+  std::vector<PlotFrame> frames;
+  std::vector<PlotSegment> segments;
+  PlotFrame base;
+  base.label = "base";
+  base.axis_length_m = 0.15;
+  frames.push_back(base);
+  // The camera is fixed in the gripper (eye in hand); the target is on the
+  // table in front of the robot.
+  const Rigid3 gripper_from_camera(
+      Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())),
+      Eigen::Vector3d(0.0, 0.06, 0.08));
+  PlotFrame target;
+  target.world_from_frame.translation = Eigen::Vector3d(0.55, 0.1, 0.0);
+  target.label = "target";
+  target.axis_length_m = 0.1;
+  for (int i = 0; i < 12; ++i) {
+    const double angle = 2.0 * M_PI * i / 12.0;
+    const Eigen::Vector3d position(0.55 + 0.25 * std::cos(angle),
+                                   0.1 + 0.25 * std::sin(angle),
+                                   0.45 + 0.05 * std::sin(3 * angle));
+    // Looking down at the target, tilted a little differently each time.
+    const Eigen::Quaterniond rotation =
+        Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()) *
+        Eigen::AngleAxisd(0.3 * std::sin(2 * angle), Eigen::Vector3d::UnitX()) *
+        Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX());
+    PlotFrame gripper;
+    gripper.world_from_frame = Rigid3(rotation, position);
+    gripper.label = "g" + std::to_string(i + 1);
+    gripper.highlight = i == 7;
+    frames.push_back(gripper);
+    const Rigid3 world_from_camera =
+        gripper.world_from_frame * gripper_from_camera;
+    segments.push_back({gripper.world_from_frame.translation,
+                        world_from_camera.translation,
+                        false});
+    segments.push_back({world_from_camera.translation,
+                        target.world_from_frame.translation,
+                        true});
+    if (i == 0) {
+      PlotFrame camera;
+      camera.world_from_frame = world_from_camera;
+      camera.label = "camera (station 1)";
+      camera.axis_length_m = 0.04;
+      frames.push_back(camera);
+    }
+  }
+  frames.push_back(target);
+  segments.push_back(
+      {Eigen::Vector3d::Zero(), frames[1].world_from_frame.translation, true});
+  const std::string path = std::string(folder) + "/frames3d.png";
+  EXPECT_TRUE(cv::imwrite(
+      path,
+      PlotFrames3d(
+          frames,
+          segments,
+          "Hand-eye: base, 12 stations (g8 an outlier), camera, target")));
+  PlotFrame nan_frame;
+  nan_frame.world_from_frame.translation.x() = kNaN;
+  PlotFrame lone;
+  lone.label = "lone frame";
+  EXPECT_TRUE(cv::imwrite(std::string(folder) + "/frames3d_lone.png",
+                          PlotFrames3d({lone, nan_frame}, {}, "One frame")));
+  EXPECT_TRUE(cv::imwrite(std::string(folder) + "/frames3d_empty.png",
+                          PlotFrames3d({}, {}, "No frames", 640, 480)));
 }
 
 }  // namespace
