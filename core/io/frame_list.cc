@@ -10,9 +10,8 @@
 namespace calib {
 namespace {
 
-constexpr size_t kMaxContentBytes = size_t{1} << 20;  // 1 MiB
+constexpr int kMaxContentMib = 1;
 constexpr size_t kMaxFrames = 10000;
-constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
 constexpr const char* kFieldNames[3] = {"rgb", "depth", "thermal"};
 
 bool IsSpace(char c) {
@@ -104,13 +103,13 @@ bool ParseFrameList(std::string_view content,
                     std::string* error) {
   CHECK(frames != nullptr);
   CHECK(error != nullptr);
-  if (content.size() > kMaxContentBytes) {
-    *error = path + ": " + std::to_string(content.size()) +
-             " bytes, more than the 1 MiB a frame list may have";
+  const std::string size_error =
+      TextSizeError(content, kMaxContentMib, "a frame list");
+  if (!size_error.empty()) {
+    *error = path + ": " + size_error;
     return false;
   }
-  if (content.substr(0, kUtf8Bom.size()) == kUtf8Bom)
-    content.remove_prefix(kUtf8Bom.size());
+  content = StripUtf8Bom(content);
 
   const auto fail =
       [&](int line_number, std::string_view text, std::string message) {

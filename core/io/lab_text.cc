@@ -14,8 +14,7 @@
 namespace calib {
 namespace {
 
-constexpr size_t kMaxContentBytes = size_t{1} << 20;  // 1 MiB
-constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
+constexpr int kMaxContentMib = 1;
 constexpr double kMinQuaternionNorm = 0.9;
 constexpr double kMaxQuaternionNorm = 1.1;
 
@@ -182,13 +181,13 @@ bool ParseLabText(std::string_view content,
                   std::string* error) {
   CHECK(entries != nullptr);
   CHECK(error != nullptr);
-  if (content.size() > kMaxContentBytes) {
-    *error = path + ": " + std::to_string(content.size()) +
-             " bytes, more than the 1 MiB a lab text file may have";
+  const std::string size_error =
+      TextSizeError(content, kMaxContentMib, "a lab text file");
+  if (!size_error.empty()) {
+    *error = path + ": " + size_error;
     return false;
   }
-  if (content.substr(0, kUtf8Bom.size()) == kUtf8Bom)
-    content.remove_prefix(kUtf8Bom.size());
+  content = StripUtf8Bom(content);
   std::vector<LabTextEntry> parsed;
   std::map<std::string, int, std::less<>> first_line;
   const std::vector<std::string_view> lines = SplitLines(content);

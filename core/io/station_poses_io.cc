@@ -11,8 +11,11 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <iomanip>
+#include <locale>
 #include <map>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -21,11 +24,18 @@
 namespace calib {
 namespace {
 
-constexpr size_t kMaxContentBytes = size_t{4} << 20;  // 4 MiB
-constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
+constexpr int kMaxContentMib = 4;
 constexpr double kQuaternionNormTol = 1e-3;
 constexpr double kOrthonormalTol = 1e-4;
 constexpr double kBottomRowTol = 1e-6;
+
+// A number for a message: `digits` significant digits, '.' as decimal point.
+std::string Short(double value, int digits = 6) {
+  std::ostringstream out;
+  out.imbue(std::locale::classic());
+  out << std::setprecision(digits) << value;
+  return out.str();
+}
 
 constexpr char kStationHeader[] =
     "robot_x robot_y robot_z robot_qx robot_qy robot_qz robot_qw "
@@ -44,8 +54,7 @@ bool PoseFromSeven(const double* v, Rigid3* pose, std::string* what) {
   const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);  // w, x, y, z
   const double norm = q.norm();
   if (!(std::abs(norm - 1.0) <= kQuaternionNormTol)) {
-    *what = "quaternion norm " + FormatDouble(norm) + " is not 1 (within " +
-            FormatDouble(kQuaternionNormTol) + ")";
+    *what = "quaternion norm " + Short(norm) + " is not 1 (within 1e-3)";
     return false;
   }
   *pose = Rigid3(q, Eigen::Vector3d(v[0], v[1], v[2]));
@@ -58,9 +67,9 @@ bool PoseFromMatrix(const Eigen::Matrix4d& m, Rigid3* pose, std::string* what) {
   const Eigen::RowVector4d bottom = m.row(3);
   if (!((bottom - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() <=
         kBottomRowTol)) {
-    *what = "last row is " + FormatDouble(bottom[0]) + " " +
-            FormatDouble(bottom[1]) + " " + FormatDouble(bottom[2]) + " " +
-            FormatDouble(bottom[3]) + ", not 0 0 0 1";
+    *what = "last row is " + Short(bottom[0]) + " " + Short(bottom[1]) + " " +
+            Short(bottom[2]) + " " + Short(bottom[3]) +
+            ", not 0 0 0 1 (within 1e-6)";
     return false;
   }
   const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
@@ -68,13 +77,12 @@ bool PoseFromMatrix(const Eigen::Matrix4d& m, Rigid3* pose, std::string* what) {
       (r.transpose() * r - Eigen::Matrix3d::Identity()).norm();
   if (!(deviation <= kOrthonormalTol)) {
     *what = "rotation is not orthonormal (|R^T R - I| = " +
-            FormatDouble(deviation) + ", more than " +
-            FormatDouble(kOrthonormalTol) + ")";
+            Short(deviation, 3) + ", more than 1e-4)";
     return false;
   }
   if (!(r.determinant() > 0.0)) {
-    *what = "rotation is a reflection (det R = " +
-            FormatDouble(r.determinant()) + ")";
+    *what = "rotation is a reflection (det R = " + Short(r.determinant()) +
+            ")";
     return false;
   }
   *pose = Rigid3(Eigen::Quaterniond(NearestRotation(r)),
@@ -98,16 +106,13 @@ bool PoseFromNumbers(const double* v,
 bool PrepareContent(std::string_view* content,
                     const std::string& path,
                     ParseError* error) {
-  if (content->size() > kMaxContentBytes) {
-    *error = ParseError{path,
-                        0,
-                        "",
-                        std::to_string(content->size()) +
-                            " bytes, more than the 4 MiB a poses file may have"};
+  std::string size_error =
+      TextSizeError(*content, kMaxContentMib, "a poses file");
+  if (!size_error.empty()) {
+    *error = ParseError{path, 0, "", std::move(size_error)};
     return false;
   }
-  if (content->substr(0, kUtf8Bom.size()) == kUtf8Bom)
-    content->remove_prefix(kUtf8Bom.size());
+  *content = StripUtf8Bom(*content);
   return true;
 }
 

@@ -226,6 +226,22 @@ bool ParseFiniteDouble(std::string_view token, double* value) {
   return true;
 }
 
+std::string_view StripUtf8Bom(std::string_view content) {
+  constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
+  if (content.substr(0, kUtf8Bom.size()) == kUtf8Bom)
+    content.remove_prefix(kUtf8Bom.size());
+  return content;
+}
+
+std::string TextSizeError(std::string_view content,
+                          int max_mib,
+                          std::string_view what) {
+  CHECK_GT(max_mib, 0);
+  if (content.size() <= (static_cast<size_t>(max_mib) << 20)) return "";
+  return std::to_string(content.size()) + " bytes, more than the " +
+         std::to_string(max_mib) + " MiB " + std::string(what) + " may have";
+}
+
 bool ParseNumericTable(std::string_view content,
                        const std::string& path,
                        const std::vector<int>& allowed_columns,
@@ -234,11 +250,7 @@ bool ParseNumericTable(std::string_view content,
   CHECK(!allowed_columns.empty());
   CHECK(table != nullptr);
   CHECK(error != nullptr);
-  // A UTF-8 byte order mark (Windows editors write one) is not part of the
-  // first line.
-  constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
-  if (content.substr(0, kUtf8Bom.size()) == kUtf8Bom)
-    content.remove_prefix(kUtf8Bom.size());
+  content = StripUtf8Bom(content);
 
   const auto fail =
       [&](int line_number, std::string_view text, std::string message) {

@@ -32,6 +32,17 @@ bool ReadTextFile(const std::string& path,
                   std::string* content,
                   std::string* error);
 
+// `content` without a leading UTF-8 byte order mark (Windows editors write
+// one), which is not part of the first line.
+std::string_view StripUtf8Bom(std::string_view content);
+
+// The size limit of the text readers: "" when `content` has at most
+// max_mib MiB, else "<N> bytes, more than the <max_mib> MiB <what> may have"
+// (what: "a frame list"), for the reader to prefix with its path.
+std::string TextSizeError(std::string_view content,
+                          int max_mib,
+                          std::string_view what);
+
 // The lines of `content`, split at '\n'; a trailing '\r' of each line is
 // dropped (CRLF files), and a final line without newline counts. A final '\n'
 // does not start another line: "a\nb\n" and "a\nb" both give {"a", "b"}; ""

@@ -13,7 +13,8 @@ foreach(library calib_core_io calib_core_geometry calib_core_detect)
   target_link_options(${library} INTERFACE -fsanitize=fuzzer-no-link,address)
 endforeach()
 
-foreach(harness point_pairs transform_yaml camera_yaml corners board_spec lab_text frame_list)
+foreach(harness point_pairs transform_yaml camera_yaml corners board_spec lab_text frame_list
+    station_poses)
   add_executable(fuzz_${harness} ${harness}_fuzzer.cc)
   target_compile_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer,address)
   target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer,address)

@@ -1,0 +1,12 @@
+%YAML:1.0
+frameCount: 2
+T1_0: !!opencv-matrix
+   rows: 3
+   cols: 4
+   dt: d
+   data: [ 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0 ]
+T2_0: !!opencv-matrix
+   rows: 4
+   cols: 4
+   dt: d
+   data: [ 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1 ]
