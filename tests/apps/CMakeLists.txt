@@ -47,3 +47,9 @@ set_tests_properties(apps/synth_thermal_frames PROPERTIES LABELS slow)
 # calib_thermal end to end renders two synthetic sets and detects ~20 thermal boards (1 min in
 # Release): Release pass only, like calib_camera's.
 set_tests_properties(apps/calib_thermal PROPERTIES LABELS slow)
+
+calib_add_test(NAME synth_robot_motions SRCS synth_robot_motions_test.cc
+               LINK_LIBS calib::core ${OpenCV_LIBS})
+target_compile_definitions(apps_synth_robot_motions PRIVATE
+  CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>")
+add_dependencies(apps_synth_robot_motions calib_synth)
