@@ -2,7 +2,7 @@
 calib_add_library(NAME app SRCS app_util.cc LINK_LIBS calib::core gflags)
 
 add_executable(calib_handeye calib_handeye_main.cc)
-target_link_libraries(calib_handeye PRIVATE calib::app calib::registration)
+target_link_libraries(calib_handeye PRIVATE calib::app calib::registration calib::hand_eye)
 
 add_executable(calib_camera calib_camera_main.cc)
 target_link_libraries(calib_camera PRIVATE calib::app calib::intrinsics opencv_videoio)

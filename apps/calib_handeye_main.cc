@@ -1,12 +1,17 @@
 // calib_handeye: hand-eye calibration. --mode=points: a fixed camera's
 // robot_from_camera from point pairs seen in both frames (calibration.txt).
-// docs/handeye.md is the manual.
+// --mode=axxb|axyb: the camera's pose on (or next to) a robot from robot and
+// camera poses (AX=XB, AX=YB). docs/handeye.md is the manual.
 #include "apps/app_util.h"
 #include "core/io/atomic_file.h"
 #include "core/io/point_pairs_io.h"
+#include "core/io/station_poses_io.h"
 #include "core/io/transform_yaml.h"
 #include "core/optim/loss.h"
 #include "core/report/report_writers.h"
+#include "problems/handeye/handeye.h"
+#include "problems/handeye/handeye_report.h"
+#include "problems/handeye/opencv_handeye.h"
 #include "problems/registration/registration.h"
 #include "problems/registration/registration_report.h"
 
@@ -18,14 +23,19 @@
 
 DEFINE_string(mode,
               "points",
-              "points: robot_from_camera from point pairs (calibration.txt). "
-              "The pose modes "
-              "axxb/axyb are not available yet.");
+              "points: robot_from_camera from point pairs (calibration.txt); "
+              "axxb: X and Y of A X = Y C from robot and camera poses, seeded "
+              "by the AX=XB closed forms (Park-Martin, Tsai-Lenz, "
+              "Daniilidis); axyb: the same seeded by Shah's AX=YB closed "
+              "form.");
 DEFINE_string(
     input,
     "",
-    "calibration.txt: one pair per line, x_cam y_cam z_cam x_robot y_robot "
-    "z_robot in metres (docs/formats.md). Required.");
+    "points: calibration.txt, one pair per line, x_cam y_cam z_cam x_robot "
+    "y_robot z_robot in metres. axxb/axyb: a poses file, one station per "
+    "line (base_from_gripper then camera_from_target, each x y z qx qy qz qw "
+    "or a row-major 4x4), or OpenCV YAML with T1_i/T2_i (docs/formats.md). "
+    "Required.");
 DEFINE_string(
     columns,
     "camera_first",
@@ -36,13 +46,15 @@ DEFINE_bool(with_scale,
 DEFINE_string(
     loss,
     "cauchy",
-    "Robust loss of each pair's 3-D residual: "
+    "Robust loss of each pair's 3-D residual (points) or station's 6-D "
+    "residual (axxb/axyb): "
     "none|huber|cauchy|soft_l1|tukey|arctan. "
     "cauchy keeps the result within its noise with 10-20 % gross outliers.");
 DEFINE_double(loss_scale,
               0.0,
-              "Where the loss stops being quadratic, in metres; 0 = 3 x the "
-              "estimated point sigma.");
+              "Where the loss stops being quadratic: points, in metres (0 = 3 x "
+              "the estimated point sigma); axxb/axyb, in sigmas of the "
+              "whitened station residual (0 = 3).");
 DEFINE_double(sigma_m,
               0.0,
               "Known 1-sigma per coordinate of a pair's residual (m); 0 = "
@@ -50,8 +62,9 @@ DEFINE_double(sigma_m,
 DEFINE_double(outlier_sigma,
               4.0,
               "A pair is an outlier when its error exceeds this many point "
-              "sigmas (4: 0.1 % false "
-              "alarms on Gaussian noise).");
+              "sigmas (4: 0.1 % false alarms on Gaussian noise). axxb/axyb: a "
+              "station, when its whitened 6-D residual exceeds this (default "
+              "there 5: 0.03 % false alarms).");
 DEFINE_bool(invert,
             false,
             "Print and write camera_from_robot instead of robot_from_camera.");
@@ -63,7 +76,47 @@ DEFINE_string(out_dir,
 DEFINE_string(ground_truth,
               "",
               "Optional ground-truth YAML (as calib_synth writes): adds the "
-              "error against it.");
+              "error against it. points: robot_from_camera; axxb/axyb: the "
+              "two unknowns of the setup.");
+DEFINE_string(setup,
+              "eye_in_hand",
+              "axxb/axyb: eye_in_hand (camera on the gripper; unknowns "
+              "gripper_from_camera and base_from_target) or eye_to_hand "
+              "(camera fixed, target on the gripper; unknowns base_from_camera "
+              "and gripper_from_target).");
+DEFINE_string(seed,
+              "auto",
+              "axxb/axyb: the closed form that seeds the refinement: auto (the "
+              "one with the lowest median residual), park, tsai, daniilidis "
+              "(axxb) or shah (axyb). All are computed and shown.");
+DEFINE_double(sigma_rotation_deg,
+              0.0,
+              "axxb/axyb: known 1-sigma per axis of a camera pose's rotation "
+              "(deg); 0 = estimate it (give --sigma_translation_m too).");
+DEFINE_double(sigma_translation_m,
+              0.0,
+              "axxb/axyb: known 1-sigma per axis of a camera pose's "
+              "translation (m); 0 = estimate it.");
+DEFINE_double(min_pair_rotation_deg,
+              5.0,
+              "axxb: station pairs that rotate less than this are left out of "
+              "the AX=XB closed forms (their rotation axis is noise).");
+DEFINE_int32(folds,
+             5,
+             "axxb/axyb: k of the k-fold held-out check of the predicted "
+             "camera poses (0 = none).");
+DEFINE_bool(invert_robot,
+            false,
+            "axxb/axyb: the robot poses in --input are gripper_from_base: "
+            "invert them.");
+DEFINE_bool(invert_camera,
+            false,
+            "axxb/axyb: the camera poses in --input are target_from_camera: "
+            "invert them.");
+DEFINE_bool(compare_opencv,
+            false,
+            "axxb/axyb: also run OpenCV's five cv::calibrateHandEye methods on "
+            "the same data and add them to the report.");
 DEFINE_bool(leave_one_out,
             true,
             "Compute the leave-one-out prediction error of every pair.");
@@ -76,25 +129,46 @@ namespace {
 
 constexpr char kUsage[] =
     "calib_handeye --mode=points --input=calibration.txt [--out_dir=DIR]\n"
-    "Hand-eye calibration of a fixed camera from point pairs: prints the 4x4 "
-    "robot_from_camera\n"
-    "(p_in_robot = robot_from_camera * p_in_camera), the closed form and the "
-    "robust refinement\n"
-    "side by side with 1-sigma, the error of every pair and the outliers by "
-    "line.";
+    "calib_handeye --mode=axxb|axyb --input=poses.txt "
+    "[--setup=eye_in_hand|eye_to_hand] [--out_dir=DIR]\n"
+    "points: a fixed camera's robot_from_camera from point pairs (prints the "
+    "4x4, p_in_robot = robot_from_camera * p_in_camera).\n"
+    "axxb/axyb: from robot and camera poses, the camera's 4x4 "
+    "(gripper_from_camera, or base_from_camera for eye_to_hand) and the "
+    "other unknown.\n"
+    "Both: the closed form(s) and the robust refinement side by side with "
+    "1-sigma, every pair's or station's error, and the outliers by line.";
+
+bool IsDefault(const char* flag) {
+  return gflags::GetCommandLineFlagInfoOrDie(flag).is_default;
+}
+
+int RunPoses(const std::string& command_line);
 
 int Run(int argc, char** argv) {
   const std::string command_line = CommandLineString(argc, argv);
   ParseAppCommandLine(kUsage, &argc, &argv);
 
-  if (FLAGS_mode != "points") {
-    if (FLAGS_mode == "axxb" || FLAGS_mode == "axyb") {
-      return Fail(kExitUsageError,
-                  "--mode=" + FLAGS_mode +
-                      " is not available in this version; use --mode=points");
+  if (FLAGS_mode == "axxb" || FLAGS_mode == "axyb") {
+    for (const char* flag :
+         {"columns", "with_scale", "sigma_m", "invert", "leave_one_out"}) {
+      if (!IsDefault(flag))
+        return Fail(kExitUsageError, std::string("--") + flag +
+                                         " applies to --mode=points only");
     }
+    return RunPoses(command_line);
+  }
+  if (FLAGS_mode != "points") {
     return Fail(kExitUsageError,
-                "--mode must be points, got '" + FLAGS_mode + "'");
+                "--mode must be points, axxb or axyb, got '" + FLAGS_mode + "'");
+  }
+  for (const char* flag :
+       {"setup", "seed", "sigma_rotation_deg", "sigma_translation_m",
+        "min_pair_rotation_deg", "folds", "invert_robot", "invert_camera",
+        "compare_opencv"}) {
+    if (!IsDefault(flag))
+      return Fail(kExitUsageError, std::string("--") + flag +
+                                       " applies to --mode=axxb|axyb only");
   }
   if (FLAGS_input.empty())
     return Fail(kExitUsageError,
@@ -251,6 +325,191 @@ int Run(int argc, char** argv) {
   return kExitSuccess;
 }
 
+
+// --mode=axxb|axyb.
+int RunPoses(const std::string& command_line) {
+  const std::optional<HandEyeSetup> setup = HandEyeSetupFromName(FLAGS_setup);
+  if (!setup)
+    return Fail(kExitUsageError,
+                "--setup must be eye_in_hand or eye_to_hand, got '" +
+                    FLAGS_setup + "'");
+  if (FLAGS_input.empty())
+    return Fail(kExitUsageError,
+                "--input is required (a poses file: docs/formats.md)");
+  const std::optional<LossType> loss = LossTypeFromName(FLAGS_loss);
+  if (!loss)
+    return Fail(kExitUsageError, "--loss must be one of " + LossTypeNames() +
+                                     ", got '" + FLAGS_loss + "'");
+  const auto in_range = [](double v, double lo, double hi) {
+    return v == 0.0 || (v >= lo && v <= hi);
+  };
+  if (!in_range(FLAGS_loss_scale, 0.1, 1e3))
+    return Fail(kExitUsageError,
+                "--loss_scale must be 0 (automatic: 3) or between 0.1 and 1000 "
+                "sigmas of the station residual, got " +
+                    std::to_string(FLAGS_loss_scale));
+  if (!in_range(FLAGS_sigma_rotation_deg, 1e-9, 90))
+    return Fail(kExitUsageError,
+                "--sigma_rotation_deg must be 0 (estimate it) or between 1e-9 "
+                "and 90 degrees, got " +
+                    std::to_string(FLAGS_sigma_rotation_deg));
+  if (!in_range(FLAGS_sigma_translation_m, 1e-12, 1e3))
+    return Fail(kExitUsageError,
+                "--sigma_translation_m must be 0 (estimate it) or between "
+                "1e-12 and 1000 metres, got " +
+                    std::to_string(FLAGS_sigma_translation_m));
+  if ((FLAGS_sigma_rotation_deg > 0) != (FLAGS_sigma_translation_m > 0))
+    return Fail(kExitUsageError,
+                "--sigma_rotation_deg and --sigma_translation_m go together: "
+                "give both or neither");
+  const double outlier_sigma = IsDefault("outlier_sigma") ? 5.0
+                                                          : FLAGS_outlier_sigma;
+  if (!(outlier_sigma > 0.0 && outlier_sigma <= 1e6))
+    return Fail(kExitUsageError,
+                "--outlier_sigma must be a positive number of sigmas, got " +
+                    std::to_string(outlier_sigma));
+  if (!(FLAGS_min_pair_rotation_deg >= 0 && FLAGS_min_pair_rotation_deg < 90))
+    return Fail(kExitUsageError,
+                "--min_pair_rotation_deg must be in [0, 90), got " +
+                    std::to_string(FLAGS_min_pair_rotation_deg));
+  if (FLAGS_folds < 0 || FLAGS_folds == 1)
+    return Fail(kExitUsageError, "--folds must be 0 (none) or at least 2");
+  if (FLAGS_max_iterations < 1)
+    return Fail(kExitUsageError, "--max_iterations must be at least 1");
+  if (FLAGS_threads < 1)
+    return Fail(kExitUsageError, "--threads must be at least 1");
+
+  handeye::Options options;
+  options.setup = *setup;
+  options.mode = FLAGS_mode == "axyb" ? handeye::Mode::kAxyb
+                                      : handeye::Mode::kAxxb;
+  options.seed = FLAGS_seed;
+  options.pairs.min_rotation_deg = FLAGS_min_pair_rotation_deg;
+  options.loss = *loss;
+  options.loss_scale = FLAGS_loss_scale;
+  options.sigma_rotation_deg = FLAGS_sigma_rotation_deg;
+  options.sigma_translation_m = FLAGS_sigma_translation_m;
+  options.outlier_sigma = outlier_sigma;
+  options.folds = FLAGS_folds;
+  options.solve.max_iterations = FLAGS_max_iterations;
+  options.solve.num_threads = FLAGS_threads;
+  options.solve.verbose = FLAGS_verbose;
+  std::string error;
+  if (!options.Check(&error))
+    return Fail(kExitUsageError, error + " (check --seed for --mode=" +
+                                     FLAGS_mode + ")");
+
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(FLAGS_input, ec)) {
+    return Fail(kExitUsageError,
+                "--input: " + FLAGS_input +
+                    (std::filesystem::exists(FLAGS_input, ec)
+                         ? " is not a regular file"
+                         : " does not exist"));
+  }
+  const auto names = handeye::UnknownNames(*setup);
+  std::optional<Rigid3> truth_x, truth_y;
+  if (!FLAGS_ground_truth.empty()) {
+    std::string yaml;
+    std::vector<TransformRecord> records;
+    if (!ReadTextFile(FLAGS_ground_truth, &yaml, &error))
+      return Fail(kExitUsageError, "--ground_truth: " + error);
+    if (!TransformRecordsFromYaml(yaml, FLAGS_ground_truth, &records, &error))
+      return Fail(kExitDataError, error);
+    for (const TransformRecord& r : records) {
+      if (r.name == names.first) truth_x = r.transform;
+      if (r.name == names.second) truth_y = r.transform;
+    }
+    if (!truth_x || !truth_y)
+      return Fail(kExitDataError, FLAGS_ground_truth + ": needs both " +
+                                      names.first + " and " + names.second +
+                                      " (--setup=" + FLAGS_setup + ")");
+  }
+
+  StationPoses poses;
+  ParseError parse_error;
+  if (!ReadStationPoses(FLAGS_input, &poses, &parse_error))
+    return Fail(kExitDataError, parse_error.ToString());
+  if (poses.camera_from_target.size() != poses.base_from_gripper.size())
+    return Fail(kExitDataError,
+                FLAGS_input + ": has no camera poses (robot poses only)");
+  std::vector<Rigid3> a = poses.base_from_gripper;
+  std::vector<Rigid3> b = poses.camera_from_target;
+  if (FLAGS_invert_robot)
+    for (Rigid3& p : a) p = p.Inverse();
+  if (FLAGS_invert_camera)
+    for (Rigid3& p : b) p = p.Inverse();
+
+  const handeye::Result result = handeye::Calibrate(a, b, options);
+  if (!result.ok)
+    return Fail(kExitDataError,
+                FLAGS_input + ": cannot calibrate: " + result.message);
+
+  handeye::ReportOptions report_options;
+  report_options.truth_x = truth_x;
+  report_options.truth_y = truth_y;
+  if (FLAGS_compare_opencv)
+    report_options.others = handeye::OpenCvHandEye(*setup, a, b);
+  report_options.title = "calib_handeye --mode=" + FLAGS_mode;
+  report_options.command_line = command_line;
+  report_options.inputs = {
+      {"input", FLAGS_input},
+      {"stations", std::to_string(poses.size())},
+      {"setup", FLAGS_setup},
+      {"seed", FLAGS_seed},
+      {"loss", FLAGS_loss},
+      {"loss_scale_sigmas",
+       FLAGS_loss_scale > 0 ? std::to_string(FLAGS_loss_scale) : "auto (3)"},
+      {"sigma_rotation_deg", FLAGS_sigma_rotation_deg > 0
+                                 ? std::to_string(FLAGS_sigma_rotation_deg)
+                                 : "estimated"},
+      {"sigma_translation_m", FLAGS_sigma_translation_m > 0
+                                  ? std::to_string(FLAGS_sigma_translation_m)
+                                  : "estimated"},
+      {"outlier_sigma", std::to_string(outlier_sigma)},
+      {"invert_robot", FLAGS_invert_robot ? "true" : "false"},
+      {"invert_camera", FLAGS_invert_camera ? "true" : "false"}};
+  if (!FLAGS_ground_truth.empty())
+    report_options.inputs.push_back({"ground_truth", FLAGS_ground_truth});
+  const Report report = handeye::MakeReport(poses, result, report_options);
+  const std::vector<handeye::PresentedPose> refined =
+      handeye::PresentPoses(result, result.refined);
+
+  if (!FLAGS_out_dir.empty()) {
+    std::vector<TransformRecord> records;
+    for (const auto& p : refined) records.push_back(p.record);
+    if (result.kept_seed >= 0) {
+      const handeye::Estimate& kept = result.seeds[result.kept_seed];
+      for (auto p : handeye::PresentPoses(result, kept)) {
+        p.record.name += "_closed_form";
+        p.record.description += " (closed form " + kept.name + ")";
+        records.push_back(p.record);
+      }
+    }
+    AtomicFileSet files;
+    const std::filesystem::path dir(FLAGS_out_dir);
+    files.Add((dir / "handeye.yaml").string(), TransformRecordsToYaml(records));
+    files.Add((dir / "report.json").string(),
+              ReportToJson(report).dump(2) + "\n");
+    files.Add((dir / "report.html").string(),
+              ReportToHtml(report, FLAGS_out_dir));
+    for (const ReportImage& image : report.images)
+      files.Add((dir / image.path).string(), image.bytes);
+    if (!files.Commit(&error))
+      return Fail(kExitUsageError, "--out_dir: " + error);
+  }
+
+  for (const auto& p : refined) {
+    std::cout << FormatMatrixNumpy(p.matrix, 8) << "\n";
+    std::cout << p.direction << "\n\n";
+  }
+  std::cout << ReportToText(report);
+  if (!FLAGS_out_dir.empty()) {
+    std::cout << "\nwrote " << FLAGS_out_dir
+              << "/handeye.yaml, report.json, report.html and the pictures\n";
+  }
+  return kExitSuccess;
+}
 }  // namespace
 }  // namespace calib
 

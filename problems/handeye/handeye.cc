@@ -39,6 +39,8 @@ constexpr double kMinMaxPairRotationDeg = 20.0;
 // The direction check calls the given inputs suspicious when a variant fits
 // this many times better (RMS rotation residual).
 constexpr double kDirectionRatio = 5.0;
+// Rounds of least squares on the inliers and re-flagging.
+constexpr int kMaxFlagRounds = 4;
 
 double Seconds(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() -
@@ -572,67 +574,84 @@ Result Calibrate(const std::vector<Rigid3>& a,
 
   // 4. Least squares on the inliers; the sigmas (when estimated) become the
   // RMS of the inliers' residual components, and the covariance is scaled by
-  // the residual variance.
-  if (result.sigma_estimated) {
-    for (int pass = 0; pass < 2; ++pass) {
-      std::vector<Eigen::Vector3d> rot, trans;
-      StationResiduals(setup, x, y, a, b, &rot, &trans);
-      double sr = 0, st = 0;
-      int m = 0;
-      for (int i = 0; i < n; ++i) {
-        if (!inliers[i]) continue;
-        sr += rot[i].squaredNorm();
-        st += trans[i].squaredNorm();
-        ++m;
+  // the residual variance. The outliers are flagged again at the result with
+  // its sigmas, and the fit repeated until the flags no longer change (at most
+  // kMaxFlagRounds times), so that the flags, the table and the picture agree.
+  auto least_squares = [&]() -> bool {
+    if (result.sigma_estimated) {
+      for (int pass = 0; pass < 2; ++pass) {
+        std::vector<Eigen::Vector3d> rot, trans;
+        StationResiduals(setup, x, y, a, b, &rot, &trans);
+        double sr = 0, st = 0;
+        int m = 0;
+        for (int i = 0; i < n; ++i) {
+          if (!inliers[i]) continue;
+          sr += rot[i].squaredNorm();
+          st += trans[i].squaredNorm();
+          ++m;
+        }
+        // Each kind has 3 m components and shares the 12 unknowns with the other.
+        const double dof = std::max(1.0, 3.0 * m - 6.0);
+        sigma_r = std::max(kMinSigmaRad, std::sqrt(sr / dof));
+        sigma_t = std::max(kMinSigmaM, std::sqrt(st / dof));
+        StationProblem sp(setup, x, y, a, b, inliers, sigma_r, sigma_t,
+                          LossType::kNone, 1.0);
+        if (!Solve(solve, &sp.problem, &result.summary)) {
+          result.message =
+              "the least-squares refinement failed: " + result.summary.BriefReport();
+          return false;
+        }
+        x = sp.X();
+        y = sp.Y();
+        if (pass == 1) {
+          result.solver_runs.push_back(
+              SolverRunFromSummary("least squares on the inliers", result.summary));
+          result.refined.x = x;
+          result.refined.y = y;
+          FillCovariance(&sp, &result.refined);
+        }
       }
-      // Each kind has 3 m components and shares the 12 unknowns with the other.
-      const double dof = std::max(1.0, 3.0 * m - 6.0);
-      sigma_r = std::max(kMinSigmaRad, std::sqrt(sr / dof));
-      sigma_t = std::max(kMinSigmaM, std::sqrt(st / dof));
+    } else {
       StationProblem sp(setup, x, y, a, b, inliers, sigma_r, sigma_t,
                         LossType::kNone, 1.0);
       if (!Solve(solve, &sp.problem, &result.summary)) {
         result.message =
             "the least-squares refinement failed: " + result.summary.BriefReport();
-        return result;
+        return false;
       }
+      result.solver_runs.push_back(
+          SolverRunFromSummary("least squares on the inliers", result.summary));
       x = sp.X();
       y = sp.Y();
-      if (pass == 1) {
-        result.solver_runs.push_back(
-            SolverRunFromSummary("least squares on the inliers", result.summary));
-        result.refined.x = x;
-        result.refined.y = y;
-        FillCovariance(&sp, &result.refined);
-      }
+      result.refined.x = x;
+      result.refined.y = y;
+      // Known sigmas: the covariance is (J^T J)^-1 itself.
+      const CovarianceResult cov =
+          ComputeTangentCovariance(&sp.problem, {sp.x.data(), sp.y.data()}, 1.0);
+      if (cov.ok)
+        result.refined.covariance = TwoPoseCovariance(cov.tangent);
+      else
+        result.refined.covariance_message = cov.message;
     }
-  } else {
-    StationProblem sp(setup, x, y, a, b, inliers, sigma_r, sigma_t,
-                      LossType::kNone, 1.0);
-    if (!Solve(solve, &sp.problem, &result.summary)) {
-      result.message =
-          "the least-squares refinement failed: " + result.summary.BriefReport();
-      return result;
-    }
-    result.solver_runs.push_back(
-        SolverRunFromSummary("least squares on the inliers", result.summary));
-    x = sp.X();
-    y = sp.Y();
-    result.refined.x = x;
-    result.refined.y = y;
-    // Known sigmas: the covariance is (J^T J)^-1 itself.
-    const CovarianceResult cov =
-        ComputeTangentCovariance(&sp.problem, {sp.x.data(), sp.y.data()}, 1.0);
-    if (cov.ok)
-      result.refined.covariance = TwoPoseCovariance(cov.tangent);
-    else
-      result.refined.covariance_message = cov.message;
+    return true;
+  };
+  for (int round = 0; round < kMaxFlagRounds; ++round) {
+    if (!least_squares()) return result;
+    flag();
+    if (!result.sigma_estimated) break;
+    std::vector<bool> now(n);
+    for (int i = 0; i < n; ++i) now[i] = !result.is_outlier[i];
+    if (now == inliers ||
+        std::count(now.begin(), now.end(), true) < 3)
+      break;
+    inliers = now;
   }
   result.refined.name = "refined";
   result.refined.ok = true;
   result.sigma_rotation_deg = sigma_r * kDegPerRad;
   result.sigma_translation_m = sigma_t;
-  flag();  // final weights and whitened norms at the refined solution
+  // The weights and whitened norms are those at the refined solution; the
+  // outliers are the stations left out of it.
   for (int i = 0; i < n; ++i) result.is_outlier[i] = !inliers[i];
   result.num_outliers =
       static_cast<int>(std::count(inliers.begin(), inliers.end(), false));
