@@ -67,9 +67,15 @@ std::string AxxbMethodName(AxxbMethod method);
 //     (R_A - I) t_X = R_X t_B - t_A;
 //   Tsai & Lenz 1989: modified Rodrigues vectors, skew(p_A + p_B) p' = p_B - p_A by least
 //     squares, then the same translation step;
-//   Daniilidis 1999: unit dual quaternions, the null space of the stacked 6x8 constraints by
-//     SVD, the two-vector combination that is a unit dual quaternion.
-// Quaternion signs are made consistent per pair (the scalar parts of q_A and q_B same sign).
+//     It solves for p' = tan(theta_X / 2) axis_X, so it loses accuracy when R_X is within
+//     ~1 deg of a half turn (measured: 1-10 deg error at 179.9 deg with 0.1 deg noise);
+//   Daniilidis 1999: unit dual quaternions, the null space of the stacked 6x8 constraints (as
+//     the eigenvectors of the 8x8 normal matrix), the two-vector combination that is a unit
+//     dual quaternion; of the two roots the one whose unit combination has the larger real
+//     part (the paper's "larger |s u1 + u2|^2" depends on the parametrisation and picked the
+//     wrong root on 1 of 200 noisy data sets).
+// Quaternion signs are made consistent per pair (the scalar parts of q_A and q_B same sign,
+// w >= 0). Sums run in the order of `pairs` (SelectMotionPairs' canonical order).
 // nullopt with *why (may be null) on fewer than 2 pairs, or rotation axes all parallel (the
 // rotation or the translation along the common axis is then not determined).
 std::optional<Rigid3> SolveAxxb(AxxbMethod method,
@@ -77,7 +83,9 @@ std::optional<Rigid3> SolveAxxb(AxxbMethod method,
                                 std::string* why);
 
 // Y of A_i X = Y C_i given X: rotation the chordal mean of R_{A_i} R_X R_{C_i}^T, translation
-// the mean of the stations' A_i X C_i^-1 translations.
+// the mean of the stations' A_i X C_i^-1 translations. Summed in the canonical station order
+// (SelectMotionPairs), so the result does not depend on the order of the stations. CHECKs
+// that a and c have the same, non-zero size.
 Rigid3 SolveYGivenX(const std::vector<Rigid3>& a,
                     const std::vector<Rigid3>& c,
                     const Rigid3& x);
@@ -85,7 +93,10 @@ Rigid3 SolveYGivenX(const std::vector<Rigid3>& a,
 // X and Y of A_i X = Y C_i at once (Shah 2013): vec(R_X), vec(R_Y) from the null vector of the
 // stacked Kronecker constraints [I (x) R_A, -(R_C^T (x) I)], each scaled to det +1 and
 // projected onto SO(3); then t_X, t_Y by linear least squares on R_A t_X - t_Y = R_Y t_C - t_A.
-// nullopt with *why on fewer than 3 stations or degenerate rotations.
+// The blocks are orthogonal, so that null vector is (v, u) / sqrt(2) of the largest singular
+// pair (u, v) of the 9x9 K = sum R_C (x) R_A (Shah's own formulation, and OpenCV's): K's SVD
+// is what is computed. Summed in the canonical station order. nullopt with *why on fewer
+// than 3 stations or degenerate rotations (relative rotations all about one axis, or none).
 std::optional<std::pair<Rigid3, Rigid3>> SolveAxybShah(const std::vector<Rigid3>& a,
                                                       const std::vector<Rigid3>& c,
                                                       std::string* why);
