@@ -26,13 +26,15 @@ std::vector<Estimate> OpenCvHandEye(HandEyeSetup setup,
                                     const std::vector<Rigid3>& b) {
   std::vector<cv::Mat> r_g2b, t_g2b, r_t2c, t_t2c;
   for (size_t i = 0; i < a.size(); ++i) {
-    cv::Mat r, t;
-    ToCv(setup == HandEyeSetup::kEyeInHand ? a[i] : a[i].Inverse(), &r, &t);
-    r_g2b.push_back(r);
-    t_g2b.push_back(t);
-    ToCv(b[i], &r, &t);
-    r_t2c.push_back(r);
-    t_t2c.push_back(t);
+    // Fresh matrices each time: eigen2cv writes into an existing buffer.
+    cv::Mat r_robot, t_robot, r_camera, t_camera;
+    ToCv(setup == HandEyeSetup::kEyeInHand ? a[i] : a[i].Inverse(), &r_robot,
+         &t_robot);
+    ToCv(b[i], &r_camera, &t_camera);
+    r_g2b.push_back(r_robot);
+    t_g2b.push_back(t_robot);
+    r_t2c.push_back(r_camera);
+    t_t2c.push_back(t_camera);
   }
   const std::pair<cv::HandEyeCalibrationMethod, const char*> methods[] = {
       {cv::CALIB_HAND_EYE_TSAI, "opencv_tsai"},
