@@ -34,14 +34,17 @@ struct RobotMotionOptions {
   double max_distance_m = 0.8;
   double max_tilt_deg = 40.0;
 
-  // Noise: each measured camera_from_target is the true one times a small random rigid motion
-  // (rotation vector and translation, each component N(0, sigma)); the same for the robot.
+  // Noise: each measured camera_from_target is exp(n) * true (n in the camera frame: rotation
+  // vector and translation, each component N(0, sigma)); each measured base_from_gripper is
+  // true * exp(m) (m in the gripper frame).
   double camera_rotation_sigma_deg = 0.1;
   double camera_translation_sigma_m = 0.001;
   double robot_rotation_sigma_deg = 0.0;
   double robot_translation_sigma_m = 0.0;
-  // Fraction of stations whose camera pose is corrupted by a gross error: rotation of
-  // 5-20 deg about a random axis and translation of 30-100 mm in a random direction.
+  // Fraction of stations whose camera pose is corrupted by a gross error: exactly
+  // round(fraction * num_stations) random stations, each measured camera_from_target also
+  // left-multiplied by a rotation of 5-20 deg about a random axis and a translation of
+  // 30-100 mm in a random direction.
   double corrupted_fraction = 0.0;
 
   // When set, every board corner must project inside the image with this margin (px), so
@@ -59,14 +62,19 @@ struct RobotMotions {
   HandEyeSetup setup = HandEyeSetup::kEyeInHand;
   Rigid3 x;  // gripper_from_camera (eye_in_hand) or gripper_from_target (eye_to_hand)
   Rigid3 y;  // base_from_target (eye_in_hand) or base_from_camera (eye_to_hand)
-  StationPoses measured;  // the noisy poses, as a user's file would hold them (labels "station k")
+  // The noisy poses, as a user's file would hold them: labels "station k" (1-based), line
+  // numbers k + 1 (FormatStationPoses without a header comment: the column header is line 1).
+  StationPoses measured;
   std::vector<Rigid3> true_base_from_gripper;
   std::vector<Rigid3> true_camera_from_target;
   std::vector<bool> corrupted;  // per station
 };
 
-// Stations drawn from `rng`; nullopt with *error when options fail Check or the poses cannot
-// be placed (e.g. the board cannot be kept in view).
+// Stations drawn from `rng` (deterministic for a given rng state); nullopt with *error when
+// options fail Check or a station cannot be placed within 2000 attempts (e.g. the board cannot
+// be kept in view). The target centre is min-max_distance_m from the camera, within 3 deg of
+// its optical axis; kGeneral: consecutive stations 15-60 deg apart; kSingleAxis: the first
+// station's gripper orientation turned about the gripper z by up to +-60 deg.
 std::optional<RobotMotions> SynthesizeRobotMotions(const RobotMotionOptions& options,
                                                    std::mt19937_64* rng,
                                                    std::string* error);
