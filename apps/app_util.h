@@ -3,6 +3,7 @@
 #include "core/camera/camera_model.h"
 
 #include <string>
+#include <vector>
 
 namespace calib {
 
@@ -45,5 +46,12 @@ bool ReadCameraFile(const std::string& flag,
 
 // `value` with a fixed number of decimals.
 std::string Fixed(double value, int decimals);
+
+// The image files of --images: a folder's files with an image extension
+// (.png .jpg .jpeg .bmp .tif .tiff .pgm .ppm) or a glob's matches, sorted by
+// path. False with *error ("--images: ...") when there are none.
+bool ListImages(const std::string& spec,
+                std::vector<std::string>* paths,
+                std::string* error);
 
 }  // namespace calib

@@ -14,7 +14,6 @@
 #include "problems/intrinsics/intrinsics_report.h"
 
 #include <gflags/gflags.h>
-#include <glob.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -139,64 +138,6 @@ struct Frame {
   bool readable = true;
 };
 
-std::string Lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) {
-    return std::tolower(c);
-  });
-  return s;
-}
-
-bool IsImageFile(const std::filesystem::path& path) {
-  static const char* kExtensions[] = {
-      ".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm"};
-  const std::string ext = Lower(path.extension().string());
-  return std::any_of(std::begin(kExtensions),
-                     std::end(kExtensions),
-                     [&](const char* e) { return ext == e; });
-}
-
-// The image files of --images; false with *error when there are none.
-bool ListImages(const std::string& spec,
-                std::vector<std::string>* paths,
-                std::string* error) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::is_directory(spec, ec)) {
-    for (const auto& entry : fs::directory_iterator(spec, ec)) {
-      if (entry.is_regular_file(ec) && IsImageFile(entry.path())) {
-        paths->push_back(entry.path().string());
-      }
-    }
-    if (ec) {
-      *error = "--images: cannot list folder '" + spec + "': " + ec.message();
-      return false;
-    }
-    if (paths->empty()) {
-      *error = "--images: no image files in folder '" + spec +
-               "' (looked for .png .jpg .jpeg .bmp .tif .tiff .pgm .ppm)";
-      return false;
-    }
-  } else {
-    glob_t matches;
-    const int status = glob(spec.c_str(), 0, nullptr, &matches);
-    if (status == 0) {
-      for (size_t i = 0; i < matches.gl_pathc; ++i) {
-        if (fs::is_regular_file(matches.gl_pathv[i], ec)) {
-          paths->push_back(matches.gl_pathv[i]);
-        }
-      }
-    }
-    globfree(&matches);
-    if (paths->empty()) {
-      *error = spec.find_first_of("*?[") == std::string::npos
-                   ? "--images: '" + spec + "' is neither a folder nor a file"
-                   : "--images: no file matches '" + spec + "'";
-      return false;
-    }
-  }
-  std::sort(paths->begin(), paths->end());
-  return true;
-}
 
 int NumThreads() {
   if (FLAGS_threads > 0) return FLAGS_threads;

@@ -6,10 +6,14 @@
 #include "core/io/atomic_file.h"
 #include "core/io/point_pairs_io.h"
 #include "core/io/station_poses_io.h"
+#include "core/detect/board.h"
+#include "core/detect/chessboard.h"
+#include "core/solvers/pnp.h"
 #include "core/io/transform_yaml.h"
 #include "core/optim/loss.h"
 #include "core/report/report_writers.h"
 #include "problems/handeye/handeye.h"
+#include "problems/handeye/handeye_corners.h"
 #include "problems/handeye/handeye_report.h"
 #include "problems/handeye/opencv_handeye.h"
 #include "problems/registration/registration.h"
@@ -17,6 +21,9 @@
 
 #include <gflags/gflags.h>
 
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -113,6 +120,25 @@ DEFINE_bool(invert_camera,
             false,
             "axxb/axyb: the camera poses in --input are target_from_camera: "
             "invert them.");
+DEFINE_string(images,
+              "",
+              "axxb/axyb instead of --input: board images, one per station (a "
+              "folder or a quoted glob, sorted by name); needs --intrinsics, "
+              "--board and --robot_poses. The camera poses come from board "
+              "detection + PnP, and the final refinement is on the corners' "
+              "reprojection through the robot chain.");
+DEFINE_string(intrinsics,
+              "",
+              "--images: the camera's intrinsics (ost.yaml, camera.yaml or the "
+              "lab's text).");
+DEFINE_string(board,
+              "",
+              "--images: the board, chessboard:COLSxROWS:SQUARE_M or "
+              "charuco:... as for calib_camera.");
+DEFINE_string(robot_poses,
+              "",
+              "--images: base_from_gripper of each image, one per line in the "
+              "images' sorted order (x y z qx qy qz qw, or a row-major 4x4).");
 DEFINE_bool(compare_opencv,
             false,
             "axxb/axyb: also run OpenCV's five cv::calibrateHandEye methods on "
@@ -165,7 +191,7 @@ int Run(int argc, char** argv) {
   for (const char* flag :
        {"setup", "seed", "sigma_rotation_deg", "sigma_translation_m",
         "min_pair_rotation_deg", "folds", "invert_robot", "invert_camera",
-        "compare_opencv"}) {
+        "compare_opencv", "images", "intrinsics", "board", "robot_poses"}) {
     if (!IsDefault(flag))
       return Fail(kExitUsageError, std::string("--") + flag +
                                        " applies to --mode=axxb|axyb only");
@@ -326,6 +352,153 @@ int Run(int argc, char** argv) {
 }
 
 
+// --images: the stations whose image shows the board.
+struct ImageStations {
+  StationPoses poses;  // labels = image names, path/lines = --robot_poses
+  std::vector<handeye::StationCorners> corners;
+  CameraSpec camera;
+  std::vector<std::string> skipped;  // "<image>: <reason>"
+  int num_flipped = 0;  // stations whose corner order was reversed
+};
+
+// Reads --images, --intrinsics, --board and --robot_poses; detects the board
+// and solves PnP per image; resolves the half-turn ambiguity of a chessboard's
+// corner order with the robot motion. Returns an exit status.
+int ReadImageStations(ImageStations* out) {
+  std::string error;
+  if (!ReadCameraFile("--intrinsics", FLAGS_intrinsics, &out->camera, &error))
+    return Fail(kExitUsageError, error);
+  BoardSpec board;
+  if (!ParseBoardSpec(FLAGS_board, &board, &error))
+    return Fail(kExitUsageError, "--board: " + error);
+  std::vector<std::string> paths;
+  if (!ListImages(FLAGS_images, &paths, &error))
+    return Fail(kExitUsageError, error);
+  StationPoses robot;
+  ParseError parse_error;
+  if (!ReadRobotPoses(FLAGS_robot_poses, &robot, &parse_error))
+    return Fail(kExitDataError, parse_error.ToString());
+  if (robot.size() != static_cast<int>(paths.size()))
+    return Fail(kExitDataError,
+                FLAGS_robot_poses + ": " + std::to_string(robot.size()) +
+                    " robot poses for " + std::to_string(paths.size()) +
+                    " images in --images (one pose per image, in the images' "
+                    "sorted order)");
+  const std::vector<Eigen::Vector2d> board_points = BoardCornerPoints(board);
+  std::vector<Rigid3> base_from_gripper;
+  std::vector<std::vector<Rigid3>> candidates;
+  std::vector<std::vector<handeye::StationCorners>> corner_candidates;
+  std::vector<int> kept_index;
+  for (size_t k = 0; k < paths.size(); ++k) {
+    const std::string name = std::filesystem::path(paths[k]).filename().string();
+    const cv::Mat image = cv::imread(paths[k], cv::IMREAD_GRAYSCALE);
+    if (image.empty())
+      return Fail(kExitDataError, paths[k] + ": cannot read the image");
+    if (out->camera.image_size.x() > 0 &&
+        (image.cols != out->camera.image_size.x() ||
+         image.rows != out->camera.image_size.y()))
+      return Fail(kExitDataError,
+                  paths[k] + ": image is " + std::to_string(image.cols) + "x" +
+                      std::to_string(image.rows) + " but --intrinsics is for " +
+                      std::to_string(out->camera.image_size.x()) + "x" +
+                      std::to_string(out->camera.image_size.y()));
+    const BoardDetection detection =
+        DetectBoard(image, board, ChessboardOptions(), name);
+    if (!detection.found) {
+      out->skipped.push_back(name + ": " + detection.reason);
+      continue;
+    }
+    handeye::StationCorners as_detected;
+    for (size_t j = 0; j < detection.corners.size(); ++j) {
+      if (!detection.corners[j]) continue;
+      as_detected.p_in_target.emplace_back(board_points[j].x(),
+                                           board_points[j].y(), 0.0);
+      as_detected.pixels.push_back(*detection.corners[j]);
+    }
+    std::vector<Rigid3> poses;
+    std::vector<handeye::StationCorners> orders;
+    double rms = 0.0;
+    const auto pose = SolvePnP(out->camera, as_detected.p_in_target,
+                               as_detected.pixels, &rms);
+    if (!pose) {
+      out->skipped.push_back(name + ": PnP failed");
+      continue;
+    }
+    poses.push_back(*pose);
+    orders.push_back(as_detected);
+    if (board.kind == BoardKind::kChessboard) {
+      // The same corners read the other way round: the board turned by half a
+      // turn about its centre.
+      handeye::StationCorners reversed = as_detected;
+      std::reverse(reversed.pixels.begin(), reversed.pixels.end());
+      const auto flipped = SolvePnP(out->camera, reversed.p_in_target,
+                                    reversed.pixels, &rms);
+      if (flipped) {
+        poses.push_back(*flipped);
+        orders.push_back(reversed);
+      }
+    }
+    base_from_gripper.push_back(robot.base_from_gripper[k]);
+    candidates.push_back(poses);
+    corner_candidates.push_back(orders);
+    kept_index.push_back(static_cast<int>(k));
+    out->poses.labels.push_back(name);
+    out->poses.line_numbers.push_back(robot.line_numbers[k]);
+  }
+  if (kept_index.size() < 3)
+    return Fail(kExitDataError,
+                FLAGS_images + ": the board was found in " +
+                    std::to_string(kept_index.size()) + " of " +
+                    std::to_string(paths.size()) +
+                    " images; need at least 3 stations" +
+                    (out->skipped.empty() ? "" : " (first: " + out->skipped[0] + ")"));
+  const std::vector<int> chosen =
+      handeye::ChooseConsistentCandidates(base_from_gripper, candidates);
+  for (size_t i = 0; i < kept_index.size(); ++i) {
+    out->poses.base_from_gripper.push_back(base_from_gripper[i]);
+    out->poses.camera_from_target.push_back(candidates[i][chosen[i]]);
+    out->corners.push_back(corner_candidates[i][chosen[i]]);
+    out->num_flipped += chosen[i] != 0;
+  }
+  out->poses.path = FLAGS_robot_poses;
+  return kExitSuccess;
+}
+
+void AddCornerReport(const ImageStations& stations,
+                     const handeye::CornerRefinement& corners,
+                     Report* report) {
+  report->notes.push_back(
+      "--images: the camera poses are PnP of the detected corners; the "
+      "refined result minimizes the corners' reprojection error through the "
+      "robot chain (intrinsics held, robot poses taken as exact). " +
+      std::to_string(corners.num_outlier_corners) + " of " +
+      std::to_string(corners.num_corners) + " corners flagged; corner sigma " +
+      Fixed(corners.sigma_px, 3) + " px. " +
+      std::to_string(stations.num_flipped) +
+      " stations had their chessboard corner order reversed to agree with the "
+      "robot motion.");
+  report->metrics.push_back({"corner_sigma_px", corners.sigma_px, "px",
+                             "1-sigma per axis of a corner's reprojection "
+                             "error through the chain (inliers)"});
+  report->metrics.push_back({"corner_rms_px", corners.rms_px, "px",
+                             "RMS per axis of the inlier corners' "
+                             "reprojection error"});
+  report->metrics.push_back({"num_outlier_corners",
+                             static_cast<double>(corners.num_outlier_corners),
+                             "", "corners flagged as outliers"});
+  for (const std::string& s : stations.skipped)
+    report->warnings.push_back("image skipped: " + s);
+  for (ReportTable& table : report->tables) {
+    if (table.name != "stations") continue;
+    table.columns.push_back("corner_rms_px");
+    table.columns.push_back("outlier_corners");
+    for (size_t i = 0; i < table.values.size(); ++i) {
+      table.values[i].push_back(corners.station_rms_px[i]);
+      table.values[i].push_back(corners.station_outlier_corners[i]);
+    }
+  }
+}
+
 // --mode=axxb|axyb.
 int RunPoses(const std::string& command_line) {
   const std::optional<HandEyeSetup> setup = HandEyeSetupFromName(FLAGS_setup);
@@ -333,9 +506,30 @@ int RunPoses(const std::string& command_line) {
     return Fail(kExitUsageError,
                 "--setup must be eye_in_hand or eye_to_hand, got '" +
                     FLAGS_setup + "'");
-  if (FLAGS_input.empty())
-    return Fail(kExitUsageError,
-                "--input is required (a poses file: docs/formats.md)");
+  const bool from_images = !FLAGS_images.empty();
+  if (from_images) {
+    if (!FLAGS_input.empty())
+      return Fail(kExitUsageError,
+                  "give --input (a poses file) or --images, not both");
+    for (const auto& [flag, value] :
+         {std::pair<const char*, std::string>{"intrinsics", FLAGS_intrinsics},
+          {"board", FLAGS_board},
+          {"robot_poses", FLAGS_robot_poses}}) {
+      if (value.empty())
+        return Fail(kExitUsageError,
+                    std::string("--images needs --") + flag);
+    }
+  } else {
+    if (FLAGS_input.empty())
+      return Fail(kExitUsageError,
+                  "--input is required (a poses file: docs/formats.md), or "
+                  "--images with --intrinsics, --board and --robot_poses");
+    for (const char* flag : {"intrinsics", "board", "robot_poses"}) {
+      if (!IsDefault(flag))
+        return Fail(kExitUsageError,
+                    std::string("--") + flag + " goes with --images");
+    }
+  }
   const std::optional<LossType> loss = LossTypeFromName(FLAGS_loss);
   if (!loss)
     return Fail(kExitUsageError, "--loss must be one of " + LossTypeNames() +
@@ -400,12 +594,19 @@ int RunPoses(const std::string& command_line) {
                                      FLAGS_mode + ")");
 
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(FLAGS_input, ec)) {
+  const std::string& input_file = from_images ? FLAGS_robot_poses : FLAGS_input;
+  const std::string input_flag = from_images ? "--robot_poses" : "--input";
+  if (!std::filesystem::is_regular_file(input_file, ec)) {
     return Fail(kExitUsageError,
-                "--input: " + FLAGS_input +
-                    (std::filesystem::exists(FLAGS_input, ec)
+                input_flag + ": " + input_file +
+                    (std::filesystem::exists(input_file, ec)
                          ? " is not a regular file"
                          : " does not exist"));
+  }
+  ImageStations image_stations;
+  if (from_images) {
+    const int status = ReadImageStations(&image_stations);
+    if (status != kExitSuccess) return status;
   }
   const auto names = handeye::UnknownNames(*setup);
   std::optional<Rigid3> truth_x, truth_y;
@@ -428,8 +629,11 @@ int RunPoses(const std::string& command_line) {
 
   StationPoses poses;
   ParseError parse_error;
-  if (!ReadStationPoses(FLAGS_input, &poses, &parse_error))
+  if (from_images) {
+    poses = image_stations.poses;
+  } else if (!ReadStationPoses(FLAGS_input, &poses, &parse_error)) {
     return Fail(kExitDataError, parse_error.ToString());
+  }
   if (poses.camera_from_target.size() != poses.base_from_gripper.size())
     return Fail(kExitDataError,
                 FLAGS_input + ": has no camera poses (robot poses only)");
@@ -440,10 +644,33 @@ int RunPoses(const std::string& command_line) {
   if (FLAGS_invert_camera)
     for (Rigid3& p : b) p = p.Inverse();
 
-  const handeye::Result result = handeye::Calibrate(a, b, options);
+  handeye::Result result = handeye::Calibrate(a, b, options);
   if (!result.ok)
     return Fail(kExitDataError,
-                FLAGS_input + ": cannot calibrate: " + result.message);
+                input_file + ": cannot calibrate: " + result.message);
+  handeye::CornerRefinement corners;
+  handeye::Estimate pose_refined;
+  if (from_images) {
+    // The strongest estimate: the corners through the chain, from the poses'
+    // refined result on its inlier stations.
+    handeye::CornerOptions corner_options;
+    corner_options.loss = *loss;
+    corner_options.solve = options.solve;
+    std::vector<bool> use(a.size());
+    for (size_t i = 0; i < a.size(); ++i) use[i] = !result.is_outlier[i];
+    corners = handeye::RefineWithCorners(*setup, a, b, image_stations.corners,
+                                         image_stations.camera, result.refined,
+                                         use, corner_options);
+    if (!corners.ok)
+      return Fail(kExitDataError, FLAGS_images + ": cannot calibrate: " +
+                                      corners.message);
+    pose_refined = result.refined;
+    pose_refined.name = "refined (camera poses)";
+    result.refined = corners.refined;
+    result.refined.name = "refined";
+    for (const auto& run : corners.solver_runs)
+      result.solver_runs.push_back(run);
+  }
 
   handeye::ReportOptions report_options;
   report_options.truth_x = truth_x;
@@ -453,7 +680,7 @@ int RunPoses(const std::string& command_line) {
   report_options.title = "calib_handeye --mode=" + FLAGS_mode;
   report_options.command_line = command_line;
   report_options.inputs = {
-      {"input", FLAGS_input},
+      {"input", from_images ? std::string("(board images)") : FLAGS_input},
       {"stations", std::to_string(poses.size())},
       {"setup", FLAGS_setup},
       {"seed", FLAGS_seed},
@@ -471,7 +698,15 @@ int RunPoses(const std::string& command_line) {
       {"invert_camera", FLAGS_invert_camera ? "true" : "false"}};
   if (!FLAGS_ground_truth.empty())
     report_options.inputs.push_back({"ground_truth", FLAGS_ground_truth});
-  const Report report = handeye::MakeReport(poses, result, report_options);
+  if (from_images) {
+    report_options.others.push_back(pose_refined);
+    report_options.inputs.push_back({"images", FLAGS_images});
+    report_options.inputs.push_back({"intrinsics", FLAGS_intrinsics});
+    report_options.inputs.push_back({"board", FLAGS_board});
+    report_options.inputs.push_back({"robot_poses", FLAGS_robot_poses});
+  }
+  Report report = handeye::MakeReport(poses, result, report_options);
+  if (from_images) AddCornerReport(image_stations, corners, &report);
   const std::vector<handeye::PresentedPose> refined =
       handeye::PresentPoses(result, result.refined);
 

@@ -14,8 +14,8 @@ calib_add_library(NAME core_optim
   LINK_LIBS calib::core_geometry Ceres::ceres glog::glog)
 
 calib_add_library(NAME core_solvers
-  SRCS solvers/hand_eye.cc solvers/homography.cc solvers/umeyama.cc solvers/zhang.cc
-  LINK_LIBS calib::core_geometry glog::glog)
+  SRCS solvers/hand_eye.cc solvers/homography.cc solvers/pnp.cc solvers/umeyama.cc solvers/zhang.cc
+  LINK_LIBS calib::core_geometry calib::core_camera glog::glog opencv_core opencv_calib3d)
 
 calib_add_library(NAME core_io
   SRCS io/atomic_file.cc io/camera_yaml.cc io/corners_io.cc io/point_pairs_io.cc

@@ -1,0 +1,56 @@
+#include "core/solvers/pnp.h"
+
+#include <glog/logging.h>
+#include <opencv2/calib3d.hpp>
+
+#include <cmath>
+
+namespace calib {
+
+std::optional<Rigid3> SolvePnP(const CameraSpec& camera,
+                               const std::vector<Eigen::Vector3d>& points,
+                               const std::vector<Eigen::Vector2d>& pixels,
+                               double* rms_px) {
+  CHECK_EQ(points.size(), pixels.size());
+  if (points.size() < 4) return std::nullopt;
+  std::vector<cv::Point3d> object;
+  std::vector<cv::Point2d> normalized;
+  for (size_t i = 0; i < points.size(); ++i) {
+    Eigen::Vector3d ray;
+    if (!Unproject(camera.type, camera.params.data(), pixels[i], &ray) ||
+        !(ray.z() > 1e-9)) {
+      return std::nullopt;  // outside the lens' invertible part, or >= 90 deg
+    }
+    object.emplace_back(points[i].x(), points[i].y(), points[i].z());
+    normalized.emplace_back(ray.x() / ray.z(), ray.y() / ray.z());
+  }
+  const cv::Matx33d identity = cv::Matx33d::eye();
+  cv::Mat rvec, tvec;
+  try {
+    if (!cv::solvePnP(object, normalized, identity, cv::noArray(), rvec, tvec,
+                      false, cv::SOLVEPNP_SQPNP)) {
+      return std::nullopt;
+    }
+    cv::solvePnPRefineLM(object, normalized, identity, cv::noArray(), rvec,
+                         tvec);
+  } catch (const cv::Exception&) {
+    return std::nullopt;
+  }
+  const Eigen::Vector3d r(rvec.at<double>(0), rvec.at<double>(1),
+                          rvec.at<double>(2));
+  const Eigen::Vector3d t(tvec.at<double>(0), tvec.at<double>(1),
+                          tvec.at<double>(2));
+  if (!r.allFinite() || !t.allFinite()) return std::nullopt;
+  const Rigid3 pose(QuaternionFromRotationVector(r), t);
+  double ss = 0.0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    Eigen::Vector2d pixel;
+    if (!Project(camera.type, camera.params.data(), pose * points[i], &pixel))
+      return std::nullopt;
+    ss += (pixel - pixels[i]).squaredNorm();
+  }
+  if (rms_px) *rms_px = std::sqrt(ss / (2.0 * points.size()));
+  return pose;
+}
+
+}  // namespace calib
