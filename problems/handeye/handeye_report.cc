@@ -3,6 +3,7 @@
 #include "core/optim/covariance.h"
 #include "core/report/plots.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -414,6 +415,46 @@ Report MakeReport(const StationPoses& poses,
         {"station_residuals.png",
          "whitened 6-D residual of each station under the refined result",
          EncodePng(bars)});
+  }
+  {
+    // The stations and the estimated frames in the robot base frame.
+    const Rigid3& x = result.refined.x;
+    const Rigid3& y = result.refined.y;
+    std::vector<PlotFrame> frames;
+    std::vector<PlotSegment> segments;
+    double extent = 0.0;
+    for (const Rigid3& a : poses.base_from_gripper)
+      extent = std::max(extent, a.translation.norm());
+    extent = std::max(extent, y.translation.norm());
+    const double small = std::max(0.02, 0.06 * extent);
+    const bool label_all = n <= 12;
+    frames.push_back({Rigid3(), "base", 2 * small, false});
+    const std::string fixed = in_hand ? "target" : "camera";
+    frames.push_back({y, fixed, 2 * small, false});
+    for (int i = 0; i < n; ++i) {
+      const Rigid3& a = poses.base_from_gripper[i];
+      const bool outlier = result.is_outlier[i];
+      frames.push_back({a, label_all || outlier ? Label(poses, i) : "", small,
+                        outlier});
+      const Rigid3 moving = a * x;  // the camera (eye_in_hand) or the target
+      frames.push_back({moving, "", 0.6 * small, outlier});
+      segments.push_back({a.translation, moving.translation, false});
+      segments.push_back({moving.translation, y.translation, true});
+    }
+    const cv::Mat sketch = PlotFrames3d(
+        frames, segments,
+        std::string("stations in the base frame: gripper, ") +
+            (in_hand ? "camera (small axes) and target"
+                     : "target (small axes) and camera") +
+            "; outliers highlighted",
+        1000, 600);
+    report.images.push_back(
+        {"stations_3d.png",
+         "the robot's gripper at every station, the " +
+             std::string(in_hand ? "camera" : "target") +
+             " it carries (gripper -> " + (in_hand ? "camera" : "target") +
+             " solid) and the " + fixed + " (dashed), under the refined result",
+         EncodePng(sketch)});
   }
   return report;
 }
