@@ -366,6 +366,21 @@ TEST_F(EndToEnd, SynthReproducesTheBundledSample) {
                     "/data/calibration_ground_truth.yaml"));
 }
 
+TEST_F(EndToEnd, SynthReproducesTheBundledHandEyeStations) {
+  // data/README.md says how data/handeye_poses/ was made.
+  const RunResult r = Synth(
+      "--kind=robot_motions --num_stations=20 --corrupted_fraction=0.1 "
+      "--seed=2026 --out_dir='" +
+      folder_.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* name : {"poses.txt", "ground_truth.yaml", "corrupted.txt"}) {
+    EXPECT_EQ(ReadAll(folder_ / name),
+              ReadAll(std::string(CALIB_SOURCE_DIR) + "/data/handeye_poses/" +
+                      name))
+        << name;
+  }
+}
+
 TEST_F(EndToEnd, TwentyPercentOutliersKeepTheRefinedResultWithinItsSigma) {
   // 200 pairs with 20 % gross outliers: the refined result is within 3 of its
   // reported sigmas of the truth on every axis, the closed form is not. (The
