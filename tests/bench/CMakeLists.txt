@@ -11,3 +11,7 @@ target_link_libraries(calib_bench_intrinsics PRIVATE
 add_executable(calib_bench_thermal_warp thermal_warp_bench.cc)
 target_link_libraries(calib_bench_thermal_warp PRIVATE
   benchmark::benchmark calib::thermal_rgb_warp calib::core opencv_core opencv_imgproc opencv_calib3d)
+
+add_executable(calib_bench_handeye handeye_bench.cc)
+target_link_libraries(calib_bench_handeye PRIVATE
+  benchmark::benchmark calib::hand_eye calib::core opencv_core opencv_calib3d)
