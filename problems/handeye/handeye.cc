@@ -69,9 +69,11 @@ void StationResiduals(HandEyeSetup setup,
   rotation->resize(a.size());
   translation->resize(a.size());
   for (size_t i = 0; i < a.size(); ++i) {
-    (*rotation)[i] = RotationVectorFromQuaternion(predicted[i].rotation *
-                                                  b[i].rotation.conjugate());
-    (*translation)[i] = predicted[i].translation - b[i].translation;
+    // The error transform pred * meas^-1 (cost_functions.h).
+    const Eigen::Quaterniond q_err =
+        predicted[i].rotation * b[i].rotation.conjugate();
+    (*rotation)[i] = RotationVectorFromQuaternion(q_err);
+    (*translation)[i] = predicted[i].translation - q_err * b[i].translation;
   }
 }
 

@@ -49,8 +49,10 @@ struct Options {
 // The seed names of a mode: axxb {"park", "tsai", "daniilidis"}, axyb {"shah"}.
 std::vector<std::string> SeedNames(Mode mode);
 
-// Residual of one station: the measured camera_from_target against the one predicted by X and
-// Y, rotation log(R_meas^T R_pred) and translation t_pred - t_meas, in the camera frame.
+// Residual of one station: the error transform E = pred * meas^-1 of the
+// measured camera_from_target and the one X and Y predict, in the camera
+// frame: rotation angle of R_E = R_pred R_meas^T, norm of t_E = t_pred - R_E
+// t_meas (cost_functions.h).
 struct StationError {
   double rotation_deg = 0.0;    // angle of the rotation residual
   double translation_mm = 0.0;  // norm of the translation residual
