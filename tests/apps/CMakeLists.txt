@@ -53,3 +53,12 @@ calib_add_test(NAME synth_robot_motions SRCS synth_robot_motions_test.cc
 target_compile_definitions(apps_synth_robot_motions PRIVATE
   CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>")
 add_dependencies(apps_synth_robot_motions calib_synth)
+
+# calib_handeye --mode=axxb|axyb end to end, on stations made by calib_synth --kind=robot_motions.
+calib_add_test(NAME calib_handeye_poses SRCS calib_handeye_poses_test.cc
+               LINK_LIBS calib::core ${OpenCV_LIBS})
+target_compile_definitions(apps_calib_handeye_poses PRIVATE
+  CALIB_HANDEYE_BIN="$<TARGET_FILE:calib_handeye>"
+  CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
+  CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(apps_calib_handeye_poses calib_handeye calib_synth)
