@@ -1,0 +1,6 @@
+calib_add_test(NAME handeye SRCS handeye_test.cc LINK_LIBS calib::hand_eye ${OpenCV_LIBS})
+target_compile_definitions(problems_handeye_handeye PRIVATE
+  CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The Monte-Carlo check of the covariance (200 trials) runs only under the slow label.
+calib_add_test(NAME handeye_monte_carlo SRCS handeye_monte_carlo_test.cc
+               LINK_LIBS calib::hand_eye LABELS slow)
