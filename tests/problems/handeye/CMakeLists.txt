@@ -4,3 +4,4 @@ target_compile_definitions(problems_handeye_handeye PRIVATE
 # The Monte-Carlo check of the covariance (200 trials) runs only under the slow label.
 calib_add_test(NAME handeye_monte_carlo SRCS handeye_monte_carlo_test.cc
                LINK_LIBS calib::hand_eye LABELS slow)
+calib_add_test(NAME handeye_corners SRCS handeye_corners_test.cc LINK_LIBS calib::hand_eye calib::core_synthetic)
