@@ -62,3 +62,14 @@ target_compile_definitions(apps_calib_handeye_poses PRIVATE
   CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
   CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(apps_calib_handeye_poses calib_handeye calib_synth)
+
+# calib_handeye --images end to end, on board images rendered by calib_synth --kind=robot_motions.
+calib_add_test(NAME calib_handeye_images SRCS calib_handeye_images_test.cc
+               LINK_LIBS calib::core ${OpenCV_LIBS})
+target_compile_definitions(apps_calib_handeye_images PRIVATE
+  CALIB_HANDEYE_BIN="$<TARGET_FILE:calib_handeye>"
+  CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>")
+add_dependencies(apps_calib_handeye_images calib_handeye calib_synth)
+# ~90 s in Release: the wrong-board case waits for the chessboard detector's exhaustive search on
+# every image (5-7 s each). Release pass only.
+set_tests_properties(apps/calib_handeye_images PROPERTIES LABELS slow)
