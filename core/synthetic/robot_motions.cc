@@ -378,8 +378,10 @@ std::optional<RobotMotions> SynthesizeRobotMotions(
   motions.corrupted.assign(n, false);
   for (int i = 0; i < num_corrupted; ++i) motions.corrupted[order[i]] = true;
 
-  // The measurements. Camera noise on the left of camera_from_target (a small
-  // motion of the camera frame's points), robot noise on the right of
+  // The measurements. Camera noise on the right of camera_from_target (a small
+  // motion of the target about its own origin, in the target frame: what pose
+  // estimation from an image does, whose orientation is noisier than its
+  // position), robot noise on the right of
   // base_from_gripper (in the gripper frame), each drawn for every station in
   // turn so that the rng use does not depend on the sigmas being zero.
   StationPoses& measured = motions.measured;
@@ -391,7 +393,7 @@ std::optional<RobotMotions> SynthesizeRobotMotions(
         options.robot_rotation_sigma_deg * kDegToRad,
         options.robot_translation_sigma_m, rng);
     Rigid3 camera_from_target =
-        camera_noise * motions.true_camera_from_target[k];
+        motions.true_camera_from_target[k] * camera_noise;
     if (motions.corrupted[k]) {
       const double angle =
           (kCorruptMinDeg + (kCorruptMaxDeg - kCorruptMinDeg) * uniform(*rng)) *

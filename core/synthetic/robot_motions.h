@@ -34,9 +34,10 @@ struct RobotMotionOptions {
   double max_distance_m = 0.8;
   double max_tilt_deg = 40.0;
 
-  // Noise: each measured camera_from_target is exp(n) * true (n in the camera frame: rotation
-  // vector and translation, each component N(0, sigma)); each measured base_from_gripper is
-  // true * exp(m) (m in the gripper frame).
+  // Noise: each measured camera_from_target is true * exp(n) (n in the target frame: rotation
+  // vector and translation, each component N(0, sigma): the target turns about its own origin,
+  // so its position error does not grow with its distance); each measured base_from_gripper
+  // is true * exp(m) (m in the gripper frame).
   double camera_rotation_sigma_deg = 0.1;
   double camera_translation_sigma_m = 0.001;
   double robot_rotation_sigma_deg = 0.0;

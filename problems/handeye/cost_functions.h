@@ -38,15 +38,16 @@ void PredictCameraPose(HandEyeSetup setup,
   }
 }
 
-// The whitened 6-D residual of one station: the error transform
-// E = pred * meas^-1 (in the camera frame) of the measured camera_from_target
-// (R_meas, t_meas) and the prediction above (R_pred, t_pred),
-//   r = [ log(R_E) / sigma_rot ;  t_E / sigma_t ],
-//   R_E = R_pred R_meas^T,  t_E = t_pred - R_E t_meas,
-// rotation vector in rad, translation in metres. For a measurement with noise
-// composed on the left (meas = N pred, the camera frame), E = N^-1 exactly:
-// the rotation noise does not leak into the translation residual through the
-// target's distance (|t| x the rotation error, ~1 mm at 0.6 m and 0.1 deg). Parameter blocks: X and Y
+// The whitened 6-D residual of one station, in the camera frame:
+//   r = [ log(R_pred R_meas^T) / sigma_rot ;  (t_pred - t_meas) / sigma_t ]
+// with (R_meas, t_meas) the measured camera_from_target and (R_pred, t_pred)
+// the prediction above; rotation vector in rad, translation (the target's
+// position in the camera frame) in metres. A pose from an image is noisy in
+// the target's orientation, about the target itself, much more than in its
+// position: with that noise the two parts are independent. (The error
+// transform pred * meas^-1 would instead carry the rotation error times the
+// target's distance in its translation: 13.5 mm instead of 1.6 mm of
+// translation sigma on the camodocal stations.) Parameter blocks: X and Y
 // (core/parameter_blocks.h pose blocks, 7 each).
 struct StationResidual {
   StationResidual(HandEyeSetup setup,
@@ -78,9 +79,7 @@ struct StationResidual {
                          &q_pred,
                          &t_pred);
     Eigen::Quaternion<T> q_err = q_pred * b_.rotation.conjugate().cast<T>();
-    // Translation of pred * meas^-1: t_pred - R_err t_meas.
-    const Eigen::Matrix<T, 3, 1> t_err =
-        t_pred - q_err * b_.translation.cast<T>();
+    const Eigen::Matrix<T, 3, 1> t_err = t_pred - b_.translation.cast<T>();
     if (q_err.w() < T(0)) q_err.coeffs() = -q_err.coeffs();
     // Ceres' rotation.h takes quaternions as [w, x, y, z].
     const T wxyz[4] = {q_err.w(), q_err.x(), q_err.y(), q_err.z()};

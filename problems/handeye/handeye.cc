@@ -39,6 +39,9 @@ constexpr double kMinMaxPairRotationDeg = 20.0;
 // The direction check calls the given inputs suspicious when a variant fits
 // this many times better (RMS rotation residual).
 constexpr double kDirectionRatio = 5.0;
+// A gripper_from_camera (or _target) longer than this, and longer than Y, is
+// implausible (m).
+constexpr double kMaxPlausibleXm = 0.5;
 // Rounds of least squares on the inliers and re-flagging.
 constexpr int kMaxFlagRounds = 4;
 
@@ -69,11 +72,10 @@ void StationResiduals(HandEyeSetup setup,
   rotation->resize(a.size());
   translation->resize(a.size());
   for (size_t i = 0; i < a.size(); ++i) {
-    // The error transform pred * meas^-1 (cost_functions.h).
-    const Eigen::Quaterniond q_err =
-        predicted[i].rotation * b[i].rotation.conjugate();
-    (*rotation)[i] = RotationVectorFromQuaternion(q_err);
-    (*translation)[i] = predicted[i].translation - q_err * b[i].translation;
+    // As cost_functions.h's StationResidual.
+    (*rotation)[i] = RotationVectorFromQuaternion(predicted[i].rotation *
+                                                  b[i].rotation.conjugate());
+    (*translation)[i] = predicted[i].translation - b[i].translation;
   }
 }
 
@@ -285,37 +287,26 @@ DirectionCheck CheckDirection(HandEyeSetup setup,
   DirectionCheck d;
   d.given_rms_rotation_deg = given_rms_rotation_deg;
   d.best_rms_rotation_deg = given_rms_rotation_deg;
-  // Inverting the robot poses fits exactly as well as inverting the camera
-  // poses or switching the setup (docs/handeye_poses.md), so two variants
-  // cover all the mistakes: one input inverted, and both inverted.
-  for (int variant = 0; variant < 2; ++variant) {
-    const bool invert_camera = variant == 1;
-    const std::vector<Rigid3> va = Inverted(a);
-    const std::vector<Rigid3> vb = invert_camera ? Inverted(b) : b;
-    int skipped = 0;
-    const std::vector<MotionPair> pairs =
-        SelectMotionPairs(va, StationCs(setup, vb), pair_options, &skipped);
-    const Estimate e = RunSeed("park", setup, va, vb, pairs);
-    if (!e.ok) continue;
-    if (e.rms_rotation_deg < d.best_rms_rotation_deg) {
-      d.best_rms_rotation_deg = e.rms_rotation_deg;
-      d.invert_robot = true;
-      d.invert_camera = invert_camera;
-    }
-  }
-  d.suspicious = d.invert_robot && d.best_rms_rotation_deg * kDirectionRatio <
-                                       d.given_rms_rotation_deg;
-  if (!d.suspicious) {
-    d.invert_robot = d.invert_camera = false;
-    return d;
-  }
-  std::ostringstream advice;
-  advice.precision(3);
-  advice << "the poses fit far better with ";
-  if (!d.invert_camera) {
+  // A X = Y C with A inverted is the same equation as with C inverted or with
+  // the other setup (X and Y swapped), and with both inverted the same as the
+  // original (X and Y swapped): one variant tells them all apart from the
+  // given inputs (docs/handeye.md). Both inverted is caught after the
+  // refinement, by the sizes of X and Y (CheckSwapped).
+  const std::vector<Rigid3> va = Inverted(a);
+  int skipped = 0;
+  const std::vector<MotionPair> pairs =
+      SelectMotionPairs(va, StationCs(setup, b), pair_options, &skipped);
+  const Estimate e = RunSeed("park", setup, va, b, pairs);
+  if (e.ok && e.rms_rotation_deg * kDirectionRatio < given_rms_rotation_deg) {
+    d.suspicious = true;
+    d.invert_robot = true;
+    d.best_rms_rotation_deg = e.rms_rotation_deg;
     const std::string other =
         setup == HandEyeSetup::kEyeInHand ? "eye_to_hand" : "eye_in_hand";
-    advice << "one input inverted (RMS rotation residual "
+    std::ostringstream advice;
+    advice.precision(3);
+    advice << "the poses fit far better with one input inverted (RMS rotation "
+              "residual "
            << d.best_rms_rotation_deg << " deg instead of "
            << d.given_rms_rotation_deg
            << " deg): either the robot poses are gripper_from_base (invert "
@@ -323,16 +314,32 @@ DirectionCheck CheckDirection(HandEyeSetup setup,
               "target_from_camera (--invert_camera), or the camera is "
               "mounted the other way (--setup="
            << other << ")";
-  } else {
-    advice << "both inputs inverted (RMS rotation residual "
-           << d.best_rms_rotation_deg << " deg instead of "
-           << d.given_rms_rotation_deg
-           << " deg): the robot poses look like gripper_from_base and the "
-              "camera poses like target_from_camera; invert both (or pass "
-              "--invert_robot --invert_camera)";
+    d.advice = advice.str();
   }
-  d.advice = advice.str();
   return d;
+}
+
+// Both inputs inverted fit as well as the right ones, with X and Y swapped;
+// X (the camera or target on the gripper) is then the long transform. Flags
+// it when |t_X| exceeds both |t_Y| and kMaxPlausibleXm.
+void CheckSwapped(HandEyeSetup setup, const Rigid3& x, const Rigid3& y,
+                  DirectionCheck* d) {
+  const double tx = x.translation.norm(), ty = y.translation.norm();
+  if (d->suspicious || !(tx > kMaxPlausibleXm && tx > ty)) return;
+  const auto names = setup == HandEyeSetup::kEyeInHand
+                         ? std::make_pair("gripper_from_camera", "base_from_target")
+                         : std::make_pair("gripper_from_target", "base_from_camera");
+  std::ostringstream advice;
+  advice.precision(3);
+  advice << names.first << " is " << tx << " m long, longer than "
+         << names.second << " (" << ty
+         << " m): the data fit exactly as well with both inputs inverted and "
+            "the two swapped, so the robot poses may be gripper_from_base "
+            "and the camera poses target_from_camera; if so, pass "
+            "--invert_robot --invert_camera";
+  d->suspicious = true;
+  d->invert_robot = d->invert_camera = true;
+  d->advice = advice.str();
 }
 
 // Indices in an order that depends only on the data (robot translation, then
@@ -659,6 +666,8 @@ Result Calibrate(const std::vector<Rigid3>& a,
       static_cast<int>(std::count(inliers.begin(), inliers.end(), false));
   FillStationErrors(setup, a, b, &result.refined);
   result.refined.seconds = Seconds(refine_start);
+  if (options.check_direction)
+    CheckSwapped(setup, result.refined.x, result.refined.y, &result.direction);
 
   // 5. k-fold held-out prediction of the camera poses.
   result.folds = std::min(options.folds, n - result.num_outliers);

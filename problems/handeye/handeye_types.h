@@ -49,10 +49,9 @@ struct Options {
 // The seed names of a mode: axxb {"park", "tsai", "daniilidis"}, axyb {"shah"}.
 std::vector<std::string> SeedNames(Mode mode);
 
-// Residual of one station: the error transform E = pred * meas^-1 of the
-// measured camera_from_target and the one X and Y predict, in the camera
-// frame: rotation angle of R_E = R_pred R_meas^T, norm of t_E = t_pred - R_E
-// t_meas (cost_functions.h).
+// Residual of one station: the measured camera_from_target against the one X
+// and Y predict, in the camera frame: the angle of R_pred R_meas^T and the
+// distance |t_pred - t_meas| of the target's position (cost_functions.h).
 struct StationError {
   double rotation_deg = 0.0;    // angle of the rotation residual
   double translation_mm = 0.0;  // norm of the translation residual
@@ -91,10 +90,13 @@ struct MotionDiversity {
 
 struct DirectionCheck {
   bool suspicious = false;
-  // RMS rotation residual (deg) of the Park-Martin seed with the inputs as given, and of the
-  // best variant with the robot poses and/or camera poses inverted.
+  // RMS rotation residual (deg) of the kept seed with the inputs as given, and
+  // of the Park-Martin seed with the robot poses inverted (which fits as well
+  // as the camera poses inverted, or the other setup).
   double given_rms_rotation_deg = 0.0;
   double best_rms_rotation_deg = 0.0;
+  // The suggested fix: invert_robot alone (one input inverted, or the wrong
+  // setup), or both (X implausibly long: both inputs inverted).
   bool invert_robot = false;
   bool invert_camera = false;
   std::string advice;  // what to change in the file or the flags

@@ -71,4 +71,17 @@ sigmas="$(sed -n 's/.*per axis in sigmas: \([^)]*\)).*/\1/p' <<<"$truth_line")"
 for s in $sigmas; do
   awk -v s="$s" 'BEGIN { exit !(s < 4 && s > -4) }' || fail "calib_thermal: $s sigma off the truth: $truth_line"
 done
+# Hand-eye from robot and camera poses (the bundled stations), by the installed app: the
+# camera's 4x4 first, both corrupted stations flagged by line.
+"$prefix/bin/calib_handeye" --mode=axxb --input=data/handeye_poses/poses.txt \
+  --out_dir="$prefix/axxb" >"$prefix/axxb.txt" || fail "calib_handeye --mode=axxb failed"
+first="$(head -n 1 "$prefix/axxb.txt")"
+[[ "$first" == "[[ 0.86568"*"]," ]] || fail "axxb: unexpected first line: $first"
+grep -q "^p_in_gripper = gripper_from_camera \* p_in_camera" "$prefix/axxb.txt" || fail "axxb: no direction line"
+for line in 7 24; do
+  grep -q "data/handeye_poses/poses.txt:$line " "$prefix/axxb.txt" || fail "axxb: station at line $line not flagged"
+done
+for f in handeye.yaml report.json report.html station_residuals.png stations_3d.png; do
+  [[ -s "$prefix/axxb/$f" ]] || fail "calib_handeye --mode=axxb: $f not written"
+done
 echo "installed apps: ok"

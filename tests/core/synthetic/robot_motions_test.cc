@@ -258,10 +258,10 @@ TEST(SynthesizeRobotMotions, NoiseMatchesTheSigmas) {
   const double mean_tol = 5.0 / std::sqrt(static_cast<double>(n));
   std::vector<double> cam_r, cam_t, rob_r, rob_t;
   for (int i = 0; i < options.num_stations; ++i) {
-    // Camera noise on the left of camera_from_target, robot noise on the
+    // Camera noise on the right of camera_from_target, robot noise on the
     // right of base_from_gripper.
-    const Rigid3 camera_noise = m.measured.camera_from_target[i] *
-                                m.true_camera_from_target[i].Inverse();
+    const Rigid3 camera_noise = m.true_camera_from_target[i].Inverse() *
+                                m.measured.camera_from_target[i];
     const Rigid3 robot_noise = m.true_base_from_gripper[i].Inverse() *
                                m.measured.base_from_gripper[i];
     for (int j = 0; j < 3; ++j) {

@@ -494,14 +494,17 @@ TEST(CalibrateDirection, InvertedInputsAreDetected) {
     // Both inverted fits exactly as well as the given poses, with the roles
     // of X and Y swapped: A X = Y C^-1 (eye_in_hand, C^-1 = camera_from_target)
     // gives A^-1 = X C Y^-1, i.e. A' X' = Y' C'^-1 with A' = A^-1, C' = C^-1,
-    // X' = Y, Y' = X. No residual can tell, so it is not flagged (handeye.cc's
-    // both-inverted advice cannot be reached); the result is X and Y swapped.
+    // X' = Y, Y' = X. No residual can tell; the result is X and Y swapped,
+    // and it is caught by size: X (on the gripper) comes out longer than Y
+    // and than 0.5 m (the default rigs: |t_Y| 0.6-1.1 m, |t_X| ~0.1 m).
     const Result both = Calibrate(Inverted(a), Inverted(b), options);
     ASSERT_TRUE(both.ok) << both.message;
-    EXPECT_FALSE(both.direction.suspicious) << both.direction.advice;
-    EXPECT_NEAR(both.direction.best_rms_rotation_deg,
-                both.direction.given_rms_rotation_deg,
-                0.05 * both.direction.given_rms_rotation_deg);
+    EXPECT_TRUE(both.direction.suspicious) << SetupName(setup);
+    EXPECT_TRUE(both.direction.invert_robot);
+    EXPECT_TRUE(both.direction.invert_camera);
+    EXPECT_NE(both.direction.advice.find("--invert_robot --invert_camera"),
+              std::string::npos)
+        << both.direction.advice;
     // The M = 20 Monte-Carlo sigmas are <= 0.07 deg and 0.7 mm per component.
     EXPECT_LT(AngleRad(both.refined.x, m.y) / kDeg, 0.5) << SetupName(setup);
     EXPECT_LT(DistanceM(both.refined.x, m.y), 0.005) << SetupName(setup);
