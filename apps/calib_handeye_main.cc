@@ -352,6 +352,9 @@ int Run(int argc, char** argv) {
 }
 
 
+// --images: stop when the board is in none of the first this many images.
+constexpr int kMaxLeadingMisses = 3;
+
 // --images: the stations whose image shows the board.
 struct ImageStations {
   StationPoses poses;  // labels = image names, path/lines = --robot_poses
@@ -406,6 +409,18 @@ int ReadImageStations(ImageStations* out) {
         DetectBoard(image, board, ChessboardOptions(), name);
     if (!detection.found) {
       out->skipped.push_back(name + ": " + detection.reason);
+      // A wrong --board costs seconds per image (OpenCV's search): stop
+      // when none of the first images shows it.
+      if (kept_index.empty() &&
+          static_cast<int>(out->skipped.size()) == kMaxLeadingMisses &&
+          static_cast<int>(paths.size()) > kMaxLeadingMisses)
+        return Fail(kExitDataError,
+                    FLAGS_images + ": the board --board=" + FLAGS_board +
+                        " was found in none of the first " +
+                        std::to_string(kMaxLeadingMisses) + " of " +
+                        std::to_string(paths.size()) +
+                        " images (first: " + out->skipped[0] +
+                        "); check --board (inner corners COLSxROWS)");
       continue;
     }
     handeye::StationCorners as_detected;
@@ -656,14 +671,22 @@ int RunPoses(const std::string& command_line) {
     handeye::CornerOptions corner_options;
     corner_options.loss = *loss;
     corner_options.solve = options.solve;
-    std::vector<bool> use(a.size());
-    for (size_t i = 0; i < a.size(); ++i) use[i] = !result.is_outlier[i];
+    // Every station: a pose from PnP is noisier about some axes than others,
+    // so the poses step may flag good stations; the corners decide here.
+    const std::vector<bool> use(a.size(), true);
     corners = handeye::RefineWithCorners(*setup, a, b, image_stations.corners,
                                          image_stations.camera, result.refined,
                                          use, corner_options);
     if (!corners.ok)
       return Fail(kExitDataError, FLAGS_images + ": cannot calibrate: " +
                                       corners.message);
+    // A station is an outlier when most of its corners are.
+    result.num_outliers = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+      result.is_outlier[i] = 2 * corners.station_outlier_corners[i] >
+                             static_cast<int>(image_stations.corners[i].pixels.size());
+      result.num_outliers += result.is_outlier[i];
+    }
     pose_refined = result.refined;
     pose_refined.name = "refined (camera poses)";
     result.refined = corners.refined;

@@ -239,7 +239,7 @@ TEST_F(HandeyeImages, BadInputsAreRefusedWithAMessage) {
                                 Intrinsics(data) + " --board=chessboard:7x5:0.025");
     EXPECT_EQ(r.status, 1) << r.err;
     EXPECT_THAT(r.err, HasSubstr(images));
-    EXPECT_THAT(r.err, HasSubstr("the board was found in"));
+    EXPECT_THAT(r.err, HasSubstr("was found in none of the first 3"));
     EXPECT_THAT(r.err, HasSubstr("7x5"));
   }
 }
