@@ -10,43 +10,37 @@ add_dependencies(apps_apps_end_to_end calib_handeye calib_synth)
 add_test(NAME apps/installed
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/installed_test.sh ${PROJECT_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR})
-calib_add_test(NAME synth_board_images SRCS synth_board_images_test.cc LINK_LIBS calib::core ${OpenCV_LIBS})
-target_compile_definitions(apps_synth_board_images PRIVATE
-  CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>")
-add_dependencies(apps_synth_board_images calib_synth)
+
+# The rendering-heavy end-to-end tests run in the Release pass only (label slow): under
+# AddressSanitizer calib_camera and synth_board_images take 3 and 2 minutes, so there
+# calib_add_test does not even build them. apps/installed still runs calib_synth
+# --kind=board_images and calib_camera end to end under the sanitizers.
+calib_add_test(NAME synth_board_images SRCS synth_board_images_test.cc
+               LINK_LIBS calib::core ${OpenCV_LIBS} LABELS slow
+               DEFINITIONS CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
+               DEPENDS calib_synth)
 
 calib_add_test(NAME calib_camera SRCS calib_camera_test.cc
-               LINK_LIBS calib::core ${OpenCV_LIBS})
-target_compile_definitions(apps_calib_camera PRIVATE
-  CALIB_CAMERA_BIN="$<TARGET_FILE:calib_camera>"
-  CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
-  CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(apps_calib_camera calib_camera calib_synth)
-
-# The two rendering-heavy end-to-end tests run in the Release pass only (label slow): under
-# AddressSanitizer they take 3 and 2 minutes. apps/installed still runs calib_synth
-# --kind=board_images and calib_camera end to end under the sanitizers.
-set_tests_properties(apps/calib_camera apps/synth_board_images PROPERTIES LABELS slow)
-
-calib_add_test(NAME calib_thermal SRCS calib_thermal_test.cc
-               LINK_LIBS calib::core ${OpenCV_LIBS})
-target_compile_definitions(apps_calib_thermal PRIVATE
-  CALIB_THERMAL_BIN="$<TARGET_FILE:calib_thermal>"
-  CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
-  CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(apps_calib_thermal calib_thermal calib_synth)
-
-calib_add_test(NAME synth_thermal_frames SRCS synth_thermal_frames_test.cc
-               LINK_LIBS calib::core ${OpenCV_LIBS})
-target_compile_definitions(apps_synth_thermal_frames PRIVATE
-  CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>")
-add_dependencies(apps_synth_thermal_frames calib_synth)
-# Rendering-heavy (five runs of calib_synth), like apps/synth_board_images.
-set_tests_properties(apps/synth_thermal_frames PROPERTIES LABELS slow)
+               LINK_LIBS calib::core ${OpenCV_LIBS} LABELS slow
+               DEFINITIONS CALIB_CAMERA_BIN="$<TARGET_FILE:calib_camera>"
+                           CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
+                           CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+               DEPENDS calib_camera calib_synth)
 
 # calib_thermal end to end renders two synthetic sets and detects ~20 thermal boards (1 min in
 # Release): Release pass only, like calib_camera's.
-set_tests_properties(apps/calib_thermal PROPERTIES LABELS slow)
+calib_add_test(NAME calib_thermal SRCS calib_thermal_test.cc
+               LINK_LIBS calib::core ${OpenCV_LIBS} LABELS slow
+               DEFINITIONS CALIB_THERMAL_BIN="$<TARGET_FILE:calib_thermal>"
+                           CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
+                           CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+               DEPENDS calib_thermal calib_synth)
+
+# Rendering-heavy (five runs of calib_synth), like apps/synth_board_images.
+calib_add_test(NAME synth_thermal_frames SRCS synth_thermal_frames_test.cc
+               LINK_LIBS calib::core ${OpenCV_LIBS} LABELS slow
+               DEFINITIONS CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
+               DEPENDS calib_synth)
 
 calib_add_test(NAME synth_robot_motions SRCS synth_robot_motions_test.cc
                LINK_LIBS calib::core ${OpenCV_LIBS})
@@ -64,12 +58,10 @@ target_compile_definitions(apps_calib_handeye_poses PRIVATE
 add_dependencies(apps_calib_handeye_poses calib_handeye calib_synth)
 
 # calib_handeye --images end to end, on board images rendered by calib_synth --kind=robot_motions.
+# ~20 s in Release: the wrong-board case waits for the chessboard detector's exhaustive search on
+# the first 3 images (5-7 s each). Release pass only.
 calib_add_test(NAME calib_handeye_images SRCS calib_handeye_images_test.cc
-               LINK_LIBS calib::core ${OpenCV_LIBS})
-target_compile_definitions(apps_calib_handeye_images PRIVATE
-  CALIB_HANDEYE_BIN="$<TARGET_FILE:calib_handeye>"
-  CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>")
-add_dependencies(apps_calib_handeye_images calib_handeye calib_synth)
-# ~90 s in Release: the wrong-board case waits for the chessboard detector's exhaustive search on
-# every image (5-7 s each). Release pass only.
-set_tests_properties(apps/calib_handeye_images PROPERTIES LABELS slow)
+               LINK_LIBS calib::core ${OpenCV_LIBS} LABELS slow
+               DEFINITIONS CALIB_HANDEYE_BIN="$<TARGET_FILE:calib_handeye>"
+                           CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
+               DEPENDS calib_handeye calib_synth)
