@@ -12,6 +12,11 @@
 namespace calib {
 namespace {
 
+// The decompositions here are dynamic-size (MatrixXd) on purpose: one
+// instantiation of JacobiSVD and of SelfAdjointEigenSolver instead of one per
+// fixed size (3, 6, 8, 9), which made this file the second slowest of the
+// project to compile (35 s).
+
 // A pair's rotation below this (rad) carries no axis at all: it adds nothing to
 // the rotation step. (The user-facing threshold is min_rotation_deg of the pair
 // selection; this one only catches data that rotate not at all.)
@@ -100,7 +105,7 @@ bool CheckPairs(const std::vector<MotionPair>& pairs, std::string* why) {
     return false;
   }
   const Eigen::Vector3d s =
-      Eigen::JacobiSVD<Eigen::Matrix3d>(m).singularValues();
+      Eigen::JacobiSVD<Eigen::MatrixXd>(Eigen::MatrixXd(m)).singularValues();
   if (rotating < 2 || !(s(1) > kParallelAxesRatio * s(0))) {
     Fail(
         "all motion pairs rotate about one axis; the rotation about it and the "
@@ -125,7 +130,7 @@ std::optional<Eigen::Vector3d> SolveTranslation(
     normal.noalias() += c.transpose() * c;
     rhs.noalias() += c.transpose() * d;
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(normal);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig{Eigen::MatrixXd(normal)};
   const Eigen::Vector3d ev = eig.eigenvalues();  // ascending
   if (!(ev(0) > kTranslationRankRatio * ev(2)))
     return Fail(
@@ -154,8 +159,8 @@ std::optional<Rigid3> SolveParkMartin(const std::vector<MotionPair>& pairs,
   Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
   for (const MotionPair& p : pairs)
     m.noalias() += p.b.RotationVector() * p.a.RotationVector().transpose();
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(
-      m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(
+      Eigen::MatrixXd(m), Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
   if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0)
     d(2, 2) = -1.0;
@@ -176,7 +181,7 @@ std::optional<Rigid3> SolveTsaiLenz(const std::vector<MotionPair>& pairs,
     normal.noalias() += s.transpose() * s;
     rhs.noalias() += s.transpose() * (p_b - p_a);
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(normal);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig{Eigen::MatrixXd(normal)};
   const Eigen::Vector3d ev = eig.eigenvalues();
   if (!(ev(0) > kTranslationRankRatio * ev(2)))
     return Fail(
@@ -233,8 +238,8 @@ std::optional<Rigid3> SolveDaniilidis(const std::vector<MotionPair>& pairs,
     s.block<3, 3>(3, 5) = SkewSymmetric(a + b);
     normal.noalias() += s.transpose() * s;
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 8, 8>> eig(normal);
-  const Eigen::Matrix<double, 8, 1> ev = eig.eigenvalues();  // ascending
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig{Eigen::MatrixXd(normal)};
+  const Eigen::VectorXd ev = eig.eigenvalues();  // ascending
   if (!(ev(2) > kTranslationRankRatio * ev(7)))
     return Fail(
         "all motion pairs rotate about one axis; the null space of the "
@@ -446,16 +451,16 @@ std::optional<std::pair<Rigid3, Rigid3>> SolveAxybShah(
       for (int row = 0; row < 3; ++row)
         k.block<3, 3>(3 * row, 3 * col) += r_c(row, col) * r_a;
   }
-  const Eigen::JacobiSVD<Eigen::Matrix<double, 9, 9>> svd(
-      k, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(
+      Eigen::MatrixXd(k), Eigen::ComputeFullU | Eigen::ComputeFullV);
   const auto& s = svd.singularValues();
   if (!(s(0) - s(1) > kShahGapRatio * s(0)))
     return Fail(
         "the stations' relative rotations are all about one axis (or "
         "there are none); the rotations of X and Y are not determined",
         why);
-  Eigen::Matrix<double, 9, 1> vx = svd.matrixV().col(0);
-  Eigen::Matrix<double, 9, 1> vy = svd.matrixU().col(0);
+  Eigen::VectorXd vx = svd.matrixV().col(0);
+  Eigen::VectorXd vy = svd.matrixU().col(0);
   Eigen::Matrix3d mx = Eigen::Map<const Eigen::Matrix3d>(vx.data());
   Eigen::Matrix3d my = Eigen::Map<const Eigen::Matrix3d>(vy.data());
   if (mx.determinant() < 0.0) {
@@ -481,15 +486,15 @@ std::optional<std::pair<Rigid3, Rigid3>> SolveAxybShah(
     normal.noalias() += row.transpose() * row;
     rhs.noalias() += row.transpose() * d;
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(normal);
-  const Eigen::Matrix<double, 6, 1> ev = eig.eigenvalues();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig{Eigen::MatrixXd(normal)};
+  const Eigen::VectorXd ev = eig.eigenvalues();
   if (!(ev(0) > kTranslationRankRatio * ev(5)))
     return Fail(
         "the stations' relative rotations are all about one axis; the "
         "translations along it are not determined",
         why);
-  const Eigen::Matrix<double, 6, 6>& v = eig.eigenvectors();
-  const Eigen::Matrix<double, 6, 1> t =
+  const Eigen::MatrixXd& v = eig.eigenvectors();
+  const Eigen::VectorXd t =
       v * ((v.transpose() * rhs).cwiseQuotient(ev));
   return std::make_pair(Rigid3(Eigen::Quaterniond(r_x), t.head<3>()),
                         Rigid3(Eigen::Quaterniond(r_y), t.tail<3>()));

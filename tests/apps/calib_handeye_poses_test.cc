@@ -134,7 +134,8 @@ std::vector<std::string> OutlierPlaces(const nlohmann::json& report) {
 std::vector<int> StationLines(const std::string& path) {
   std::vector<int> lines;
   int number = 0;
-  for (const std::string_view line : SplitLines(ReadAll(path))) {
+  const std::string content = ReadAll(path);  // SplitLines views into it
+  for (const std::string_view line : SplitLines(content)) {
     ++number;
     const auto tokens = TokenizeNumericLine(StripComment(line));
     double v;
