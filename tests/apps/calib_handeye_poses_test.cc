@@ -307,8 +307,8 @@ TEST_F(HandeyePoses, CorruptedStationsAreTheOutliersByFileAndLine) {
   std::set<std::string> expected;
   const std::vector<int> lines = StationLines(poses);
   ASSERT_EQ(lines.size(), 20u);
-  for (const std::string_view k :
-       SplitLines(ReadAll(folder_ / "synth" / "corrupted.txt"))) {
+  const std::string corrupted = ReadAll(folder_ / "synth" / "corrupted.txt");
+  for (const std::string_view k : SplitLines(corrupted)) {  // views into it
     if (k.empty()) continue;
     const int station = std::stoi(std::string(k));
     ASSERT_GE(station, 1);
