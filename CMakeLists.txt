@@ -42,6 +42,8 @@ find_package(glog REQUIRED)
 find_package(gflags REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(nanoflann 1.4 REQUIRED)
+find_package(Threads REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio aruco)
 
 include(cmake/CalibHelpers.cmake)

@@ -2,8 +2,8 @@
 # folder, so a change in one part rebuilds and relinks only what uses it; calib::core is all
 # of them.
 calib_add_library(NAME core_geometry
-  SRCS geometry/rigid3.cc
-  LINK_LIBS Eigen3::Eigen)
+  SRCS geometry/nearest_neighbors.cc geometry/point_cloud.cc geometry/rigid3.cc
+  LINK_LIBS Eigen3::Eigen nanoflann::nanoflann Threads::Threads)
 
 calib_add_library(NAME core_camera
   SRCS camera/camera_model.cc
@@ -18,7 +18,7 @@ calib_add_library(NAME core_solvers
   LINK_LIBS calib::core_geometry calib::core_camera glog::glog opencv_core opencv_calib3d)
 
 calib_add_library(NAME core_io
-  SRCS io/atomic_file.cc io/camera_yaml.cc io/corners_io.cc io/point_pairs_io.cc
+  SRCS io/atomic_file.cc io/camera_yaml.cc io/corners_io.cc io/point_cloud_io.cc io/point_pairs_io.cc
        io/frame_list.cc io/lab_text.cc io/station_poses_io.cc io/text_parsing.cc io/transform_yaml.cc io/yaml_text.cc
   LINK_LIBS calib::core_geometry glog::glog yaml-cpp opencv_core)
 
@@ -37,7 +37,7 @@ calib_add_library(NAME core_plots
   LINK_LIBS calib::core_geometry Eigen3::Eigen glog::glog opencv_core opencv_imgproc opencv_imgcodecs)
 
 calib_add_library(NAME core_synthetic
-  SRCS synthetic/board_images.cc synthetic/point_pairs.cc synthetic/robot_motions.cc synthetic/thermal_frames.cc
+  SRCS synthetic/board_images.cc synthetic/clouds.cc synthetic/point_pairs.cc synthetic/robot_motions.cc synthetic/thermal_frames.cc
   LINK_LIBS calib::core_io calib::core_geometry calib::core_camera opencv_core opencv_imgproc)
 
 add_library(calib_core INTERFACE)

@@ -140,6 +140,38 @@ cv::Mat PlotFrames3d(const std::vector<PlotFrame>& frames,
                      int width = 900,
                      int height = 700);
 
+// A histogram of `values` (e.g. ICP residuals in mm) with `bins` bars (clamped
+// to [1, 200]) over [0, range_max] when range_max > 0, else over [min(0,
+// lowest), highest]; values beyond the range are counted in the last bar, which
+// is then labelled "> <range_max>". The y axis is the count. `marker` (e.g. the
+// distance cut-off) is a dashed vertical line labelled "<marker_label>
+// <value> <unit>". The legend gives the number of values, their median and
+// RMS in `unit`. Non-finite values are skipped (and counted in the legend).
+cv::Mat PlotHistogram(const std::vector<double>& values,
+                      int bins,
+                      double range_max,
+                      const std::string& unit,
+                      std::optional<double> marker,
+                      const std::string& marker_label,
+                      const std::string& title);
+
+// Two point clouds in one frame (metres), drawn as three orthographic views
+// side by side, each a projection along one principal axis of `first` (PCA,
+// core/geometry/point_cloud.h; views along the smallest-variance axis, then the
+// middle, then the largest; the view axes are labelled "pc1", "pc2", "pc3"):
+// `first` as small blue dots, `second` as small orange dots drawn over it, each
+// randomly (but deterministically) thinned to at most `max_points` points.
+// All three views share one scale, fitted to both clouds with a margin, and a
+// scale bar. The legend names the clouds (`first_label`, `second_label`) with
+// their point counts. 1200 x 460 px. Empty clouds give empty views; non-finite
+// points are skipped.
+cv::Mat PlotCloudViews(const std::vector<Eigen::Vector3d>& first,
+                       const std::vector<Eigen::Vector3d>& second,
+                       const std::string& first_label,
+                       const std::string& second_label,
+                       const std::string& title,
+                       int max_points = 20000);
+
 // The PNG file bytes of `image` (cv::imencode), to hand to AtomicFileSet; the
 // caller writes the file. Empty when the image is empty or cannot be encoded.
 std::string EncodePng(const cv::Mat& image);

@@ -1,6 +1,8 @@
 calib_add_library(
   NAME registration
   SRCS
+    icp.cc
+    icp_report.cc
     registration.cc
     registration_report.cc
     registration_types.cc

@@ -1,0 +1,3 @@
+#include "core/geometry/nearest_neighbors.h"
+
+// Placeholder: being written.

@@ -1,0 +1,3 @@
+#include "core/geometry/point_cloud.h"
+
+// Placeholder: being written.

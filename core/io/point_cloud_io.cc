@@ -1,0 +1,3 @@
+#include "core/io/point_cloud_io.h"
+
+// Placeholder: being written.

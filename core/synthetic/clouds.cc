@@ -1,0 +1,3 @@
+#include "core/synthetic/clouds.h"
+
+// Placeholder: being written.

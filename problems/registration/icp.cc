@@ -1,0 +1,3 @@
+#include "problems/registration/icp.h"
+
+// Placeholder: being written.

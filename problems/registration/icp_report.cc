@@ -1,0 +1,3 @@
+#include "problems/registration/icp_report.h"
+
+// Placeholder: being written.
