@@ -23,4 +23,10 @@ double RobustSigma3d(std::vector<double> norms) {
   return norms.empty() ? 0.0 : MedianNorm(std::move(norms)) / kChi3Median;
 }
 
+double RobustSigma1d(std::vector<double> abs_residuals) {
+  return abs_residuals.empty()
+             ? 0.0
+             : MedianNorm(std::move(abs_residuals)) / kNormalMedian;
+}
+
 }  // namespace calib

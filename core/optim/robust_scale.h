@@ -21,4 +21,12 @@ inline constexpr double kChi3Median = 1.5381722544550522;
 // the median norm / kChi3Median. 0 for no residuals.
 double RobustSigma3d(std::vector<double> norms);
 
+// The median of |r| of a 1-D Gaussian residual of sigma s is s * kNormalMedian
+// (the 75 % quantile of the standard normal).
+inline constexpr double kNormalMedian = 0.6744897501960817;
+
+// A robust sigma of scalar residuals (point-to-plane distances) from their
+// absolute values: the median |r| / kNormalMedian. 0 for no residuals.
+double RobustSigma1d(std::vector<double> abs_residuals);
+
 }  // namespace calib

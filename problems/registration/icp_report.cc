@@ -1,3 +1,270 @@
 #include "problems/registration/icp_report.h"
 
-// Placeholder: being written.
+#include "core/optim/solve.h"
+#include "core/report/plots.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace calib::registration {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+constexpr double kMToMm = 1000.0;
+// The closed-form ICP and the refinement further apart than this many refined
+// sigmas: worth a warning (the robust loss moved the result).
+constexpr double kClosedFormWarnSigmas = 3.0;
+constexpr int kHistogramBins = 40;
+
+std::string Fixed(double v, int decimals) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.*f", decimals, v);
+  return buffer;
+}
+
+std::string MetricName(IcpMetric metric) {
+  return metric == IcpMetric::kPointToPlane ? "point-to-plane"
+                                            : "point-to-point";
+}
+
+std::vector<Eigen::Vector3d> Moved(const PointCloud& cloud, const Rigid3& t) {
+  std::vector<Eigen::Vector3d> moved(cloud.points.size());
+  for (size_t i = 0; i < moved.size(); ++i) moved[i] = t * cloud.points[i];
+  return moved;
+}
+
+}  // namespace
+
+PresentedTransform PresentIcpRefined(const IcpResult& result,
+                                     const ReportOptions& options) {
+  return PresentEstimate(result.refined.target_from_source,
+                         1.0,
+                         result.refined.covariance,
+                         options);
+}
+
+PresentedTransform PresentIcpClosedForm(const IcpResult& result,
+                                        const ReportOptions& options) {
+  return PresentEstimate(result.closed_form.target_from_source,
+                         1.0,
+                         result.closed_form.covariance,
+                         options);
+}
+
+Report MakeIcpReport(const PointCloud& source,
+                     const PointCloud& target,
+                     const Rigid3& before,
+                     const IcpResult& result,
+                     const IcpOptions& icp_options,
+                     const ReportOptions& options) {
+  Report report;
+  report.title = options.title;
+  report.command_line = options.command_line;
+  report.inputs = options.inputs;
+  const PresentedTransform refined = PresentIcpRefined(result, options);
+  const PresentedTransform closed = PresentIcpClosedForm(result, options);
+
+  report.notes.push_back(
+      refined.name + " maps " +
+      (options.invert ? options.target_frame : options.source_frame) +
+      " points onto the " +
+      (options.invert ? options.source_frame : options.target_frame) +
+      " cloud: " + refined.direction + ".");
+  report.notes.push_back(
+      "closed form: ICP, " + MetricName(icp_options.metric) + ", " +
+      std::to_string(result.iterations.size()) + " iterations, each " +
+      (icp_options.step == IcpStep::kClosedForm
+           ? std::string(icp_options.metric == IcpMetric::kPointToPoint
+                             ? "an Arun/Umeyama SVD"
+                             : "a linearised 6x6 solve")
+           : std::string("a robust Ceres solve")) +
+      ", started from " + result.init_name + "; stopped by " +
+      IcpStopName(result.stop) + " (" + result.stop_reason + ").");
+  report.notes.push_back(
+      "refined: Ceres over the final correspondences with the " +
+      LossTypeName(icp_options.loss) +
+      " loss, re-matched until they settle. Covariances: Gauss-Newton on the "
+      "last correspondence set, scaled by its residual variance.");
+  report.notes.push_back(
+      "clouds: source " + std::to_string(result.num_source_points) +
+      " points, target " + std::to_string(result.num_target_points) +
+      (result.voxel_size_m > 0.0
+           ? "; down-sampled to " + std::to_string(result.num_source_used) +
+                 " and " + std::to_string(result.num_target_used) + " (voxel " +
+                 Fixed(result.voxel_size_m * kMToMm, 2) + " mm)"
+           : std::string()) +
+      (result.normals_estimated
+           ? "; target normals estimated from " +
+                 std::to_string(icp_options.normal_neighbors) + " neighbours"
+           : "; target normals from the file") +
+      ".");
+
+  AddTransformSection(closed, refined, options, &report);
+
+  const auto metric = [&](const std::string& name,
+                          double value,
+                          const std::string& unit,
+                          const std::string& description) {
+    report.metrics.push_back({name, value, unit, description});
+  };
+  metric("fitness",
+         result.refined.fitness,
+         "",
+         "fraction of the source points matched within the cut-off (after "
+         "trimming)");
+  metric("inlier_rmse_mm",
+         result.refined.inlier_rmse_m * kMToMm,
+         "mm",
+         "RMS 3-D distance of the matched source points to their target "
+         "points");
+  metric("inlier_plane_rmse_mm",
+         result.refined.plane_rmse_m * kMToMm,
+         "mm",
+         "RMS point-to-plane distance of the matched source points");
+  metric("num_correspondences",
+         result.refined.num_correspondences,
+         "",
+         "correspondences of the refined result");
+  metric("closed_form_fitness", result.closed_form.fitness, "", "");
+  metric("closed_form_inlier_rmse_mm",
+         result.closed_form.inlier_rmse_m * kMToMm,
+         "mm",
+         "");
+  metric("iterations",
+         static_cast<double>(result.iterations.size()),
+         "",
+         std::string("ICP iterations; stopped by ") + IcpStopName(result.stop));
+  metric("final_max_distance_mm",
+         result.final_max_distance_m * kMToMm,
+         "mm",
+         "correspondence cut-off of the last iteration");
+  metric("residual_sigma_mm",
+         result.sigma_m * kMToMm,
+         "mm",
+         icp_options.metric == IcpMetric::kPointToPlane
+             ? "robust sigma of the point-to-plane residuals"
+             : "robust per-axis sigma of the 3-D residuals");
+  const double largest = result.constraint_eigenvalues(5);
+  if (largest > 0.0) {
+    metric("constraint_ratio",
+           result.constraint_eigenvalues(0) / largest,
+           "",
+           "smallest / largest eigenvalue of the point-to-plane normal matrix "
+           "(near 0: a direction the geometry does not fix)");
+  }
+  AddTransformMetrics(closed, refined, options, &report);
+
+  // Tables: iterations and starting guesses.
+  ReportTable iterations;
+  iterations.name = "iterations";
+  iterations.caption =
+      "per ICP iteration: cut-off, correspondences, fitness, RMSE, and the "
+      "update's rotation and translation";
+  iterations.label_column = "iteration";
+  iterations.columns = {"max_distance_mm",
+                        "correspondences",
+                        "fitness",
+                        "rmse_mm",
+                        "rotation_change_deg",
+                        "translation_change_mm"};
+  for (size_t k = 0; k < result.iterations.size(); ++k) {
+    const IcpIteration& it = result.iterations[k];
+    iterations.labels.push_back(std::to_string(k + 1));
+    iterations.values.push_back({it.max_distance_m * kMToMm,
+                                 static_cast<double>(it.num_correspondences),
+                                 it.fitness,
+                                 it.rmse_m * kMToMm,
+                                 it.rotation_change_rad * kRadToDeg,
+                                 it.translation_change_m * kMToMm});
+    iterations.flagged.push_back(false);
+  }
+  report.tables.push_back(iterations);
+  if (!result.candidates.empty()) {
+    ReportTable candidates;
+    candidates.name = "starting_guesses";
+    candidates.caption =
+        "starting guesses, each run coarsely: fitness and RMSE at a common "
+        "distance (the chosen one is marked)";
+    candidates.label_column = "guess";
+    candidates.columns = {"fitness", "rmse_mm", "rotation_deg"};
+    for (const IcpCandidate& c : result.candidates) {
+      candidates.labels.push_back(c.name + (c.chosen ? " (chosen)" : ""));
+      candidates.values.push_back({c.fitness,
+                                   c.rmse_m * kMToMm,
+                                   c.init.RotationVector().norm() * kRadToDeg});
+      candidates.flagged.push_back(false);
+    }
+    report.tables.push_back(candidates);
+  }
+
+  // Warnings.
+  report.warnings = result.warnings;
+  if (!result.refined.covariance_message.empty()) {
+    report.warnings.push_back("no covariance for the refined result: " +
+                              result.refined.covariance_message);
+  }
+  const double worst = ClosedFormSigmasFromRefined(closed, refined);
+  if (worst > kClosedFormWarnSigmas) {
+    report.warnings.push_back(
+        "the closed-form ICP result is " + Fixed(worst, 1) +
+        " sigma from the refined one: outlying correspondences pull it; use "
+        "the refined one");
+  }
+  if (result.summary.termination_type != ceres::CONVERGENCE) {
+    report.warnings.push_back(
+        std::string("the refinement did not converge (") +
+        ceres::TerminationTypeToString(result.summary.termination_type) + ")");
+  }
+  report.solver_runs.push_back(
+      SolverRunFromSummary("refinement (last round)", result.summary));
+
+  // Pictures.
+  std::vector<double> distances_mm;
+  distances_mm.reserve(result.distances_m.size());
+  for (const double d : result.distances_m) distances_mm.push_back(d * kMToMm);
+  const double cutoff_mm = result.final_max_distance_m * kMToMm;
+  report.images.push_back(
+      {"residual_histogram.png",
+       "distance of each source point (as used) to its nearest target point "
+       "under the refined result; the dashed line is the cut-off, the last "
+       "bar collects the points beyond 3 cut-offs (no overlap, outliers)",
+       EncodePng(PlotHistogram(distances_mm,
+                               kHistogramBins,
+                               3.0 * cutoff_mm,
+                               "mm",
+                               cutoff_mm,
+                               "cut-off",
+                               "Source-to-target distances (refined)"))});
+  const std::string source_label =
+      options.source_frame + " (" + source.path + ")";
+  const std::string target_label =
+      options.target_frame + " (" + target.path + ")";
+  report.images.push_back(
+      {"clouds_before.png",
+       "the clouds before registration (source under " +
+           std::string(result.init_name == "--init" ? "--init"
+                                                    : "the identity") +
+           "), projected along the target's principal axes",
+       EncodePng(PlotCloudViews(target.points,
+                                Moved(source, before),
+                                target_label,
+                                source_label,
+                                "Before registration"))});
+  report.images.push_back(
+      {"clouds_after.png",
+       "the clouds after registration (source under the refined " +
+           refined.name + ")",
+       EncodePng(
+           PlotCloudViews(target.points,
+                          Moved(source, result.refined.target_from_source),
+                          target_label,
+                          source_label,
+                          "After registration"))});
+  return report;
+}
+
+}  // namespace calib::registration

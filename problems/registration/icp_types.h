@@ -134,12 +134,14 @@ struct IcpResult {
   bool ok = false;
   std::string message;  // why not, when !ok
 
+  // Where the fine iterations started: --init, or the chosen candidate after
+  // its coarse run.
   Rigid3 init;
   std::string init_name;  // "--init" or the chosen candidate's name
   std::vector<IcpCandidate> candidates;
 
-  // The ICP iterations with `step` (for IcpStep::kClosedForm, the closed-form
-  // result) ...
+  // The result of the ICP iterations with `step` (with IcpStep::kClosedForm,
+  // every iteration a closed form) ...
   IcpEstimate closed_form;
   // ... and the joint robust Ceres refinement on the final correspondences,
   // with the correspondences recomputed until they no longer change.

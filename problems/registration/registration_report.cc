@@ -41,15 +41,30 @@ std::string Where(const PointPairs& pairs, int i) {
                   : file + " #" + std::to_string(i + 1);
 }
 
-PresentedTransform Present(const Estimate& estimate,
-                           const ReportOptions& options) {
+// 1-sigma of the rotation-vector components (rad) from a left-correction
+// covariance.
+Eigen::Vector3d RotationVectorSigma(const Rigid3& t,
+                                    const Eigen::Matrix3d& left_covariance) {
+  const Eigen::Matrix3d j = SO3LeftJacobianInverse(t.RotationVector());
+  return (j * left_covariance * j.transpose())
+      .diagonal()
+      .cwiseMax(0.0)
+      .cwiseSqrt();
+}
+
+}  // namespace
+
+PresentedTransform PresentEstimate(const Rigid3& target_from_source,
+                                   double scale,
+                                   const Eigen::MatrixXd& covariance,
+                                   const ReportOptions& options) {
   PresentedTransform p;
   const std::string forward =
       options.target_frame + "_from_" + options.source_frame;
   const std::string backward =
       options.source_frame + "_from_" + options.target_frame;
-  const Rigid3& t_from_s = estimate.target_from_source;
-  const double s = estimate.scale;
+  const Rigid3& t_from_s = target_from_source;
+  const double s = scale;
   Eigen::Matrix4d forward_matrix = t_from_s.ToMatrix4();
   forward_matrix.topLeftCorner<3, 3>() *= s;
   p.record.scale = options.invert ? 1.0 / s : s;
@@ -70,14 +85,13 @@ PresentedTransform Present(const Estimate& estimate,
   }
   p.record.name = p.name;
   p.record.description = p.direction;
-  if (estimate.covariance.rows() >= 6) {
+  if (covariance.rows() >= 6) {
     const Eigen::Matrix<double, 6, 6> pose_cov =
-        estimate.covariance.topLeftCorner<6, 6>();
+        covariance.topLeftCorner<6, 6>();
     if (!options.invert) {
       p.record.covariance = pose_cov;
-      if (estimate.covariance.rows() == 7)
-        p.record.scale_variance = estimate.covariance(6, 6);
-    } else if (estimate.covariance.rows() == 6) {
+      if (covariance.rows() == 7) p.record.scale_variance = covariance(6, 6);
+    } else if (covariance.rows() == 6) {
       p.record.covariance = InversePoseCovariance(t_from_s, pose_cov);
     }
     // With a scale and --invert, the inverse's covariance would need the
@@ -86,60 +100,11 @@ PresentedTransform Present(const Estimate& estimate,
   return p;
 }
 
-// 1-sigma of the rotation-vector components (rad) from a left-correction
-// covariance.
-Eigen::Vector3d RotationVectorSigma(const Rigid3& t,
-                                    const Eigen::Matrix3d& left_covariance) {
-  const Eigen::Matrix3d j = SO3LeftJacobianInverse(t.RotationVector());
-  return (j * left_covariance * j.transpose())
-      .diagonal()
-      .cwiseMax(0.0)
-      .cwiseSqrt();
-}
-
-}  // namespace
-
-PresentedTransform PresentRefined(const Result& result,
-                                  const ReportOptions& options) {
-  return Present(result.refined, options);
-}
-
-PresentedTransform PresentClosedForm(const Result& result,
-                                     const ReportOptions& options) {
-  return Present(result.closed_form, options);
-}
-
-Report MakeReport(const PointPairs& pairs,
-                  const Result& result,
-                  const ReportOptions& options) {
-  Report report;
-  report.title = options.title;
-  report.command_line = options.command_line;
-  report.inputs = options.inputs;
-  const PresentedTransform refined = PresentRefined(result, options);
-  const PresentedTransform closed = PresentClosedForm(result, options);
-  const int n = pairs.size();
-
-  report.notes.push_back(
-      refined.name + " maps " +
-      (options.invert ? options.target_frame : options.source_frame) +
-      " coordinates to " +
-      (options.invert ? options.source_frame : options.target_frame) +
-      " coordinates: " + refined.direction + ".");
-  report.notes.push_back(
-      "closed form: Arun/Umeyama SVD, least squares over all " +
-      std::to_string(n) +
-      " pairs. refined: Ceres, one 3-D residual per pair with the " +
-      LossTypeName(result.loss) + " loss" +
-      (result.loss == LossType::kNone
-           ? std::string(".")
-           : " (scale " + Fixed(result.loss_scale_m * kMToMm, 3) + " mm)."));
-  report.notes.push_back(
-      std::to_string(result.num_outliers) + " of " + std::to_string(n) +
-      " pairs flagged as outliers; point sigma " +
-      Fixed(result.sigma_m * kMToMm, 3) + " mm (" +
-      (result.sigma_estimated ? "estimated from the inliers" : "given") + ").");
-
+void AddTransformSection(const PresentedTransform& closed,
+                         const PresentedTransform& refined,
+                         const ReportOptions& options,
+                         Report* report_out) {
+  Report& report = *report_out;
   report.matrices.push_back(
       {refined.name + " (refined)", refined.direction, refined.matrix});
   report.matrices.push_back(
@@ -200,6 +165,119 @@ Report MakeReport(const PointPairs& pairs,
   };
   add_values(closed, false);
   add_values(refined, true);
+}
+
+void AddTransformMetrics(const PresentedTransform& closed,
+                         const PresentedTransform& refined,
+                         const ReportOptions& options,
+                         Report* report_out) {
+  Report& report = *report_out;
+  std::optional<Rigid3> truth;
+  if (options.truth)
+    truth = options.invert ? options.truth->Inverse() : *options.truth;
+  const auto metric = [&](const std::string& name,
+                          double value,
+                          const std::string& unit,
+                          const std::string& description) {
+    report.metrics.push_back({name, value, unit, description});
+  };
+  if (refined.record.covariance) {
+    const std::string frame =
+        options.invert ? options.source_frame : options.target_frame;
+    const Eigen::Vector3d sr = refined.record.covariance->topLeftCorner<3, 3>()
+                                   .diagonal()
+                                   .cwiseSqrt() *
+                               kRadToDeg;
+    const char* axes[] = {"x", "y", "z"};
+    for (int k = 0; k < 3; ++k) {
+      metric(
+          std::string("rotation_sigma_about_") + frame + "_" + axes[k] + "_deg",
+          sr(k),
+          "deg",
+          std::string("1-sigma of a small rotation about the ") + frame + " " +
+              axes[k] + " axis");
+    }
+  }
+  if (truth) {
+    for (const auto* p : {&closed, &refined}) {
+      const std::string prefix = p == &closed ? "closed_form" : "refined";
+      metric(
+          prefix + "_rotation_error_deg",
+          RotationAngleBetween(p->record.transform.rotation, truth->rotation) *
+              kRadToDeg,
+          "deg",
+          "angle between the estimate and the ground truth");
+      metric(prefix + "_translation_error_mm",
+             (p->record.transform.translation - truth->translation).norm() *
+                 kMToMm,
+             "mm",
+             "distance between the estimated and the true translation");
+    }
+  }
+}
+
+double ClosedFormSigmasFromRefined(const PresentedTransform& closed,
+                                   const PresentedTransform& refined) {
+  if (!refined.record.covariance) return 0.0;
+  Eigen::Matrix<double, 6, 1> difference;
+  difference.head<3>() = RotationVectorFromQuaternion(
+      closed.record.transform.rotation *
+      refined.record.transform.rotation.conjugate());
+  difference.tail<3>() = closed.record.transform.translation -
+                         refined.record.transform.translation;
+  const Eigen::Matrix<double, 6, 1> sigma =
+      refined.record.covariance->diagonal().cwiseSqrt();
+  return difference.cwiseQuotient(sigma.cwiseMax(1e-300)).cwiseAbs().maxCoeff();
+}
+
+PresentedTransform PresentRefined(const Result& result,
+                                  const ReportOptions& options) {
+  return PresentEstimate(result.refined.target_from_source,
+                         result.refined.scale,
+                         result.refined.covariance,
+                         options);
+}
+
+PresentedTransform PresentClosedForm(const Result& result,
+                                     const ReportOptions& options) {
+  return PresentEstimate(result.closed_form.target_from_source,
+                         result.closed_form.scale,
+                         result.closed_form.covariance,
+                         options);
+}
+
+Report MakeReport(const PointPairs& pairs,
+                  const Result& result,
+                  const ReportOptions& options) {
+  Report report;
+  report.title = options.title;
+  report.command_line = options.command_line;
+  report.inputs = options.inputs;
+  const PresentedTransform refined = PresentRefined(result, options);
+  const PresentedTransform closed = PresentClosedForm(result, options);
+  const int n = pairs.size();
+
+  report.notes.push_back(
+      refined.name + " maps " +
+      (options.invert ? options.target_frame : options.source_frame) +
+      " coordinates to " +
+      (options.invert ? options.source_frame : options.target_frame) +
+      " coordinates: " + refined.direction + ".");
+  report.notes.push_back(
+      "closed form: Arun/Umeyama SVD, least squares over all " +
+      std::to_string(n) +
+      " pairs. refined: Ceres, one 3-D residual per pair with the " +
+      LossTypeName(result.loss) + " loss" +
+      (result.loss == LossType::kNone
+           ? std::string(".")
+           : " (scale " + Fixed(result.loss_scale_m * kMToMm, 3) + " mm)."));
+  report.notes.push_back(
+      std::to_string(result.num_outliers) + " of " + std::to_string(n) +
+      " pairs flagged as outliers; point sigma " +
+      Fixed(result.sigma_m * kMToMm, 3) + " mm (" +
+      (result.sigma_estimated ? "estimated from the inliers" : "given") + ").");
+
+  AddTransformSection(closed, refined, options, &report);
   if (result.refined.covariance.rows() == 7 ||
       std::abs(result.refined.scale - 1.0) > 0.0) {
     ReportValue v;
@@ -248,39 +326,7 @@ Report MakeReport(const PointPairs& pairs,
          result.loss_scale_m * kMToMm,
          "mm",
          "where the robust loss stops being quadratic");
-  if (refined.record.covariance) {
-    const std::string frame =
-        options.invert ? options.source_frame : options.target_frame;
-    const Eigen::Vector3d sr = refined.record.covariance->topLeftCorner<3, 3>()
-                                   .diagonal()
-                                   .cwiseSqrt() *
-                               kRadToDeg;
-    const char* axes[] = {"x", "y", "z"};
-    for (int k = 0; k < 3; ++k) {
-      metric(
-          std::string("rotation_sigma_about_") + frame + "_" + axes[k] + "_deg",
-          sr(k),
-          "deg",
-          std::string("1-sigma of a small rotation about the ") + frame + " " +
-              axes[k] + " axis");
-    }
-  }
-  if (truth) {
-    for (const auto* p : {&closed, &refined}) {
-      const std::string prefix = p == &closed ? "closed_form" : "refined";
-      metric(
-          prefix + "_rotation_error_deg",
-          RotationAngleBetween(p->record.transform.rotation, truth->rotation) *
-              kRadToDeg,
-          "deg",
-          "angle between the estimate and the ground truth");
-      metric(prefix + "_translation_error_mm",
-             (p->record.transform.translation - truth->translation).norm() *
-                 kMToMm,
-             "mm",
-             "distance between the estimated and the true translation");
-    }
-  }
+  AddTransformMetrics(closed, refined, options, &report);
 
   // Per-pair table.
   ReportTable table;
@@ -333,23 +379,12 @@ Report MakeReport(const PointPairs& pairs,
         "only " + std::to_string(n) +
         " pairs: the noise estimate, and so the uncertainty, is rough");
   }
-  if (refined.record.covariance) {
-    Eigen::Matrix<double, 6, 1> difference;
-    difference.head<3>() = RotationVectorFromQuaternion(
-        closed.record.transform.rotation *
-        refined.record.transform.rotation.conjugate());
-    difference.tail<3>() = closed.record.transform.translation -
-                           refined.record.transform.translation;
-    const Eigen::Matrix<double, 6, 1> sigma =
-        refined.record.covariance->diagonal().cwiseSqrt();
-    const double worst =
-        difference.cwiseQuotient(sigma.cwiseMax(1e-300)).cwiseAbs().maxCoeff();
-    if (worst > kClosedFormWarnSigmas && result.num_outliers > 0) {
-      report.warnings.push_back(
-          "the closed form is " + Fixed(worst, 1) +
-          " sigma from the refined result: the outliers pull the least-squares "
-          "solution; use the refined one");
-    }
+  const double worst = ClosedFormSigmasFromRefined(closed, refined);
+  if (worst > kClosedFormWarnSigmas && result.num_outliers > 0) {
+    report.warnings.push_back(
+        "the closed form is " + Fixed(worst, 1) +
+        " sigma from the refined result: the outliers pull the least-squares "
+        "solution; use the refined one");
   }
 
   if (result.summary.termination_type != ceres::CONVERGENCE) {

@@ -38,10 +38,35 @@ struct PresentedTransform {
   TransformRecord
       record;  // for handeye.yaml (covariance in the presented direction)
 };
+// A transform target_from_source with its scale and covariance (6x6, or 7x7
+// with the scale last; empty when unknown), presented per `options`.
+PresentedTransform PresentEstimate(const Rigid3& target_from_source,
+                                   double scale,
+                                   const Eigen::MatrixXd& covariance,
+                                   const ReportOptions& options);
 PresentedTransform PresentRefined(const Result& result,
                                   const ReportOptions& options);
 PresentedTransform PresentClosedForm(const Result& result,
                                      const ReportOptions& options);
+
+// The parts of a report shared by every registration (points mode and ICP):
+// the matrices (refined, closed form, the refined covariance in deg and mm) and
+// the six values side by side (rotation vector in degrees, translation in mm,
+// each with its 1-sigma, and the truth when known) ...
+void AddTransformSection(const PresentedTransform& closed,
+                         const PresentedTransform& refined,
+                         const ReportOptions& options,
+                         Report* report);
+// ... and the metrics of the refined rotation's 1-sigma about each axis and,
+// with a truth, both estimates' errors.
+void AddTransformMetrics(const PresentedTransform& closed,
+                         const PresentedTransform& refined,
+                         const ReportOptions& options,
+                         Report* report);
+// The largest |closed - refined| over the six components in refined sigmas (0
+// without a refined covariance).
+double ClosedFormSigmasFromRefined(const PresentedTransform& closed,
+                                   const PresentedTransform& refined);
 
 // The report: both estimates side by side (rotation vector in degrees and
 // translation in mm, each with its 1-sigma), metrics, the per-pair table
