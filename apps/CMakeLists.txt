@@ -4,6 +4,9 @@ calib_add_library(NAME app SRCS app_util.cc LINK_LIBS calib::core gflags)
 add_executable(calib_handeye calib_handeye_main.cc)
 target_link_libraries(calib_handeye PRIVATE calib::app calib::registration calib::hand_eye)
 
+add_executable(calib_register calib_register_main.cc)
+target_link_libraries(calib_register PRIVATE calib::app calib::registration)
+
 add_executable(calib_camera calib_camera_main.cc)
 target_link_libraries(calib_camera PRIVATE calib::app calib::intrinsics opencv_videoio)
 
@@ -13,4 +16,4 @@ target_link_libraries(calib_synth PRIVATE calib::app calib::core opencv_videoio)
 add_executable(calib_thermal calib_thermal_main.cc)
 target_link_libraries(calib_thermal PRIVATE calib::app calib::thermal_rgb)
 
-install(TARGETS calib_camera calib_handeye calib_synth calib_thermal RUNTIME DESTINATION bin)
+install(TARGETS calib_camera calib_handeye calib_register calib_synth calib_thermal RUNTIME DESTINATION bin)
