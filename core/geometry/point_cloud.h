@@ -45,21 +45,34 @@ PrincipalAxes ComputePrincipalAxes(const std::vector<Eigen::Vector3d>& points);
 double BoundingBoxDiagonal(const std::vector<Eigen::Vector3d>& points);
 
 // One point per occupied cube of side `voxel_size_m` (cubes aligned with the
-// origin of the frame): the mean of its points; normals (when the cloud has
-// them) are summed and renormalised (a zero sum keeps the first point's
-// normal). The output order is the order in which the voxels are first met in
-// the input, so the result is deterministic. voxel_size_m <= 0 or not finite:
-// the cloud unchanged. `path` is kept.
+// origin of the frame; a point's cube is floor(p / voxel_size_m) per axis):
+// the mean of its points; normals (when the cloud has them) are summed and
+// renormalised (a sum shorter than 1e-9 x the count, i.e. normals that cancel,
+// keeps the first point's normal, so zero "no normal" markers stay zero). The
+// output order is the order in which the voxels are first met in the input, so
+// the result is deterministic. Cube indices are kept as doubles, never cast to
+// integers, so huge coordinates cannot overflow (where p / voxel_size_m itself
+// overflows to +-inf, all such points on that axis share the cube at
+// infinity). Points with a non-finite coordinate are dropped (with their
+// normals). voxel_size_m <= 0 or not finite: the cloud unchanged. `path` is
+// kept.
 PointCloud VoxelDownsample(const PointCloud& cloud, double voxel_size_m);
 
 // Unit normals by PCA of each point's `k` nearest neighbours in `tree` (the
 // point itself included when it is in the tree): the eigenvector of the
 // smallest eigenvalue of their covariance. Sign: pointing away from the
 // centroid of all `points` (n . (p - centroid) >= 0), so the result does not
-// depend on the neighbour order. Fewer than 3 neighbours, or neighbours on a
-// line: the normal is (0, 0, 0) (callers skip such points). Runs over
-// `num_threads` threads (<= 0: std::thread::hardware_concurrency()); the result
-// does not depend on the thread count. k is clamped to [3, tree size].
+// depend on the neighbour order (exactly 0: the largest-magnitude component
+// positive). Mind that on a plane through the centroid this sign follows the
+// noise, point by point: compare normals by |n1 . n2| (point-to-plane
+// residuals do not care). Fewer than 3 neighbours (a tree of < 3 points, a
+// non-finite point), coincident neighbours, or neighbours on a line (middle
+// eigenvalue <= 1e-10 x the largest): the normal is (0, 0, 0) (callers skip
+// such points). Uses Eigen's iterative eigen-solver, accurate on thin
+// neighbourhoods. Runs over `num_threads` threads (<= 0:
+// std::thread::hardware_concurrency(); contiguous chunks of at least 512
+// points); the result does not depend on the thread count. k is clamped to [3,
+// tree size]. The centroid is that of the finite `points`.
 std::vector<Eigen::Vector3d> EstimateNormals(
     const std::vector<Eigen::Vector3d>& points,
     const KdTree3& tree,
