@@ -1,5 +1,7 @@
 #include "core/report/plots.h"
 
+#include "core/geometry/point_cloud.h"
+
 #include <glog/logging.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -10,6 +12,7 @@
 #include <exception>
 #include <limits>
 #include <optional>
+#include <random>
 #include <string>
 #include <utility>
 #include <vector>
@@ -1772,6 +1775,612 @@ cv::Mat PlotFrames3d(const std::vector<PlotFrame>& frames,
            1);
       PutText(&canvas,
               scale_text,
+              cv::Point(static_cast<int>(bar_left) - 8, legend_y),
+              Align::kRight);
+    }
+    return canvas;
+  });
+}
+
+namespace {
+
+const cv::Scalar kOverflowRed(60, 60, 225);
+// The clouds: the report's blue, and the highlight orange.
+const cv::Scalar& kCloudBlue = kInlierBlue;
+const cv::Scalar& kCloudOrange = kHighlightOrange;
+
+// The count axis of a histogram: from 0, whole-number steps.
+Axis CountAxis(double max_count, int max_ticks) {
+  Axis axis = MakeAxis(0.0, std::max(1.0, max_count), max_ticks, true);
+  if (axis.step < 1.0) {
+    axis.step = 1.0;
+    axis.hi = std::max(1.0, std::ceil(axis.hi - 1e-9));
+  }
+  return axis;
+}
+
+// Legend entries in a row, right-aligned at `right`: a swatch (filled square,
+// or none when `swatch` is false) and its text each.
+struct LegendEntry {
+  std::string text;
+  cv::Scalar colour;
+  bool swatch = true;
+  cv::Scalar text_colour = kTextColour;
+};
+
+void DrawLegendRow(cv::Mat* canvas,
+                   const std::vector<LegendEntry>& entries,
+                   int right,
+                   int y) {
+  // In the small font when the row would not fit between the left margin and
+  // `right`; left-aligned at the margin when it still does not.
+  auto row_width = [&](double scale) {
+    int width = -22;
+    for (const LegendEntry& e : entries) {
+      width += (e.swatch ? 18 : 0) + TextSize(e.text, scale).width + 22;
+    }
+    return width;
+  };
+  const double scale =
+      right - row_width(kTextScale) >= 16 ? kTextScale : kSmallTextScale;
+  int x = std::max(16, right - row_width(scale));
+  for (const LegendEntry& e : entries) {
+    if (e.swatch) {
+      cv::rectangle(*canvas, cv::Rect(x, y - 6, 12, 12), e.colour, cv::FILLED);
+      x += 18;
+    }
+    PutText(
+        canvas, e.text, cv::Point(x, y), Align::kLeft, scale, e.text_colour);
+    x += TextSize(e.text, scale).width + 22;
+  }
+}
+
+}  // namespace
+
+cv::Mat PlotHistogram(const std::vector<double>& values,
+                      int bins,
+                      double range_max,
+                      const std::string& unit,
+                      std::optional<double> marker,
+                      const std::string& marker_label,
+                      const std::string& title) {
+  return Guarded("PlotHistogram", title, [&]() {
+    cv::Mat chart = WhiteChart();
+    DrawTitle(&chart, title);
+    bins = std::clamp(bins, 1, 200);
+    std::vector<double> finite;
+    finite.reserve(values.size());
+    for (double v : values) {
+      if (std::isfinite(v)) finite.push_back(v);
+    }
+    const int skipped = static_cast<int>(values.size() - finite.size());
+    const std::string unit_suffix = unit.empty() ? "" : " " + unit;
+
+    // The binned range: [0, range_max], or [min(0, lowest), highest] widened
+    // when it has no size, and kept to a span that does not overflow.
+    const bool fixed_range = std::isfinite(range_max) && range_max > 0.0;
+    double lo = 0.0;
+    double hi = fixed_range ? range_max : 0.0;
+    if (!fixed_range) {
+      for (double v : finite) {
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+      if (hi - lo <= std::max(std::abs(hi), std::abs(lo)) * 1e-12) {
+        hi = lo + (lo == 0.0 ? 1.0 : std::abs(lo) * 0.1);
+      }
+    }
+    lo = std::max(lo, -1e307);
+    hi = std::min(hi, 1e307);
+    const double span = hi - lo;
+
+    // In-range counts per bin; values beyond the range (only with range_max)
+    // go to the last bin's overflow, values below it to the first bin.
+    std::vector<int> counts(bins, 0);
+    int overflow = 0;
+    for (double v : finite) {
+      if (fixed_range && v > hi) {
+        ++overflow;
+        continue;
+      }
+      const double t = (v - lo) / span;
+      const int bin = static_cast<int>(
+          std::clamp(std::floor(t * bins), 0.0, static_cast<double>(bins - 1)));
+      ++counts[bin];
+    }
+    int max_count = overflow + counts.back();
+    for (int c : counts) max_count = std::max(max_count, c);
+
+    Frame frame;
+    constexpr int kPlotRight = kChartWidth - 30;
+    frame.rect = cv::Rect(
+        kPlotLeft, kPlotTop, kPlotRight - kPlotLeft, kPlotBottom - kPlotTop);
+    frame.x = MakeAxis(lo, hi, std::max(2, frame.rect.width / 80), false);
+    frame.y = CountAxis(max_count, std::max(2, frame.rect.height / 50));
+    DrawGrid(&chart, frame, false, true);
+
+    // Crisp bars on whole pixels, with a white column between them when a
+    // bar is at least 4 px wide; a bin with values is at least 2 px high, so
+    // a lone outlier shows. The overflow goes on top of the last one, in red.
+    const double slot = static_cast<double>(frame.rect.width) / bins;
+    const int gap = slot >= 4.0 ? 1 : 0;
+    const int base = frame.rect.br().y;  // the x axis line
+    auto row_of = [&](int count) {
+      return count <= 0
+                 ? base
+                 : std::min(base - 2,
+                            static_cast<int>(std::lround(frame.V(count))));
+    };
+    auto bar = [&](int bin, int from, int to, const cv::Scalar& colour) {
+      if (to <= from) return;
+      const int left = frame.rect.x + static_cast<int>(std::lround(bin * slot));
+      const int right =
+          frame.rect.x + static_cast<int>(std::lround((bin + 1) * slot)) - gap;
+      int top = row_of(to);
+      const int bottom = row_of(from);
+      top = std::min(top, bottom - 1);
+      if (right <= left) return;
+      cv::rectangle(chart,
+                    cv::Rect(left, top, right - left, bottom - top),
+                    colour,
+                    cv::FILLED);
+    };
+    for (int i = 0; i < bins; ++i) bar(i, 0, counts[i], kInlierBlue);
+    bar(bins - 1, counts.back(), counts.back() + overflow, kOverflowRed);
+
+    // Labels over the data: the overflow bar's "> range_max" just above it,
+    // the marker's next to its line at the top (below the overflow label when
+    // they would meet).
+    std::vector<cv::Rect> taken;
+    auto text_box =
+        [](const std::string& text, const cv::Point& anchor, Align align) {
+          const cv::Size size = TextSize(text, kSmallTextScale);
+          int x = anchor.x;
+          if (align == Align::kCenter) x -= size.width / 2;
+          if (align == Align::kRight) x -= size.width;
+          return cv::Rect(x - 3,
+                          anchor.y - size.height / 2 - 4,
+                          size.width + 6,
+                          size.height + 8);
+        };
+    if (overflow > 0) {
+      const std::string text = "> " + FormatValue(hi);
+      const cv::Point at(
+          frame.rect.br().x - 2,
+          std::max(frame.rect.y + 10,
+                   static_cast<int>(frame.V(counts.back() + overflow)) - 12));
+      PutBoxedText(
+          &chart, text, at, Align::kRight, kSmallTextScale, kOverflowRed);
+      taken.push_back(text_box(text, at, Align::kRight));
+    }
+    const bool has_marker = marker.has_value() && std::isfinite(*marker);
+    if (has_marker) {
+      const std::string text =
+          Shorten(marker_label.empty() ? "marker" : marker_label, 40) + " " +
+          FormatValue(*marker) + unit_suffix;
+      const double u = frame.U(*marker);
+      cv::Point at;
+      Align align = Align::kLeft;
+      std::string shown = text;
+      if (*marker < lo || *marker > hi) {
+        // Off the axis: the label at that end, pointing out.
+        const bool right = *marker > hi;
+        shown = right ? text + " >" : "< " + text;
+        align = right ? Align::kRight : Align::kLeft;
+        at = cv::Point(right ? frame.rect.br().x - 6 : frame.rect.x + 6,
+                       frame.rect.y + 14);
+      } else {
+        DashedLine(&chart,
+                   {u, static_cast<double>(frame.rect.y)},
+                   {u, static_cast<double>(frame.rect.br().y)},
+                   kReferenceColour,
+                   2);
+        const bool fits = u + 6 + TextSize(text, kSmallTextScale).width <
+                          frame.rect.br().x - 4;
+        align = fits ? Align::kLeft : Align::kRight;
+        at = cv::Point(static_cast<int>(std::lround(u)) + (fits ? 6 : -6),
+                       frame.rect.y + 14);
+      }
+      for (const cv::Rect& other : taken) {
+        if ((text_box(shown, at, align) & other).area() > 0) {
+          at.y = other.br().y + 12;
+        }
+      }
+      PutBoxedText(&chart, shown, at, align, kSmallTextScale, kReferenceColour);
+    }
+    DrawFrame(&chart, frame, unit, "count", true);
+
+    // The legend row between the title and the plot.
+    std::vector<LegendEntry> legend;
+    if (!finite.empty()) {
+      std::vector<double> sorted = finite;
+      const size_t middle = sorted.size() / 2;
+      std::nth_element(sorted.begin(), sorted.begin() + middle, sorted.end());
+      double median = sorted[middle];
+      if (sorted.size() % 2 == 0) {
+        median = 0.5 * (median + *std::max_element(sorted.begin(),
+                                                   sorted.begin() + middle));
+      }
+      double sum_squares = 0.0;
+      for (double v : finite) sum_squares += v * v;
+      const double rms = std::sqrt(sum_squares / finite.size());
+      legend.push_back({std::to_string(finite.size()) + " values, median " +
+                            FormatValue(median) + unit_suffix + ", RMS " +
+                            FormatValue(rms) + unit_suffix,
+                        kInlierBlue});
+    }
+    if (overflow > 0) {
+      legend.push_back({std::to_string(overflow) + " beyond " +
+                            FormatValue(hi) + unit_suffix + " (last bar)",
+                        kOverflowRed});
+    }
+    if (skipped > 0) {
+      legend.push_back({std::to_string(skipped) + " not finite",
+                        kOutlierRed,
+                        false,
+                        kOutlierRed});
+    }
+    DrawLegendRow(&chart, legend, kPlotRight, 44);
+    if (finite.empty()) {
+      PutText(&chart,
+              "no values",
+              cv::Point(frame.rect.x + frame.rect.width / 2,
+                        frame.rect.y + frame.rect.height / 2),
+              Align::kCenter);
+    }
+    return chart;
+  });
+}
+
+namespace {
+
+// At most `max_points` of `points` (all of them when max_points <= 0), picked
+// by a partial Fisher-Yates shuffle from a fixed seed: the same input gives the
+// same subset on every run and platform (std::mt19937's output is specified,
+// unlike std::shuffle's and the distributions').
+std::vector<Eigen::Vector3d> Thin(const std::vector<Eigen::Vector3d>& points,
+                                  int max_points) {
+  if (max_points <= 0 || points.size() <= static_cast<size_t>(max_points)) {
+    return points;
+  }
+  std::vector<size_t> order(points.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::mt19937 random(20240611u);
+  const size_t n = order.size();
+  for (size_t i = 0; i < static_cast<size_t>(max_points); ++i) {
+    // Modulo bias is at most n / 2^32: irrelevant for a picture.
+    const size_t j = i + static_cast<size_t>(random()) % (n - i);
+    std::swap(order[i], order[j]);
+  }
+  order.resize(max_points);
+  std::sort(order.begin(), order.end());
+  std::vector<Eigen::Vector3d> thinned;
+  thinned.reserve(order.size());
+  for (size_t i : order) thinned.push_back(points[i]);
+  return thinned;
+}
+
+// `text` cut in the middle ("scan_20..source.ply") until it is at most
+// `max_width` px wide: names of clouds (often file names) differ at their ends
+// as often as at their starts.
+std::string FitMiddle(const std::string& text, double scale, int max_width) {
+  std::string fitted = text;
+  for (size_t keep = text.size();
+       keep > 4 && TextSize(fitted, scale).width > max_width;
+       --keep) {
+    const size_t head = (keep - 1) * 2 / 5;
+    const size_t tail = keep - 1 - head;
+    fitted = text.substr(0, head) + ".." + text.substr(text.size() - tail);
+  }
+  return fitted;
+}
+
+// Blends a round dot of `radius` px centred at `centre` into `panel`:
+// `colour` over each pixel by `alpha` times the share of the pixel the dot
+// covers (anti-aliased edges), so overlapping dots build up and dense parts
+// of a cloud look darker than sparse ones.
+void BlendDot(cv::Mat* panel,
+              const cv::Point2d& centre,
+              double radius,
+              double alpha,
+              const cv::Scalar& colour) {
+  const int reach = static_cast<int>(std::ceil(radius + 0.5));
+  const int cu = static_cast<int>(std::lround(centre.x));
+  const int cv_ = static_cast<int>(std::lround(centre.y));
+  for (int v = std::max(0, cv_ - reach);
+       v <= std::min(panel->rows - 1, cv_ + reach);
+       ++v) {
+    cv::Vec3b* row = panel->ptr<cv::Vec3b>(v);
+    for (int u = std::max(0, cu - reach);
+         u <= std::min(panel->cols - 1, cu + reach);
+         ++u) {
+      const double d = std::hypot(u - centre.x, v - centre.y);
+      const double a = std::clamp(radius + 0.5 - d, 0.0, 1.0) * alpha;
+      if (a <= 0.0) continue;
+      for (int k = 0; k < 3; ++k) {
+        row[u][k] =
+            cv::saturate_cast<uchar>(row[u][k] * (1.0 - a) + colour[k] * a);
+      }
+    }
+  }
+}
+
+// The two picture axes of a cloud view, in the panel's bottom-left corner:
+// `right_name` pointing right, `up_name` up.
+void DrawViewAxes(cv::Mat* panel,
+                  const std::string& right_name,
+                  const std::string& up_name) {
+  const cv::Point2d at(22.0, panel->rows - 22.0);
+  const cv::Scalar& colour = kAxisColour;
+  const std::vector<cv::Point> right_tip = {Fixed(at + cv::Point2d(34, 0)),
+                                            Fixed(at + cv::Point2d(27, -4)),
+                                            Fixed(at + cv::Point2d(27, 4))};
+  const std::vector<cv::Point> up_tip = {Fixed(at + cv::Point2d(0, -34)),
+                                         Fixed(at + cv::Point2d(-4, -27)),
+                                         Fixed(at + cv::Point2d(4, -27))};
+  Line(panel, at, at + cv::Point2d(30, 0), colour, 1);
+  Line(panel, at, at + cv::Point2d(0, -30), colour, 1);
+  cv::fillConvexPoly(*panel, right_tip, colour, cv::LINE_AA, kShift);
+  cv::fillConvexPoly(*panel, up_tip, colour, cv::LINE_AA, kShift);
+  PutText(panel,
+          right_name,
+          cv::Point(static_cast<int>(at.x) + 40, static_cast<int>(at.y)),
+          Align::kLeft,
+          kSmallTextScale,
+          colour);
+  PutText(panel,
+          up_name,
+          cv::Point(static_cast<int>(at.x), static_cast<int>(at.y) - 44),
+          Align::kCenter,
+          kSmallTextScale,
+          colour);
+}
+
+}  // namespace
+
+cv::Mat PlotCloudViews(const std::vector<Eigen::Vector3d>& first,
+                       const std::vector<Eigen::Vector3d>& second,
+                       const std::string& first_label,
+                       const std::string& second_label,
+                       const std::string& title,
+                       int max_points) {
+  return Guarded("PlotCloudViews", title, [&]() {
+    constexpr int kWidth = 1200;
+    constexpr int kHeight = 460;
+    cv::Mat canvas(kHeight, kWidth, CV_8UC3, kWhite);
+    PutText(&canvas,
+            FitText(title, kTitleScale, kWidth - 32),
+            cv::Point(16, 24),
+            Align::kLeft,
+            kTitleScale,
+            cv::Scalar(0, 0, 0));
+
+    const std::vector<Eigen::Vector3d>* inputs[2] = {&first, &second};
+    std::vector<Eigen::Vector3d> clouds[2];
+    int skipped = 0;
+    for (int c = 0; c < 2; ++c) {
+      clouds[c].reserve(inputs[c]->size());
+      for (const Eigen::Vector3d& p : *inputs[c]) {
+        if (p.allFinite()) {
+          clouds[c].push_back(p);
+        } else {
+          ++skipped;
+        }
+      }
+    }
+    // The views' axes: the first cloud's principal axes (the second's when
+    // the first is empty, so a lone second cloud is still seen flat on).
+    PrincipalAxes pca =
+        ComputePrincipalAxes(clouds[0].empty() ? clouds[1] : clouds[0]);
+    if (!pca.axes.allFinite() || !pca.centroid.allFinite()) {
+      pca = PrincipalAxes();
+    }
+    const Eigen::Vector3d pc1 = pca.axes.col(0);
+    const Eigen::Vector3d pc2 = pca.axes.col(1);
+    const Eigen::Vector3d pc3 = pca.axes.col(2);
+    // Right-handed views (right x up = toward the viewer), so no view is a
+    // mirror image of the cloud.
+    const View3d views[3] = {
+        {pc1, pc2, pc3, "along pc3 (least variance)", "along pc3"},
+        {pc1, pc3, -pc2, "along pc2", "along pc2"},
+        {pc2, pc3, pc1, "along pc1 (most variance)", "along pc1"}};
+    const char* axis_names[3][2] = {
+        {"pc1", "pc2"}, {"pc1", "pc3"}, {"pc2", "pc3"}};
+
+    // Three panels under the legend row, one scale fitted to both clouds.
+    constexpr int kPanelTop = 68;
+    constexpr int kGap = 12;
+    const int panel_width = (kWidth - 32 - 2 * kGap) / 3;
+    const int panel_height = kHeight - 12 - kPanelTop;
+    const int area_left = 14;
+    const int area_right = 14;
+    const int area_top = 30;
+    const int area_bottom = 14;
+    const double area_width = panel_width - area_left - area_right;
+    const double area_height = panel_height - area_top - area_bottom;
+    Projector projectors[3];
+    double px_per_m = std::numeric_limits<double>::infinity();
+    for (int v = 0; v < 3; ++v) {
+      Projector& p = projectors[v];
+      p.view = &views[v];
+      Eigen::Vector2d lo =
+          Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+      Eigen::Vector2d hi = -lo;
+      for (const auto& cloud : clouds) {
+        for (const Eigen::Vector3d& point : cloud) {
+          const Eigen::Vector2d q = p.Plane(point - pca.centroid);
+          lo = lo.cwiseMin(q);
+          hi = hi.cwiseMax(q);
+        }
+      }
+      if (clouds[0].empty() && clouds[1].empty()) {
+        lo = hi = Eigen::Vector2d::Zero();
+      }
+      p.centre_m = 0.5 * (lo + hi);
+      const Eigen::Vector2d extent = hi - lo;
+      if (!p.centre_m.allFinite() || !extent.allFinite()) {
+        p.centre_m.setZero();
+        continue;
+      }
+      if (extent.x() > 1e-12) {
+        px_per_m = std::min(px_per_m, area_width / (1.04 * extent.x()));
+      }
+      if (extent.y() > 1e-12) {
+        px_per_m = std::min(px_per_m, area_height / (1.04 * extent.y()));
+      }
+    }
+    if (!std::isfinite(px_per_m) || !(px_per_m > 0.0)) {
+      px_per_m = std::min(area_width, area_height) / kDefaultExtent;
+    }
+
+    // The dots of both clouds in one shuffled order (from a fixed seed), so
+    // neither hides the other where they overlap: dense overlapping parts
+    // are speckled with both colours. The second's dots are smaller, so the
+    // first shows around them.
+    const std::vector<Eigen::Vector3d> shown[2] = {Thin(clouds[0], max_points),
+                                                   Thin(clouds[1], max_points)};
+    std::vector<std::pair<int, const Eigen::Vector3d*>> dots;
+    dots.reserve(shown[0].size() + shown[1].size());
+    for (int c = 0; c < 2; ++c) {
+      for (const Eigen::Vector3d& point : shown[c]) {
+        dots.emplace_back(c, &point);
+      }
+    }
+    std::mt19937 random(20240612u);
+    for (size_t i = dots.size(); i > 1; --i) {
+      std::swap(dots[i - 1], dots[static_cast<size_t>(random()) % i]);
+    }
+    constexpr double kRadius[2] = {1.6, 1.1};
+    constexpr double kAlpha[2] = {0.75, 0.8};
+    const cv::Scalar colours[2] = {kCloudBlue, kCloudOrange};
+    for (int v = 0; v < 3; ++v) {
+      Projector& p = projectors[v];
+      p.px_per_m = px_per_m;
+      p.centre_px = cv::Point2d(area_left + area_width / 2.0,
+                                area_top + area_height / 2.0);
+      const cv::Rect rect(
+          16 + v * (panel_width + kGap), kPanelTop, panel_width, panel_height);
+      cv::Mat panel = canvas(rect);
+      for (const auto& [c, point] : dots) {
+        const cv::Point2d q = p(*point - pca.centroid);
+        if (q.x < -4 || q.y < -4 || q.x > panel.cols + 4 ||
+            q.y > panel.rows + 4) {
+          continue;
+        }
+        BlendDot(&panel, q, kRadius[c], kAlpha[c], colours[c]);
+      }
+      const std::string& caption =
+          TextSize(views[v].caption, kTextScale).width <= panel_width - 16
+              ? views[v].caption
+              : views[v].short_caption;
+      PutText(&panel, caption, cv::Point(10, 16), Align::kLeft);
+      DrawViewAxes(&panel, axis_names[v][0], axis_names[v][1]);
+      if (clouds[0].empty() && clouds[1].empty()) {
+        PutText(&panel,
+                "no points",
+                cv::Point(panel.cols / 2, panel.rows / 2),
+                Align::kCenter);
+      }
+      cv::rectangle(canvas, rect, kPanelBorder, 1);
+    }
+
+    // The legend row: the clouds and their counts, skipped points; the scale
+    // bar at the right. When that does not fit, the scale text loses its
+    // "(all views)", then the counts their "points", then the cloud labels
+    // are cut in the middle.
+    const int legend_y = 50;
+    const auto [bar_m, bar_label] = ScaleBarLength(px_per_m, 120.0);
+    const double bar_px = bar_m * px_per_m;
+    const double bar_right = kWidth - 16.0;
+    const double bar_left = bar_right - bar_px;
+    const bool draw_bar = (!clouds[0].empty() || !clouds[1].empty()) &&
+                          std::isfinite(bar_px) && bar_px > 0.0 &&
+                          bar_px < kWidth;
+    const std::string labels[2] = {
+        first_label.empty() ? "first" : first_label,
+        second_label.empty() ? "second" : second_label};
+    auto counts_text = [&](int c, bool with_word) {
+      std::string counts = ": " + std::to_string(clouds[c].size()) +
+                           (with_word ? " points" : "");
+      if (shown[c].size() < clouds[c].size()) {
+        counts += " (" + std::to_string(shown[c].size()) + " shown)";
+      }
+      return counts;
+    };
+    auto scale_text = [&](bool long_text) {
+      return long_text ? bar_label + " (all views)" : bar_label;
+    };
+    auto scale_width = [&](bool long_text) {
+      return draw_bar
+                 ? static_cast<int>(bar_px) + 8 +
+                       TextSize(scale_text(long_text), kTextScale).width + 24
+                 : 0;
+    };
+    auto entries_width = [&](bool with_word) {
+      int width = 0;
+      for (int c = 0; c < 2; ++c) {
+        width +=
+            16 +
+            TextSize(labels[c] + counts_text(c, with_word), kTextScale).width +
+            24;
+      }
+      return width;
+    };
+    const std::string note =
+        skipped > 0 ? "skipped (not finite): " + std::to_string(skipped) : "";
+    const int note_width =
+        skipped > 0 ? TextSize(note, kTextScale).width + 24 : 0;
+    const int available = kWidth - 32 - note_width;
+    const bool long_scale =
+        entries_width(true) + scale_width(true) <= available;
+    const bool with_word =
+        long_scale || entries_width(true) + scale_width(false) <= available;
+    const int entry_budget = (available - scale_width(long_scale)) / 2 - 40;
+    int x = 16;
+    for (int c = 0; c < 2; ++c) {
+      const std::string counts = counts_text(c, with_word);
+      const std::string text =
+          FitMiddle(
+              labels[c],
+              kTextScale,
+              std::max(60, entry_budget - TextSize(counts, kTextScale).width)) +
+          counts;
+      cv::circle(canvas,
+                 cv::Point(x + 5, legend_y),
+                 5,
+                 colours[c],
+                 cv::FILLED,
+                 cv::LINE_AA);
+      PutText(&canvas, text, cv::Point(x + 16, legend_y), Align::kLeft);
+      x += 16 + TextSize(text, kTextScale).width + 24;
+    }
+    if (skipped > 0) {
+      PutText(&canvas,
+              note,
+              cv::Point(x, legend_y),
+              Align::kLeft,
+              kTextScale,
+              kOutlierRed);
+      x += note_width;
+    }
+    if (draw_bar && kWidth - 16 - scale_width(long_scale) + 24 > x) {
+      Line(&canvas,
+           {bar_left, legend_y + 0.0},
+           {bar_right, legend_y + 0.0},
+           kTextColour,
+           2);
+      Line(&canvas,
+           {bar_left, legend_y - 5.0},
+           {bar_left, legend_y + 5.0},
+           kTextColour,
+           1);
+      Line(&canvas,
+           {bar_right, legend_y - 5.0},
+           {bar_right, legend_y + 5.0},
+           kTextColour,
+           1);
+      PutText(&canvas,
+              scale_text(long_scale),
               cv::Point(static_cast<int>(bar_left) - 8, legend_y),
               Align::kRight);
     }

@@ -142,11 +142,14 @@ cv::Mat PlotFrames3d(const std::vector<PlotFrame>& frames,
 
 // A histogram of `values` (e.g. ICP residuals in mm) with `bins` bars (clamped
 // to [1, 200]) over [0, range_max] when range_max > 0, else over [min(0,
-// lowest), highest]; values beyond the range are counted in the last bar, which
-// is then labelled "> <range_max>". The y axis is the count. `marker` (e.g. the
-// distance cut-off) is a dashed vertical line labelled "<marker_label>
-// <value> <unit>". The legend gives the number of values, their median and
-// RMS in `unit`. Non-finite values are skipped (and counted in the legend).
+// lowest), highest]; values beyond the range are counted in the last bar (its
+// part for them red, the rest blue), which is then labelled "> <range_max>";
+// values below 0 then count in the first bar. A bar with any value is at least
+// 2 px high, so a lone outlier shows. The y axis is the count. `marker` (e.g.
+// the distance cut-off) is a dashed vertical line labelled "<marker_label>
+// <value> <unit>" (at the end of the axis, with an arrow, when it is off the
+// range). The legend gives the number of values, their median and RMS in
+// `unit`. Non-finite values are skipped (and counted in the legend).
 cv::Mat PlotHistogram(const std::vector<double>& values,
                       int bins,
                       double range_max,
@@ -157,14 +160,18 @@ cv::Mat PlotHistogram(const std::vector<double>& values,
 
 // Two point clouds in one frame (metres), drawn as three orthographic views
 // side by side, each a projection along one principal axis of `first` (PCA,
-// core/geometry/point_cloud.h; views along the smallest-variance axis, then the
-// middle, then the largest; the view axes are labelled "pc1", "pc2", "pc3"):
-// `first` as small blue dots, `second` as small orange dots drawn over it, each
-// randomly (but deterministically) thinned to at most `max_points` points.
-// All three views share one scale, fitted to both clouds with a margin, and a
-// scale bar. The legend names the clouds (`first_label`, `second_label`) with
-// their point counts. 1200 x 460 px. Empty clouds give empty views; non-finite
-// points are skipped.
+// core/geometry/point_cloud.h; of `second` when `first` is empty; views along
+// the smallest-variance axis, then the middle, then the largest, none of them
+// mirrored; the view axes are labelled "pc1", "pc2", "pc3"): `first` as small
+// blue dots, `second` as smaller orange dots, each randomly (but
+// deterministically: identical clouds give identical subsets) thinned to at
+// most `max_points` points (all of them when max_points <= 0). The dots of both
+// clouds are drawn in one shuffled order, semi-transparent, so where the clouds
+// overlap (after a good alignment) both colours show, speckled. All three views
+// share one scale, fitted to both clouds with a margin, and a scale bar. The
+// legend names the clouds (`first_label`, `second_label`) with their point
+// counts. 1200 x 460 px. Empty clouds give empty views; non-finite points are
+// skipped (the legend counts them).
 cv::Mat PlotCloudViews(const std::vector<Eigen::Vector3d>& first,
                        const std::vector<Eigen::Vector3d>& second,
                        const std::string& first_label,

@@ -660,5 +660,437 @@ TEST(PlotFrames3d, WritesPreviewWhenAsked) {
                           PlotFrames3d({}, {}, "No frames", 640, 480)));
 }
 
+// Bars of a chart: runs of columns whose longest vertical run of bar colour
+// (blue or red) is at least 20 px; for each, its middle column, the bottom row
+// of that run, and the blue and red pixels in the middle column's run.
+struct Bar {
+  int first_column = 0;
+  int last_column = 0;
+  int bottom = 0;
+  int height = 0;
+  int blue = 0;
+  int red = 0;
+};
+
+std::vector<Bar> FindBars(const cv::Mat& chart) {
+  std::vector<Bar> bars;
+  bool in_bar = false;
+  for (int x = 0; x < chart.cols; ++x) {
+    int longest = 0;
+    int bottom = -1;
+    for (int y = 0, length = 0; y < chart.rows; ++y) {
+      const cv::Vec3b c = chart.at<cv::Vec3b>(y, x);
+      length = RedDominant(c) || BlueDominant(c) ? length + 1 : 0;
+      if (length > longest) {
+        longest = length;
+        bottom = y;
+      }
+    }
+    const bool bar_column = longest >= 20;
+    if (bar_column && !in_bar) {
+      bars.emplace_back();
+      bars.back().first_column = x;
+    }
+    if (bar_column) {
+      bars.back().last_column = x;
+      bars.back().bottom = bottom;
+    }
+    in_bar = bar_column;
+  }
+  for (Bar& bar : bars) {
+    const int x = (bar.first_column + bar.last_column) / 2;
+    for (int y = bar.bottom; y >= 0; --y) {
+      const cv::Vec3b c = chart.at<cv::Vec3b>(y, x);
+      if (BlueDominant(c)) {
+        ++bar.blue;
+      } else if (RedDominant(c)) {
+        ++bar.red;
+      } else if (!White(c)) {
+        continue;  // an anti-aliased row between the parts
+      } else {
+        break;
+      }
+    }
+    bar.height = bar.blue + bar.red;
+  }
+  return bars;
+}
+
+// Bins of 1 over [0, 4]: 1, 4, 2 and 1 values (4.0 itself is in range, in
+// the last bin), and two beyond the range, stacked in red on the last bar.
+TEST(PlotHistogram, BarHeightsFollowTheCounts) {
+  const std::vector<double> values = {
+      0.5, 1.2, 1.4, 1.6, 1.8, 2.5, 2.7, 4.0, 7.0, 100.0, kNaN};
+  const cv::Mat chart =
+      PlotHistogram(values, 4, 4.0, "mm", 3.0, "cut-off", "residuals");
+  ExpectChart(chart);
+  const std::vector<Bar> bars = FindBars(chart);
+  ASSERT_EQ(bars.size(), 4u);
+  // The 4-value bar spans the plot's height (the count axis ends at 4).
+  const double px_per_count = bars[1].height / 4.0;
+  EXPECT_GT(px_per_count, 60.0);
+  // Anti-aliased ends: within 2 px of the count times the scale.
+  constexpr double kEdgePx = 2.0;
+  const int totals[4] = {1, 4, 2, 3};
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(bars[i].height, totals[i] * px_per_count, kEdgePx) << i;
+    EXPECT_NEAR(bars[i].bottom, bars[1].bottom, 1) << i;
+    // Equal widths, in order from left to right.
+    EXPECT_NEAR(bars[i].last_column - bars[i].first_column,
+                bars[1].last_column - bars[1].first_column,
+                2)
+        << i;
+  }
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(bars[i].red, 0) << i;
+  // The last bar: one in-range value in blue under the two beyond it in red.
+  EXPECT_NEAR(bars[3].blue, 1 * px_per_count, kEdgePx);
+  EXPECT_NEAR(bars[3].red, 2 * px_per_count, kEdgePx);
+  EXPECT_GT(bars[3].first_column, bars[2].last_column);
+
+  // One value among 2000 in each of two bins still gets a bar (2 px).
+  std::vector<double> many(2000, 0.5);
+  many.insert(many.end(), 2000, 1.5);
+  many.push_back(3.5);
+  const cv::Mat lone = PlotHistogram(many, 4, 4.0, "mm", std::nullopt, "", "");
+  const std::vector<Bar> big = FindBars(lone);
+  ASSERT_EQ(big.size(), 2u);
+  const int bin_px = big[1].first_column - big[0].first_column;
+  const int lone_column = big[0].first_column + bin_px * 3 + bin_px / 2;
+  // The row next to the axis line is blended with it; the one above is not.
+  const int row = big[0].bottom - 1;
+  EXPECT_TRUE(BlueDominant(lone.at<cv::Vec3b>(row, lone_column)));
+  EXPECT_TRUE(White(lone.at<cv::Vec3b>(row - 2, lone_column)));
+  EXPECT_TRUE(White(lone.at<cv::Vec3b>(row, lone_column - bin_px)));
+
+  // Without range_max the range ends at the highest value (100): the two
+  // high values are their own bins and there is no red.
+  const cv::Mat automatic =
+      PlotHistogram(values, 50, 0.0, "mm", std::nullopt, "", "auto");
+  ExpectChart(automatic);
+  for (const Bar& bar : FindBars(automatic)) EXPECT_EQ(bar.red, 0);
+}
+
+TEST(PlotHistogram, EmptyAndNonFiniteInputsDrawNoBars) {
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const std::vector<double>& values :
+       {std::vector<double>{}, std::vector<double>{kNaN, inf, -inf}}) {
+    const cv::Mat chart =
+        PlotHistogram(values, 20, 5.0, "mm", 2.0, "cut-off", "empty");
+    ExpectChart(chart);
+    EXPECT_TRUE(FindBars(chart).empty());
+  }
+  // One finite value among non-finite ones: one bar.
+  EXPECT_EQ(
+      FindBars(PlotHistogram({kNaN, 0.3, inf}, 10, 1.0, "mm", kNaN, "", ""))
+          .size(),
+      1u);
+  // Odd bins, ranges, markers and values.
+  ExpectChart(PlotHistogram({1.0, 2.0}, 0, kNaN, "", kNaN, "", ""));
+  ExpectChart(PlotHistogram({1.0, 2.0}, 100000, -3.0, "", 1e9, "far", ""));
+  ExpectChart(PlotHistogram({-1.0}, 5, 2.0, "mm", -5.0, "below", ""));
+  ExpectChart(PlotHistogram({0.0, 0.0}, 5, 0.0, "", std::nullopt, "", ""));
+  ExpectChart(PlotHistogram(
+      {1e308, -1e308, 3.0}, 10, 0.0, "m", 0.0, "", std::string(300, 'x')));
+}
+
+constexpr int kCloudPanelTop = 68;
+constexpr int kCloudPanelWidth = 381;
+constexpr int kCloudPanelHeight = 380;
+
+// The `view`-th (0, 1, 2) panel of a cloud-view picture, inside its border,
+// without its caption line.
+cv::Rect CloudPanel(int view) {
+  return cv::Rect(16 + view * (kCloudPanelWidth + 12) + 1,
+                  kCloudPanelTop + 26,
+                  kCloudPanelWidth - 2,
+                  kCloudPanelHeight - 27);
+}
+
+bool Bluish(const cv::Vec3b& bgr) {
+  return bgr[0] > bgr[1] + 30 && bgr[0] > bgr[2] + 60;
+}
+bool Orangeish(const cv::Vec3b& bgr) {
+  return bgr[2] > 150 && bgr[2] > bgr[0] + 80;
+}
+
+// The bounding box of the pixels of `rect` that pass `is_colour`.
+template <typename Predicate>
+cv::Rect Extent(const cv::Mat& image,
+                const cv::Rect& rect,
+                Predicate is_colour) {
+  std::vector<cv::Point> points;
+  for (int y = rect.y; y < rect.br().y; ++y) {
+    for (int x = rect.x; x < rect.br().x; ++x) {
+      if (is_colour(image.at<cv::Vec3b>(y, x))) points.emplace_back(x, y);
+    }
+  }
+  return points.empty() ? cv::Rect() : cv::boundingRect(points);
+}
+
+// Points spread over a box, from a fixed seed.
+std::vector<Eigen::Vector3d> BoxCloud(int n,
+                                      const Eigen::Vector3d& size,
+                                      unsigned seed) {
+  std::mt19937 random(seed);
+  std::uniform_real_distribution<double> unit(-0.5, 0.5);
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < n; ++i) {
+    points.push_back(Eigen::Vector3d(unit(random), unit(random), unit(random))
+                         .cwiseProduct(size));
+  }
+  return points;
+}
+
+TEST(PlotCloudViews, SizeAndType) {
+  const std::vector<Eigen::Vector3d> cloud = BoxCloud(200, {1.0, 0.5, 0.2}, 3);
+  for (const cv::Mat& image :
+       {PlotCloudViews(cloud, cloud, "target", "source", "clouds"),
+        PlotCloudViews({}, {}, "", "", ""),
+        PlotCloudViews(cloud, {}, "a", "b", "t", 10)}) {
+    EXPECT_EQ(image.type(), CV_8UC3);
+    EXPECT_EQ(image.cols, 1200);
+    EXPECT_EQ(image.rows, 460);
+  }
+}
+
+// A flat cloud 1 m x 0.3 m x 0.01 m, turned: seen along its thinnest axis
+// (left) it is 1 x 0.3, along its longest (right) 0.3 x 0.01, at one scale.
+TEST(PlotCloudViews, ViewsFollowThePrincipalAxesAtOneScale) {
+  const Eigen::Matrix3d rotation =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())
+          .toRotationMatrix();
+  std::vector<Eigen::Vector3d> cloud;
+  for (const Eigen::Vector3d& p : BoxCloud(4000, {1.0, 0.3, 0.01}, 5)) {
+    cloud.push_back(rotation * p + Eigen::Vector3d(2.0, -1.0, 0.5));
+  }
+  const cv::Mat image = PlotCloudViews(cloud, {}, "flat", "", "flat cloud");
+  const cv::Rect thin = Extent(image, CloudPanel(0), Bluish);
+  const cv::Rect middle = Extent(image, CloudPanel(1), Bluish);
+  const cv::Rect longest = Extent(image, CloudPanel(2), Bluish);
+  // The 1 m side fills the left panel's width (less the margins).
+  EXPECT_GT(thin.width, 300);
+  // Sampling leaves the box up to ~1 % short of its sides, the dots add 2 px.
+  constexpr double kRatioTol = 0.04;
+  EXPECT_NEAR(static_cast<double>(thin.height) / thin.width, 0.3, kRatioTol);
+  EXPECT_NEAR(static_cast<double>(middle.width) / thin.width, 1.0, kRatioTol);
+  EXPECT_LT(middle.height, 10);  // 0.01 m: about 3 px and the dots
+  EXPECT_NEAR(static_cast<double>(longest.width) / thin.width, 0.3, kRatioTol);
+  EXPECT_LT(longest.height, 10);
+}
+
+// Two identical clouds, thinned: both get the same subset, so each dot of the
+// second lies on a dot of the first. A shifted copy does not.
+// Two identical clouds, thinned: both get the same subset, so each dot of the
+// second lies on a dot of the first. A shifted copy does not. The first cloud
+// has far corners (beyond the shifted copy), so all three pictures have the
+// same scale and views.
+TEST(PlotCloudViews, IdenticalCloudsGiveIdenticalMarks) {
+  std::vector<Eigen::Vector3d> cloud = BoxCloud(3000, {1.0, 0.7, 0.4}, 11);
+  for (int k = 0; k < 8; ++k) {
+    cloud.push_back(
+        {k & 1 ? 0.6 : -0.6, k & 2 ? 0.45 : -0.45, k & 4 ? 0.3 : -0.3});
+  }
+  std::vector<Eigen::Vector3d> shifted(cloud.begin(), cloud.end() - 8);
+  for (Eigen::Vector3d& p : shifted) p += Eigen::Vector3d(0.03, 0.04, 0.05);
+  constexpr int kShown = 300;
+  const cv::Mat alone = PlotCloudViews(cloud, {}, "a", "b", "t", kShown);
+  const cv::Mat both = PlotCloudViews(cloud, cloud, "a", "b", "t", kShown);
+  const cv::Mat moved = PlotCloudViews(cloud, shifted, "a", "b", "t", kShown);
+  // The second cloud's marks: orange pixels that differ from the picture
+  // without it; and how many of them are on a mark of the first.
+  auto on_first = [&](const cv::Mat& with_second) {
+    int marks = 0;
+    int on = 0;
+    for (int view = 0; view < 3; ++view) {
+      const cv::Rect rect = CloudPanel(view);
+      for (int y = rect.y; y < rect.br().y; ++y) {
+        for (int x = rect.x; x < rect.br().x; ++x) {
+          const cv::Vec3b c = with_second.at<cv::Vec3b>(y, x);
+          if (c == alone.at<cv::Vec3b>(y, x) || !Orangeish(c)) continue;
+          ++marks;
+          on += !White(alone.at<cv::Vec3b>(y, x));
+        }
+      }
+    }
+    return std::make_pair(marks, on);
+  };
+  // No orange without the second cloud.
+  for (int view = 0; view < 3; ++view) {
+    EXPECT_EQ(Extent(alone, CloudPanel(view), Orangeish).area(), 0) << view;
+  }
+  // Where a first dot is drawn after its twin it hides it: about half show.
+  const auto [marks, on] = on_first(both);
+  EXPECT_GT(marks, 500);  // ~150 dots of ~4 px in three views
+  EXPECT_EQ(on, marks);
+  const auto [moved_marks, moved_on] = on_first(moved);
+  EXPECT_GT(moved_marks, 1000);
+  EXPECT_LT(moved_on, 0.6 * moved_marks);
+}
+
+TEST(PlotCloudViews, ThinningIsDeterministicAndBounded) {
+  const std::vector<Eigen::Vector3d> cloud =
+      BoxCloud(5000, {1.0, 0.7, 0.4}, 13);
+  const cv::Mat a = PlotCloudViews(cloud, cloud, "a", "b", "t", 200);
+  const cv::Mat b = PlotCloudViews(cloud, cloud, "a", "b", "t", 200);
+  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
+  // Fewer dots cover fewer pixels than all of them.
+  const cv::Mat all = PlotCloudViews(cloud, cloud, "a", "b", "t", 5000);
+  auto coloured = [](const cv::Mat& image) {
+    int count = 0;
+    for (int view = 0; view < 3; ++view) {
+      const cv::Rect rect = CloudPanel(view);
+      for (int y = rect.y; y < rect.br().y; ++y) {
+        for (int x = rect.x; x < rect.br().x; ++x) {
+          const cv::Vec3b c = image.at<cv::Vec3b>(y, x);
+          count += Bluish(c) || Orangeish(c);
+        }
+      }
+    }
+    return count;
+  };
+  EXPECT_GT(coloured(a), 300);
+  EXPECT_LT(coloured(a), coloured(all) / 5);
+  // A non-positive limit draws all points.
+  EXPECT_EQ(
+      cv::norm(
+          PlotCloudViews(cloud, cloud, "a", "b", "t", 0), all, cv::NORM_INF),
+      0.0);
+}
+
+TEST(PlotCloudViews, EmptyAndNonFiniteInputsDrawNoDots) {
+  const std::vector<Eigen::Vector3d> nan_points = {
+      {kNaN, 0, 0}, {0, std::numeric_limits<double>::infinity(), 1}};
+  for (const cv::Mat& image :
+       {PlotCloudViews({}, {}, "", "", "empty"),
+        PlotCloudViews(nan_points, nan_points, "a", "b", "nan")}) {
+    ASSERT_EQ(image.type(), CV_8UC3);
+    for (int view = 0; view < 3; ++view) {
+      EXPECT_EQ(Extent(image, CloudPanel(view), Bluish).area(), 0) << view;
+      EXPECT_EQ(Extent(image, CloudPanel(view), Orangeish).area(), 0) << view;
+    }
+  }
+  // Non-finite points among finite ones are skipped; the rest is drawn.
+  std::vector<Eigen::Vector3d> mixed = BoxCloud(100, {1.0, 0.5, 0.2}, 17);
+  mixed.insert(mixed.begin() + 10, nan_points.begin(), nan_points.end());
+  const cv::Mat image = PlotCloudViews(mixed, {}, "a", "b", "mixed");
+  EXPECT_GT(Extent(image, CloudPanel(0), Bluish).area(), 10000);
+  // A lone point, and far or huge coordinates.
+  EXPECT_EQ(PlotCloudViews({{1, 2, 3}}, {{1, 2, 3}}, "", "", "").type(),
+            CV_8UC3);
+  EXPECT_EQ(
+      PlotCloudViews(
+          {{1e300, -1e300, 1e300}, {0, 0, 0}}, {{1e5, 1e5, 1e5}}, "", "", "")
+          .type(),
+      CV_8UC3);
+}
+
+// A structured scene (a box standing on a floor patch, with a ball beside
+// it), `n` points with 2 mm of noise, from `seed`.
+std::vector<Eigen::Vector3d> SceneCloud(int n, unsigned seed) {
+  std::mt19937 random(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < n; ++i) {
+    const double pick = unit(random);
+    const double a = unit(random);
+    const double b = unit(random);
+    Eigen::Vector3d p;
+    if (pick < 0.45) {  // the floor, 1.2 m x 0.8 m
+      p = Eigen::Vector3d(1.2 * a - 0.6, 0.8 * b - 0.4, 0.0);
+    } else if (pick < 0.8) {  // the box's top and two sides, 0.4 x 0.3 x 0.25
+      const int face = static_cast<int>(unit(random) * 3);
+      if (face == 0) {
+        p = Eigen::Vector3d(-0.4 + 0.4 * a, -0.25 + 0.3 * b, 0.25);
+      } else if (face == 1) {
+        p = Eigen::Vector3d(-0.4 + 0.4 * a, -0.25, 0.25 * b);
+      } else {
+        p = Eigen::Vector3d(0.0, -0.25 + 0.3 * a, 0.25 * b);
+      }
+    } else {  // the upper half of a ball of 0.12 m radius
+      const double z = b;
+      const double phi = 2.0 * M_PI * a;
+      const double r = std::sqrt(1.0 - z * z);
+      p = Eigen::Vector3d(0.3, 0.15, 0.0) +
+          0.12 * Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), z);
+    }
+    points.push_back(
+        p + Eigen::Vector3d(noise(random), noise(random), noise(random)));
+  }
+  return points;
+}
+
+// Sample pictures for looking at, written only when CALIB_PLOTS_PREVIEW_DIR
+// names an existing folder.
+TEST(PlotHistogramAndCloudViews, WritePreviewsWhenAsked) {
+  const char* folder = std::getenv("CALIB_PLOTS_PREVIEW_DIR");
+  if (folder == nullptr) GTEST_SKIP() << "CALIB_PLOTS_PREVIEW_DIR not set";
+  const std::string dir = folder;
+  std::mt19937 random(3);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<double> residuals_mm;
+  for (int i = 0; i < 5000; ++i)
+    residuals_mm.push_back(std::abs(normal(random)));
+  for (double outlier : {4.2, 5.5, 7.0, 9.5, 12.0, 30.0}) {
+    residuals_mm.push_back(outlier);
+  }
+  residuals_mm.push_back(kNaN);
+  EXPECT_TRUE(cv::imwrite(dir + "/histogram.png",
+                          PlotHistogram(residuals_mm,
+                                        40,
+                                        5.0,
+                                        "mm",
+                                        3.0,
+                                        "cut-off",
+                                        "ICP residuals (point to plane)")));
+  EXPECT_TRUE(cv::imwrite(dir + "/histogram_auto.png",
+                          PlotHistogram(residuals_mm,
+                                        60,
+                                        0.0,
+                                        "mm",
+                                        3.0,
+                                        "cut-off",
+                                        "ICP residuals, automatic range")));
+  EXPECT_TRUE(cv::imwrite(
+      dir + "/histogram_empty.png",
+      PlotHistogram({}, 40, 5.0, "mm", 3.0, "cut-off", "No residuals")));
+
+  const std::vector<Eigen::Vector3d> target = SceneCloud(20000, 1);
+  const std::vector<Eigen::Vector3d> source_in_target = SceneCloud(20000, 2);
+  // The source 20 degrees off about (1, 2, 3) and 8 cm away, as before
+  // alignment; after alignment it is back on the target.
+  const Eigen::Matrix3d rotation =
+      Eigen::AngleAxisd(20.0 * M_PI / 180.0,
+                        Eigen::Vector3d(1, 2, 3).normalized())
+          .toRotationMatrix();
+  std::vector<Eigen::Vector3d> misaligned;
+  for (const Eigen::Vector3d& p : source_in_target) {
+    misaligned.push_back(rotation * p + Eigen::Vector3d(0.08, -0.05, 0.06));
+  }
+  EXPECT_TRUE(cv::imwrite(
+      dir + "/clouds_before.png",
+      PlotCloudViews(
+          target, misaligned, "target", "source", "Before alignment")));
+  EXPECT_TRUE(cv::imwrite(dir + "/clouds_after.png",
+                          PlotCloudViews(target,
+                                         source_in_target,
+                                         "target",
+                                         "source (aligned)",
+                                         "After alignment: RMS 2.1 mm")));
+  std::vector<Eigen::Vector3d> with_nan = misaligned;
+  with_nan[5].x() = kNaN;
+  EXPECT_TRUE(
+      cv::imwrite(dir + "/clouds_thinned.png",
+                  PlotCloudViews(target,
+                                 with_nan,
+                                 "scan_2024_06_11_station_03_target.ply",
+                                 "scan_2024_06_11_station_04_source.ply",
+                                 "Before alignment, 3000 points of each shown",
+                                 3000)));
+  EXPECT_TRUE(cv::imwrite(
+      dir + "/clouds_empty.png",
+      PlotCloudViews({}, {{kNaN, 0, 0}}, "target", "source", "No points")));
+}
+
 }  // namespace
 }  // namespace calib
