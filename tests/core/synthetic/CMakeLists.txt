@@ -16,3 +16,4 @@ if(CALIB_SANITIZE)
 endif()
 calib_add_test(NAME robot_motions SRCS robot_motions_test.cc
                LINK_LIBS calib::core_synthetic calib::core_camera)
+calib_add_test(NAME clouds SRCS clouds_test.cc LINK_LIBS calib::core_synthetic)
