@@ -15,23 +15,24 @@
 namespace calib {
 namespace {
 
-// What a token is, as far as ParseNumericTable's messages need to know.
-enum class TokenKind {
-  kFinite,      // a finite double (possibly an underflow to zero)
-  kNonFinite,   // "nan", "inf", "infinity" in any case, with an optional sign
-  kOverflow,    // decimal syntax, but too large for a double ("1e999")
-  kNotANumber,  // anything else
-};
-
 bool IsAsciiLetter(char c) {
   return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z');
 }
 
+// '\r', '\v' and '\f' count as spaces too: a stray '\r' (a "\r\r\n" file, or a
+// CR-only line inside a CRLF file) must not glue two numbers together. A table:
+// the tokenizer looks at every byte of files of 10^6 lines.
+struct FieldSeparators {
+  bool is_separator[256] = {};
+  constexpr FieldSeparators() {
+    for (const char c : {' ', '\t', ',', '\r', '\v', '\f', '[', ']', '(', ')'})
+      is_separator[static_cast<unsigned char>(c)] = true;
+  }
+};
+constexpr FieldSeparators kFieldSeparators;
+
 bool IsFieldSeparator(char c) {
-  // '\r', '\v' and '\f' count as spaces too: a stray '\r' (a "\r\r\n" file, or
-  // a CR-only line inside a CRLF file) must not glue two numbers together.
-  return c == ' ' || c == '\t' || c == ',' || c == '\r' || c == '\v' ||
-         c == '\f' || c == '[' || c == ']' || c == '(' || c == ')';
+  return kFieldSeparators.is_separator[static_cast<unsigned char>(c)];
 }
 
 // For a token std::from_chars accepted as syntax but rejected as out of range:
@@ -74,34 +75,18 @@ bool IsOverflow(std::string_view token) {
   return order + exponent > 0;
 }
 
-TokenKind ClassifyToken(std::string_view token, double* value) {
-  // std::from_chars is locale-independent (strtod reads the decimal point from
-  // LC_NUMERIC) and needs no NUL-terminated copy. It rejects a leading '+',
-  // which strtod accepts.
-  if (!token.empty() && token.front() == '+') {
-    token.remove_prefix(1);
-    if (!token.empty() && (token.front() == '+' || token.front() == '-')) {
-      return TokenKind::kNotANumber;
-    }
+// Calls visit(field) for each field of a numeric line (TokenizeNumericLine's
+// rules), without building a vector.
+template <typename Visit>
+void ForEachNumericField(std::string_view line, Visit visit) {
+  line = StripComment(line);
+  size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && IsFieldSeparator(line[i])) ++i;
+    const size_t begin = i;
+    while (i < line.size() && !IsFieldSeparator(line[i])) ++i;
+    if (i > begin) visit(line.substr(begin, i - begin));
   }
-  if (token.empty()) return TokenKind::kNotANumber;
-  const char* begin = token.data();
-  const char* end = token.data() + token.size();
-  double parsed = 0.0;
-  const std::from_chars_result result =
-      std::from_chars(begin, end, parsed, std::chars_format::general);
-  if (result.ptr != end) return TokenKind::kNotANumber;
-  if (result.ec == std::errc::result_out_of_range) {
-    if (IsOverflow(token)) return TokenKind::kOverflow;
-    // An underflow is a number, just a very small one: read it as (signed)
-    // zero.
-    *value = token.front() == '-' ? -0.0 : 0.0;
-    return TokenKind::kFinite;
-  }
-  if (result.ec != std::errc()) return TokenKind::kNotANumber;
-  if (!std::isfinite(parsed)) return TokenKind::kNonFinite;
-  *value = parsed;
-  return TokenKind::kFinite;
 }
 
 std::string_view TrimSpaces(std::string_view text) {
@@ -165,12 +150,17 @@ bool ReadTextFile(const std::string& path,
   // fopen succeeds on a folder, and reading it then fails with EISDIR; say so
   // up front.
   struct stat status;
-  if (fstat(fileno(file), &status) == 0 && S_ISDIR(status.st_mode)) {
+  const bool have_status = fstat(fileno(file), &status) == 0;
+  if (have_status && S_ISDIR(status.st_mode)) {
     std::fclose(file);
     *error = path + ": " + std::strerror(EISDIR);
     return false;
   }
   std::string text;
+  // Growing the string chunk by chunk costs more than the reading itself for
+  // a file of 50 MB (copies and page faults); a pipe has no size and grows.
+  if (have_status && S_ISREG(status.st_mode) && status.st_size > 0)
+    text.reserve(static_cast<size_t>(status.st_size));
   char buffer[65536];
   while (true) {
     const size_t count = std::fread(buffer, 1, sizeof(buffer), file);
@@ -188,16 +178,24 @@ bool ReadTextFile(const std::string& path,
   return true;
 }
 
+bool LineReader::Next(std::string_view* line) {
+  CHECK(line != nullptr);
+  if (rest_.empty()) return false;
+  const size_t newline = rest_.find('\n');
+  std::string_view found = rest_.substr(0, newline);
+  if (!found.empty() && found.back() == '\r') found.remove_suffix(1);
+  rest_.remove_prefix(newline == std::string_view::npos ? rest_.size()
+                                                        : newline + 1);
+  ++line_number_;
+  *line = found;
+  return true;
+}
+
 std::vector<std::string_view> SplitLines(std::string_view content) {
   std::vector<std::string_view> lines;
-  while (!content.empty()) {
-    const size_t newline = content.find('\n');
-    std::string_view line = content.substr(0, newline);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    lines.push_back(line);
-    if (newline == std::string_view::npos) break;
-    content.remove_prefix(newline + 1);
-  }
+  LineReader reader(content);
+  std::string_view line;
+  while (reader.Next(&line)) lines.push_back(line);
   return lines;
 }
 
@@ -206,22 +204,104 @@ std::string_view StripComment(std::string_view line) {
 }
 
 std::vector<std::string_view> TokenizeNumericLine(std::string_view line) {
-  line = StripComment(line);
   std::vector<std::string_view> tokens;
-  size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && IsFieldSeparator(line[i])) ++i;
-    const size_t begin = i;
-    while (i < line.size() && !IsFieldSeparator(line[i])) ++i;
-    if (i > begin) tokens.push_back(line.substr(begin, i - begin));
-  }
+  ForEachNumericField(line,
+                      [&](std::string_view field) { tokens.push_back(field); });
   return tokens;
+}
+
+NumberKind ClassifyNumber(std::string_view token, double* value) {
+  // std::from_chars is locale-independent (strtod reads the decimal point from
+  // LC_NUMERIC) and needs no NUL-terminated copy. It rejects a leading '+',
+  // which strtod accepts.
+  if (!token.empty() && token.front() == '+') {
+    token.remove_prefix(1);
+    if (!token.empty() && (token.front() == '+' || token.front() == '-')) {
+      return NumberKind::kNotANumber;
+    }
+  }
+  if (token.empty()) return NumberKind::kNotANumber;
+  const char* begin = token.data();
+  const char* end = token.data() + token.size();
+  double parsed = 0.0;
+  const std::from_chars_result result =
+      std::from_chars(begin, end, parsed, std::chars_format::general);
+  if (result.ptr != end) return NumberKind::kNotANumber;
+  if (result.ec == std::errc::result_out_of_range) {
+    if (IsOverflow(token)) return NumberKind::kOverflow;
+    // An underflow is a number, just a very small one: read it as (signed)
+    // zero.
+    *value = token.front() == '-' ? -0.0 : 0.0;
+    return NumberKind::kFinite;
+  }
+  if (result.ec != std::errc()) return NumberKind::kNotANumber;
+  if (!std::isfinite(parsed)) return NumberKind::kNonFinite;
+  *value = parsed;
+  return NumberKind::kFinite;
+}
+
+std::string BadNumberMessage(std::string_view label,
+                             std::string_view token,
+                             NumberKind kind) {
+  std::string message(label);
+  // The token goes into a one-line terminal message.
+  const std::string shown = PrintableText(token, 60);
+  switch (kind) {
+    case NumberKind::kFinite:
+      LOG(FATAL) << "BadNumberMessage for a finite number";
+      break;
+    case NumberKind::kNonFinite:
+      message += " is NaN or infinite";
+      break;
+    case NumberKind::kOverflow:
+      message += " '" + shown + "' is too large for a double";
+      break;
+    case NumberKind::kNotANumber:
+      message += " '" + shown + "' is not a number";
+      break;
+  }
+  return message;
+}
+
+int ReadNumericLine(std::string_view line,
+                    std::vector<double>* values,
+                    std::string* bad_field,
+                    bool* header_like) {
+  CHECK(values != nullptr);
+  CHECK(bad_field != nullptr);
+  CHECK(header_like != nullptr);
+  values->clear();
+  bad_field->clear();
+  int num_fields = 0;
+  bool any_number = false;
+  bool has_letter = false;
+  ForEachNumericField(line, [&](std::string_view field) {
+    ++num_fields;
+    double value = 0.0;
+    const NumberKind kind = ClassifyNumber(field, &value);
+    // Letters are never separators, so a letter of the line (before its
+    // comment) is in some field; only a line without numbers needs them.
+    if (kind == NumberKind::kNotANumber) {
+      has_letter =
+          has_letter || std::any_of(field.begin(), field.end(), IsAsciiLetter);
+    } else {
+      any_number = true;
+    }
+    if (kind == NumberKind::kFinite) {
+      values->push_back(value);
+    } else if (bad_field->empty()) {
+      *bad_field =
+          BadNumberMessage("field " + std::to_string(num_fields), field, kind);
+    }
+  });
+  *header_like = has_letter && !any_number;
+  return num_fields;
 }
 
 bool ParseFiniteDouble(std::string_view token, double* value) {
   CHECK(value != nullptr);
   double parsed = 0.0;
-  if (ClassifyToken(token, &parsed) != TokenKind::kFinite) return false;
+  if (ClassifyNumber(token, &parsed) != NumberKind::kFinite) return false;
   *value = parsed;
   return true;
 }
@@ -236,9 +316,15 @@ std::string_view StripUtf8Bom(std::string_view content) {
 std::string TextSizeError(std::string_view content,
                           int max_mib,
                           std::string_view what) {
+  return TextSizeErrorForBytes(content.size(), max_mib, what);
+}
+
+std::string TextSizeErrorForBytes(size_t num_bytes,
+                                  int max_mib,
+                                  std::string_view what) {
   CHECK_GT(max_mib, 0);
-  if (content.size() <= (static_cast<size_t>(max_mib) << 20)) return "";
-  return std::to_string(content.size()) + " bytes, more than the " +
+  if (num_bytes <= (static_cast<size_t>(max_mib) << 20)) return "";
+  return std::to_string(num_bytes) + " bytes, more than the " +
          std::to_string(max_mib) + " MiB " + std::string(what) + " may have";
 }
 
@@ -261,54 +347,28 @@ bool ParseNumericTable(std::string_view content,
 
   NumericTable parsed;
   bool seen_first_line = false;
-  const std::vector<std::string_view> lines = SplitLines(content);
-  for (size_t index = 0; index < lines.size(); ++index) {
-    const int line_number = static_cast<int>(index) + 1;
-    const std::string_view line = lines[index];
-    const std::vector<std::string_view> tokens = TokenizeNumericLine(line);
-    if (tokens.empty()) continue;  // blank, comment-only, or only separators
-
-    std::vector<TokenKind> kinds(tokens.size());
-    std::vector<double> values(tokens.size(), 0.0);
-    bool any_number = false;
-    for (size_t i = 0; i < tokens.size(); ++i) {
-      kinds[i] = ClassifyToken(tokens[i], &values[i]);
-      any_number = any_number || kinds[i] != TokenKind::kNotANumber;
-    }
+  std::vector<double> values;
+  std::string bad_field;
+  LineReader reader(content);
+  std::string_view line;
+  while (reader.Next(&line)) {
+    const int line_number = reader.line_number();
+    bool header_like = false;
+    const int num_fields =
+        ReadNumericLine(line, &values, &bad_field, &header_like);
+    if (num_fields == 0) continue;  // blank, comment-only, or only separators
 
     if (!seen_first_line) {
       seen_first_line = true;
-      const std::string_view stripped = StripComment(line);
-      const bool has_letter =
-          std::any_of(stripped.begin(), stripped.end(), IsAsciiLetter);
-      if (has_letter && !any_number) {
-        parsed.header = std::string(TrimSpaces(stripped));
+      if (header_like) {
+        parsed.header = std::string(TrimSpaces(StripComment(line)));
         continue;
       }
     }
 
     // The first bad field is a better message than the count: "1 2 3 4 5 6 m"
     // is a stray word, not a seventh number.
-    for (size_t i = 0; i < tokens.size(); ++i) {
-      const std::string field = "field " + std::to_string(i + 1);
-      switch (kinds[i]) {
-        case TokenKind::kFinite:
-          break;
-        case TokenKind::kNonFinite:
-          return fail(line_number, line, field + " is NaN or infinite");
-        case TokenKind::kOverflow:
-          return fail(line_number,
-                      line,
-                      field + " '" + std::string(tokens[i]) +
-                          "' is too large for a double");
-        case TokenKind::kNotANumber:
-          return fail(
-              line_number,
-              line,
-              field + " '" + std::string(tokens[i]) + "' is not a number");
-      }
-    }
-    const int num_fields = static_cast<int>(tokens.size());
+    if (!bad_field.empty()) return fail(line_number, line, bad_field);
     if (std::find(allowed_columns.begin(), allowed_columns.end(), num_fields) ==
         allowed_columns.end()) {
       return fail(line_number,
@@ -316,7 +376,7 @@ bool ParseNumericTable(std::string_view content,
                   "expected " + DescribeAllowedColumns(allowed_columns) +
                       " numbers, found " + std::to_string(num_fields));
     }
-    parsed.rows.push_back(std::move(values));
+    parsed.rows.push_back(values);
     parsed.line_numbers.push_back(line_number);
   }
   *table = std::move(parsed);

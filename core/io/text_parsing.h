@@ -43,11 +43,35 @@ std::string TextSizeError(std::string_view content,
                           int max_mib,
                           std::string_view what);
 
+// The same limit for a size known before reading (a file's size on disk):
+// "" or "<num_bytes> bytes, more than the <max_mib> MiB <what> may have".
+std::string TextSizeErrorForBytes(size_t num_bytes,
+                                  int max_mib,
+                                  std::string_view what);
+
 // The lines of `content`, split at '\n'; a trailing '\r' of each line is
 // dropped (CRLF files), and a final line without newline counts. A final '\n'
 // does not start another line: "a\nb\n" and "a\nb" both give {"a", "b"}; ""
 // gives {}.
 std::vector<std::string_view> SplitLines(std::string_view content);
+
+// SplitLines one line at a time, for readers of large files (a vector of 10^7
+// lines is 160 MB). The lines are views into `content`, which must outlive
+// the reader.
+class LineReader {
+ public:
+  explicit LineReader(std::string_view content) : rest_(content) {}
+  // The next line, as SplitLines gives it; false after the last one.
+  bool Next(std::string_view* line);
+  // The 1-based number of the line Next returned last (0 before the first).
+  int line_number() const { return line_number_; }
+  // What follows the line Next returned last (after its '\n').
+  std::string_view rest() const { return rest_; }
+
+ private:
+  std::string_view rest_;
+  int line_number_ = 0;
+};
 
 // `line` up to its first '#' (a comment runs to the end of the line).
 std::string_view StripComment(std::string_view line);
@@ -66,6 +90,40 @@ std::vector<std::string_view> TokenizeNumericLine(std::string_view line);
 // value too small for a double ("1e-400") is a number and reads as (signed)
 // zero. *value is unchanged when false.
 bool ParseFiniteDouble(std::string_view token, double* value);
+
+// What a field of a numeric line is (ParseNumericTable's classification).
+enum class NumberKind {
+  kFinite,      // a finite double (possibly an underflow to zero)
+  kNonFinite,   // "nan", "inf", "infinity" in any case, with an optional sign
+  kOverflow,    // decimal syntax, but too large for a double ("1e999")
+  kNotANumber,  // anything else
+};
+
+// Classifies `token` under ParseFiniteDouble's syntax; *value is written only
+// for kFinite.
+NumberKind ClassifyNumber(std::string_view token, double* value);
+
+// The message for a field that is not a finite number, `label` naming it
+// ("field 3"): "<label> 'abc' is not a number", "<label> is NaN or infinite",
+// "<label> '1e999' is too large for a double"; the token as PrintableText
+// (at most 60 characters). CHECKs that kind is not kFinite.
+std::string BadNumberMessage(std::string_view label,
+                             std::string_view token,
+                             NumberKind kind);
+
+// One line under ParseNumericTable's rules, for readers that stream large
+// files line by line. Returns the number of fields (TokenizeNumericLine; 0 for
+// a blank or comment-only line). *values gets the fields that are finite
+// numbers (cleared first; its capacity is reused, so a loop allocates nothing
+// per line). *bad_field is "" when every field is a finite number, else the
+// message of the first one that is not (BadNumberMessage with "field <i>").
+// *header_like is true when the line contains a letter and none of its fields
+// is a number (nan, inf and 1e999 count as numbers): the first line with
+// fields is then a header. None may be null.
+int ReadNumericLine(std::string_view line,
+                    std::vector<double>* values,
+                    std::string* bad_field,
+                    bool* header_like);
 
 // A table of numbers read from text: one row per data line.
 struct NumericTable {

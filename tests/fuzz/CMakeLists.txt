@@ -14,7 +14,7 @@ foreach(library calib_core_io calib_core_geometry calib_core_detect)
 endforeach()
 
 foreach(harness point_pairs transform_yaml camera_yaml corners board_spec lab_text frame_list
-    station_poses)
+    station_poses point_cloud)
   add_executable(fuzz_${harness} ${harness}_fuzzer.cc)
   target_compile_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer,address)
   target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer,address)

@@ -98,6 +98,74 @@ TEST(TokenizeNumericLine, EmptyForSeparatorsOnly) {
   EXPECT_TRUE(TokenizeNumericLine(" \t, [ ] ( ) ").empty());
 }
 
+TEST(LineReader, GivesSplitLinesOneAtATime) {
+  const std::string content = "a\r\n\nb";
+  LineReader reader(content);
+  std::string_view line;
+  EXPECT_EQ(reader.line_number(), 0);
+  ASSERT_TRUE(reader.Next(&line));
+  EXPECT_EQ(line, "a");
+  EXPECT_EQ(reader.rest(), "\nb");
+  ASSERT_TRUE(reader.Next(&line));
+  EXPECT_EQ(line, "");
+  ASSERT_TRUE(reader.Next(&line));
+  EXPECT_EQ(line, "b");
+  EXPECT_EQ(reader.line_number(), 3);
+  EXPECT_FALSE(reader.Next(&line));
+  EXPECT_EQ(reader.line_number(), 3);
+}
+
+TEST(ReadNumericLine, ValuesFirstBadFieldAndHeaderRule) {
+  std::vector<double> values = {9.0};
+  std::string bad_field = "stale";
+  bool header_like = true;
+  EXPECT_EQ(ReadNumericLine("[1, 2.5] # 3", &values, &bad_field, &header_like),
+            2);
+  EXPECT_THAT(values, ElementsAre(1.0, 2.5));
+  EXPECT_EQ(bad_field, "");
+  EXPECT_FALSE(header_like);
+
+  EXPECT_EQ(ReadNumericLine("1 abc nan x", &values, &bad_field, &header_like),
+            4);
+  EXPECT_THAT(values, ElementsAre(1.0));
+  EXPECT_EQ(bad_field, "field 2 'abc' is not a number");
+  EXPECT_FALSE(header_like);
+
+  EXPECT_EQ(ReadNumericLine("x, y, z # 1", &values, &bad_field, &header_like),
+            3);
+  EXPECT_TRUE(values.empty());
+  EXPECT_EQ(bad_field, "field 1 'x' is not a number");
+  EXPECT_TRUE(header_like);
+
+  // nan counts as a number for the header rule.
+  EXPECT_EQ(ReadNumericLine("x nan", &values, &bad_field, &header_like), 2);
+  EXPECT_FALSE(header_like);
+  EXPECT_EQ(ReadNumericLine("  # only", &values, &bad_field, &header_like), 0);
+  EXPECT_FALSE(header_like);
+}
+
+TEST(BadNumberMessage, EachKind) {
+  EXPECT_EQ(BadNumberMessage("value 2", "abc", NumberKind::kNotANumber),
+            "value 2 'abc' is not a number");
+  EXPECT_EQ(BadNumberMessage("field 1", "nan", NumberKind::kNonFinite),
+            "field 1 is NaN or infinite");
+  EXPECT_EQ(BadNumberMessage("field 3", "1e999", NumberKind::kOverflow),
+            "field 3 '1e999' is too large for a double");
+  double value = 0.0;
+  EXPECT_EQ(ClassifyNumber("-Inf", &value), NumberKind::kNonFinite);
+  EXPECT_EQ(ClassifyNumber("1e-999", &value), NumberKind::kFinite);
+  EXPECT_EQ(ClassifyNumber("+2.5", &value), NumberKind::kFinite);
+  EXPECT_EQ(value, 2.5);
+}
+
+TEST(TextSizeErrorForBytes, SameMessageAsForContent) {
+  EXPECT_EQ(TextSizeErrorForBytes(1 << 20, 1, "a list"), "");
+  EXPECT_EQ(TextSizeErrorForBytes((1 << 20) + 1, 1, "a list"),
+            "1048577 bytes, more than the 1 MiB a list may have");
+  EXPECT_EQ(TextSizeError(std::string((1 << 20) + 1, ' '), 1, "a list"),
+            TextSizeErrorForBytes((1 << 20) + 1, 1, "a list"));
+}
+
 TEST(ParseFiniteDouble, AcceptsStrtodSyntax) {
   const std::vector<std::pair<std::string, double>> cases = {
       {"1", 1.0},
