@@ -12,20 +12,26 @@
 // --kind=robot_motions writes hand-eye stations (robot and camera poses) of
 // known X and Y, optionally with a board image per station (docs/formats.md,
 // "Synthetic robot motions").
+// --kind=clouds writes a source and a target point cloud of one shape and
+// their true target_from_source, for calib_register (docs/formats.md,
+// "Synthetic point clouds").
 #include "apps/app_util.h"
 #include "core/camera/camera_model.h"
 #include "core/detect/board.h"
+#include "core/geometry/rigid3.h"
 #include "core/io/atomic_file.h"
 #include "core/io/camera_yaml.h"
 #include "core/io/corners_io.h"
 #include "core/io/frame_list.h"
 #include "core/io/lab_text.h"
+#include "core/io/point_cloud_io.h"
 #include "core/io/point_pairs_io.h"
 #include "core/io/station_poses_io.h"
 #include "core/io/text_parsing.h"
 #include "core/io/transform_yaml.h"
 #include "core/io/yaml_text.h"
 #include "core/synthetic/board_images.h"
+#include "core/synthetic/clouds.h"
 #include "core/synthetic/point_pairs.h"
 #include "core/synthetic/robot_motions.h"
 #include "core/synthetic/thermal_frames.h"
@@ -55,25 +61,33 @@ DEFINE_string(kind,
               "What to make: point_pairs (a calibration.txt for "
               "calib_handeye), board_images (rendered chessboard views "
               "for calib_camera), thermal_frames (RGB + depth + thermal "
-              "triplets for calib_thermal) or robot_motions (robot and "
-              "camera poses of hand-eye stations).");
+              "triplets for calib_thermal), robot_motions (robot and "
+              "camera poses of hand-eye stations) or clouds (a source and a "
+              "target point cloud for calib_register).");
 DEFINE_string(out_dir,
               "",
               "Folder to write into (created if needed). Required.");
 DEFINE_int32(num_pairs, 40, "Number of point pairs.");
 DEFINE_double(noise_m,
               0.001,
-              "1-sigma Gaussian noise added to each camera coordinate (m).");
+              "1-sigma Gaussian noise added to each camera coordinate (m). "
+              "clouds: to every coordinate of every point of both clouds "
+              "(0 to 1).");
 DEFINE_double(outlier_fraction,
               0.1,
-              "Fraction of pairs given a gross error (0 to 1).");
+              "Fraction of pairs given a gross error (0 to 1). clouds: "
+              "fraction of each cloud replaced by points uniform in its "
+              "bounding box grown by 20 % of its diagonal on each side (0 to "
+              "0.99), 0 when not given.");
 DEFINE_double(outlier_min_m, 0.02, "Smallest gross error (m).");
 DEFINE_double(outlier_max_m, 0.10, "Largest gross error (m).");
 DEFINE_string(truth,
               "",
               "Ground-truth robot_from_camera as x,y,z,qx,qy,qz,qw (m, "
-              "quaternion); empty = the "
-              "lab's example matrix.");
+              "quaternion) or x,y,z,rx,ry,rz (m, rotation vector in "
+              "degrees); empty = the lab's example matrix. clouds: the "
+              "target_from_source, the same forms; empty = 20 deg about "
+              "(1,2,3), translation (0.08,-0.05,0.06) m.");
 DEFINE_uint64(
     seed,
     1,
@@ -190,6 +204,39 @@ DEFINE_bool(board_images,
             "(images/station_NNN.png), the camera's ost.yaml and a robot-only "
             "robot_poses.txt.");
 
+// --kind=clouds (also --noise_m, --outlier_fraction, --truth, --seed,
+// --out_dir).
+DEFINE_string(shape,
+              "structured",
+              "clouds: structured (a 1 m x 0.6 m height field with bumps, a "
+              "ridge, a box and a half ball: all six directions constrained), "
+              "plane (1 m x 0.8 m: three directions free) or cylinder "
+              "(radius 0.2 m, length 1 m: two directions free).");
+DEFINE_int32(num_points,
+             20000,
+             "clouds: points sampled on the shape for each cloud, before the "
+             "overlap cut (1 to 10000000).");
+DEFINE_double(overlap,
+              1.0,
+              "clouds: fraction of the shape's area seen by both clouds (0 to "
+              "1, 0 excluded): the target keeps the low-x (1 + overlap) / 2 "
+              "of it, the source the high-x (1 + overlap) / 2.");
+DEFINE_bool(paired,
+            false,
+            "clouds: the same samples in both clouds, point i of the source "
+            "corresponding to point i of the target (needs --overlap=1).");
+DEFINE_double(scale,
+              1.0,
+              "clouds: every length of the shape multiplied by this (0 to "
+              "1000, 0 excluded).");
+DEFINE_string(format,
+              "ply",
+              "clouds: file format of source and target: ply or xyz.");
+DEFINE_bool(binary,
+            false,
+            "clouds: binary little-endian PLY instead of ASCII (with "
+            "--format=ply).");
+
 namespace calib {
 namespace {
 
@@ -219,7 +266,47 @@ constexpr char kUsage[] =
     "DIR/ground_truth.yaml\n"
     "and DIR/corrupted.txt; with --board_images also DIR/images/"
     "station_000.png ..., DIR/ost.yaml\n"
-    "and DIR/robot_poses.txt.";
+    "and DIR/robot_poses.txt.\n"
+    "calib_synth --kind=clouds --out_dir=DIR [--shape=structured "
+    "--num_points=20000 --overlap=1 --paired\n"
+    "--noise_m=0.001 --outlier_fraction=0 --format=ply --binary ...]\n"
+    "Writes DIR/source.ply and DIR/target.ply (or .xyz: point clouds of one "
+    "shape, noisy, with\n"
+    "outliers), DIR/ground_truth.yaml (the true target_from_source) and "
+    "DIR/source_outliers.txt,\n"
+    "DIR/target_outliers.txt (0-based indices of the outliers).";
+
+// --truth: x,y,z,qx,qy,qz,qw (the quaternion normalised) or x,y,z,rx,ry,rz
+// (a rotation vector in degrees). kExitSuccess, or the usage error printed.
+int TruthFromFlag(Rigid3* truth) {
+  std::vector<double> v;
+  for (const std::string_view token : TokenizeNumericLine(FLAGS_truth)) {
+    double value;
+    if (!ParseFiniteDouble(token, &value)) {
+      return Fail(kExitUsageError,
+                  "--truth: '" + std::string(token) + "' is not a number");
+    }
+    v.push_back(value);
+  }
+  if (v.size() == 6) {
+    constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+    *truth = Rigid3(QuaternionFromRotationVector(
+                        Eigen::Vector3d(v[3], v[4], v[5]) * kDegToRad),
+                    Eigen::Vector3d(v[0], v[1], v[2]));
+    return kExitSuccess;
+  }
+  if (v.size() != 7) {
+    return Fail(kExitUsageError,
+                "--truth needs 7 numbers x,y,z,qx,qy,qz,qw (or 6: x,y,z and a "
+                "rotation vector rx,ry,rz in degrees), got " +
+                    std::to_string(v.size()));
+  }
+  const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+  if (!(q.norm() > 1e-9))
+    return Fail(kExitUsageError, "--truth: the quaternion is zero");
+  *truth = Rigid3(q, Eigen::Vector3d(v[0], v[1], v[2]));
+  return kExitSuccess;
+}
 
 int RunPointPairs() {
   if (FLAGS_out_dir.empty())
@@ -243,21 +330,10 @@ int RunPointPairs() {
   SyntheticPointPairsOptions options;
   options.num_pairs = FLAGS_num_pairs;
   if (!FLAGS_truth.empty()) {
-    std::vector<double> v;
-    for (const std::string_view token : TokenizeNumericLine(FLAGS_truth)) {
-      double value;
-      if (!ParseFiniteDouble(token, &value)) {
-        return Fail(kExitUsageError,
-                    "--truth: '" + std::string(token) + "' is not a number");
-      }
-      v.push_back(value);
+    if (const int status = TruthFromFlag(&options.target_from_source);
+        status != kExitSuccess) {
+      return status;
     }
-    if (v.size() != 7)
-      return Fail(kExitUsageError, "--truth needs 7 numbers x,y,z,qx,qy,qz,qw");
-    const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
-    if (!(q.norm() > 1e-9))
-      return Fail(kExitUsageError, "--truth: the quaternion is zero");
-    options.target_from_source = Rigid3(q, Eigen::Vector3d(v[0], v[1], v[2]));
   }
   PointPairNoiseOptions noise;
   noise.noise_sigma_m = FLAGS_noise_m;
@@ -1178,15 +1254,168 @@ int RunRobotMotions() {
   return kExitSuccess;
 }
 
+// ---- --kind=clouds ---------------------------------------------------------
+
+std::string IndexList(const std::vector<bool>& flags) {
+  std::string text;
+  for (size_t i = 0; i < flags.size(); ++i) {
+    if (flags[i]) text += std::to_string(i) + "\n";
+  }
+  return text;
+}
+
+int RunClouds() {
+  if (FLAGS_out_dir.empty())
+    return Fail(kExitUsageError, "--out_dir is required");
+  for (const char* name : {"num_pairs",
+                           "outlier_min_m",
+                           "outlier_max_m",
+                           "num_views",
+                           "noise",
+                           "num_stations"}) {
+    if (FlagGiven(name)) {
+      return Fail(kExitUsageError,
+                  std::string("--") + name +
+                      " is not used by --kind=clouds (see --num_points, "
+                      "--noise_m and --outlier_fraction)");
+    }
+  }
+  SyntheticCloudsOptions options;
+  if (FLAGS_shape == "structured") {
+    options.shape = CloudShape::kStructured;
+  } else if (FLAGS_shape == "plane") {
+    options.shape = CloudShape::kPlane;
+  } else if (FLAGS_shape == "cylinder") {
+    options.shape = CloudShape::kCylinder;
+  } else {
+    return Fail(kExitUsageError,
+                "--shape must be structured, plane or cylinder, got '" +
+                    FLAGS_shape + "'");
+  }
+  if (FLAGS_num_points < 1 || FLAGS_num_points > 10000000) {
+    return Fail(kExitUsageError,
+                "--num_points must be between 1 and 10000000, got " +
+                    std::to_string(FLAGS_num_points));
+  }
+  if (!(FLAGS_overlap > 0.0 && FLAGS_overlap <= 1.0)) {
+    return Fail(
+        kExitUsageError,
+        "--overlap must be in (0, 1], got " + FormatDouble(FLAGS_overlap));
+  }
+  if (FLAGS_paired && FLAGS_overlap != 1.0) {
+    return Fail(kExitUsageError,
+                "--paired needs --overlap=1 (the same samples in both clouds), "
+                "got --overlap=" +
+                    FormatDouble(FLAGS_overlap));
+  }
+  if (!(FLAGS_noise_m >= 0.0 && FLAGS_noise_m <= 1.0)) {
+    return Fail(kExitUsageError,
+                "--noise_m must be between 0 and 1 metre, got " +
+                    FormatDouble(FLAGS_noise_m));
+  }
+  const double outlier_fraction =
+      FlagGiven("outlier_fraction") ? FLAGS_outlier_fraction : 0.0;
+  if (!(outlier_fraction >= 0.0 && outlier_fraction <= 0.99)) {
+    return Fail(kExitUsageError,
+                "--outlier_fraction must be between 0 and 0.99 for "
+                "--kind=clouds, got " +
+                    FormatDouble(outlier_fraction));
+  }
+  if (!(FLAGS_scale > 0.0 && FLAGS_scale <= 1000.0)) {
+    return Fail(
+        kExitUsageError,
+        "--scale must be in (0, 1000], got " + FormatDouble(FLAGS_scale));
+  }
+  if (FLAGS_format != "ply" && FLAGS_format != "xyz") {
+    return Fail(kExitUsageError,
+                "--format must be ply or xyz, got '" + FLAGS_format + "'");
+  }
+  if (FLAGS_binary && FLAGS_format != "ply")
+    return Fail(kExitUsageError, "--binary needs --format=ply");
+  if (!FLAGS_truth.empty()) {
+    if (const int status = TruthFromFlag(&options.target_from_source);
+        status != kExitSuccess) {
+      return status;
+    }
+  }
+  options.num_points = FLAGS_num_points;
+  options.overlap = FLAGS_overlap;
+  options.paired = FLAGS_paired;
+  options.noise_m = FLAGS_noise_m;
+  options.outlier_fraction = outlier_fraction;
+  options.scale = FLAGS_scale;
+
+  std::mt19937_64 rng(FLAGS_seed);
+  const SyntheticClouds clouds = MakeSyntheticClouds(options, &rng);
+
+  std::ostringstream command;
+  command << "calib_synth --kind=clouds --shape=" << FLAGS_shape
+          << " --num_points=" << FLAGS_num_points
+          << " --overlap=" << FormatDouble(FLAGS_overlap)
+          << (FLAGS_paired ? " --paired" : "")
+          << " --noise_m=" << FormatDouble(FLAGS_noise_m)
+          << " --outlier_fraction=" << FormatDouble(outlier_fraction)
+          << " --scale=" << FormatDouble(FLAGS_scale)
+          << (FLAGS_truth.empty() ? "" : " --truth=" + FLAGS_truth)
+          << " --seed=" << FLAGS_seed;
+  const std::string extension = FLAGS_format == "ply" ? ".ply" : ".xyz";
+  auto cloud_text = [&](const PointCloud& cloud, const std::string& what) {
+    const std::string comment =
+        what + " cloud made by " + command.str() +
+        "; truth target_from_source in ground_truth.yaml";
+    if (FLAGS_format == "ply")
+      return PointCloudToPly(cloud, FLAGS_binary, comment);
+    return "# " + comment + "\n" + PointCloudToXyz(cloud);
+  };
+
+  TransformRecord truth;
+  truth.name = "target_from_source";
+  truth.description =
+      "p_in_target = target_from_source * p_in_source (ground truth of "
+      "source" +
+      extension + " and target" + extension + ")";
+  truth.transform = clouds.target_from_source;
+
+  const std::filesystem::path dir(FLAGS_out_dir);
+  AtomicFileSet files;
+  files.Add((dir / ("source" + extension)).string(),
+            cloud_text(clouds.source, "source"));
+  files.Add((dir / ("target" + extension)).string(),
+            cloud_text(clouds.target, "target"));
+  files.Add((dir / "ground_truth.yaml").string(),
+            TransformRecordsToYaml({truth}));
+  files.Add((dir / "source_outliers.txt").string(),
+            IndexList(clouds.source_is_outlier));
+  files.Add((dir / "target_outliers.txt").string(),
+            IndexList(clouds.target_is_outlier));
+  std::string error;
+  if (!files.Commit(&error))
+    return Fail(kExitUsageError, "--out_dir: " + error);
+  const auto count = [](const std::vector<bool>& flags) {
+    return std::count(flags.begin(), flags.end(), true);
+  };
+  std::cout << "wrote " << clouds.source.size() << " source points ("
+            << count(clouds.source_is_outlier) << " outliers) and "
+            << clouds.target.size() << " target points ("
+            << count(clouds.target_is_outlier) << " outliers) of the "
+            << FLAGS_shape << " shape (size " << FormatDouble(clouds.size_m)
+            << " m) to " << dir.string() << ": source" << extension
+            << ", target" << extension
+            << ", ground_truth.yaml, source_outliers.txt, "
+               "target_outliers.txt\n";
+  return kExitSuccess;
+}
+
 int Run(int argc, char** argv) {
   ParseAppCommandLine(kUsage, &argc, &argv);
   if (FLAGS_kind == "point_pairs") return RunPointPairs();
   if (FLAGS_kind == "board_images") return RunBoardImages();
   if (FLAGS_kind == "thermal_frames") return RunThermalFrames();
   if (FLAGS_kind == "robot_motions") return RunRobotMotions();
+  if (FLAGS_kind == "clouds") return RunClouds();
   return Fail(kExitUsageError,
-              "--kind must be point_pairs, board_images, thermal_frames or "
-              "robot_motions, got '" +
+              "--kind must be point_pairs, board_images, thermal_frames, "
+              "robot_motions or clouds, got '" +
                   FLAGS_kind + "'");
 }
 

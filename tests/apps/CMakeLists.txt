@@ -48,6 +48,12 @@ target_compile_definitions(apps_synth_robot_motions PRIVATE
   CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>")
 add_dependencies(apps_synth_robot_motions calib_synth)
 
+# calib_synth --kind=clouds end to end (small clouds, ~1 s); reads the clouds back with core/io.
+calib_add_test(NAME synth_clouds SRCS synth_clouds_test.cc LINK_LIBS calib::core_io)
+target_compile_definitions(apps_synth_clouds PRIVATE
+  CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>")
+add_dependencies(apps_synth_clouds calib_synth)
+
 # calib_handeye --mode=axxb|axyb end to end, on stations made by calib_synth --kind=robot_motions.
 calib_add_test(NAME calib_handeye_poses SRCS calib_handeye_poses_test.cc
                LINK_LIBS calib::core ${OpenCV_LIBS})
