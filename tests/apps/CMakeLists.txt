@@ -48,7 +48,8 @@ target_compile_definitions(apps_synth_robot_motions PRIVATE
   CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>")
 add_dependencies(apps_synth_robot_motions calib_synth)
 
-# calib_synth --kind=clouds end to end (small clouds, ~1 s); reads the clouds back with core/io.
+# calib_synth --kind=clouds end to end: 18 short runs of calib_synth on clouds of <= 2000 points
+# (a few seconds, most of it process start-up); reads the clouds back with core/io.
 calib_add_test(NAME synth_clouds SRCS synth_clouds_test.cc LINK_LIBS calib::core_io)
 target_compile_definitions(apps_synth_clouds PRIVATE
   CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>")
