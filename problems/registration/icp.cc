@@ -38,6 +38,12 @@ constexpr int kMinCorrespondences = 6;
 // The cut-off shrinks only by at least this factor, so it settles and the
 // convergence tests can hold.
 constexpr double kShrinkHysteresis = 0.9;
+// ... and by at most this factor per iteration.
+constexpr double kMaxShrinkPerIteration = 0.5;
+// The coarse runs of the starting guesses begin with this fraction of the
+// target's diagonal as cut-off (unless --max_distance is given): a guess can
+// be off by the centroid shift of a partial overlap.
+constexpr double kCoarseCutoffFraction = 0.3;
 // The robust refinement re-matches at most this many times.
 constexpr int kMaxRefinementRounds = 5;
 // The floor of estimated sigmas (m): noise-free data still gives finite
@@ -413,6 +419,25 @@ Clouds PrepareClouds(const PointCloud& source,
   return c;
 }
 
+// Every k-th point of both clouds (normals kept), k chosen so that each
+// has at most about `wanted` points.
+Clouds StrideSubsample(const Clouds& clouds, int wanted) {
+  Clouds c;
+  const auto stride = [&](size_t n) {
+    return std::max<size_t>(1, (n + wanted - 1) / wanted);
+  };
+  const size_t source_step = stride(clouds.source.size());
+  for (size_t i = 0; i < clouds.source.size(); i += source_step)
+    c.source.push_back(clouds.source[i]);
+  const size_t target_step = stride(clouds.target.size());
+  for (size_t i = 0; i < clouds.target.size(); i += target_step) {
+    c.target.push_back(clouds.target[i]);
+    c.target_normals.push_back(clouds.target_normals[i]);
+  }
+  c.tree = std::make_unique<KdTree3>(c.target);
+  return c;
+}
+
 // The ICP iterations from `init` on `clouds`.
 struct RunResult {
   Rigid3 target_from_source;
@@ -518,10 +543,14 @@ RunResult RunIterations(const Clouds& clouds,
       break;
     }
     // Shrink the cut-off towards shrink_sigmas robust sigmas of the 3-D
-    // distances, with hysteresis, never below the floor.
+    // distances, at most by half per iteration (coarse to fine: far matches
+    // still pull while the alignment is rough), with hysteresis, never below
+    // the floor.
     if (options.shrink_sigmas > 0.0) {
-      const double wanted = std::max(
-          floor_m, options.shrink_sigmas * RobustSigma3d(m.distance_m));
+      const double wanted =
+          std::max({floor_m,
+                    options.shrink_sigmas * RobustSigma3d(m.distance_m),
+                    kMaxShrinkPerIteration * run.cutoff_m});
       if (wanted < kShrinkHysteresis * run.cutoff_m) run.cutoff_m = wanted;
     }
   }
@@ -540,18 +569,18 @@ RunResult RunIterations(const Clouds& clouds,
 }
 
 // The starting guesses: the centroids aligned, and the principal axes aligned
-// in each of the four right-handed sign choices.
-std::vector<IcpCandidate> Candidates(
-    const std::vector<Eigen::Vector3d>& source,
-    const std::vector<Eigen::Vector3d>& target) {
+// in each of the four right-handed sign choices. With a partial overlap f < 1
+// the centroids of the two clouds differ by up to about (1 - f) / 2 of the
+// extent along the longest axis (each cloud sees a different part), so each
+// rotation is also tried shifted by that much either way along the target's
+// first principal axis.
+std::vector<IcpCandidate> Candidates(const std::vector<Eigen::Vector3d>& source,
+                                     const std::vector<Eigen::Vector3d>& target,
+                                     double overlap) {
   const PrincipalAxes s = ComputePrincipalAxes(source);
   const PrincipalAxes t = ComputePrincipalAxes(target);
-  std::vector<IcpCandidate> candidates;
-  IcpCandidate centroid;
-  centroid.name = "centroids";
-  centroid.init =
-      Rigid3(Eigen::Quaterniond::Identity(), t.centroid - s.centroid);
-  candidates.push_back(centroid);
+  std::vector<std::pair<std::string, Eigen::Matrix3d>> rotations;
+  rotations.push_back({"centroids", Eigen::Matrix3d::Identity()});
   const std::array<std::pair<double, double>, 4> signs = {
       {{1, 1}, {-1, -1}, {-1, 1}, {1, -1}}};
   const char* names[] = {"principal axes (+1 +2)",
@@ -563,11 +592,31 @@ std::vector<IcpCandidate> Candidates(
     flip(0, 0) = signs[k].first;
     flip(1, 1) = signs[k].second;
     flip(2, 2) = signs[k].first * signs[k].second;  // keep det +1
-    const Eigen::Matrix3d r = t.axes * flip * s.axes.transpose();
-    IcpCandidate c;
-    c.name = names[k];
-    c.init = Rigid3(Eigen::Quaterniond(r), t.centroid - r * s.centroid);
-    candidates.push_back(c);
+    rotations.push_back({names[k], t.axes * flip * s.axes.transpose()});
+  }
+  std::vector<std::pair<std::string, Eigen::Vector3d>> shifts = {
+      {"", Eigen::Vector3d::Zero()}};
+  if (overlap < 1.0) {
+    // The extent of a uniform distribution of variance v is sqrt(12 v).
+    const double shift =
+        0.5 * (1.0 - overlap) * std::sqrt(12.0 * t.variances(0));
+    char text[64];
+    std::snprintf(
+        text, sizeof(text), ", shifted %+.0f mm along pc1", 1e3 * shift);
+    shifts.push_back({text, shift * t.axes.col(0)});
+    std::snprintf(
+        text, sizeof(text), ", shifted %+.0f mm along pc1", -1e3 * shift);
+    shifts.push_back({text, -shift * t.axes.col(0)});
+  }
+  std::vector<IcpCandidate> candidates;
+  for (const auto& [shift_name, shift] : shifts) {
+    for (const auto& [name, r] : rotations) {
+      IcpCandidate c;
+      c.name = name + shift_name;
+      c.init =
+          Rigid3(Eigen::Quaterniond(r), t.centroid + shift - r * s.centroid);
+      candidates.push_back(c);
+    }
   }
   return candidates;
 }
@@ -785,33 +834,35 @@ IcpResult RegisterIcp(const PointCloud& source,
     // Each candidate runs coarsely on down-sampled clouds; the one that ends
     // with the most source points near the target (then the lowest RMSE) is
     // kept, and the fine run starts from where its coarse run ended.
-    PointCloud s_cloud, t_cloud;
-    s_cloud.points = clouds.source;
-    t_cloud.points = clouds.target;
-    t_cloud.normals = clouds.target_normals;
-    const double coarse_voxel =
-        static_cast<int>(clouds.source.size()) > kCoarsePoints
-            ? VoxelForCount(s_cloud, kCoarsePoints)
-            : -1.0;
-    const Clouds coarse =
-        coarse_voxel > 0.0
-            ? PrepareClouds(s_cloud, t_cloud, coarse_voxel, options, nullptr)
-            : PrepareClouds(s_cloud, t_cloud, -1.0, options, nullptr);
-    const double coarse_floor =
-        std::max(floor_m, coarse_voxel > 0.0 ? 2.0 * coarse_voxel : 0.0);
-    // The score's distance: the same for every candidate.
-    const double score_distance = std::min(cutoff, 2.0 * coarse_floor);
-    result.candidates = Candidates(clouds.source, clouds.target);
+    // The coarse clouds take every k-th point (not a voxel grid: sparse
+    // outliers each keep a voxel of their own, so a grid would raise their
+    // share), with the fine target's normals.
+    const Clouds coarse = StrideSubsample(clouds, kCoarsePoints);
+    const double coarse_floor = std::max(floor_m, 2.0 * MedianSpacing(coarse));
+    // The score: the fraction of the coarse source points within 1.5 coarse
+    // point spacings of the target, untrimmed (trimmed, every candidate would
+    // score the overlap fraction), the same distance for every candidate.
+    const double score_distance =
+        std::min(cutoff, 1.5 * std::max(MedianSpacing(coarse), floor_m / 3.0));
+    const double coarse_cutoff = options.max_distance_m > 0.0
+                                     ? options.max_distance_m
+                                     : kCoarseCutoffFraction * diagonal;
+    result.candidates =
+        Candidates(clouds.source, clouds.target, options.overlap);
     int best = -1;
     Rigid3 best_transform;
     for (size_t k = 0; k < result.candidates.size(); ++k) {
       IcpCandidate& c = result.candidates[k];
-      RunResult run = RunIterations(
-          coarse, c.init, options, kCoarseIterations, cutoff, coarse_floor);
+      RunResult run = RunIterations(coarse,
+                                    c.init,
+                                    options,
+                                    kCoarseIterations,
+                                    coarse_cutoff,
+                                    coarse_floor);
       const Matches scored = Match(coarse,
                                    run.target_from_source,
                                    score_distance,
-                                   options.overlap,
+                                   /*overlap=*/1.0,
                                    false,
                                    options.num_threads);
       c.fitness = coarse.source.empty()
