@@ -381,6 +381,21 @@ TEST_F(EndToEnd, SynthReproducesTheBundledHandEyeStations) {
   }
 }
 
+TEST_F(EndToEnd, SynthReproducesTheBundledClouds) {
+  // data/README.md says how data/clouds/ was made.
+  const RunResult r = Synth(
+      "--kind=clouds --num_points=6000 --overlap=0.7 --outlier_fraction=0.05 "
+      "--truth=0.12,-0.08,0.05,5,-10,25 --seed=2026 --binary --out_dir='" +
+      folder_.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* name : {"source.ply", "target.ply", "ground_truth.yaml",
+                           "source_outliers.txt", "target_outliers.txt"}) {
+    EXPECT_EQ(ReadAll(folder_ / name),
+              ReadAll(std::string(CALIB_SOURCE_DIR) + "/data/clouds/" + name))
+        << name;
+  }
+}
+
 TEST_F(EndToEnd, TwentyPercentOutliersKeepTheRefinedResultWithinItsSigma) {
   // 200 pairs with 20 % gross outliers: the refined result is within 3 of its
   // reported sigmas of the truth on every axis, the closed form is not. (The
