@@ -250,28 +250,9 @@ void KdTree3::NearestAll(const std::vector<Eigen::Vector3d>& queries,
     }
   };
 
-  // Threads cost tens of microseconds to start: each gets at least this many
-  // queries (a query costs ~0.3-1 us).
+  // Each thread gets at least this many queries (a query costs ~0.3-1 us).
   constexpr size_t kMinQueriesPerThread = 2048;
-  const size_t chunks =
-      std::max<size_t>(1,
-                       std::min<size_t>(ResolveThreadCount(num_threads),
-                                        n / kMinQueriesPerThread));
-  // Every query is answered independently into its own slot, so the split
-  // cannot change the result.
-  std::vector<std::thread> workers;
-  workers.reserve(chunks - 1);
-  for (size_t c = 0; c + 1 < chunks; ++c) {
-    const size_t begin = n * c / chunks;
-    const size_t end = n * (c + 1) / chunks;
-    try {
-      workers.emplace_back(run, begin, end);
-    } catch (const std::system_error&) {
-      run(begin, end);  // No thread available: do the chunk here.
-    }
-  }
-  run(n * (chunks - 1) / chunks, n);
-  for (std::thread& worker : workers) worker.join();
+  ParallelChunks(n, num_threads, kMinQueriesPerThread, run);
 }
 
 int ResolveThreadCount(int num_threads) {

@@ -2,7 +2,11 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
+#include <cstddef>
 #include <memory>
+#include <system_error>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -61,5 +65,32 @@ class KdTree3 {
 // The number of threads a `num_threads` argument means (<= 0: the hardware
 // concurrency, at least 1).
 int ResolveThreadCount(int num_threads);
+
+// Runs fn(begin, end) over contiguous chunks of [0, n) on up to `num_threads`
+// threads (ResolveThreadCount; the calling thread takes the last chunk), each
+// chunk at least `min_per_thread` long (threads cost tens of microseconds to
+// start). When no thread can be started, the chunk runs in the calling thread.
+// fn must write only its own chunk's outputs, so the split cannot change the
+// result.
+template <typename Fn>
+void ParallelChunks(size_t n, int num_threads, size_t min_per_thread, Fn fn) {
+  const size_t chunks = std::max<size_t>(
+      1,
+      std::min<size_t>(ResolveThreadCount(num_threads),
+                       n / std::max<size_t>(1, min_per_thread)));
+  std::vector<std::thread> workers;
+  workers.reserve(chunks - 1);
+  for (size_t c = 0; c + 1 < chunks; ++c) {
+    const size_t begin = n * c / chunks;
+    const size_t end = n * (c + 1) / chunks;
+    try {
+      workers.emplace_back(fn, begin, end);
+    } catch (const std::system_error&) {
+      fn(begin, end);  // No thread available: do the chunk here.
+    }
+  }
+  fn(n * (chunks - 1) / chunks, n);
+  for (std::thread& worker : workers) worker.join();
+}
 
 }  // namespace calib

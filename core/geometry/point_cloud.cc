@@ -64,27 +64,6 @@ double VoxelCoordinate(double v, double voxel_size_m) {
 // any real surface patch.
 constexpr double kCollinearEigenvalueRatio = 1e-10;
 
-// Runs fn(begin, end) over contiguous chunks of [0, n) on up to `num_threads`
-// threads (the calling thread takes the last chunk).
-template <typename Fn>
-void ParallelChunks(size_t n, int num_threads, size_t min_per_thread, Fn fn) {
-  const size_t chunks = std::max<size_t>(
-      1, std::min<size_t>(ResolveThreadCount(num_threads), n / min_per_thread));
-  std::vector<std::thread> workers;
-  workers.reserve(chunks - 1);
-  for (size_t c = 0; c + 1 < chunks; ++c) {
-    const size_t begin = n * c / chunks;
-    const size_t end = n * (c + 1) / chunks;
-    try {
-      workers.emplace_back(fn, begin, end);
-    } catch (const std::system_error&) {
-      fn(begin, end);  // No thread available: do the chunk here.
-    }
-  }
-  fn(n * (chunks - 1) / chunks, n);
-  for (std::thread& worker : workers) worker.join();
-}
-
 }  // namespace
 
 PrincipalAxes ComputePrincipalAxes(const std::vector<Eigen::Vector3d>& points) {

@@ -2,6 +2,7 @@
 
 #include "core/optim/covariance.h"
 #include "core/report/plots.h"
+#include "core/report/units.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,8 +11,6 @@
 namespace calib::handeye {
 namespace {
 
-constexpr double kRadToDeg = 180.0 / M_PI;
-constexpr double kMToMm = 1000.0;
 // A kept closed form further than this many refined sigmas from the refined
 // result is worth a warning.
 constexpr double kClosedFormWarnSigmas = 3.0;
@@ -19,12 +18,6 @@ constexpr double kClosedFormWarnSigmas = 3.0;
 // suspect.
 constexpr double kManyOutliersFraction = 0.25;
 constexpr int kFewStations = 8;
-
-std::string FormatFixed(double v, int decimals) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), "%.*f", decimals, v);
-  return buffer;
-}
 
 std::string Where(const StationPoses& poses, int i) {
   const std::string label = i < static_cast<int>(poses.labels.size())
@@ -87,8 +80,8 @@ std::vector<PresentedPose> PresentPoses(const Result& result,
     PresentedPose p;
     p.name = k == 0 ? names.first : names.second;
     const std::string to = Frame(p.name, true), from = Frame(p.name, false);
-    p.direction = "p_in_" + to + " = " + p.name + " * p_in_" + from +
-                  " (the " + from + "'s pose in the " + to + " frame)";
+    p.direction = "p_in_" + to + " = " + p.name + " * p_in_" + from + " (the " +
+                  from + "'s pose in the " + to + " frame)";
     const Rigid3& pose = k == 0 ? estimate.x : estimate.y;
     p.matrix = pose.ToMatrix4();
     p.record.name = p.name;
@@ -112,28 +105,32 @@ Report MakeReport(const StationPoses& poses,
   const bool in_hand = result.setup == HandEyeSetup::kEyeInHand;
   const Estimate* kept =
       result.kept_seed >= 0 ? &result.seeds[result.kept_seed] : nullptr;
-  const std::vector<PresentedPose> refined = PresentPoses(result, result.refined);
+  const std::vector<PresentedPose> refined =
+      PresentPoses(result, result.refined);
   const std::vector<PresentedPose> closed =
       kept ? PresentPoses(result, *kept) : std::vector<PresentedPose>{};
 
   report.notes.push_back(
-      std::string("setup ") + HandEyeSetupName(result.setup) + ": every station i "
-      "satisfies base_from_gripper_i * " + names.first + " = " + names.second +
-      " * " + (in_hand ? "target_from_camera_i" : "camera_from_target_i") +
+      std::string("setup ") + HandEyeSetupName(result.setup) +
+      ": every station i "
+      "satisfies base_from_gripper_i * " +
+      names.first + " = " + names.second + " * " +
+      (in_hand ? "target_from_camera_i" : "camera_from_target_i") +
       "; the residual of a station is its measured camera_from_target against "
       "the one predicted from the robot pose (rotation angle, translation), in "
       "the camera frame.");
   if (kept) {
     report.notes.push_back(
         "closed forms: " +
-        std::string(result.mode == Mode::kAxyb
-                        ? "Shah (AX=YB, both unknowns at once)"
-                        : "Park-Martin, Tsai-Lenz, Daniilidis (AX=XB over " +
-                              std::to_string(result.diversity.num_pairs) +
-                              " station pairs, " +
-                              std::to_string(result.diversity.num_pairs_skipped) +
-                              " skipped for too little rotation), then Y "
-                              "given X") +
+        std::string(
+            result.mode == Mode::kAxyb
+                ? "Shah (AX=YB, both unknowns at once)"
+                : "Park-Martin, Tsai-Lenz, Daniilidis (AX=XB over " +
+                      std::to_string(result.diversity.num_pairs) +
+                      " station pairs, " +
+                      std::to_string(result.diversity.num_pairs_skipped) +
+                      " skipped for too little rotation), then Y "
+                      "given X") +
         "; kept: " + kept->name +
         " (lowest median residual). refined: Ceres over both unknowns, one "
         "whitened 6-D residual per station, " +
@@ -150,17 +147,19 @@ Report MakeReport(const StationPoses& poses,
 
   for (size_t k = 0; k < refined.size(); ++k) {
     report.matrices.push_back({refined[k].name + " (refined)",
-                               refined[k].direction, refined[k].matrix});
+                               refined[k].direction,
+                               refined[k].matrix});
   }
   for (size_t k = 0; k < closed.size(); ++k) {
-    report.matrices.push_back({closed[k].name + " (closed form " + kept->name +
-                                   ")",
-                               closed[k].direction, closed[k].matrix});
+    report.matrices.push_back(
+        {closed[k].name + " (closed form " + kept->name + ")",
+         closed[k].direction,
+         closed[k].matrix});
   }
   if (result.refined.covariance.rows() == 12) {
     Eigen::VectorXd units(12);
-    units << kRadToDeg, kRadToDeg, kRadToDeg, kMToMm, kMToMm, kMToMm,
-        kRadToDeg, kRadToDeg, kRadToDeg, kMToMm, kMToMm, kMToMm;
+    units << kRadToDeg, kRadToDeg, kRadToDeg, kMToMm, kMToMm, kMToMm, kRadToDeg,
+        kRadToDeg, kRadToDeg, kMToMm, kMToMm, kMToMm;
     report.matrices.push_back(
         {"covariance of " + names.first + " and " + names.second + " (refined)",
          "12x12 over [small rotation of " + names.first +
@@ -179,7 +178,8 @@ Report MakeReport(const StationPoses& poses,
       const Eigen::Vector3d trans = t.translation * kMToMm;
       std::optional<Eigen::Vector3d> rs, ts;
       if (pose.record.covariance) {
-        rs = RotationVectorSigma(t, pose.record.covariance->topLeftCorner<3, 3>()) *
+        rs = RotationVectorSigma(
+                 t, pose.record.covariance->topLeftCorner<3, 3>()) *
              kRadToDeg;
         ts = pose.record.covariance->bottomRightCorner<3, 3>()
                  .diagonal()
@@ -217,41 +217,65 @@ Report MakeReport(const StationPoses& poses,
   add_values(refined, true);
 
   // Metrics.
-  const auto metric = [&](const std::string& name, double value,
+  const auto metric = [&](const std::string& name,
+                          double value,
                           const std::string& unit,
                           const std::string& description) {
     report.metrics.push_back({name, value, unit, description});
   };
   metric("num_stations", n, "", "stations read");
-  metric("num_outliers", result.num_outliers, "", "stations flagged as outliers");
-  metric("station_sigma_rotation_deg", result.sigma_rotation_deg, "deg",
+  metric(
+      "num_outliers", result.num_outliers, "", "stations flagged as outliers");
+  metric("station_sigma_rotation_deg",
+         result.sigma_rotation_deg,
+         "deg",
          "1-sigma per axis of a station's rotation residual (inliers)");
-  metric("station_sigma_translation_mm", result.sigma_translation_m * kMToMm,
-         "mm", "1-sigma per axis of a station's translation residual (inliers)");
-  metric("refined_rms_rotation_deg", result.refined.rms_rotation_deg, "deg",
+  metric("station_sigma_translation_mm",
+         result.sigma_translation_m * kMToMm,
+         "mm",
+         "1-sigma per axis of a station's translation residual (inliers)");
+  metric("refined_rms_rotation_deg",
+         result.refined.rms_rotation_deg,
+         "deg",
          "RMS rotation residual of all stations under the refined result");
-  metric("refined_rms_translation_mm", result.refined.rms_translation_mm, "mm",
+  metric("refined_rms_translation_mm",
+         result.refined.rms_translation_mm,
+         "mm",
          "RMS translation residual of all stations under the refined result");
   if (kept) {
-    metric("closed_form_rms_rotation_deg", kept->rms_rotation_deg, "deg",
+    metric("closed_form_rms_rotation_deg",
+           kept->rms_rotation_deg,
+           "deg",
            "the same under the kept closed form (" + kept->name + ")");
-    metric("closed_form_rms_translation_mm", kept->rms_translation_mm, "mm",
+    metric("closed_form_rms_translation_mm",
+           kept->rms_translation_mm,
+           "mm",
            "the same under the kept closed form (" + kept->name + ")");
   }
   if (result.folds >= 2) {
-    metric("holdout_rms_rotation_deg", result.holdout_rms_rotation_deg, "deg",
+    metric("holdout_rms_rotation_deg",
+           result.holdout_rms_rotation_deg,
+           "deg",
            std::to_string(result.folds) +
                "-fold held-out error of the predicted camera pose (inliers): "
                "the accuracy to expect at a new station");
-    metric("holdout_rms_translation_mm", result.holdout_rms_translation_mm, "mm",
+    metric("holdout_rms_translation_mm",
+           result.holdout_rms_translation_mm,
+           "mm",
            std::to_string(result.folds) +
                "-fold held-out error of the predicted camera position");
   }
-  metric("motion_pairs", result.diversity.num_pairs, "",
+  metric("motion_pairs",
+         result.diversity.num_pairs,
+         "",
          "station pairs used by the AX=XB closed forms");
-  metric("max_pair_rotation_deg", result.diversity.max_pair_rotation_deg, "deg",
+  metric("max_pair_rotation_deg",
+         result.diversity.max_pair_rotation_deg,
+         "deg",
          "largest robot rotation between two stations");
-  metric("axis_spread", result.diversity.axis_spread, "",
+  metric("axis_spread",
+         result.diversity.axis_spread,
+         "",
          "smallest / largest eigenvalue of the scatter of the rotation axes "
          "between stations (0: one axis only)");
   if (options.truth_x && options.truth_y) {
@@ -259,17 +283,21 @@ Report MakeReport(const StationPoses& poses,
       metric(prefix + "_" + names.first + "_rotation_error_deg",
              RotationAngleBetween(e.x.rotation, options.truth_x->rotation) *
                  kRadToDeg,
-             "deg", "angle between the estimate and the ground truth");
+             "deg",
+             "angle between the estimate and the ground truth");
       metric(prefix + "_" + names.first + "_translation_error_mm",
              (e.x.translation - options.truth_x->translation).norm() * kMToMm,
-             "mm", "distance between the estimated and the true translation");
+             "mm",
+             "distance between the estimated and the true translation");
       metric(prefix + "_" + names.second + "_rotation_error_deg",
              RotationAngleBetween(e.y.rotation, options.truth_y->rotation) *
                  kRadToDeg,
-             "deg", "angle between the estimate and the ground truth");
+             "deg",
+             "angle between the estimate and the ground truth");
       metric(prefix + "_" + names.second + "_translation_error_mm",
              (e.y.translation - options.truth_y->translation).norm() * kMToMm,
-             "mm", "distance between the estimated and the true translation");
+             "mm",
+             "distance between the estimated and the true translation");
     };
     if (kept) errors(*kept, "closed_form");
     errors(result.refined, "refined");
@@ -285,8 +313,10 @@ Report MakeReport(const StationPoses& poses,
     table.label_column = "method";
     const char* axes[] = {"x", "y", "z"};
     for (const std::string& who : {names.first, names.second}) {
-      for (int k = 0; k < 3; ++k) table.columns.push_back(who + "_r" + axes[k] + "_deg");
-      for (int k = 0; k < 3; ++k) table.columns.push_back(who + "_t" + axes[k] + "_mm");
+      for (int k = 0; k < 3; ++k)
+        table.columns.push_back(who + "_r" + axes[k] + "_deg");
+      for (int k = 0; k < 3; ++k)
+        table.columns.push_back(who + "_t" + axes[k] + "_mm");
     }
     table.columns.push_back("rms_rotation_deg");
     table.columns.push_back("rms_translation_mm");
@@ -310,7 +340,8 @@ Report MakeReport(const StationPoses& poses,
       table.values.push_back(row);
       table.flagged.push_back(!e->ok);
       if (!e->ok)
-        report.notes.push_back(e->name + " could not be computed: " + e->message);
+        report.notes.push_back(e->name +
+                               " could not be computed: " + e->message);
     }
     report.tables.push_back(table);
   }
@@ -324,15 +355,20 @@ Report MakeReport(const StationPoses& poses,
         "result, whitened norm (sigmas), robust weight, held-out prediction "
         "error";
     table.label_column = "station";
-    table.columns = {"rotation_deg", "translation_mm", "whitened_norm",
-                     "weight", "holdout_rotation_deg", "holdout_translation_mm"};
+    table.columns = {"rotation_deg",
+                     "translation_mm",
+                     "whitened_norm",
+                     "weight",
+                     "holdout_rotation_deg",
+                     "holdout_translation_mm"};
     for (int i = 0; i < n; ++i) {
       table.labels.push_back(Label(poses, i));
-      table.values.push_back(
-          {result.refined.errors[i].rotation_deg,
-           result.refined.errors[i].translation_mm, result.whitened_norms[i],
-           result.weights[i], result.holdout_errors[i].rotation_deg,
-           result.holdout_errors[i].translation_mm});
+      table.values.push_back({result.refined.errors[i].rotation_deg,
+                              result.refined.errors[i].translation_mm,
+                              result.whitened_norms[i],
+                              result.weights[i],
+                              result.holdout_errors[i].rotation_deg,
+                              result.holdout_errors[i].translation_mm});
       table.flagged.push_back(result.is_outlier[i]);
     }
     report.tables.push_back(table);
@@ -376,10 +412,12 @@ Report MakeReport(const StationPoses& poses,
     Eigen::Matrix<double, 12, 1> difference;
     difference.segment<3>(0) = RotationVectorFromQuaternion(
         kept->x.rotation * result.refined.x.rotation.conjugate());
-    difference.segment<3>(3) = kept->x.translation - result.refined.x.translation;
+    difference.segment<3>(3) =
+        kept->x.translation - result.refined.x.translation;
     difference.segment<3>(6) = RotationVectorFromQuaternion(
         kept->y.rotation * result.refined.y.rotation.conjugate());
-    difference.segment<3>(9) = kept->y.translation - result.refined.y.translation;
+    difference.segment<3>(9) =
+        kept->y.translation - result.refined.y.translation;
     const Eigen::Matrix<double, 12, 1> sigma =
         result.refined.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
     const double worst =
@@ -407,10 +445,14 @@ Report MakeReport(const StationPoses& poses,
       labels.push_back(Label(poses, i));
       values.push_back(result.whitened_norms[i]);
     }
-    const cv::Mat bars = PlotBars(
-        labels, values, "sigmas", std::sqrt(6.0), "expected",
-        std::optional<double>(result.outlier_threshold),
-        "whitened residual of each station (outliers red)");
+    const cv::Mat bars =
+        PlotBars(labels,
+                 values,
+                 "sigmas",
+                 std::sqrt(6.0),
+                 "expected",
+                 std::optional<double>(result.outlier_threshold),
+                 "whitened residual of each station (outliers red)");
     report.images.push_back(
         {"station_residuals.png",
          "whitened 6-D residual of each station under the refined result",
@@ -434,20 +476,22 @@ Report MakeReport(const StationPoses& poses,
     for (int i = 0; i < n; ++i) {
       const Rigid3& a = poses.base_from_gripper[i];
       const bool outlier = result.is_outlier[i];
-      frames.push_back({a, label_all || outlier ? Label(poses, i) : "", small,
-                        outlier});
+      frames.push_back(
+          {a, label_all || outlier ? Label(poses, i) : "", small, outlier});
       const Rigid3 moving = a * x;  // the camera (eye_in_hand) or the target
       frames.push_back({moving, "", 0.6 * small, outlier});
       segments.push_back({a.translation, moving.translation, false});
       segments.push_back({moving.translation, y.translation, true});
     }
-    const cv::Mat sketch = PlotFrames3d(
-        frames, segments,
-        std::string("stations in the base frame: gripper, ") +
-            (in_hand ? "camera (small axes) and target"
-                     : "target (small axes) and camera") +
-            "; outliers highlighted",
-        1000, 600);
+    const cv::Mat sketch =
+        PlotFrames3d(frames,
+                     segments,
+                     std::string("stations in the base frame: gripper, ") +
+                         (in_hand ? "camera (small axes) and target"
+                                  : "target (small axes) and camera") +
+                         "; outliers highlighted",
+                     1000,
+                     600);
     report.images.push_back(
         {"stations_3d.png",
          "the robot's gripper at every station, the " +

@@ -2,6 +2,7 @@
 
 #include "core/optim/solve.h"
 #include "core/report/plots.h"
+#include "core/report/units.h"
 
 #include <algorithm>
 #include <cmath>
@@ -13,18 +14,12 @@
 namespace calib::registration {
 namespace {
 
-constexpr double kRadToDeg = 180.0 / M_PI;
-constexpr double kMToMm = 1000.0;
 // The closed-form ICP and the refinement further apart than this many refined
 // sigmas: worth a warning (the robust loss moved the result).
 constexpr double kClosedFormWarnSigmas = 3.0;
 constexpr int kHistogramBins = 40;
 
-std::string Fixed(double v, int decimals) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), "%.*f", decimals, v);
-  return buffer;
-}
+std::string Fixed(double v, int decimals) { return FormatFixed(v, decimals); }
 
 std::string MetricName(IcpMetric metric) {
   return metric == IcpMetric::kPointToPlane ? "point-to-plane"

@@ -2,6 +2,7 @@
 
 #include "core/optim/covariance.h"
 #include "core/optim/solve.h"
+#include "core/report/units.h"
 
 #include <cmath>
 #include <cstdio>
@@ -9,8 +10,6 @@
 namespace calib::registration {
 namespace {
 
-constexpr double kRadToDeg = 180.0 / M_PI;
-constexpr double kMToMm = 1000.0;
 // A closed form further than this many refined sigmas from the refined result
 // is worth a warning: outliers are pulling it.
 constexpr double kClosedFormWarnSigmas = 3.0;
@@ -26,11 +25,7 @@ constexpr double kSigmaMismatch = 0.5;
 constexpr double kMinLossScaleSigmas = 2.0;
 constexpr double kMaxLossScaleSigmas = 30.0;
 
-std::string Fixed(double v, int decimals) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), "%.*f", decimals, v);
-  return buffer;
-}
+std::string Fixed(double v, int decimals) { return FormatFixed(v, decimals); }
 
 std::string Where(const PointPairs& pairs, int i) {
   const std::string file = pairs.path.empty() ? "pair" : pairs.path;

@@ -1,6 +1,7 @@
 #include "problems/thermal_rgb/thermal_rgb_report.h"
 
 #include "core/report/plots.h"
+#include "core/report/units.h"
 
 #include <opencv2/imgproc.hpp>
 
@@ -9,9 +10,6 @@
 
 namespace calib::thermal_rgb {
 namespace {
-
-constexpr double kRadToDeg = 180.0 / M_PI;
-constexpr double kMToMm = 1000.0;
 
 std::string Num(double value, int precision = 3) {
   std::ostringstream out;
@@ -43,21 +41,42 @@ cv::Mat DrawCornerOrder(const cv::Mat& image,
   };
   for (size_t i = 0; i + 1 < corners.size(); ++i) {
     if ((i + 1) % cols == 0) continue;
-    const cv::Scalar colour =
-        i < static_cast<size_t>(cols) ? cv::Scalar(0, 0, 255)
-                                      : cv::Scalar(0, 200, 0);
-    cv::line(out, point(corners[i]), point(corners[i + 1]), colour, 1,
-             cv::LINE_AA, 4);
+    const cv::Scalar colour = i < static_cast<size_t>(cols)
+                                  ? cv::Scalar(0, 0, 255)
+                                  : cv::Scalar(0, 200, 0);
+    cv::line(out,
+             point(corners[i]),
+             point(corners[i + 1]),
+             colour,
+             1,
+             cv::LINE_AA,
+             4);
   }
   for (size_t i = 0; i < corners.size(); ++i) {
-    cv::circle(out, point(corners[i]), i == 0 ? 6 * 16 : 2 * 16,
+    cv::circle(out,
+               point(corners[i]),
+               i == 0 ? 6 * 16 : 2 * 16,
                i == 0 ? cv::Scalar(0, 0, 255) : cv::Scalar(0, 200, 0),
-               i == 0 ? 2 : 1, cv::LINE_AA, 4);
+               i == 0 ? 2 : 1,
+               cv::LINE_AA,
+               4);
   }
-  cv::putText(out, title, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5,
-              cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
-  cv::putText(out, title, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5,
-              cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  cv::putText(out,
+              title,
+              cv::Point(8, 20),
+              cv::FONT_HERSHEY_SIMPLEX,
+              0.5,
+              cv::Scalar(0, 0, 0),
+              3,
+              cv::LINE_AA);
+  cv::putText(out,
+              title,
+              cv::Point(8, 20),
+              cv::FONT_HERSHEY_SIMPLEX,
+              0.5,
+              cv::Scalar(255, 255, 255),
+              1,
+              cv::LINE_AA);
   return out;
 }
 
@@ -108,16 +127,15 @@ Report MakeReport(const Result& result, const ReportOptions& options) {
   }
 
   // Matrices.
-  report.matrices.push_back(
-      {"thermal_from_rgb (refined)",
-       "p_in_thermal = thermal_from_rgb * p_in_rgb (m)",
-       result.thermal_from_rgb.ToMatrix4()});
+  report.matrices.push_back({"thermal_from_rgb (refined)",
+                             "p_in_thermal = thermal_from_rgb * p_in_rgb (m)",
+                             result.thermal_from_rgb.ToMatrix4()});
   report.matrices.push_back({"thermal_from_rgb (closed form)",
                              "per-frame PnP, robust mean",
                              result.seed_thermal_from_rgb.ToMatrix4()});
-  report.matrices.push_back(
-      {"thermal camera matrix (refined)", "K of the thermal camera (px)",
-       K(result.params.data())});
+  report.matrices.push_back({"thermal camera matrix (refined)",
+                             "K of the thermal camera (px)",
+                             K(result.params.data())});
   if (result.has_covariance) {
     Eigen::Matrix<double, 6, 6> units = Eigen::Matrix<double, 6, 6>::Identity();
     units.topLeftCorner<3, 3>() *= kRadToDeg;
@@ -133,9 +151,9 @@ Report MakeReport(const Result& result, const ReportOptions& options) {
   const PresentedPose seed = PresentPose(
       result.seed_thermal_from_rgb,
       result.has_seed_covariance ? &result.seed_pose_covariance : nullptr);
-  const PresentedPose refined = PresentPose(
-      result.thermal_from_rgb,
-      result.has_covariance ? &result.pose_covariance : nullptr);
+  const PresentedPose refined =
+      PresentPose(result.thermal_from_rgb,
+                  result.has_covariance ? &result.pose_covariance : nullptr);
   std::optional<PresentedPose> truth;
   if (options.truth_thermal_from_rgb) {
     truth = PresentPose(*options.truth_thermal_from_rgb, nullptr);
@@ -158,7 +176,8 @@ Report MakeReport(const Result& result, const ReportOptions& options) {
       v.refined_sigma =
           rot ? refined.rotation_sigma_deg[a] : refined.translation_sigma_mm[a];
     }
-    if (truth) v.truth = rot ? truth->rotation_deg[a] : truth->translation_mm[a];
+    if (truth)
+      v.truth = rot ? truth->rotation_deg[a] : truth->translation_mm[a];
     report.values.push_back(v);
   }
   {
@@ -190,32 +209,56 @@ Report MakeReport(const Result& result, const ReportOptions& options) {
   }
 
   // Metrics.
-  auto metric = [&](const std::string& name, double value,
-                    const std::string& unit, const std::string& description) {
+  auto metric = [&](const std::string& name,
+                    double value,
+                    const std::string& unit,
+                    const std::string& description) {
     report.metrics.push_back({name, value, unit, description});
   };
-  metric("closed_form_rms_px", result.seed_rms_px, "px",
+  metric("closed_form_rms_px",
+         result.seed_rms_px,
+         "px",
          "thermal reprojection RMS per axis at the closed form, all corners");
-  metric("rms_px", result.rms_px, "px",
+  metric("rms_px",
+         result.rms_px,
+         "px",
          "thermal reprojection RMS per axis, refined, all corners");
-  metric("inlier_rms_px", result.inlier_rms_px, "px",
+  metric("inlier_rms_px",
+         result.inlier_rms_px,
+         "px",
          "thermal reprojection RMS per axis, refined, inliers");
-  metric("sigma_px", result.sigma_px, "px",
+  metric("sigma_px",
+         result.sigma_px,
+         "px",
          "1-sigma of a thermal corner (residual variance with the degrees of "
          "freedom counted)");
-  metric("rotation_angle_deg", refined.angle_deg, "deg",
-         "rotation angle of thermal_from_rgb (a wrong corner order gives ~180)");
-  metric("corners_used", result.num_used, "",
+  metric(
+      "rotation_angle_deg",
+      refined.angle_deg,
+      "deg",
+      "rotation angle of thermal_from_rgb (a wrong corner order gives ~180)");
+  metric("corners_used",
+         result.num_used,
+         "",
          "corners with a 3-D point in the frames used");
-  metric("outliers", result.num_outliers, "",
+  metric("outliers",
+         result.num_outliers,
+         "",
          "corners flagged by the k-sigma rule (left out of the final fit)");
-  metric("outlier_threshold_px", result.outlier_threshold_px, "px",
+  metric("outlier_threshold_px",
+         result.outlier_threshold_px,
+         "px",
          "outlier threshold on the thermal residual");
-  metric("reversed_frames", result.num_reversed_frames, "",
+  metric("reversed_frames",
+         result.num_reversed_frames,
+         "",
          "frames whose thermal corners were reversed");
   int without_depth = 0;
-  for (const FrameResult& f : result.frames) without_depth += f.num_without_depth;
-  metric("corners_without_depth", without_depth, "",
+  for (const FrameResult& f : result.frames)
+    without_depth += f.num_without_depth;
+  metric("corners_without_depth",
+         without_depth,
+         "",
          "corners dropped because they could not be lifted to 3-D");
 
   // Tables.
@@ -225,14 +268,22 @@ Report MakeReport(const Result& result, const ReportOptions& options) {
       "per frame: thermal RMS (inliers), corners, dropped, outliers, the "
       "order kept (1 = reversed) and the PnP rotation angle of each order";
   frames.label_column = "frame";
-  frames.columns = {"rms_px", "corners", "without_depth", "outliers",
-                    "reversed", "angle_as_detected_deg", "angle_reversed_deg"};
+  frames.columns = {"rms_px",
+                    "corners",
+                    "without_depth",
+                    "outliers",
+                    "reversed",
+                    "angle_as_detected_deg",
+                    "angle_reversed_deg"};
   for (const FrameResult& f : result.frames) {
     frames.labels.push_back(f.name);
-    frames.values.push_back({f.rms_px, double(f.num_corners),
+    frames.values.push_back({f.rms_px,
+                             double(f.num_corners),
                              double(f.num_without_depth),
-                             double(f.num_outliers), double(f.reversed),
-                             f.angle_as_detected_deg, f.angle_reversed_deg});
+                             double(f.num_outliers),
+                             double(f.reversed),
+                             f.angle_as_detected_deg,
+                             f.angle_reversed_deg});
     frames.flagged.push_back(f.num_outliers * 2 > f.num_corners);
   }
   report.tables.push_back(frames);
@@ -251,10 +302,12 @@ Report MakeReport(const Result& result, const ReportOptions& options) {
       corners.values.push_back({r.norm(), r.x(), r.y()});
       corners.flagged.push_back(f.outlier[c]);
       if (f.outlier[c]) {
-        report.outliers.push_back(
-            {f.name + ":" + std::to_string(c), r.norm(), "px",
-             "thermal error " + Num(r.norm()) + " px > " +
-                 Num(result.outlier_threshold_px) + " px (k-sigma rule)"});
+        report.outliers.push_back({f.name + ":" + std::to_string(c),
+                                   r.norm(),
+                                   "px",
+                                   "thermal error " + Num(r.norm()) + " px > " +
+                                       Num(result.outlier_threshold_px) +
+                                       " px (k-sigma rule)"});
       }
     }
   }
@@ -277,7 +330,8 @@ std::vector<std::pair<std::string, std::string>> MakeFramePictures(
   std::vector<std::pair<std::string, std::string>> files;
   const FrameResult& frame = result.frames[index];
   const std::string slug = std::to_string(index);
-  auto add = [&](const std::string& name, const cv::Mat& image,
+  auto add = [&](const std::string& name,
+                 const cv::Mat& image,
                  const std::string& caption) {
     const std::string bytes = EncodePng(image);
     if (bytes.empty()) return;
@@ -289,11 +343,13 @@ std::vector<std::pair<std::string, std::string>> MakeFramePictures(
   if (frame.reversed) std::reverse(used.begin(), used.end());
   if (!rgb.empty() && !thermal.empty()) {
     add("detections_" + slug + ".png",
-        SideBySide(DrawCornerOrder(rgb, rgb_px, cols, "RGB: " + frame.name),
-                   DrawCornerOrder(thermal, used, cols,
-                                   std::string("thermal, order ") +
-                                       (frame.reversed ? "reversed"
-                                                       : "as detected"))),
+        SideBySide(
+            DrawCornerOrder(rgb, rgb_px, cols, "RGB: " + frame.name),
+            DrawCornerOrder(thermal,
+                            used,
+                            cols,
+                            std::string("thermal, order ") +
+                                (frame.reversed ? "reversed" : "as detected"))),
         frame.name +
             ": corners in the RGB and the thermal image, in the order used "
             "(corner 0 circled, the first row in red): the two must match");
@@ -309,18 +365,25 @@ std::vector<std::pair<std::string, std::string>> MakeFramePictures(
     }
     const double magnification = 20.0;
     add("thermal_residuals_" + slug + ".png",
-        DrawViewResiduals(ToBgr(thermal),
-                          Eigen::Vector2i(thermal.cols, thermal.rows),
-                          observed, residuals, outliers, magnification,
-                          frame.name + ": thermal RMS " + Num(frame.rms_px) +
-                              " px"),
-        frame.name + ": thermal corners (green; outliers red) and their "
-                     "residuals x" + Num(magnification));
+        DrawViewResiduals(
+            ToBgr(thermal),
+            Eigen::Vector2i(thermal.cols, thermal.rows),
+            observed,
+            residuals,
+            outliers,
+            magnification,
+            frame.name + ": thermal RMS " + Num(frame.rms_px) + " px"),
+        frame.name +
+            ": thermal corners (green; outliers red) and their "
+            "residuals x" +
+            Num(magnification));
   }
   if (!alignment.empty()) {
-    add("alignment_" + slug + ".png", alignment,
-        frame.name + ": edges of the warped thermal image over the RGB "
-                     "image's edges; on the board they must coincide");
+    add("alignment_" + slug + ".png",
+        alignment,
+        frame.name +
+            ": edges of the warped thermal image over the RGB "
+            "image's edges; on the board they must coincide");
   }
   return files;
 }
