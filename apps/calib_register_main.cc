@@ -42,7 +42,8 @@ DEFINE_string(correspondences,
 DEFINE_string(metric,
               "point_to_plane",
               "ICP residual: point_to_plane (target normals, estimated when "
-              "the file has none) or point_to_point.");
+              "the file has none) or point_to_point. The final refinement is "
+              "point-to-plane either way.");
 DEFINE_string(step,
               "closed_form",
               "How each ICP iteration solves: closed_form (Arun/Umeyama for "
@@ -85,13 +86,13 @@ DEFINE_int32(threads,
              "Threads of the nearest-neighbour search and the refinement; 0: "
              "all cores.");
 DEFINE_double(relative_rmse,
-              1e-6,
+              1e-5,
               "Stop when the RMSE changes by less than this fraction.");
 DEFINE_double(rotation_tolerance_deg,
-              1e-5,
+              6e-5,
               "Stop when an iteration rotates by less than this (deg) and "
               "moves by less than --translation_tolerance.");
-DEFINE_double(translation_tolerance, 1e-7, "See --rotation_tolerance_deg (m).");
+DEFINE_double(translation_tolerance, 1e-6, "See --rotation_tolerance_deg (m).");
 DEFINE_string(loss,
               "cauchy",
               "Robust loss of the steps and of the refinement: "

@@ -312,7 +312,8 @@ Eigen::Matrix<double, 6, 6> NormalMatrix(const Clouds& clouds,
 IcpEstimate MakeEstimate(const Clouds& clouds,
                          const Rigid3& target_from_source,
                          const Matches& m,
-                         IcpMetric metric) {
+                         IcpMetric metric,
+                         bool with_covariance) {
   IcpEstimate e;
   e.target_from_source = target_from_source;
   e.num_correspondences = static_cast<int>(m.source_index.size());
@@ -331,6 +332,7 @@ IcpEstimate MakeEstimate(const Clouds& clouds,
   }
   e.plane_rmse_m =
       Rms(PlaneResiduals(clouds, target_from_source, with_normals));
+  if (!with_covariance) return e;
   double sum_squares = 0.0;
   int num_residuals = 0;
   const Eigen::Matrix<double, 6, 6> h =
@@ -849,13 +851,18 @@ IcpResult RegisterIcp(const PointCloud& source,
                                      : kCoarseCutoffFraction * diagonal;
     result.candidates =
         Candidates(clouds.source, clouds.target, options.overlap);
+    // The coarse runs are point-to-plane with closed-form steps whatever the
+    // metric: it converges from further away, and only ranks the guesses.
+    IcpOptions coarse_options = options;
+    coarse_options.metric = IcpMetric::kPointToPlane;
+    coarse_options.step = IcpStep::kClosedForm;
     int best = -1;
     Rigid3 best_transform;
     for (size_t k = 0; k < result.candidates.size(); ++k) {
       IcpCandidate& c = result.candidates[k];
       RunResult run = RunIterations(coarse,
                                     c.init,
-                                    options,
+                                    coarse_options,
                                     kCoarseIterations,
                                     coarse_cutoff,
                                     coarse_floor);
@@ -896,18 +903,55 @@ IcpResult RegisterIcp(const PointCloud& source,
                      "--max_distance";
     return result;
   }
-  result.closed_form =
-      MakeEstimate(clouds, run.target_from_source, run.matches, options.metric);
+  // Point-to-point matches are off along the surface by up to the point
+  // spacing, an error that is neither noise nor independent between
+  // neighbours: a Gauss-Newton covariance of the point-to-point residuals is
+  // about 10 times too small (tests/problems/registration/icp_test.cc), so
+  // that estimate gets none.
+  result.closed_form = MakeEstimate(
+      clouds,
+      run.target_from_source,
+      run.matches,
+      options.metric,
+      /*with_covariance=*/options.metric == IcpMetric::kPointToPlane);
+  if (options.metric == IcpMetric::kPointToPoint) {
+    result.closed_form.covariance_message =
+        "point-to-point ICP: the matches' error along the surface (the point "
+        "spacing) is not noise, so no honest covariance (the point-to-plane "
+        "refinement has one)";
+  }
 
   // 4. The robust refinement on the final correspondences, re-matched until
-  // they settle.
-  const bool plane = options.metric == IcpMetric::kPointToPlane;
+  // they settle. Point-to-plane whatever the ICP metric: its residual is the
+  // one whose noise model holds (the distance across the surface), so its
+  // estimate is the efficient one and its covariance is honest.
+  IcpOptions refine_options = options;
+  refine_options.metric = IcpMetric::kPointToPlane;
+  const IcpMetric refine_metric = IcpMetric::kPointToPlane;
   Rigid3 refined = run.target_from_source;
   Matches matches = run.matches;
+  if (options.metric == IcpMetric::kPointToPoint) {
+    // Point-to-point matches need not have a target normal.
+    matches = Match(clouds,
+                    refined,
+                    run.cutoff_m,
+                    options.overlap,
+                    /*need_normal=*/true,
+                    options.num_threads);
+  }
+  if (matches.source_index.size() < kMinCorrespondences) {
+    result.message = "too few matched target points have a normal";
+    return result;
+  }
   for (int round = 0; round < kMaxRefinementRounds; ++round) {
-    const double sigma = MetricSigma(clouds, refined, matches, options.metric);
-    if (!CeresSolve(
-            clouds, matches, options, sigma, 50, &refined, &result.summary)) {
+    const double sigma = MetricSigma(clouds, refined, matches, refine_metric);
+    if (!CeresSolve(clouds,
+                    matches,
+                    refine_options,
+                    sigma,
+                    50,
+                    &refined,
+                    &result.summary)) {
       result.message = "the refinement failed: " + result.summary.BriefReport();
       return result;
     }
@@ -915,7 +959,7 @@ IcpResult RegisterIcp(const PointCloud& source,
                          refined,
                          run.cutoff_m,
                          options.overlap,
-                         plane,
+                         /*need_normal=*/true,
                          options.num_threads);
     const int same = SameMatches(matches, next);
     const size_t larger =
@@ -927,8 +971,8 @@ IcpResult RegisterIcp(const PointCloud& source,
     }
     if (larger - same <= kStableFraction * larger) break;
   }
-  result.refined = MakeEstimate(clouds, refined, matches, options.metric);
-  result.sigma_m = MetricSigma(clouds, refined, matches, options.metric);
+  result.refined = MakeEstimate(clouds, refined, matches, refine_metric, true);
+  result.sigma_m = MetricSigma(clouds, refined, matches, refine_metric);
   result.distances_m = matches.nearest_distance_m;
   result.is_inlier.assign(clouds.source.size(), false);
   for (const int i : matches.source_index) result.is_inlier[i] = true;

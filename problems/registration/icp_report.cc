@@ -80,7 +80,7 @@ Report MakeIcpReport(const PointCloud& source,
       ", started from " + result.init_name + "; stopped by " +
       IcpStopName(result.stop) + " (" + result.stop_reason + ").");
   report.notes.push_back(
-      "refined: Ceres over the final correspondences with the " +
+      "refined: point-to-plane Ceres over the final correspondences with the " +
       LossTypeName(icp_options.loss) +
       " loss, re-matched until they settle. Covariances: Gauss-Newton on the "
       "last correspondence set, scaled by its residual variance.");
@@ -140,9 +140,7 @@ Report MakeIcpReport(const PointCloud& source,
   metric("residual_sigma_mm",
          result.sigma_m * kMToMm,
          "mm",
-         icp_options.metric == IcpMetric::kPointToPlane
-             ? "robust sigma of the point-to-plane residuals"
-             : "robust per-axis sigma of the 3-D residuals");
+         "robust sigma of the refined point-to-plane residuals");
   const double largest = result.constraint_eigenvalues(5);
   if (largest > 0.0) {
     metric("constraint_ratio",

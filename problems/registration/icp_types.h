@@ -75,9 +75,11 @@ struct IcpOptions {
   int num_threads = 0;
 
   // Convergence (each reported; the first that holds stops the run).
-  double relative_rmse_tolerance = 1e-6;
-  double rotation_tolerance_rad = 1e-7;
-  double translation_tolerance_m = 1e-7;
+  // Loose enough that the matches' flicker between iterations does not keep a
+  // converged run going; the refinement polishes the result anyway.
+  double relative_rmse_tolerance = 1e-5;
+  double rotation_tolerance_rad = 1e-6;
+  double translation_tolerance_m = 1e-6;
 
   // Robust loss of the steps and of the final refinement; scale in metres of
   // the residual (0 = auto: 3 times the robust sigma of the residuals).
@@ -143,8 +145,10 @@ struct IcpResult {
   // The result of the ICP iterations with `step` (with IcpStep::kClosedForm,
   // every iteration a closed form) ...
   IcpEstimate closed_form;
-  // ... and the joint robust Ceres refinement on the final correspondences,
-  // with the correspondences recomputed until they no longer change.
+  // ... and the robust Ceres refinement on the final correspondences, with
+  // the correspondences recomputed until they no longer change. It is
+  // point-to-plane whatever `metric` (its residual is the one whose noise
+  // model holds); with kPointToPoint the closed form has no covariance.
   IcpEstimate refined;
 
   std::vector<IcpIteration> iterations;

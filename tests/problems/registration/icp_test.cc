@@ -615,21 +615,14 @@ TEST(RegisterIcpMonteCarlo, PredictedSigmaMatchesSpreadPointToPlane) {
   CheckMonteCarlo(IcpMetric::kPointToPlane);
 }
 
-// DISABLED: the point-to-point covariance is optimistic. It is the
-// Gauss-Newton covariance of the final matches held fixed, scaled by their
-// residual variance; but most of that residual is the tangential offset to
-// the nearest target sample, which re-matching lets the estimate slide along,
-// so the estimate wanders by a fraction of the point spacing in the weakly
-// curved directions (rz, tx, ty on the structured shape) while the covariance
-// claims the stiffness of fixed pairs. Measured at 30 trials: see the report
-// of the commit that added this test; enable it when the covariance accounts
-// for that (e.g. the point-to-plane normal matrix with the point-to-plane
-// residual variance, which the point-to-plane test shows is nearly honest).
-// 30 trials: predicted / empirical rx 1.63, ry 1.55, rz 0.096, tx 0.13,
-// ty 0.11, tz 1.63; mean squared Mahalanobis distance 238 instead of 6 (the
-// empirical rz spread 0.17 deg, tx/ty 0.7-0.9 mm, against 0.017 deg and
-// 0.1 mm claimed).
-TEST(RegisterIcpMonteCarlo, DISABLED_PredictedSigmaMatchesSpreadPointToPoint) {
+// Point-to-point ICP: its own Gauss-Newton covariance was about 10x too small
+// (30 trials: predicted / empirical rx 1.63, ry 1.55, rz 0.096, tx 0.13,
+// ty 0.11, tz 1.63; mean squared Mahalanobis distance 238 instead of 6): the
+// matches' error along the surface is the point spacing, not noise. So the
+// closed form (the point-to-point ICP result) has no covariance now, and the
+// refinement is point-to-plane whatever the metric: its covariance must be as
+// honest after point-to-point iterations as after point-to-plane ones.
+TEST(RegisterIcpMonteCarlo, PredictedSigmaMatchesSpreadPointToPoint) {
   CheckMonteCarlo(IcpMetric::kPointToPoint);
 }
 
@@ -862,15 +855,20 @@ TEST(RegisterIcp, NoCorrespondencesWithinTheCutOffFails) {
 
 // Paired clouds (source[i] is target[i] before noise) with little noise, so
 // that each source point's nearest target point is its partner: point-to-point
-// ICP then solves the problem of Register() on the same pairs, and the two
-// must agree within a small fraction of the reported sigma (both refine a
-// Cauchy-wrapped 3-D distance at 3 robust sigmas). They differ by the pairs
+// ICP then solves the problem of Register() on the same pairs, and its closed
+// form (Arun/Umeyama on the final matches) must agree with Register's closed
+// form within a small fraction of the reported sigma. They differ by the pairs
 // ICP matches otherwise: two samples closer than ~3 noise sigmas, a fraction
 // pi (3 sigma)^2 rho of them (rho ~ 3500 / m^2), each moving the estimate by
 // ~sigma / N against its sigma ~sigma / sqrt(N); the effect grows as sigma^2
 // (measured at 0.3 mm: 8 of 3000 mismatched, 0.21 sigma apart). At 0.1 mm
 // ~9x fewer, a few hundredths of a sigma (measured: none mismatched, 0.000
 // sigma apart); the bound is 0.1.
+// The refinements are different estimators: ICP's is point-to-plane (it uses
+// only the distance across the surface, so it can only be less precise than
+// Register's 3-D residuals with true pairs), so they must agree within the
+// chi-square bound of ICP's covariance, and ICP's sigmas must not be smaller
+// than Register's (by more than the 20 % sampling slack of the estimates).
 TEST(RegisterIcp, MatchesTheClosedFormWhenCorrespondencesAreKnown) {
   constexpr double kPairedNoiseM = 0.0001;
   constexpr double kMaxSigmaFraction = 0.1;
@@ -929,17 +927,12 @@ TEST(RegisterIcp, MatchesTheClosedFormWhenCorrespondencesAreKnown) {
       sigmas_cf,
       Mahalanobis(PoseError(icp.refined.target_from_source, truth),
                   icp.refined.covariance));
-  EXPECT_LT(sigmas, kMaxSigmaFraction);
-  EXPECT_LT(sigmas_icp, kMaxSigmaFraction);
   EXPECT_LT(sigmas_cf, kMaxSigmaFraction);
-  // The two covariances describe the same estimate: sigmas within 20 %.
+  EXPECT_LT(sigmas_icp, kMaxSigmas);
   const Vector6d ratio = Sigmas(icp.refined.covariance)
                              .cwiseQuotient(Sigmas(known.refined.covariance));
-  PrintSixVector("ICP sigma / Register sigma", ratio);
-  for (int k = 0; k < 6; ++k) {
-    EXPECT_GT(ratio(k), 0.8) << kComponentNames[k];
-    EXPECT_LT(ratio(k), 1.25) << kComponentNames[k];
-  }
+  PrintSixVector("ICP (point-to-plane) sigma / Register sigma", ratio);
+  for (int k = 0; k < 6; ++k) EXPECT_GT(ratio(k), 0.8) << kComponentNames[k];
 }
 
 // ---- voxel down-sampling, threads -------------------------------------------
