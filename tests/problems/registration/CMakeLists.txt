@@ -6,3 +6,9 @@ add_test(NAME problems/registration/registration_monte_carlo_slow
          COMMAND problems_registration_registration --gtest_filter=RegistrationMonteCarlo.*)
 set_tests_properties(problems/registration/registration_monte_carlo_slow PROPERTIES
                      LABELS slow ENVIRONMENT "CALIB_MONTE_CARLO_TRIALS=1000")
+if(CALIB_SANITIZE)
+  # The Monte-Carlo (60 ICP runs) and the 60k-point voxel case take most of the binary's time
+  # and several times more under the sanitizers; the other cases run the same code.
+  set_tests_properties(problems/registration/icp PROPERTIES ENVIRONMENT
+    "GTEST_FILTER=-RegisterIcpMonteCarlo.*:RegisterIcp.AutomaticVoxelDownsamplingOfLargeCloudsAnyThreadCount")
+endif()
