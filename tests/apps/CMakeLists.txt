@@ -72,3 +72,11 @@ calib_add_test(NAME calib_handeye_images SRCS calib_handeye_images_test.cc
                DEFINITIONS CALIB_HANDEYE_BIN="$<TARGET_FILE:calib_handeye>"
                            CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
                DEPENDS calib_handeye calib_synth)
+
+# calib_register end to end, on clouds made by calib_synth --kind=clouds (4000 points): 26 short
+# runs (10-14 s here, most of it process start-up; the bad-input runs go 4 at a time).
+calib_add_test(NAME calib_register SRCS calib_register_test.cc
+               LINK_LIBS calib::core ${OpenCV_LIBS}
+               DEFINITIONS CALIB_REGISTER_BIN="$<TARGET_FILE:calib_register>"
+                           CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
+               DEPENDS calib_register calib_synth)

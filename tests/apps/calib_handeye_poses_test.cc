@@ -6,6 +6,7 @@
 #include "core/io/station_poses_io.h"
 #include "core/io/text_parsing.h"
 #include "core/io/transform_yaml.h"
+#include "tests/testing/printed_matrix.h"
 #include "tests/testing/run_app.h"
 #include "tests/testing/temp_dir.h"
 
@@ -26,6 +27,7 @@ namespace calib {
 namespace {
 
 namespace fs = std::filesystem;
+using calib::testing::ParsePrintedMatrix;
 using calib::testing::ReadAll;
 using calib::testing::RunResult;
 using calib::testing::ShellQuote;
@@ -65,25 +67,6 @@ class HandeyePoses : public calib::testing::TempDirTest {
     return (out / "poses.txt").string();
   }
 };
-
-// The 4x4 matrix printed at `offset`, numpy style (4 lines).
-bool ParsePrintedMatrix(const std::string& out,
-                        size_t offset,
-                        Eigen::Matrix4d* m) {
-  std::istringstream in(out.substr(offset));
-  std::string line;
-  std::vector<double> values;
-  for (int row = 0; row < 4 && std::getline(in, line); ++row) {
-    for (const std::string_view token : TokenizeNumericLine(line)) {
-      double v;
-      if (!ParseFiniteDouble(token, &v)) return false;
-      values.push_back(v);
-    }
-  }
-  if (values.size() != 16) return false;
-  for (int i = 0; i < 16; ++i) (*m)(i / 4, i % 4) = values[i];
-  return true;
-}
 
 // The two matrices printed first (the camera's, then the other unknown's),
 // each followed by its direction line and a blank line.

@@ -10,7 +10,7 @@ trap 'rm -rf "$prefix"' EXIT
 fail() { echo "installed_test: $*" >&2; exit 1; }
 
 cmake --install "$build_dir" --prefix "$prefix" >/dev/null
-for app in calib_camera calib_handeye calib_synth calib_thermal; do
+for app in calib_camera calib_handeye calib_register calib_synth calib_thermal; do
   [[ -x "$prefix/bin/$app" ]] || fail "$app was not installed to $prefix/bin"
 done
 cd "$source_dir"
@@ -84,4 +84,17 @@ done
 for f in handeye.yaml report.json report.html station_residuals.png stations_3d.png; do
   [[ -s "$prefix/axxb/$f" ]] || fail "calib_handeye --mode=axxb: $f not written"
 done
+# Point clouds made and registered by the installed apps (2000 points: well under a second):
+# the 4x4 first, its translation the default truth's (0.08, -0.05, 0.06) m within 2 mm (~10
+# sigma), then its direction.
+"$prefix/bin/calib_synth" --kind=clouds --num_points=2000 --out_dir="$prefix/clouds" >/dev/null
+"$prefix/bin/calib_register" --source="$prefix/clouds/source.ply" --target="$prefix/clouds/target.ply" \
+  >"$prefix/register.txt" 2>/dev/null || fail "calib_register failed"
+[[ "$(sed -n 4p "$prefix/register.txt")" == " [ 0.00000000,  0.00000000,  0.00000000,  1.00000000]]" ]] ||
+  fail "calib_register: no 4x4 printed first: $(head -n 5 "$prefix/register.txt")"
+head -n 3 "$prefix/register.txt" | tr -d '[],' | awk 'BEGIN { split("0.08 -0.05 0.06", t, " ") }
+  { if (NF != 4 || ($4 - t[NR]) > 0.002 || ($4 - t[NR]) < -0.002) exit 1 }' ||
+  fail "calib_register: unexpected matrix: $(head -n 4 "$prefix/register.txt")"
+[[ "$(sed -n 5p "$prefix/register.txt")" == "p_in_target = target_from_source * p_in_source" ]] ||
+  fail "calib_register: no direction line"
 echo "installed apps: ok"
