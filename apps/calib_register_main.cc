@@ -8,6 +8,7 @@
 #include "core/io/point_cloud_io.h"
 #include "core/io/text_parsing.h"
 #include "core/io/transform_yaml.h"
+#include "core/io/yaml_text.h"
 #include "core/optim/loss.h"
 #include "core/report/report_writers.h"
 #include "problems/registration/icp.h"
@@ -217,7 +218,7 @@ int Run(int argc, char** argv) {
       return Fail(kExitUsageError,
                   std::string("--") + d.flag +
                       " must be 0 or a positive number, got " +
-                      std::to_string(d.value));
+                      FormatDouble(d.value));
   }
   if (FLAGS_max_iterations < 1 || FLAGS_max_iterations > 100000)
     return Fail(kExitUsageError,
@@ -225,7 +226,7 @@ int Run(int argc, char** argv) {
   if (!(FLAGS_overlap > 0.0 && FLAGS_overlap <= 1.0))
     return Fail(
         kExitUsageError,
-        "--overlap must be in (0, 1], got " + std::to_string(FLAGS_overlap));
+        "--overlap must be in (0, 1], got " + FormatDouble(FLAGS_overlap));
   if (!std::isfinite(FLAGS_voxel_size) || FLAGS_voxel_size > 1e6)
     return Fail(kExitUsageError,
                 "--voxel_size must be a distance in metres (0 automatic, -1 "
@@ -330,10 +331,10 @@ int Run(int argc, char** argv) {
          {"init", FLAGS_init.empty() ? "automatic" : FLAGS_init},
          {"max_iterations", std::to_string(FLAGS_max_iterations)},
          {"max_distance_m",
-          FLAGS_max_distance > 0 ? std::to_string(FLAGS_max_distance) : "auto"},
-         {"overlap", std::to_string(FLAGS_overlap)},
+          FLAGS_max_distance > 0 ? FormatDouble(FLAGS_max_distance) : "auto"},
+         {"overlap", FormatDouble(FLAGS_overlap)},
          {"voxel_size_m",
-          FLAGS_voxel_size != 0 ? std::to_string(FLAGS_voxel_size) : "auto"}});
+          FLAGS_voxel_size != 0 ? FormatDouble(FLAGS_voxel_size) : "auto"}});
   }
 
   Report report;

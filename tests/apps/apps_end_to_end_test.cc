@@ -4,6 +4,7 @@
 #include "core/geometry/rigid3.h"
 #include "core/io/text_parsing.h"
 #include "core/io/transform_yaml.h"
+#include "tests/testing/printed_matrix.h"
 #include "tests/testing/run_app.h"
 #include "tests/testing/temp_dir.h"
 
@@ -60,19 +61,7 @@ class EndToEnd : public ::testing::Test {
 
 // The 4x4 matrix printed first, numpy style.
 bool ParsePrintedMatrix(const std::string& out, Eigen::Matrix4d* m) {
-  std::istringstream in(out);
-  std::string line;
-  std::vector<double> values;
-  for (int row = 0; row < 4 && std::getline(in, line); ++row) {
-    for (const std::string_view token : TokenizeNumericLine(line)) {
-      double v;
-      if (!ParseFiniteDouble(token, &v)) return false;
-      values.push_back(v);
-    }
-  }
-  if (values.size() != 16) return false;
-  for (int i = 0; i < 16; ++i) (*m)(i / 4, i % 4) = values[i];
-  return true;
+  return calib::testing::ParsePrintedMatrix(out, 0, m);
 }
 
 Rigid3 TruthOfSample() {

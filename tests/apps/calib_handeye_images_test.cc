@@ -5,6 +5,7 @@
 #include "core/geometry/rigid3.h"
 #include "core/io/text_parsing.h"
 #include "core/io/transform_yaml.h"
+#include "tests/testing/printed_matrix.h"
 #include "tests/testing/run_app.h"
 #include "tests/testing/temp_dir.h"
 
@@ -76,24 +77,7 @@ class HandeyeImages : public calib::testing::TempDirTest {
   }
 };
 
-// The 4x4 matrix printed at `offset`, numpy style (4 lines).
-bool ParsePrintedMatrix(const std::string& out,
-                        size_t offset,
-                        Eigen::Matrix4d* m) {
-  std::istringstream in(out.substr(offset));
-  std::string line;
-  std::vector<double> values;
-  for (int row = 0; row < 4 && std::getline(in, line); ++row) {
-    for (const std::string_view token : TokenizeNumericLine(line)) {
-      double v;
-      if (!ParseFiniteDouble(token, &v)) return false;
-      values.push_back(v);
-    }
-  }
-  if (values.size() != 16) return false;
-  for (int i = 0; i < 16; ++i) (*m)(i / 4, i % 4) = values[i];
-  return true;
-}
+using calib::testing::ParsePrintedMatrix;
 
 std::map<std::string, Rigid3> ReadTruth(const fs::path& path) {
   std::string yaml, error;
