@@ -94,7 +94,12 @@ std::optional<Eigen::Matrix3d> EstimateHomography(
   // written for h = [row 0; row 1; row 2] of H:
   //   [ x^T   0^T  -u x^T ] h = 0
   //   [ 0^T   x^T  -v x^T ] h = 0.
-  Eigen::Matrix<double, Eigen::Dynamic, 9> a(2 * n, 9);
+  // Dynamic-size (MatrixXd) rather than Dynamic x 9: JacobiSVD of a fixed
+  // column count also instantiates its QR preconditioner for the 9 x Dynamic
+  // transpose, and made this small file one of the slowest of the project to
+  // compile (27 s at -O3); the MatrixXd instantiation is the one zhang.cc and
+  // hand_eye.cc use too.
+  Eigen::MatrixXd a(2 * n, 9);
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d x = t_plane * p_on_plane[i].homogeneous();
     const Eigen::Vector3d y = t_pixels * pixels[i].homogeneous();
@@ -103,8 +108,7 @@ std::optional<Eigen::Matrix3d> EstimateHomography(
     a.row(2 * i + 1) << Eigen::RowVector3d::Zero(), x.transpose(),
         -y.y() * x.transpose();
   }
-  const Eigen::JacobiSVD<Eigen::Matrix<double, Eigen::Dynamic, 9>> svd(
-      a, Eigen::ComputeFullV);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeFullV);
   const auto& sigma = svd.singularValues();  // descending, min(2n, 9) values
   if (!(sigma(7) > kRankRatio * sigma(0))) {
     return fail(
