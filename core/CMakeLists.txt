@@ -5,6 +5,12 @@ calib_add_library(NAME core_geometry
   SRCS geometry/nearest_neighbors.cc geometry/point_cloud.cc geometry/rigid3.cc
   LINK_LIBS Eigen3::Eigen nanoflann::nanoflann Threads::Threads)
 
+# The dense decompositions several libraries use, instantiated once
+# (core/linalg/decompositions.h) rather than compiled again in every file that uses them.
+calib_add_library(NAME core_linalg
+  SRCS linalg/decompositions.cc
+  LINK_LIBS Eigen3::Eigen)
+
 calib_add_library(NAME core_camera
   SRCS camera/camera_model.cc
   LINK_LIBS Eigen3::Eigen Ceres::ceres glog::glog)
@@ -15,7 +21,8 @@ calib_add_library(NAME core_optim
 
 calib_add_library(NAME core_solvers
   SRCS solvers/hand_eye.cc solvers/homography.cc solvers/pnp.cc solvers/umeyama.cc solvers/zhang.cc
-  LINK_LIBS calib::core_geometry calib::core_camera glog::glog opencv_core opencv_calib3d)
+  LINK_LIBS calib::core_geometry calib::core_camera calib::core_linalg glog::glog opencv_core
+            opencv_calib3d)
 
 calib_add_library(NAME core_io
   SRCS io/atomic_file.cc io/camera_yaml.cc io/corners_io.cc io/point_cloud_io.cc io/point_pairs_io.cc
@@ -24,7 +31,8 @@ calib_add_library(NAME core_io
 
 calib_add_library(NAME core_detect
   SRCS detect/board.cc detect/charuco.cc detect/chessboard.cc detect/frame_selection.cc detect/thermal.cc
-  LINK_LIBS calib::core_io Eigen3::Eigen glog::glog opencv_core opencv_imgproc opencv_calib3d opencv_aruco)
+  LINK_LIBS calib::core_io calib::core_linalg Eigen3::Eigen glog::glog opencv_core opencv_imgproc
+            opencv_calib3d opencv_aruco)
 
 calib_add_library(NAME core_report
   SRCS report/html_writer.cc report/json_writer.cc report/text_writer.cc
@@ -43,6 +51,6 @@ calib_add_library(NAME core_synthetic
 add_library(calib_core INTERFACE)
 add_library(calib::core ALIAS calib_core)
 target_link_libraries(calib_core INTERFACE
-  calib::core_geometry calib::core_camera calib::core_optim calib::core_solvers
+  calib::core_geometry calib::core_linalg calib::core_camera calib::core_optim calib::core_solvers
   calib::core_io calib::core_detect
   calib::core_report calib::core_plots calib::core_synthetic)

@@ -1,5 +1,7 @@
 #include "core/detect/frame_selection.h"
 
+#include "core/linalg/decompositions.h"
+
 #include <Eigen/Dense>
 #include <glog/logging.h>
 #include <opencv2/imgproc.hpp>

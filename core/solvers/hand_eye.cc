@@ -1,7 +1,8 @@
 #include "core/solvers/hand_eye.h"
 
+#include "core/linalg/decompositions.h"
+
 #include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
 #include <glog/logging.h>
 
 #include <algorithm>
@@ -15,7 +16,8 @@ namespace {
 // The decompositions here are dynamic-size (MatrixXd) on purpose: one
 // instantiation of JacobiSVD and of SelfAdjointEigenSolver instead of one per
 // fixed size (3, 6, 8, 9), which made this file the second slowest of the
-// project to compile (35 s).
+// project to compile (35 s); the JacobiSVD one is compiled once for all its
+// users (core/linalg/decompositions.h).
 
 // A pair's rotation below this (rad) carries no axis at all: it adds nothing to
 // the rotation step. (The user-facing threshold is min_rotation_deg of the pair
@@ -130,7 +132,8 @@ std::optional<Eigen::Vector3d> SolveTranslation(
     normal.noalias() += c.transpose() * c;
     rhs.noalias() += c.transpose() * d;
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig{Eigen::MatrixXd(normal)};
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig{
+      Eigen::MatrixXd(normal)};
   const Eigen::Vector3d ev = eig.eigenvalues();  // ascending
   if (!(ev(0) > kTranslationRankRatio * ev(2)))
     return Fail(
@@ -181,7 +184,8 @@ std::optional<Rigid3> SolveTsaiLenz(const std::vector<MotionPair>& pairs,
     normal.noalias() += s.transpose() * s;
     rhs.noalias() += s.transpose() * (p_b - p_a);
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig{Eigen::MatrixXd(normal)};
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig{
+      Eigen::MatrixXd(normal)};
   const Eigen::Vector3d ev = eig.eigenvalues();
   if (!(ev(0) > kTranslationRankRatio * ev(2)))
     return Fail(
@@ -238,7 +242,8 @@ std::optional<Rigid3> SolveDaniilidis(const std::vector<MotionPair>& pairs,
     s.block<3, 3>(3, 5) = SkewSymmetric(a + b);
     normal.noalias() += s.transpose() * s;
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig{Eigen::MatrixXd(normal)};
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig{
+      Eigen::MatrixXd(normal)};
   const Eigen::VectorXd ev = eig.eigenvalues();  // ascending
   if (!(ev(2) > kTranslationRankRatio * ev(7)))
     return Fail(
@@ -486,7 +491,8 @@ std::optional<std::pair<Rigid3, Rigid3>> SolveAxybShah(
     normal.noalias() += row.transpose() * row;
     rhs.noalias() += row.transpose() * d;
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig{Eigen::MatrixXd(normal)};
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig{
+      Eigen::MatrixXd(normal)};
   const Eigen::VectorXd ev = eig.eigenvalues();
   if (!(ev(0) > kTranslationRankRatio * ev(5)))
     return Fail(
@@ -494,8 +500,7 @@ std::optional<std::pair<Rigid3, Rigid3>> SolveAxybShah(
         "translations along it are not determined",
         why);
   const Eigen::MatrixXd& v = eig.eigenvectors();
-  const Eigen::VectorXd t =
-      v * ((v.transpose() * rhs).cwiseQuotient(ev));
+  const Eigen::VectorXd t = v * ((v.transpose() * rhs).cwiseQuotient(ev));
   return std::make_pair(Rigid3(Eigen::Quaterniond(r_x), t.head<3>()),
                         Rigid3(Eigen::Quaterniond(r_y), t.tail<3>()));
 }

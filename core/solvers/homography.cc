@@ -1,7 +1,8 @@
 #include "core/solvers/homography.h"
 
+#include "core/linalg/decompositions.h"
+
 #include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
 #include <glog/logging.h>
 
 #include <cmath>
@@ -97,8 +98,8 @@ std::optional<Eigen::Matrix3d> EstimateHomography(
   // Dynamic-size (MatrixXd) rather than Dynamic x 9: JacobiSVD of a fixed
   // column count also instantiates its QR preconditioner for the 9 x Dynamic
   // transpose, and made this small file one of the slowest of the project to
-  // compile (27 s at -O3); the MatrixXd instantiation is the one zhang.cc and
-  // hand_eye.cc use too.
+  // compile (27 s at -O3); the MatrixXd one is compiled once for all its users
+  // (core/linalg/decompositions.h).
   Eigen::MatrixXd a(2 * n, 9);
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d x = t_plane * p_on_plane[i].homogeneous();

@@ -1,10 +1,10 @@
 #include "core/solvers/zhang.h"
 
+#include "core/linalg/decompositions.h"
 #include "core/solvers/homography.h"
 
 #include <Eigen/LU>
 #include <Eigen/QR>
-#include <Eigen/SVD>
 #include <glog/logging.h>
 
 #include <algorithm>

@@ -1,0 +1,4 @@
+#include "core/linalg/decompositions.h"
+
+// The explicit instantiation definitions that decompositions.h declares.
+template class Eigen::JacobiSVD<Eigen::MatrixXd>;
