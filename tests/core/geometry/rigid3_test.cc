@@ -438,9 +438,11 @@ TEST(PoseBlock, Rigid3RoundTrip) {
 
 // Ceres' generic manifold checks (manifold_test_utils.h): Plus(x, 0) = x,
 // Minus(x, x) = 0, Minus(Plus(x, d), x) = d, Plus(x, Minus(y, x)) = y, and the
-// Jacobians against numeric ones.
-template <typename Manifold>
-void ExpectManifoldInvariants(const Manifold& manifold,
+// Jacobians against numeric ones. Through the ceres::Manifold interface (the
+// overrides called are the same) so that the ten matchers are instantiated once
+// rather than once per manifold type: they made this the slowest test to
+// compile.
+void ExpectManifoldInvariants(const ceres::Manifold& manifold,
                               const ceres::Vector& x,
                               const ceres::Vector& delta,
                               const ceres::Vector& y) {
