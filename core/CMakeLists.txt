@@ -13,8 +13,11 @@ calib_add_library(NAME core_optim
   SRCS optim/covariance.cc optim/loss.cc optim/robust_scale.cc optim/solve.cc
   LINK_LIBS calib::core_geometry Ceres::ceres glog::glog)
 
+# solvers/decompositions.cc instantiates the dense decompositions several libraries use
+# once (core/solvers/decompositions.h), so they are not compiled again in every user.
 calib_add_library(NAME core_solvers
-  SRCS solvers/hand_eye.cc solvers/homography.cc solvers/pnp.cc solvers/umeyama.cc solvers/zhang.cc
+  SRCS solvers/decompositions.cc solvers/hand_eye.cc solvers/homography.cc solvers/pnp.cc
+       solvers/umeyama.cc solvers/zhang.cc
   LINK_LIBS calib::core_geometry calib::core_camera glog::glog opencv_core opencv_calib3d)
 
 calib_add_library(NAME core_io
@@ -24,7 +27,8 @@ calib_add_library(NAME core_io
 
 calib_add_library(NAME core_detect
   SRCS detect/board.cc detect/charuco.cc detect/chessboard.cc detect/frame_selection.cc detect/thermal.cc
-  LINK_LIBS calib::core_io Eigen3::Eigen glog::glog opencv_core opencv_imgproc opencv_calib3d opencv_aruco)
+  LINK_LIBS calib::core_io calib::core_solvers Eigen3::Eigen glog::glog opencv_core
+            opencv_imgproc opencv_calib3d opencv_aruco)
 
 calib_add_library(NAME core_report
   SRCS report/html_writer.cc report/json_writer.cc report/text_writer.cc

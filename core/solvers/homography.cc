@@ -1,7 +1,8 @@
 #include "core/solvers/homography.h"
 
+#include "core/solvers/decompositions.h"
+
 #include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
 #include <glog/logging.h>
 
 #include <cmath>
@@ -94,7 +95,12 @@ std::optional<Eigen::Matrix3d> EstimateHomography(
   // written for h = [row 0; row 1; row 2] of H:
   //   [ x^T   0^T  -u x^T ] h = 0
   //   [ 0^T   x^T  -v x^T ] h = 0.
-  Eigen::Matrix<double, Eigen::Dynamic, 9> a(2 * n, 9);
+  // Dynamic-size (MatrixXd) rather than Dynamic x 9: JacobiSVD of a fixed
+  // column count also instantiates its QR preconditioner for the 9 x Dynamic
+  // transpose, and made this small file one of the slowest of the project to
+  // compile (27 s at -O3); the MatrixXd one is compiled once for all its users
+  // (core/solvers/decompositions.h).
+  Eigen::MatrixXd a(2 * n, 9);
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d x = t_plane * p_on_plane[i].homogeneous();
     const Eigen::Vector3d y = t_pixels * pixels[i].homogeneous();
@@ -103,8 +109,7 @@ std::optional<Eigen::Matrix3d> EstimateHomography(
     a.row(2 * i + 1) << Eigen::RowVector3d::Zero(), x.transpose(),
         -y.y() * x.transpose();
   }
-  const Eigen::JacobiSVD<Eigen::Matrix<double, Eigen::Dynamic, 9>> svd(
-      a, Eigen::ComputeFullV);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeFullV);
   const auto& sigma = svd.singularValues();  // descending, min(2n, 9) values
   if (!(sigma(7) > kRankRatio * sigma(0))) {
     return fail(
