@@ -708,12 +708,14 @@ TEST_F(CalibRegister, PlaneWarnsOfItsUnconstrainedDirections) {
     EXPECT_LT(std::abs(along.z()), 0.05) << warning;
   }
   // What the plane does fix is right: its normal and its offset (1 mm noise
-  // over 4000 points: ~0.005 deg and ~0.02 mm; bounds 10x those).
+  // over 4000 points: ~0.005 deg and ~0.02 mm; bounds 10x those). The normal
+  // up to its sign: a half turn about an in-plane axis maps the plane onto
+  // itself, so ICP may land on either side (which one depends on the guess).
   const std::optional<Rigid3> estimate = PrintedTransform(r.out);
   ASSERT_TRUE(estimate.has_value());
   const Rigid3 error = *estimate * ReadTruth(clouds).Inverse();
   const Eigen::Vector3d normal = error.rotation * Eigen::Vector3d::UnitZ();
-  EXPECT_LT(std::acos(std::min(1.0, normal.z())) * kRadToDeg, 0.05);
+  EXPECT_LT(std::acos(std::min(1.0, std::abs(normal.z()))) * kRadToDeg, 0.05);
   EXPECT_LT(std::abs(error.translation.z()) * 1e3, 0.25);
 }
 
