@@ -5,9 +5,8 @@
 #include "core/io/text_parsing.h"
 
 #include <gflags/gflags.h>
-#include <glog/logging.h>
-
 #include <glob.h>
+#include <glog/logging.h>
 
 #include <algorithm>
 #include <cctype>
@@ -190,8 +189,8 @@ bool ReadCameraFile(const std::string& flag,
       *error = flag + ": " + *error;
       return false;
     }
-    camera->type = lab.distortion ? CameraModelType::kRadtan5
-                                  : CameraModelType::kPinhole;
+    camera->type =
+        lab.distortion ? CameraModelType::kRadtan5 : CameraModelType::kPinhole;
     camera->params.assign(lab.intrinsic.begin(), lab.intrinsic.end());
     if (lab.distortion) {
       camera->params.insert(

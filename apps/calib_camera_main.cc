@@ -138,7 +138,6 @@ struct Frame {
   bool readable = true;
 };
 
-
 int NumThreads() {
   if (FLAGS_threads > 0) return FLAGS_threads;
   return std::max(1u, std::thread::hardware_concurrency());
@@ -667,7 +666,8 @@ int Run(int argc, char** argv) {
   }
   if (!FLAGS_ground_truth.empty()) {
     CameraSpec camera;
-    if (!ReadCameraFile("--ground_truth", FLAGS_ground_truth, &camera, &error)) {
+    if (!ReadCameraFile(
+            "--ground_truth", FLAGS_ground_truth, &camera, &error)) {
       return Fail(kExitDataError, error);
     }
     const CameraModelType type = camera.type;

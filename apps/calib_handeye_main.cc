@@ -3,15 +3,15 @@
 // --mode=axxb|axyb: the camera's pose on (or next to) a robot from robot and
 // camera poses (AX=XB, AX=YB). docs/handeye.md is the manual.
 #include "apps/app_util.h"
+#include "core/detect/board.h"
+#include "core/detect/chessboard.h"
 #include "core/io/atomic_file.h"
 #include "core/io/point_pairs_io.h"
 #include "core/io/station_poses_io.h"
-#include "core/detect/board.h"
-#include "core/detect/chessboard.h"
-#include "core/solvers/pnp.h"
 #include "core/io/transform_yaml.h"
 #include "core/optim/loss.h"
 #include "core/report/report_writers.h"
+#include "core/solvers/pnp.h"
 #include "problems/handeye/handeye.h"
 #include "problems/handeye/handeye_corners.h"
 #include "problems/handeye/handeye_report.h"
@@ -20,7 +20,6 @@
 #include "problems/registration/registration_report.h"
 
 #include <gflags/gflags.h>
-
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
@@ -57,11 +56,12 @@ DEFINE_string(
     "residual (axxb/axyb): "
     "none|huber|cauchy|soft_l1|tukey|arctan. "
     "cauchy keeps the result within its noise with 10-20 % gross outliers.");
-DEFINE_double(loss_scale,
-              0.0,
-              "Where the loss stops being quadratic: points, in metres (0 = 3 x "
-              "the estimated point sigma); axxb/axyb, in sigmas of the "
-              "whitened station residual (0 = 3).");
+DEFINE_double(
+    loss_scale,
+    0.0,
+    "Where the loss stops being quadratic: points, in metres (0 = 3 x "
+    "the estimated point sigma); axxb/axyb, in sigmas of the "
+    "whitened station residual (0 = 3).");
 DEFINE_double(sigma_m,
               0.0,
               "Known 1-sigma per coordinate of a pair's residual (m); 0 = "
@@ -179,22 +179,34 @@ int Run(int argc, char** argv) {
     for (const char* flag :
          {"columns", "with_scale", "sigma_m", "invert", "leave_one_out"}) {
       if (!IsDefault(flag))
-        return Fail(kExitUsageError, std::string("--") + flag +
-                                         " applies to --mode=points only");
+        return Fail(
+            kExitUsageError,
+            std::string("--") + flag + " applies to --mode=points only");
     }
     return RunPoses(command_line);
   }
   if (FLAGS_mode != "points") {
-    return Fail(kExitUsageError,
-                "--mode must be points, axxb or axyb, got '" + FLAGS_mode + "'");
+    return Fail(
+        kExitUsageError,
+        "--mode must be points, axxb or axyb, got '" + FLAGS_mode + "'");
   }
-  for (const char* flag :
-       {"setup", "seed", "sigma_rotation_deg", "sigma_translation_m",
-        "min_pair_rotation_deg", "folds", "invert_robot", "invert_camera",
-        "compare_opencv", "images", "intrinsics", "board", "robot_poses"}) {
+  for (const char* flag : {"setup",
+                           "seed",
+                           "sigma_rotation_deg",
+                           "sigma_translation_m",
+                           "min_pair_rotation_deg",
+                           "folds",
+                           "invert_robot",
+                           "invert_camera",
+                           "compare_opencv",
+                           "images",
+                           "intrinsics",
+                           "board",
+                           "robot_poses"}) {
     if (!IsDefault(flag))
-      return Fail(kExitUsageError, std::string("--") + flag +
-                                       " applies to --mode=axxb|axyb only");
+      return Fail(
+          kExitUsageError,
+          std::string("--") + flag + " applies to --mode=axxb|axyb only");
   }
   if (FLAGS_input.empty())
     return Fail(kExitUsageError,
@@ -351,7 +363,6 @@ int Run(int argc, char** argv) {
   return kExitSuccess;
 }
 
-
 // --images: stop when the board is in none of the first this many images.
 constexpr int kMaxLeadingMisses = 3;
 
@@ -361,7 +372,7 @@ struct ImageStations {
   std::vector<handeye::StationCorners> corners;
   CameraSpec camera;
   std::vector<std::string> skipped;  // "<image>: <reason>"
-  int num_flipped = 0;  // stations whose corner order was reversed
+  int num_flipped = 0;               // stations whose corner order was reversed
 };
 
 // Reads --images, --intrinsics, --board and --robot_poses; detects the board
@@ -393,7 +404,8 @@ int ReadImageStations(ImageStations* out) {
   std::vector<std::vector<handeye::StationCorners>> corner_candidates;
   std::vector<int> kept_index;
   for (size_t k = 0; k < paths.size(); ++k) {
-    const std::string name = std::filesystem::path(paths[k]).filename().string();
+    const std::string name =
+        std::filesystem::path(paths[k]).filename().string();
     const cv::Mat image = cv::imread(paths[k], cv::IMREAD_GRAYSCALE);
     if (image.empty())
       return Fail(kExitDataError, paths[k] + ": cannot read the image");
@@ -426,15 +438,15 @@ int ReadImageStations(ImageStations* out) {
     handeye::StationCorners as_detected;
     for (size_t j = 0; j < detection.corners.size(); ++j) {
       if (!detection.corners[j]) continue;
-      as_detected.p_in_target.emplace_back(board_points[j].x(),
-                                           board_points[j].y(), 0.0);
+      as_detected.p_in_target.emplace_back(
+          board_points[j].x(), board_points[j].y(), 0.0);
       as_detected.pixels.push_back(*detection.corners[j]);
     }
     std::vector<Rigid3> poses;
     std::vector<handeye::StationCorners> orders;
     double rms = 0.0;
-    const auto pose = SolvePnP(out->camera, as_detected.p_in_target,
-                               as_detected.pixels, &rms);
+    const auto pose = SolvePnP(
+        out->camera, as_detected.p_in_target, as_detected.pixels, &rms);
     if (!pose) {
       out->skipped.push_back(name + ": PnP failed");
       continue;
@@ -446,8 +458,8 @@ int ReadImageStations(ImageStations* out) {
       // turn about its centre.
       handeye::StationCorners reversed = as_detected;
       std::reverse(reversed.pixels.begin(), reversed.pixels.end());
-      const auto flipped = SolvePnP(out->camera, reversed.p_in_target,
-                                    reversed.pixels, &rms);
+      const auto flipped =
+          SolvePnP(out->camera, reversed.p_in_target, reversed.pixels, &rms);
       if (flipped) {
         poses.push_back(*flipped);
         orders.push_back(reversed);
@@ -461,12 +473,12 @@ int ReadImageStations(ImageStations* out) {
     out->poses.line_numbers.push_back(robot.line_numbers[k]);
   }
   if (kept_index.size() < 3)
-    return Fail(kExitDataError,
-                FLAGS_images + ": the board was found in " +
-                    std::to_string(kept_index.size()) + " of " +
-                    std::to_string(paths.size()) +
-                    " images; need at least 3 stations" +
-                    (out->skipped.empty() ? "" : " (first: " + out->skipped[0] + ")"));
+    return Fail(
+        kExitDataError,
+        FLAGS_images + ": the board was found in " +
+            std::to_string(kept_index.size()) + " of " +
+            std::to_string(paths.size()) + " images; need at least 3 stations" +
+            (out->skipped.empty() ? "" : " (first: " + out->skipped[0] + ")"));
   const std::vector<int> chosen =
       handeye::ChooseConsistentCandidates(base_from_gripper, candidates);
   for (size_t i = 0; i < kept_index.size(); ++i) {
@@ -492,15 +504,20 @@ void AddCornerReport(const ImageStations& stations,
       std::to_string(stations.num_flipped) +
       " stations had their chessboard corner order reversed to agree with the "
       "robot motion.");
-  report->metrics.push_back({"corner_sigma_px", corners.sigma_px, "px",
+  report->metrics.push_back({"corner_sigma_px",
+                             corners.sigma_px,
+                             "px",
                              "1-sigma per axis of a corner's reprojection "
                              "error through the chain (inliers)"});
-  report->metrics.push_back({"corner_rms_px", corners.rms_px, "px",
+  report->metrics.push_back({"corner_rms_px",
+                             corners.rms_px,
+                             "px",
                              "RMS per axis of the inlier corners' "
                              "reprojection error"});
   report->metrics.push_back({"num_outlier_corners",
                              static_cast<double>(corners.num_outlier_corners),
-                             "", "corners flagged as outliers"});
+                             "",
+                             "corners flagged as outliers"});
   for (const std::string& s : stations.skipped)
     report->warnings.push_back("image skipped: " + s);
   for (ReportTable& table : report->tables) {
@@ -531,8 +548,7 @@ int RunPoses(const std::string& command_line) {
           {"board", FLAGS_board},
           {"robot_poses", FLAGS_robot_poses}}) {
       if (value.empty())
-        return Fail(kExitUsageError,
-                    std::string("--images needs --") + flag);
+        return Fail(kExitUsageError, std::string("--images needs --") + flag);
     }
   } else {
     if (FLAGS_input.empty())
@@ -547,8 +563,9 @@ int RunPoses(const std::string& command_line) {
   }
   const std::optional<LossType> loss = LossTypeFromName(FLAGS_loss);
   if (!loss)
-    return Fail(kExitUsageError, "--loss must be one of " + LossTypeNames() +
-                                     ", got '" + FLAGS_loss + "'");
+    return Fail(kExitUsageError,
+                "--loss must be one of " + LossTypeNames() + ", got '" +
+                    FLAGS_loss + "'");
   const auto in_range = [](double v, double lo, double hi) {
     return v == 0.0 || (v >= lo && v <= hi);
   };
@@ -571,8 +588,8 @@ int RunPoses(const std::string& command_line) {
     return Fail(kExitUsageError,
                 "--sigma_rotation_deg and --sigma_translation_m go together: "
                 "give both or neither");
-  const double outlier_sigma = IsDefault("outlier_sigma") ? 5.0
-                                                          : FLAGS_outlier_sigma;
+  const double outlier_sigma =
+      IsDefault("outlier_sigma") ? 5.0 : FLAGS_outlier_sigma;
   if (!(outlier_sigma > 0.0 && outlier_sigma <= 1e6))
     return Fail(kExitUsageError,
                 "--outlier_sigma must be a positive number of sigmas, got " +
@@ -590,8 +607,8 @@ int RunPoses(const std::string& command_line) {
 
   handeye::Options options;
   options.setup = *setup;
-  options.mode = FLAGS_mode == "axyb" ? handeye::Mode::kAxyb
-                                      : handeye::Mode::kAxxb;
+  options.mode =
+      FLAGS_mode == "axyb" ? handeye::Mode::kAxyb : handeye::Mode::kAxxb;
   options.seed = FLAGS_seed;
   options.pairs.min_rotation_deg = FLAGS_min_pair_rotation_deg;
   options.loss = *loss;
@@ -605,18 +622,18 @@ int RunPoses(const std::string& command_line) {
   options.solve.verbose = FLAGS_verbose;
   std::string error;
   if (!options.Check(&error))
-    return Fail(kExitUsageError, error + " (check --seed for --mode=" +
-                                     FLAGS_mode + ")");
+    return Fail(kExitUsageError,
+                error + " (check --seed for --mode=" + FLAGS_mode + ")");
 
   std::error_code ec;
   const std::string& input_file = from_images ? FLAGS_robot_poses : FLAGS_input;
   const std::string input_flag = from_images ? "--robot_poses" : "--input";
   if (!std::filesystem::is_regular_file(input_file, ec)) {
-    return Fail(kExitUsageError,
-                input_flag + ": " + input_file +
-                    (std::filesystem::exists(input_file, ec)
-                         ? " is not a regular file"
-                         : " does not exist"));
+    return Fail(
+        kExitUsageError,
+        input_flag + ": " + input_file +
+            (std::filesystem::exists(input_file, ec) ? " is not a regular file"
+                                                     : " does not exist"));
   }
   ImageStations image_stations;
   if (from_images) {
@@ -637,9 +654,9 @@ int RunPoses(const std::string& command_line) {
       if (r.name == names.second) truth_y = r.transform;
     }
     if (!truth_x || !truth_y)
-      return Fail(kExitDataError, FLAGS_ground_truth + ": needs both " +
-                                      names.first + " and " + names.second +
-                                      " (--setup=" + FLAGS_setup + ")");
+      return Fail(kExitDataError,
+                  FLAGS_ground_truth + ": needs both " + names.first + " and " +
+                      names.second + " (--setup=" + FLAGS_setup + ")");
   }
 
   StationPoses poses;
@@ -674,17 +691,23 @@ int RunPoses(const std::string& command_line) {
     // Every station: a pose from PnP is noisier about some axes than others,
     // so the poses step may flag good stations; the corners decide here.
     const std::vector<bool> use(a.size(), true);
-    corners = handeye::RefineWithCorners(*setup, a, b, image_stations.corners,
-                                         image_stations.camera, result.refined,
-                                         use, corner_options);
+    corners = handeye::RefineWithCorners(*setup,
+                                         a,
+                                         b,
+                                         image_stations.corners,
+                                         image_stations.camera,
+                                         result.refined,
+                                         use,
+                                         corner_options);
     if (!corners.ok)
-      return Fail(kExitDataError, FLAGS_images + ": cannot calibrate: " +
-                                      corners.message);
+      return Fail(kExitDataError,
+                  FLAGS_images + ": cannot calibrate: " + corners.message);
     // A station is an outlier when most of its corners are.
     result.num_outliers = 0;
     for (size_t i = 0; i < a.size(); ++i) {
-      result.is_outlier[i] = 2 * corners.station_outlier_corners[i] >
-                             static_cast<int>(image_stations.corners[i].pixels.size());
+      result.is_outlier[i] =
+          2 * corners.station_outlier_corners[i] >
+          static_cast<int>(image_stations.corners[i].pixels.size());
       result.num_outliers += result.is_outlier[i];
     }
     pose_refined = result.refined;
@@ -710,12 +733,12 @@ int RunPoses(const std::string& command_line) {
       {"loss", FLAGS_loss},
       {"loss_scale_sigmas",
        FLAGS_loss_scale > 0 ? std::to_string(FLAGS_loss_scale) : "auto (3)"},
-      {"sigma_rotation_deg", FLAGS_sigma_rotation_deg > 0
-                                 ? std::to_string(FLAGS_sigma_rotation_deg)
-                                 : "estimated"},
-      {"sigma_translation_m", FLAGS_sigma_translation_m > 0
-                                  ? std::to_string(FLAGS_sigma_translation_m)
-                                  : "estimated"},
+      {"sigma_rotation_deg",
+       FLAGS_sigma_rotation_deg > 0 ? std::to_string(FLAGS_sigma_rotation_deg)
+                                    : "estimated"},
+      {"sigma_translation_m",
+       FLAGS_sigma_translation_m > 0 ? std::to_string(FLAGS_sigma_translation_m)
+                                     : "estimated"},
       {"outlier_sigma", std::to_string(outlier_sigma)},
       {"invert_robot", FLAGS_invert_robot ? "true" : "false"},
       {"invert_camera", FLAGS_invert_camera ? "true" : "false"}};

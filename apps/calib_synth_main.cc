@@ -164,7 +164,6 @@ DEFINE_double(depth_background_m,
               "thermal_frames: depth (m) of a wall behind the board, 0.62 to "
               "60 (default 0.8 m); 0 = no depth off the board.");
 
-
 // --kind=robot_motions (also --seed, --out_dir; with --board_images also
 // --model, --intrinsics, --image_size, --board, --noise, --blur_px,
 // --supersampling).
@@ -177,7 +176,9 @@ DEFINE_string(motion,
               "robot_motions: general (rotations about varied axes), "
               "single_axis (all about the gripper z: degenerate) or "
               "pure_translation (one orientation: degenerate).");
-DEFINE_int32(num_stations, 20, "robot_motions: number of stations (1 to 10000).");
+DEFINE_int32(num_stations,
+             20,
+             "robot_motions: number of stations (1 to 10000).");
 DEFINE_double(rotation_noise_deg,
               0.1,
               "robot_motions: 1-sigma noise of each rotation-vector component "
@@ -791,9 +792,10 @@ bool FlagGiven(const char* name) {
 }
 
 std::string PoseYaml(const std::string& indent, const Rigid3& pose) {
-  return indent + "quaternion: " + FormatList(pose.rotation.coeffs().data(), 4) +
-         "\n" + indent + "translation: " +
-         FormatList(pose.translation.data(), 3) + "\n";
+  return indent +
+         "quaternion: " + FormatList(pose.rotation.coeffs().data(), 4) + "\n" +
+         indent + "translation: " + FormatList(pose.translation.data(), 3) +
+         "\n";
 }
 
 std::string CameraYaml(const std::string& indent, const CameraSpec& camera) {
@@ -853,7 +855,8 @@ int RunThermalFrames() {
                     " (the board's inner corners)");
   }
   if (!(FLAGS_depth_hole_fraction >= 0.0 && FLAGS_depth_hole_fraction <= 1.0))
-    return Fail(kExitUsageError, "--depth_hole_fraction must be between 0 and 1");
+    return Fail(kExitUsageError,
+                "--depth_hole_fraction must be between 0 and 1");
 
   ThermalFrameOptions options;
   options.board.cols = spec.cols;
@@ -1005,9 +1008,9 @@ int RunThermalFrames() {
   files.Add((dir / "frames.txt").string(), FrameListToText(frame_list));
   files.Add((dir / "ground_truth.yaml").string(), yaml.str());
   files.Add((dir / "rgb_corners_truth.vnl").string(), rgb_corners_text);
-  files.Add((dir / "thermal_corners_truth.vnl").string(),
-            thermal_corners_text);
-  if (!files.Commit(&error)) return Fail(kExitUsageError, "--out_dir: " + error);
+  files.Add((dir / "thermal_corners_truth.vnl").string(), thermal_corners_text);
+  if (!files.Commit(&error))
+    return Fail(kExitUsageError, "--out_dir: " + error);
   std::cout << "wrote " << num_frames << " frames (rgb "
             << rig.rgb.image_size.x() << "x" << rig.rgb.image_size.y() << " "
             << CameraModelName(rig.rgb.type) << ", depth in mm, thermal "
@@ -1043,8 +1046,13 @@ int RunRobotMotions() {
     }
   }
   if (!FLAGS_board_images) {
-    for (const char* name : {"model", "intrinsics", "image_size", "board",
-                             "noise", "blur_px", "supersampling"}) {
+    for (const char* name : {"model",
+                             "intrinsics",
+                             "image_size",
+                             "board",
+                             "noise",
+                             "blur_px",
+                             "supersampling"}) {
       if (FlagGiven(name)) {
         return Fail(kExitUsageError,
                     std::string("--") + name +
@@ -1136,11 +1144,10 @@ int RunRobotMotions() {
   const std::optional<RobotMotions> motions =
       SynthesizeRobotMotions(options, &rng, &error);
   if (!motions) {
-    return Fail(kExitUsageError,
-                (FLAGS_board_images
-                     ? "--board/--intrinsics/--image_size: "
-                     : "") +
-                    error);
+    return Fail(
+        kExitUsageError,
+        (FLAGS_board_images ? "--board/--intrinsics/--image_size: " : "") +
+            error);
   }
   const bool in_hand = options.setup == HandEyeSetup::kEyeInHand;
 
@@ -1178,19 +1185,19 @@ int RunRobotMotions() {
   header << "poses.txt made by " << command.str() << "\n"
          << "Columns: base_from_gripper (x y z qx qy qz qw, m), then "
             "camera_from_target (the same).\n"
-         << "Ground truth " << (in_hand ? "gripper_from_camera" : "gripper_from_target")
-         << " and " << (in_hand ? "base_from_target" : "base_from_camera")
+         << "Ground truth "
+         << (in_hand ? "gripper_from_camera" : "gripper_from_target") << " and "
+         << (in_hand ? "base_from_target" : "base_from_camera")
          << ": ground_truth.yaml next to this file.\n"
          << "Corrupted stations (1-based): "
          << (corrupted_list.empty() ? "none" : corrupted_list);
 
   TransformRecord x, y;
   x.name = in_hand ? "gripper_from_camera" : "gripper_from_target";
-  x.description = in_hand
-                      ? "p_in_gripper = gripper_from_camera * p_in_camera "
-                        "(ground truth, X)"
-                      : "p_in_gripper = gripper_from_target * p_in_target "
-                        "(ground truth, X)";
+  x.description = in_hand ? "p_in_gripper = gripper_from_camera * p_in_camera "
+                            "(ground truth, X)"
+                          : "p_in_gripper = gripper_from_target * p_in_target "
+                            "(ground truth, X)";
   x.transform = motions->x;
   y.name = in_hand ? "base_from_target" : "base_from_camera";
   y.description = in_hand ? "p_in_base = base_from_target * p_in_target "
@@ -1239,12 +1246,13 @@ int RunRobotMotions() {
                       "of the station whose image is "
                       "images/station_NNN.png (line order, from 000)."));
   }
-  if (!files.Commit(&error)) return Fail(kExitUsageError, "--out_dir: " + error);
+  if (!files.Commit(&error))
+    return Fail(kExitUsageError, "--out_dir: " + error);
   std::cout << "wrote " << motions->measured.size() << " stations ("
-            << FLAGS_setup << ", " << FLAGS_motion << ", "
-            << corrupted.size() << " corrupted"
-            << (corrupted.empty() ? "" : ": " + corrupted_list) << ") to "
-            << dir.string() << ": poses.txt, ground_truth.yaml, corrupted.txt";
+            << FLAGS_setup << ", " << FLAGS_motion << ", " << corrupted.size()
+            << " corrupted" << (corrupted.empty() ? "" : ": " + corrupted_list)
+            << ") to " << dir.string()
+            << ": poses.txt, ground_truth.yaml, corrupted.txt";
   if (FLAGS_board_images) {
     std::cout << ", images/station_000.png ... "
               << StationImageName(motions->measured.size() - 1)

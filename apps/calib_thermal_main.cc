@@ -73,10 +73,11 @@ DEFINE_bool(fix_intrinsics,
             false,
             "Hold the thermal intrinsics at the guess; solve only "
             "thermal_from_rgb. (Always so with a single frame.)");
-DEFINE_string(fix,
-              "k3",
-              "Thermal intrinsics held at their seed when the others are "
-              "refined (radtan5 names fx,fy,cx,cy,k1,k2,p1,p2,k3; empty = none).");
+DEFINE_string(
+    fix,
+    "k3",
+    "Thermal intrinsics held at their seed when the others are "
+    "refined (radtan5 names fx,fy,cx,cy,k1,k2,p1,p2,k3; empty = none).");
 DEFINE_string(loss,
               "cauchy",
               "Robust loss on the thermal reprojection error: none, huber, "
@@ -88,11 +89,12 @@ DEFINE_double(outlier_sigma,
               5.0,
               "Thermal corners beyond this many robust sigmas are outliers "
               "(0 = none).");
-DEFINE_double(depth_sigma_m,
-              0.0,
-              "> 0: model depth noise: the 3-D points become parameters tied "
-              "to their lifted depth with this sigma (m) and to their RGB pixel "
-              "with --rgb_sigma_px.");
+DEFINE_double(
+    depth_sigma_m,
+    0.0,
+    "> 0: model depth noise: the 3-D points become parameters tied "
+    "to their lifted depth with this sigma (m) and to their RGB pixel "
+    "with --rgb_sigma_px.");
 DEFINE_double(rgb_sigma_px,
               0.1,
               "With --depth_sigma_m: sigma of an RGB corner (px).");
@@ -143,7 +145,8 @@ std::vector<std::string> AllFramesFlags(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     for (const std::string prefix : {"--frames=", "-frames="}) {
-      if (arg.rfind(prefix, 0) == 0) values.push_back(arg.substr(prefix.size()));
+      if (arg.rfind(prefix, 0) == 0)
+        values.push_back(arg.substr(prefix.size()));
     }
     if ((arg == "--frames" || arg == "-frames") && i + 1 < argc) {
       values.push_back(argv[i + 1]);
@@ -202,8 +205,8 @@ std::string ThermalYaml(const CameraInfo& info,
       << "  quaternion_xyzw: "
       << list(std::vector<double>{q.x(), q.y(), q.z(), q.w()}) << "\n"
       << "  translation_m: "
-      << list(std::vector<double>{pose.translation.x(), pose.translation.y(),
-                                  pose.translation.z()})
+      << list(std::vector<double>{
+             pose.translation.x(), pose.translation.y(), pose.translation.z()})
       << "\n";
   const Eigen::Matrix4d m = pose.ToMatrix4();
   std::vector<double> row_major;
@@ -236,9 +239,11 @@ std::string ThermalYaml(const CameraInfo& info,
     std::vector<double> cov;
     const int k = static_cast<int>(result.free_params.size());
     for (int r = 0; r < k; ++r)
-      for (int c = 0; c < k; ++c) cov.push_back(result.intrinsics_covariance(r, c));
+      for (int c = 0; c < k; ++c)
+        cov.push_back(result.intrinsics_covariance(r, c));
     out << "thermal_intrinsics_covariance:\n  parameters: [";
-    for (size_t i = 0; i < names.size(); ++i) out << (i ? ", " : "") << names[i];
+    for (size_t i = 0; i < names.size(); ++i)
+      out << (i ? ", " : "") << names[i];
     out << "]\n  matrix: {rows: " << k << ", cols: " << k
         << ", data: " << list(cov) << "}\n";
   }
@@ -280,8 +285,9 @@ int Run(int argc, char** argv) {
                 "or with --frames_list=FILE, not both and not neither");
   }
   if (!(FLAGS_depth_scale > 0.0 && std::isfinite(FLAGS_depth_scale))) {
-    return Fail(kExitUsageError, "--depth_scale must be a positive number of "
-                                 "metres per depth unit");
+    return Fail(kExitUsageError,
+                "--depth_scale must be a positive number of "
+                "metres per depth unit");
   }
   const auto lift_method = thermal_rgb::LiftMethodFromName(FLAGS_lift);
   if (!lift_method) {
@@ -297,9 +303,9 @@ int Run(int argc, char** argv) {
   }
   const auto loss = LossTypeFromName(FLAGS_loss);
   if (!loss) {
-    return Fail(kExitUsageError, "--loss must be one of " + LossTypeNames() +
-                                     ", got '" + PrintableText(FLAGS_loss) +
-                                     "'");
+    return Fail(kExitUsageError,
+                "--loss must be one of " + LossTypeNames() + ", got '" +
+                    PrintableText(FLAGS_loss) + "'");
   }
   thermal_rgb::LiftOptions lift_options;
   lift_options.method = *lift_method;
@@ -337,7 +343,8 @@ int Run(int argc, char** argv) {
     }
   }
   if (!(FLAGS_loss_scale >= 0.0 && std::isfinite(FLAGS_loss_scale))) {
-    return Fail(kExitUsageError, "--loss_scale must be >= 0 (px; 0 = automatic)");
+    return Fail(kExitUsageError,
+                "--loss_scale must be >= 0 (px; 0 = automatic)");
   }
   if (!(FLAGS_outlier_sigma >= 0.0 && std::isfinite(FLAGS_outlier_sigma))) {
     return Fail(kExitUsageError, "--outlier_sigma must be >= 0");
@@ -403,8 +410,9 @@ int Run(int argc, char** argv) {
         const std::string where =
             t.line > 0 ? FLAGS_frames_list + ":" + std::to_string(t.line) + ": "
                        : "--frames: ";
-        return Fail(FLAGS_frames_list.empty() ? kExitUsageError : kExitDataError,
-                    where + "'" + path + "' does not exist");
+        return Fail(
+            FLAGS_frames_list.empty() ? kExitUsageError : kExitDataError,
+            where + "'" + path + "' does not exist");
       }
     }
   }
@@ -418,8 +426,8 @@ int Run(int argc, char** argv) {
   Eigen::Vector2i thermal_file_size = Eigen::Vector2i::Zero();
   if (!FLAGS_thermal_intrinsics.empty()) {
     CameraSpec guess;
-    if (!ReadCameraFile("--thermal_intrinsics", FLAGS_thermal_intrinsics,
-                        &guess, &error)) {
+    if (!ReadCameraFile(
+            "--thermal_intrinsics", FLAGS_thermal_intrinsics, &guess, &error)) {
       return Fail(kExitDataError, error);
     }
     if (guess.type == CameraModelType::kPinhole) {
@@ -452,21 +460,29 @@ int Run(int argc, char** argv) {
     frame.name = "frame " + std::to_string(f) + " (" +
                  std::filesystem::path(triplets[f].rgb).filename().string() +
                  ")";
-    if (!ReadImage("RGB", frame.paths.rgb, cv::IMREAD_COLOR, &frame.rgb,
+    if (!ReadImage(
+            "RGB", frame.paths.rgb, cv::IMREAD_COLOR, &frame.rgb, &error) ||
+        !ReadImage("depth",
+                   frame.paths.depth,
+                   cv::IMREAD_UNCHANGED,
+                   &frame.depth,
                    &error) ||
-        !ReadImage("depth", frame.paths.depth, cv::IMREAD_UNCHANGED,
-                   &frame.depth, &error) ||
-        !ReadImage("thermal", frame.paths.thermal, cv::IMREAD_UNCHANGED,
-                   &frame.thermal, &error)) {
+        !ReadImage("thermal",
+                   frame.paths.thermal,
+                   cv::IMREAD_UNCHANGED,
+                   &frame.thermal,
+                   &error)) {
       return Fail(kExitDataError, error);
     }
     if (frame.depth.type() != CV_16UC1) {
-      return Fail(kExitDataError,
-                  frame.paths.depth + ": the depth image must be 16-bit, one "
-                  "channel (a RealSense depth PNG); this one is " +
-                      std::to_string(8 * frame.depth.elemSize1()) + "-bit with " +
-                      std::to_string(frame.depth.channels()) +
-                      " channel(s) (an 8-bit depth has lost its metric values)");
+      return Fail(
+          kExitDataError,
+          frame.paths.depth +
+              ": the depth image must be 16-bit, one "
+              "channel (a RealSense depth PNG); this one is " +
+              std::to_string(8 * frame.depth.elemSize1()) + "-bit with " +
+              std::to_string(frame.depth.channels()) +
+              " channel(s) (an 8-bit depth has lost its metric values)");
     }
     if (frame.depth.size() != frame.rgb.size()) {
       return Fail(kExitDataError,
@@ -484,7 +500,8 @@ int Run(int argc, char** argv) {
     } else if (this_rgb != rgb_size || this_thermal != thermal_size) {
       return Fail(kExitDataError,
                   frame.name + ": images are " +
-                      ImageSizeText(this_rgb.x(), this_rgb.y()) + " (RGB) and " +
+                      ImageSizeText(this_rgb.x(), this_rgb.y()) +
+                      " (RGB) and " +
                       ImageSizeText(this_thermal.x(), this_thermal.y()) +
                       " (thermal), the first frame's " +
                       ImageSizeText(rgb_size.x(), rgb_size.y()) + " and " +
@@ -498,22 +515,25 @@ int Run(int argc, char** argv) {
                         ": no board in the RGB image: " + rgb_detection.reason);
       continue;
     }
-    const ThermalDetection thermal_found = DetectThermalChessboard(
-        frame.thermal, board.cols, board.rows, thermal_detection,
-        frame.paths.thermal);
+    const ThermalDetection thermal_found =
+        DetectThermalChessboard(frame.thermal,
+                                board.cols,
+                                board.rows,
+                                thermal_detection,
+                                frame.paths.thermal);
     if (!thermal_found.found) {
-      skipped.push_back(frame.name + ": " + frame.paths.thermal +
-                        ": no board in the thermal image: " +
-                        thermal_found.reason);
+      skipped.push_back(
+          frame.name + ": " + frame.paths.thermal +
+          ": no board in the thermal image: " + thermal_found.reason);
       continue;
     }
     for (const auto& c : rgb_detection.corners) frame.rgb_px.push_back(*c);
     frame.thermal_px = thermal_found.corners;
     if (frame.rgb_px.size() != frame.thermal_px.size()) {
-      skipped.push_back(frame.name + ": " + std::to_string(frame.rgb_px.size()) +
-                        " corners in the RGB image, " +
-                        std::to_string(frame.thermal_px.size()) +
-                        " in the thermal image");
+      skipped.push_back(
+          frame.name + ": " + std::to_string(frame.rgb_px.size()) +
+          " corners in the RGB image, " +
+          std::to_string(frame.thermal_px.size()) + " in the thermal image");
       continue;
     }
     std::cout << rgb_detection.description << "\n"
@@ -533,12 +553,12 @@ int Run(int argc, char** argv) {
                     ImageSizeText(rgb_size.x(), rgb_size.y()));
   }
   if (thermal_file_size.x() != 0 && thermal_file_size != thermal_size) {
-    return Fail(kExitDataError,
-                "--thermal_intrinsics: " + FLAGS_thermal_intrinsics +
-                    " is for " +
-                    ImageSizeText(thermal_file_size.x(), thermal_file_size.y()) +
-                    " images, the thermal images are " +
-                    ImageSizeText(thermal_size.x(), thermal_size.y()));
+    return Fail(
+        kExitDataError,
+        "--thermal_intrinsics: " + FLAGS_thermal_intrinsics + " is for " +
+            ImageSizeText(thermal_file_size.x(), thermal_file_size.y()) +
+            " images, the thermal images are " +
+            ImageSizeText(thermal_size.x(), thermal_size.y()));
   }
   // A principal point outside the image: the intrinsics are for another
   // camera or resolution.
@@ -557,9 +577,8 @@ int Run(int argc, char** argv) {
   if (thermal_guess && !principal_point_inside(*thermal_guess, thermal_size)) {
     return Fail(kExitDataError,
                 "--thermal_intrinsics: " + FLAGS_thermal_intrinsics +
-                    ": the principal point (" +
-                    Fixed((*thermal_guess)[2], 1) + ", " +
-                    Fixed((*thermal_guess)[3], 1) + ") is outside the " +
+                    ": the principal point (" + Fixed((*thermal_guess)[2], 1) +
+                    ", " + Fixed((*thermal_guess)[3], 1) + ") is outside the " +
                     ImageSizeText(thermal_size.x(), thermal_size.y()) +
                     " thermal image: intrinsics of another camera?");
   }
@@ -569,9 +588,8 @@ int Run(int argc, char** argv) {
   std::vector<int> used;  // index into frames per observation
   for (size_t f = 0; f < frames.size(); ++f) {
     LoadedFrame& frame = frames[f];
-    frame.lift = thermal_rgb::LiftCorners(rgb, frame.depth, board.cols,
-                                          board.rows, frame.rgb_px,
-                                          lift_options);
+    frame.lift = thermal_rgb::LiftCorners(
+        rgb, frame.depth, board.cols, board.rows, frame.rgb_px, lift_options);
     if (!frame.lift.failure.empty()) {
       skipped.push_back(frame.name + ": " + frame.paths.depth + ": " +
                         frame.lift.failure);
@@ -618,19 +636,18 @@ int Run(int argc, char** argv) {
       }
     }
     if (!ratios.empty()) {
-      std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2,
-                       ratios.end());
+      std::nth_element(
+          ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
       const double ratio = ratios[ratios.size() / 2];
       if (!(ratio > 0.9 && ratio < 1.1)) {
-        return Fail(kExitDataError,
-                    "the board lifted with the depth has " +
-                        Fixed(ratio * board.square_m * 1e3, 2) +
-                        " mm squares, --board says " +
-                        Fixed(board.square_m * 1e3, 2) +
-                        " mm: check --depth_scale (" +
-                        FormatDouble(FLAGS_depth_scale) +
-                        " m per unit), --rgb_intrinsics and the square size "
-                        "of --board");
+        return Fail(
+            kExitDataError,
+            "the board lifted with the depth has " +
+                Fixed(ratio * board.square_m * 1e3, 2) +
+                " mm squares, --board says " + Fixed(board.square_m * 1e3, 2) +
+                " mm: check --depth_scale (" + FormatDouble(FLAGS_depth_scale) +
+                " m per unit), --rgb_intrinsics and the square size "
+                "of --board");
       }
     }
   }
@@ -652,7 +669,8 @@ int Run(int argc, char** argv) {
   const thermal_rgb::Result result =
       thermal_rgb::Calibrate(observations, options);
   if (!result.ok) {
-    for (const std::string& w : result.warnings) std::cerr << "warning: " << w << "\n";
+    for (const std::string& w : result.warnings)
+      std::cerr << "warning: " << w << "\n";
     return Fail(kExitDataError, "calibration failed: " + result.message);
   }
 
@@ -660,23 +678,26 @@ int Run(int argc, char** argv) {
   for (const thermal_rgb::FrameResult& f : result.frames) {
     num_used_frames += std::isfinite(f.rms_px) ? 1 : 0;
   }
-  for (const std::string& w : result.warnings) std::cerr << "warning: " << w << "\n";
+  for (const std::string& w : result.warnings)
+    std::cerr << "warning: " << w << "\n";
 
   // Ground truth.
   thermal_rgb::ReportOptions report_options;
   report_options.command_line = command_line;
   report_options.inputs = {
-      {"rgb_intrinsics", FLAGS_rgb_intrinsics + " (" +
-                             CameraModelName(rgb.type) + ")"},
+      {"rgb_intrinsics",
+       FLAGS_rgb_intrinsics + " (" + CameraModelName(rgb.type) + ")"},
       {"thermal_intrinsics",
        FLAGS_thermal_intrinsics.empty() ? "(none: Zhang seed)"
                                         : FLAGS_thermal_intrinsics},
-      {"frames", std::to_string(triplets.size()) + " given, " +
-                     std::to_string(num_used_frames) + " used"},
+      {"frames",
+       std::to_string(triplets.size()) + " given, " +
+           std::to_string(num_used_frames) + " used"},
       {"board", BoardSpecToString(board)},
       {"lift", thermal_rgb::LiftMethodName(lift_options.method)},
       {"depth_scale", FormatDouble(FLAGS_depth_scale) + " m per unit"}};
-  for (const std::string& s : skipped) report_options.notes.push_back("skipped " + s);
+  for (const std::string& s : skipped)
+    report_options.notes.push_back("skipped " + s);
   if (!FLAGS_ground_truth.empty()) {
     std::string text;
     LabCameraModel truth;
@@ -694,15 +715,14 @@ int Run(int argc, char** argv) {
   // Warp of the first used frame, and pictures.
   const std::string out = FLAGS_out_dir;
   AtomicFileSet files;
-  CameraSpec thermal_camera{thermal_rgb::kThermalModel, result.params,
-                            thermal_size};
+  CameraSpec thermal_camera{
+      thermal_rgb::kThermalModel, result.params, thermal_size};
   thermal_rgb::WarpOptions warp_options;
   warp_options.depth_scale_m = FLAGS_depth_scale;
-  const thermal_rgb::ThermalToRgbWarper warper(rgb, thermal_camera,
-                                               result.thermal_from_rgb,
-                                               warp_options);
-  auto plane_fill = [](const LoadedFrame& frame)
-      -> std::optional<thermal_rgb::PlaneFill> {
+  const thermal_rgb::ThermalToRgbWarper warper(
+      rgb, thermal_camera, result.thermal_from_rgb, warp_options);
+  auto plane_fill =
+      [](const LoadedFrame& frame) -> std::optional<thermal_rgb::PlaneFill> {
     if (!frame.lift.plane) return std::nullopt;
     thermal_rgb::PlaneFill fill;
     fill.normal_in_rgb = frame.lift.plane->normal;
@@ -726,11 +746,12 @@ int Run(int argc, char** argv) {
       cv::Mat valid_raw;
       // thermal_to_rgb.png keeps the thermal image's levels (8 or 16 bit,
       // one channel); a colour thermal image is warped as its grey version.
-      const bool raw_ok = frame.thermal.type() == CV_8UC1 ||
-                          frame.thermal.type() == CV_16UC1;
-      const cv::Mat warped =
-          warper.Warp(frame.depth, raw_ok ? frame.thermal : thermal8,
-                      fill ? &*fill : nullptr, &valid_raw);
+      const bool raw_ok =
+          frame.thermal.type() == CV_8UC1 || frame.thermal.type() == CV_16UC1;
+      const cv::Mat warped = warper.Warp(frame.depth,
+                                         raw_ok ? frame.thermal : thermal8,
+                                         fill ? &*fill : nullptr,
+                                         &valid_raw);
       files.Add(out + "/thermal_to_rgb.png", EncodePng(warped));
       const cv::Mat combined =
           thermal_rgb::CombinedOverlay(frame.rgb, warped8, valid, FLAGS_alpha);
@@ -738,26 +759,36 @@ int Run(int argc, char** argv) {
       files.Add(out + "/combined.png", combined_png);
       report.images.push_back(
           {"combined.png",
-           frame.name + ": the RGB image with the warped thermal image in "
-                        "JET colours (alpha " + Fixed(FLAGS_alpha, 2) + ")",
+           frame.name +
+               ": the RGB image with the warped thermal image in "
+               "JET colours (alpha " +
+               Fixed(FLAGS_alpha, 2) + ")",
            combined_png});
     }
     if (num_pictures >= FLAGS_max_frame_pictures) continue;
     ++num_pictures;
     const cv::Mat alignment =
         thermal_rgb::EdgeAlignmentImage(frame.rgb, warped8, valid);
-    const auto pictures = thermal_rgb::MakeFramePictures(
-        result, static_cast<int>(k), frame.rgb, thermal8, frame.rgb_px,
-        frame.thermal_px, board.cols, alignment, &report);
-    for (const auto& [name, bytes] : pictures) files.Add(out + "/" + name, bytes);
+    const auto pictures = thermal_rgb::MakeFramePictures(result,
+                                                         static_cast<int>(k),
+                                                         frame.rgb,
+                                                         thermal8,
+                                                         frame.rgb_px,
+                                                         frame.thermal_px,
+                                                         board.cols,
+                                                         alignment,
+                                                         &report);
+    for (const auto& [name, bytes] : pictures)
+      files.Add(out + "/" + name, bytes);
   }
 
   // Camera files.
   LabCameraModel model;
-  std::copy(result.params.begin(), result.params.begin() + 4,
+  std::copy(result.params.begin(),
+            result.params.begin() + 4,
             model.intrinsic.begin());
-  std::copy(result.params.begin() + 4, result.params.end(),
-            model.distortion.begin());
+  std::copy(
+      result.params.begin() + 4, result.params.end(), model.distortion.begin());
   model.thermal_from_rgb = result.thermal_from_rgb;
   CameraInfo info;
   info.camera_name = "thermal";
@@ -773,7 +804,8 @@ int Run(int argc, char** argv) {
   files.Add(out + "/thermal.yaml", ThermalYaml(info, result));
   files.Add(out + "/report.json", ReportToJson(report).dump(2) + "\n");
   files.Add(out + "/report.html", ReportToHtml(report, out));
-  if (!files.Commit(&error)) return Fail(kExitUsageError, "--out_dir: " + error);
+  if (!files.Commit(&error))
+    return Fail(kExitUsageError, "--out_dir: " + error);
 
   // Terminal.
   std::cout << "\nthermal_from_rgb (p_in_thermal = thermal_from_rgb * "
@@ -787,29 +819,33 @@ int Run(int argc, char** argv) {
   std::cout << "\nthermal RMS " << Fixed(result.rms_px, 3) << " px ("
             << Fixed(result.inlier_rms_px, 3) << " px without the "
             << result.num_outliers << " outliers), " << result.num_used
-            << " corners in " << num_used_frames << " frame(s), "
-            << num_dropped << " corner(s) dropped without depth; rotation "
-            << Fixed(p.angle_deg, 2) << " deg; corner order: "
-            << result.num_reversed_frames << " of " << num_used_frames
-            << " frame(s) reversed\n"
+            << " corners in " << num_used_frames << " frame(s), " << num_dropped
+            << " corner(s) dropped without depth; rotation "
+            << Fixed(p.angle_deg, 2)
+            << " deg; corner order: " << result.num_reversed_frames << " of "
+            << num_used_frames << " frame(s) reversed\n"
             << result.intrinsics_note << "\n";
   if (report_options.truth_thermal_from_rgb) {
     const Rigid3& truth = *report_options.truth_thermal_from_rgb;
-    const Eigen::Vector3d dr =
-        RotationVectorFromQuaternion(result.thermal_from_rgb.rotation *
-                                     truth.rotation.inverse());
-    const Eigen::Vector3d dt = result.thermal_from_rgb.translation -
-                               truth.translation;
+    const Eigen::Vector3d dr = RotationVectorFromQuaternion(
+        result.thermal_from_rgb.rotation * truth.rotation.inverse());
+    const Eigen::Vector3d dt =
+        result.thermal_from_rgb.translation - truth.translation;
     std::cout << "against the ground truth: rotation error "
-              << Fixed(dr.norm() * 180.0 / M_PI, 3) << " deg, translation error "
-              << Fixed(dt.norm() * 1e3, 2) << " mm";
+              << Fixed(dr.norm() * 180.0 / M_PI, 3)
+              << " deg, translation error " << Fixed(dt.norm() * 1e3, 2)
+              << " mm";
     if (result.has_covariance) {
       std::cout << " (per axis in sigmas:";
       for (int i = 0; i < 3; ++i) {
-        std::cout << " " << Fixed(dr[i] / std::sqrt(result.pose_covariance(i, i)), 1);
+        std::cout << " "
+                  << Fixed(dr[i] / std::sqrt(result.pose_covariance(i, i)), 1);
       }
       for (int i = 0; i < 3; ++i) {
-        std::cout << " " << Fixed(dt[i] / std::sqrt(result.pose_covariance(3 + i, 3 + i)), 1);
+        std::cout << " "
+                  << Fixed(dt[i] /
+                               std::sqrt(result.pose_covariance(3 + i, 3 + i)),
+                           1);
       }
       std::cout << ")";
     }

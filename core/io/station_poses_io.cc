@@ -2,11 +2,10 @@
 
 #include "core/io/yaml_text.h"
 
-#include <glog/logging.h>
-#include <yaml-cpp/yaml.h>
-
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <glog/logging.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -76,13 +75,13 @@ bool PoseFromMatrix(const Eigen::Matrix4d& m, Rigid3* pose, std::string* what) {
   const double deviation =
       (r.transpose() * r - Eigen::Matrix3d::Identity()).norm();
   if (!(deviation <= kOrthonormalTol)) {
-    *what = "rotation is not orthonormal (|R^T R - I| = " +
-            Short(deviation, 3) + ", more than 1e-4)";
+    *what =
+        "rotation is not orthonormal (|R^T R - I| = " + Short(deviation, 3) +
+        ", more than 1e-4)";
     return false;
   }
   if (!(r.determinant() > 0.0)) {
-    *what = "rotation is a reflection (det R = " + Short(r.determinant()) +
-            ")";
+    *what = "rotation is a reflection (det R = " + Short(r.determinant()) + ")";
     return false;
   }
   *pose = Rigid3(Eigen::Quaterniond(NearestRotation(r)),
@@ -228,8 +227,8 @@ class OpenCvYamlReader {
       const auto found2 = keys.find(t2);
       if (found1 == keys.end()) {
         if (found2 != keys.end())
-          return Fail(found2->second.first, t1 + ": missing (" + t2 +
-                                                " is given)");
+          return Fail(found2->second.first,
+                      t1 + ": missing (" + t2 + " is given)");
         break;
       }
       const int line = found1->second.first;
@@ -289,9 +288,8 @@ class OpenCvYamlReader {
                 Rigid3* pose) {
     const int line = entry.first;
     const YAML::Node& node = entry.second;
-    if (!node.IsMap() || !node["rows"].IsScalar() ||
-        !node["cols"].IsScalar() || !node["dt"].IsScalar() ||
-        !node["data"].IsSequence()) {
+    if (!node.IsMap() || !node["rows"].IsScalar() || !node["cols"].IsScalar() ||
+        !node["dt"].IsScalar() || !node["data"].IsSequence()) {
       return Fail(line,
                   name + ": expected an opencv-matrix {rows, cols, dt, data}");
     }
@@ -370,15 +368,17 @@ bool ParseOpenCvYaml(std::string_view content,
   } catch (const YAML::ParserException& e) {
     // At the end of the file yaml-cpp's mark may be one line past the last.
     const int num_lines = static_cast<int>(lines.size());
-    const int line =
-        e.mark.is_null() || e.mark.line < 0 ? 0 : std::min(e.mark.line + 1, num_lines);
-    *error = ParseError{path, line, line_text(line), "malformed YAML: " + e.msg};
+    const int line = e.mark.is_null() || e.mark.line < 0
+                         ? 0
+                         : std::min(e.mark.line + 1, num_lines);
+    *error =
+        ParseError{path, line, line_text(line), "malformed YAML: " + e.msg};
   } catch (const YAML::Exception& e) {
-    *error = ParseError{path, 0, "", std::string("cannot read the YAML: ") +
-                                         e.what()};
+    *error = ParseError{
+        path, 0, "", std::string("cannot read the YAML: ") + e.what()};
   } catch (const std::exception& e) {
-    *error = ParseError{path, 0, "", std::string("cannot read the YAML: ") +
-                                         e.what()};
+    *error = ParseError{
+        path, 0, "", std::string("cannot read the YAML: ") + e.what()};
   }
   return false;
 }

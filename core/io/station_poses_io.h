@@ -12,7 +12,8 @@ namespace calib {
 // One pose per station from the robot, and (optionally) one from the camera.
 struct StationPoses {
   std::vector<Rigid3> base_from_gripper;
-  std::vector<Rigid3> camera_from_target;  // same size as base_from_gripper, or empty (robot-only file)
+  std::vector<Rigid3>
+      camera_from_target;  // same size as base_from_gripper, or empty (robot-only file)
   // 1-based line of each station in a text file; for OpenCV YAML the 1-based line of its T1_i key.
   std::vector<int> line_numbers;
   // How a user finds each station in its file: "line 12", or "T1_5/T2_5" for OpenCV YAML.
@@ -37,7 +38,9 @@ bool ParseStationPoses(std::string_view content,
                        const std::string& path,
                        StationPoses* poses,
                        ParseError* error);
-bool ReadStationPoses(const std::string& path, StationPoses* poses, ParseError* error);
+bool ReadStationPoses(const std::string& path,
+                      StationPoses* poses,
+                      ParseError* error);
 
 // Robot-only poses (for --images): one base_from_gripper per line, 7 or 16 numbers; the
 // other rules as above. poses->camera_from_target stays empty.
@@ -45,12 +48,15 @@ bool ParseRobotPoses(std::string_view content,
                      const std::string& path,
                      StationPoses* poses,
                      ParseError* error);
-bool ReadRobotPoses(const std::string& path, StationPoses* poses, ParseError* error);
+bool ReadRobotPoses(const std::string& path,
+                    StationPoses* poses,
+                    ParseError* error);
 
 // Text for ParseStationPoses (or ParseRobotPoses when camera_from_target is empty):
 // '#'-prefixed header_comment lines, a header line naming the columns, then one line per
 // station, "x y z qx qy qz qw" with 12 significant digits (shortest round trip is fine too),
 // locale-independent; reads back to 1e-9.
-std::string FormatStationPoses(const StationPoses& poses, const std::string& header_comment);
+std::string FormatStationPoses(const StationPoses& poses,
+                               const std::string& header_comment);
 
 }  // namespace calib

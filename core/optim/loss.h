@@ -9,15 +9,20 @@ class LossFunction;
 
 namespace calib {
 
-// The robust losses every problem offers. A loss acts on the squared norm s =
-// |r|^2 of one whitened residual block; `scale` (a > 0) is where it stops being
-// quadratic, in the units of the residual norm (for a whitened residual:
+// The robust losses every problem offers. A loss acts on the squared norm
+// s = |r|^2 of one whitened residual block; `scale` (a > 0) is where it stops
+// being quadratic, in the units of the residual norm (for a whitened residual:
 // sigmas). Ceres' definitions (loss_function.h):
+// clang-format off
 //   none     rho(s) = s
-//   huber    rho(s) = s                          for s <= a^2,  2 a sqrt(s) -
-//   a^2  otherwise cauchy   rho(s) = a^2 log(1 + s / a^2) soft_l1  rho(s) = 2
-//   a^2 (sqrt(1 + s / a^2) - 1) tukey    rho(s) = a^2 / 3 (1 - (1 - s / a^2)^3)
-//   for s <= a^2,  a^2 / 3 otherwise arctan   rho(s) = a atan(s / a)
+//   huber    rho(s) = s                                for s <= a^2,
+//                     2 a sqrt(s) - a^2                otherwise
+//   cauchy   rho(s) = a^2 log(1 + s / a^2)
+//   soft_l1  rho(s) = 2 a^2 (sqrt(1 + s / a^2) - 1)
+//   tukey    rho(s) = a^2 / 3 (1 - (1 - s / a^2)^3)    for s <= a^2,
+//                     a^2 / 3                          otherwise
+//   arctan   rho(s) = a atan(s / a)
+// clang-format on
 enum class LossType { kNone, kHuber, kCauchy, kSoftL1, kTukey, kArctan };
 
 // "none", "huber", "cauchy", "soft_l1", "tukey", "arctan"; std::nullopt for

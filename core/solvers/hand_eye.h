@@ -97,8 +97,9 @@ Rigid3 SolveYGivenX(const std::vector<Rigid3>& a,
 // pair (u, v) of the 9x9 K = sum R_C (x) R_A (Shah's own formulation, and OpenCV's): K's SVD
 // is what is computed. Summed in the canonical station order. nullopt with *why on fewer
 // than 3 stations or degenerate rotations (relative rotations all about one axis, or none).
-std::optional<std::pair<Rigid3, Rigid3>> SolveAxybShah(const std::vector<Rigid3>& a,
-                                                      const std::vector<Rigid3>& c,
-                                                      std::string* why);
+std::optional<std::pair<Rigid3, Rigid3>> SolveAxybShah(
+    const std::vector<Rigid3>& a,
+    const std::vector<Rigid3>& c,
+    std::string* why);
 
 }  // namespace calib

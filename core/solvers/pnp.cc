@@ -27,19 +27,25 @@ std::optional<Rigid3> SolvePnP(const CameraSpec& camera,
   const cv::Matx33d identity = cv::Matx33d::eye();
   cv::Mat rvec, tvec;
   try {
-    if (!cv::solvePnP(object, normalized, identity, cv::noArray(), rvec, tvec,
-                      false, cv::SOLVEPNP_SQPNP)) {
+    if (!cv::solvePnP(object,
+                      normalized,
+                      identity,
+                      cv::noArray(),
+                      rvec,
+                      tvec,
+                      false,
+                      cv::SOLVEPNP_SQPNP)) {
       return std::nullopt;
     }
-    cv::solvePnPRefineLM(object, normalized, identity, cv::noArray(), rvec,
-                         tvec);
+    cv::solvePnPRefineLM(
+        object, normalized, identity, cv::noArray(), rvec, tvec);
   } catch (const cv::Exception&) {
     return std::nullopt;
   }
-  const Eigen::Vector3d r(rvec.at<double>(0), rvec.at<double>(1),
-                          rvec.at<double>(2));
-  const Eigen::Vector3d t(tvec.at<double>(0), tvec.at<double>(1),
-                          tvec.at<double>(2));
+  const Eigen::Vector3d r(
+      rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2));
+  const Eigen::Vector3d t(
+      tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
   if (!r.allFinite() || !t.allFinite()) return std::nullopt;
   const Rigid3 pose(QuaternionFromRotationVector(r), t);
   double ss = 0.0;

@@ -37,7 +37,7 @@ double BoardColour(const BoardImageOptions& options, double x, double y) {
       return options.rim_level;
     }
     return options.margin_level < 0.0 ? options.white_level
-                                       : options.margin_level;
+                                      : options.margin_level;
   }
   const int parity = (static_cast<int>(sx) + static_cast<int>(sy)) % 2;
   return parity == 0 ? options.black_level : options.white_level;

@@ -51,8 +51,8 @@ Rigid3 DefaultX(HandEyeSetup setup) {
   }
   // gripper_from_target: the target 8 cm from the flange, facing away from
   // it (its z along the gripper's z), slightly turned.
-  return Rigid3(QuaternionFromRotationVector(
-                    Eigen::Vector3d(5.0, -4.0, 20.0) * kDegToRad),
+  return Rigid3(QuaternionFromRotationVector(Eigen::Vector3d(5.0, -4.0, 20.0) *
+                                             kDegToRad),
                 Eigen::Vector3d(0.02, -0.03, 0.07));
 }
 
@@ -117,14 +117,16 @@ Eigen::Vector3d RandomUnitVector(std::mt19937_64* rng) {
 
 class StationPlacer {
  public:
-  StationPlacer(const RobotMotionOptions& options, const Rigid3& x,
+  StationPlacer(const RobotMotionOptions& options,
+                const Rigid3& x,
                 const Rigid3& y)
       : options_(options), x_(x), y_(y) {
     board_.cols = options.board_cols;
     board_.rows = options.board_rows;
     board_.square_size_m = options.square_size_m;
     center_ = Eigen::Vector3d((options.board_cols - 1) * 0.5,
-                              (options.board_rows - 1) * 0.5, 0.0) *
+                              (options.board_rows - 1) * 0.5,
+                              0.0) *
               options.square_size_m;
   }
 
@@ -156,7 +158,8 @@ class StationPlacer {
     const double jitter = std::tan(kAimJitterDeg * kDegToRad);
     const Eigen::Vector3d direction =
         Eigen::Vector3d(jitter * (2.0 * uniform(*rng) - 1.0),
-                        jitter * (2.0 * uniform(*rng) - 1.0), 1.0)
+                        jitter * (2.0 * uniform(*rng) - 1.0),
+                        1.0)
             .normalized();
     // The target's +z in the camera: within max_tilt of the optical axis.
     const Eigen::Vector3d normal = rotation * Eigen::Vector3d::UnitZ();
@@ -174,8 +177,8 @@ class StationPlacer {
   bool BoardInImage(const Rigid3& camera_from_target) const {
     const CameraSpec& camera = *options_.camera;
     std::vector<Eigen::Vector2d> pixels;
-    if (!ProjectBoardCorners(camera.type, camera.params, board_,
-                             camera_from_target, &pixels)) {
+    if (!ProjectBoardCorners(
+            camera.type, camera.params, board_, camera_from_target, &pixels)) {
       return false;
     }
     const std::vector<Eigen::Vector3d> points = BoardCornerPoints(board_);
@@ -236,9 +239,10 @@ bool RobotMotionOptions::Check(std::string* error) const {
     reason = "y must be finite with a unit quaternion";
   } else if (!(min_distance_m > 0.0 && max_distance_m >= min_distance_m &&
                max_distance_m <= 50.0)) {
-    reason = "min_distance_m and max_distance_m must satisfy 0 < min <= max "
-             "<= 50, got " + Num(min_distance_m) + " and " +
-             Num(max_distance_m);
+    reason =
+        "min_distance_m and max_distance_m must satisfy 0 < min <= max "
+        "<= 50, got " +
+        Num(min_distance_m) + " and " + Num(max_distance_m);
   } else if (!in(max_tilt_deg, 0.0, 80.0)) {
     reason = "max_tilt_deg must be in [0, 80], got " + Num(max_tilt_deg);
   } else if (!in(camera_rotation_sigma_deg, 0.0, 10.0)) {
@@ -254,8 +258,8 @@ bool RobotMotionOptions::Check(std::string* error) const {
     reason = "robot_translation_sigma_m must be in [0, 1], got " +
              Num(robot_translation_sigma_m);
   } else if (!in(corrupted_fraction, 0.0, 1.0)) {
-    reason = "corrupted_fraction must be in [0, 1], got " +
-             Num(corrupted_fraction);
+    reason =
+        "corrupted_fraction must be in [0, 1], got " + Num(corrupted_fraction);
   } else if (board_cols < 2 || board_rows < 2 || board_cols > 1000 ||
              board_rows > 1000) {
     reason = "board_cols and board_rows must be in [2, 1000], got " +
@@ -263,21 +267,21 @@ bool RobotMotionOptions::Check(std::string* error) const {
   } else if (!(square_size_m > 0.0 && square_size_m <= 10.0)) {
     reason = "square_size_m must be in (0, 10], got " + Num(square_size_m);
   } else if (!in(border_margin_px, 0.0, 1000.0)) {
-    reason = "border_margin_px must be in [0, 1000], got " +
-             Num(border_margin_px);
+    reason =
+        "border_margin_px must be in [0, 1000], got " + Num(border_margin_px);
   } else if (camera) {
     if (static_cast<int>(camera->params.size()) != NumParams(camera->type)) {
       reason = "camera: " + CameraModelName(camera->type) + " needs " +
                std::to_string(NumParams(camera->type)) + " params, got " +
                std::to_string(camera->params.size());
-    } else if (!std::all_of(camera->params.begin(), camera->params.end(),
+    } else if (!std::all_of(camera->params.begin(),
+                            camera->params.end(),
                             [](double p) { return std::isfinite(p); })) {
       reason = "camera: params must be finite";
     } else if (!(camera->params[0] > 0.0 && camera->params[1] > 0.0)) {
       reason = "camera: fx and fy must be positive";
     } else if (camera->image_size.x() < 16 || camera->image_size.y() < 16 ||
-               camera->image_size.x() > 8192 ||
-               camera->image_size.y() > 8192) {
+               camera->image_size.x() > 8192 || camera->image_size.y() > 8192) {
       reason = "camera: image_size must be in [16, 8192] px on each side";
     }
   }
@@ -314,49 +318,46 @@ std::optional<RobotMotions> SynthesizeRobotMotions(
         rotation = placer.RandomRotation(rng);
         if (k > 0 && options.kind == RobotMotionKind::kGeneral) {
           const double step =
-              RotationAngleBetween(motions.true_camera_from_target.back()
-                                       .rotation,
-                                   rotation) /
+              RotationAngleBetween(
+                  motions.true_camera_from_target.back().rotation, rotation) /
               kDegToRad;
           if (step < kGeneralMinStepDeg || step > kGeneralMaxStepDeg) continue;
         }
       } else {
         Eigen::Quaterniond gripper = base_rotation;
         if (options.kind == RobotMotionKind::kSingleAxis) {
-          const double angle = kSingleAxisMaxAngleDeg * kDegToRad *
-                               (2.0 * uniform(*rng) - 1.0);
-          gripper =
-              base_rotation *
-              Eigen::Quaterniond(Eigen::AngleAxisd(angle,
-                                                   Eigen::Vector3d::UnitZ()));
+          const double angle =
+              kSingleAxisMaxAngleDeg * kDegToRad * (2.0 * uniform(*rng) - 1.0);
+          gripper = base_rotation * Eigen::Quaterniond(Eigen::AngleAxisd(
+                                        angle, Eigen::Vector3d::UnitZ()));
         }
-        rotation = CameraFromTargetRotation(options.setup, gripper, motions.x,
-                                            motions.y);
+        rotation = CameraFromTargetRotation(
+            options.setup, gripper, motions.x, motions.y);
       }
       placed = placer.Place(rotation, rng);
     }
     if (!placed) {
       if (error != nullptr) {
-        *error = "cannot place station " + std::to_string(k + 1) + " in " +
-                 std::to_string(kMaxAttemptsPerStation) +
-                 " attempts: " +
-                 (options.camera
-                      ? "the whole board (" + std::to_string(options.board_cols) +
-                            "x" + std::to_string(options.board_rows) +
-                            " corners of " + Num(options.square_size_m) +
-                            " m) does not stay " + Num(options.border_margin_px) +
-                            " px inside the image at " +
-                            Num(options.min_distance_m) + "-" +
-                            Num(options.max_distance_m) + " m"
-                      : std::string("the tilt limit cannot be met")) +
-                 (options.kind == RobotMotionKind::kGeneral
-                      ? ""
-                      : " with the first station's orientation");
+        *error =
+            "cannot place station " + std::to_string(k + 1) + " in " +
+            std::to_string(kMaxAttemptsPerStation) + " attempts: " +
+            (options.camera
+                 ? "the whole board (" + std::to_string(options.board_cols) +
+                       "x" + std::to_string(options.board_rows) +
+                       " corners of " + Num(options.square_size_m) +
+                       " m) does not stay " + Num(options.border_margin_px) +
+                       " px inside the image at " +
+                       Num(options.min_distance_m) + "-" +
+                       Num(options.max_distance_m) + " m"
+                 : std::string("the tilt limit cannot be met")) +
+            (options.kind == RobotMotionKind::kGeneral
+                 ? ""
+                 : " with the first station's orientation");
       }
       return std::nullopt;
     }
-    const Rigid3 base_from_gripper = placer.BaseFromGripper(options.setup,
-                                                            *placed);
+    const Rigid3 base_from_gripper =
+        placer.BaseFromGripper(options.setup, *placed);
     if (k == 0) base_rotation = base_from_gripper.rotation;
     if (options.kind == RobotMotionKind::kPureTranslation) {
       // Exactly one orientation: the round-off of the relation stays in the
@@ -386,12 +387,14 @@ std::optional<RobotMotions> SynthesizeRobotMotions(
   // turn so that the rng use does not depend on the sigmas being zero.
   StationPoses& measured = motions.measured;
   for (int k = 0; k < n; ++k) {
-    const Rigid3 camera_noise = RandomRigidPerturbation(
-        options.camera_rotation_sigma_deg * kDegToRad,
-        options.camera_translation_sigma_m, rng);
-    const Rigid3 robot_noise = RandomRigidPerturbation(
-        options.robot_rotation_sigma_deg * kDegToRad,
-        options.robot_translation_sigma_m, rng);
+    const Rigid3 camera_noise =
+        RandomRigidPerturbation(options.camera_rotation_sigma_deg * kDegToRad,
+                                options.camera_translation_sigma_m,
+                                rng);
+    const Rigid3 robot_noise =
+        RandomRigidPerturbation(options.robot_rotation_sigma_deg * kDegToRad,
+                                options.robot_translation_sigma_m,
+                                rng);
     Rigid3 camera_from_target =
         motions.true_camera_from_target[k] * camera_noise;
     if (motions.corrupted[k]) {

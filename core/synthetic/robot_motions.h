@@ -13,8 +13,8 @@
 namespace calib {
 
 enum class RobotMotionKind {
-  kGeneral,          // rotations about varied axes, 15-60 deg apart
-  kSingleAxis,       // every station rotated about one axis (gripper z): degenerate
+  kGeneral,     // rotations about varied axes, 15-60 deg apart
+  kSingleAxis,  // every station rotated about one axis (gripper z): degenerate
   kPureTranslation,  // one orientation for all stations: degenerate
 };
 
@@ -61,7 +61,8 @@ struct RobotMotionOptions {
 
 struct RobotMotions {
   HandEyeSetup setup = HandEyeSetup::kEyeInHand;
-  Rigid3 x;  // gripper_from_camera (eye_in_hand) or gripper_from_target (eye_to_hand)
+  Rigid3
+      x;  // gripper_from_camera (eye_in_hand) or gripper_from_target (eye_to_hand)
   Rigid3 y;  // base_from_target (eye_in_hand) or base_from_camera (eye_to_hand)
   // The noisy poses, as a user's file would hold them: labels "station k" (1-based), line
   // numbers k + 1 (FormatStationPoses without a header comment: the column header is line 1).
@@ -76,8 +77,9 @@ struct RobotMotions {
 // be kept in view). The target centre is min-max_distance_m from the camera, within 3 deg of
 // its optical axis; kGeneral: consecutive stations 15-60 deg apart; kSingleAxis: the first
 // station's gripper orientation turned about the gripper z by up to +-60 deg.
-std::optional<RobotMotions> SynthesizeRobotMotions(const RobotMotionOptions& options,
-                                                   std::mt19937_64* rng,
-                                                   std::string* error);
+std::optional<RobotMotions> SynthesizeRobotMotions(
+    const RobotMotionOptions& options,
+    std::mt19937_64* rng,
+    std::string* error);
 
 }  // namespace calib

@@ -243,8 +243,7 @@ ThermalRig DefaultThermalRig() {
   // axis (points in front of the RGB camera move to +x in the thermal
   // image's frame, i.e. towards its centre), 1 deg about x, 0.5 deg about z.
   const Eigen::Quaterniond thermal_from_rgb_rotation =
-      QuaternionFromRotationVector(
-          Eigen::Vector3d(1.0, 4.0, 0.5) * kDegToRad);
+      QuaternionFromRotationVector(Eigen::Vector3d(1.0, 4.0, 0.5) * kDegToRad);
   const Eigen::Vector3d thermal_center_in_rgb(0.045, -0.010, -0.003);
   rig.thermal_from_rgb =
       Rigid3(thermal_from_rgb_rotation,
@@ -268,8 +267,9 @@ bool ThermalFrameOptions::Check(std::string* error) const {
     reason = "num_frames must be in [1, 10000]";
   } else if (!(min_distance_m > 0.0 && max_distance_m >= min_distance_m &&
                max_distance_m <= 50.0)) {
-    reason = "min_distance_m and max_distance_m must satisfy 0 < min <= max "
-             "<= 50";
+    reason =
+        "min_distance_m and max_distance_m must satisfy 0 < min <= max "
+        "<= 50";
   } else if (!(min_tilt_deg >= 0.0 && max_tilt_deg >= min_tilt_deg &&
                max_tilt_deg < 80.0)) {
     reason = "min_tilt_deg and max_tilt_deg must satisfy 0 <= min <= max < 80";
@@ -374,8 +374,7 @@ std::optional<std::vector<Rigid3>> RandomThermalBoardPoses(
   std::vector<Rigid3> poses;
   for (int k = 0; k < options.num_frames; ++k) {
     bool placed = false;
-    for (int attempt = 0; attempt < options.max_attempts_per_frame;
-         ++attempt) {
+    for (int attempt = 0; attempt < options.max_attempts_per_frame; ++attempt) {
       const double depth =
           options.min_distance_m +
           uniform(*rng) * (options.max_distance_m - options.min_distance_m);
@@ -467,8 +466,7 @@ std::optional<std::vector<ThermalFrame>> RenderThermalFrames(
   const BoardExtent extent = Extent(board);
   const double blob_radius = options.depth_blob_radius_squares * s;
   const int num_blobs = static_cast<int>(
-      std::round(options.depth_blob_fraction *
-                 (extent.hi - extent.lo).prod() /
+      std::round(options.depth_blob_fraction * (extent.hi - extent.lo).prod() /
                  (kPi * blob_radius * blob_radius)));
 
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
@@ -487,8 +485,9 @@ std::optional<std::vector<ThermalFrame>> RenderThermalFrames(
                               board,
                               thermal_from_board,
                               &frame.thermal_corners));
-    cv::cvtColor(
-        rgb_renderer.Render(rgb_from_board, rng), frame.rgb, cv::COLOR_GRAY2BGR);
+    cv::cvtColor(rgb_renderer.Render(rgb_from_board, rng),
+                 frame.rgb,
+                 cv::COLOR_GRAY2BGR);
     frame.thermal = thermal_renderer.Render(thermal_from_board, rng);
 
     // Holes: discs on distinct random corners (a partial Fisher-Yates

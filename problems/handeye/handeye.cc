@@ -10,13 +10,13 @@
 #include <glog/logging.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <memory>
 #include <numeric>
-#include <array>
-#include <iomanip>
 #include <sstream>
 
 namespace calib::handeye {
@@ -46,8 +46,7 @@ constexpr double kMaxPlausibleXm = 0.5;
 constexpr int kMaxFlagRounds = 4;
 
 double Seconds(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                       start)
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
       .count();
 }
 
@@ -67,8 +66,7 @@ void StationResiduals(HandEyeSetup setup,
                       const std::vector<Rigid3>& b,
                       std::vector<Eigen::Vector3d>* rotation,
                       std::vector<Eigen::Vector3d>* translation) {
-  const std::vector<Rigid3> predicted =
-      PredictCameraFromTarget(setup, x, y, a);
+  const std::vector<Rigid3> predicted = PredictCameraFromTarget(setup, x, y, a);
   rotation->resize(a.size());
   translation->resize(a.size());
   for (size_t i = 0; i < a.size(); ++i) {
@@ -261,8 +259,8 @@ MotionDiversity CheckDiversity(const std::vector<MotionPair>& pairs,
       warning << std::fixed
               << "the robot's rotations between stations are nearly all "
                  "about one axis (gripper frame ("
-              << ax.x() << ", " << ax.y() << ", " << ax.z()
-              << "); axis spread " << std::setprecision(3) << d.axis_spread
+              << ax.x() << ", " << ax.y() << ", " << ax.z() << "); axis spread "
+              << std::setprecision(3) << d.axis_spread
               << "): the translation along it is poorly determined; add "
                  "stations rotated about the two other axes";
     }
@@ -322,13 +320,16 @@ DirectionCheck CheckDirection(HandEyeSetup setup,
 // Both inputs inverted fit as well as the right ones, with X and Y swapped;
 // X (the camera or target on the gripper) is then the long transform. Flags
 // it when |t_X| exceeds both |t_Y| and kMaxPlausibleXm.
-void CheckSwapped(HandEyeSetup setup, const Rigid3& x, const Rigid3& y,
+void CheckSwapped(HandEyeSetup setup,
+                  const Rigid3& x,
+                  const Rigid3& y,
                   DirectionCheck* d) {
   const double tx = x.translation.norm(), ty = y.translation.norm();
   if (d->suspicious || !(tx > kMaxPlausibleXm && tx > ty)) return;
-  const auto names = setup == HandEyeSetup::kEyeInHand
-                         ? std::make_pair("gripper_from_camera", "base_from_target")
-                         : std::make_pair("gripper_from_target", "base_from_camera");
+  const auto names =
+      setup == HandEyeSetup::kEyeInHand
+          ? std::make_pair("gripper_from_camera", "base_from_target")
+          : std::make_pair("gripper_from_target", "base_from_camera");
   std::ostringstream advice;
   advice.precision(3);
   advice << names.first << " is " << tx << " m long, longer than "
@@ -386,8 +387,7 @@ bool Options::Check(std::string* error) const {
   if (!(sigma_translation_m >= 0.0) || !std::isfinite(sigma_translation_m))
     return fail("sigma_translation_m must be >= 0");
   if ((sigma_rotation_deg > 0.0) != (sigma_translation_m > 0.0))
-    return fail(
-        "give both sigmas (rotation and translation) or neither");
+    return fail("give both sigmas (rotation and translation) or neither");
   if (!(outlier_sigma > 0.0) || !std::isfinite(outlier_sigma))
     return fail("outlier_sigma must be > 0");
   if (folds < 0 || folds == 1) return fail("folds must be 0 or >= 2");
@@ -424,9 +424,8 @@ std::vector<Rigid3> PredictCameraFromTarget(
   std::vector<Rigid3> out(base_from_gripper.size());
   for (size_t i = 0; i < out.size(); ++i) {
     const Rigid3& a = base_from_gripper[i];
-    out[i] = setup == HandEyeSetup::kEyeInHand
-                 ? x.Inverse() * a.Inverse() * y
-                 : y.Inverse() * a * x;
+    out[i] = setup == HandEyeSetup::kEyeInHand ? x.Inverse() * a.Inverse() * y
+                                               : y.Inverse() * a * x;
   }
   return out;
 }
@@ -497,8 +496,8 @@ Result Calibrate(const std::vector<Rigid3>& a,
   }
   const Estimate& kept = result.seeds[result.kept_seed];
   if (options.check_direction)
-    result.direction = CheckDirection(
-        setup, a, b, options.pairs, kept.rms_rotation_deg);
+    result.direction =
+        CheckDirection(setup, a, b, options.pairs, kept.rms_rotation_deg);
 
   // Covariance of every closed form: least squares at the seed with the
   // sigmas of its own residuals.
@@ -523,22 +522,29 @@ Result Calibrate(const std::vector<Rigid3>& a,
       options.loss_scale > 0.0 ? options.loss_scale : kAutoLossScale;
   Rigid3 x = kept.x, y = kept.y;
   const SolveOptions solve = SmallSolve(options.solve);
-  const int robust_stages =
-      options.loss == LossType::kNone ? 0
-                                      : (result.sigma_estimated ? kRobustStages
-                                                                : 1);
+  const int robust_stages = options.loss == LossType::kNone
+                                ? 0
+                                : (result.sigma_estimated ? kRobustStages : 1);
   for (int stage = 0; stage < robust_stages; ++stage) {
-    StationProblem sp(setup, x, y, a, b, all, sigma_r, sigma_t, options.loss,
+    StationProblem sp(setup,
+                      x,
+                      y,
+                      a,
+                      b,
+                      all,
+                      sigma_r,
+                      sigma_t,
+                      options.loss,
                       result.loss_scale);
     ceres::Solver::Summary summary;
     if (!Solve(solve, &sp.problem, &summary)) {
       result.message = "the robust refinement failed: " + summary.BriefReport();
       return result;
     }
-    result.solver_runs.push_back(SolverRunFromSummary(
-        "robust " + LossTypeName(options.loss) + " " +
-            std::to_string(stage + 1),
-        summary));
+    result.solver_runs.push_back(
+        SolverRunFromSummary("robust " + LossTypeName(options.loss) + " " +
+                                 std::to_string(stage + 1),
+                             summary));
     x = sp.X();
     y = sp.Y();
     if (result.sigma_estimated)
@@ -556,11 +562,10 @@ Result Calibrate(const std::vector<Rigid3>& a,
     result.is_outlier.assign(n, false);
     result.num_outliers = 0;
     for (int i = 0; i < n; ++i) {
-      const double s2 = (rot[i] / sigma_r).squaredNorm() +
-                        (trans[i] / sigma_t).squaredNorm();
+      const double s2 =
+          (rot[i] / sigma_r).squaredNorm() + (trans[i] / sigma_t).squaredNorm();
       result.whitened_norms[i] = std::sqrt(s2);
-      result.weights[i] =
-          RobustWeight(options.loss, result.loss_scale, s2);
+      result.weights[i] = RobustWeight(options.loss, result.loss_scale, s2);
       result.is_outlier[i] = result.whitened_norms[i] > options.outlier_sigma;
       result.num_outliers += result.is_outlier[i];
     }
@@ -603,29 +608,29 @@ Result Calibrate(const std::vector<Rigid3>& a,
         const double dof = std::max(1.0, 3.0 * m - 6.0);
         sigma_r = std::max(kMinSigmaRad, std::sqrt(sr / dof));
         sigma_t = std::max(kMinSigmaM, std::sqrt(st / dof));
-        StationProblem sp(setup, x, y, a, b, inliers, sigma_r, sigma_t,
-                          LossType::kNone, 1.0);
+        StationProblem sp(
+            setup, x, y, a, b, inliers, sigma_r, sigma_t, LossType::kNone, 1.0);
         if (!Solve(solve, &sp.problem, &result.summary)) {
-          result.message =
-              "the least-squares refinement failed: " + result.summary.BriefReport();
+          result.message = "the least-squares refinement failed: " +
+                           result.summary.BriefReport();
           return false;
         }
         x = sp.X();
         y = sp.Y();
         if (pass == 1) {
-          result.solver_runs.push_back(
-              SolverRunFromSummary("least squares on the inliers", result.summary));
+          result.solver_runs.push_back(SolverRunFromSummary(
+              "least squares on the inliers", result.summary));
           result.refined.x = x;
           result.refined.y = y;
           FillCovariance(&sp, &result.refined);
         }
       }
     } else {
-      StationProblem sp(setup, x, y, a, b, inliers, sigma_r, sigma_t,
-                        LossType::kNone, 1.0);
+      StationProblem sp(
+          setup, x, y, a, b, inliers, sigma_r, sigma_t, LossType::kNone, 1.0);
       if (!Solve(solve, &sp.problem, &result.summary)) {
-        result.message =
-            "the least-squares refinement failed: " + result.summary.BriefReport();
+        result.message = "the least-squares refinement failed: " +
+                         result.summary.BriefReport();
         return false;
       }
       result.solver_runs.push_back(
@@ -635,8 +640,8 @@ Result Calibrate(const std::vector<Rigid3>& a,
       result.refined.x = x;
       result.refined.y = y;
       // Known sigmas: the covariance is (J^T J)^-1 itself.
-      const CovarianceResult cov =
-          ComputeTangentCovariance(&sp.problem, {sp.x.data(), sp.y.data()}, 1.0);
+      const CovarianceResult cov = ComputeTangentCovariance(
+          &sp.problem, {sp.x.data(), sp.y.data()}, 1.0);
       if (cov.ok)
         result.refined.covariance = TwoPoseCovariance(cov.tangent);
       else
@@ -650,9 +655,7 @@ Result Calibrate(const std::vector<Rigid3>& a,
     if (!result.sigma_estimated) break;
     std::vector<bool> now(n);
     for (int i = 0; i < n; ++i) now[i] = !result.is_outlier[i];
-    if (now == inliers ||
-        std::count(now.begin(), now.end(), true) < 3)
-      break;
+    if (now == inliers || std::count(now.begin(), now.end(), true) < 3) break;
     inliers = now;
   }
   result.refined.name = "refined";
@@ -671,9 +674,9 @@ Result Calibrate(const std::vector<Rigid3>& a,
 
   // 5. k-fold held-out prediction of the camera poses.
   result.folds = std::min(options.folds, n - result.num_outliers);
-  result.holdout_errors.assign(
-      n, {std::numeric_limits<double>::quiet_NaN(),
-          std::numeric_limits<double>::quiet_NaN()});
+  result.holdout_errors.assign(n,
+                               {std::numeric_limits<double>::quiet_NaN(),
+                                std::numeric_limits<double>::quiet_NaN()});
   if (result.folds >= 2) {
     const std::vector<int> order = CanonicalOrder(a);
     std::vector<int> fold_of(n);
@@ -687,8 +690,8 @@ Result Calibrate(const std::vector<Rigid3>& a,
         num_train += train[i];
       }
       if (num_train < 3) continue;
-      StationProblem sp(setup, x, y, a, b, train, sigma_r, sigma_t,
-                        LossType::kNone, 1.0);
+      StationProblem sp(
+          setup, x, y, a, b, train, sigma_r, sigma_t, LossType::kNone, 1.0);
       ceres::Solver::Summary summary;
       if (!Solve(solve, &sp.problem, &summary)) continue;
       std::vector<Eigen::Vector3d> rot, trans;

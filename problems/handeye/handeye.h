@@ -19,10 +19,11 @@ Result Calibrate(const std::vector<Rigid3>& base_from_gripper,
                  const Options& options);
 
 // The camera poses X and Y predict for the robot poses (same size as base_from_gripper).
-std::vector<Rigid3> PredictCameraFromTarget(HandEyeSetup setup,
-                                            const Rigid3& x,
-                                            const Rigid3& y,
-                                            const std::vector<Rigid3>& base_from_gripper);
+std::vector<Rigid3> PredictCameraFromTarget(
+    HandEyeSetup setup,
+    const Rigid3& x,
+    const Rigid3& y,
+    const std::vector<Rigid3>& base_from_gripper);
 
 // The camera-pose residual of every station under estimate->x, ->y: fills
 // estimate->errors and the RMS values.

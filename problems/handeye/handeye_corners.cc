@@ -47,11 +47,15 @@ struct ChainCornerResidual {
     const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t_y(y + kPoseTx);
     Eigen::Quaternion<T> q;
     Eigen::Matrix<T, 3, 1> t;
-    PredictCameraPose<T>(setup_, a_.rotation.cast<T>(),
-                         a_.translation.cast<T>(), Eigen::Quaternion<T>(q_x),
+    PredictCameraPose<T>(setup_,
+                         a_.rotation.cast<T>(),
+                         a_.translation.cast<T>(),
+                         Eigen::Quaternion<T>(q_x),
                          Eigen::Matrix<T, 3, 1>(t_x),
                          Eigen::Quaternion<T>(q_y),
-                         Eigen::Matrix<T, 3, 1>(t_y), &q, &t);
+                         Eigen::Matrix<T, 3, 1>(t_y),
+                         &q,
+                         &t);
     const Eigen::Matrix<T, 3, 1> p_in_camera = q * p_.cast<T>() + t;
     std::array<T, Model::kNumParams> params;
     for (int k = 0; k < Model::kNumParams; ++k) params[k] = T(params_[k]);
@@ -80,9 +84,9 @@ ceres::CostFunction* CreateChainCorner(HandEyeSetup setup,
   return VisitCameraModel(camera.type, [&](auto model) -> ceres::CostFunction* {
     using Model = decltype(model);
     using Residual = ChainCornerResidual<Model>;
-    return new ceres::AutoDiffCostFunction<Residual, 2, kPoseBlockSize,
-                                           kPoseBlockSize>(
-        new Residual(setup, a, p, pixel, camera.params, sigma_px));
+    return new ceres::
+        AutoDiffCostFunction<Residual, 2, kPoseBlockSize, kPoseBlockSize>(
+            new Residual(setup, a, p, pixel, camera.params, sigma_px));
   });
 }
 
@@ -99,8 +103,10 @@ std::vector<std::vector<Eigen::Vector2d>> CornerErrors(
   for (size_t i = 0; i < a.size(); ++i) {
     for (size_t j = 0; j < corners[i].pixels.size(); ++j) {
       Eigen::Vector2d pixel;
-      if (!Project(camera.type, camera.params.data(),
-                   predicted[i] * corners[i].p_in_target[j], &pixel)) {
+      if (!Project(camera.type,
+                   camera.params.data(),
+                   predicted[i] * corners[i].p_in_target[j],
+                   &pixel)) {
         pixel.setConstant(std::numeric_limits<double>::infinity());
       }
       errors[i].push_back(pixel - corners[i].pixels[j]);
@@ -114,22 +120,31 @@ struct CornerProblem {
   std::array<double, kPoseBlockSize> y;
   ceres::Problem problem;
   int num_residuals = 0;
-  CornerProblem(HandEyeSetup setup, const Rigid3& x0, const Rigid3& y0,
+  CornerProblem(HandEyeSetup setup,
+                const Rigid3& x0,
+                const Rigid3& y0,
                 const std::vector<Rigid3>& a,
                 const std::vector<StationCorners>& corners,
                 const CameraSpec& camera,
-                const std::vector<std::vector<bool>>& use, double sigma_px,
-                LossType loss, double loss_scale)
+                const std::vector<std::vector<bool>>& use,
+                double sigma_px,
+                LossType loss,
+                double loss_scale)
       : x(PoseBlockFromRigid3(x0)), y(PoseBlockFromRigid3(y0)) {
     problem.AddParameterBlock(x.data(), kPoseBlockSize, CreatePoseManifold());
     problem.AddParameterBlock(y.data(), kPoseBlockSize, CreatePoseManifold());
     for (size_t i = 0; i < a.size(); ++i) {
       for (size_t j = 0; j < corners[i].pixels.size(); ++j) {
         if (!use[i][j]) continue;
-        problem.AddResidualBlock(
-            CreateChainCorner(setup, camera, a[i], corners[i].p_in_target[j],
-                              corners[i].pixels[j], sigma_px),
-            CreateLoss(loss, loss_scale), x.data(), y.data());
+        problem.AddResidualBlock(CreateChainCorner(setup,
+                                                   camera,
+                                                   a[i],
+                                                   corners[i].p_in_target[j],
+                                                   corners[i].pixels[j],
+                                                   sigma_px),
+                                 CreateLoss(loss, loss_scale),
+                                 x.data(),
+                                 y.data());
         num_residuals += 2;
       }
     }
@@ -186,8 +201,8 @@ CornerRefinement RefineWithCorners(HandEyeSetup setup,
   for (int stage = 0; stage < stages; ++stage) {
     loss_scale = options.loss_scale_px > 0.0 ? options.loss_scale_px / sigma
                                              : kAutoLossScaleSigmas;
-    CornerProblem cp(setup, x, y, a, corners, camera, use, sigma, options.loss,
-                     loss_scale);
+    CornerProblem cp(
+        setup, x, y, a, corners, camera, use, sigma, options.loss, loss_scale);
     if (cp.num_residuals < 14) {
       out.message = "too few corners for the chain refinement";
       return out;
@@ -197,10 +212,10 @@ CornerRefinement RefineWithCorners(HandEyeSetup setup,
       out.message = "the corner refinement failed: " + summary.BriefReport();
       return out;
     }
-    out.solver_runs.push_back(SolverRunFromSummary(
-        "corners: robust " + LossTypeName(options.loss) + " " +
-            std::to_string(stage + 1),
-        summary));
+    out.solver_runs.push_back(
+        SolverRunFromSummary("corners: robust " + LossTypeName(options.loss) +
+                                 " " + std::to_string(stage + 1),
+                             summary));
     x = cp.X();
     y = cp.Y();
     sigma = sigma_of(x, y);
@@ -210,7 +225,8 @@ CornerRefinement RefineWithCorners(HandEyeSetup setup,
     const auto errors = CornerErrors(setup, x, y, a, corners, camera);
     for (size_t i = 0; i < n; ++i)
       for (size_t j = 0; j < errors[i].size(); ++j)
-        if (use[i][j] && !(errors[i][j].norm() <= options.outlier_sigma * sigma))
+        if (use[i][j] &&
+            !(errors[i][j].norm() <= options.outlier_sigma * sigma))
           use[i][j] = false;
   }
   for (int pass = 0; pass < 2; ++pass) {
@@ -228,8 +244,8 @@ CornerRefinement RefineWithCorners(HandEyeSetup setup,
       return out;
     }
     sigma = std::max(kMinSigmaPx, std::sqrt(ss / (m - 12)));
-    CornerProblem cp(setup, x, y, a, corners, camera, use, sigma,
-                     LossType::kNone, 1.0);
+    CornerProblem cp(
+        setup, x, y, a, corners, camera, use, sigma, LossType::kNone, 1.0);
     ceres::Solver::Summary summary;
     if (!Solve(solve, &cp.problem, &summary)) {
       out.message = "the corner refinement failed: " + summary.BriefReport();
@@ -238,14 +254,13 @@ CornerRefinement RefineWithCorners(HandEyeSetup setup,
     x = cp.X();
     y = cp.Y();
     if (pass == 1) {
-      out.solver_runs.push_back(
-          SolverRunFromSummary("corners: least squares on the inliers", summary));
+      out.solver_runs.push_back(SolverRunFromSummary(
+          "corners: least squares on the inliers", summary));
       const std::optional<double> variance =
           ResidualVariance(LossFreeCost(&cp.problem), cp.num_residuals, 12);
       const CovarianceResult cov =
-          variance ? ComputeTangentCovariance(&cp.problem,
-                                              {cp.x.data(), cp.y.data()},
-                                              *variance)
+          variance ? ComputeTangentCovariance(
+                         &cp.problem, {cp.x.data(), cp.y.data()}, *variance)
                    : CovarianceResult{};
       if (cov.ok) {
         Eigen::VectorXd d(12);
@@ -304,9 +319,9 @@ std::vector<int> ChooseConsistentCandidates(
     std::vector<double> d;
     for (size_t j = 0; j < n; ++j) {
       if (j == i || (only_before && j > i) || candidates[j].empty()) continue;
-      d.push_back(std::abs(AngleBetween(a[i], a[j]) -
-                           AngleBetween(candidates[i][k],
-                                        candidates[j][chosen[j]])));
+      d.push_back(
+          std::abs(AngleBetween(a[i], a[j]) -
+                   AngleBetween(candidates[i][k], candidates[j][chosen[j]])));
     }
     return MedianOf(d);
   };

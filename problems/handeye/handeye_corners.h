@@ -38,7 +38,7 @@ struct CornerRefinement {
   double rms_px = 0.0;    // per axis, inlier corners
   int num_corners = 0;
   int num_outlier_corners = 0;
-  std::vector<double> station_rms_px;      // per station (NaN when unused)
+  std::vector<double> station_rms_px;        // per station (NaN when unused)
   std::vector<int> station_outlier_corners;  // per station
   std::vector<ReportSolverRun> solver_runs;
 };
@@ -51,14 +51,15 @@ struct CornerRefinement {
 // sigma re-estimated, outlier corners by options.outlier_sigma, least squares
 // on the inlier corners, covariance. The robot poses are taken as exact: their
 // noise is not in the model (docs/handeye.md).
-CornerRefinement RefineWithCorners(HandEyeSetup setup,
-                                   const std::vector<Rigid3>& base_from_gripper,
-                                   const std::vector<Rigid3>& camera_from_target,
-                                   const std::vector<StationCorners>& corners,
-                                   const CameraSpec& camera,
-                                   const Estimate& start,
-                                   const std::vector<bool>& use,
-                                   const CornerOptions& options);
+CornerRefinement RefineWithCorners(
+    HandEyeSetup setup,
+    const std::vector<Rigid3>& base_from_gripper,
+    const std::vector<Rigid3>& camera_from_target,
+    const std::vector<StationCorners>& corners,
+    const CameraSpec& camera,
+    const Estimate& start,
+    const std::vector<bool>& use,
+    const CornerOptions& options);
 
 // For boards whose corner order is ambiguous (a chessboard whose detected
 // order can flip by a half turn): per station, the index of the candidate

@@ -29,7 +29,8 @@ struct ReportOptions {
 // correction (rad), translation (m)).
 struct PresentedPose {
   std::string name;
-  std::string direction;  // "p_in_gripper = gripper_from_camera * p_in_camera: ..."
+  std::string
+      direction;  // "p_in_gripper = gripper_from_camera * p_in_camera: ..."
   Eigen::Matrix4d matrix;
   TransformRecord record;
 };

@@ -71,8 +71,9 @@ struct Estimate {
   std::vector<StationError> errors;  // per station (input order)
   double rms_rotation_deg = 0.0;     // over all stations
   double rms_translation_mm = 0.0;
-  double robust_cost = 0.0;  // median whitened residual norm, the seed selection criterion
-  double seconds = 0.0;      // time spent on this estimate
+  double robust_cost =
+      0.0;  // median whitened residual norm, the seed selection criterion
+  double seconds = 0.0;  // time spent on this estimate
 };
 
 struct MotionDiversity {
@@ -83,7 +84,8 @@ struct MotionDiversity {
   // Ratio of the smallest to the largest eigenvalue of the scatter of the pairs' rotation
   // axes (0: all about one axis; about 1 for axes spread over the sphere).
   double axis_spread = 0.0;
-  Eigen::Vector3d dominant_axis = Eigen::Vector3d::Zero();  // in the gripper frame
+  Eigen::Vector3d dominant_axis =
+      Eigen::Vector3d::Zero();  // in the gripper frame
   bool ok = true;
   std::string warning;  // what motions to add, when !ok
 };
@@ -108,8 +110,9 @@ struct Result {
   HandEyeSetup setup = HandEyeSetup::kEyeInHand;
   Mode mode = Mode::kAxxb;
 
-  std::vector<Estimate> seeds;  // every closed form of the mode, in SeedNames order
-  int kept_seed = -1;           // index into seeds
+  std::vector<Estimate>
+      seeds;           // every closed form of the mode, in SeedNames order
+  int kept_seed = -1;  // index into seeds
   Estimate refined;
 
   double sigma_rotation_deg = 0.0;

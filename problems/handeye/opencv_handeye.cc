@@ -28,7 +28,8 @@ std::vector<Estimate> OpenCvHandEye(HandEyeSetup setup,
   for (size_t i = 0; i < a.size(); ++i) {
     // Fresh matrices each time: eigen2cv writes into an existing buffer.
     cv::Mat r_robot, t_robot, r_camera, t_camera;
-    ToCv(setup == HandEyeSetup::kEyeInHand ? a[i] : a[i].Inverse(), &r_robot,
+    ToCv(setup == HandEyeSetup::kEyeInHand ? a[i] : a[i].Inverse(),
+         &r_robot,
          &t_robot);
     ToCv(b[i], &r_camera, &t_camera);
     r_g2b.push_back(r_robot);
@@ -69,9 +70,9 @@ std::vector<Estimate> OpenCvHandEye(HandEyeSetup setup,
     } catch (const cv::Exception& ex) {
       e.message = ex.what();
     }
-    e.seconds = std::chrono::duration<double>(
-                    std::chrono::steady_clock::now() - start)
-                    .count();
+    e.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count();
     if (e.ok) {
       if (setup == HandEyeSetup::kEyeInHand) {
         e.y = SolveYGivenX(a, c, e.x);

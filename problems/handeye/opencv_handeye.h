@@ -13,8 +13,9 @@ namespace calib::handeye {
 // inverted robot poses and returns base_from_camera, our Y); the other unknown
 // by SolveYGivenX; errors filled as for our closed forms. A method that throws
 // gives ok == false with OpenCV's message.
-std::vector<Estimate> OpenCvHandEye(HandEyeSetup setup,
-                                    const std::vector<Rigid3>& base_from_gripper,
-                                    const std::vector<Rigid3>& camera_from_target);
+std::vector<Estimate> OpenCvHandEye(
+    HandEyeSetup setup,
+    const std::vector<Rigid3>& base_from_gripper,
+    const std::vector<Rigid3>& camera_from_target);
 
 }  // namespace calib::handeye

@@ -34,7 +34,7 @@ enum class IcpStep {
 // Why the iterations stopped.
 enum class IcpStop {
   kMaxIterations,
-  kRelativeRmse,      // |rmse_prev - rmse| <= relative_rmse_tolerance * rmse_prev
+  kRelativeRmse,  // |rmse_prev - rmse| <= relative_rmse_tolerance * rmse_prev
   kTransformChange,   // rotation and translation change both below tolerance
   kNoCorrespondences  // fewer than 6 correspondences within the cut-off
 };
@@ -103,8 +103,8 @@ struct IcpIteration {
   double max_distance_m = 0.0;  // cut-off used
   int num_correspondences = 0;  // within the cut-off, after trimming
   double fitness = 0.0;         // num_correspondences / source points used
-  double rmse_m = 0.0;          // RMS of the 3-D distances of the correspondences
-  double rotation_change_rad = 0.0;    // of this iteration's update
+  double rmse_m = 0.0;  // RMS of the 3-D distances of the correspondences
+  double rotation_change_rad = 0.0;  // of this iteration's update
   double translation_change_m = 0.0;
 };
 

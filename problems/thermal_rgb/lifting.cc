@@ -235,8 +235,8 @@ LiftResult LiftCorners(const CameraSpec& rgb,
     cv::fillConvexPoly(mask, polygon, cv::Scalar(255));
     const int inside = cv::countNonZero(mask);
     // At most ~20000 points: every stride-th row and column.
-    const int stride = std::max(
-        1, static_cast<int>(std::ceil(std::sqrt(inside / 20000.0))));
+    const int stride =
+        std::max(1, static_cast<int>(std::ceil(std::sqrt(inside / 20000.0))));
     std::vector<Eigen::Vector3d> points;
     int valid = 0;
     for (int v = 0; v < depth.rows; v += 1) {
@@ -268,14 +268,13 @@ LiftResult LiftCorners(const CameraSpec& rgb,
       for (int i : inliers) ss += std::pow(plane->Distance(points[i]), 2);
       board.rms_m = inliers.empty() ? 0.0 : std::sqrt(ss / inliers.size());
       // Inliers were counted on the subsample: scale back to all pixels.
-      board.num_inliers = static_cast<int>(std::lround(
-          static_cast<double>(inliers.size()) * valid /
-          std::max<size_t>(points.size(), 1)));
+      board.num_inliers = static_cast<int>(
+          std::lround(static_cast<double>(inliers.size()) * valid /
+                      std::max<size_t>(points.size(), 1)));
       result.plane = board;
     } else {
-      plane_failure =
-          "no plane fits the depth inside the board outline (" +
-          std::to_string(valid) + " pixels with depth)";
+      plane_failure = "no plane fits the depth inside the board outline (" +
+                      std::to_string(valid) + " pixels with depth)";
     }
   } else {
     plane_failure = "the board outline could not be computed from the corners";
@@ -301,7 +300,8 @@ LiftResult LiftCorners(const CameraSpec& rgb,
       const int half = options.kernel_size / 2;
       double sum = 0.0;
       int count = 0;
-      for (int y = std::max(0, v - half); y <= std::min(depth.rows - 1, v + half);
+      for (int y = std::max(0, v - half);
+           y <= std::min(depth.rows - 1, v + half);
            ++y) {
         for (int x = std::max(0, u - half);
              x <= std::min(depth.cols - 1, u + half);
@@ -321,10 +321,11 @@ LiftResult LiftCorners(const CameraSpec& rgb,
   }
   for (const auto& p : result.p_in_rgb) result.num_dropped += !p.has_value();
   if (result.num_dropped == static_cast<int>(n)) {
-    result.failure = options.method == LiftMethod::kPlane && !plane_failure.empty()
-                         ? plane_failure
-                         : "no corner has depth (window " +
-                               std::to_string(options.kernel_size) + " px)";
+    result.failure =
+        options.method == LiftMethod::kPlane && !plane_failure.empty()
+            ? plane_failure
+            : "no corner has depth (window " +
+                  std::to_string(options.kernel_size) + " px)";
   }
   return result;
 }

@@ -57,11 +57,11 @@ double AngleDeg(const Rigid3& pose) {
 // the RGB order.
 struct WorkFrame {
   int input = 0;
-  std::vector<int> corners;               // indices with a point
-  std::vector<Eigen::Vector3d> p_in_rgb;  // per used corner (lifted)
-  std::vector<Eigen::Vector2d> rgb_px;    // per used corner
-  std::vector<Eigen::Vector2d> thermal_px;  // per used corner, order resolved
-  std::vector<bool> included;             // per used corner: not an outlier
+  std::vector<int> corners;                   // indices with a point
+  std::vector<Eigen::Vector3d> p_in_rgb;      // per used corner (lifted)
+  std::vector<Eigen::Vector2d> rgb_px;        // per used corner
+  std::vector<Eigen::Vector2d> thermal_px;    // per used corner, order resolved
+  std::vector<bool> included;                 // per used corner: not an outlier
   std::vector<std::array<double, 3>> points;  // per used corner: the point
                                               // parameter (depth prior)
 };
@@ -92,7 +92,8 @@ bool Options::Check(std::string* error) const {
   }
   for (const std::string& name : fixed) {
     if (!ParamIndex(kThermalModel, name)) {
-      return fail("unknown thermal parameter '" + name + "' (radtan5 has fx, "
+      return fail("unknown thermal parameter '" + name +
+                  "' (radtan5 has fx, "
                   "fy, cx, cy, k1, k2, p1, p2, k3)");
     }
   }
@@ -134,7 +135,13 @@ std::optional<Rigid3> SolvePnP(const std::vector<double>& params,
   const std::vector<double> distortion(params.begin() + 4, params.end());
   cv::Mat rvec, tvec;
   try {
-    if (!cv::solvePnP(object, image, k, distortion, rvec, tvec, false,
+    if (!cv::solvePnP(object,
+                      image,
+                      k,
+                      distortion,
+                      rvec,
+                      tvec,
+                      false,
                       cv::SOLVEPNP_SQPNP)) {
       return std::nullopt;
     }
@@ -142,10 +149,10 @@ std::optional<Rigid3> SolvePnP(const std::vector<double>& params,
   } catch (const cv::Exception&) {
     return std::nullopt;
   }
-  const Eigen::Vector3d r(rvec.at<double>(0), rvec.at<double>(1),
-                          rvec.at<double>(2));
-  const Eigen::Vector3d t(tvec.at<double>(0), tvec.at<double>(1),
-                          tvec.at<double>(2));
+  const Eigen::Vector3d r(
+      rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2));
+  const Eigen::Vector3d t(
+      tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
   if (!r.allFinite() || !t.allFinite()) return std::nullopt;
   const Rigid3 pose(QuaternionFromRotationVector(r), t);
   if (rms_px) {
@@ -246,7 +253,8 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     if (static_cast<int>(w.corners.size()) < kMinCornersPerFrame) {
       result.warnings.push_back(
           frame.name + ": skipped: only " + std::to_string(w.corners.size()) +
-          " of " + std::to_string(n_corners) + " corners have depth (at least " +
+          " of " + std::to_string(n_corners) +
+          " corners have depth (at least " +
           std::to_string(kMinCornersPerFrame) + " needed)");
       continue;
     }
@@ -295,7 +303,8 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     const auto seed =
         SeedIntrinsics(p_on_board, pixels, options.thermal_image_size, &why);
     if (!seed) {
-      result.message = "Zhang's closed form failed on the thermal views: " + why;
+      result.message =
+          "Zhang's closed form failed on the thermal views: " + why;
       return result;
     }
     const Eigen::Matrix3d& k = seed->camera_matrix;
@@ -320,10 +329,10 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
       reversed.push_back(frame.thermal_px[n_corners - 1 - i]);
     }
     double rms_a = kNaN, rms_r = kNaN;
-    const auto pose_a = SolvePnP(result.seed_params, w.p_in_rgb, as_detected,
-                                 &rms_a);
-    const auto pose_r = SolvePnP(result.seed_params, w.p_in_rgb, reversed,
-                                 &rms_r);
+    const auto pose_a =
+        SolvePnP(result.seed_params, w.p_in_rgb, as_detected, &rms_a);
+    const auto pose_r =
+        SolvePnP(result.seed_params, w.p_in_rgb, reversed, &rms_r);
     out.angle_as_detected_deg = pose_a ? AngleDeg(*pose_a) : kNaN;
     out.angle_reversed_deg = pose_r ? AngleDeg(*pose_r) : kNaN;
     out.pnp_rms_as_detected_px = pose_a ? rms_a : kNaN;
@@ -352,7 +361,8 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     result.num_reversed_frames += use_reversed;
     if (options.order == CornerOrder::kAuto && AngleDeg(*pose) >= 90.0) {
       result.warnings.push_back(
-          frame.name + ": neither corner order gives a rotation under 90 deg (" +
+          frame.name +
+          ": neither corner order gives a rotation under 90 deg (" +
           Num(out.angle_as_detected_deg) + " as detected, " +
           Num(out.angle_reversed_deg) +
           " reversed): are the cameras really looking the same way?");
@@ -383,10 +393,10 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
   result.seed_thermal_from_rgb = RobustMeanPose(frame_poses);
   result.seed_method +=
       "thermal_from_rgb: " +
-      std::string(num_posed == 1 ? "PnP of the frame"
-                                 : "robust mean of the " +
-                                       std::to_string(num_posed) +
-                                        " frames' PnP poses") +
+      std::string(num_posed == 1
+                      ? "PnP of the frame"
+                      : "robust mean of the " + std::to_string(num_posed) +
+                            " frames' PnP poses") +
       " (SQPnP + LM)";
   // Which intrinsics are refined: not with one frame, nor when all boards
   // are (nearly) parallel, e.g. one static scene recorded several times: a
@@ -409,7 +419,8 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     for (size_t a = 0; a < normals.size(); ++a) {
       for (size_t b = a + 1; b < normals.size(); ++b) {
         const double c = std::min(1.0, std::abs(normals[a].dot(normals[b])));
-        normal_spread_deg = std::max(normal_spread_deg, std::acos(c) * kRadToDeg);
+        normal_spread_deg =
+            std::max(normal_spread_deg, std::acos(c) * kRadToDeg);
       }
     }
   }
@@ -418,8 +429,7 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
   std::vector<int> held;
   if (options.fix_intrinsics || one_orientation) {
     result.intrinsics_refined = false;
-    const std::string at =
-        options.thermal_guess ? "the guess" : "Zhang's seed";
+    const std::string at = options.thermal_guess ? "the guess" : "Zhang's seed";
     result.intrinsics_note =
         options.fix_intrinsics
             ? "thermal intrinsics held at " + at + " (--fix_intrinsics)"
@@ -443,10 +453,10 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     }
     std::sort(held.begin(), held.end());
     held.erase(std::unique(held.begin(), held.end()), held.end());
-    result.intrinsics_note =
-        "thermal intrinsics refined from " + std::to_string(num_posed) +
-        " frames (board normals up to " + Num(normal_spread_deg, 3) +
-        " deg apart)";
+    result.intrinsics_note = "thermal intrinsics refined from " +
+                             std::to_string(num_posed) +
+                             " frames (board normals up to " +
+                             Num(normal_spread_deg, 3) + " deg apart)";
     if (!held.empty()) {
       std::string names;
       for (int i : held) {
@@ -483,7 +493,8 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     for (size_t f = 0; f < work.size(); ++f) {
       const WorkFrame& w = work[f];
       for (size_t c = 0; c < w.corners.size(); ++c) {
-        const double* p = use_points ? w.points[c].data() : w.p_in_rgb[c].data();
+        const double* p =
+            use_points ? w.points[c].data() : w.p_in_rgb[c].data();
         double pixel[2];
         Eigen::Vector2d r = Eigen::Vector2d::Constant(kNaN);
         if (ThermalCornerResidual::ProjectThrough(
@@ -548,12 +559,11 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
               });
           problem->AddResidualBlock(prior, nullptr, w.points[c].data());
         } else {
-          problem->AddResidualBlock(
-              ThermalCornerResidual::Create(w.p_in_rgb[c], w.thermal_px[c],
-                                            1.0),
-              CreateLoss(loss, loss_scale),
-              at_params->data(),
-              at_pose->data());
+          problem->AddResidualBlock(ThermalCornerResidual::Create(
+                                        w.p_in_rgb[c], w.thermal_px[c], 1.0),
+                                    CreateLoss(loss, loss_scale),
+                                    at_params->data(),
+                                    at_pose->data());
         }
       }
     }
@@ -593,12 +603,15 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     double scale = options.loss_scale_px;
     const bool automatic = scale == 0.0;
     if (automatic) {
-      scale = std::max(kMinAutoLossScalePx, kAutoLossScaleSigmas * sigma_robust);
+      scale =
+          std::max(kMinAutoLossScalePx, kAutoLossScaleSigmas * sigma_robust);
     }
     for (int round = 0; round < (automatic ? 2 : 1); ++round) {
       if (!solve_stage(LossTypeName(options.loss) + " at " + Num(scale) +
                            " px, all corners",
-                       options.loss, scale, false)) {
+                       options.loss,
+                       scale,
+                       false)) {
         return result;
       }
       sigma_robust =
@@ -609,8 +622,8 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
       }
     }
     result.loss_scale_px = scale;
-  } else if (!solve_stage("least squares, all corners", LossType::kNone, 1.0,
-                          false)) {
+  } else if (!solve_stage(
+                 "least squares, all corners", LossType::kNone, 1.0, false)) {
     return result;
   } else {
     sigma_robust =
@@ -662,8 +675,8 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
   // Its covariance is then that of known sigmas (scale 1).
   double sigma_thermal_px = 0.0;
   if (depth_prior) {
-    const int dof = 2 * num_inliers - 6 -
-                    static_cast<int>(result.free_params.size());
+    const int dof =
+        2 * num_inliers - 6 - static_cast<int>(result.free_params.size());
     auto thermal_ss = [&](bool use_points) {
       const auto r = residuals_at(params, pose, use_points);
       double ss = 0.0;
@@ -674,32 +687,31 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
       }
       return ss;
     };
-    sigma_thermal_px =
-        dof > 0 ? std::sqrt(thermal_ss(false) / dof) : 1.0;
+    sigma_thermal_px = dof > 0 ? std::sqrt(thermal_ss(false) / dof) : 1.0;
     for (int round = 0; round < 3; ++round) {
       thermal_weight = 1.0 / std::max(sigma_thermal_px, 1e-3);
       if (!solve_stage("least squares, inliers, points free (depth sigma " +
                            Num(options.depth_sigma_m * 1e3) +
                            " mm, thermal sigma " + Num(sigma_thermal_px) +
                            " px)",
-                       LossType::kNone, 1.0, true)) {
+                       LossType::kNone,
+                       1.0,
+                       true)) {
         return result;
       }
       double prior_chi2 = 0.0;
       for (WorkFrame& w : work) {
         for (size_t c = 0; c < w.corners.size(); ++c) {
           if (!w.included[c]) continue;
-          const Eigen::Vector3d p(w.points[c][0], w.points[c][1],
-                                  w.points[c][2]);
+          const Eigen::Vector3d p(
+              w.points[c][0], w.points[c][1], w.points[c][2]);
           Eigen::Vector2d pixel;
-          if (Project(options.rgb.type, options.rgb.params.data(), p,
-                      &pixel)) {
+          if (Project(options.rgb.type, options.rgb.params.data(), p, &pixel)) {
             prior_chi2 += (pixel - w.rgb_px[c]).squaredNorm() /
                           (options.rgb_sigma_px * options.rgb_sigma_px);
           }
-          prior_chi2 += std::pow((p.z() - w.p_in_rgb[c].z()) /
-                                     options.depth_sigma_m,
-                                 2);
+          prior_chi2 +=
+              std::pow((p.z() - w.p_in_rgb[c].z()) / options.depth_sigma_m, 2);
         }
       }
       const double left = std::max(dof - prior_chi2, 0.25 * dof);
@@ -750,10 +762,10 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
   result.rms_px = n_all ? std::sqrt(ss_all / (2.0 * n_all)) : kNaN;
   result.inlier_rms_px = n_in ? std::sqrt(ss_in / (2.0 * n_in)) : kNaN;
   result.params = params;
-  result.thermal_from_rgb = Rigid3(
-      Eigen::Quaterniond(pose[kPoseQw], pose[kPoseQx], pose[kPoseQy],
-                         pose[kPoseQz]),
-      Eigen::Vector3d(pose[kPoseTx], pose[kPoseTy], pose[kPoseTz]));
+  result.thermal_from_rgb =
+      Rigid3(Eigen::Quaterniond(
+                 pose[kPoseQw], pose[kPoseQx], pose[kPoseQy], pose[kPoseQz]),
+             Eigen::Vector3d(pose[kPoseTx], pose[kPoseTy], pose[kPoseTz]));
 
   // Each frame's own PnP at the refined intrinsics against the joint pose: a
   // frame far from it disagrees with the others (another board, a moved rig).
@@ -768,16 +780,18 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
       }
       const auto own = SolvePnP(result.params, points, pixels, nullptr);
       if (!own) continue;
-      const double angle = RotationAngleBetween(
-                               own->rotation, result.thermal_from_rgb.rotation) *
-                           kRadToDeg;
+      const double angle =
+          RotationAngleBetween(own->rotation,
+                               result.thermal_from_rgb.rotation) *
+          kRadToDeg;
       const double shift =
           (own->translation - result.thermal_from_rgb.translation).norm();
       if (angle > kFrameDisagreementDeg || shift > kFrameDisagreementM) {
-        result.warnings.push_back(
-            frames[w.input].name + ": its own PnP pose (at the refined "
-            "intrinsics) is " + Num(angle) + " deg, " + Num(shift * 1e3) +
-            " mm from the joint thermal_from_rgb");
+        result.warnings.push_back(frames[w.input].name +
+                                  ": its own PnP pose (at the refined "
+                                  "intrinsics) is " +
+                                  Num(angle) + " deg, " + Num(shift * 1e3) +
+                                  " mm from the joint thermal_from_rgb");
       }
     }
   }
@@ -800,9 +814,9 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
                       : variance  ? std::sqrt(*variance)
                                   : kNaN;
     if (!variance) {
-      result.covariance_message =
-          "not computed: no redundancy (" + std::to_string(m) +
-          " residuals, " + std::to_string(n_free) + " parameters)";
+      result.covariance_message = "not computed: no redundancy (" +
+                                  std::to_string(m) + " residuals, " +
+                                  std::to_string(n_free) + " parameters)";
     } else {
       std::vector<const double*> blocks = {pose.data()};
       if (!result.free_params.empty()) blocks.push_back(params.data());
@@ -831,8 +845,8 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     ceres::Problem problem(problem_options);
     const double saved_weight = thermal_weight;
     thermal_weight = 1.0;
-    build(&problem, &seed_params, &seed_pose, LossType::kNone, 1.0, false,
-          true);
+    build(
+        &problem, &seed_params, &seed_pose, LossType::kNone, 1.0, false, true);
     thermal_weight = saved_weight;
     const auto variance =
         ResidualVariance(LossFreeCost(&problem), 2 * num_inliers, 6);
@@ -848,9 +862,9 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
   }
 
   if (AngleDeg(result.thermal_from_rgb) >= 90.0) {
-    result.warnings.push_back(
-        "thermal_from_rgb rotates by " + Num(AngleDeg(result.thermal_from_rgb)) +
-        " deg: the corner order is probably wrong");
+    result.warnings.push_back("thermal_from_rgb rotates by " +
+                              Num(AngleDeg(result.thermal_from_rgb)) +
+                              " deg: the corner order is probably wrong");
   }
   result.ok = true;
   return result;

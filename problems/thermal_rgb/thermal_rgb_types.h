@@ -28,11 +28,11 @@ inline constexpr CameraModelType kThermalModel = CameraModelType::kRadtan5;
 // detector's order, which may be the RGB order reversed (the chessboard's
 // 180-degree ambiguity): Calibrate resolves it.
 struct FrameObservations {
-  std::string name;                            // for messages ("frame 2")
-  std::vector<Eigen::Vector2d> rgb_px;         // RGB corner pixels
+  std::string name;                     // for messages ("frame 2")
+  std::vector<Eigen::Vector2d> rgb_px;  // RGB corner pixels
   std::vector<std::optional<Eigen::Vector3d>> p_in_rgb;  // lifted; nullopt =
                                                          // no depth (dropped)
-  std::vector<Eigen::Vector2d> thermal_px;     // thermal corner pixels
+  std::vector<Eigen::Vector2d> thermal_px;  // thermal corner pixels
 };
 
 // Which order the thermal corners are in relative to the RGB corners.
@@ -89,9 +89,9 @@ struct FrameResult {
   double pnp_rms_reversed_px = 0.0;
   // The per-frame PnP thermal_from_rgb (the chosen order).
   Rigid3 pnp_thermal_from_rgb;
-  int num_corners = 0;         // in the frame
-  int num_without_depth = 0;   // dropped: no lifted point
-  int num_outliers = 0;        // flagged by the k-sigma rule
+  int num_corners = 0;        // in the frame
+  int num_without_depth = 0;  // dropped: no lifted point
+  int num_outliers = 0;       // flagged by the k-sigma rule
   // Thermal RMS per axis over the used inliers (px); NaN for a frame that
   // was not used.
   double rms_px = std::numeric_limits<double>::quiet_NaN();
@@ -139,8 +139,8 @@ struct Result {
   double sigma_px = 0.0;
   double outlier_threshold_px = 0.0;
   double loss_scale_px = 0.0;
-  int num_used = 0;       // corners with a point
-  int num_outliers = 0;   // of them flagged
+  int num_used = 0;      // corners with a point
+  int num_outliers = 0;  // of them flagged
   int num_reversed_frames = 0;
 
   std::vector<FrameResult> frames;

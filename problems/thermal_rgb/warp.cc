@@ -50,8 +50,8 @@ void OutlineRowSpan(const std::vector<Eigen::Vector2d>& outline,
   if (!(x_min <= x_max)) return;
   // Clamp in double before converting: the outline may be far outside.
   *first = static_cast<int>(std::clamp(std::ceil(x_min), 0.0, double(width)));
-  *end = static_cast<int>(
-      std::clamp(std::floor(x_max) + 1.0, 0.0, double(width)));
+  *end =
+      static_cast<int>(std::clamp(std::floor(x_max) + 1.0, 0.0, double(width)));
 }
 
 // One row of the maps: the depth z_m (metres, <= 0 = none) of every pixel
@@ -78,12 +78,10 @@ void ProjectRow(const float* params,
                           z_m[x] * ray_y[x] + t[1],
                           z_m[x] * ray_z[x] + t[2]};
       float pixel[2];
-      const bool valid = z_m[x] > 0.0f && p[2] > 0.0f &&
-                         Model::Project(params, p, pixel) &&
-                         pixel[0] >= -kBorderTolPx &&
-                         pixel[0] <= u_max + kBorderTolPx &&
-                         pixel[1] >= -kBorderTolPx &&
-                         pixel[1] <= v_max + kBorderTolPx;
+      const bool valid =
+          z_m[x] > 0.0f && p[2] > 0.0f && Model::Project(params, p, pixel) &&
+          pixel[0] >= -kBorderTolPx && pixel[0] <= u_max + kBorderTolPx &&
+          pixel[1] >= -kBorderTolPx && pixel[1] <= v_max + kBorderTolPx;
       map_x[x] = valid ? std::clamp(pixel[0], 0.0f, u_max) : kInvalid;
       map_y[x] = valid ? std::clamp(pixel[1], 0.0f, v_max) : kInvalid;
     }
@@ -318,16 +316,20 @@ void ThermalToRgbWarper::ComputeMaps(const cv::Mat& depth,
   CHECK(map_x != nullptr && map_y != nullptr);
   CHECK_EQ(depth.type(), CV_16UC1) << "depth must be CV_16UC1";
   const cv::Size size(rgb_.image_size.x(), rgb_.image_size.y());
-  CHECK(depth.size() == size) << "depth is " << depth.cols << "x"
-                              << depth.rows << ", the RGB image "
-                              << size.width << "x" << size.height;
+  CHECK(depth.size() == size)
+      << "depth is " << depth.cols << "x" << depth.rows << ", the RGB image "
+      << size.width << "x" << size.height;
   map_x->create(size, CV_32FC1);
   map_y->create(size, CV_32FC1);
   ForEachRowStripe([&](int first_row, int end_row) {
     std::vector<float> z_m(size.width);
     for (int y = first_row; y < end_row; ++y) {
-      ComputeMapRow(
-          depth, fill, y, z_m.data(), map_x->ptr<float>(y), map_y->ptr<float>(y));
+      ComputeMapRow(depth,
+                    fill,
+                    y,
+                    z_m.data(),
+                    map_x->ptr<float>(y),
+                    map_y->ptr<float>(y));
     }
   });
 }
@@ -344,9 +346,9 @@ cv::Mat ThermalToRgbWarper::Warp(const cv::Mat& depth,
       << "thermal image is " << thermal.cols << "x" << thermal.rows
       << ", the thermal camera " << thermal_.image_size.transpose();
   const cv::Size size(rgb_.image_size.x(), rgb_.image_size.y());
-  CHECK(depth.size() == size) << "depth is " << depth.cols << "x"
-                              << depth.rows << ", the RGB image "
-                              << size.width << "x" << size.height;
+  CHECK(depth.size() == size)
+      << "depth is " << depth.cols << "x" << depth.rows << ", the RGB image "
+      << size.width << "x" << size.height;
   cv::Mat warped(size, thermal.type());
   if (valid != nullptr) valid->create(size, CV_8UC1);
   const int width = size.width;
@@ -358,11 +360,19 @@ cv::Mat ThermalToRgbWarper::Warp(const cv::Mat& depth,
       ComputeMapRow(depth, fill, y, z_m.data(), map_x.data(), map_y.data());
       uint8_t* valid_row = valid != nullptr ? valid->ptr<uint8_t>(y) : nullptr;
       if (thermal.type() == CV_8UC1) {
-        SampleRow<uint8_t>(thermal, map_x.data(), map_y.data(), width,
-                           warped.ptr<uint8_t>(y), valid_row);
+        SampleRow<uint8_t>(thermal,
+                           map_x.data(),
+                           map_y.data(),
+                           width,
+                           warped.ptr<uint8_t>(y),
+                           valid_row);
       } else {
-        SampleRow<uint16_t>(thermal, map_x.data(), map_y.data(), width,
-                            warped.ptr<uint16_t>(y), valid_row);
+        SampleRow<uint16_t>(thermal,
+                            map_x.data(),
+                            map_y.data(),
+                            width,
+                            warped.ptr<uint16_t>(y),
+                            valid_row);
       }
     }
   });
@@ -385,8 +395,8 @@ cv::Mat CombinedOverlay(const cv::Mat& rgb,
     for (int x = 0; x < rgb.cols; ++x) {
       if (valid_row[x] == 0) continue;
       for (int c = 0; c < 3; ++c) {
-        out_row[x][c] = cv::saturate_cast<uint8_t>(out_row[x][c] +
-                                                   alpha * jet_row[x][c]);
+        out_row[x][c] =
+            cv::saturate_cast<uint8_t>(out_row[x][c] + alpha * jet_row[x][c]);
       }
     }
   }
@@ -404,7 +414,8 @@ cv::Mat EdgeAlignmentImage(const cv::Mat& rgb,
   cv::Mat grey, rgb_edges, thermal_edges, interior;
   cv::cvtColor(rgb, grey, cv::COLOR_BGR2GRAY);
   cv::Canny(grey, rgb_edges, kLowThreshold, kHighThreshold);
-  cv::Canny(To8Bit(warped, valid), thermal_edges, kLowThreshold, kHighThreshold);
+  cv::Canny(
+      To8Bit(warped, valid), thermal_edges, kLowThreshold, kHighThreshold);
   cv::erode(valid, interior, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
   cv::Mat out;
   rgb.convertTo(out, CV_8UC3, 0.4);

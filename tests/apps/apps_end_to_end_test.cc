@@ -363,9 +363,9 @@ TEST_F(EndToEnd, SynthReproducesTheBundledHandEyeStations) {
       folder_.string() + "'");
   ASSERT_EQ(r.status, 0) << r.err;
   for (const char* name : {"poses.txt", "ground_truth.yaml", "corrupted.txt"}) {
-    EXPECT_EQ(ReadAll(folder_ / name),
-              ReadAll(std::string(CALIB_SOURCE_DIR) + "/data/handeye_poses/" +
-                      name))
+    EXPECT_EQ(
+        ReadAll(folder_ / name),
+        ReadAll(std::string(CALIB_SOURCE_DIR) + "/data/handeye_poses/" + name))
         << name;
   }
 }
@@ -377,8 +377,11 @@ TEST_F(EndToEnd, SynthReproducesTheBundledClouds) {
       "--truth=0.12,-0.08,0.05,5,-10,25 --seed=2026 --binary --out_dir='" +
       folder_.string() + "'");
   ASSERT_EQ(r.status, 0) << r.err;
-  for (const char* name : {"source.ply", "target.ply", "ground_truth.yaml",
-                           "source_outliers.txt", "target_outliers.txt"}) {
+  for (const char* name : {"source.ply",
+                           "target.ply",
+                           "ground_truth.yaml",
+                           "source_outliers.txt",
+                           "target_outliers.txt"}) {
     EXPECT_EQ(ReadAll(folder_ / name),
               ReadAll(std::string(CALIB_SOURCE_DIR) + "/data/clouds/" + name))
         << name;

@@ -48,9 +48,7 @@ class HandeyeImages : public calib::testing::TempDirTest {
                                   folder_.string());
   }
   // calib_synth --kind=robot_motions --board_images into folder_/dir.
-  fs::path Synth(const std::string& dir,
-                 const std::string& setup,
-                 int seed) {
+  fs::path Synth(const std::string& dir, const std::string& setup, int seed) {
     const fs::path out = folder_ / dir;
     const RunResult r = Run(
         CALIB_SYNTH_BIN,
@@ -66,11 +64,10 @@ class HandeyeImages : public calib::testing::TempDirTest {
   RunResult Handeye(const fs::path& data,
                     const std::string& images,
                     const std::string& args) {
-    return Run(CALIB_HANDEYE_BIN,
-               "--mode=axxb --images=" + ShellQuote(images) +
-                   " --robot_poses=" +
-                   ShellQuote((data / "robot_poses.txt").string()) + " " +
-                   args);
+    return Run(
+        CALIB_HANDEYE_BIN,
+        "--mode=axxb --images=" + ShellQuote(images) + " --robot_poses=" +
+            ShellQuote((data / "robot_poses.txt").string()) + " " + args);
   }
   std::string Intrinsics(const fs::path& data) {
     return "--intrinsics=" + ShellQuote((data / "ost.yaml").string());
@@ -124,7 +121,8 @@ TEST_P(Setups, RenderedStationsGiveTheTruth) {
   const fs::path data = Synth("data", c.setup, c.seed);
   const fs::path out_dir = folder_ / "out";
   const RunResult r =
-      Handeye(data, (data / "images").string(),
+      Handeye(data,
+              (data / "images").string(),
               Intrinsics(data) + " --board=" + kBoard + " --setup=" + c.setup +
                   " --out_dir=" + ShellQuote(out_dir.string()));
   ASSERT_EQ(r.status, 0) << r.err << r.out;
@@ -144,9 +142,9 @@ TEST_P(Setups, RenderedStationsGiveTheTruth) {
   ASSERT_EQ(truth.count(c.camera), 1u);
   ASSERT_EQ(truth.count(c.other), 1u);
   const Rigid3& camera_truth = truth.at(c.camera);
-  EXPECT_LT(RotationAngleBetween(camera_estimate.rotation,
-                                 camera_truth.rotation),
-            kRotationTolRad);
+  EXPECT_LT(
+      RotationAngleBetween(camera_estimate.rotation, camera_truth.rotation),
+      kRotationTolRad);
   EXPECT_LT((camera_estimate.translation - camera_truth.translation).norm(),
             kTranslationTolM);
 
@@ -210,17 +208,17 @@ TEST_F(HandeyeImages, BadInputsAreRefusedWithAMessage) {
   }
   {
     SCOPED_TRACE("--images and --input");
-    const RunResult r =
-        Handeye(data, images,
-                Intrinsics(data) + board + " --input=" +
-                    ShellQuote((data / "poses.txt").string()));
+    const RunResult r = Handeye(data,
+                                images,
+                                Intrinsics(data) + board + " --input=" +
+                                    ShellQuote((data / "poses.txt").string()));
     EXPECT_EQ(r.status, 2) << r.err;
     EXPECT_THAT(r.err, HasSubstr("--input"));
   }
   {
     SCOPED_TRACE("the wrong board");
-    const RunResult r = Handeye(data, images,
-                                Intrinsics(data) + " --board=chessboard:7x5:0.025");
+    const RunResult r = Handeye(
+        data, images, Intrinsics(data) + " --board=chessboard:7x5:0.025");
     EXPECT_EQ(r.status, 1) << r.err;
     EXPECT_THAT(r.err, HasSubstr(images));
     EXPECT_THAT(r.err, HasSubstr("was found in none of the first 3"));

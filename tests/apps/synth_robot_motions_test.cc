@@ -46,8 +46,8 @@ class SynthRobotMotions : public calib::testing::TempDirTest {
 std::vector<TransformRecord> ReadTruth(const fs::path& path) {
   std::vector<TransformRecord> records;
   std::string error;
-  EXPECT_TRUE(TransformRecordsFromYaml(
-      ReadAll(path), path.string(), &records, &error))
+  EXPECT_TRUE(
+      TransformRecordsFromYaml(ReadAll(path), path.string(), &records, &error))
       << error;
   return records;
 }
@@ -75,11 +75,11 @@ TEST_F(SynthRobotMotions, PosesReadBackAndSatisfyTheRelationWithinTheNoise) {
   for (const char* setup : {"eye_in_hand", "eye_to_hand"}) {
     SCOPED_TRACE(setup);
     const bool in_hand = std::string(setup) == "eye_in_hand";
-    const RunResult r = Synth(
-        std::string("--setup=") + setup +
-        " --num_stations=12 --corrupted_fraction=0.25 --seed=5 "
-        "--rotation_noise_deg=0.1 --translation_noise_m=0.001 " +
-        OutDir(setup));
+    const RunResult r =
+        Synth(std::string("--setup=") + setup +
+              " --num_stations=12 --corrupted_fraction=0.25 --seed=5 "
+              "--rotation_noise_deg=0.1 --translation_noise_m=0.001 " +
+              OutDir(setup));
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_THAT(r.out, HasSubstr("wrote 12 stations"));
     const fs::path dir = folder_ / setup;
@@ -95,7 +95,8 @@ TEST_F(SynthRobotMotions, PosesReadBackAndSatisfyTheRelationWithinTheNoise) {
     ASSERT_EQ(poses.size(), 12);
     ASSERT_EQ(poses.camera_from_target.size(), 12u);
 
-    const std::vector<TransformRecord> truth = ReadTruth(dir / "ground_truth.yaml");
+    const std::vector<TransformRecord> truth =
+        ReadTruth(dir / "ground_truth.yaml");
     ASSERT_EQ(truth.size(), 2u);
     EXPECT_EQ(truth[0].name,
               in_hand ? "gripper_from_camera" : "gripper_from_target");
@@ -146,8 +147,8 @@ TEST_F(SynthRobotMotions, BoardImagesOstYamlAndRobotPoses) {
   ASSERT_EQ(r.status, 0) << r.err;
   const fs::path dir = folder_ / "out";
   for (int k = 0; k < 3; ++k) {
-    const fs::path image = dir / ("images/station_00" + std::to_string(k) +
-                                  ".png");
+    const fs::path image =
+        dir / ("images/station_00" + std::to_string(k) + ".png");
     const cv::Mat png = cv::imread(image.string(), cv::IMREAD_UNCHANGED);
     ASSERT_FALSE(png.empty()) << image;
     EXPECT_EQ(png.cols, 320);
@@ -187,7 +188,8 @@ TEST_F(SynthRobotMotions, BoardImagesOstYamlAndRobotPoses) {
                                    poses.base_from_gripper[0].rotation),
               1e-9);
   }
-  const std::vector<TransformRecord> truth = ReadTruth(dir / "ground_truth.yaml");
+  const std::vector<TransformRecord> truth =
+      ReadTruth(dir / "ground_truth.yaml");
   ASSERT_EQ(truth.size(), 2u);
   EXPECT_EQ(truth[0].name, "gripper_from_target");
   EXPECT_EQ(truth[1].name, "base_from_camera");

@@ -63,9 +63,9 @@ constexpr double kReadBackTolPx = 1e-9;
 constexpr double kCornerDepthTolM = 0.0005 + 5.3 * 0.0005 + 0.0003;
 
 TEST_F(SynthThermalFrames, WritesFramesAndTheTruthInTheLabsFiles) {
-  const RunResult r = Synth(
-      "--kind=thermal_frames --num_views=3 --seed=4 --supersampling=2 " +
-      OutDir());
+  const RunResult r =
+      Synth("--kind=thermal_frames --num_views=3 --seed=4 --supersampling=2 " +
+            OutDir());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("wrote 3 frames"));
   const fs::path dir = folder_ / "out";
@@ -133,10 +133,10 @@ TEST_F(SynthThermalFrames, WritesFramesAndTheTruthInTheLabsFiles) {
   EXPECT_LT(RotationAngleBetween(truth.thermal_from_rgb.rotation,
                                  rig.thermal_from_rgb.rotation),
             1e-12);
-  EXPECT_LT((truth.thermal_from_rgb.translation -
-             rig.thermal_from_rgb.translation)
-                .norm(),
-            1e-15);
+  EXPECT_LT(
+      (truth.thermal_from_rgb.translation - rig.thermal_from_rgb.translation)
+          .norm(),
+      1e-15);
 
   const YAML::Node root = YAML::Load(ReadAll(dir / "ground_truth.yaml"));
   EXPECT_EQ(root["board"].as<std::string>(), "chessboard:6x5:0.0205");
@@ -336,9 +336,10 @@ TEST_F(SynthThermalFrames, MissingOrUnwritableOutDirIsAUsageError) {
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("--out_dir is required"));
   std::ofstream(folder_ / "a_file") << "x";
-  r = Synth("--kind=thermal_frames --num_views=1 --supersampling=1 "
-            "--out_dir='" +
-            (folder_ / "a_file" / "out").string() + "'");
+  r = Synth(
+      "--kind=thermal_frames --num_views=1 --supersampling=1 "
+      "--out_dir='" +
+      (folder_ / "a_file" / "out").string() + "'");
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("--out_dir"));
 }

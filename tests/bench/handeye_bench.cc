@@ -50,7 +50,8 @@ struct BenchData {
   std::vector<cv::Mat> r_target2cam, t_target2cam;
 };
 
-void AppendCv(const Rigid3& pose, std::vector<cv::Mat>* r,
+void AppendCv(const Rigid3& pose,
+              std::vector<cv::Mat>* r,
               std::vector<cv::Mat>* t) {
   // Fresh matrices per station: cv::eigen2cv writes into the destination's
   // buffer, so reusing one cv::Mat would alias every station.
@@ -83,10 +84,11 @@ const BenchData& Data(int num_stations) {
     for (int i = 0; i < num_stations; ++i) {
       data.c.push_back(
           StationC(HandEyeSetup::kEyeInHand, data.camera_from_target[i]));
-      AppendCv(data.base_from_gripper[i], &data.r_gripper2base,
+      AppendCv(data.base_from_gripper[i],
+               &data.r_gripper2base,
                &data.t_gripper2base);
-      AppendCv(data.camera_from_target[i], &data.r_target2cam,
-               &data.t_target2cam);
+      AppendCv(
+          data.camera_from_target[i], &data.r_target2cam, &data.t_target2cam);
     }
   }
   return cache.emplace(num_stations, std::move(data)).first->second;
@@ -136,8 +138,7 @@ void BM_Seed(benchmark::State& state) {
 
 // Calibrate with `options`; counters from one untimed call: motion pairs,
 // Ceres runs and iterations, their time, the closed forms' time.
-void RunCalibrate(benchmark::State& state,
-                  const handeye::Options& options) {
+void RunCalibrate(benchmark::State& state, const handeye::Options& options) {
   const BenchData* data = DataOrSkip(state);
   if (data == nullptr) return;
   const handeye::Result check = handeye::Calibrate(
@@ -185,8 +186,12 @@ void BM_OpenCvPark(benchmark::State& state) {
   if (data == nullptr) return;
   for (auto _ : state) {
     cv::Mat r, t;
-    cv::calibrateHandEye(data->r_gripper2base, data->t_gripper2base,
-                         data->r_target2cam, data->t_target2cam, r, t,
+    cv::calibrateHandEye(data->r_gripper2base,
+                         data->t_gripper2base,
+                         data->r_target2cam,
+                         data->t_target2cam,
+                         r,
+                         t,
                          cv::CALIB_HAND_EYE_PARK);
     benchmark::DoNotOptimize(r.data);
     benchmark::DoNotOptimize(t.data);
@@ -197,20 +202,10 @@ void BM_OpenCvPark(benchmark::State& state) {
 // Our benchmarks let the library pick the iteration count (they are at most
 // a few hundred ms a call); OpenCV's Park forms all M (M - 1) / 2 pairs, so
 // M = 1000 is timed once per repetition.
-BENCHMARK(BM_Seed)
-    ->Arg(10)
-    ->Arg(50)
-    ->Arg(200)
-    ->Arg(1000)
-    ->MinTime(0.2)
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Full)
-    ->Arg(10)
-    ->Arg(50)
-    ->Arg(200)
-    ->Arg(1000)
-    ->MinTime(0.2)
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Seed)->Arg(10)->Arg(50)->Arg(200)->Arg(1000)->MinTime(0.2)->Unit(
+    benchmark::kMillisecond);
+BENCHMARK(BM_Full)->Arg(10)->Arg(50)->Arg(200)->Arg(1000)->MinTime(0.2)->Unit(
+    benchmark::kMillisecond);
 BENCHMARK(BM_Defaults)
     ->Arg(10)
     ->Arg(50)
@@ -224,8 +219,10 @@ BENCHMARK(BM_OpenCvPark)
     ->Arg(200)
     ->MinTime(0.2)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_OpenCvPark)->Arg(1000)->Iterations(1)->Unit(
-    benchmark::kMillisecond);
+BENCHMARK(BM_OpenCvPark)
+    ->Arg(1000)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace calib

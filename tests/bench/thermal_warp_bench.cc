@@ -45,14 +45,16 @@ constexpr uint64_t kSeed = 20261214;
 constexpr int kKernelSize = 7;  // the tool's --kernel_size in the lab's runs
 
 struct Frame {
-  CameraSpec rgb{CameraModelType::kPinhole, {615.0, 615.0, 320.0, 240.0}, {640, 480}};
-  CameraSpec thermal{CameraModelType::kRadtan5,
-                     {480.0, 482.0, 318.0, 258.0, -0.2, 0.08, 1e-3, -5e-4, -0.01},
-                     {640, 512}};
+  CameraSpec rgb{
+      CameraModelType::kPinhole, {615.0, 615.0, 320.0, 240.0}, {640, 480}};
+  CameraSpec thermal{
+      CameraModelType::kRadtan5,
+      {480.0, 482.0, 318.0, 258.0, -0.2, 0.08, 1e-3, -5e-4, -0.01},
+      {640, 512}};
   Rigid3 thermal_from_rgb{QuaternionFromRotationVector({0.02, -0.03, 0.01}),
                           {0.05, -0.01, 0.005}};
-  cv::Mat depth;    // CV_16UC1, mm
-  cv::Mat image;    // CV_8UC1, thermal size
+  cv::Mat depth;  // CV_16UC1, mm
+  cv::Mat image;  // CV_8UC1, thermal size
 };
 
 const Frame& TheFrame() {
@@ -60,13 +62,15 @@ const Frame& TheFrame() {
     Frame f;
     std::mt19937_64 rng(kSeed);
     f.depth.create(480, 640, CV_16UC1);
-    const Eigen::Vector3d normal = Eigen::Vector3d(0.15, -0.1, -1.0).normalized();
+    const Eigen::Vector3d normal =
+        Eigen::Vector3d(0.15, -0.1, -1.0).normalized();
     const double offset_m = 1.5;
     const cv::Rect hole(100, 80, 40, 30);
     std::bernoulli_distribution drop(0.03);
     for (int y = 0; y < 480; ++y) {
       for (int x = 0; x < 640; ++x) {
-        const Eigen::Vector3d ray((x - 320.0) / 615.0, (y - 240.0) / 615.0, 1.0);
+        const Eigen::Vector3d ray(
+            (x - 320.0) / 615.0, (y - 240.0) / 615.0, 1.0);
         const double z = -offset_m / normal.dot(ray);
         const bool missing = hole.contains({x, y}) || drop(rng);
         f.depth.at<uint16_t>(y, x) =
@@ -104,14 +108,16 @@ double RefMeanFilter(int u, int v, cv::Mat depth, int kernel_size) {
   return count > 0 ? sum / count : 0.0;
 }
 
-Eigen::Vector3d RefLift(int u, int v, const RefIntrinsic& k, cv::Mat depth, int kernel_size) {
+Eigen::Vector3d RefLift(
+    int u, int v, const RefIntrinsic& k, cv::Mat depth, int kernel_size) {
   double z = depth.at<uint16_t>(v, u);
   if (z == 0.0) z = RefMeanFilter(u, v, depth, kernel_size);
   z /= 1000.0;
   return {(u - k.cx) * z / k.fx, (v - k.cy) * z / k.fy, z};
 }
 
-void RefProject(const Eigen::Vector3d& p, cv::Mat k, cv::Mat d, int* u, int* v) {
+void RefProject(
+    const Eigen::Vector3d& p, cv::Mat k, cv::Mat d, int* u, int* v) {
   const double x = p.x() / p.z(), y = p.y() / p.z();
   const double r2 = x * x + y * y;
   const double k1 = d.at<double>(0), k2 = d.at<double>(1), p1 = d.at<double>(2),
@@ -123,14 +129,20 @@ void RefProject(const Eigen::Vector3d& p, cv::Mat k, cv::Mat d, int* u, int* v) 
   *v = static_cast<int>(k.at<double>(1, 1) * yd + k.at<double>(1, 2));
 }
 
-void ReferenceAlign(const Frame& f, const cv::Mat& k, const cv::Mat& d, cv::Mat* dst) {
-  const RefIntrinsic rgb_k{f.rgb.params[0], f.rgb.params[1], f.rgb.params[2], f.rgb.params[3]};
-  const Eigen::Matrix3d rotation = f.thermal_from_rgb.rotation.toRotationMatrix();
+void ReferenceAlign(const Frame& f,
+                    const cv::Mat& k,
+                    const cv::Mat& d,
+                    cv::Mat* dst) {
+  const RefIntrinsic rgb_k{
+      f.rgb.params[0], f.rgb.params[1], f.rgb.params[2], f.rgb.params[3]};
+  const Eigen::Matrix3d rotation =
+      f.thermal_from_rgb.rotation.toRotationMatrix();
   const Eigen::Vector3d translation = f.thermal_from_rgb.translation;
   *dst = cv::Mat::zeros(f.depth.size(), f.image.type());
   for (int i = 0; i < f.depth.cols; ++i) {
     for (int j = 0; j < f.depth.rows; ++j) {
-      const Eigen::Vector3d p_in_rgb = RefLift(i, j, rgb_k, f.depth, kKernelSize);
+      const Eigen::Vector3d p_in_rgb =
+          RefLift(i, j, rgb_k, f.depth, kKernelSize);
       if (p_in_rgb.z() == 0.0) continue;
       const Eigen::Vector3d p_in_thermal = rotation * p_in_rgb + translation;
       int u, v;
@@ -150,7 +162,9 @@ cv::Mat ThermalK(const Frame& f) {
 }
 
 cv::Mat ThermalD(const Frame& f) {
-  return cv::Mat(OpenCVDistortion(f.thermal.type, f.thermal.params.data()), true).reshape(1, 1);
+  return cv::Mat(OpenCVDistortion(f.thermal.type, f.thermal.params.data()),
+                 true)
+      .reshape(1, 1);
 }
 
 void BM_ReferenceLoop(benchmark::State& state) {
@@ -179,7 +193,8 @@ void BM_OpenCV(benchmark::State& state) {
   std::vector<cv::Point3f> points;
   std::vector<cv::Point2f> pixels;
   std::vector<int> index;
-  cv::Mat map_x(f.depth.size(), CV_32FC1), map_y(f.depth.size(), CV_32FC1), warped;
+  cv::Mat map_x(f.depth.size(), CV_32FC1), map_y(f.depth.size(), CV_32FC1),
+      warped;
   for (auto _ : state) {
     points.clear();
     index.clear();
@@ -201,7 +216,8 @@ void BM_OpenCV(benchmark::State& state) {
       mx[index[i]] = pixels[i].x;
       my[index[i]] = pixels[i].y;
     }
-    cv::remap(f.image, warped, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+    cv::remap(
+        f.image, warped, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
     benchmark::DoNotOptimize(warped.data);
   }
 }
@@ -236,7 +252,8 @@ void BM_OursMapsRemap(benchmark::State& state) {
   cv::Mat map_x, map_y, warped;
   for (auto _ : state) {
     warper.ComputeMaps(f.depth, nullptr, &map_x, &map_y);
-    cv::remap(f.image, warped, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+    cv::remap(
+        f.image, warped, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
     benchmark::DoNotOptimize(warped.data);
   }
   cv::setNumThreads(1);
@@ -268,9 +285,22 @@ void BM_OursPrecompute(benchmark::State& state) {
 
 BENCHMARK(BM_ReferenceLoop)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_OpenCV)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Ours)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_OursMapsRemap)->ArgName("threads")->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_OursMaps)->ArgName("threads")->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Ours)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_OursMapsRemap)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_OursMaps)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_OursPrecompute)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

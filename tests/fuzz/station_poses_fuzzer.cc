@@ -74,9 +74,8 @@ void CheckRoundTrip(const calib::StationPoses& poses, bool robot_only) {
   calib::StationPoses again;
   calib::ParseError error;
   const bool ok =
-      robot_only
-          ? calib::ParseRobotPoses(text, "fuzz.txt", &again, &error)
-          : calib::ParseStationPoses(text, "fuzz.txt", &again, &error);
+      robot_only ? calib::ParseRobotPoses(text, "fuzz.txt", &again, &error)
+                 : calib::ParseStationPoses(text, "fuzz.txt", &again, &error);
   if (!ok) std::fprintf(stderr, "%s\n", error.ToString().c_str());
   Require(ok, "formatted poses parse");
   Require(again.size() == poses.size(), "round trip keeps the count");
@@ -100,7 +99,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
   calib::StationPoses stations;
   calib::ParseError station_error;
-  if (calib::ParseStationPoses(content, "fuzz.txt", &stations, &station_error)) {
+  if (calib::ParseStationPoses(
+          content, "fuzz.txt", &stations, &station_error)) {
     CheckPoses(stations, false, num_lines);
     CheckRoundTrip(stations, false);
   } else {

@@ -84,8 +84,7 @@ TEST(ParseStationPoses, QuaternionLayout) {
   ASSERT_EQ(poses.camera_from_target.size(), 2u);
   EXPECT_EQ(poses.base_from_gripper[0].translation,
             Eigen::Vector3d(0.1, 0.2, 0.3));
-  EXPECT_EQ(poses.camera_from_target[0].translation,
-            Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(poses.camera_from_target[0].translation, Eigen::Vector3d(1, 2, 3));
   EXPECT_NEAR(poses.camera_from_target[0].rotation.z(), 1.0, 1e-15);
   EXPECT_NEAR(poses.base_from_gripper[1].rotation.x(), 1.0, 1e-15);
   EXPECT_NEAR(poses.camera_from_target[1].rotation.y(), 0.6, 1e-15);
@@ -121,8 +120,7 @@ TEST(ParseStationPoses, TextRulesCrlfCommasBracketsBom) {
   ASSERT_EQ(poses.size(), 2);
   EXPECT_EQ(poses.base_from_gripper[1].translation,
             Eigen::Vector3d(0.4, 0.5, 0.6));
-  EXPECT_EQ(poses.camera_from_target[1].translation,
-            Eigen::Vector3d(4, 5, 6));
+  EXPECT_EQ(poses.camera_from_target[1].translation, Eigen::Vector3d(4, 5, 6));
   EXPECT_THAT(poses.line_numbers, ElementsAre(3, 4));
 }
 
@@ -145,9 +143,10 @@ TEST(FormatStationPoses, RoundTripWithCameraPoses) {
   ASSERT_EQ(again.size(), 20);
   ASSERT_EQ(again.camera_from_target.size(), 20u);
   for (int i = 0; i < 20; ++i) {
-    ExpectNear(again.base_from_gripper[i], poses.base_from_gripper[i],
-               kRoundTripTol);
-    ExpectNear(again.camera_from_target[i], poses.camera_from_target[i],
+    ExpectNear(
+        again.base_from_gripper[i], poses.base_from_gripper[i], kRoundTripTol);
+    ExpectNear(again.camera_from_target[i],
+               poses.camera_from_target[i],
                kRoundTripTol);
   }
   EXPECT_EQ(again.line_numbers.front(), 4);
@@ -166,8 +165,8 @@ TEST(FormatStationPoses, RoundTripRobotOnly) {
   ASSERT_EQ(again.size(), 10);
   EXPECT_TRUE(again.camera_from_target.empty());
   for (int i = 0; i < 10; ++i) {
-    ExpectNear(again.base_from_gripper[i], poses.base_from_gripper[i],
-               kRoundTripTol);
+    ExpectNear(
+        again.base_from_gripper[i], poses.base_from_gripper[i], kRoundTripTol);
   }
   EXPECT_THAT(again.line_numbers.front(), 2);
 }
@@ -177,10 +176,8 @@ TEST(ParseRobotPoses, SevenAndSixteenNumbers) {
   const Rigid3 a = RandomPose();
   StationPoses poses;
   ParseError error;
-  ASSERT_TRUE(ParseRobotPoses("1 2 3 0 0 0 1\n" + MatrixText(a) + "\n",
-                              "robot.txt",
-                              &poses,
-                              &error))
+  ASSERT_TRUE(ParseRobotPoses(
+      "1 2 3 0 0 0 1\n" + MatrixText(a) + "\n", "robot.txt", &poses, &error))
       << error.ToString();
   ASSERT_EQ(poses.size(), 2);
   EXPECT_TRUE(poses.camera_from_target.empty());
@@ -229,8 +226,9 @@ TEST(ParseStationPoses, BadTextInputs) {
   for (int i = 0; i < 16; ++i) line += std::to_string(m(i / 4, i % 4)) + " ";
   error = ParseFails(MatrixText(pose) + " " + line + "\n");
   EXPECT_EQ(error.line, 1);
-  EXPECT_THAT(error.message, HasSubstr("camera_from_target: rotation is a "
-                                       "reflection"));
+  EXPECT_THAT(error.message,
+              HasSubstr("camera_from_target: rotation is a "
+                        "reflection"));
 
   // A bottom row that is not 0 0 0 1.
   error = ParseFails(MatrixText(pose).substr(0, MatrixText(pose).size() - 1) +
@@ -259,8 +257,9 @@ std::string YamlMatrix(const std::string& key,
                        const Rigid3& pose,
                        int rows = 4) {
   const Eigen::Matrix4d m = pose.ToMatrix4();
-  std::string out = key + ": !!opencv-matrix\n   rows: " +
-                    std::to_string(rows) + "\n   cols: 4\n   dt: d\n   data: [ ";
+  std::string out = key +
+                    ": !!opencv-matrix\n   rows: " + std::to_string(rows) +
+                    "\n   cols: 4\n   dt: d\n   data: [ ";
   for (int i = 0; i < rows * 4; ++i) {
     char buffer[64];
     std::snprintf(buffer, sizeof(buffer), "%.17g", m(i / 4, i % 4));
@@ -274,9 +273,9 @@ TEST(ParseStationPoses, OpenCvYamlFromString) {
   testing::ReseedRandom(7);
   const Rigid3 a = RandomPose(), b = RandomPose(), c = RandomPose(),
                d = RandomPose();
-  const std::string yaml = "%YAML:1.0\nframeCount: 2\n" + YamlMatrix("T1_0", a) +
-                           YamlMatrix("T2_0", b) + YamlMatrix("T2_1", d) +
-                           YamlMatrix("T1_1", c);
+  const std::string yaml = "%YAML:1.0\nframeCount: 2\n" +
+                           YamlMatrix("T1_0", a) + YamlMatrix("T2_0", b) +
+                           YamlMatrix("T2_1", d) + YamlMatrix("T1_1", c);
   const StationPoses poses = ParseOk(yaml);
   ASSERT_EQ(poses.size(), 2);
   ExpectNear(poses.base_from_gripper[0], a, 1e-12);
@@ -392,8 +391,9 @@ TEST(ReadStationPoses, CamodocalSample) {
       std::filesystem::path(CALIB_SOURCE_DIR) /
       "../shared/data/handeye_camodocal_pairs/TransformPairsInput.yml";
   if (!std::filesystem::exists(path)) {
-    GTEST_SKIP() << path << " is absent (the camodocal hand-eye sample, not "
-                            "part of the repository)";
+    GTEST_SKIP() << path
+                 << " is absent (the camodocal hand-eye sample, not "
+                    "part of the repository)";
   }
   StationPoses poses;
   ParseError error;
@@ -411,8 +411,8 @@ TEST(ReadStationPoses, CamodocalSample) {
       6.3751645881603558e-01, 3.6136330886072487e-02, 2.6138077789285857e-01,
       0., 0., 0., 1.;
   const Eigen::Matrix4d read = poses.base_from_gripper[0].ToMatrix4();
-  EXPECT_LE((read - t1).cwiseAbs().maxCoeff(), kSampleTol)
-      << read << "\nvs\n" << t1;
+  EXPECT_LE((read - t1).cwiseAbs().maxCoeff(), kSampleTol) << read << "\nvs\n"
+                                                           << t1;
 }
 
 }  // namespace

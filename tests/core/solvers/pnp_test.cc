@@ -38,8 +38,18 @@ std::vector<CameraSpec> AllCameras() {
        {535.2, 534.8, 322.1, 241.7, -0.28, 0.07, 1e-4, -2e-4, -0.01},
        {640, 480}},
       {CameraModelType::kRational8,
-       {480.3, 479.8, 319.2, 240.6, 0.35, -0.02, 2e-4, -1e-4, 0.001, 0.68,
-        0.05, 0.004},
+       {480.3,
+        479.8,
+        319.2,
+        240.6,
+        0.35,
+        -0.02,
+        2e-4,
+        -1e-4,
+        0.001,
+        0.68,
+        0.05,
+        0.004},
        {640, 480}},
       {CameraModelType::kKannalaBrandt4,
        {381.2, 380.6, 639.5, 511.5, 0.02, -0.005, 0.001, -0.0001},
@@ -59,7 +69,8 @@ std::vector<Eigen::Vector3d> BoardPoints() {
 // off the axis, tilted 25 deg about an in-plane axis and rolled 10 deg.
 Rigid3 TruePose() {
   const Eigen::Quaterniond rotation =
-      Eigen::Quaterniond(Eigen::AngleAxisd(10 * kDeg, Eigen::Vector3d::UnitZ())) *
+      Eigen::Quaterniond(
+          Eigen::AngleAxisd(10 * kDeg, Eigen::Vector3d::UnitZ())) *
       Eigen::Quaterniond(Eigen::AngleAxisd(
           25 * kDeg, Eigen::Vector3d(1.0, 0.5, 0.0).normalized()));
   const Eigen::Vector3d centre_in_board(4 * kSquareM, 2.5 * kSquareM, 0.0);
@@ -67,9 +78,10 @@ Rigid3 TruePose() {
   return Rigid3(rotation, centre_in_camera - rotation * centre_in_board);
 }
 
-std::vector<Eigen::Vector2d> ProjectAll(const CameraSpec& camera,
-                                        const Rigid3& pose,
-                                        const std::vector<Eigen::Vector3d>& points) {
+std::vector<Eigen::Vector2d> ProjectAll(
+    const CameraSpec& camera,
+    const Rigid3& pose,
+    const std::vector<Eigen::Vector3d>& points) {
   std::vector<Eigen::Vector2d> pixels;
   for (const Eigen::Vector3d& p : points) {
     Eigen::Vector2d pixel;
@@ -84,8 +96,8 @@ std::vector<Eigen::Vector2d> ProjectAll(const CameraSpec& camera,
 Eigen::Matrix<double, 6, 1> PoseError(const Rigid3& estimate,
                                       const Rigid3& truth) {
   Eigen::Matrix<double, 6, 1> e;
-  e.head<3>() =
-      RotationVectorFromQuaternion(estimate.rotation * truth.rotation.inverse());
+  e.head<3>() = RotationVectorFromQuaternion(estimate.rotation *
+                                             truth.rotation.inverse());
   e.tail<3>() = estimate.translation - truth.translation;
   return e;
 }
@@ -181,8 +193,8 @@ TEST(SolvePnP, FewerThanFourPointsGiveNothing) {
     EXPECT_FALSE(SolvePnP(camera, points, pixels, &rms).has_value());
     EXPECT_FALSE(SolvePnP(camera, {}, {}, &rms).has_value());
     // Four are enough.
-    const std::vector<Eigen::Vector3d> four = {board[0], board[8], board[45],
-                                               board[53]};
+    const std::vector<Eigen::Vector3d> four = {
+        board[0], board[8], board[45], board[53]};
     EXPECT_TRUE(
         SolvePnP(camera, four, ProjectAll(camera, TruePose(), four), &rms)
             .has_value());
@@ -196,14 +208,17 @@ TEST(SolvePnP, FewerThanFourPointsGiveNothing) {
 TEST(SolvePnP, APixelThatCannotBeUnprojectedGivesNothing) {
   const std::vector<Eigen::Vector3d> points = BoardPoints();
   for (const CameraSpec& camera : AllCameras()) {
-    if (camera.type == CameraModelType::kPinhole) continue;  // always invertible
+    if (camera.type == CameraModelType::kPinhole)
+      continue;  // always invertible
     SCOPED_TRACE(CameraModelName(camera.type));
-    std::vector<Eigen::Vector2d> pixels = ProjectAll(camera, TruePose(), points);
+    std::vector<Eigen::Vector2d> pixels =
+        ProjectAll(camera, TruePose(), points);
     const Eigen::Vector2d bad = camera.type == CameraModelType::kKannalaBrandt4
                                     ? Eigen::Vector2d(0.0, 0.0)
                                     : Eigen::Vector2d(1e5, 1e5);
     Eigen::Vector3d ray;
-    const bool unprojects = Unproject(camera.type, camera.params.data(), bad, &ray);
+    const bool unprojects =
+        Unproject(camera.type, camera.params.data(), bad, &ray);
     ASSERT_TRUE(!unprojects || ray.z() <= 0.0)
         << "the test's pixel has a forward ray " << ray.transpose();
     pixels[17] = bad;
@@ -229,8 +244,7 @@ TEST(SolvePnP, APointBehindTheCameraGivesNothing) {
         camera.type == CameraModelType::kKannalaBrandt4 ? behind_in_camera
                                                         : -behind_in_camera;
     Eigen::Vector2d pixel;
-    ASSERT_TRUE(
-        Project(camera.type, camera.params.data(), projected, &pixel));
+    ASSERT_TRUE(Project(camera.type, camera.params.data(), projected, &pixel));
     pixels.push_back(pixel);
     double rms = -1.0;
     EXPECT_FALSE(SolvePnP(camera, points, pixels, &rms).has_value());

@@ -12,8 +12,8 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
-#include <random>
 #include <optional>
+#include <random>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -105,16 +105,16 @@ TEST(SynthesizeRobotMotions, NoiseFreeStationsSatisfyTheRelation) {
 }
 
 TEST(SynthesizeRobotMotions, DefaultRigsAreThoseOfTheHeader) {
-  const RobotMotions in_hand =
-      Synthesize(NoiseFree(HandEyeSetup::kEyeInHand, RobotMotionKind::kGeneral));
+  const RobotMotions in_hand = Synthesize(
+      NoiseFree(HandEyeSetup::kEyeInHand, RobotMotionKind::kGeneral));
   // Camera ~10 cm from the flange looking along the gripper's z.
   EXPECT_NEAR(in_hand.x.translation.norm(), 0.1, 0.02);
   EXPECT_GT((in_hand.x.rotation * Eigen::Vector3d::UnitZ()).z(),
             std::cos(5.0 * kDeg));
   // Target 0.6 m in front of the base.
   EXPECT_NEAR(in_hand.y.translation.x(), 0.6, 0.05);
-  const RobotMotions to_hand =
-      Synthesize(NoiseFree(HandEyeSetup::kEyeToHand, RobotMotionKind::kGeneral));
+  const RobotMotions to_hand = Synthesize(
+      NoiseFree(HandEyeSetup::kEyeToHand, RobotMotionKind::kGeneral));
   EXPECT_NEAR(to_hand.x.translation.norm(), 0.08, 0.01);
   EXPECT_NEAR(to_hand.y.translation.x(), 1.0, 1e-12);
   // The camera looks back towards the base (-x).
@@ -126,8 +126,8 @@ TEST(SynthesizeRobotMotions, GivenXAndYAreUsed) {
       NoiseFree(HandEyeSetup::kEyeToHand, RobotMotionKind::kGeneral);
   options.x = Rigid3(calib::testing::RandomRotation(),
                      Eigen::Vector3d(0.01, 0.02, 0.1));
-  options.y = Rigid3(calib::testing::RandomRotation(),
-                     Eigen::Vector3d(0.8, 0.3, 0.4));
+  options.y =
+      Rigid3(calib::testing::RandomRotation(), Eigen::Vector3d(0.8, 0.3, 0.4));
   const RobotMotions m = Synthesize(options);
   EXPECT_EQ(m.x.ToMatrix4(), options.x->ToMatrix4());
   EXPECT_EQ(m.y.ToMatrix4(), options.y->ToMatrix4());
@@ -192,9 +192,9 @@ TEST(SynthesizeRobotMotions, SingleAxisMotionsShareTheGripperZ) {
     double min_angle = 1e9, max_angle = -1e9, max_offset = 0.0;
     for (int i = 1; i < m.measured.size(); ++i) {
       // In the gripper frame every relative rotation is about z.
-      const Eigen::Vector3d r = (m.true_base_from_gripper[0].Inverse() *
-                                 m.true_base_from_gripper[i])
-                                    .RotationVector();
+      const Eigen::Vector3d r =
+          (m.true_base_from_gripper[0].Inverse() * m.true_base_from_gripper[i])
+              .RotationVector();
       EXPECT_LT(std::hypot(r.x(), r.y()), 1e-12) << i;
       const double signed_angle = r.z();
       min_angle = std::min(min_angle, signed_angle);
@@ -262,8 +262,8 @@ TEST(SynthesizeRobotMotions, NoiseMatchesTheSigmas) {
     // right of base_from_gripper.
     const Rigid3 camera_noise = m.true_camera_from_target[i].Inverse() *
                                 m.measured.camera_from_target[i];
-    const Rigid3 robot_noise = m.true_base_from_gripper[i].Inverse() *
-                               m.measured.base_from_gripper[i];
+    const Rigid3 robot_noise =
+        m.true_base_from_gripper[i].Inverse() * m.measured.base_from_gripper[i];
     for (int j = 0; j < 3; ++j) {
       cam_r.push_back(camera_noise.RotationVector()[j] / kDeg);
       cam_t.push_back(camera_noise.translation[j]);
@@ -331,8 +331,11 @@ TEST(SynthesizeRobotMotions, WithACameraEveryCornerIsInTheImage) {
       board.square_size_m = options.square_size_m;
       for (int i = 0; i < m.measured.size(); ++i) {
         std::vector<Eigen::Vector2d> pixels;
-        ASSERT_TRUE(ProjectBoardCorners(camera.type, camera.params, board,
-                                        m.true_camera_from_target[i], &pixels));
+        ASSERT_TRUE(ProjectBoardCorners(camera.type,
+                                        camera.params,
+                                        board,
+                                        m.true_camera_from_target[i],
+                                        &pixels));
         ASSERT_EQ(pixels.size(), 54u);
         for (const Eigen::Vector2d& p : pixels) {
           EXPECT_GE(p.x(), 25.0);
@@ -340,10 +343,10 @@ TEST(SynthesizeRobotMotions, WithACameraEveryCornerIsInTheImage) {
           EXPECT_GE(p.y(), 25.0);
           EXPECT_LE(p.y(), 479.0 - 25.0);
         }
-        EXPECT_LT(MaxAbsDiff(m.true_base_from_gripper[i] * m.x,
-                             m.y * StationCOf(setup,
-                                              m.true_camera_from_target[i])),
-                  kRelationTol);
+        EXPECT_LT(
+            MaxAbsDiff(m.true_base_from_gripper[i] * m.x,
+                       m.y * StationCOf(setup, m.true_camera_from_target[i])),
+            kRelationTol);
       }
     }
   }
@@ -401,8 +404,8 @@ TEST(SynthesizeRobotMotions, SameSeedSameStations) {
 }
 
 TEST(RobotMotionOptions, CheckNamesTheBadField) {
-  const std::vector<std::pair<std::function<void(RobotMotionOptions*)>,
-                              std::string>>
+  const std::vector<
+      std::pair<std::function<void(RobotMotionOptions*)>, std::string>>
       cases = {
           {[](RobotMotionOptions* o) { o->num_stations = 0; }, "num_stations"},
           {[](RobotMotionOptions* o) { o->min_distance_m = 0.0; },

@@ -71,8 +71,7 @@ double PlaneDepth(const CameraSpec& rgb,
   const Eigen::Vector3d ray((u - k[2]) / k[0], (v - k[3]) / k[1], 1.0);
   const Eigen::Matrix3d r = rgb_from_board.rotation.toRotationMatrix();
   const Eigen::Vector3d normal = r.col(2);
-  const double z =
-      normal.dot(rgb_from_board.translation) / normal.dot(ray);
+  const double z = normal.dot(rgb_from_board.translation) / normal.dot(ray);
   *on_board =
       (r.transpose() * (z * ray - rgb_from_board.translation)).head<2>();
   return z;
@@ -196,8 +195,7 @@ TEST_F(ThermalFramesTest, TruthCornersAreTheProjectionsThroughBothCameras) {
                           p_in_thermal,
                           &thermal_pixel));
       EXPECT_LT((frame.rgb_corners[i] - rgb_pixel).norm(), kTruthTolPx);
-      EXPECT_LT((frame.thermal_corners[i] - thermal_pixel).norm(),
-                kTruthTolPx);
+      EXPECT_LT((frame.thermal_corners[i] - thermal_pixel).norm(), kTruthTolPx);
     }
   }
 }
@@ -263,9 +261,9 @@ TEST_F(ThermalFramesTest, EveryBoardIsInsideBothImagesAndTheViewsDiffer) {
   // (tilt axes 60 +- 30 deg apart, tilts >= 10 deg) differ by > 5 deg, so
   // no two views share an orientation.
   for (size_t k = 0; k + 1 < normals.size(); ++k) {
-    EXPECT_GT(std::acos(std::min(1.0, normals[k].dot(normals[k + 1]))) *
-                  180.0 / kPi,
-              5.0)
+    EXPECT_GT(
+        std::acos(std::min(1.0, normals[k].dot(normals[k + 1]))) * 180.0 / kPi,
+        5.0)
         << k;
   }
 }
@@ -341,9 +339,9 @@ TEST_F(ThermalFramesTest, CornerHolesAreZeroAndListed) {
                                frame.corners_in_holes.end()));
     for (int i = 0; i < static_cast<int>(frame.rgb_corners.size()); ++i) {
       const Eigen::Vector2d& c = frame.rgb_corners[i];
-      const uint16_t d = frame.depth.at<uint16_t>(
-          static_cast<int>(std::lround(c.y())),
-          static_cast<int>(std::lround(c.x())));
+      const uint16_t d =
+          frame.depth.at<uint16_t>(static_cast<int>(std::lround(c.y())),
+                                   static_cast<int>(std::lround(c.x())));
       const bool listed = std::find(frame.corners_in_holes.begin(),
                                     frame.corners_in_holes.end(),
                                     i) != frame.corners_in_holes.end();
@@ -405,11 +403,10 @@ TEST_F(ThermalFramesTest, CornersAreSaddlesOfInvertedPolarityWithARim) {
                           rig_->thermal.params.data(),
                           thermal_from_board * Eigen::Vector3d(x, rim_y, 0),
                           &pixel));
-      EXPECT_GT(frame.thermal.at<uint8_t>(static_cast<int>(std::lround(
-                                              pixel.y())),
-                                          static_cast<int>(std::lround(
-                                              pixel.x()))),
-                130);
+      EXPECT_GT(
+          frame.thermal.at<uint8_t>(static_cast<int>(std::lround(pixel.y())),
+                                    static_cast<int>(std::lround(pixel.x()))),
+          130);
     }
   }
 }
@@ -439,10 +436,9 @@ TEST(RenderDepth, NoiseFreeDepthIsThePlaneDepthRoundedToUnits) {
   ThermalFrameOptions options;
   options.depth_noise_m = 0.0;
   options.background_depth_m = 0.0;
-  const Rigid3 rgb_from_board(
-      Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 1, 0)
-                                                    .normalized())),
-      Eigen::Vector3d(-0.05, -0.04, 0.33));
+  const Rigid3 rgb_from_board(Eigen::Quaterniond(Eigen::AngleAxisd(
+                                  0.4, Eigen::Vector3d(1, 1, 0).normalized())),
+                              Eigen::Vector3d(-0.05, -0.04, 0.33));
   const cv::Mat depth = RenderDepth(rig.rgb, rgb_from_board, options, nullptr);
   ASSERT_EQ(depth.type(), CV_16UC1);
   const double s = options.board.square_size_m;
@@ -480,10 +476,9 @@ TEST(RenderThermalFrames, SameRngSameFramesAndUnplaceableBoardsFail) {
   ASSERT_TRUE(first && second);
   for (int k = 0; k < 2; ++k) {
     EXPECT_EQ(cv::norm((*first)[k].rgb, (*second)[k].rgb, cv::NORM_INF), 0);
-    EXPECT_EQ(cv::norm((*first)[k].depth, (*second)[k].depth, cv::NORM_INF),
+    EXPECT_EQ(cv::norm((*first)[k].depth, (*second)[k].depth, cv::NORM_INF), 0);
+    EXPECT_EQ(cv::norm((*first)[k].thermal, (*second)[k].thermal, cv::NORM_INF),
               0);
-    EXPECT_EQ(
-        cv::norm((*first)[k].thermal, (*second)[k].thermal, cv::NORM_INF), 0);
     EXPECT_EQ((*first)[k].corners_in_holes, (*second)[k].corners_in_holes);
   }
   // A 0.3 m board cannot fit in the thermal image at <= 0.42 m.

@@ -75,7 +75,9 @@ Stations MakeStations(HandEyeSetup setup, double sigma_px) {
   for (int i = 0; i < kNumStations; ++i) {
     StationCorners c;
     c.p_in_target = points;
-    EXPECT_TRUE(ProjectBoardCorners(Camera().type, Camera().params, Board(),
+    EXPECT_TRUE(ProjectBoardCorners(Camera().type,
+                                    Camera().params,
+                                    Board(),
                                     s.motions.true_camera_from_target[i],
                                     &c.pixels));
     for (Eigen::Vector2d& pixel : c.pixels)
@@ -87,7 +89,8 @@ Stations MakeStations(HandEyeSetup setup, double sigma_px) {
 
 Rigid3 Perturb(const Rigid3& pose, double angle_rad, double distance_m) {
   const Eigen::Vector3d axis = Eigen::Vector3d(0.3, -0.8, 0.5).normalized();
-  const Eigen::Vector3d direction = Eigen::Vector3d(-0.6, 0.2, 0.7).normalized();
+  const Eigen::Vector3d direction =
+      Eigen::Vector3d(-0.6, 0.2, 0.7).normalized();
   return Rigid3(QuaternionFromRotationVector(angle_rad * axis) * pose.rotation,
                 pose.translation + distance_m * direction);
 }
@@ -106,8 +109,8 @@ Estimate Start(const RobotMotions& m) {
 Eigen::Matrix<double, 6, 1> PoseError(const Rigid3& estimate,
                                       const Rigid3& truth) {
   Eigen::Matrix<double, 6, 1> e;
-  e.head<3>() =
-      RotationVectorFromQuaternion(estimate.rotation * truth.rotation.inverse());
+  e.head<3>() = RotationVectorFromQuaternion(estimate.rotation *
+                                             truth.rotation.inverse());
   e.tail<3>() = estimate.translation - truth.translation;
   return e;
 }
@@ -120,9 +123,14 @@ double Mahalanobis2(const Eigen::Matrix<double, 6, 1>& e,
 CornerRefinement Refine(const Stations& s,
                         const Estimate& start,
                         const std::vector<bool>& use) {
-  return RefineWithCorners(s.motions.setup, s.motions.measured.base_from_gripper,
-                           s.motions.measured.camera_from_target, s.corners,
-                           Camera(), start, use, CornerOptions());
+  return RefineWithCorners(s.motions.setup,
+                           s.motions.measured.base_from_gripper,
+                           s.motions.measured.camera_from_target,
+                           s.corners,
+                           Camera(),
+                           start,
+                           use,
+                           CornerOptions());
 }
 
 TEST(RefineWithCorners, RecoversXAndYWithinTheirSigmasAndTheCornerSigma) {
@@ -136,9 +144,11 @@ TEST(RefineWithCorners, RecoversXAndYWithinTheirSigmasAndTheCornerSigma) {
     ASSERT_EQ(r.refined.covariance.rows(), 12) << r.refined.covariance_message;
     const Eigen::MatrixXd cov_x = r.refined.covariance.topLeftCorner(6, 6);
     const Eigen::MatrixXd cov_y = r.refined.covariance.bottomRightCorner(6, 6);
-    EXPECT_LT(Mahalanobis2(PoseError(r.refined.x, s.motions.x), cov_x), kChi2Six)
+    EXPECT_LT(Mahalanobis2(PoseError(r.refined.x, s.motions.x), cov_x),
+              kChi2Six)
         << "X error " << PoseError(r.refined.x, s.motions.x).transpose();
-    EXPECT_LT(Mahalanobis2(PoseError(r.refined.y, s.motions.y), cov_y), kChi2Six)
+    EXPECT_LT(Mahalanobis2(PoseError(r.refined.y, s.motions.y), cov_y),
+              kChi2Six)
         << "Y error " << PoseError(r.refined.y, s.motions.y).transpose();
     // The sigmas are those of corner noise (~0.01 deg, ~0.1 mm), far below
     // the start's 0.5 deg and 5 mm.
@@ -151,7 +161,8 @@ TEST(RefineWithCorners, RecoversXAndYWithinTheirSigmasAndTheCornerSigma) {
     EXPECT_EQ(r.num_corners, kNumStations * 54);
     EXPECT_LE(r.num_outlier_corners, 1);  // P(> 5 sigma) = 4e-6 per corner
     ASSERT_EQ(r.station_rms_px.size(), kNumStations);
-    for (double rms : r.station_rms_px) EXPECT_NEAR(rms, kSigmaPx, 0.5 * kSigmaPx);
+    for (double rms : r.station_rms_px)
+      EXPECT_NEAR(rms, kSigmaPx, 0.5 * kSigmaPx);
     EXPECT_EQ(r.refined.errors.size(), kNumStations);
     EXPECT_FALSE(r.solver_runs.empty());
   }
@@ -183,7 +194,10 @@ TEST(RefineWithCorners, DisplacedCornersAreFlaggedAndDoNotMoveTheResult) {
   for (const HandEyeSetup setup : kSetups) {
     SCOPED_TRACE(HandEyeSetupName(setup));
     Stations s = MakeStations(setup, kSigmaPx);
-    const struct { int station, corner; double angle; } kMoved[] = {
+    const struct {
+      int station, corner;
+      double angle;
+    } kMoved[] = {
         {1, 0, 0.3}, {1, 30, 2.0}, {4, 17, 4.0}, {9, 53, 1.0}, {9, 22, 5.5}};
     for (const auto& m : kMoved)
       s.corners[m.station].pixels[m.corner] +=
@@ -229,8 +243,9 @@ TEST(RefineWithCorners, UnusedStationsAreIgnored) {
     a = Perturb(a, 20 * kDeg, 0.1);
     const CornerRefinement r = Refine(corrupted, start, use);
     ASSERT_TRUE(r.ok) << r.message;
-    EXPECT_LT(RotationAngleBetween(r.refined.x.rotation, clean.refined.x.rotation),
-              1e-12);
+    EXPECT_LT(
+        RotationAngleBetween(r.refined.x.rotation, clean.refined.x.rotation),
+        1e-12);
     EXPECT_LT((r.refined.x.translation - clean.refined.x.translation).norm(),
               1e-12);
     EXPECT_LT((r.refined.y.translation - clean.refined.y.translation).norm(),
@@ -266,8 +281,9 @@ TEST(RefineWithCorners, UnusedStationsAreIgnored) {
 // rotation of pi about z, then a translation of (8 s, 5 s, 0).
 Rigid3 HalfTurn() {
   const double s = Board().square_size_m;
-  return Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ())),
-                Eigen::Vector3d(8 * s, 5 * s, 0.0));
+  return Rigid3(
+      Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ())),
+      Eigen::Vector3d(8 * s, 5 * s, 0.0));
 }
 
 TEST(ChooseConsistentCandidates, HalfTurnIsTheBoardsCornerOrderReversed) {

@@ -1,9 +1,8 @@
 // Monte-Carlo check of Calibrate's covariance: the predicted sigma of every
 // component of X and Y against the spread of the errors over noisy data sets.
-#include "problems/handeye/handeye.h"
-
 #include "core/geometry/rigid3.h"
 #include "core/synthetic/robot_motions.h"
+#include "problems/handeye/handeye.h"
 #include "tests/testing/random.h"
 
 #include <Eigen/Core>
@@ -13,8 +12,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <random>
-#include <vector>
 #include <string>
+#include <vector>
 
 namespace calib::handeye {
 namespace {
@@ -35,11 +34,11 @@ using Vector12 = Eigen::Matrix<double, 12, 1>;
 // translation est - true.
 Vector12 Error(const Result& r, const RobotMotions& m) {
   Vector12 e;
-  e.segment<3>(0) =
-      RotationVectorFromQuaternion(r.refined.x.rotation * m.x.rotation.conjugate());
+  e.segment<3>(0) = RotationVectorFromQuaternion(r.refined.x.rotation *
+                                                 m.x.rotation.conjugate());
   e.segment<3>(3) = r.refined.x.translation - m.x.translation;
-  e.segment<3>(6) =
-      RotationVectorFromQuaternion(r.refined.y.rotation * m.y.rotation.conjugate());
+  e.segment<3>(6) = RotationVectorFromQuaternion(r.refined.y.rotation *
+                                                 m.y.rotation.conjugate());
   e.segment<3>(9) = r.refined.y.translation - m.y.translation;
   return e;
 }
@@ -76,13 +75,27 @@ void CheckMonteCarlo(HandEyeSetup setup) {
   }
   const Vector12 empirical = (sum_sq / trials).cwiseSqrt();
   const Vector12 predicted = (sum_var / trials).cwiseSqrt();
-  const char* names[] = {"X rx", "X ry", "X rz", "X tx", "X ty", "X tz",
-                         "Y rx", "Y ry", "Y rz", "Y tx", "Y ty", "Y tz"};
+  const char* names[] = {"X rx",
+                         "X ry",
+                         "X rz",
+                         "X tx",
+                         "X ty",
+                         "X tz",
+                         "Y rx",
+                         "Y ry",
+                         "Y rz",
+                         "Y tx",
+                         "Y ty",
+                         "Y tz"};
   std::printf("%s predicted/empirical sigma over %d trials:\n",
-              HandEyeSetupName(setup).c_str(), trials);
+              HandEyeSetupName(setup).c_str(),
+              trials);
   for (int k = 0; k < 12; ++k)
-    std::printf("  %s predicted %.4g empirical %.4g ratio %.3f\n", names[k],
-                predicted(k), empirical(k), predicted(k) / empirical(k));
+    std::printf("  %s predicted %.4g empirical %.4g ratio %.3f\n",
+                names[k],
+                predicted(k),
+                empirical(k),
+                predicted(k) / empirical(k));
   for (int k = 0; k < 12; ++k) {
     EXPECT_GT(predicted(k) / empirical(k), 0.8)
         << names[k] << ": predicted " << predicted(k) << " empirical "

@@ -143,24 +143,28 @@ TEST(CalibrateNoiseFree, EverySeedAndTheRefinedResultRecoverXAndY) {
       Options options;
       options.setup = setup;
       options.mode = mode;
-      const Result r = Calibrate(m.measured.base_from_gripper,
-                                 m.measured.camera_from_target, options);
-      const std::string what = SetupName(setup) + (mode == Mode::kAxxb ? " axxb" : " axyb");
+      const Result r = Calibrate(
+          m.measured.base_from_gripper, m.measured.camera_from_target, options);
+      const std::string what =
+          SetupName(setup) + (mode == Mode::kAxxb ? " axxb" : " axyb");
       ASSERT_TRUE(r.ok) << what << ": " << r.message;
       const std::vector<std::string> names = SeedNames(mode);
       ASSERT_EQ(r.seeds.size(), names.size());
       for (size_t k = 0; k < names.size(); ++k) {
         EXPECT_EQ(r.seeds[k].name, names[k]);
-        ASSERT_TRUE(r.seeds[k].ok) << what << " " << names[k] << ": "
-                                   << r.seeds[k].message;
-        ExpectPoseNear(r.seeds[k].x, m.x, kExactTol, what + " " + names[k] + " X");
-        ExpectPoseNear(r.seeds[k].y, m.y, kExactTol, what + " " + names[k] + " Y");
+        ASSERT_TRUE(r.seeds[k].ok)
+            << what << " " << names[k] << ": " << r.seeds[k].message;
+        ExpectPoseNear(
+            r.seeds[k].x, m.x, kExactTol, what + " " + names[k] + " X");
+        ExpectPoseNear(
+            r.seeds[k].y, m.y, kExactTol, what + " " + names[k] + " Y");
       }
       ExpectPoseNear(r.refined.x, m.x, kExactTol, what + " refined X");
       ExpectPoseNear(r.refined.y, m.y, kExactTol, what + " refined Y");
       EXPECT_LT(r.refined.rms_rotation_deg, 1e-7) << what;
       EXPECT_LT(r.refined.rms_translation_mm, 1e-6) << what;
-      EXPECT_FALSE(r.direction.suspicious) << what << ": " << r.direction.advice;
+      EXPECT_FALSE(r.direction.suspicious)
+          << what << ": " << r.direction.advice;
       EXPECT_TRUE(r.diversity.ok) << what << ": " << r.diversity.warning;
     }
   }
@@ -243,8 +247,8 @@ void CompareWithOpenCv() {
     int sets;
     bool park_only;
   };
-  const Case cases[] = {{10, 40, false}, {20, 40, false}, {50, 20, false},
-                        {200, 6, true}};
+  const Case cases[] = {
+      {10, 40, false}, {20, 40, false}, {50, 20, false}, {200, 6, true}};
   for (const Case& c : cases) {
     double ours_r = 0, ours_t = 0;
     std::map<std::string, std::pair<double, double>> cv_sum;
@@ -262,7 +266,8 @@ void CompareWithOpenCv() {
         cv_sum["opencv_park"].first += std::pow(AngleRad(x, m.x), 2);
         cv_sum["opencv_park"].second += std::pow(DistanceM(x, m.x), 2);
       } else {
-        for (const Estimate& e : OpenCvHandEye(HandEyeSetup::kEyeInHand, a, b)) {
+        for (const Estimate& e :
+             OpenCvHandEye(HandEyeSetup::kEyeInHand, a, b)) {
           ASSERT_TRUE(e.ok) << e.name << ": " << e.message;
           cv_sum[e.name].first += std::pow(AngleRad(e.x, m.x), 2);
           cv_sum[e.name].second += std::pow(DistanceM(e.x, m.x), 2);
@@ -279,10 +284,17 @@ void CompareWithOpenCv() {
       if (er < best_r) best_r = er, best_r_name = name;
       if (et < best_t) best_t = et, best_t_name = name;
     }
-    std::printf("M = %d (%d sets): refined X %.4g deg %.4g mm; best OpenCV "
-                "%.4g deg (%s) %.4g mm (%s)\n",
-                c.m, c.sets, rms_r, rms_t, best_r, best_r_name.c_str(), best_t,
-                best_t_name.c_str());
+    std::printf(
+        "M = %d (%d sets): refined X %.4g deg %.4g mm; best OpenCV "
+        "%.4g deg (%s) %.4g mm (%s)\n",
+        c.m,
+        c.sets,
+        rms_r,
+        rms_t,
+        best_r,
+        best_r_name.c_str(),
+        best_t,
+        best_t_name.c_str());
     EXPECT_LE(rms_r, kTieMargin * best_r) << "M = " << c.m;
     EXPECT_LE(rms_t, kTieMargin * best_t) << "M = " << c.m;
   }
@@ -294,7 +306,9 @@ void CompareWithOpenCv() {
 //   M = 50 (20 sets):  0.0356 deg 0.408 mm vs 0.0381 deg (andreff) 0.410 mm
 //   M = 200 (6 sets, OpenCV Park only): 0.0165 deg 0.163 mm vs 0.0224 deg
 //     0.158 mm
-TEST(CalibrateNoisy, RefinedNoWorseThanBestOpenCvMethod) { CompareWithOpenCv(); }
+TEST(CalibrateNoisy, RefinedNoWorseThanBestOpenCvMethod) {
+  CompareWithOpenCv();
+}
 
 // ---------------------------------------------------------------------------
 // 3. Corrupted stations.
@@ -340,10 +354,14 @@ TEST(CalibrateCorrupted, FlagsTheCorruptedStationsAndKeepsTheCleanAccuracy) {
       dirty_t += std::pow(DistanceM(dirty.refined.x, m.x), 2) +
                  std::pow(DistanceM(dirty.refined.y, m.y), 2);
     }
-    std::printf("%s corrupted/clean RMS error ratio: rotation %.3f translation "
-                "%.3f; clean stations flagged %d of %d\n",
-                SetupName(setup).c_str(), std::sqrt(dirty_r / clean_r),
-                std::sqrt(dirty_t / clean_t), clean_flagged, kSets * 36);
+    std::printf(
+        "%s corrupted/clean RMS error ratio: rotation %.3f translation "
+        "%.3f; clean stations flagged %d of %d\n",
+        SetupName(setup).c_str(),
+        std::sqrt(dirty_r / clean_r),
+        std::sqrt(dirty_t / clean_t),
+        clean_flagged,
+        kSets * 36);
     // Removing 4 of 40 stations costs sqrt(40/36) = 1.05 in accuracy.
     EXPECT_LT(std::sqrt(dirty_r / clean_r), 1.5) << SetupName(setup);
     EXPECT_LT(std::sqrt(dirty_t / clean_t), 1.5) << SetupName(setup);
@@ -401,42 +419,46 @@ TEST(CalibrateShuffled, SameAnswerAndPermutedFlags) {
 
 TEST(CalibrateDegenerate, SingleAxisFailsWithTheReason) {
   for (const HandEyeSetup setup : kSetups) {
-    const RobotMotions m = Synthesize(setup, 15, kNoiseDeg, kNoiseM,
-                                      RobotMotionKind::kSingleAxis);
+    const RobotMotions m =
+        Synthesize(setup, 15, kNoiseDeg, kNoiseM, RobotMotionKind::kSingleAxis);
     for (const Mode mode : {Mode::kAxxb, Mode::kAxyb}) {
       Options options;
       options.setup = setup;
       options.mode = mode;
-      const Result r = Calibrate(m.measured.base_from_gripper,
-                                 m.measured.camera_from_target, options);
+      const Result r = Calibrate(
+          m.measured.base_from_gripper, m.measured.camera_from_target, options);
       EXPECT_FALSE(r.ok);
       EXPECT_NE(r.message.find("no closed form could be computed"),
-                std::string::npos) << r.message;
+                std::string::npos)
+          << r.message;
       EXPECT_NE(r.message.find("about one axis"), std::string::npos)
           << r.message;
       EXPECT_FALSE(r.diversity.ok);
       EXPECT_NE(r.diversity.warning.find("add stations rotated about the two "
                                          "other axes"),
-                std::string::npos) << r.diversity.warning;
+                std::string::npos)
+          << r.diversity.warning;
     }
   }
 }
 
 TEST(CalibrateDegenerate, PureTranslationFailsWithTheReason) {
   for (const HandEyeSetup setup : kSetups) {
-    const RobotMotions m = Synthesize(setup, 15, kNoiseDeg, kNoiseM,
-                                      RobotMotionKind::kPureTranslation);
+    const RobotMotions m = Synthesize(
+        setup, 15, kNoiseDeg, kNoiseM, RobotMotionKind::kPureTranslation);
     for (const Mode mode : {Mode::kAxxb, Mode::kAxyb}) {
       Options options;
       options.setup = setup;
       options.mode = mode;
-      const Result r = Calibrate(m.measured.base_from_gripper,
-                                 m.measured.camera_from_target, options);
+      const Result r = Calibrate(
+          m.measured.base_from_gripper, m.measured.camera_from_target, options);
       EXPECT_FALSE(r.ok);
       EXPECT_NE(r.message.find("no closed form could be computed"),
-                std::string::npos) << r.message;
+                std::string::npos)
+          << r.message;
       EXPECT_NE(r.message.find("rotate the gripper between stations"),
-                std::string::npos) << r.message;
+                std::string::npos)
+          << r.message;
       EXPECT_FALSE(r.diversity.ok);
       EXPECT_EQ(r.diversity.num_pairs, 0);
     }
@@ -445,11 +467,12 @@ TEST(CalibrateDegenerate, PureTranslationFailsWithTheReason) {
 
 TEST(CalibrateDegenerate, TooFewStations) {
   const RobotMotions m = Synthesize(HandEyeSetup::kEyeInHand, 2, 0.0, 0.0);
-  const Result r = Calibrate(m.measured.base_from_gripper,
-                             m.measured.camera_from_target, Options());
+  const Result r = Calibrate(
+      m.measured.base_from_gripper, m.measured.camera_from_target, Options());
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.message.find("need at least 3 stations, got 2"),
-            std::string::npos) << r.message;
+            std::string::npos)
+      << r.message;
 }
 
 // ---------------------------------------------------------------------------
@@ -489,7 +512,8 @@ TEST(CalibrateDirection, InvertedInputsAreDetected) {
     EXPECT_NE(camera.direction.advice.find("--invert_robot"), std::string::npos)
         << camera.direction.advice;
     EXPECT_NE(camera.direction.advice.find("--invert_camera"),
-              std::string::npos) << camera.direction.advice;
+              std::string::npos)
+        << camera.direction.advice;
 
     // Both inverted fits exactly as well as the given poses, with the roles
     // of X and Y swapped: A X = Y C^-1 (eye_in_hand, C^-1 = camera_from_target)
@@ -535,7 +559,8 @@ TEST(CalibrateKnownSigmas, NotEstimatedAndCovarianceUnscaled) {
     EXPECT_FALSE(r1.sigma_estimated);
     EXPECT_DOUBLE_EQ(r1.sigma_rotation_deg, kNoiseDeg);
     EXPECT_DOUBLE_EQ(r1.sigma_translation_m, kNoiseM);
-    ASSERT_EQ(r1.refined.covariance.rows(), 12) << r1.refined.covariance_message;
+    ASSERT_EQ(r1.refined.covariance.rows(), 12)
+        << r1.refined.covariance_message;
     EXPECT_EQ(r1.num_outliers, 0);
 
     options.sigma_rotation_deg = 2 * kNoiseDeg;
@@ -545,8 +570,9 @@ TEST(CalibrateKnownSigmas, NotEstimatedAndCovarianceUnscaled) {
     ASSERT_EQ(r2.refined.covariance.rows(), 12);
     // The same least-squares minimum (only the overall weight changed).
     ExpectPoseNear(r2.refined.x, r1.refined.x, 1e-9, "2 sigma X");
-    const double rel = (r2.refined.covariance - 4.0 * r1.refined.covariance).norm() /
-                       r1.refined.covariance.norm() / 4.0;
+    const double rel =
+        (r2.refined.covariance - 4.0 * r1.refined.covariance).norm() /
+        r1.refined.covariance.norm() / 4.0;
     EXPECT_LT(rel, 1e-6);
 
     // Estimated sigmas: the covariance scaled by the residual variance; with
@@ -559,8 +585,8 @@ TEST(CalibrateKnownSigmas, NotEstimatedAndCovarianceUnscaled) {
     EXPECT_TRUE(re.sigma_estimated);
     ASSERT_EQ(re.refined.covariance.rows(), 12);
     for (int k = 0; k < 12; ++k) {
-      const double ratio = std::sqrt(re.refined.covariance(k, k) /
-                                     r1.refined.covariance(k, k));
+      const double ratio =
+          std::sqrt(re.refined.covariance(k, k) / r1.refined.covariance(k, k));
       EXPECT_GT(ratio, 0.67) << k;
       EXPECT_LT(ratio, 1.5) << k;
     }
@@ -572,7 +598,8 @@ TEST(CalibrateKnownSigmas, NotEstimatedAndCovarianceUnscaled) {
 // camera and an AR marker on the end effector).
 
 #ifndef CALIB_SOURCE_DIR
-#error "CALIB_SOURCE_DIR must be defined (tests/problems/handeye/CMakeLists.txt)"
+#error \
+    "CALIB_SOURCE_DIR must be defined (tests/problems/handeye/CMakeLists.txt)"
 #endif
 
 // CalibratedTransform.yml's ArmTipToMarkerTagTransform (ee_from_marker, our X).
@@ -591,8 +618,7 @@ TEST(CalibrateRealData, CamodocalExample) {
   const std::string path =
       std::string(CALIB_SOURCE_DIR) +
       "/../shared/data/handeye_camodocal_pairs/TransformPairsInput.yml";
-  if (!std::ifstream(path).good())
-    GTEST_SKIP() << "no real data at " << path;
+  if (!std::ifstream(path).good()) GTEST_SKIP() << "no real data at " << path;
   StationPoses poses;
   ParseError error;
   ASSERT_TRUE(ReadStationPoses(path, &poses, &error));
@@ -632,19 +658,27 @@ TEST(CalibrateRealData, CamodocalExample) {
   auto cost = [&](const Estimate& e) {
     double sum = 0;
     for (const StationError& s : e.errors)
-      sum += std::pow(s.rotation_deg / sr, 2) + std::pow(s.translation_mm / st, 2);
+      sum +=
+          std::pow(s.rotation_deg / sr, 2) + std::pow(s.translation_mm / st, 2);
     return sum;
   };
   std::printf("real data: %d outliers (", r.num_outliers);
   for (int i = 0; i < poses.size(); ++i)
     if (r.is_outlier[i]) std::printf(" %d", i);
-  std::printf(" ); sigmas %.4g deg %.4g mm; ours vs published X: %.4g deg, "
-              "%.4g mm; inlier RMS ours %.4g deg %.4g mm, published %.4g deg "
-              "%.4g mm; whitened cost ours %.6g published %.6g\n",
-              r.sigma_rotation_deg, r.sigma_translation_m * 1e3, angle_deg,
-              distance_mm, ours.rms_rotation_deg, ours.rms_translation_mm,
-              theirs.rms_rotation_deg, theirs.rms_translation_mm, cost(ours),
-              cost(theirs));
+  std::printf(
+      " ); sigmas %.4g deg %.4g mm; ours vs published X: %.4g deg, "
+      "%.4g mm; inlier RMS ours %.4g deg %.4g mm, published %.4g deg "
+      "%.4g mm; whitened cost ours %.6g published %.6g\n",
+      r.sigma_rotation_deg,
+      r.sigma_translation_m * 1e3,
+      angle_deg,
+      distance_mm,
+      ours.rms_rotation_deg,
+      ours.rms_translation_mm,
+      theirs.rms_rotation_deg,
+      theirs.rms_translation_mm,
+      cost(ours),
+      cost(theirs));
   EXPECT_LE(cost(ours), cost(theirs) * (1 + 1e-9));
   // Our X's predicted 1-sigma (covariance) bounds how far a different, also
   // reasonable estimate on the same data may be: the published one came from
@@ -654,11 +688,13 @@ TEST(CalibrateRealData, CamodocalExample) {
       std::sqrt(r.refined.covariance.block<3, 3>(0, 0).trace()) / kDeg;
   const double sigma_trans_mm =
       std::sqrt(r.refined.covariance.block<3, 3>(3, 3).trace()) * 1e3;
-  std::printf("real data: our X sigma (3-D) %.4g deg %.4g mm\n", sigma_rot_deg,
+  std::printf("real data: our X sigma (3-D) %.4g deg %.4g mm\n",
+              sigma_rot_deg,
               sigma_trans_mm);
   for (const Estimate& e : r.seeds) {
     std::printf("real data: seed %s vs published X: %.4g deg %.4g mm\n",
-                e.name.c_str(), AngleRad(e.x, published) / kDeg,
+                e.name.c_str(),
+                AngleRad(e.x, published) / kDeg,
                 DistanceM(e.x, published) * 1e3);
   }
   // Measured: 8.2 deg / 26 mm (our X's predicted 3-D sigma: 0.41 deg / 7.3

@@ -39,15 +39,15 @@ PlaneScene MakePlaneScene(double noise_m) {
   PlaneScene scene;
   const Eigen::Quaterniond rotation =
       QuaternionFromRotationVector(Eigen::Vector3d(0.35, 0.17, 0.05));
-  const Eigen::Vector3d centre(0.5 * (kCols - 1) * kSquareM,
-                               0.5 * (kRows - 1) * kSquareM, 0.0);
+  const Eigen::Vector3d centre(
+      0.5 * (kCols - 1) * kSquareM, 0.5 * (kRows - 1) * kSquareM, 0.0);
   scene.rgb_from_board =
       Rigid3(rotation, Eigen::Vector3d(0.01, -0.005, 0.3) - rotation * centre);
   const CameraSpec rgb = RgbCamera();
   for (int i = 0; i < kCols * kRows; ++i) {
-    const Eigen::Vector3d p = scene.rgb_from_board *
-                              Eigen::Vector3d((i % kCols) * kSquareM,
-                                              (i / kCols) * kSquareM, 0.0);
+    const Eigen::Vector3d p =
+        scene.rgb_from_board *
+        Eigen::Vector3d((i % kCols) * kSquareM, (i / kCols) * kSquareM, 0.0);
     Eigen::Vector2d pixel;
     EXPECT_TRUE(Project(rgb.type, rgb.params.data(), p, &pixel));
     scene.points.push_back(p);
@@ -60,7 +60,8 @@ PlaneScene MakePlaneScene(double noise_m) {
   for (int v = 0; v < 480; ++v) {
     for (int u = 0; u < 640; ++u) {
       const Eigen::Vector3d ray((u - 323.8) / 612.7, (v - 238.4) / 612.7, 1.0);
-      const double z = -offset / normal.dot(ray) + noise_m * normal_noise(Random());
+      const double z =
+          -offset / normal.dot(ray) + noise_m * normal_noise(Random());
       scene.depth.at<uint16_t>(v, u) =
           static_cast<uint16_t>(std::lround(z * 1000.0));
     }
@@ -84,8 +85,8 @@ void ZeroDisc(const Eigen::Vector2d& centre, int radius, cv::Mat* depth) {
 TEST(LiftCorners, PlaneRecoversTheCornersThroughQuantisationAndNoise) {
   PlaneScene scene = MakePlaneScene(0.002);
   LiftOptions options;
-  const LiftResult result =
-      LiftCorners(RgbCamera(), scene.depth, kCols, kRows, scene.pixels, options);
+  const LiftResult result = LiftCorners(
+      RgbCamera(), scene.depth, kCols, kRows, scene.pixels, options);
   ASSERT_TRUE(result.failure.empty()) << result.failure;
   ASSERT_TRUE(result.plane.has_value());
   EXPECT_EQ(result.num_dropped, 0);
@@ -131,8 +132,8 @@ TEST(LiftCorners, WindowFillsHolesFromTheWindowAndDropsEmptyWindows) {
   LiftOptions options;
   options.method = LiftMethod::kWindow;
   options.kernel_size = 7;
-  const LiftResult result =
-      LiftCorners(RgbCamera(), scene.depth, kCols, kRows, scene.pixels, options);
+  const LiftResult result = LiftCorners(
+      RgbCamera(), scene.depth, kCols, kRows, scene.pixels, options);
   EXPECT_EQ(result.num_filled, 1);
   EXPECT_EQ(result.num_dropped, 1);
   EXPECT_FALSE(result.p_in_rgb[29].has_value());

@@ -33,8 +33,9 @@ CameraSpec RgbCamera() {
 }
 
 Rigid3 TrueThermalFromRgb() {
-  return Rigid3(QuaternionFromRotationVector(Eigen::Vector3d(0.02, -0.03, 0.01)),
-                Eigen::Vector3d(0.045, -0.010, 0.005));
+  return Rigid3(
+      QuaternionFromRotationVector(Eigen::Vector3d(0.02, -0.03, 0.01)),
+      Eigen::Vector3d(0.045, -0.010, 0.005));
 }
 
 struct Scene {
@@ -54,23 +55,25 @@ Scene MakeScene(int num_frames) {
                                0.6 * uniform(Random()),
                                0.3 * uniform(Random()));
     const double z = 0.475 + 0.125 * uniform(Random());
-    const Eigen::Vector3d centre(0.08 * uniform(Random()),
-                                 0.06 * uniform(Random()), z);
+    const Eigen::Vector3d centre(
+        0.08 * uniform(Random()), 0.06 * uniform(Random()), z);
     const Eigen::Quaterniond rotation = QuaternionFromRotationVector(tilt);
-    const Eigen::Vector3d board_centre(0.5 * (kCols - 1) * kSquareM,
-                                       0.5 * (kRows - 1) * kSquareM, 0.0);
+    const Eigen::Vector3d board_centre(
+        0.5 * (kCols - 1) * kSquareM, 0.5 * (kRows - 1) * kSquareM, 0.0);
     const Rigid3 rgb_from_board(rotation, centre - rotation * board_centre);
     FrameObservations frame;
     frame.name = "frame " + std::to_string(scene.frames.size());
     bool inside = true;
     for (int i = 0; i < kCols * kRows; ++i) {
-      const Eigen::Vector3d p_on_board((i % kCols) * kSquareM,
-                                       (i / kCols) * kSquareM, 0.0);
+      const Eigen::Vector3d p_on_board(
+          (i % kCols) * kSquareM, (i / kCols) * kSquareM, 0.0);
       const Eigen::Vector3d p_in_rgb = rgb_from_board * p_on_board;
       Eigen::Vector2d rgb_px, thermal_px;
       inside &= Project(rgb.type, rgb.params.data(), p_in_rgb, &rgb_px) &&
-                Project(kThermalModel, thermal.data(),
-                        TrueThermalFromRgb() * p_in_rgb, &thermal_px);
+                Project(kThermalModel,
+                        thermal.data(),
+                        TrueThermalFromRgb() * p_in_rgb,
+                        &thermal_px);
       inside &= rgb_px.x() > 10 && rgb_px.y() > 10 && rgb_px.x() < 630 &&
                 rgb_px.y() < 470 && thermal_px.x() > 10 &&
                 thermal_px.y() > 10 && thermal_px.x() < 630 &&
@@ -122,8 +125,8 @@ std::vector<double> PerturbedGuess() {
 Eigen::Matrix<double, 6, 1> PoseError(const Rigid3& estimate,
                                       const Rigid3& truth) {
   Eigen::Matrix<double, 6, 1> e;
-  e.head<3>() =
-      RotationVectorFromQuaternion(estimate.rotation * truth.rotation.inverse());
+  e.head<3>() = RotationVectorFromQuaternion(estimate.rotation *
+                                             truth.rotation.inverse());
   e.tail<3>() = estimate.translation - truth.translation;
   return e;
 }
@@ -138,7 +141,8 @@ TEST(Calibrate, NoiseFreeRecoversTheTruthWithFreeIntrinsics) {
   EXPECT_LT(PoseError(result.thermal_from_rgb, TrueThermalFromRgb()).norm(),
             1e-7);
   for (int i = 0; i < 9; ++i) {
-    EXPECT_NEAR(result.params[i], TrueThermal()[i],
+    EXPECT_NEAR(result.params[i],
+                TrueThermal()[i],
                 1e-6 * std::max(1.0, std::abs(TrueThermal()[i])))
         << ParamNames(kThermalModel)[i];
   }
@@ -292,8 +296,8 @@ TEST(Calibrate, DisplacedCornersAreFlaggedAndDoNotMoveTheResult) {
   std::vector<std::pair<int, int>> displaced;
   for (int f = 0; f < 6; ++f) {
     for (int i : {f * 3 % 30, (f * 7 + 11) % 30}) {
-      dirty.frames[f].thermal_px[i] += Eigen::Vector2d(uniform(Random()),
-                                                       -uniform(Random()));
+      dirty.frames[f].thermal_px[i] +=
+          Eigen::Vector2d(uniform(Random()), -uniform(Random()));
       displaced.emplace_back(f, i);
     }
   }
@@ -324,14 +328,16 @@ TEST(RobustMeanPose, IgnoresAnOutlierPose) {
   const Rigid3 truth = TrueThermalFromRgb();
   std::normal_distribution<double> normal(0.0, 1.0);
   for (int i = 0; i < 7; ++i) {
-    const Eigen::Vector3d r(normal(Random()), normal(Random()), normal(Random()));
-    const Eigen::Vector3d t(normal(Random()), normal(Random()), normal(Random()));
+    const Eigen::Vector3d r(
+        normal(Random()), normal(Random()), normal(Random()));
+    const Eigen::Vector3d t(
+        normal(Random()), normal(Random()), normal(Random()));
     poses.emplace_back(QuaternionFromRotationVector(1e-3 * r) * truth.rotation,
                        truth.translation + 1e-3 * t);
   }
-  poses.emplace_back(QuaternionFromRotationVector(Eigen::Vector3d(0, 0, 3.0)) *
-                         truth.rotation,
-                     truth.translation + Eigen::Vector3d(0.1, 0, 0));
+  poses.emplace_back(
+      QuaternionFromRotationVector(Eigen::Vector3d(0, 0, 3.0)) * truth.rotation,
+      truth.translation + Eigen::Vector3d(0.1, 0, 0));
   const Rigid3 mean = RobustMeanPose(poses);
   EXPECT_LT(RotationAngleBetween(mean.rotation, truth.rotation), 2e-3);
   EXPECT_LT((mean.translation - truth.translation).norm(), 2e-3);
@@ -385,8 +391,8 @@ void ExpectHonestPoseSigma(const Scene& scene,
     const double ratio = std::sqrt(predicted[i] / empirical[i]);
     EXPECT_GT(ratio, low) << "component " << i;
     EXPECT_LT(ratio, high) << "component " << i;
-    std::printf("pose component %d: predicted / empirical sigma %.3f\n", i,
-                ratio);
+    std::printf(
+        "pose component %d: predicted / empirical sigma %.3f\n", i, ratio);
   }
 }
 

@@ -70,10 +70,8 @@ std::optional<Eigen::Vector3d> ZDepthRay(const CameraSpec& camera,
                                          int x,
                                          int y) {
   Eigen::Vector3d ray;
-  if (!Unproject(camera.type,
-                 camera.params.data(),
-                 Eigen::Vector2d(x, y),
-                 &ray) ||
+  if (!Unproject(
+          camera.type, camera.params.data(), Eigen::Vector2d(x, y), &ray) ||
       !(ray.z() > 0.0)) {
     return std::nullopt;
   }
@@ -85,8 +83,8 @@ std::optional<Eigen::Vector3d> ZDepthRay(const CameraSpec& camera,
 cv::Mat PlaneDepth(const CameraSpec& rgb,
                    const Plane& plane,
                    const cv::Rect& hole) {
-  cv::Mat depth(rgb.image_size.y(), rgb.image_size.x(), CV_16UC1,
-                cv::Scalar(0));
+  cv::Mat depth(
+      rgb.image_size.y(), rgb.image_size.x(), CV_16UC1, cv::Scalar(0));
   std::bernoulli_distribution drop(0.03);
   for (int y = 0; y < depth.rows; ++y) {
     for (int x = 0; x < depth.cols; ++x) {
@@ -202,9 +200,10 @@ TEST(ThermalToRgbWarper, MapsAgreeWithTheDoubleProjection) {
   warper.ComputeMaps(depth, nullptr, &map_x, &map_y);
   ASSERT_EQ(map_x.type(), CV_32FC1);
   ASSERT_EQ(map_x.size(), depth.size());
-  const MapComparison c =
-      CompareMaps(rgb, thermal, thermal_from_rgb, map_x, map_y,
-                  [&](int x, int y) { return depth.at<uint16_t>(y, x) * 1e-3; });
+  const MapComparison c = CompareMaps(
+      rgb, thermal, thermal_from_rgb, map_x, map_y, [&](int x, int y) {
+        return depth.at<uint16_t>(y, x) * 1e-3;
+      });
   EXPECT_EQ(c.num_validity_mismatches, 0);
   EXPECT_LT(c.max_error_px, kMapTolPx);
   // Most of the view is valid, and the holes and the part of the RGB view
@@ -225,9 +224,10 @@ TEST(ThermalToRgbWarper, KannalaBrandtRgbUsesZDepthRays) {
   const ThermalToRgbWarper warper(rgb, thermal, thermal_from_rgb, {});
   cv::Mat map_x, map_y;
   warper.ComputeMaps(depth, nullptr, &map_x, &map_y);
-  const MapComparison c =
-      CompareMaps(rgb, thermal, thermal_from_rgb, map_x, map_y,
-                  [&](int x, int y) { return depth.at<uint16_t>(y, x) * 1e-3; });
+  const MapComparison c = CompareMaps(
+      rgb, thermal, thermal_from_rgb, map_x, map_y, [&](int x, int y) {
+        return depth.at<uint16_t>(y, x) * 1e-3;
+      });
   EXPECT_EQ(c.num_validity_mismatches, 0);
   EXPECT_LT(c.max_error_px, kMapTolPx);
   EXPECT_GT(c.num_valid, 50000);
@@ -241,7 +241,18 @@ TEST(ThermalToRgbWarper, OtherThermalModelsAgreeWithTheDoubleProjection) {
   const cv::Mat depth = PlaneDepth(rgb, Plane(), cv::Rect(100, 80, 40, 30));
   const CameraSpec thermals[] = {
       {CameraModelType::kRational8,
-       {480.0, 482.0, 318.0, 258.0, -0.2, 0.08, 1e-3, -5e-4, -0.01, 0.05, 0.01, 0.0},
+       {480.0,
+        482.0,
+        318.0,
+        258.0,
+        -0.2,
+        0.08,
+        1e-3,
+        -5e-4,
+        -0.01,
+        0.05,
+        0.01,
+        0.0},
        {640, 512}},
       {CameraModelType::kKannalaBrandt4,
        {400.0, 401.0, 320.0, 256.0, 0.05, -0.01, 0.002, 0.0},
@@ -252,8 +263,9 @@ TEST(ThermalToRgbWarper, OtherThermalModelsAgreeWithTheDoubleProjection) {
     cv::Mat map_x, map_y;
     warper.ComputeMaps(depth, nullptr, &map_x, &map_y);
     const MapComparison c = CompareMaps(
-        rgb, thermal, thermal_from_rgb, map_x, map_y,
-        [&](int x, int y) { return depth.at<uint16_t>(y, x) * 1e-3; });
+        rgb, thermal, thermal_from_rgb, map_x, map_y, [&](int x, int y) {
+          return depth.at<uint16_t>(y, x) * 1e-3;
+        });
     EXPECT_EQ(c.num_validity_mismatches, 0);
     EXPECT_LT(c.max_error_px, kMapTolPx);
     EXPECT_GT(c.num_valid, 200000);
@@ -277,8 +289,13 @@ TEST(ThermalToRgbWarper, WarpedValueIsTheThermalFunctionAtTheProjection) {
     for (int x = 0; x < depth.cols; ++x) {
       bool near_border = false;
       const std::optional<Eigen::Vector2d> expected =
-          ExpectedPixel(rgb, thermal, thermal_from_rgb, x, y,
-                        depth.at<uint16_t>(y, x) * 1e-3, &near_border);
+          ExpectedPixel(rgb,
+                        thermal,
+                        thermal_from_rgb,
+                        x,
+                        y,
+                        depth.at<uint16_t>(y, x) * 1e-3,
+                        &near_border);
       const uint8_t is_valid = valid.at<uint8_t>(y, x);
       ASSERT_TRUE(is_valid == 0 || is_valid == 255);
       if (is_valid == 0) {
@@ -337,10 +354,12 @@ TEST(ThermalToRgbWarper, PlaneFillCoversHolesInsideTheOutlineOnly) {
   fill.normal_in_rgb = plane.normal;
   fill.offset_m = plane.offset_m - 0.2;
   // A convex quadrilateral over the left part of the hole (and beyond it).
-  fill.outline_px = {{150.0, 120.0}, {260.5, 130.0}, {270.0, 260.0}, {160.0, 250.0}};
+  fill.outline_px = {
+      {150.0, 120.0}, {260.5, 130.0}, {270.0, 260.0}, {160.0, 250.0}};
   const auto inside_outline = [&](int x, int y) {
     std::vector<cv::Point2f> outline;
-    for (const Eigen::Vector2d& p : fill.outline_px) outline.emplace_back(p.x(), p.y());
+    for (const Eigen::Vector2d& p : fill.outline_px)
+      outline.emplace_back(p.x(), p.y());
     return cv::pointPolygonTest(outline, cv::Point2f(x, y), false) >= 0.0;
   };
   const ThermalToRgbWarper warper(rgb, thermal, thermal_from_rgb, {});
@@ -395,9 +414,8 @@ TEST(ThermalToRgbWarper, PointsBehindTheThermalCameraAreInvalid) {
   // are behind the thermal camera, and for those nearer than ~1.3 m the mirror
   // image -p projects into the thermal image, so only the z check rejects
   // them.
-  const CameraSpec thermal = {CameraModelType::kPinhole,
-                              {300.0, 300.0, 320.0, 256.0},
-                              {640, 512}};
+  const CameraSpec thermal = {
+      CameraModelType::kPinhole, {300.0, 300.0, 320.0, 256.0}, {640, 512}};
   const Rigid3 thermal_from_rgb(Eigen::Quaterniond::Identity(),
                                 {0.0, 0.0, -2.0});
   Plane plane;
@@ -421,7 +439,8 @@ TEST(ThermalToRgbWarper, PointsBehindTheThermalCameraAreInvalid) {
       ++num_behind;
       EXPECT_EQ(map_x.at<float>(y, x), -1.0f) << "at " << x << ", " << y;
       Eigen::Vector2d mirror;
-      if (p.z() < 0.0 && Project(thermal.type, thermal.params.data(), -p, &mirror) &&
+      if (p.z() < 0.0 &&
+          Project(thermal.type, thermal.params.data(), -p, &mirror) &&
           mirror.x() >= 0 && mirror.x() <= 639 && mirror.y() >= 0 &&
           mirror.y() <= 511) {
         ++num_behind_mirror_in_image;
@@ -437,9 +456,10 @@ TEST(ThermalToRgbWarper, IdentityRigWithEqualCamerasIsTheIdentityMap) {
   // Equal radtan5 cameras: the RGB rays come from Newton's inversion, the
   // thermal pixels from the float projection; they must meet again. Every
   // depth value is valid, the largest one included.
-  const CameraSpec camera = {CameraModelType::kRadtan5,
-                             {600.0, 601.0, 319.5, 239.5, -0.1, 0.02, 2e-4, -1e-4, 0.0},
-                             {640, 480}};
+  const CameraSpec camera = {
+      CameraModelType::kRadtan5,
+      {600.0, 601.0, 319.5, 239.5, -0.1, 0.02, 2e-4, -1e-4, 0.0},
+      {640, 480}};
   cv::Mat depth(480, 640, CV_16UC1);
   cv::randu(depth, cv::Scalar(1), cv::Scalar(65536));
   depth(cv::Rect(0, 0, 640, 10)).setTo(65535);
@@ -450,10 +470,9 @@ TEST(ThermalToRgbWarper, IdentityRigWithEqualCamerasIsTheIdentityMap) {
   for (int y = 0; y < 480; ++y) {
     for (int x = 0; x < 640; ++x) {
       ASSERT_GE(map_x.at<float>(y, x), 0.0f) << "at " << x << ", " << y;
-      max_error_px = std::max(
-          max_error_px,
-          std::hypot(double(map_x.at<float>(y, x)) - x,
-                     double(map_y.at<float>(y, x)) - y));
+      max_error_px = std::max(max_error_px,
+                              std::hypot(double(map_x.at<float>(y, x)) - x,
+                                         double(map_y.at<float>(y, x)) - y));
     }
   }
   EXPECT_LT(max_error_px, kMapTolPx);
@@ -474,7 +493,8 @@ TEST(ThermalToRgbWarper, ResultDoesNotDependOnTheNumberOfThreads) {
   PlaneFill fill;
   fill.normal_in_rgb = plane.normal;
   fill.offset_m = plane.offset_m;
-  fill.outline_px = {{150.0, 120.0}, {400.0, 130.0}, {390.0, 300.0}, {160.0, 250.0}};
+  fill.outline_px = {
+      {150.0, 120.0}, {400.0, 130.0}, {390.0, 300.0}, {160.0, 250.0}};
   const cv::Mat image = AffineThermal(thermal);
   cv::Mat reference_x, reference_y, reference_valid;
   WarpOptions options;
@@ -490,8 +510,10 @@ TEST(ThermalToRgbWarper, ResultDoesNotDependOnTheNumberOfThreads) {
     const cv::Mat warped = multi.Warp(depth, image, &fill, &valid);
     // Bit for bit (the maps hold no NaN: invalid is -1).
     const size_t map_bytes = map_x.total() * map_x.elemSize();
-    EXPECT_EQ(std::memcmp(map_x.data, reference_x.data, map_bytes), 0) << threads;
-    EXPECT_EQ(std::memcmp(map_y.data, reference_y.data, map_bytes), 0) << threads;
+    EXPECT_EQ(std::memcmp(map_x.data, reference_x.data, map_bytes), 0)
+        << threads;
+    EXPECT_EQ(std::memcmp(map_y.data, reference_y.data, map_bytes), 0)
+        << threads;
     EXPECT_EQ(cv::norm(warped, reference, cv::NORM_INF), 0.0) << threads;
     EXPECT_EQ(cv::norm(valid, reference_valid, cv::NORM_INF), 0.0) << threads;
   }
@@ -508,11 +530,17 @@ TEST(ThermalToRgbWarper, MapsWorkWithRemap) {
   cv::Mat map_x, map_y, valid, remapped;
   warper.ComputeMaps(depth, nullptr, &map_x, &map_y);
   const cv::Mat warped = warper.Warp(depth, image, nullptr, &valid);
-  cv::remap(image, remapped, map_x, map_y, cv::INTER_LINEAR,
-            cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::remap(image,
+            remapped,
+            map_x,
+            map_y,
+            cv::INTER_LINEAR,
+            cv::BORDER_CONSTANT,
+            cv::Scalar(0));
   cv::Mat difference;
   cv::absdiff(warped, remapped, difference);
-  EXPECT_LE(cv::norm(difference, cv::NORM_INF, valid), (kFu + kFv) / 64.0 + 1.0);
+  EXPECT_LE(cv::norm(difference, cv::NORM_INF, valid),
+            (kFu + kFv) / 64.0 + 1.0);
 }
 
 TEST(CombinedOverlay, BlendsValidPixelsAndLeavesTheOthers) {
@@ -531,8 +559,9 @@ TEST(CombinedOverlay, BlendsValidPixelsAndLeavesTheOthers) {
   for (int y = 0; y < 60; ++y) {
     for (int x = 0; x < 80; ++x) {
       const cv::Vec3b& o = out.at<cv::Vec3b>(y, x);
-      const cv::Vec3b& expected =
-          valid.at<uint8_t>(y, x) != 0 ? blended.at<cv::Vec3b>(y, x) : rgb.at<cv::Vec3b>(y, x);
+      const cv::Vec3b& expected = valid.at<uint8_t>(y, x) != 0
+                                      ? blended.at<cv::Vec3b>(y, x)
+                                      : rgb.at<cv::Vec3b>(y, x);
       num_valid += valid.at<uint8_t>(y, x) != 0;
       for (int c = 0; c < 3; ++c) {
         // Both round rgb + alpha jet to the nearest integer.
@@ -559,14 +588,16 @@ TEST(CombinedOverlay, BlendsValidPixelsAndLeavesTheOthers) {
 
 TEST(EdgeAlignmentImage, AlignedEdgesAreWhiteAndShiftedOnesAreNot) {
   cv::Mat rgb(120, 160, CV_8UC3, cv::Scalar::all(0));
-  cv::rectangle(rgb, cv::Rect(40, 30, 60, 50), cv::Scalar::all(255), cv::FILLED);
+  cv::rectangle(
+      rgb, cv::Rect(40, 30, 60, 50), cv::Scalar::all(255), cv::FILLED);
   cv::Mat grey;
   cv::cvtColor(rgb, grey, cv::COLOR_BGR2GRAY);
   const cv::Mat valid(120, 160, CV_8UC1, cv::Scalar(255));
   const auto count = [](const cv::Mat& image, const cv::Vec3b& colour) {
     int n = 0;
     for (int y = 0; y < image.rows; ++y) {
-      for (int x = 0; x < image.cols; ++x) n += image.at<cv::Vec3b>(y, x) == colour;
+      for (int x = 0; x < image.cols; ++x)
+        n += image.at<cv::Vec3b>(y, x) == colour;
     }
     return n;
   };
@@ -589,16 +620,21 @@ TEST(ThermalToRgbWarperDeathTest, WrongInputsAreContractViolations) {
   const CameraSpec rgb = RgbPinhole();
   const ThermalToRgbWarper warper(rgb, ThermalRadtan5(), ThermalFromRgb(), {});
   cv::Mat map_x, map_y;
-  EXPECT_DEATH(warper.ComputeMaps(cv::Mat(480, 640, CV_32FC1), nullptr, &map_x, &map_y),
-               "CV_16UC1");
-  EXPECT_DEATH(warper.ComputeMaps(cv::Mat(240, 320, CV_16UC1), nullptr, &map_x, &map_y),
-               "depth is 320x240");
+  EXPECT_DEATH(
+      warper.ComputeMaps(cv::Mat(480, 640, CV_32FC1), nullptr, &map_x, &map_y),
+      "CV_16UC1");
+  EXPECT_DEATH(
+      warper.ComputeMaps(cv::Mat(240, 320, CV_16UC1), nullptr, &map_x, &map_y),
+      "depth is 320x240");
   EXPECT_DEATH(warper.Warp(cv::Mat(480, 640, CV_16UC1, cv::Scalar(1000)),
-                           cv::Mat(480, 640, CV_8UC1), nullptr, nullptr),
+                           cv::Mat(480, 640, CV_8UC1),
+                           nullptr,
+                           nullptr),
                "thermal image is 640x480");
   CameraSpec bad = rgb;
   bad.params.pop_back();
-  EXPECT_DEATH(ThermalToRgbWarper(bad, ThermalRadtan5(), Rigid3(), {}), "RGB parameters");
+  EXPECT_DEATH(ThermalToRgbWarper(bad, ThermalRadtan5(), Rigid3(), {}),
+               "RGB parameters");
 }
 
 }  // namespace
