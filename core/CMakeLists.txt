@@ -10,7 +10,7 @@ calib_add_library(NAME core_camera
   LINK_LIBS Eigen3::Eigen Ceres::ceres glog::glog)
 
 calib_add_library(NAME core_optim
-  SRCS optim/covariance.cc optim/loss.cc optim/robust_scale.cc optim/solve.cc
+  SRCS optim/covariance.cc optim/loss.cc optim/robust_scale.cc optim/solve.cc optim/staged_solve.cc
   LINK_LIBS calib::core_geometry Ceres::ceres glog::glog)
 
 # solvers/decompositions.cc instantiates the dense decompositions several libraries use

@@ -2,6 +2,7 @@
 
 #include "core/optim/covariance.h"
 #include "core/optim/robust_scale.h"
+#include "core/optim/staged_solve.h"
 #include "core/parameter_blocks.h"
 #include "problems/handeye/cost_functions.h"
 
@@ -27,12 +28,6 @@ constexpr double kDegPerRad = 180.0 / M_PI;
 // residuals.
 constexpr double kMinSigmaRad = 1e-12;
 constexpr double kMinSigmaM = 1e-12;
-// Automatic loss scale, in sigmas of the whitened 6-D residual.
-constexpr double kAutoLossScale = 3.0;
-// Robust stages when the sigmas are estimated: the first from the seed's
-// (outlier-inflated) sigmas, the second re-estimated from the first's
-// residuals.
-constexpr int kRobustStages = 2;
 // Motion diversity thresholds.
 constexpr double kMinAxisSpread = 0.02;
 constexpr double kMinMaxPairRotationDeg = 20.0;
@@ -83,60 +78,125 @@ double Rms(const std::vector<double>& values) {
   return values.empty() ? 0.0 : std::sqrt(sum / values.size());
 }
 
-// Robust sigmas (rad, m) of the residuals of X, Y.
-void RobustSigmas(HandEyeSetup setup,
-                  const Rigid3& x,
-                  const Rigid3& y,
-                  const std::vector<Rigid3>& a,
-                  const std::vector<Rigid3>& b,
-                  const std::vector<bool>* use,
-                  double* sigma_r,
-                  double* sigma_t) {
-  std::vector<Eigen::Vector3d> rot, trans;
-  StationResiduals(setup, x, y, a, b, &rot, &trans);
-  std::vector<double> r, t;
-  for (size_t i = 0; i < a.size(); ++i) {
-    if (use && !(*use)[i]) continue;
-    r.push_back(rot[i].norm());
-    t.push_back(trans[i].norm());
-  }
-  *sigma_r = std::max(kMinSigmaRad, RobustSigma3d(r));
-  *sigma_t = std::max(kMinSigmaM, RobustSigma3d(t));
+// The rotation (rad) and translation (m) residual of one station, as
+// cost_functions.h's StationResidual.
+void StationResidualAt(HandEyeSetup setup,
+                       const Rigid3& x,
+                       const Rigid3& y,
+                       const Rigid3& a,
+                       const Rigid3& b,
+                       Eigen::Vector3d* rotation,
+                       Eigen::Vector3d* translation) {
+  const Rigid3 predicted = setup == HandEyeSetup::kEyeInHand
+                               ? x.Inverse() * a.Inverse() * y
+                               : y.Inverse() * a * x;
+  *rotation =
+      RotationVectorFromQuaternion(predicted.rotation * b.rotation.conjugate());
+  *translation = predicted.translation - b.translation;
 }
 
-// The Ceres problem over X and Y with one block per used station.
-struct StationProblem {
-  std::array<double, kPoseBlockSize> x;
-  std::array<double, kPoseBlockSize> y;
-  ceres::Problem problem;
-  std::vector<ceres::ResidualBlockId> blocks;
-  int num_residuals = 0;
-
+// X and Y as a staged problem: one whitened 6-D residual block per station
+// (rotation in sigma_r, translation in sigma_t). The two sigmas weight the
+// kinds against each other, so a refit re-estimates them and solves twice.
+class StationProblem : public StagedProblem {
+ public:
   StationProblem(HandEyeSetup setup,
                  const Rigid3& x0,
                  const Rigid3& y0,
                  const std::vector<Rigid3>& a,
                  const std::vector<Rigid3>& b,
-                 const std::vector<bool>& use,
                  double sigma_r,
-                 double sigma_t,
-                 LossType loss,
-                 double loss_scale)
-      : x(PoseBlockFromRigid3(x0)), y(PoseBlockFromRigid3(y0)) {
-    problem.AddParameterBlock(x.data(), kPoseBlockSize, CreatePoseManifold());
-    problem.AddParameterBlock(y.data(), kPoseBlockSize, CreatePoseManifold());
-    for (size_t i = 0; i < a.size(); ++i) {
+                 double sigma_t)
+      : setup_(setup),
+        a_(a),
+        b_(b),
+        x_(PoseBlockFromRigid3(x0)),
+        y_(PoseBlockFromRigid3(y0)),
+        sigma_r_(sigma_r),
+        sigma_t_(sigma_t) {}
+
+  int NumObservations() const override { return static_cast<int>(a_.size()); }
+  int ResidualSize(int) const override { return 6; }
+  int NumFreeParameters() const override { return 12; }
+  void AddParameterBlocks(ceres::Problem* problem) override {
+    problem->AddParameterBlock(x_.data(), kPoseBlockSize, CreatePoseManifold());
+    problem->AddParameterBlock(y_.data(), kPoseBlockSize, CreatePoseManifold());
+  }
+  void AddResidualBlock(int i,
+                        ceres::LossFunction* loss,
+                        ceres::Problem* problem) override {
+    problem->AddResidualBlock(
+        StationResidual::Create(setup_, a_[i], b_[i], sigma_r_, sigma_t_),
+        loss,
+        x_.data(),
+        y_.data());
+  }
+  double WhitenedNorm(int i) const override {
+    Eigen::Vector3d r, t;
+    StationResidualAt(setup_, X(), Y(), a_[i], b_[i], &r, &t);
+    return std::sqrt((r / sigma_r_).squaredNorm() +
+                     (t / sigma_t_).squaredNorm());
+  }
+  // Robust: each kind's chi-3 median sigma. Inliers: each kind's RMS per
+  // component; each kind has 3 m components and shares the 12 unknowns with
+  // the other (3 m - 6 degrees of freedom).
+  void EstimateSigmas(const std::vector<bool>& use,
+                      SigmaSource source) override {
+    std::vector<double> r, t;
+    double sr = 0.0, st = 0.0;
+    for (size_t i = 0; i < a_.size(); ++i) {
       if (!use[i]) continue;
-      blocks.push_back(problem.AddResidualBlock(
-          StationResidual::Create(setup, a[i], b[i], sigma_r, sigma_t),
-          CreateLoss(loss, loss_scale),
-          x.data(),
-          y.data()));
-      num_residuals += 6;
+      Eigen::Vector3d rot, trans;
+      StationResidualAt(setup_, X(), Y(), a_[i], b_[i], &rot, &trans);
+      r.push_back(rot.norm());
+      t.push_back(trans.norm());
+      sr += rot.squaredNorm();
+      st += trans.squaredNorm();
+    }
+    if (source == SigmaSource::kRobust) {
+      sigma_r_ = std::max(kMinSigmaRad, RobustSigma3d(std::move(r)));
+      sigma_t_ = std::max(kMinSigmaM, RobustSigma3d(std::move(t)));
+    } else {
+      const double dof = std::max(1.0, 3.0 * r.size() - 6.0);
+      sigma_r_ = std::max(kMinSigmaRad, std::sqrt(sr / dof));
+      sigma_t_ = std::max(kMinSigmaM, std::sqrt(st / dof));
     }
   }
-  Rigid3 X() const { return Rigid3FromPoseBlock(x.data()); }
-  Rigid3 Y() const { return Rigid3FromPoseBlock(y.data()); }
+  int SigmaPassesPerRefit() const override { return 2; }
+  bool Veto(std::vector<bool>* inliers, std::string* message) override {
+    const int kept =
+        static_cast<int>(std::count(inliers->begin(), inliers->end(), true));
+    if (kept >= 3) return true;
+    *message = "fewer than 3 stations are left after removing " +
+               std::to_string(static_cast<int>(inliers->size()) - kept) +
+               " outliers";
+    return false;
+  }
+  std::vector<const double*> CovarianceBlocks() const override {
+    return {x_.data(), y_.data()};
+  }
+  std::string StageName(StageKind kind,
+                        LossType loss,
+                        int index,
+                        double) const override {
+    return kind == StageKind::kRobust
+               ? "robust " + LossTypeName(loss) + " " + std::to_string(index)
+               : "least squares on the inliers";
+  }
+
+  Rigid3 X() const { return Rigid3FromPoseBlock(x_.data()); }
+  Rigid3 Y() const { return Rigid3FromPoseBlock(y_.data()); }
+  double sigma_r() const { return sigma_r_; }
+  double sigma_t() const { return sigma_t_; }
+
+ private:
+  const HandEyeSetup setup_;
+  const std::vector<Rigid3>& a_;
+  const std::vector<Rigid3>& b_;
+  std::array<double, kPoseBlockSize> x_;
+  std::array<double, kPoseBlockSize> y_;
+  double sigma_r_;
+  double sigma_t_;
 };
 
 SolveOptions SmallSolve(const SolveOptions& options) {
@@ -154,23 +214,35 @@ Eigen::MatrixXd TwoPoseCovariance(const Eigen::MatrixXd& tangent) {
   return d.asDiagonal() * tangent * d.asDiagonal();
 }
 
-// Least-squares covariance of X, Y at their current values in *sp (whitened
-// residuals, scaled by the residual variance).
-void FillCovariance(StationProblem* sp, Estimate* estimate) {
+void SetCovariance(const CovarianceResult& cov, Estimate* estimate) {
+  if (cov.ok) {
+    estimate->covariance = TwoPoseCovariance(cov.tangent);
+  } else {
+    estimate->covariance_message = cov.message;
+  }
+}
+
+// Least-squares covariance of a closed form at its own values, with the
+// robust sigmas of its own residuals, scaled by the residual variance.
+void FillSeedCovariance(HandEyeSetup setup,
+                        const std::vector<Rigid3>& a,
+                        const std::vector<Rigid3>& b,
+                        Estimate* estimate) {
+  StationProblem sp(setup, estimate->x, estimate->y, a, b, 1.0, 1.0);
+  const std::vector<bool> all(a.size(), true);
+  sp.EstimateSigmas(all, SigmaSource::kRobust);
+  ceres::Problem problem;
+  const int m = BuildLeastSquares(&sp, all, &problem);
   const std::optional<double> variance =
-      ResidualVariance(LossFreeCost(&sp->problem), sp->num_residuals, 12);
+      ResidualVariance(LossFreeCost(&problem), m, sp.NumFreeParameters());
   if (!variance) {
     estimate->covariance_message =
         "no residual degrees of freedom (need 3 stations or more)";
     return;
   }
-  const CovarianceResult cov = ComputeTangentCovariance(
-      &sp->problem, {sp->x.data(), sp->y.data()}, *variance);
-  if (!cov.ok) {
-    estimate->covariance_message = cov.message;
-    return;
-  }
-  estimate->covariance = TwoPoseCovariance(cov.tangent);
+  SetCovariance(
+      ComputeTangentCovariance(&problem, sp.CovarianceBlocks(), *variance),
+      estimate);
 }
 
 std::vector<Rigid3> Inverted(const std::vector<Rigid3>& poses) {
@@ -430,9 +502,9 @@ std::vector<Rigid3> PredictCameraFromTarget(
   return out;
 }
 
-Result Calibrate(const std::vector<Rigid3>& a,
-                 const std::vector<Rigid3>& b,
-                 const Options& options) {
+Result Seed(const std::vector<Rigid3>& a,
+            const std::vector<Rigid3>& b,
+            const Options& options) {
   CHECK_EQ(a.size(), b.size());
   Result result;
   result.setup = options.setup;
@@ -501,178 +573,78 @@ Result Calibrate(const std::vector<Rigid3>& a,
 
   // Covariance of every closed form: least squares at the seed with the
   // sigmas of its own residuals.
-  const std::vector<bool> all(n, true);
   for (Estimate& e : result.seeds) {
-    if (!e.ok) continue;
-    double sr, st;
-    RobustSigmas(setup, e.x, e.y, a, b, nullptr, &sr, &st);
-    StationProblem sp(setup, e.x, e.y, a, b, all, sr, st, LossType::kNone, 1);
-    FillCovariance(&sp, &e);
+    if (e.ok) FillSeedCovariance(setup, a, b, &e);
   }
+  result.ok = true;
+  return result;
+}
 
-  // 2. Robust refinement.
+Result Refine(const std::vector<Rigid3>& a,
+              const std::vector<Rigid3>& b,
+              const Result& seeded,
+              const Options& options) {
+  CHECK_EQ(a.size(), b.size());
+  CHECK(seeded.ok && seeded.kept_seed >= 0 &&
+        seeded.kept_seed < static_cast<int>(seeded.seeds.size()));
+  Result result = seeded;
+  result.ok = false;
+  const HandEyeSetup setup = options.setup;
+  const int n = static_cast<int>(a.size());
+  const Estimate& kept = result.seeds[result.kept_seed];
+
+  // 2. Robust stages, outliers, least squares on the inliers with the sigmas
+  // (when estimated) the RMS of the inliers' residual components, re-flagged
+  // until the flags no longer change, covariance scaled by the residual
+  // variance (core/optim/staged_solve.h).
   const auto refine_start = std::chrono::steady_clock::now();
   result.sigma_estimated = !(options.sigma_rotation_deg > 0.0);
-  double sigma_r = options.sigma_rotation_deg / kDegPerRad;
-  double sigma_t = options.sigma_translation_m;
-  if (result.sigma_estimated)
-    RobustSigmas(setup, kept.x, kept.y, a, b, nullptr, &sigma_r, &sigma_t);
+  StationProblem sp(
+      setup,
+      kept.x,
+      kept.y,
+      a,
+      b,
+      result.sigma_estimated ? 1.0 : options.sigma_rotation_deg / kDegPerRad,
+      result.sigma_estimated ? 1.0 : options.sigma_translation_m);
+  StagedSolveOptions staged;
+  staged.loss = options.loss;
+  staged.loss_scale = options.loss_scale;  // in sigmas already
+  staged.outlier_sigma = options.outlier_sigma;
+  staged.sigmas_known = !result.sigma_estimated;
+  staged.max_refits = kMaxFlagRounds;
+  staged.solve = SmallSolve(options.solve);
+  const StagedSolveResult solved = SolveStaged(staged, &sp);
+  result.solver_runs = solved.runs;
+  result.summary = solved.summary;
   result.loss = options.loss;
-  result.loss_scale =
-      options.loss_scale > 0.0 ? options.loss_scale : kAutoLossScale;
-  Rigid3 x = kept.x, y = kept.y;
-  const SolveOptions solve = SmallSolve(options.solve);
-  const int robust_stages = options.loss == LossType::kNone
-                                ? 0
-                                : (result.sigma_estimated ? kRobustStages : 1);
-  for (int stage = 0; stage < robust_stages; ++stage) {
-    StationProblem sp(setup,
-                      x,
-                      y,
-                      a,
-                      b,
-                      all,
-                      sigma_r,
-                      sigma_t,
-                      options.loss,
-                      result.loss_scale);
-    ceres::Solver::Summary summary;
-    if (!Solve(solve, &sp.problem, &summary)) {
-      result.message = "the robust refinement failed: " + summary.BriefReport();
-      return result;
-    }
-    result.solver_runs.push_back(
-        SolverRunFromSummary("robust " + LossTypeName(options.loss) + " " +
-                                 std::to_string(stage + 1),
-                             summary));
-    x = sp.X();
-    y = sp.Y();
-    if (result.sigma_estimated)
-      RobustSigmas(setup, x, y, a, b, nullptr, &sigma_r, &sigma_t);
-  }
-
-  result.outlier_threshold = options.outlier_sigma;
-  // 3. Outliers: whitened norm above outlier_sigma; with estimated sigmas,
-  // flagged twice (the second time with the sigmas of the first inliers).
-  auto flag = [&]() {
-    std::vector<Eigen::Vector3d> rot, trans;
-    StationResiduals(setup, x, y, a, b, &rot, &trans);
-    result.whitened_norms.assign(n, 0.0);
-    result.weights.assign(n, 1.0);
-    result.is_outlier.assign(n, false);
-    result.num_outliers = 0;
-    for (int i = 0; i < n; ++i) {
-      const double s2 =
-          (rot[i] / sigma_r).squaredNorm() + (trans[i] / sigma_t).squaredNorm();
-      result.whitened_norms[i] = std::sqrt(s2);
-      result.weights[i] = RobustWeight(options.loss, result.loss_scale, s2);
-      result.is_outlier[i] = result.whitened_norms[i] > options.outlier_sigma;
-      result.num_outliers += result.is_outlier[i];
-    }
-  };
-  flag();
-  if (result.sigma_estimated && result.num_outliers > 0 &&
-      result.num_outliers < n - 3) {
-    std::vector<bool> inliers(n);
-    for (int i = 0; i < n; ++i) inliers[i] = !result.is_outlier[i];
-    RobustSigmas(setup, x, y, a, b, &inliers, &sigma_r, &sigma_t);
-    flag();
-  }
-  std::vector<bool> inliers(n);
-  for (int i = 0; i < n; ++i) inliers[i] = !result.is_outlier[i];
-  if (n - result.num_outliers < 3) {
-    result.message = "fewer than 3 stations are left after removing " +
-                     std::to_string(result.num_outliers) + " outliers";
+  result.loss_scale = options.loss == LossType::kNone
+                          ? kAutoLossScaleSigmas
+                          : solved.loss_scale_sigmas;
+  if (!solved.ok) {
+    result.message = solved.message;
     return result;
   }
-
-  // 4. Least squares on the inliers; the sigmas (when estimated) become the
-  // RMS of the inliers' residual components, and the covariance is scaled by
-  // the residual variance. The outliers are flagged again at the result with
-  // its sigmas, and the fit repeated until the flags no longer change (at most
-  // kMaxFlagRounds times), so that the flags, the table and the picture agree.
-  auto least_squares = [&]() -> bool {
-    if (result.sigma_estimated) {
-      for (int pass = 0; pass < 2; ++pass) {
-        std::vector<Eigen::Vector3d> rot, trans;
-        StationResiduals(setup, x, y, a, b, &rot, &trans);
-        double sr = 0, st = 0;
-        int m = 0;
-        for (int i = 0; i < n; ++i) {
-          if (!inliers[i]) continue;
-          sr += rot[i].squaredNorm();
-          st += trans[i].squaredNorm();
-          ++m;
-        }
-        // Each kind has 3 m components and shares the 12 unknowns with the other.
-        const double dof = std::max(1.0, 3.0 * m - 6.0);
-        sigma_r = std::max(kMinSigmaRad, std::sqrt(sr / dof));
-        sigma_t = std::max(kMinSigmaM, std::sqrt(st / dof));
-        StationProblem sp(
-            setup, x, y, a, b, inliers, sigma_r, sigma_t, LossType::kNone, 1.0);
-        if (!Solve(solve, &sp.problem, &result.summary)) {
-          result.message = "the least-squares refinement failed: " +
-                           result.summary.BriefReport();
-          return false;
-        }
-        x = sp.X();
-        y = sp.Y();
-        if (pass == 1) {
-          result.solver_runs.push_back(SolverRunFromSummary(
-              "least squares on the inliers", result.summary));
-          result.refined.x = x;
-          result.refined.y = y;
-          FillCovariance(&sp, &result.refined);
-        }
-      }
-    } else {
-      StationProblem sp(
-          setup, x, y, a, b, inliers, sigma_r, sigma_t, LossType::kNone, 1.0);
-      if (!Solve(solve, &sp.problem, &result.summary)) {
-        result.message = "the least-squares refinement failed: " +
-                         result.summary.BriefReport();
-        return false;
-      }
-      result.solver_runs.push_back(
-          SolverRunFromSummary("least squares on the inliers", result.summary));
-      x = sp.X();
-      y = sp.Y();
-      result.refined.x = x;
-      result.refined.y = y;
-      // Known sigmas: the covariance is (J^T J)^-1 itself.
-      const CovarianceResult cov = ComputeTangentCovariance(
-          &sp.problem, {sp.x.data(), sp.y.data()}, 1.0);
-      if (cov.ok)
-        result.refined.covariance = TwoPoseCovariance(cov.tangent);
-      else
-        result.refined.covariance_message = cov.message;
-    }
-    return true;
-  };
-  for (int round = 0; round < kMaxFlagRounds; ++round) {
-    if (!least_squares()) return result;
-    flag();
-    if (!result.sigma_estimated) break;
-    std::vector<bool> now(n);
-    for (int i = 0; i < n; ++i) now[i] = !result.is_outlier[i];
-    if (now == inliers || std::count(now.begin(), now.end(), true) < 3) break;
-    inliers = now;
-  }
+  result.outlier_threshold = solved.threshold_sigmas;
+  result.whitened_norms = solved.whitened_norms;
+  result.weights = solved.weights;
+  result.is_outlier = solved.is_outlier;
+  result.num_outliers = solved.num_outliers;
   result.refined.name = "refined";
   result.refined.ok = true;
-  result.sigma_rotation_deg = sigma_r * kDegPerRad;
-  result.sigma_translation_m = sigma_t;
-  // The weights and whitened norms are those at the refined solution; the
-  // outliers are the stations left out of it.
-  for (int i = 0; i < n; ++i) result.is_outlier[i] = !inliers[i];
-  result.num_outliers =
-      static_cast<int>(std::count(inliers.begin(), inliers.end(), false));
+  result.refined.x = sp.X();
+  result.refined.y = sp.Y();
+  SetCovariance(solved.covariance, &result.refined);
+  result.sigma_rotation_deg = sp.sigma_r() * kDegPerRad;
+  result.sigma_translation_m = sp.sigma_t();
   FillStationErrors(setup, a, b, &result.refined);
   result.refined.seconds = Seconds(refine_start);
   if (options.check_direction)
     CheckSwapped(setup, result.refined.x, result.refined.y, &result.direction);
+  std::vector<bool> inliers(n);
+  for (int i = 0; i < n; ++i) inliers[i] = !result.is_outlier[i];
 
-  // 5. k-fold held-out prediction of the camera poses.
+  // 3. k-fold held-out prediction of the camera poses.
   result.folds = std::min(options.folds, n - result.num_outliers);
   result.holdout_errors.assign(n,
                                {std::numeric_limits<double>::quiet_NaN(),
@@ -690,12 +662,19 @@ Result Calibrate(const std::vector<Rigid3>& a,
         num_train += train[i];
       }
       if (num_train < 3) continue;
-      StationProblem sp(
-          setup, x, y, a, b, train, sigma_r, sigma_t, LossType::kNone, 1.0);
+      StationProblem fold(setup,
+                          result.refined.x,
+                          result.refined.y,
+                          a,
+                          b,
+                          sp.sigma_r(),
+                          sp.sigma_t());
+      ceres::Problem problem;
+      BuildLeastSquares(&fold, train, &problem);
       ceres::Solver::Summary summary;
-      if (!Solve(solve, &sp.problem, &summary)) continue;
+      if (!Solve(staged.solve, &problem, &summary)) continue;
       std::vector<Eigen::Vector3d> rot, trans;
-      StationResiduals(setup, sp.X(), sp.Y(), a, b, &rot, &trans);
+      StationResiduals(setup, fold.X(), fold.Y(), a, b, &rot, &trans);
       for (int i = 0; i < n; ++i) {
         if (fold_of[i] != f) continue;
         result.holdout_errors[i] = {rot[i].norm() * kDegPerRad,
@@ -711,6 +690,14 @@ Result Calibrate(const std::vector<Rigid3>& a,
   }
   result.ok = true;
   return result;
+}
+
+Result Calibrate(const std::vector<Rigid3>& a,
+                 const std::vector<Rigid3>& b,
+                 const Options& options) {
+  const Result seeded = Seed(a, b, options);
+  if (!seeded.ok) return seeded;
+  return Refine(a, b, seeded, options);
 }
 
 }  // namespace calib::handeye

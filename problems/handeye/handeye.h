@@ -18,6 +18,26 @@ Result Calibrate(const std::vector<Rigid3>& base_from_gripper,
                  const std::vector<Rigid3>& camera_from_target,
                  const Options& options);
 
+// Step 1 of Calibrate alone: every closed form of options.mode (each with its
+// station errors and its least-squares covariance at its own values), the kept
+// one (Result::kept_seed), the motion diversity and the direction check of the
+// inputs. Result::ok is true when a closed form was kept; Result::refined and
+// the per-station flags are empty until Refine(). ok == false with the reason
+// as Calibrate().
+Result Seed(const std::vector<Rigid3>& base_from_gripper,
+            const std::vector<Rigid3>& camera_from_target,
+            const Options& options);
+
+// Steps 2-3 of Calibrate alone, from `seeded` (Seed()'s result, ok, whose
+// kept estimate the caller may have replaced): the staged robust refinement
+// of X and Y (core/optim/staged_solve.h), outliers, covariance, direction
+// check of the result and the k-fold held-out errors. `options` must be those
+// Seed() checked.
+Result Refine(const std::vector<Rigid3>& base_from_gripper,
+              const std::vector<Rigid3>& camera_from_target,
+              const Result& seeded,
+              const Options& options);
+
 // The camera poses X and Y predict for the robot poses (same size as base_from_gripper).
 std::vector<Rigid3> PredictCameraFromTarget(
     HandEyeSetup setup,

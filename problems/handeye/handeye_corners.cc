@@ -2,6 +2,7 @@
 
 #include "core/optim/covariance.h"
 #include "core/optim/robust_scale.h"
+#include "core/optim/staged_solve.h"
 #include "core/parameter_blocks.h"
 #include "problems/handeye/cost_functions.h"
 #include "problems/handeye/handeye.h"
@@ -19,7 +20,6 @@ namespace calib::handeye {
 namespace {
 
 constexpr double kMinSigmaPx = 1e-9;
-constexpr double kAutoLossScaleSigmas = 3.0;
 
 // One corner's whitened reprojection error through the chain:
 //   r = (project(camera_from_target(X, Y, A) * p_in_target) - pixel) / sigma.
@@ -115,42 +115,123 @@ std::vector<std::vector<Eigen::Vector2d>> CornerErrors(
   return errors;
 }
 
-struct CornerProblem {
-  std::array<double, kPoseBlockSize> x;
-  std::array<double, kPoseBlockSize> y;
-  ceres::Problem problem;
-  int num_residuals = 0;
+// X and Y on the corners as a staged problem: observation k is corner
+// index_[k] = (station, corner), one whitened 2-D block through the chain.
+class CornerProblem : public StagedProblem {
+ public:
   CornerProblem(HandEyeSetup setup,
                 const Rigid3& x0,
                 const Rigid3& y0,
                 const std::vector<Rigid3>& a,
                 const std::vector<StationCorners>& corners,
-                const CameraSpec& camera,
-                const std::vector<std::vector<bool>>& use,
-                double sigma_px,
-                LossType loss,
-                double loss_scale)
-      : x(PoseBlockFromRigid3(x0)), y(PoseBlockFromRigid3(y0)) {
-    problem.AddParameterBlock(x.data(), kPoseBlockSize, CreatePoseManifold());
-    problem.AddParameterBlock(y.data(), kPoseBlockSize, CreatePoseManifold());
+                const CameraSpec& camera)
+      : setup_(setup),
+        a_(a),
+        corners_(corners),
+        camera_(camera),
+        x_(PoseBlockFromRigid3(x0)),
+        y_(PoseBlockFromRigid3(y0)) {
     for (size_t i = 0; i < a.size(); ++i) {
       for (size_t j = 0; j < corners[i].pixels.size(); ++j) {
-        if (!use[i][j]) continue;
-        problem.AddResidualBlock(CreateChainCorner(setup,
-                                                   camera,
-                                                   a[i],
-                                                   corners[i].p_in_target[j],
-                                                   corners[i].pixels[j],
-                                                   sigma_px),
-                                 CreateLoss(loss, loss_scale),
-                                 x.data(),
-                                 y.data());
-        num_residuals += 2;
+        index_.push_back({static_cast<int>(i), static_cast<int>(j)});
       }
     }
   }
-  Rigid3 X() const { return Rigid3FromPoseBlock(x.data()); }
-  Rigid3 Y() const { return Rigid3FromPoseBlock(y.data()); }
+
+  int NumObservations() const override {
+    return static_cast<int>(index_.size());
+  }
+  int ResidualSize(int) const override { return 2; }
+  int NumFreeParameters() const override { return 12; }
+  void AddParameterBlocks(ceres::Problem* problem) override {
+    problem->AddParameterBlock(x_.data(), kPoseBlockSize, CreatePoseManifold());
+    problem->AddParameterBlock(y_.data(), kPoseBlockSize, CreatePoseManifold());
+  }
+  void AddResidualBlock(int k,
+                        ceres::LossFunction* loss,
+                        ceres::Problem* problem) override {
+    const auto [i, j] = index_[k];
+    problem->AddResidualBlock(CreateChainCorner(setup_,
+                                                camera_,
+                                                a_[i],
+                                                corners_[i].p_in_target[j],
+                                                corners_[i].pixels[j],
+                                                sigma_px_),
+                              loss,
+                              x_.data(),
+                              y_.data());
+  }
+  double WhitenedNorm(int k) const override { return ErrorPx(k) / sigma_px_; }
+  // Robust: the Rayleigh median sigma. Inliers: the RMS per axis with m - 12
+  // degrees of freedom.
+  void EstimateSigmas(const std::vector<bool>& use,
+                      SigmaSource source) override {
+    std::vector<double> norms;
+    double ss = 0.0;
+    for (int k = 0; k < NumObservations(); ++k) {
+      if (!use[k]) continue;
+      norms.push_back(ErrorPx(k));
+      ss += norms.back() * norms.back();
+    }
+    const int m = 2 * static_cast<int>(norms.size());
+    if (source == SigmaSource::kRobust) {
+      sigma_px_ = std::max(kMinSigmaPx, RobustSigma2d(std::move(norms)));
+    } else if (m > 12) {
+      sigma_px_ = std::max(kMinSigmaPx, std::sqrt(ss / (m - 12)));
+    }
+  }
+  double InSigmas(double px) const override { return px / sigma_px_; }
+  bool Veto(std::vector<bool>* inliers, std::string* message) override {
+    if (2 * std::count(inliers->begin(), inliers->end(), true) > 12) {
+      return true;
+    }
+    *message = "too few inlier corners for the chain refinement";
+    return false;
+  }
+  std::vector<const double*> CovarianceBlocks() const override {
+    return {x_.data(), y_.data()};
+  }
+  std::string StageName(StageKind kind,
+                        LossType loss,
+                        int index,
+                        double) const override {
+    return kind == StageKind::kRobust
+               ? "corners: robust " + LossTypeName(loss) + " " +
+                     std::to_string(index)
+           : kind == StageKind::kLeastSquaresAll
+               ? "corners: least squares"
+               : "corners: least squares on the inliers";
+  }
+
+  Rigid3 X() const { return Rigid3FromPoseBlock(x_.data()); }
+  Rigid3 Y() const { return Rigid3FromPoseBlock(y_.data()); }
+  double sigma_px() const { return sigma_px_; }
+  // (station, corner) of observation k.
+  std::pair<int, int> index(int k) const { return index_[k]; }
+
+ private:
+  double ErrorPx(int k) const {
+    const auto [i, j] = index_[k];
+    const Rigid3 predicted =
+        PredictCameraFromTarget(setup_, X(), Y(), {a_[i]})[0];
+    Eigen::Vector2d pixel;
+    if (!Project(camera_.type,
+                 camera_.params.data(),
+                 predicted * corners_[i].p_in_target[j],
+                 &pixel)) {
+      return std::numeric_limits<double>::infinity();
+    }
+    return (pixel - corners_[i].pixels[j]).norm();
+  }
+
+  const HandEyeSetup setup_;
+  const std::vector<Rigid3>& a_;
+  const std::vector<StationCorners>& corners_;
+  const CameraSpec& camera_;
+  std::array<double, kPoseBlockSize> x_;
+  std::array<double, kPoseBlockSize> y_;
+  std::vector<std::pair<int, int>> index_;
+  double sigma_px_ = 1.0;
 };
 
 double AngleBetween(const Rigid3& p, const Rigid3& q) {
@@ -180,98 +261,51 @@ CornerRefinement RefineWithCorners(HandEyeSetup setup,
   const auto begin = std::chrono::steady_clock::now();
   CornerRefinement out;
   const size_t n = a.size();
+  CornerProblem problem(setup, start.x, start.y, a, corners, camera);
+  std::vector<bool> use_corner(problem.NumObservations());
+  int num_used = 0;
+  for (int k = 0; k < problem.NumObservations(); ++k) {
+    use_corner[k] = use_station[problem.index(k).first];
+    num_used += use_corner[k];
+  }
+  if (2 * num_used < 14) {
+    out.message = "too few corners for the chain refinement";
+    return out;
+  }
+  // Robust stages with the corner sigma re-estimated, outlier corners, least
+  // squares on the inliers with the sigma from their RMS, covariance scaled
+  // by the residual variance (core/optim/staged_solve.h).
+  StagedSolveOptions staged;
+  staged.loss = options.loss;
+  staged.loss_scale = options.loss_scale_px;
+  staged.outlier_sigma = options.outlier_sigma;
+  staged.flag_passes = 1;
+  staged.solve = options.solve;
+  const StagedSolveResult solved = SolveStaged(staged, &problem, use_corner);
+  out.solver_runs = solved.runs;
+  if (!solved.ok) {
+    out.message =
+        solved.message.rfind("the refinement failed", 0) == 0
+            ? "the corner refinement failed: " + solved.summary.BriefReport()
+            : solved.message;
+    return out;
+  }
+  if (solved.covariance.ok) {
+    Eigen::VectorXd d(12);
+    d << 2, 2, 2, 1, 1, 1, 2, 2, 2, 1, 1, 1;
+    out.refined.covariance =
+        d.asDiagonal() * solved.covariance.tangent * d.asDiagonal();
+  } else {
+    out.refined.covariance_message = solved.covariance.message;
+  }
   std::vector<std::vector<bool>> use(n);
-  for (size_t i = 0; i < n; ++i)
-    use[i].assign(corners[i].pixels.size(), use_station[i]);
-
-  auto sigma_of = [&](const Rigid3& x, const Rigid3& y) {
-    const auto errors = CornerErrors(setup, x, y, a, corners, camera);
-    std::vector<double> norms;
-    for (size_t i = 0; i < n; ++i)
-      for (size_t j = 0; j < errors[i].size(); ++j)
-        if (use[i][j]) norms.push_back(errors[i][j].norm());
-    return std::max(kMinSigmaPx, RobustSigma2d(norms));
-  };
-  Rigid3 x = start.x, y = start.y;
-  SolveOptions solve = options.solve;
-  solve.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 12 unknowns
-  double sigma = sigma_of(x, y);
-  double loss_scale = kAutoLossScaleSigmas;
-  const int stages = options.loss == LossType::kNone ? 0 : 2;
-  for (int stage = 0; stage < stages; ++stage) {
-    loss_scale = options.loss_scale_px > 0.0 ? options.loss_scale_px / sigma
-                                             : kAutoLossScaleSigmas;
-    CornerProblem cp(
-        setup, x, y, a, corners, camera, use, sigma, options.loss, loss_scale);
-    if (cp.num_residuals < 14) {
-      out.message = "too few corners for the chain refinement";
-      return out;
-    }
-    ceres::Solver::Summary summary;
-    if (!Solve(solve, &cp.problem, &summary)) {
-      out.message = "the corner refinement failed: " + summary.BriefReport();
-      return out;
-    }
-    out.solver_runs.push_back(
-        SolverRunFromSummary("corners: robust " + LossTypeName(options.loss) +
-                                 " " + std::to_string(stage + 1),
-                             summary));
-    x = cp.X();
-    y = cp.Y();
-    sigma = sigma_of(x, y);
+  for (size_t i = 0; i < n; ++i) use[i].assign(corners[i].pixels.size(), false);
+  for (int k = 0; k < problem.NumObservations(); ++k) {
+    const auto [i, j] = problem.index(k);
+    use[i][j] = use_corner[k] && !solved.is_outlier[k];
   }
-  // Outlier corners, then least squares on the inliers (sigma from their RMS).
-  {
-    const auto errors = CornerErrors(setup, x, y, a, corners, camera);
-    for (size_t i = 0; i < n; ++i)
-      for (size_t j = 0; j < errors[i].size(); ++j)
-        if (use[i][j] &&
-            !(errors[i][j].norm() <= options.outlier_sigma * sigma))
-          use[i][j] = false;
-  }
-  for (int pass = 0; pass < 2; ++pass) {
-    const auto errors = CornerErrors(setup, x, y, a, corners, camera);
-    double ss = 0.0;
-    int m = 0;
-    for (size_t i = 0; i < n; ++i)
-      for (size_t j = 0; j < errors[i].size(); ++j)
-        if (use[i][j]) {
-          ss += errors[i][j].squaredNorm();
-          m += 2;
-        }
-    if (m <= 12) {
-      out.message = "too few inlier corners for the chain refinement";
-      return out;
-    }
-    sigma = std::max(kMinSigmaPx, std::sqrt(ss / (m - 12)));
-    CornerProblem cp(
-        setup, x, y, a, corners, camera, use, sigma, LossType::kNone, 1.0);
-    ceres::Solver::Summary summary;
-    if (!Solve(solve, &cp.problem, &summary)) {
-      out.message = "the corner refinement failed: " + summary.BriefReport();
-      return out;
-    }
-    x = cp.X();
-    y = cp.Y();
-    if (pass == 1) {
-      out.solver_runs.push_back(SolverRunFromSummary(
-          "corners: least squares on the inliers", summary));
-      const std::optional<double> variance =
-          ResidualVariance(LossFreeCost(&cp.problem), cp.num_residuals, 12);
-      const CovarianceResult cov =
-          variance ? ComputeTangentCovariance(
-                         &cp.problem, {cp.x.data(), cp.y.data()}, *variance)
-                   : CovarianceResult{};
-      if (cov.ok) {
-        Eigen::VectorXd d(12);
-        d << 2, 2, 2, 1, 1, 1, 2, 2, 2, 1, 1, 1;
-        out.refined.covariance = d.asDiagonal() * cov.tangent * d.asDiagonal();
-      } else {
-        out.refined.covariance_message =
-            variance ? cov.message : "no residual degrees of freedom";
-      }
-    }
-  }
+  const Rigid3 x = problem.X(), y = problem.Y();
+  const double sigma = problem.sigma_px();
   out.sigma_px = sigma;
   out.refined.name = "refined (corners)";
   out.refined.ok = true;

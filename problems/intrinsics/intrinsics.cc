@@ -2,6 +2,7 @@
 
 #include "core/optim/covariance.h"
 #include "core/optim/robust_scale.h"
+#include "core/optim/staged_solve.h"
 #include "core/parameter_blocks.h"
 #include "core/solvers/homography.h"
 #include "core/solvers/zhang.h"
@@ -44,13 +45,6 @@ double RobustSigma(std::vector<double> norms) {
 struct UsableView {
   int input_index = 0;
   std::vector<Eigen::Vector2d> p_on_board;
-};
-
-// One corner's residual block in the current problem.
-struct CornerBlock {
-  int view = 0;    // index into the usable views
-  int corner = 0;  // index into the view's corners
-  ceres::ResidualBlockId id = nullptr;
 };
 
 // Evaluates corner (view v, corner k) at params / pose: residual (px, before
@@ -321,6 +315,259 @@ std::optional<Rigid3> PoseFromView(CameraModelType type,
   return PoseFromHomography(Eigen::Matrix3d::Identity(), *h, why);
 }
 
+// The calibration as a staged problem: observation k is corner
+// index_[k] = (usable view, corner); its residual w (projected - observed) /
+// sigma, all intrinsics and the view's pose free (the fixed intrinsics held
+// by a SubsetManifold). A view the veto drops loses its corners and its pose.
+class CornersProblem : public StagedProblem {
+ public:
+  CornersProblem(CameraModelType type,
+                 const std::vector<bool>& fixed,
+                 const std::vector<View>& views,
+                 std::vector<UsableView> usable,
+                 std::vector<double> params,
+                 const std::vector<Rigid3>& poses)
+      : type_(type),
+        fixed_(fixed),
+        views_(views),
+        usable_(std::move(usable)),
+        params_(std::move(params)),
+        dropped_(usable_.size(), false) {
+    for (const Rigid3& pose : poses)
+      poses_.push_back(PoseBlockFromRigid3(pose));
+    for (size_t v = 0; v < usable_.size(); ++v) {
+      const View& view = views_[usable_[v].input_index];
+      for (size_t c = 0; c < view.pixels.size(); ++c) {
+        index_.push_back({static_cast<int>(v), static_cast<int>(c)});
+      }
+    }
+    num_free_intrinsics_ =
+        static_cast<int>(std::count(fixed_.begin(), fixed_.end(), false));
+  }
+
+  int NumObservations() const override {
+    return static_cast<int>(index_.size());
+  }
+  int ResidualSize(int) const override { return 2; }
+  int NumFreeParameters() const override {
+    return num_free_intrinsics_ + 6 * NumActiveViews();
+  }
+  void AddParameterBlocks(ceres::Problem* problem) override {
+    stage_sigma_px_ = sigma_px_;
+    const int n = static_cast<int>(params_.size());
+    problem->AddParameterBlock(params_.data(), n);
+    std::vector<int> held;
+    for (int i = 0; i < n; ++i) {
+      if (fixed_[i]) held.push_back(i);
+    }
+    if (static_cast<int>(held.size()) == n) {
+      problem->SetParameterBlockConstant(params_.data());
+    } else if (!held.empty()) {
+      problem->SetManifold(params_.data(), new ceres::SubsetManifold(n, held));
+    }
+    for (size_t v = 0; v < usable_.size(); ++v) {
+      if (dropped_[v]) continue;
+      problem->AddParameterBlock(
+          poses_[v].data(), kPoseBlockSize, CreatePoseManifold());
+    }
+  }
+  void AddResidualBlock(int k,
+                        ceres::LossFunction* loss,
+                        ceres::Problem* problem) override {
+    const auto [v, c] = index_[k];
+    CHECK(!dropped_[v]);
+    const View& view = views_[usable_[v].input_index];
+    problem->AddResidualBlock(CreateCornerCost(type_,
+                                               usable_[v].p_on_board[c],
+                                               view.pixels[c],
+                                               Weight(k) / sigma_px_),
+                              loss,
+                              params_.data(),
+                              poses_[v].data());
+  }
+  double WhitenedNorm(int k) const override {
+    return Weight(k) * ResidualPx(k).norm() / sigma_px_;
+  }
+  // The robust (Rayleigh median) sigma of the weighted residual norms, from
+  // every corner or from the inliers alike.
+  void EstimateSigmas(const std::vector<bool>& use, SigmaSource) override {
+    std::vector<double> norms;
+    for (int k = 0; k < NumObservations(); ++k) {
+      if (!use[k]) continue;
+      const Eigen::Vector2d r = ResidualPx(k);
+      norms.push_back(r.allFinite() ? Weight(k) * r.norm()
+                                    : std::numeric_limits<double>::infinity());
+    }
+    sigma_px_ = std::max(kMinSigmaPx, RobustSigma(std::move(norms)));
+  }
+  double InSigmas(double px) const override { return px / sigma_px_; }
+  // A view left with fewer than 4 inliers cannot hold its pose, and one with
+  // more outliers than inliers is a misdetection (wrong corner order, another
+  // board) whose few "inliers" fit by chance: dropped, with its corners, and
+  // said so.
+  bool Veto(std::vector<bool>* inliers, std::string* message) override {
+    std::vector<int> total(usable_.size(), 0), kept(usable_.size(), 0);
+    for (int k = 0; k < NumObservations(); ++k) {
+      ++total[index_[k].first];
+      kept[index_[k].first] += (*inliers)[k];
+    }
+    for (size_t v = 0; v < usable_.size(); ++v) {
+      if (dropped_[v] || (kept[v] >= 4 && 2 * kept[v] >= total[v])) continue;
+      dropped_[v] = true;
+      dropped_messages_.push_back(
+          views_[usable_[v].input_index].name + ": " + std::to_string(kept[v]) +
+          " of " + std::to_string(total[v]) +
+          " corners left after outlier rejection (at least 4 and half "
+          "needed)");
+    }
+    for (int k = 0; k < NumObservations(); ++k) {
+      if (dropped_[index_[k].first]) (*inliers)[k] = false;
+    }
+    if (NumActiveViews() >= 2) return true;
+    *message = "fewer than 2 views left after outlier rejection";
+    return false;
+  }
+  std::vector<const double*> CovarianceBlocks() const override {
+    return {params_.data()};
+  }
+  // The Schur-complement covariance (ComputeSchurCovariance), linear in the
+  // number of views; the poses' covariances are kept for the view table.
+  CovarianceResult Covariance(ceres::Problem*,
+                              double scale,
+                              const std::vector<bool>& use) override {
+    std::vector<UsableView> active;
+    std::vector<std::array<double, kPoseBlockSize>> poses;
+    std::vector<std::vector<bool>> included;
+    for (size_t v = 0; v < usable_.size(); ++v) {
+      if (dropped_[v]) continue;
+      active.push_back(usable_[v]);
+      poses.push_back(poses_[v]);
+      included.emplace_back(views_[usable_[v].input_index].pixels.size(),
+                            false);
+    }
+    std::vector<int> slot(usable_.size(), -1);
+    for (size_t v = 0, a = 0; v < usable_.size(); ++v) {
+      if (!dropped_[v]) slot[v] = static_cast<int>(a++);
+    }
+    for (int k = 0; k < NumObservations(); ++k) {
+      const auto [v, c] = index_[k];
+      if (slot[v] >= 0 && use[k]) included[slot[v]][c] = true;
+    }
+    // The whitened residual variance times the stage's sigma^2: px^2.
+    variance_px2_ = scale * stage_sigma_px_ * stage_sigma_px_;
+    schur_ = ComputeSchurCovariance(
+        type_, params_, fixed_, views_, active, poses, included, variance_px2_);
+    CovarianceResult out;
+    out.ok = schur_.ok;
+    out.message = schur_.message;
+    if (schur_.ok) out.tangent = schur_.intrinsics;
+    return out;
+  }
+  ceres::LinearSolverType LinearSolver() const override {
+    return ceres::DENSE_SCHUR;
+  }
+  std::string StageName(StageKind kind,
+                        LossType loss,
+                        int,
+                        double loss_scale_sigmas) const override {
+    switch (kind) {
+      case StageKind::kRobust:
+        return LossTypeName(loss) + " at " +
+               Num(loss_scale_sigmas * sigma_px_) + " px, all corners";
+      case StageKind::kLeastSquaresAll:
+        return "least squares, all corners";
+      case StageKind::kLeastSquaresInliers:
+        break;
+    }
+    return "least squares, inliers";
+  }
+
+  int NumActiveViews() const {
+    return static_cast<int>(
+        std::count(dropped_.begin(), dropped_.end(), false));
+  }
+  // The residual projected - observed (px, before the weight) of observation
+  // k at the current values; NaN where the corner cannot be projected.
+  Eigen::Vector2d ResidualPx(int k) const {
+    const auto [v, c] = index_[k];
+    const Rigid3 pose = Rigid3FromPoseBlock(poses_[v].data());
+    const Eigen::Vector2d& b = usable_[v].p_on_board[c];
+    Eigen::Vector2d pixel;
+    if (!Project(type_,
+                 params_.data(),
+                 pose * Eigen::Vector3d(b.x(), b.y(), 0.0),
+                 &pixel)) {
+      return Eigen::Vector2d::Constant(kNaN);
+    }
+    return pixel - views_[usable_[v].input_index].pixels[index_[k].second];
+  }
+  double Weight(int k) const {
+    const View& view = views_[usable_[index_[k].first].input_index];
+    return view.weights.empty() ? 1.0 : view.weights[index_[k].second];
+  }
+  std::pair<int, int> index(int k) const { return index_[k]; }
+  bool dropped(int v) const { return dropped_[v]; }
+  const std::vector<UsableView>& usable() const { return usable_; }
+  const std::vector<double>& params() const { return params_; }
+  Rigid3 pose(int v) const { return Rigid3FromPoseBlock(poses_[v].data()); }
+  const std::vector<std::string>& dropped_messages() const {
+    return dropped_messages_;
+  }
+  double sigma_px() const { return sigma_px_; }
+  double variance_px2() const { return variance_px2_; }
+  const SchurCovariance& schur() const { return schur_; }
+
+ private:
+  // Floor of the robust sigma: noise-free corners still whiten finitely.
+  static constexpr double kMinSigmaPx = 1e-12;
+
+  const CameraModelType type_;
+  const std::vector<bool> fixed_;
+  const std::vector<View>& views_;
+  const std::vector<UsableView> usable_;
+  std::vector<double> params_;
+  std::vector<std::array<double, kPoseBlockSize>> poses_;
+  std::vector<bool> dropped_;
+  std::vector<std::pair<int, int>> index_;
+  std::vector<std::string> dropped_messages_;
+  int num_free_intrinsics_ = 0;
+  double sigma_px_ = 1.0;
+  double stage_sigma_px_ = 1.0;
+  double variance_px2_ = 0.0;
+  SchurCovariance schur_;
+};
+
+// The usable views of `views` (Result::skipped_views gets the others with
+// the reason).
+std::vector<UsableView> UsableViews(const Board& board,
+                                    const std::vector<View>& views,
+                                    std::vector<std::string>* skipped) {
+  std::vector<UsableView> usable;
+  for (size_t i = 0; i < views.size(); ++i) {
+    const View& view = views[i];
+    std::string why = CheckView(board, view);
+    if (why.empty() && view.pixels.size() < 4) {
+      why = std::to_string(view.pixels.size()) + " corners, at least 4 needed";
+    }
+    UsableView u;
+    u.input_index = static_cast<int>(i);
+    if (why.empty()) {
+      u.p_on_board = PointsOf(board, view);
+      if (!EstimateHomography(u.p_on_board, view.pixels, &why)) {
+        why = "no homography: " + why;
+      } else {
+        why.clear();
+      }
+    }
+    if (!why.empty()) {
+      skipped->push_back(view.name + ": " + why);
+      continue;
+    }
+    usable.push_back(std::move(u));
+  }
+  return usable;
+}
+
 }  // namespace
 
 bool Options::Check(std::string* error) const {
@@ -350,67 +597,197 @@ bool Options::Check(std::string* error) const {
   return solve.Check(error);
 }
 
-Result Calibrate(const Board& board,
-                 const std::vector<View>& views,
-                 const Eigen::Vector2i& image_size,
-                 const Options& options) {
+namespace {
+
+// The checks of Calibrate's start; empty when fine.
+std::string CheckInputs(const Board& board,
+                        const Eigen::Vector2i& image_size,
+                        const Options& options) {
+  std::string error;
+  if (!options.Check(&error)) return "invalid options: " + error;
+  if (board.cols < 1 || board.rows < 1 || !(board.square_m > 0.0)) {
+    return "invalid board";
+  }
+  if (image_size.x() < 2 || image_size.y() < 2) return "invalid image size";
+  return "";
+}
+
+// Result's header fields, the same for Seed and Refine.
+Result StartResult(const Eigen::Vector2i& image_size, const Options& options) {
   Result result;
   result.model = options.model;
   result.image_size = image_size;
   result.loss = options.loss;
-  std::string error;
-  if (!options.Check(&error)) {
-    result.message = "invalid options: " + error;
-    return result;
-  }
-  if (board.cols < 1 || board.rows < 1 || !(board.square_m > 0.0)) {
-    result.message = "invalid board";
-    return result;
-  }
-  if (image_size.x() < 2 || image_size.y() < 2) {
-    result.message = "invalid image size";
-    return result;
-  }
-  const CameraModelType type = options.model;
-  const int n = NumParams(type);
+  const int n = NumParams(options.model);
   result.fixed.assign(n, false);
   for (const std::string& name : options.fixed) {
-    result.fixed[*ParamIndex(type, name)] = true;
+    const std::optional<int> index = ParamIndex(options.model, name);
+    if (index) result.fixed[*index] = true;
   }
+  return result;
+}
 
-  // Usable views.
-  std::vector<UsableView> usable;
-  for (size_t i = 0; i < views.size(); ++i) {
-    const View& view = views[i];
-    std::string why = CheckView(board, view);
-    if (why.empty() && view.pixels.size() < 4) {
-      why = std::to_string(view.pixels.size()) + " corners, at least 4 needed";
-    }
-    UsableView u;
-    u.input_index = static_cast<int>(i);
-    if (why.empty()) {
-      u.p_on_board = PointsOf(board, view);
-      if (!EstimateHomography(u.p_on_board, view.pixels, &why)) {
-        why = "no homography: " + why;
-      } else {
-        why.clear();
-      }
-    }
-    if (!why.empty()) {
-      result.skipped_views.push_back(view.name + ": " + why);
-      continue;
-    }
-    usable.push_back(std::move(u));
+// RMS over both axes of the finite residuals.
+double RmsPx(const CornersProblem& problem) {
+  double sum = 0.0;
+  int count = 0;
+  for (int k = 0; k < problem.NumObservations(); ++k) {
+    if (problem.dropped(problem.index(k).first)) continue;
+    const Eigen::Vector2d e = problem.ResidualPx(k);
+    if (!e.allFinite()) continue;
+    sum += e.squaredNorm();
+    ++count;
   }
+  return count ? std::sqrt(sum / (2.0 * count)) : kNaN;
+}
+
+// Step 4's per-corner and per-view results of the solved problem.
+void FillCornersAndViews(const Board& board,
+                         const std::vector<View>& views,
+                         const CornersProblem& problem,
+                         const StagedSolveResult& solved,
+                         Result* result) {
+  const CameraModelType type = result->model;
+  const SchurCovariance& covariance = problem.schur();
+  int view_slot = 0;
+  int k = 0;
+  for (size_t v = 0; v < problem.usable().size(); ++v) {
+    const View& view = views[problem.usable()[v].input_index];
+    const int first = k;
+    k += static_cast<int>(view.pixels.size());
+    if (problem.dropped(v)) continue;
+    ViewStats stats;
+    stats.name = view.name;
+    stats.num_corners = static_cast<int>(view.pixels.size());
+    stats.camera_from_board = problem.pose(static_cast<int>(v));
+    if (covariance.ok) SetPoseSigmas(covariance.poses[view_slot], &stats);
+    std::vector<bool> is_inlier(view.pixels.size(), true);
+    double sum_all = 0.0, sum_in = 0.0;
+    int n_in = 0;
+    for (size_t c = 0; c < view.pixels.size(); ++c) {
+      const int obs = first + static_cast<int>(c);
+      CornerResidual corner;
+      corner.view = view_slot;
+      corner.id = view.ids[c];
+      corner.observed = view.pixels[c];
+      corner.residual = problem.ResidualPx(obs);
+      corner.weight = problem.Weight(obs);
+      corner.robust_weight = solved.weights[obs];
+      corner.outlier = solved.is_outlier[obs];
+      is_inlier[c] = !corner.outlier;
+      const double e2 =
+          corner.residual.allFinite() ? corner.residual.squaredNorm() : 0.0;
+      sum_all += e2;
+      if (!corner.outlier) {
+        sum_in += e2;
+        ++n_in;
+      } else {
+        ++stats.num_outliers;
+      }
+      result->corners.push_back(corner);
+    }
+    stats.rms_error_px = std::sqrt(sum_all / (2.0 * stats.num_corners));
+    stats.inlier_rms_error_px = n_in ? std::sqrt(sum_in / (2.0 * n_in)) : kNaN;
+    stats.linearity_px =
+        LinearityError(type, problem.params(), board, view, {});
+    stats.inlier_linearity_px =
+        LinearityError(type, problem.params(), board, view, is_inlier);
+    result->views.push_back(stats);
+    result->view_indices.push_back(problem.usable()[v].input_index);
+    ++view_slot;
+  }
+  result->num_outliers = 0;
+  for (const CornerResidual& c : result->corners) {
+    result->num_outliers += c.outlier;
+  }
+  result->all = StatsOf(result->corners, false);
+  result->inliers = StatsOf(result->corners, true);
+  // Linearity over all views: RMS of the per-view values, weighted alike.
+  auto linearity_over_views = [&](bool inlier) {
+    double sum = 0.0;
+    int count = 0;
+    for (const ViewStats& s : result->views) {
+      const double value = inlier ? s.inlier_linearity_px : s.linearity_px;
+      if (!std::isfinite(value)) continue;
+      sum += value * value;
+      ++count;
+    }
+    return count ? std::sqrt(sum / count) : kNaN;
+  };
+  result->all.linearity_px = linearity_over_views(false);
+  result->inliers.linearity_px = linearity_over_views(true);
+}
+
+// The checks of a refined result, as warnings; the image maps.
+void AddChecks(const Options& options, Result* result) {
+  const CameraModelType type = result->model;
+  const std::vector<double>& params = result->refined.params;
+  const int n = NumParams(type);
+  if (result->views.size() < 3) {
+    result->warnings.push_back(
+        "only " + std::to_string(result->views.size()) +
+        " views: the principal point and the distortion are barely "
+        "determined (no redundancy in Zhang's constraints); use 10-20 views "
+        "that tilt the board and cover the image");
+  }
+  std::string monotonic_message;
+  result->distortion_monotonic = RadialDistortionMonotonic(
+      type, params, result->image_size, &monotonic_message);
+  if (!result->distortion_monotonic)
+    result->warnings.push_back(monotonic_message);
+  result->maps = ComputeImageMaps(type,
+                                  params,
+                                  result->refined.covariance,
+                                  result->image_size,
+                                  options.map_columns);
+  result->invertible_over_image = result->maps.num_not_invertible == 0;
+  if (!result->invertible_over_image) {
+    result->warnings.push_back(
+        "the model cannot be inverted over the whole image (grey cells of the "
+        "distortion map): undistorting those pixels fails");
+  }
+  if (!result->refined.covariance.size()) {
+    result->warnings.push_back("no covariance: " +
+                               result->refined.covariance_message);
+    return;
+  }
+  const std::vector<std::string> names = ParamNames(type);
+  for (int i = 0; i < n; ++i) {
+    if (result->fixed[i]) continue;
+    const double sigma =
+        std::sqrt(std::max(0.0, result->refined.covariance(i, i)));
+    if (sigma > std::abs(params[i])) {
+      result->warnings.push_back(
+          names[i] + " = " + Num(params[i], 4) + " +- " + Num(sigma, 3) +
+          (i < 4 ? ": not determined by the data (add views that tilt the "
+                   "board and cover the image)"
+                 : ": not significantly different from 0; --fix=" + names[i] +
+                       " would hold it at its seed value"));
+    }
+  }
+}
+
+}  // namespace
+
+Result Seed(const Board& board,
+            const std::vector<View>& views,
+            const Eigen::Vector2i& image_size,
+            const Options& options) {
+  Result result = StartResult(image_size, options);
+  result.message = CheckInputs(board, image_size, options);
+  if (!result.message.empty()) return result;
+  const CameraModelType type = options.model;
+  std::vector<UsableView> usable =
+      UsableViews(board, views, &result.skipped_views);
   if (usable.size() < 2) {
     result.message =
         "need at least 2 usable views, have " + std::to_string(usable.size());
     return result;
   }
 
-  // 1. Seed. Zhang's alternation redoes every view's homography each round
-  // (up to 50 rounds), so with many views it runs on kMaxSeedViews of them,
-  // evenly spaced; every view's pose then comes from the seed's camera
+  // Zhang's alternation redoes every view's homography each round (up to 50
+  // rounds), so with many views it runs on kMaxSeedViews of them, evenly
+  // spaced; every view's pose then comes from the seed's camera
   // (PoseFromView). K from 24 views is as good a start as from 1000.
   std::vector<int> seed_views;
   const int num_usable = static_cast<int>(usable.size());
@@ -434,8 +811,7 @@ Result Calibrate(const Board& board,
     result.message = "closed-form seed failed: " + why;
     return result;
   }
-  std::vector<double> params = ParamsFromSeed(type, *seed);
-  std::vector<std::array<double, kPoseBlockSize>> poses(usable.size());
+  const std::vector<double> params = ParamsFromSeed(type, *seed);
   std::vector<Rigid3> seed_poses(usable.size());
   for (size_t k = 0; k < seed_views.size(); ++k) {
     seed_poses[seed_views[k]] = seed->camera_from_board[k];
@@ -464,385 +840,124 @@ Result Calibrate(const Board& board,
       seed_poses[v] = *pose;
     }
   }
-  for (size_t v = 0; v < usable.size(); ++v) {
-    poses[v] = PoseBlockFromRigid3(seed_poses[v]);
-  }
-
-  // Residuals of all corners at the current values.
-  auto residuals_at = [&](const std::vector<double>& p,
-                          const std::vector<std::array<double, 7>>& q) {
-    std::vector<std::vector<Eigen::Vector2d>> r(usable.size());
-    for (size_t v = 0; v < usable.size(); ++v) {
-      const View& view = views[usable[v].input_index];
-      r[v].resize(view.pixels.size(), Eigen::Vector2d::Constant(kNaN));
-      for (size_t c = 0; c < view.pixels.size(); ++c) {
-        EvaluateCornerAny(type,
-                          usable[v].p_on_board[c],
-                          view.pixels[c],
-                          1.0,
-                          p.data(),
-                          q[v].data(),
-                          &r[v][c],
-                          nullptr,
-                          nullptr);
-      }
-    }
-    return r;
-  };
-  auto norms_of = [&](const std::vector<std::vector<Eigen::Vector2d>>& r,
-                      const std::vector<std::vector<bool>>* mask) {
-    std::vector<double> norms;
-    for (size_t v = 0; v < r.size(); ++v) {
-      for (size_t c = 0; c < r[v].size(); ++c) {
-        if (mask && !(*mask)[v][c]) continue;
-        const double w = views[usable[v].input_index].weights.empty()
-                             ? 1.0
-                             : views[usable[v].input_index].weights[c];
-        norms.push_back(r[v][c].allFinite()
-                            ? w * r[v][c].norm()
-                            : std::numeric_limits<double>::infinity());
-      }
-    }
-    return norms;
-  };
-  auto rms_of = [&](const std::vector<std::vector<Eigen::Vector2d>>& r) {
-    double sum = 0.0;
-    int count = 0;
-    for (const auto& view : r) {
-      for (const Eigen::Vector2d& e : view) {
-        if (!e.allFinite()) continue;
-        sum += e.squaredNorm();
-        ++count;
-      }
-    }
-    return count ? std::sqrt(sum / (2.0 * count)) : kNaN;
-  };
   result.closed_form.params = params;
   result.closed_form.camera_from_board = seed_poses;
-  result.closed_form.rms_error_px = rms_of(residuals_at(params, poses));
+  for (const UsableView& u : usable)
+    result.view_indices.push_back(u.input_index);
+  const CornersProblem at_seed(
+      type, result.fixed, views, std::move(usable), params, seed_poses);
+  result.closed_form.rms_error_px = RmsPx(at_seed);
   result.closed_form.covariance_message =
       "not computed: Zhang's closed form is a linear fit of homographies, "
       "not a maximum-likelihood estimate";
-
-  // 2. Refinement stages.
-  std::vector<std::vector<bool>> included(usable.size());
-  for (size_t v = 0; v < usable.size(); ++v) {
-    included[v].assign(views[usable[v].input_index].pixels.size(), true);
-  }
-  auto solve_stage =
-      [&](const std::string& name, LossType loss, double loss_scale) -> bool {
-    ceres::Problem::Options problem_options;
-    problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
-    ceres::Problem problem(problem_options);
-    problem.AddParameterBlock(params.data(), n);
-    std::vector<int> held;
-    for (int i = 0; i < n; ++i) {
-      if (result.fixed[i]) held.push_back(i);
-    }
-    if (static_cast<int>(held.size()) == n) {
-      problem.SetParameterBlockConstant(params.data());
-    } else if (!held.empty()) {
-      problem.SetManifold(params.data(), new ceres::SubsetManifold(n, held));
-    }
-    for (size_t v = 0; v < usable.size(); ++v) {
-      problem.AddParameterBlock(
-          poses[v].data(), kPoseBlockSize, CreatePoseManifold());
-      const View& view = views[usable[v].input_index];
-      for (size_t c = 0; c < view.pixels.size(); ++c) {
-        if (!included[v][c]) continue;
-        const double w = view.weights.empty() ? 1.0 : view.weights[c];
-        problem.AddResidualBlock(
-            CreateCornerCost(type, usable[v].p_on_board[c], view.pixels[c], w),
-            CreateLoss(loss, loss_scale),
-            params.data(),
-            poses[v].data());
-      }
-    }
-    SolveOptions solve = options.solve;
-    solve.linear_solver_type = ceres::DENSE_SCHUR;
-    ceres::Solver::Summary summary;
-    const bool usable_solution = Solve(solve, &problem, &summary);
-    result.summaries.push_back(summary);
-    result.stage_names.push_back(name);
-    return usable_solution;
-  };
-
-  std::vector<bool> robust_flag_cache;
-  std::vector<std::vector<double>> robust_weights(usable.size());
-  for (size_t v = 0; v < usable.size(); ++v) {
-    robust_weights[v].assign(included[v].size(), 1.0);
-  }
-  double sigma_robust = 0.0;
-  if (options.loss == LossType::kNone) {
-    if (!solve_stage("least squares, all corners", LossType::kNone, 1.0)) {
-      result.message = "refinement failed: " + result.summaries.back().message;
-      return result;
-    }
-    sigma_robust = RobustSigma(norms_of(residuals_at(params, poses), nullptr));
-  } else {
-    double scale = options.loss_scale_px;
-    const bool automatic = scale == 0.0;
-    if (automatic) {
-      scale = std::max(
-          kMinAutoLossScalePx,
-          kAutoLossScaleSigmas *
-              RobustSigma(norms_of(residuals_at(params, poses), nullptr)));
-    }
-    for (int round = 0; round < (automatic ? 2 : 1); ++round) {
-      if (!solve_stage(LossTypeName(options.loss) + " at " + Num(scale) +
-                           " px, all corners",
-                       options.loss,
-                       scale)) {
-        result.message =
-            "refinement failed: " + result.summaries.back().message;
-        return result;
-      }
-      sigma_robust =
-          RobustSigma(norms_of(residuals_at(params, poses), nullptr));
-      if (automatic && round == 0) {
-        scale =
-            std::max(kMinAutoLossScalePx, kAutoLossScaleSigmas * sigma_robust);
-      }
-    }
-    result.loss_scale_px = scale;
-    const auto r = residuals_at(params, poses);
-    for (size_t v = 0; v < usable.size(); ++v) {
-      const View& view = views[usable[v].input_index];
-      for (size_t c = 0; c < r[v].size(); ++c) {
-        const double w = view.weights.empty() ? 1.0 : view.weights[c];
-        robust_weights[v][c] =
-            r[v][c].allFinite()
-                ? RobustWeight(options.loss, scale, (w * r[v][c]).squaredNorm())
-                : 0.0;
-      }
-    }
-  }
-
-  // Outliers by the k-sigma rule on the robust sigma: |w r| > threshold.
-  result.outlier_threshold_px =
-      std::max(options.outlier_sigma * sigma_robust, kMinOutlierThresholdPx);
-  auto is_outlier = [&](size_t v, size_t c, const Eigen::Vector2d& r) {
-    const View& view = views[usable[v].input_index];
-    const double w = view.weights.empty() ? 1.0 : view.weights[c];
-    return options.outlier_sigma > 0.0 &&
-           !(w * r.norm() <= result.outlier_threshold_px);
-  };
-  if (options.loss != LossType::kNone) {
-    // Remove the outliers and fit the inliers by least squares; then check
-    // the flags against the new residuals and threshold (the inliers' own
-    // robust sigma) and refit while they change, at most 3 times, so that
-    // the flags reported agree with the residuals reported.
-    for (int round = 0; round < 3; ++round) {
-      const auto r = residuals_at(params, poses);
-      bool changed = false;
-      for (size_t v = 0; v < usable.size(); ++v) {
-        for (size_t c = 0; c < r[v].size(); ++c) {
-          const bool keep = !is_outlier(v, c, r[v][c]);
-          changed |= keep != included[v][c];
-          included[v][c] = keep;
-        }
-      }
-      if (round > 0 && !changed) break;
-      // A view left with fewer than 4 inliers cannot hold its pose, and one
-      // with more outliers than inliers is a misdetection (wrong corner
-      // order, another board) whose few "inliers" fit by chance: dropped,
-      // with its corners, and said so.
-      for (size_t v = usable.size(); v-- > 0;) {
-        const int total = static_cast<int>(included[v].size());
-        const int inliers = static_cast<int>(
-            std::count(included[v].begin(), included[v].end(), true));
-        if (inliers >= 4 && 2 * inliers >= total) continue;
-        result.skipped_views.push_back(
-            views[usable[v].input_index].name + ": " + std::to_string(inliers) +
-            " of " + std::to_string(total) +
-            " corners left after outlier rejection (at least 4 and half "
-            "needed)");
-        usable.erase(usable.begin() + v);
-        poses.erase(poses.begin() + v);
-        included.erase(included.begin() + v);
-        robust_weights.erase(robust_weights.begin() + v);
-        seed_poses.erase(seed_poses.begin() + v);
-      }
-      if (usable.size() < 2) {
-        result.message = "fewer than 2 views left after outlier rejection";
-        return result;
-      }
-      if (!solve_stage("least squares, inliers", LossType::kNone, 1.0)) {
-        result.message =
-            "refinement failed: " + result.summaries.back().message;
-        return result;
-      }
-      std::vector<double> norms =
-          norms_of(residuals_at(params, poses), &included);
-      result.outlier_threshold_px =
-          std::max(options.outlier_sigma * RobustSigma(std::move(norms)),
-                   kMinOutlierThresholdPx);
-    }
-    result.closed_form.camera_from_board = seed_poses;
-  }
-
-  // 3. Covariance of the final stage.
-  std::vector<std::vector<bool>> inlier_mask = included;
-  const auto r_final = residuals_at(params, poses);
-  if (options.loss == LossType::kNone) {
-    // Least squares on everything: the covariance uses every corner, as the
-    // fit did; outliers are only reported.
-    for (auto& view_mask : inlier_mask)
-      view_mask.assign(view_mask.size(), true);
-  }
-  double ssr = 0.0;
-  int m = 0;
-  for (size_t v = 0; v < usable.size(); ++v) {
-    const View& view = views[usable[v].input_index];
-    for (size_t c = 0; c < r_final[v].size(); ++c) {
-      if (!inlier_mask[v][c] || !r_final[v][c].allFinite()) continue;
-      const double w = view.weights.empty() ? 1.0 : view.weights[c];
-      ssr += (w * r_final[v][c]).squaredNorm();
-      m += 2;
-    }
-  }
-  const int free_params =
-      static_cast<int>(
-          std::count(result.fixed.begin(), result.fixed.end(), false)) +
-      6 * static_cast<int>(usable.size());
-  result.degrees_of_freedom = m - free_params;
-  const std::optional<double> variance =
-      ResidualVariance(0.5 * ssr, m, free_params);
-  SchurCovariance covariance;
-  if (!variance) {
-    result.refined.covariance_message = "not computed: " + std::to_string(m) +
-                                        " residuals for " +
-                                        std::to_string(free_params) +
-                                        " parameters leave nothing to estimate "
-                                        "the noise from";
-  } else {
-    result.sigma_px = std::sqrt(*variance);
-    covariance = ComputeSchurCovariance(type,
-                                        params,
-                                        result.fixed,
-                                        views,
-                                        usable,
-                                        poses,
-                                        inlier_mask,
-                                        *variance);
-    if (covariance.ok) {
-      result.refined.covariance = covariance.intrinsics;
-    } else {
-      result.refined.covariance_message = covariance.message;
-    }
-  }
-
-  // 4. Results.
-  result.refined.params = params;
-  for (const auto& pose : poses) {
-    result.refined.camera_from_board.push_back(
-        Rigid3FromPoseBlock(pose.data()));
-  }
-  result.refined.rms_error_px = rms_of(r_final);
-  for (size_t v = 0; v < usable.size(); ++v) {
-    const View& view = views[usable[v].input_index];
-    ViewStats stats;
-    stats.name = view.name;
-    stats.num_corners = static_cast<int>(view.pixels.size());
-    stats.camera_from_board = result.refined.camera_from_board[v];
-    if (covariance.ok) SetPoseSigmas(covariance.poses[v], &stats);
-    std::vector<bool> is_inlier(view.pixels.size(), true);
-    double sum_all = 0.0, sum_in = 0.0;
-    int n_in = 0;
-    for (size_t c = 0; c < view.pixels.size(); ++c) {
-      CornerResidual corner;
-      corner.view = static_cast<int>(v);
-      corner.id = view.ids[c];
-      corner.observed = view.pixels[c];
-      corner.residual = r_final[v][c];
-      corner.weight = view.weights.empty() ? 1.0 : view.weights[c];
-      corner.robust_weight = robust_weights[v][c];
-      corner.outlier = options.outlier_sigma > 0.0 &&
-                       !(corner.weight * corner.residual.norm() <=
-                         result.outlier_threshold_px);
-      if (options.loss != LossType::kNone) corner.outlier = !included[v][c];
-      is_inlier[c] = !corner.outlier;
-      const double e2 =
-          corner.residual.allFinite() ? corner.residual.squaredNorm() : 0.0;
-      sum_all += e2;
-      if (!corner.outlier) {
-        sum_in += e2;
-        ++n_in;
-      } else {
-        ++stats.num_outliers;
-      }
-      result.corners.push_back(corner);
-    }
-    stats.rms_error_px = std::sqrt(sum_all / (2.0 * stats.num_corners));
-    stats.inlier_rms_error_px = n_in ? std::sqrt(sum_in / (2.0 * n_in)) : kNaN;
-    stats.linearity_px = LinearityError(type, params, board, view, {});
-    stats.inlier_linearity_px =
-        LinearityError(type, params, board, view, is_inlier);
-    result.views.push_back(stats);
-  }
-  result.num_outliers = 0;
-  for (const CornerResidual& c : result.corners) {
-    result.num_outliers += c.outlier;
-  }
-  result.all = StatsOf(result.corners, false);
-  result.inliers = StatsOf(result.corners, true);
-  // Linearity over all views: RMS of the per-view values, weighted alike.
-  auto linearity_over_views = [&](bool inlier) {
-    double sum = 0.0;
-    int count = 0;
-    for (const ViewStats& s : result.views) {
-      const double value = inlier ? s.inlier_linearity_px : s.linearity_px;
-      if (!std::isfinite(value)) continue;
-      sum += value * value;
-      ++count;
-    }
-    return count ? std::sqrt(sum / count) : kNaN;
-  };
-  result.all.linearity_px = linearity_over_views(false);
-  result.inliers.linearity_px = linearity_over_views(true);
-
-  // Checks.
-  if (result.views.size() < 3) {
-    result.warnings.push_back(
-        "only " + std::to_string(result.views.size()) +
-        " views: the principal point and the distortion are barely "
-        "determined (no redundancy in Zhang's constraints); use 10-20 views "
-        "that tilt the board and cover the image");
-  }
-  std::string monotonic_message;
-  result.distortion_monotonic =
-      RadialDistortionMonotonic(type, params, image_size, &monotonic_message);
-  if (!result.distortion_monotonic)
-    result.warnings.push_back(monotonic_message);
-  result.maps = ComputeImageMaps(
-      type, params, result.refined.covariance, image_size, options.map_columns);
-  result.invertible_over_image = result.maps.num_not_invertible == 0;
-  if (!result.invertible_over_image) {
-    result.warnings.push_back(
-        "the model cannot be inverted over the whole image (grey cells of the "
-        "distortion map): undistorting those pixels fails");
-  }
-  if (!result.refined.covariance.size()) {
-    result.warnings.push_back("no covariance: " +
-                              result.refined.covariance_message);
-  } else {
-    const std::vector<std::string> names = ParamNames(type);
-    for (int i = 0; i < n; ++i) {
-      if (result.fixed[i]) continue;
-      const double sigma =
-          std::sqrt(std::max(0.0, result.refined.covariance(i, i)));
-      if (sigma > std::abs(params[i])) {
-        result.warnings.push_back(
-            names[i] + " = " + Num(params[i], 4) + " +- " + Num(sigma, 3) +
-            (i < 4 ? ": not determined by the data (add views that tilt the "
-                     "board and cover the image)"
-                   : ": not significantly different from 0; --fix=" + names[i] +
-                         " would hold it at its seed value"));
-      }
-    }
-  }
   result.ok = true;
   return result;
+}
+
+Result Refine(const Board& board,
+              const std::vector<View>& views,
+              const Eigen::Vector2i& image_size,
+              const Result& seeded,
+              const Options& options) {
+  Result result = StartResult(image_size, options);
+  result.message = CheckInputs(board, image_size, options);
+  if (!result.message.empty()) return result;
+  CHECK(seeded.ok);
+  CHECK_EQ(seeded.view_indices.size(),
+           seeded.closed_form.camera_from_board.size());
+  CHECK_EQ(seeded.closed_form.params.size(),
+           static_cast<size_t>(NumParams(options.model)));
+  result.skipped_views = seeded.skipped_views;
+  result.closed_form = seeded.closed_form;
+  std::vector<UsableView> usable;
+  for (const int index : seeded.view_indices) {
+    usable.push_back({index, PointsOf(board, views[index])});
+  }
+  CornersProblem problem(options.model,
+                         result.fixed,
+                         views,
+                         std::move(usable),
+                         seeded.closed_form.params,
+                         seeded.closed_form.camera_from_board);
+
+  // 2-3. The staged solve (core/optim/staged_solve.h): with a robust loss two
+  // robust stages (the loss scale re-estimated from the first one's
+  // residuals), outliers by the k-sigma rule, least squares on the inliers
+  // re-flagged while the flags change (at most 3 fits); with kNone least
+  // squares on every corner. Covariance by the Schur complement.
+  StagedSolveOptions staged;
+  staged.loss = options.loss;
+  staged.loss_scale = options.loss_scale_px;
+  staged.min_auto_loss_scale = kMinAutoLossScalePx;
+  staged.outlier_sigma = options.outlier_sigma;
+  staged.min_outlier_threshold = kMinOutlierThresholdPx;
+  staged.flag_passes = 1;
+  staged.solve = options.solve;
+  const StagedSolveResult solved = SolveStaged(staged, &problem);
+  result.summaries = solved.summaries;
+  for (const ReportSolverRun& run : solved.runs) {
+    result.stage_names.push_back(run.stage);
+  }
+  for (const std::string& m : problem.dropped_messages()) {
+    result.skipped_views.push_back(m);
+  }
+  if (!solved.ok) {
+    result.message = solved.message;
+    const std::string failed = "the refinement failed (";
+    if (result.message.rfind(failed, 0) == 0) {
+      result.message = "refinement failed: " + solved.summary.message;
+    }
+    return result;
+  }
+  if (options.loss != LossType::kNone) {
+    result.loss_scale_px = solved.loss_scale_sigmas * problem.sigma_px();
+    // The closed form of the views kept.
+    result.closed_form.camera_from_board.clear();
+    for (size_t v = 0; v < problem.usable().size(); ++v) {
+      if (!problem.dropped(v)) {
+        result.closed_form.camera_from_board.push_back(
+            seeded.closed_form.camera_from_board[v]);
+      }
+    }
+  }
+  result.outlier_threshold_px = solved.threshold_sigmas * problem.sigma_px();
+  result.degrees_of_freedom = solved.degrees_of_freedom;
+  if (!solved.covariance.ok && problem.variance_px2() == 0.0) {
+    result.refined.covariance_message =
+        "not computed: " + std::to_string(solved.num_residuals) +
+        " residuals for " + std::to_string(solved.num_free_parameters) +
+        " parameters leave nothing to estimate the noise from";
+  } else {
+    result.sigma_px = std::sqrt(problem.variance_px2());
+    if (solved.covariance.ok) {
+      result.refined.covariance = solved.covariance.tangent;
+    } else {
+      result.refined.covariance_message = solved.covariance.message;
+    }
+  }
+
+  // 4. Results and checks.
+  result.refined.params = problem.params();
+  for (size_t v = 0; v < problem.usable().size(); ++v) {
+    if (!problem.dropped(v)) {
+      result.refined.camera_from_board.push_back(
+          problem.pose(static_cast<int>(v)));
+    }
+  }
+  result.refined.rms_error_px = RmsPx(problem);
+  FillCornersAndViews(board, views, problem, solved, &result);
+  AddChecks(options, &result);
+  result.ok = true;
+  return result;
+}
+
+Result Calibrate(const Board& board,
+                 const std::vector<View>& views,
+                 const Eigen::Vector2i& image_size,
+                 const Options& options) {
+  const Result seeded = Seed(board, views, image_size, options);
+  if (!seeded.ok) return seeded;
+  return Refine(board, views, image_size, seeded, options);
 }
 
 // ---- Verify -----------------------------------------------------------------

@@ -31,6 +31,25 @@ Result Calibrate(const Board& board,
                  const Eigen::Vector2i& image_size,
                  const Options& options);
 
+// Step 1 of Calibrate alone: the usable views (Result::skipped_views says why
+// the others are not; Result::view_indices lists the usable ones) and Zhang's
+// closed form on them (Result::closed_form: the parameters of options.model,
+// one camera_from_board per usable view, RMS). ok == false with the reason as
+// Calibrate(); refined and the per-corner results are empty until Refine().
+Result Seed(const Board& board,
+            const std::vector<View>& views,
+            const Eigen::Vector2i& image_size,
+            const Options& options);
+
+// Steps 2-4 of Calibrate alone, from `seeded` (Seed()'s result, ok; its
+// closed_form may be replaced by any start of the same model and views): the
+// staged robust refinement, the covariance, the metrics and checks.
+Result Refine(const Board& board,
+              const std::vector<View>& views,
+              const Eigen::Vector2i& image_size,
+              const Result& seeded,
+              const Options& options);
+
 // ROS cameracheck: the given intrinsics checked on views, without solving
 // for them. Per view the board pose by PnP (homography of the unprojected
 // corners, then Ceres with the intrinsics held), the reprojection error and

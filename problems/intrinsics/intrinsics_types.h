@@ -8,6 +8,7 @@
 #include "core/geometry/rigid3.h"
 #include "core/optim/loss.h"
 #include "core/optim/solve.h"
+#include "core/optim/staged_solve.h"
 
 #include <Eigen/Core>
 #include <ceres/solver.h>
@@ -66,7 +67,6 @@ struct Options {
   bool Check(std::string* error) const;
 };
 
-constexpr double kAutoLossScaleSigmas = 3.0;
 // The closed-form seed uses at most this many views (evenly spaced); the
 // refinement uses all.
 constexpr int kMaxSeedViews = 24;
@@ -148,6 +148,10 @@ struct Result {
   // Views used, and those dropped with the reason ("left10.jpg: 3 corners,
   // at least 4 needed").
   std::vector<ViewStats> views;
+  // The input index (into Calibrate's `views`) of each view of `views`, and
+  // of refined.camera_from_board; after Seed(), of each view of
+  // closed_form.camera_from_board.
+  std::vector<int> view_indices;
   std::vector<std::string> skipped_views;
   std::vector<CornerResidual> corners;
   LossType loss = LossType::kCauchy;

@@ -3,6 +3,7 @@
 #include "core/geometry/nearest_neighbors.h"
 #include "core/optim/robust_scale.h"
 #include "core/optim/solve.h"
+#include "core/optim/staged_solve.h"
 #include "core/parameter_blocks.h"
 #include "core/solvers/umeyama.h"
 #include "problems/registration/cost_functions.h"
@@ -224,8 +225,82 @@ std::optional<Rigid3> ClosedFormStep(const Clouds& clouds,
   return Rigid3(q, c - (q * c) + delta.tail<3>());
 }
 
+// The matches of one ICP iteration as a staged problem with a known sigma:
+// one whitened point-to-point (3) or point-to-plane (1) residual per match.
+class MatchesProblem : public StagedProblem {
+ public:
+  MatchesProblem(const Clouds& clouds,
+                 const Matches& m,
+                 bool plane,
+                 double sigma_m,
+                 const Rigid3& initial)
+      : clouds_(clouds),
+        m_(m),
+        plane_(plane),
+        sigma_m_(sigma_m),
+        pose_(PoseBlockFromRigid3(initial)) {}
+
+  int NumObservations() const override {
+    return static_cast<int>(m_.source_index.size());
+  }
+  int ResidualSize(int) const override { return plane_ ? 1 : 3; }
+  int NumFreeParameters() const override { return 6; }
+  void AddParameterBlocks(ceres::Problem* problem) override {
+    problem->AddParameterBlock(
+        pose_.data(), kPoseBlockSize, CreatePoseManifold());
+    if (!plane_) {
+      problem->AddParameterBlock(&scale_, 1);
+      problem->SetParameterBlockConstant(&scale_);
+    }
+  }
+  void AddResidualBlock(int k,
+                        ceres::LossFunction* loss,
+                        ceres::Problem* problem) override {
+    const Eigen::Vector3d& p = clouds_.source[m_.source_index[k]];
+    const int j = m_.target_index[k];
+    if (plane_) {
+      problem->AddResidualBlock(
+          PointToPlaneResidual::Create(
+              p, clouds_.target[j], clouds_.target_normals[j], sigma_m_),
+          loss,
+          pose_.data());
+    } else {
+      problem->AddResidualBlock(
+          PointDistanceResidual::Create(p, clouds_.target[j], sigma_m_),
+          loss,
+          pose_.data(),
+          &scale_);
+    }
+  }
+  double WhitenedNorm(int k) const override {
+    const Eigen::Vector3d d = transform() * clouds_.source[m_.source_index[k]] -
+                              clouds_.target[m_.target_index[k]];
+    return (plane_ ? std::abs(clouds_.target_normals[m_.target_index[k]].dot(d))
+                   : d.norm()) /
+           sigma_m_;
+  }
+  // The sigma is given (the caller's robust sigma of the matches).
+  void EstimateSigmas(const std::vector<bool>&, SigmaSource) override {}
+  double InSigmas(double metres) const override { return metres / sigma_m_; }
+  std::vector<const double*> CovarianceBlocks() const override {
+    return {pose_.data()};
+  }
+
+  Rigid3 transform() const { return Rigid3FromPoseBlock(pose_.data()); }
+
+ private:
+  const Clouds& clouds_;
+  const Matches& m_;
+  const bool plane_;
+  const double sigma_m_;
+  std::array<double, kPoseBlockSize> pose_;
+  double scale_ = 1.0;
+};
+
 // One Ceres step (and the refinement): the whole transform solved with the
-// robust loss on the matches.
+// robust loss on the matches, one robust stage of the staged solve at the
+// given sigma (the matches' flags and covariance are ICP's own: the cut-off
+// and NormalMatrix).
 bool CeresSolve(const Clouds& clouds,
                 const Matches& m,
                 const IcpOptions& options,
@@ -233,49 +308,28 @@ bool CeresSolve(const Clouds& clouds,
                 int max_iterations,
                 Rigid3* target_from_source,
                 ceres::Solver::Summary* summary) {
-  std::array<double, kPoseBlockSize> pose =
-      PoseBlockFromRigid3(*target_from_source);
-  double scale = 1.0;
-  ceres::Problem::Options problem_options;
-  // Residual blocks are many and small: skip Ceres' O(1) removal bookkeeping.
-  problem_options.enable_fast_removal = false;
-  ceres::Problem problem(problem_options);
-  problem.AddParameterBlock(pose.data(), kPoseBlockSize, CreatePoseManifold());
-  const bool plane = options.metric == IcpMetric::kPointToPlane;
-  if (!plane) {
-    problem.AddParameterBlock(&scale, 1);
-    problem.SetParameterBlockConstant(&scale);
-  }
-  const double loss_scale_sigmas = options.loss_scale_m > 0.0
-                                       ? options.loss_scale_m / sigma_m
-                                       : kAutoLossScaleSigmas;
-  for (size_t k = 0; k < m.source_index.size(); ++k) {
-    const Eigen::Vector3d& p = clouds.source[m.source_index[k]];
-    const int j = m.target_index[k];
-    if (plane) {
-      problem.AddResidualBlock(
-          PointToPlaneResidual::Create(
-              p, clouds.target[j], clouds.target_normals[j], sigma_m),
-          CreateLoss(options.loss, loss_scale_sigmas),
-          pose.data());
-    } else {
-      problem.AddResidualBlock(
-          PointDistanceResidual::Create(p, clouds.target[j], sigma_m),
-          CreateLoss(options.loss, loss_scale_sigmas),
-          pose.data(),
-          &scale);
-    }
-  }
-  SolveOptions solve;
-  solve.max_iterations = max_iterations;
-  solve.function_tolerance = 1e-10;
-  solve.gradient_tolerance = 1e-12;
-  solve.parameter_tolerance = 1e-10;
-  solve.num_threads = ResolveThreadCount(options.num_threads);
-  solve.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-  solve.verbose = options.verbose;
-  if (!Solve(solve, &problem, summary)) return false;
-  *target_from_source = Rigid3FromPoseBlock(pose.data());
+  MatchesProblem problem(clouds,
+                         m,
+                         options.metric == IcpMetric::kPointToPlane,
+                         sigma_m,
+                         *target_from_source);
+  StagedSolveOptions staged;
+  staged.loss = options.loss;
+  staged.loss_scale = options.loss_scale_m;
+  staged.sigmas_known = true;
+  staged.outlier_sigma = 0.0;
+  staged.final = StagedSolveOptions::Final::kRobustSandwich;
+  staged.covariance = false;
+  staged.solve.max_iterations = max_iterations;
+  staged.solve.function_tolerance = 1e-10;
+  staged.solve.gradient_tolerance = 1e-12;
+  staged.solve.parameter_tolerance = 1e-10;
+  staged.solve.num_threads = ResolveThreadCount(options.num_threads);
+  staged.solve.verbose = options.verbose;
+  const StagedSolveResult solved = SolveStaged(staged, &problem);
+  *summary = solved.summary;
+  if (!solved.ok) return false;
+  *target_from_source = problem.transform();
   return true;
 }
 

@@ -1,6 +1,8 @@
 #include "problems/registration/registration.h"
 
 #include "core/optim/covariance.h"
+#include "core/optim/robust_scale.h"
+#include "core/optim/staged_solve.h"
 #include "core/parameter_blocks.h"
 #include "core/solvers/umeyama.h"
 #include "problems/registration/cost_functions.h"
@@ -16,21 +18,9 @@
 namespace calib::registration {
 namespace {
 
-// Median of chi^2 with 3 degrees of freedom: median(|r|^2) = kChi2Median3
-// sigma^2 for isotropic Gaussian 3-D residuals, so sigma = sqrt(median /
-// kChi2Median3) is an estimate that ignores up to half of the pairs being
-// outliers.
-constexpr double kChi2Median3 = 2.365973884;
 // Floor of the estimated sigma (m): noise-free data must still give finite
 // whitened residuals.
 constexpr double kMinSigmaM = 1e-12;
-// Refinement stages: the first from the closed form's sigma estimate (inflated
-// by outliers), the second with the sigma re-estimated from the first's
-// residuals.
-constexpr int kNumStages = 2;
-// Outlier flagging passes when sigma is estimated: with the robust (median)
-// sigma, then with the sigma of the inliers of the first pass.
-constexpr int kFlagPasses = 2;
 
 std::vector<double> Errors(const PointPairs& pairs,
                            const Rigid3& t_from_s,
@@ -50,66 +40,93 @@ double Rms(const std::vector<double>& values) {
   return values.empty() ? 0.0 : std::sqrt(sum / values.size());
 }
 
-double RobustSigma(const std::vector<double>& errors) {
-  std::vector<double> squared(errors.size());
-  for (size_t i = 0; i < errors.size(); ++i) squared[i] = errors[i] * errors[i];
-  const auto middle = squared.begin() + squared.size() / 2;
-  std::nth_element(squared.begin(), middle, squared.end());
-  return std::max(kMinSigmaM, std::sqrt(*middle / kChi2Median3));
-}
+// The point pairs as a staged problem: the pose (and scale) of
+// target_from_source, one whitened 3-D residual block per pair. Owns the
+// parameter blocks, so their values carry from stage to stage.
+class PairsProblem : public StagedProblem {
+ public:
+  PairsProblem(const PointPairs& pairs,
+               const Rigid3& initial,
+               double initial_scale,
+               bool with_scale,
+               double sigma_m)
+      : pairs_(pairs),
+        pose_(PoseBlockFromRigid3(initial)),
+        scale_(initial_scale),
+        with_scale_(with_scale),
+        sigma_m_(sigma_m) {}
 
-// One least-squares problem over the pose (and scale) of target_from_source,
-// every pair a whitened residual block. Owns its parameter blocks, so the
-// problem can be kept for the covariance.
-struct PairProblem {
-  std::array<double, kPoseBlockSize> pose;
-  double scale = 1.0;
-  ceres::Problem problem;
-
-  PairProblem(const PointPairs& pairs,
-              const Rigid3& initial,
-              double initial_scale,
-              bool with_scale,
-              double sigma_m,
-              LossType loss,
-              double loss_scale_sigmas)
-      : pose(PoseBlockFromRigid3(initial)), scale(initial_scale) {
-    problem.AddParameterBlock(
-        pose.data(), kPoseBlockSize, CreatePoseManifold());
-    problem.AddParameterBlock(&scale, 1);
-    // Without --with_scale the scale is not an unknown: the transform is rigid.
-    if (!with_scale) problem.SetParameterBlockConstant(&scale);
-    for (int i = 0; i < pairs.size(); ++i) {
-      problem.AddResidualBlock(PointDistanceResidual::Create(
-                                   pairs.source[i], pairs.target[i], sigma_m),
-                               CreateLoss(loss, loss_scale_sigmas),
-                               pose.data(),
-                               &scale);
+  int NumObservations() const override { return pairs_.size(); }
+  int ResidualSize(int) const override { return 3; }
+  int NumFreeParameters() const override { return with_scale_ ? 7 : 6; }
+  void AddParameterBlocks(ceres::Problem* problem) override {
+    stage_sigma_m_ = sigma_m_;
+    problem->AddParameterBlock(
+        pose_.data(), kPoseBlockSize, CreatePoseManifold());
+    problem->AddParameterBlock(&scale_, 1);
+    // Without --with_scale the scale is not an unknown: the transform is
+    // rigid.
+    if (!with_scale_) problem->SetParameterBlockConstant(&scale_);
+  }
+  void AddResidualBlock(int i,
+                        ceres::LossFunction* loss,
+                        ceres::Problem* problem) override {
+    problem->AddResidualBlock(PointDistanceResidual::Create(
+                                  pairs_.source[i], pairs_.target[i], sigma_m_),
+                              loss,
+                              pose_.data(),
+                              &scale_);
+  }
+  double WhitenedNorm(int i) const override { return Error(i) / sigma_m_; }
+  // Robust: the median's chi-3 sigma of the used pairs. Inliers: their RMS
+  // per coordinate with 3 n - p degrees of freedom.
+  void EstimateSigmas(const std::vector<bool>& use,
+                      SigmaSource source) override {
+    std::vector<double> errors;
+    double sum = 0.0;
+    for (int i = 0; i < pairs_.size(); ++i) {
+      if (!use[i]) continue;
+      errors.push_back(Error(i));
+      sum += errors.back() * errors.back();
+    }
+    const int dof = 3 * static_cast<int>(errors.size()) - NumFreeParameters();
+    if (source == SigmaSource::kRobust) {
+      sigma_m_ = std::max(kMinSigmaM, RobustSigma3d(std::move(errors)));
+    } else if (dof > 0) {
+      sigma_m_ = std::max(kMinSigmaM, std::sqrt(sum / dof));
     }
   }
-
-  Rigid3 transform() const { return Rigid3FromPoseBlock(pose.data()); }
-
-  std::vector<const double*> free_blocks(bool with_scale) const {
-    std::vector<const double*> blocks = {pose.data()};
-    if (with_scale) blocks.push_back(&scale);
+  double InSigmas(double metres) const override { return metres / sigma_m_; }
+  std::vector<const double*> CovarianceBlocks() const override {
+    std::vector<const double*> blocks = {pose_.data()};
+    if (with_scale_) blocks.push_back(&scale_);
     return blocks;
   }
+
+  Rigid3 transform() const { return Rigid3FromPoseBlock(pose_.data()); }
+  double scale() const { return scale_; }
+  double sigma_m() const { return sigma_m_; }
+  // The sigma the last stage's residuals were whitened with.
+  double stage_sigma_m() const { return stage_sigma_m_; }
+
+ private:
+  double Error(int i) const {
+    return (scale_ * (transform().rotation * pairs_.source[i]) +
+            transform().translation - pairs_.target[i])
+        .norm();
+  }
+
+  const PointPairs& pairs_;
+  std::array<double, kPoseBlockSize> pose_;
+  double scale_ = 1.0;
+  const bool with_scale_;
+  double sigma_m_;
+  double stage_sigma_m_;
 };
 
-// Least squares: Ceres' covariance times `factor` (1 for a known sigma, else
-// the residual variance). Robust loss: the sandwich, which needs no factor
-// (core/optim/covariance.h).
-void FillCovariance(PairProblem* pp,
-                    bool with_scale,
-                    bool robust,
-                    double factor,
-                    Estimate* estimate) {
-  const CovarianceResult covariance =
-      robust
-          ? ComputeSandwichCovariance(&pp->problem, pp->free_blocks(with_scale))
-          : ComputeTangentCovariance(
-                &pp->problem, pp->free_blocks(with_scale), factor);
+// The covariance of a result, 6x6 (7x7 with the scale) in the pose
+// convention of core/optim/covariance.h, or the message.
+void SetCovariance(const CovarianceResult& covariance, Estimate* estimate) {
   if (covariance.ok) {
     estimate->covariance = PoseCovarianceFromTangent(covariance.tangent);
   } else {
@@ -119,169 +136,117 @@ void FillCovariance(PairProblem* pp,
 
 }  // namespace
 
-Result Register(const PointPairs& pairs, const Options& options) {
+std::optional<Estimate> Seed(const PointPairs& pairs,
+                             const Options& options,
+                             std::string* why) {
   CHECK_EQ(pairs.source.size(), pairs.target.size());
-  Result result;
-  std::string why;
-  if (!options.Check(&why)) {
-    result.message = "invalid options: " + why;
-    return result;
+  if (!CheckPointSet(pairs.source, options.source_name, why) ||
+      !CheckPointSet(pairs.target, options.target_name, why)) {
+    return std::nullopt;
   }
-  if (!CheckPointSet(pairs.source, options.source_name, &why) ||
-      !CheckPointSet(pairs.target, options.target_name, &why)) {
-    result.message = why;
-    return result;
-  }
-
-  // 1. Closed form on all pairs.
   double seed_scale = 1.0;
   const std::optional<Rigid3> seed = SeedTargetFromSource(
-      pairs.source, pairs.target, options.with_scale, &seed_scale, &why);
-  if (!seed) {
-    result.message = why;
-    return result;
-  }
-  const int n = pairs.size();
-  const int num_parameters = options.with_scale ? 7 : 6;
-  result.closed_form.target_from_source = *seed;
-  result.closed_form.scale = seed_scale;
-  result.closed_form.errors_m = Errors(pairs, *seed, seed_scale);
-  result.closed_form.rms_error_m = Rms(result.closed_form.errors_m);
+      pairs.source, pairs.target, options.with_scale, &seed_scale, why);
+  if (!seed) return std::nullopt;
+  Estimate estimate;
+  estimate.target_from_source = *seed;
+  estimate.scale = seed_scale;
+  estimate.errors_m = Errors(pairs, *seed, seed_scale);
+  estimate.rms_error_m = Rms(estimate.errors_m);
 
   // The closed form is the least-squares optimum over all pairs, so its
   // covariance is the plain least-squares one, with the residual variance of
   // all pairs (outliers included: it is as uncertain as its residuals say).
-  {
-    PairProblem ls(pairs,
-                   *seed,
-                   seed_scale,
-                   options.with_scale,
-                   1.0,
-                   LossType::kNone,
-                   1.0);
-    const double factor =
-        options.sigma_m > 0.0
-            ? options.sigma_m * options.sigma_m
-            : ResidualVariance(LossFreeCost(&ls.problem), 3 * n, num_parameters)
-                  .value_or(0.0);
-    if (3 * n > num_parameters)
-      FillCovariance(&ls,
-                     options.with_scale,
-                     /*robust=*/false,
-                     factor,
-                     &result.closed_form);
-    else
-      result.closed_form.covariance_message = "no residual degrees of freedom";
+  PairsProblem ls(pairs, *seed, seed_scale, options.with_scale, 1.0);
+  ceres::Problem problem;
+  const int m = BuildLeastSquares(&ls, {}, &problem);
+  const double factor =
+      options.sigma_m > 0.0
+          ? options.sigma_m * options.sigma_m
+          : ResidualVariance(LossFreeCost(&problem), m, ls.NumFreeParameters())
+                .value_or(0.0);
+  if (m > ls.NumFreeParameters()) {
+    SetCovariance(
+        ComputeTangentCovariance(&problem, ls.CovarianceBlocks(), factor),
+        &estimate);
+  } else {
+    estimate.covariance_message = "no residual degrees of freedom";
   }
+  return estimate;
+}
 
-  // 2. Robust refinement, re-estimating the point sigma between stages.
+Result Refine(const PointPairs& pairs,
+              const Estimate& seed,
+              const Options& options) {
+  CHECK_EQ(pairs.source.size(), pairs.target.size());
+  Result result;
+  result.closed_form = seed;
+  const int n = pairs.size();
+
+  // Robust stages, outlier flags (twice when sigma is estimated: the median
+  // sigma is inflated by the outliers themselves, about 6 % with 10 % of
+  // them, so they are flagged again with the inliers' sigma and the flagging
+  // rate of clean pairs is the documented one), the robust fit kept with its
+  // sandwich covariance (core/optim/staged_solve.h).
   result.sigma_estimated = !(options.sigma_m > 0.0);
-  double sigma = result.sigma_estimated
-                     ? RobustSigma(result.closed_form.errors_m)
-                     : options.sigma_m;
-  Rigid3 current = *seed;
-  double current_scale = seed_scale;
-  std::unique_ptr<PairProblem> final_problem;
-  double loss_scale_sigmas = kAutoLossScaleSigmas;
-  const int stages = result.sigma_estimated ? kNumStages : 1;
-  for (int stage = 0; stage < stages; ++stage) {
-    loss_scale_sigmas = options.loss_scale_m > 0.0
-                            ? options.loss_scale_m / sigma
-                            : kAutoLossScaleSigmas;
-    final_problem = std::make_unique<PairProblem>(pairs,
-                                                  current,
-                                                  current_scale,
-                                                  options.with_scale,
-                                                  sigma,
-                                                  options.loss,
-                                                  loss_scale_sigmas);
-    SolveOptions solve_options = options.solve;
-    solve_options.linear_solver_type =
-        ceres::DENSE_NORMAL_CHOLESKY;  // 6-7 unknowns
-    if (!Solve(solve_options, &final_problem->problem, &result.summary)) {
-      result.message = "the refinement failed: " + result.summary.BriefReport();
-      return result;
-    }
-    ++result.num_refinement_stages;
-    current = final_problem->transform();
-    current_scale = final_problem->scale;
-    if (stage + 1 < stages)
-      sigma = RobustSigma(Errors(pairs, current, current_scale));
+  PairsProblem problem(pairs,
+                       seed.target_from_source,
+                       seed.scale,
+                       options.with_scale,
+                       result.sigma_estimated ? 1.0 : options.sigma_m);
+  StagedSolveOptions staged;
+  staged.loss = options.loss;
+  staged.loss_scale = options.loss_scale_m;
+  staged.outlier_sigma = options.outlier_sigma;
+  staged.sigmas_known = !result.sigma_estimated;
+  staged.final = StagedSolveOptions::Final::kRobustSandwich;
+  staged.solve = options.solve;
+  const StagedSolveResult solved = SolveStaged(staged, &problem);
+  result.summary = solved.summary;
+  result.num_refinement_stages = static_cast<int>(solved.runs.size());
+  if (!solved.ok) {
+    result.message = "the refinement failed: " + solved.summary.BriefReport();
+    return result;
   }
   result.loss = options.loss;
   result.loss_scale_m =
-      options.loss == LossType::kNone ? 0.0 : loss_scale_sigmas * sigma;
-  result.refined.target_from_source = current;
-  result.refined.scale = current_scale;
-  result.refined.errors_m = Errors(pairs, current, current_scale);
+      options.loss == LossType::kNone
+          ? 0.0
+          : solved.loss_scale_sigmas * problem.stage_sigma_m();
+  result.refined.target_from_source = problem.transform();
+  result.refined.scale = problem.scale();
+  result.refined.errors_m =
+      Errors(pairs, result.refined.target_from_source, result.refined.scale);
   result.refined.rms_error_m = Rms(result.refined.errors_m);
-
-  // 3. Outliers, weights, sigma, covariance. The median-based sigma is inflated
-  // by the outliers themselves (about 6 % with 10 % of them), so when sigma is
-  // estimated the outliers are flagged again with the sigma of the inliers
-  // (kFlagPasses); the flagging rate of clean pairs is then the documented one.
-  std::vector<double> whitened_squared(n);
-  result.weights.resize(n);
-  for (int i = 0; i < n; ++i) {
-    const double e = result.refined.errors_m[i];
-    whitened_squared[i] = (e / sigma) * (e / sigma);
-    result.weights[i] =
-        RobustWeight(options.loss, loss_scale_sigmas, whitened_squared[i]);
-  }
-  result.data_sigma_m = RobustSigma(result.refined.errors_m);
-  double flag_sigma = result.sigma_estimated
-                          ? RobustSigma(result.refined.errors_m)
-                          : options.sigma_m;
+  result.weights = solved.weights;
+  result.is_outlier = solved.is_outlier;
+  result.num_outliers = solved.num_outliers;
+  result.outlier_threshold_m = solved.threshold_sigmas * problem.sigma_m();
+  result.data_sigma_m =
+      std::max(kMinSigmaM, RobustSigma3d(result.refined.errors_m));
+  // The sigma of the final inliers (RMS, 3 n - p degrees of freedom).
+  std::vector<bool> inliers(n);
   double inlier_sum = 0.0;
   int num_inliers = 0;
-  for (int pass = 0; pass < (result.sigma_estimated ? kFlagPasses : 1);
-       ++pass) {
-    result.outlier_threshold_m = options.outlier_sigma * flag_sigma;
-    result.is_outlier.assign(n, false);
-    result.num_outliers = 0;
-    inlier_sum = 0.0;
-    num_inliers = 0;
-    for (int i = 0; i < n; ++i) {
-      const double e = result.refined.errors_m[i];
-      result.is_outlier[i] = e > result.outlier_threshold_m;
-      if (result.is_outlier[i]) {
-        ++result.num_outliers;
-      } else {
-        inlier_sum += e * e;
-        ++num_inliers;
-      }
-    }
-    const int dof = 3 * num_inliers - num_parameters;
-    if (dof > 0) flag_sigma = std::max(kMinSigmaM, std::sqrt(inlier_sum / dof));
+  for (int i = 0; i < n; ++i) {
+    inliers[i] = !result.is_outlier[i];
+    if (!inliers[i]) continue;
+    inlier_sum += result.refined.errors_m[i] * result.refined.errors_m[i];
+    ++num_inliers;
+  }
+  if (result.sigma_estimated) {
+    problem.EstimateSigmas(inliers, SigmaSource::kInliers);
+    result.sigma_m = problem.sigma_m();
+  } else {
+    result.sigma_m = options.sigma_m;
   }
   result.inlier_rms_error_m =
       num_inliers > 0 ? std::sqrt(inlier_sum / num_inliers) : 0.0;
-  result.sigma_m = result.sigma_estimated ? flag_sigma : options.sigma_m;
-  // Least squares with a known sigma: the whitened problem's covariance is the
-  // covariance; with an estimated sigma it is scaled by the residual variance.
-  // A robust loss: the M-estimator's sandwich covariance, from the data alone.
-  const bool robust = options.loss != LossType::kNone;
-  const std::optional<double> factor =
-      robust || !result.sigma_estimated
-          ? std::optional<double>(1.0)
-          : ResidualVariance(
-                LossFreeCost(&final_problem->problem), 3 * n, num_parameters);
-  if (factor) {
-    FillCovariance(final_problem.get(),
-                   options.with_scale,
-                   robust,
-                   *factor,
-                   &result.refined);
-  } else {
-    result.refined.covariance_message =
-        "no residual degrees of freedom to estimate the noise";
-  }
+  SetCovariance(solved.covariance, &result.refined);
 
-  // 4. Leave-one-out prediction errors over the inliers.
+  // Leave-one-out prediction errors over the inliers.
   result.loo_errors_m.assign(n, std::numeric_limits<double>::quiet_NaN());
   if (options.leave_one_out) {
-    std::vector<bool> inliers(n);
-    for (int i = 0; i < n; ++i) inliers[i] = !result.is_outlier[i];
     result.loo_errors_m = LeaveOneOutErrors(
         pairs.source, pairs.target, inliers, options.with_scale);
     double sum = 0.0;
@@ -296,6 +261,23 @@ Result Register(const PointPairs& pairs, const Options& options) {
   }
   result.ok = true;
   return result;
+}
+
+Result Register(const PointPairs& pairs, const Options& options) {
+  CHECK_EQ(pairs.source.size(), pairs.target.size());
+  std::string why;
+  if (!options.Check(&why)) {
+    Result result;
+    result.message = "invalid options: " + why;
+    return result;
+  }
+  const std::optional<Estimate> seed = Seed(pairs, options, &why);
+  if (!seed) {
+    Result result;
+    result.message = why;
+    return result;
+  }
+  return Refine(pairs, *seed, options);
 }
 
 }  // namespace calib::registration

@@ -3,6 +3,7 @@
 #include "core/geometry/rigid3.h"
 #include "core/optim/loss.h"
 #include "core/optim/solve.h"
+#include "core/optim/staged_solve.h"
 
 #include <Eigen/Core>
 #include <ceres/solver.h>
@@ -53,10 +54,6 @@ struct Options {
   bool Check(std::string* error) const;
 };
 
-// The automatic robust-loss scale, in estimated sigmas of the 3-D residual
-// norm: the statistical efficiency of the Cauchy loss at 3 sigma is 96 % on
-// clean Gaussian data.
-constexpr double kAutoLossScaleSigmas = 3.0;
 
 // One estimate of target_from_source with its uncertainty.
 struct Estimate {

@@ -3,6 +3,7 @@
 #include "core/detect/board.h"
 #include "core/optim/covariance.h"
 #include "core/optim/robust_scale.h"
+#include "core/optim/staged_solve.h"
 #include "core/parameter_blocks.h"
 #include "core/solvers/zhang.h"
 #include "problems/thermal_rgb/cost_functions.h"
@@ -31,7 +32,6 @@ constexpr double kRadToDeg = 180.0 / M_PI;
 constexpr int kMinCornersPerFrame = 6;
 // The automatic loss scale: 3 robust sigmas, at least 0.5 px; outlier
 // thresholds at least 0.05 px (as calib_camera's).
-constexpr double kAutoLossScaleSigmas = 3.0;
 constexpr double kMinAutoLossScalePx = 0.5;
 constexpr double kMinOutlierThresholdPx = 0.05;
 // A frame whose PnP pose is further than this from the seed disagrees with
@@ -64,6 +64,131 @@ struct WorkFrame {
   std::vector<bool> included;                 // per used corner: not an outlier
   std::vector<std::array<double, 3>> points;  // per used corner: the point
                                               // parameter (depth prior)
+};
+
+// The thermal corners as a staged problem over the thermal intrinsics (the
+// held ones by a SubsetManifold) and thermal_from_rgb, the lifted RGB points
+// fixed: observation k is corner index_[k] = (frame, corner), its residual
+// (projected - observed) / sigma. The blocks are the caller's, so the
+// depth-prior stage and the covariance that follow see the same values.
+class ThermalProblem : public StagedProblem {
+ public:
+  ThermalProblem(std::vector<WorkFrame>* work,
+                 std::vector<double>* params,
+                 std::array<double, kPoseBlockSize>* pose,
+                 const std::vector<int>& held,
+                 int num_free_params)
+      : work_(*work),
+        params_(*params),
+        pose_(*pose),
+        held_(held),
+        num_free_params_(num_free_params) {
+    for (size_t f = 0; f < work_.size(); ++f) {
+      for (size_t c = 0; c < work_[f].corners.size(); ++c) {
+        index_.push_back({static_cast<int>(f), static_cast<int>(c)});
+      }
+    }
+  }
+
+  int NumObservations() const override {
+    return static_cast<int>(index_.size());
+  }
+  int ResidualSize(int) const override { return 2; }
+  int NumFreeParameters() const override { return 6 + num_free_params_; }
+  void AddParameterBlocks(ceres::Problem* problem) override {
+    const int n = static_cast<int>(params_.size());
+    problem->AddParameterBlock(params_.data(), n);
+    if (static_cast<int>(held_.size()) == n) {
+      problem->SetParameterBlockConstant(params_.data());
+    } else if (!held_.empty()) {
+      problem->SetManifold(params_.data(), new ceres::SubsetManifold(n, held_));
+    }
+    problem->AddParameterBlock(
+        pose_.data(), kPoseBlockSize, CreatePoseManifold());
+  }
+  void AddResidualBlock(int k,
+                        ceres::LossFunction* loss,
+                        ceres::Problem* problem) override {
+    const auto [f, c] = index_[k];
+    problem->AddResidualBlock(
+        ThermalCornerResidual::Create(
+            work_[f].p_in_rgb[c], work_[f].thermal_px[c], 1.0 / sigma_px_),
+        loss,
+        params_.data(),
+        pose_.data());
+  }
+  double WhitenedNorm(int k) const override {
+    return ResidualPx(k).norm() / sigma_px_;
+  }
+  // The robust (Rayleigh median) sigma, from every corner or the inliers.
+  void EstimateSigmas(const std::vector<bool>& use, SigmaSource) override {
+    std::vector<double> norms;
+    for (int k = 0; k < NumObservations(); ++k) {
+      if (!use[k]) continue;
+      const Eigen::Vector2d r = ResidualPx(k);
+      norms.push_back(r.allFinite() ? r.norm()
+                                    : std::numeric_limits<double>::infinity());
+    }
+    sigma_px_ = std::max(kMinSigmaPx, RobustSigma2d(std::move(norms)));
+  }
+  double InSigmas(double px) const override { return px / sigma_px_; }
+  bool Veto(std::vector<bool>* inliers, std::string* message) override {
+    if (std::count(inliers->begin(), inliers->end(), true) >=
+        kMinCornersPerFrame) {
+      return true;
+    }
+    *message = "fewer than " + std::to_string(kMinCornersPerFrame) +
+               " corners left after outlier rejection";
+    return false;
+  }
+  std::vector<const double*> CovarianceBlocks() const override {
+    return {pose_.data()};
+  }
+  ceres::LinearSolverType LinearSolver() const override {
+    return ceres::DENSE_QR;
+  }
+  std::string StageName(StageKind kind,
+                        LossType loss,
+                        int,
+                        double loss_scale_sigmas) const override {
+    switch (kind) {
+      case StageKind::kRobust:
+        return LossTypeName(loss) + " at " +
+               Num(loss_scale_sigmas * sigma_px_) + " px, all corners";
+      case StageKind::kLeastSquaresAll:
+        return "least squares, all corners";
+      case StageKind::kLeastSquaresInliers:
+        break;
+    }
+    return "least squares, inliers";
+  }
+
+  // Observation k's residual (px) at the current values; NaN where the
+  // point cannot be projected.
+  Eigen::Vector2d ResidualPx(int k) const {
+    const auto [f, c] = index_[k];
+    double pixel[2];
+    if (!ThermalCornerResidual::ProjectThrough(
+            params_.data(), pose_.data(), work_[f].p_in_rgb[c].data(), pixel)) {
+      return Eigen::Vector2d::Constant(
+          std::numeric_limits<double>::quiet_NaN());
+    }
+    return Eigen::Vector2d(pixel[0], pixel[1]) - work_[f].thermal_px[c];
+  }
+  std::pair<int, int> index(int k) const { return index_[k]; }
+  double sigma_px() const { return sigma_px_; }
+
+ private:
+  // Floor of the robust sigma: noise-free corners still whiten finitely.
+  static constexpr double kMinSigmaPx = 1e-12;
+
+  std::vector<WorkFrame>& work_;
+  std::vector<double>& params_;
+  std::array<double, kPoseBlockSize>& pose_;
+  const std::vector<int> held_;
+  const int num_free_params_;
+  std::vector<std::pair<int, int>> index_;
+  double sigma_px_ = 1.0;
 };
 
 }  // namespace
@@ -597,74 +722,51 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     result.seed_rms_px = std::sqrt(ss / (2.0 * norms.size()));
   }
 
-  double sigma_robust =
-      RobustSigma2d(norms_of(residuals_at(params, pose, false), false));
-  if (options.loss != LossType::kNone) {
-    double scale = options.loss_scale_px;
-    const bool automatic = scale == 0.0;
-    if (automatic) {
-      scale =
-          std::max(kMinAutoLossScalePx, kAutoLossScaleSigmas * sigma_robust);
-    }
-    for (int round = 0; round < (automatic ? 2 : 1); ++round) {
-      if (!solve_stage(LossTypeName(options.loss) + " at " + Num(scale) +
-                           " px, all corners",
-                       options.loss,
-                       scale,
-                       false)) {
-        return result;
-      }
-      sigma_robust =
-          RobustSigma2d(norms_of(residuals_at(params, pose, false), false));
-      if (automatic && round == 0) {
-        scale =
-            std::max(kMinAutoLossScalePx, kAutoLossScaleSigmas * sigma_robust);
-      }
-    }
-    result.loss_scale_px = scale;
-  } else if (!solve_stage(
-                 "least squares, all corners", LossType::kNone, 1.0, false)) {
+  // The staged solve (core/optim/staged_solve.h): with a robust loss two
+  // robust stages (the loss scale re-estimated from the first's residuals),
+  // outliers by the k-sigma rule, least squares on the inliers re-checked
+  // while the flags change (at most 3 fits); with kNone least squares on
+  // every corner, whose flags are reported but kept in the fit.
+  ThermalProblem staged_problem(
+      &work, &params, &pose, held, static_cast<int>(result.free_params.size()));
+  StagedSolveOptions staged;
+  staged.loss = options.loss;
+  staged.loss_scale = options.loss_scale_px;
+  staged.min_auto_loss_scale = kMinAutoLossScalePx;
+  staged.outlier_sigma = options.outlier_sigma;
+  staged.min_outlier_threshold = kMinOutlierThresholdPx;
+  staged.flag_passes = 1;
+  staged.covariance = false;  // below, with or without the depth prior
+  staged.solve = options.solve;
+  const StagedSolveResult solved = SolveStaged(staged, &staged_problem);
+  result.solver_runs.insert(
+      result.solver_runs.end(), solved.runs.begin(), solved.runs.end());
+  if (!solved.ok) {
+    result.message = solved.message;
     return result;
-  } else {
-    sigma_robust =
-        RobustSigma2d(norms_of(residuals_at(params, pose, false), false));
   }
-
-  // Outliers (k-sigma rule on the robust sigma), then least squares on the
-  // inliers, re-checked while the flags change (at most 3 fits).
-  double threshold =
-      std::max(options.outlier_sigma * sigma_robust, kMinOutlierThresholdPx);
-  for (int round = 0; round < 3; ++round) {
-    result.outlier_threshold_px = threshold;
-    const auto r = residuals_at(params, pose, false);
-    bool changed = false;
-    for (size_t f = 0; f < work.size(); ++f) {
-      for (size_t c = 0; c < r[f].size(); ++c) {
-        const bool keep = options.outlier_sigma <= 0.0 ||
-                          options.loss == LossType::kNone ||
-                          r[f][c].norm() <= threshold;
-        changed |= keep != work[f].included[c];
-        work[f].included[c] = keep;
-      }
-    }
-    if (round > 0 && !changed) break;
-    if (!solve_stage("least squares, inliers", LossType::kNone, 1.0, false)) {
-      return result;
-    }
-    threshold = std::max(
-        options.outlier_sigma *
-            RobustSigma2d(norms_of(residuals_at(params, pose, false), true)),
-        kMinOutlierThresholdPx);
+  if (options.loss != LossType::kNone) {
+    result.loss_scale_px = solved.loss_scale_sigmas * staged_problem.sigma_px();
+  }
+  result.outlier_threshold_px =
+      options.outlier_sigma > 0.0
+          ? solved.threshold_sigmas * staged_problem.sigma_px()
+          : kMinOutlierThresholdPx;
+  // `included`: in the final fit (every corner without a loss); the flags.
+  std::vector<std::vector<bool>> flagged(work.size());
+  for (size_t f = 0; f < work.size(); ++f) {
+    flagged[f].assign(work[f].corners.size(), false);
+  }
+  for (int k = 0; k < staged_problem.NumObservations(); ++k) {
+    const auto [f, c] = staged_problem.index(k);
+    flagged[f][c] = solved.is_outlier[k];
+    work[f].included[c] =
+        options.loss == LossType::kNone || !solved.is_outlier[k];
   }
   int num_inliers = 0;
   for (const WorkFrame& w : work) {
     num_inliers += static_cast<int>(
         std::count(w.included.begin(), w.included.end(), true));
-  }
-  if (num_inliers < kMinCornersPerFrame) {
-    result.message = "fewer than " + std::to_string(kMinCornersPerFrame) +
-                     " corners left after outlier rejection";
-    return result;
   }
 
   // With depth noise modelled: least squares with the points free. The RGB
@@ -736,11 +838,11 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     for (size_t c = 0; c < w.corners.size(); ++c) {
       const Eigen::Vector2d& res = r_final[f][c];
       out.residuals_px[w.corners[c]] = res;
-      out.outlier[w.corners[c]] = !w.included[c];
+      out.outlier[w.corners[c]] = flagged[f][c];
       if (!res.allFinite()) continue;
       ss_all += res.squaredNorm();
       ++n_all;
-      if (w.included[c]) {
+      if (!flagged[f][c]) {
         ss_in += res.squaredNorm();
         ++n_in;
         ss_frame += res.squaredNorm();

@@ -1,0 +1,270 @@
+#include "core/optim/staged_solve.h"
+
+#include "core/report/units.h"
+
+#include <ceres/loss_function.h>
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+
+namespace calib {
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+int CountTrue(const std::vector<bool>& flags) {
+  return static_cast<int>(std::count(flags.begin(), flags.end(), true));
+}
+
+// One stage: a fresh ceres::Problem over the problem's blocks (so every stage
+// starts from the values the last one left) with the residual blocks of the
+// observations in `in`.
+class StageRunner {
+ public:
+  StageRunner(const StagedSolveOptions& options,
+              StagedProblem* problem,
+              StagedSolveResult* result)
+      : options_(options), problem_(problem), result_(result) {}
+
+  // Builds and solves one stage; false (with result->message) when Ceres
+  // finds no usable solution or there is nothing to fit. The ceres::Problem
+  // is kept (last()) for the covariance.
+  bool Run(const std::string& name,
+           LossType loss,
+           double loss_scale_sigmas,
+           const std::vector<bool>& in,
+           bool settle_only = false) {
+    last_ = std::make_unique<ceres::Problem>();
+    problem_->AddParameterBlocks(last_.get());
+    num_residuals_ = 0;
+    for (int i = 0; i < problem_->NumObservations(); ++i) {
+      if (!in[i]) continue;
+      problem_->AddResidualBlock(
+          i, CreateLoss(loss, loss_scale_sigmas), last_.get());
+      num_residuals_ += problem_->ResidualSize(i);
+    }
+    if (num_residuals_ == 0) {
+      result_->message = "no observations left to fit (" + name + ")";
+      return false;
+    }
+    SolveOptions solve = options_.solve;
+    solve.linear_solver_type = problem_->LinearSolver();
+    if (settle_only) {
+      solve.function_tolerance = std::max(solve.function_tolerance,
+                                          options_.settle_function_tolerance);
+    }
+    const bool usable = Solve(solve, last_.get(), &result_->summary);
+    result_->runs.push_back(SolverRunFromSummary(name, result_->summary));
+    result_->summaries.push_back(result_->summary);
+    if (!usable) {
+      result_->message = "the refinement failed (" + name +
+                         "): " + result_->summary.BriefReport();
+    }
+    return usable;
+  }
+
+  ceres::Problem* last() const { return last_.get(); }
+  int num_residuals() const { return num_residuals_; }
+
+ private:
+  const StagedSolveOptions& options_;
+  StagedProblem* problem_;
+  StagedSolveResult* result_;
+  std::unique_ptr<ceres::Problem> last_;
+  int num_residuals_ = 0;
+};
+
+}  // namespace
+
+int BuildLeastSquares(StagedProblem* problem,
+                      const std::vector<bool>& use,
+                      ceres::Problem* ceres_problem) {
+  problem->AddParameterBlocks(ceres_problem);
+  int num_residuals = 0;
+  for (int i = 0; i < problem->NumObservations(); ++i) {
+    if (!use.empty() && !use[i]) continue;
+    problem->AddResidualBlock(i, nullptr, ceres_problem);
+    num_residuals += problem->ResidualSize(i);
+  }
+  return num_residuals;
+}
+
+std::string StagedProblem::StageName(StageKind kind,
+                                     LossType loss,
+                                     int index,
+                                     double loss_scale_sigmas) const {
+  switch (kind) {
+    case StageKind::kRobust:
+      return "robust " + LossTypeName(loss) + " " + std::to_string(index) +
+             " (" + FormatFixed(loss_scale_sigmas, 2) + " sigma)";
+    case StageKind::kLeastSquaresAll:
+      return "least squares, all";
+    case StageKind::kLeastSquaresInliers:
+      break;
+  }
+  return "least squares on the inliers";
+}
+
+StagedSolveResult SolveStaged(const StagedSolveOptions& options,
+                              StagedProblem* problem,
+                              const std::vector<bool>& use_in) {
+  CHECK(problem != nullptr);
+  const int n = problem->NumObservations();
+  CHECK(use_in.empty() || static_cast<int>(use_in.size()) == n);
+  const std::vector<bool> use =
+      use_in.empty() ? std::vector<bool>(n, true) : use_in;
+  StagedSolveResult result;
+  result.is_outlier.assign(n, false);
+  result.weights.assign(n, 1.0);
+  result.num_free_parameters = problem->NumFreeParameters();
+  StageRunner runner(options, problem, &result);
+
+  const bool robust = options.loss != LossType::kNone;
+  const bool estimate = !options.sigmas_known;
+  const bool automatic = !(options.loss_scale > 0.0);
+  auto loss_scale_sigmas = [&]() {
+    return automatic ? std::max(kAutoLossScaleSigmas,
+                                problem->InSigmas(options.min_auto_loss_scale))
+                     : problem->InSigmas(options.loss_scale);
+  };
+  auto threshold_sigmas = [&]() {
+    return options.outlier_sigma > 0.0
+               ? std::max(options.outlier_sigma,
+                          problem->InSigmas(options.min_outlier_threshold))
+               : kInfinity;
+  };
+  // The inliers among `use` at the current values and threshold.
+  auto flag = [&]() {
+    result.threshold_sigmas = threshold_sigmas();
+    std::vector<bool> inliers(n, false);
+    for (int i = 0; i < n; ++i) {
+      inliers[i] =
+          use[i] && problem->WhitenedNorm(i) <= result.threshold_sigmas;
+    }
+    return inliers;
+  };
+
+  // 1. Robust stages (or one least-squares stage without a loss).
+  if (estimate) problem->EstimateSigmas(use, SigmaSource::kRobust);
+  if (robust) {
+    const int stages =
+        estimate && (automatic || problem->SigmaPassesPerRefit() > 1)
+            ? kRobustStagesAutomatic
+            : 1;
+    for (int stage = 0; stage < stages; ++stage) {
+      result.loss_scale_sigmas = loss_scale_sigmas();
+      const std::string name = problem->StageName(StageKind::kRobust,
+                                                  options.loss,
+                                                  stage + 1,
+                                                  result.loss_scale_sigmas);
+      const bool last = stage + 1 == stages;
+      const bool settle_only =
+          !last ||
+          options.final == StagedSolveOptions::Final::kInlierLeastSquares;
+      if (!runner.Run(
+              name, options.loss, result.loss_scale_sigmas, use, settle_only)) {
+        return result;
+      }
+      if (last) {
+        // The weights of the last robust stage, with its sigmas and scale.
+        for (int i = 0; i < n; ++i) {
+          if (!use[i]) continue;
+          const double s = problem->WhitenedNorm(i);
+          result.weights[i] =
+              std::isfinite(s)
+                  ? RobustWeight(options.loss, result.loss_scale_sigmas, s * s)
+                  : 0.0;
+        }
+      }
+      if (estimate) problem->EstimateSigmas(use, SigmaSource::kRobust);
+    }
+  } else {
+    const std::string name =
+        problem->StageName(StageKind::kLeastSquaresAll, options.loss, 0, 0.0);
+    if (!runner.Run(name, LossType::kNone, 1.0, use)) return result;
+    if (estimate) problem->EstimateSigmas(use, SigmaSource::kRobust);
+  }
+
+  // 2. Outlier flags; with estimated sigmas again with the first inliers'.
+  std::vector<bool> inliers = flag();
+  const int passes = estimate ? std::max(1, options.flag_passes) : 1;
+  for (int pass = 1; pass < passes; ++pass) {
+    const int count = CountTrue(inliers);
+    if (count == CountTrue(use) || count == 0) break;
+    problem->EstimateSigmas(inliers, SigmaSource::kInliers);
+    inliers = flag();
+  }
+
+  // 3. The final fit.
+  ceres::Problem* final_problem = runner.last();
+  std::vector<bool> in_final = use;
+  const bool refit =
+      robust && options.final == StagedSolveOptions::Final::kInlierLeastSquares;
+  if (refit) {
+    for (int round = 0;; ++round) {
+      std::string why;
+      if (!problem->Veto(&inliers, &why)) {
+        result.message = why;
+        return result;
+      }
+      const int passes_per_refit = std::max(1, problem->SigmaPassesPerRefit());
+      for (int pass = 0; pass < passes_per_refit; ++pass) {
+        if (estimate) problem->EstimateSigmas(inliers, SigmaSource::kInliers);
+        const std::string name = problem->StageName(
+            StageKind::kLeastSquaresInliers, options.loss, 0, 0.0);
+        if (!runner.Run(name, LossType::kNone, 1.0, inliers)) return result;
+      }
+      ++result.num_refits;
+      if (estimate) problem->EstimateSigmas(inliers, SigmaSource::kInliers);
+      if (round + 1 >= options.max_refits) break;
+      std::vector<bool> now = flag();
+      if (now == inliers) break;
+      inliers = std::move(now);
+    }
+    final_problem = runner.last();
+    in_final = inliers;
+    // The flags are the observations left out of the final fit.
+    for (int i = 0; i < n; ++i) result.is_outlier[i] = use[i] && !inliers[i];
+  } else {
+    for (int i = 0; i < n; ++i) result.is_outlier[i] = use[i] && !inliers[i];
+  }
+  result.num_outliers = CountTrue(result.is_outlier);
+  result.whitened_norms.assign(n, 0.0);
+  for (int i = 0; i < n; ++i) {
+    result.whitened_norms[i] = use[i] ? problem->WhitenedNorm(i) : 0.0;
+  }
+
+  // 4. Covariance of the final fit.
+  result.num_residuals = runner.num_residuals();
+  result.degrees_of_freedom = result.num_residuals - result.num_free_parameters;
+  result.ok = true;
+  if (!options.covariance) return result;
+  if (robust && !refit) {
+    // The robust fit is the estimate: the sandwich needs no noise level.
+    result.covariance =
+        ComputeSandwichCovariance(final_problem, problem->CovarianceBlocks());
+    return result;
+  }
+  if (estimate) {
+    const std::optional<double> variance =
+        ResidualVariance(LossFreeCost(final_problem),
+                         result.num_residuals,
+                         result.num_free_parameters);
+    if (!variance) {
+      result.covariance.message =
+          "no residual degrees of freedom to estimate the noise from (" +
+          std::to_string(result.num_residuals) + " residuals, " +
+          std::to_string(result.num_free_parameters) + " parameters)";
+      return result;
+    }
+    result.variance_factor = *variance;
+  }
+  result.covariance =
+      problem->Covariance(final_problem, result.variance_factor, in_final);
+  return result;
+}
+
+}  // namespace calib
