@@ -60,6 +60,13 @@ inline constexpr double kAutoLossScaleSigmas = 3.0;
 inline constexpr int kRobustStagesAutomatic = 2;
 // Least-squares refits on the inliers while the flags change.
 inline constexpr int kDefaultMaxRefits = 3;
+// The floors of the problems whose residuals are pixels (corners), in px:
+// the automatic loss scale never goes below kMinAutoLossScalePx (sub-pixel
+// noise must not make the loss discount good corners), and the outlier
+// threshold never below kMinOutlierThresholdPx (noise-free synthetic data,
+// whose sigma is rounding error, flags nothing).
+inline constexpr double kMinAutoLossScalePx = 0.5;
+inline constexpr double kMinOutlierThresholdPx = 0.01;
 
 // What the sigmas are re-estimated from (StagedProblem::EstimateSigmas).
 enum class SigmaSource {

@@ -37,8 +37,6 @@ constexpr double kDirectionRatio = 5.0;
 // A gripper_from_camera (or _target) longer than this, and longer than Y, is
 // implausible (m).
 constexpr double kMaxPlausibleXm = 0.5;
-// Rounds of least squares on the inliers and re-flagging.
-constexpr int kMaxFlagRounds = 4;
 
 double Seconds(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
@@ -612,7 +610,6 @@ Result Refine(const std::vector<Rigid3>& a,
   staged.loss_scale = options.loss_scale;  // in sigmas already
   staged.outlier_sigma = options.outlier_sigma;
   staged.sigmas_known = !result.sigma_estimated;
-  staged.max_refits = kMaxFlagRounds;
   staged.solve = SmallSolve(options.solve);
   const StagedSolveResult solved = SolveStaged(staged, &sp);
   result.solver_runs = solved.runs;

@@ -70,10 +70,6 @@ struct Options {
 // The closed-form seed uses at most this many views (evenly spaced); the
 // refinement uses all.
 constexpr int kMaxSeedViews = 24;
-// The outlier threshold never goes below this (px), so that noise-free
-// (synthetic) data, whose sigma is rounding error, flags nothing.
-constexpr double kMinOutlierThresholdPx = 0.01;
-constexpr double kMinAutoLossScalePx = 0.5;
 
 // One estimate of the camera.
 struct Estimate {

@@ -54,7 +54,6 @@ struct Options {
   bool Check(std::string* error) const;
 };
 
-
 // One estimate of target_from_source with its uncertainty.
 struct Estimate {
   Rigid3 target_from_source;

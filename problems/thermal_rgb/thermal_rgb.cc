@@ -32,8 +32,6 @@ constexpr double kRadToDeg = 180.0 / M_PI;
 constexpr int kMinCornersPerFrame = 6;
 // The automatic loss scale: 3 robust sigmas, at least 0.5 px; outlier
 // thresholds at least 0.05 px (as calib_camera's).
-constexpr double kMinAutoLossScalePx = 0.5;
-constexpr double kMinOutlierThresholdPx = 0.05;
 // A frame whose PnP pose is further than this from the seed disagrees with
 // the others (wrong board, wrong order, moved rig): warned.
 constexpr double kFrameDisagreementDeg = 5.0;
