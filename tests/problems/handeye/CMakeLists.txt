@@ -5,3 +5,4 @@ target_compile_definitions(problems_handeye_handeye PRIVATE
 calib_add_test(NAME handeye_monte_carlo SRCS handeye_monte_carlo_test.cc
                LINK_LIBS calib::hand_eye LABELS slow)
 calib_add_test(NAME handeye_corners SRCS handeye_corners_test.cc LINK_LIBS calib::hand_eye calib::core_synthetic)
+calib_add_test(NAME handeye_seed_refine SRCS handeye_seed_refine_test.cc LINK_LIBS calib::hand_eye calib::core_synthetic)
