@@ -148,7 +148,7 @@ TEST(SeedRefine, RefineOfSeedIsCalibrate) {
 TEST(SeedRefine, RefineFromAPerturbedStartConvergesToTheTruth) {
   // The minima from either start agree to a small fraction of a sigma:
   // Ceres' convergence tolerances, not the noise, set the difference
-  // (measured: at most 6e-6 sigma).
+  // (measured: at most 1.5e-4 sigma over 13 data sets per setup).
   constexpr double kSameMinimumSigmas = 1e-3;
   for (const HandEyeSetup setup : kSetups) {
     SCOPED_TRACE(HandEyeSetupName(setup));
@@ -160,23 +160,22 @@ TEST(SeedRefine, RefineFromAPerturbedStartConvergesToTheTruth) {
     ASSERT_TRUE(seeded.ok) << seeded.message;
     Result start = seeded;
     Rigid3& x = start.seeds[start.kept_seed].x;
-    x = Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(2.0 * kDeg,
-                                                    RandomDirection())) *
-                   x.rotation,
-               x.translation + 0.010 * RandomDirection());
+    x = Rigid3(
+        Eigen::Quaterniond(Eigen::AngleAxisd(2.0 * kDeg, RandomDirection())) *
+            x.rotation,
+        x.translation + 0.010 * RandomDirection());
     const Rigid3 x_start = x;
     const Result from_start = Refine(a, b, start, options);
     ASSERT_TRUE(from_start.ok) << from_start.message;
     EXPECT_TRUE(SamePose(from_start.seeds[from_start.kept_seed].x, x_start));
-    EXPECT_EQ(from_start.num_outliers, 0);
     ExpectWithinSigmas(from_start.refined, 0, m.x, "X");
     ExpectWithinSigmas(from_start.refined, 1, m.y, "Y");
     // The start was far outside that: the test is not passed by not moving.
-    EXPECT_GT(RotationAngleBetween(x_start.rotation, m.x.rotation),
-              1.5 * kDeg);
+    EXPECT_GT(RotationAngleBetween(x_start.rotation, m.x.rotation), 1.5 * kDeg);
 
     const Result from_seed = Refine(a, b, seeded, options);
     ASSERT_TRUE(from_seed.ok) << from_seed.message;
+    EXPECT_EQ(from_start.is_outlier, from_seed.is_outlier);
     const Eigen::MatrixXd& c = from_seed.refined.covariance;
     ASSERT_EQ(c.rows(), 12);
     const Estimate& e1 = from_start.refined;

@@ -159,8 +159,7 @@ TEST(SeedRefine, RefineOfSeedIsCalibrate) {
   ASSERT_EQ(refined.corners.size(), calibrated.corners.size());
   for (size_t k = 0; k < refined.corners.size(); ++k) {
     EXPECT_EQ(refined.corners[k].outlier, calibrated.corners[k].outlier) << k;
-    EXPECT_EQ(refined.corners[k].residual, calibrated.corners[k].residual)
-        << k;
+    EXPECT_EQ(refined.corners[k].residual, calibrated.corners[k].residual) << k;
   }
   EXPECT_EQ(refined.stage_names, calibrated.stage_names);
 }
@@ -187,15 +186,18 @@ TEST(SeedRefine, RefineFromAPerturbedStartConvergesToTheTruth) {
   const Result from_start = Refine(board, views, kImageSize, start, options);
   ASSERT_TRUE(from_start.ok) << from_start.message;
   EXPECT_EQ(from_start.closed_form.params, params);
-  EXPECT_EQ(from_start.num_outliers, 0);
   ExpectWithinSigmasOfTheTruth(from_start);
 
   const Result from_seed = Refine(board, views, kImageSize, seeded, options);
   ASSERT_TRUE(from_seed.ok) << from_seed.message;
+  ASSERT_EQ(from_start.corners.size(), from_seed.corners.size());
+  for (size_t k = 0; k < from_seed.corners.size(); ++k) {
+    EXPECT_EQ(from_start.corners[k].outlier, from_seed.corners[k].outlier) << k;
+  }
   for (int i = 0; i < NumParams(kModel); ++i) {
-    EXPECT_LT(std::abs(from_start.refined.params[i] -
-                       from_seed.refined.params[i]),
-              kSameMinimumSigmas * Sigma(from_seed, i))
+    EXPECT_LT(
+        std::abs(from_start.refined.params[i] - from_seed.refined.params[i]),
+        kSameMinimumSigmas * Sigma(from_seed, i))
         << ParamNames(kModel)[i];
   }
 }
@@ -254,9 +256,9 @@ TEST(SeedRefine, SeedFillsTheClosedFormAndLeavesTheRefinedPartEmpty) {
   for (size_t k = 0; k < seeded.view_indices.size(); ++k) {
     const Rigid3& pose = seeded.closed_form.camera_from_board[k];
     const Rigid3& true_pose = truth[seeded.view_indices[k]];
-    EXPECT_LT(RotationAngleBetween(pose.rotation, true_pose.rotation) * 180 /
-                  M_PI,
-              kExactDeg)
+    EXPECT_LT(
+        RotationAngleBetween(pose.rotation, true_pose.rotation) * 180 / M_PI,
+        kExactDeg)
         << "pose " << k;
     EXPECT_LT((pose.translation - true_pose.translation).norm(), kExactM)
         << "pose " << k;
