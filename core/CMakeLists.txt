@@ -37,7 +37,8 @@ calib_add_library(NAME core_report
 # PNG pictures of reports, drawn with OpenCV (kept apart so the text/JSON/HTML writers need no
 # OpenCV).
 calib_add_library(NAME core_plots
-  SRCS report/plots.cc
+  SRCS report/plot_2d.cc report/plot_canvas.cc report/plot_clouds.cc report/plot_frames3d.cc
+       report/plot_histogram.cc
   LINK_LIBS calib::core_geometry Eigen3::Eigen glog::glog opencv_core opencv_imgproc opencv_imgcodecs)
 
 calib_add_library(NAME core_synthetic
