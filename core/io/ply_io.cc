@@ -375,6 +375,42 @@ std::string InstanceName(const PlyElement& element, uint64_t index) {
          std::to_string(element.count);
 }
 
+// Adds the vertex `index` of `element` to *builder: the point coordinates[0..2]
+// and, when the header has normals, the normal coordinates[3..5] under
+// CloudBuilder's rules. `locate(message)` is the error text that places
+// `message` where the vertex is (its line in ASCII, its byte offset in binary).
+// A bad normal gives false with *error; the first (0, 0, 0) normal sets
+// *zero_normal_error to the error to report should other points have normals.
+template <typename Locate>
+bool AddPlyVertex(const double (&coordinates)[6],
+                  bool normals,
+                  const PlyElement& element,
+                  uint64_t index,
+                  const Locate& locate,
+                  CloudBuilder* builder,
+                  std::string* zero_normal_error,
+                  std::string* error) {
+  const Eigen::Vector3d point(coordinates[0], coordinates[1], coordinates[2]);
+  if (!normals) {
+    builder->Add(point);
+    return true;
+  }
+  const Eigen::Vector3d normal(coordinates[3], coordinates[4], coordinates[5]);
+  std::string what;
+  switch (builder->Add(point, normal, &what)) {
+    case NormalCheck::kOk:
+      break;
+    case NormalCheck::kFirstZero:
+      *zero_normal_error = locate(InstanceName(element, index) + ": " +
+                                  CloudBuilder::kZeroNormalMessage);
+      break;
+    case NormalCheck::kBadNorm:
+      *error = locate(InstanceName(element, index) + ": " + what);
+      return false;
+  }
+  return true;
+}
+
 bool IsAllSpace(std::string_view text) {
   return std::all_of(
       text.begin(), text.end(), [](char c) { return IsSpace(c) || c == '\n'; });
@@ -387,16 +423,17 @@ bool ParsePlyAscii(const PlyHeader& header,
                    CloudBuilder* builder,
                    std::string* error) {
   std::string_view line;
+  // The error text for `message` on the current line.
+  const auto locate = [&](std::string message) {
+    return ParseError{
+        path, reader->line_number(), std::string(line), std::move(message)}
+        .ToString();
+  };
   const auto fail = [&](std::string message) {
-    *error =
-        ParseError{
-            path, reader->line_number(), std::string(line), std::move(message)}
-            .ToString();
+    *error = locate(std::move(message));
     return false;
   };
-  int zero_normal_line = 0;
-  std::string zero_normal_text;
-  std::string zero_normal_instance;
+  std::string zero_normal_error;
   std::vector<std::string_view> words;
   std::string what;
   for (const PlyElement& element : header.elements) {
@@ -476,24 +513,15 @@ bool ParsePlyAscii(const PlyHeader& header,
                     std::to_string(num_words));
       }
       if (!element.is_vertex) continue;
-      const Eigen::Vector3d point(
-          coordinates[0], coordinates[1], coordinates[2]);
-      if (!header.normals) {
-        builder->Add(point);
-        continue;
-      }
-      const Eigen::Vector3d normal(
-          coordinates[3], coordinates[4], coordinates[5]);
-      switch (builder->Add(point, normal, &what)) {
-        case NormalCheck::kOk:
-          break;
-        case NormalCheck::kFirstZero:
-          zero_normal_line = reader->line_number();
-          zero_normal_text = std::string(line);
-          zero_normal_instance = InstanceName(element, index);
-          break;
-        case NormalCheck::kBadNorm:
-          return fail(InstanceName(element, index) + ": " + what);
+      if (!AddPlyVertex(coordinates,
+                        header.normals,
+                        element,
+                        index,
+                        locate,
+                        builder,
+                        &zero_normal_error,
+                        error)) {
+        return false;
       }
     }
   }
@@ -506,12 +534,7 @@ bool ParsePlyAscii(const PlyHeader& header,
     }
   }
   if (builder->ZeroAmongNormals()) {
-    *error = ParseError{path,
-                        zero_normal_line,
-                        zero_normal_text,
-                        zero_normal_instance + ": " +
-                            CloudBuilder::kZeroNormalMessage}
-                 .ToString();
+    *error = zero_normal_error;
     return false;
   }
   return true;
@@ -530,9 +553,7 @@ bool ParsePlyBinary(std::string_view content,
   const auto fail_end = [&](const PlyElement& element, uint64_t index) {
     return fail(content.size(), "file ends in " + InstanceName(element, index));
   };
-  size_t zero_normal_offset = 0;
-  std::string zero_normal_instance;
-  std::string what;
+  std::string zero_normal_error;
   const char* const data = content.data();
   size_t offset = header.body_offset;
   for (const PlyElement& element : header.elements) {
@@ -570,23 +591,18 @@ bool ParsePlyBinary(std::string_view content,
             }
             coordinates[read.role] = value;
           }
-          const Eigen::Vector3d point(
-              coordinates[0], coordinates[1], coordinates[2]);
-          if (!header.normals) {
-            builder->Add(point);
-            continue;
-          }
-          const Eigen::Vector3d normal(
-              coordinates[3], coordinates[4], coordinates[5]);
-          switch (builder->Add(point, normal, &what)) {
-            case NormalCheck::kOk:
-              break;
-            case NormalCheck::kFirstZero:
-              zero_normal_offset = base;
-              zero_normal_instance = InstanceName(element, index);
-              break;
-            case NormalCheck::kBadNorm:
-              return fail(base, InstanceName(element, index) + ": " + what);
+          const auto locate = [&](const std::string& message) {
+            return path + ": byte " + std::to_string(base) + ": " + message;
+          };
+          if (!AddPlyVertex(coordinates,
+                            header.normals,
+                            element,
+                            index,
+                            locate,
+                            builder,
+                            &zero_normal_error,
+                            error)) {
+            return false;
           }
         }
       }
@@ -632,8 +648,8 @@ bool ParsePlyBinary(std::string_view content,
             std::to_string(header.elements.back().count) + " in the header)");
   }
   if (builder->ZeroAmongNormals()) {
-    return fail(zero_normal_offset,
-                zero_normal_instance + ": " + CloudBuilder::kZeroNormalMessage);
+    *error = zero_normal_error;
+    return false;
   }
   return true;
 }
