@@ -10,7 +10,10 @@ target_link_libraries(calib_register PRIVATE calib::app calib::registration)
 add_executable(calib_camera calib_camera_main.cc)
 target_link_libraries(calib_camera PRIVATE calib::app calib::intrinsics opencv_videoio)
 
-add_executable(calib_synth calib_synth_main.cc)
+add_executable(calib_synth calib_synth_main.cc
+  calib_synth/synth_board_images.cc calib_synth/synth_clouds.cc calib_synth/synth_common.cc
+  calib_synth/synth_point_pairs.cc calib_synth/synth_robot_motions.cc
+  calib_synth/synth_thermal_frames.cc)
 target_link_libraries(calib_synth PRIVATE calib::app calib::core opencv_videoio)
 
 add_executable(calib_thermal calib_thermal_main.cc)

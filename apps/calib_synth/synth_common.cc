@@ -1,0 +1,172 @@
+// The helpers of calib_synth that more than one --kind uses
+// (apps/calib_synth/synth_kinds.h).
+
+#include "apps/app_util.h"
+#include "apps/calib_synth/synth_kinds.h"
+#include "core/camera/camera_model.h"
+#include "core/geometry/rigid3.h"
+#include "core/io/text_parsing.h"
+#include "core/io/yaml_text.h"
+
+#include <Eigen/Core>
+#include <gflags/gflags.h>
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+DECLARE_string(image_size);
+DECLARE_string(intrinsics);
+DECLARE_string(model);
+DECLARE_string(truth);
+
+namespace calib {
+namespace synth {
+namespace {
+
+// The default intrinsics of --intrinsics for a 640x480 image, in model order.
+std::vector<double> DefaultIntrinsics640x480(CameraModelType type) {
+  switch (type) {
+    case CameraModelType::kPinhole:
+      return {520.0, 520.0, 319.5, 239.5};
+    case CameraModelType::kRadtan5:
+      return {520.0, 520.0, 319.5, 239.5, -0.25, 0.08, 0.0, 0.0, 0.0};
+    case CameraModelType::kRational8:
+      // Radial (1 - 0.1 r^2 + 0.02 r^4) / (1 + 0.15 r^2) ~ 1 - 0.25 r^2: the
+      // same barrel as the radtan5 default, in the rational form.
+      return {520.0,
+              520.0,
+              319.5,
+              239.5,
+              -0.1,
+              0.02,
+              0.0,
+              0.0,
+              0.0,
+              0.15,
+              0.0,
+              0.0};
+    case CameraModelType::kKannalaBrandt4:
+      // A wide-angle lens, about 100 degrees across the diagonal.
+      return {360.0, 360.0, 319.5, 239.5, -0.02, 0.01, -0.005, 0.001};
+  }
+  return {};
+}
+
+// "WxH" with 16 <= W, H <= 8192.
+bool ParseImageSize(const std::string& text, Eigen::Vector2i* size) {
+  const size_t x = text.find('x');
+  if (x == std::string::npos) return false;
+  double w, h;
+  if (!ParseFiniteDouble(std::string_view(text).substr(0, x), &w) ||
+      !ParseFiniteDouble(std::string_view(text).substr(x + 1), &h)) {
+    return false;
+  }
+  if (w != static_cast<int>(w) || h != static_cast<int>(h)) return false;
+  if (!(w >= 16 && w <= 8192 && h >= 16 && h <= 8192)) return false;
+  *size = Eigen::Vector2i(static_cast<int>(w), static_cast<int>(h));
+  return true;
+}
+
+}  // namespace
+
+int TruthFromFlag(Rigid3* truth) {
+  std::vector<double> v;
+  for (const std::string_view token : TokenizeNumericLine(FLAGS_truth)) {
+    double value;
+    if (!ParseFiniteDouble(token, &value)) {
+      return Fail(kExitUsageError,
+                  "--truth: '" + std::string(token) + "' is not a number");
+    }
+    v.push_back(value);
+  }
+  if (v.size() == 6) {
+    constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+    *truth = Rigid3(QuaternionFromRotationVector(
+                        Eigen::Vector3d(v[3], v[4], v[5]) * kDegToRad),
+                    Eigen::Vector3d(v[0], v[1], v[2]));
+    return kExitSuccess;
+  }
+  if (v.size() != 7) {
+    return Fail(kExitUsageError,
+                "--truth needs 7 numbers x,y,z,qx,qy,qz,qw (or 6: x,y,z and a "
+                "rotation vector rx,ry,rz in degrees), got " +
+                    std::to_string(v.size()));
+  }
+  const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+  if (!(q.norm() > 1e-9))
+    return Fail(kExitUsageError, "--truth: the quaternion is zero");
+  *truth = Rigid3(q, Eigen::Vector3d(v[0], v[1], v[2]));
+  return kExitSuccess;
+}
+
+std::string FormatList(const double* values, size_t n) {
+  std::string text = "[";
+  for (size_t i = 0; i < n; ++i) {
+    text += (i == 0 ? "" : ", ") + FormatDouble(values[i]);
+  }
+  return text + "]";
+}
+
+int CameraFromFlags(CameraSpec* camera) {
+  const std::optional<CameraModelType> type =
+      CameraModelTypeFromName(FLAGS_model);
+  if (!type) {
+    return Fail(kExitUsageError,
+                "--model must be pinhole, radtan5, rational8 or "
+                "kannala_brandt4, got '" +
+                    FLAGS_model + "'");
+  }
+  Eigen::Vector2i image_size;
+  if (!ParseImageSize(FLAGS_image_size, &image_size)) {
+    return Fail(kExitUsageError,
+                "--image_size must be WxH with whole numbers from 16 to 8192, "
+                "got '" +
+                    FLAGS_image_size + "'");
+  }
+  std::vector<double> params;
+  if (FLAGS_intrinsics.empty()) {
+    // The 640x480 default scaled to the image: same field of view, centre in
+    // the middle.
+    params = DefaultIntrinsics640x480(*type);
+    params[0] *= image_size.x() / 640.0;
+    params[1] *= image_size.x() / 640.0;
+    params[2] = (image_size.x() - 1) / 2.0;
+    params[3] = (image_size.y() - 1) / 2.0;
+  } else {
+    for (const std::string_view token : TokenizeNumericLine(FLAGS_intrinsics)) {
+      double value;
+      if (!ParseFiniteDouble(token, &value)) {
+        return Fail(
+            kExitUsageError,
+            "--intrinsics: '" + std::string(token) + "' is not a number");
+      }
+      params.push_back(value);
+    }
+    if (static_cast<int>(params.size()) != NumParams(*type)) {
+      std::string names;
+      for (const std::string& name : ParamNames(*type)) {
+        names += (names.empty() ? "" : ",") + name;
+      }
+      return Fail(kExitUsageError,
+                  "--intrinsics needs " + std::to_string(NumParams(*type)) +
+                      " numbers for --model=" + FLAGS_model + " (" + names +
+                      "), got " + std::to_string(params.size()));
+    }
+    if (!(params[0] > 0.0 && params[1] > 0.0)) {
+      return Fail(kExitUsageError, "--intrinsics: fx and fy must be positive");
+    }
+  }
+  camera->type = *type;
+  camera->params = params;
+  camera->image_size = image_size;
+  return kExitSuccess;
+}
+
+bool FlagGiven(const char* name) {
+  return !gflags::GetCommandLineFlagInfoOrDie(name).is_default;
+}
+
+}  // namespace synth
+}  // namespace calib
