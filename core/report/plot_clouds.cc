@@ -150,6 +150,101 @@ void DrawViewAxes(cv::Mat* panel,
           colour);
 }
 
+// The legend row of PlotCloudViews over its panels: each cloud's swatch,
+// label and `num_points` (with `num_shown` when thinned), the skipped
+// points, and the scale bar of `px_per_m` at the right; shortened as said
+// inside when the row does not fit.
+void DrawCloudsLegend(cv::Mat* canvas,
+                      const std::string& first_label,
+                      const std::string& second_label,
+                      const size_t (&num_points)[2],
+                      const size_t (&num_shown)[2],
+                      int skipped,
+                      double px_per_m) {
+  const int canvas_width = canvas->cols;
+  const cv::Scalar colours[2] = {kCloudBlue, kCloudOrange};
+  // The legend row: the clouds and their counts, skipped points; the scale
+  // bar at the right. When that does not fit, the scale text loses its
+  // "(all views)", then the counts their "points", then the cloud labels
+  // are cut in the middle.
+  const int legend_y = 50;
+  const auto [bar_m, bar_label] = ScaleBarLength(px_per_m, 120.0);
+  const double bar_px = bar_m * px_per_m;
+  const double bar_right = canvas_width - 16.0;
+  const double bar_left = bar_right - bar_px;
+  const bool draw_bar = (num_points[0] > 0 || num_points[1] > 0) &&
+                        std::isfinite(bar_px) && bar_px > 0.0 &&
+                        bar_px < canvas_width;
+  const std::string labels[2] = {
+      first_label.empty() ? "first" : first_label,
+      second_label.empty() ? "second" : second_label};
+  auto counts_text = [&](int c, bool with_word) {
+    std::string counts =
+        ": " + std::to_string(num_points[c]) + (with_word ? " points" : "");
+    if (num_shown[c] < num_points[c]) {
+      counts += " (" + std::to_string(num_shown[c]) + " shown)";
+    }
+    return counts;
+  };
+  auto scale_text = [&](bool long_text) {
+    return long_text ? bar_label + " (all views)" : bar_label;
+  };
+  auto scale_width = [&](bool long_text) {
+    return draw_bar ? static_cast<int>(bar_px) + 8 +
+                          TextSize(scale_text(long_text), kTextScale).width + 24
+                    : 0;
+  };
+  auto entries_width = [&](bool with_word) {
+    int width = 0;
+    for (int c = 0; c < 2; ++c) {
+      width +=
+          16 +
+          TextSize(labels[c] + counts_text(c, with_word), kTextScale).width +
+          24;
+    }
+    return width;
+  };
+  const std::string note =
+      skipped > 0 ? "skipped (not finite): " + std::to_string(skipped) : "";
+  const int note_width =
+      skipped > 0 ? TextSize(note, kTextScale).width + 24 : 0;
+  const int available = canvas_width - 32 - note_width;
+  const bool long_scale = entries_width(true) + scale_width(true) <= available;
+  const bool with_word =
+      long_scale || entries_width(true) + scale_width(false) <= available;
+  const int entry_budget = (available - scale_width(long_scale)) / 2 - 40;
+  int x = 16;
+  for (int c = 0; c < 2; ++c) {
+    const std::string counts = counts_text(c, with_word);
+    const std::string text =
+        FitMiddle(
+            labels[c],
+            kTextScale,
+            std::max(60, entry_budget - TextSize(counts, kTextScale).width)) +
+        counts;
+    cv::circle(*canvas,
+               cv::Point(x + 5, legend_y),
+               5,
+               colours[c],
+               cv::FILLED,
+               cv::LINE_AA);
+    PutText(canvas, text, cv::Point(x + 16, legend_y), Align::kLeft);
+    x += 16 + TextSize(text, kTextScale).width + 24;
+  }
+  if (skipped > 0) {
+    PutText(canvas,
+            note,
+            cv::Point(x, legend_y),
+            Align::kLeft,
+            kTextScale,
+            kOutlierRed);
+    x += note_width;
+  }
+  if (draw_bar && canvas_width - 16 - scale_width(long_scale) + 24 > x) {
+    DrawScaleBar(canvas, bar_left, bar_right, legend_y, scale_text(long_scale));
+  }
+}
+
 }  // namespace
 
 cv::Mat PlotCloudViews(const std::vector<Eigen::Vector3d>& first,
@@ -298,89 +393,15 @@ cv::Mat PlotCloudViews(const std::vector<Eigen::Vector3d>& first,
       cv::rectangle(canvas, rect, kPanelBorder, 1);
     }
 
-    // The legend row: the clouds and their counts, skipped points; the scale
-    // bar at the right. When that does not fit, the scale text loses its
-    // "(all views)", then the counts their "points", then the cloud labels
-    // are cut in the middle.
-    const int legend_y = 50;
-    const auto [bar_m, bar_label] = ScaleBarLength(px_per_m, 120.0);
-    const double bar_px = bar_m * px_per_m;
-    const double bar_right = kWidth - 16.0;
-    const double bar_left = bar_right - bar_px;
-    const bool draw_bar = (!clouds[0].empty() || !clouds[1].empty()) &&
-                          std::isfinite(bar_px) && bar_px > 0.0 &&
-                          bar_px < kWidth;
-    const std::string labels[2] = {
-        first_label.empty() ? "first" : first_label,
-        second_label.empty() ? "second" : second_label};
-    auto counts_text = [&](int c, bool with_word) {
-      std::string counts = ": " + std::to_string(clouds[c].size()) +
-                           (with_word ? " points" : "");
-      if (shown[c].size() < clouds[c].size()) {
-        counts += " (" + std::to_string(shown[c].size()) + " shown)";
-      }
-      return counts;
-    };
-    auto scale_text = [&](bool long_text) {
-      return long_text ? bar_label + " (all views)" : bar_label;
-    };
-    auto scale_width = [&](bool long_text) {
-      return draw_bar
-                 ? static_cast<int>(bar_px) + 8 +
-                       TextSize(scale_text(long_text), kTextScale).width + 24
-                 : 0;
-    };
-    auto entries_width = [&](bool with_word) {
-      int width = 0;
-      for (int c = 0; c < 2; ++c) {
-        width +=
-            16 +
-            TextSize(labels[c] + counts_text(c, with_word), kTextScale).width +
-            24;
-      }
-      return width;
-    };
-    const std::string note =
-        skipped > 0 ? "skipped (not finite): " + std::to_string(skipped) : "";
-    const int note_width =
-        skipped > 0 ? TextSize(note, kTextScale).width + 24 : 0;
-    const int available = kWidth - 32 - note_width;
-    const bool long_scale =
-        entries_width(true) + scale_width(true) <= available;
-    const bool with_word =
-        long_scale || entries_width(true) + scale_width(false) <= available;
-    const int entry_budget = (available - scale_width(long_scale)) / 2 - 40;
-    int x = 16;
-    for (int c = 0; c < 2; ++c) {
-      const std::string counts = counts_text(c, with_word);
-      const std::string text =
-          FitMiddle(
-              labels[c],
-              kTextScale,
-              std::max(60, entry_budget - TextSize(counts, kTextScale).width)) +
-          counts;
-      cv::circle(canvas,
-                 cv::Point(x + 5, legend_y),
-                 5,
-                 colours[c],
-                 cv::FILLED,
-                 cv::LINE_AA);
-      PutText(&canvas, text, cv::Point(x + 16, legend_y), Align::kLeft);
-      x += 16 + TextSize(text, kTextScale).width + 24;
-    }
-    if (skipped > 0) {
-      PutText(&canvas,
-              note,
-              cv::Point(x, legend_y),
-              Align::kLeft,
-              kTextScale,
-              kOutlierRed);
-      x += note_width;
-    }
-    if (draw_bar && kWidth - 16 - scale_width(long_scale) + 24 > x) {
-      DrawScaleBar(
-          &canvas, bar_left, bar_right, legend_y, scale_text(long_scale));
-    }
+    const size_t num_points[2] = {clouds[0].size(), clouds[1].size()};
+    const size_t num_shown[2] = {shown[0].size(), shown[1].size()};
+    DrawCloudsLegend(&canvas,
+                     first_label,
+                     second_label,
+                     num_points,
+                     num_shown,
+                     skipped,
+                     px_per_m);
     return canvas;
   });
 }

@@ -223,6 +223,73 @@ void DrawWorldTriad(cv::Mat* panel, const View3d& view) {
   }
 }
 
+// The legend row of PlotFrames3d over its panels: the axis colours, the
+// highlight ring (when any frame is highlighted), the skipped inputs, and the
+// scale bar of `px_per_m` at the right (when it fits).
+void DrawFramesLegend(cv::Mat* canvas,
+                      double px_per_m,
+                      bool any_highlight,
+                      int skipped_frames,
+                      int skipped_segments) {
+  const int width = canvas->cols;
+  // The legend row: axis colours, highlight, skipped inputs; the scale bar
+  // at the right.
+  const int legend_y = 50;
+  int x = 16;
+  const std::pair<const char*, cv::Scalar> axis_entries[3] = {
+      {"x", kAxisRed}, {"y", kAxisGreen}, {"z", kAxisBlue}};
+  PutText(canvas, "axes:", cv::Point(x, legend_y), Align::kLeft);
+  x += TextSize("axes:", kTextScale).width + 10;
+  for (const auto& [name, colour] : axis_entries) {
+    Line(canvas,
+         cv::Point2d(x, legend_y),
+         cv::Point2d(x + 20, legend_y),
+         colour,
+         2);
+    PutText(canvas, name, cv::Point(x + 25, legend_y), Align::kLeft);
+    x += 25 + TextSize(name, kTextScale).width + 14;
+  }
+  if (any_highlight) {
+    x += 8;
+    cv::circle(*canvas,
+               cv::Point(x + 8, legend_y),
+               8,
+               kHighlightOrange,
+               2,
+               cv::LINE_AA);
+    PutText(canvas, "highlighted", cv::Point(x + 22, legend_y), Align::kLeft);
+    x += 22 + TextSize("highlighted", kTextScale).width + 14;
+  }
+  if (skipped_frames + skipped_segments > 0) {
+    x += 8;
+    std::string note = "skipped (not finite):";
+    if (skipped_frames > 0) {
+      note += " " + std::to_string(skipped_frames) + " frame" +
+              (skipped_frames == 1 ? "" : "s");
+    }
+    if (skipped_segments > 0) {
+      note += " " + std::to_string(skipped_segments) + " segment" +
+              (skipped_segments == 1 ? "" : "s");
+    }
+    PutText(canvas,
+            note,
+            cv::Point(x, legend_y),
+            Align::kLeft,
+            kTextScale,
+            kOutlierRed);
+    x += TextSize(note, kTextScale).width + 14;
+  }
+  const auto [bar_m, bar_label] = ScaleBarLength(px_per_m, 120.0);
+  const double bar_px = bar_m * px_per_m;
+  const std::string scale_text = bar_label + " (both views)";
+  const double bar_right = width - 16.0;
+  const double bar_left = bar_right - bar_px;
+  if (std::isfinite(bar_px) &&
+      bar_left - TextSize(scale_text, kTextScale).width - 8 > x) {
+    DrawScaleBar(canvas, bar_left, bar_right, legend_y, scale_text);
+  }
+}
+
 }  // namespace
 
 cv::Mat PlotFrames3d(const std::vector<PlotFrame>& frames,
@@ -381,63 +448,8 @@ cv::Mat PlotFrames3d(const std::vector<PlotFrame>& frames,
       cv::rectangle(canvas, panels[v], kPanelBorder, 1);
     }
 
-    // The legend row: axis colours, highlight, skipped inputs; the scale bar
-    // at the right.
-    const int legend_y = 50;
-    int x = 16;
-    const std::pair<const char*, cv::Scalar> axis_entries[3] = {
-        {"x", kAxisRed}, {"y", kAxisGreen}, {"z", kAxisBlue}};
-    PutText(&canvas, "axes:", cv::Point(x, legend_y), Align::kLeft);
-    x += TextSize("axes:", kTextScale).width + 10;
-    for (const auto& [name, colour] : axis_entries) {
-      Line(&canvas,
-           cv::Point2d(x, legend_y),
-           cv::Point2d(x + 20, legend_y),
-           colour,
-           2);
-      PutText(&canvas, name, cv::Point(x + 25, legend_y), Align::kLeft);
-      x += 25 + TextSize(name, kTextScale).width + 14;
-    }
-    if (any_highlight) {
-      x += 8;
-      cv::circle(canvas,
-                 cv::Point(x + 8, legend_y),
-                 8,
-                 kHighlightOrange,
-                 2,
-                 cv::LINE_AA);
-      PutText(
-          &canvas, "highlighted", cv::Point(x + 22, legend_y), Align::kLeft);
-      x += 22 + TextSize("highlighted", kTextScale).width + 14;
-    }
-    if (skipped_frames + skipped_segments > 0) {
-      x += 8;
-      std::string note = "skipped (not finite):";
-      if (skipped_frames > 0) {
-        note += " " + std::to_string(skipped_frames) + " frame" +
-                (skipped_frames == 1 ? "" : "s");
-      }
-      if (skipped_segments > 0) {
-        note += " " + std::to_string(skipped_segments) + " segment" +
-                (skipped_segments == 1 ? "" : "s");
-      }
-      PutText(&canvas,
-              note,
-              cv::Point(x, legend_y),
-              Align::kLeft,
-              kTextScale,
-              kOutlierRed);
-      x += TextSize(note, kTextScale).width + 14;
-    }
-    const auto [bar_m, bar_label] = ScaleBarLength(px_per_m, 120.0);
-    const double bar_px = bar_m * px_per_m;
-    const std::string scale_text = bar_label + " (both views)";
-    const double bar_right = width - 16.0;
-    const double bar_left = bar_right - bar_px;
-    if (std::isfinite(bar_px) &&
-        bar_left - TextSize(scale_text, kTextScale).width - 8 > x) {
-      DrawScaleBar(&canvas, bar_left, bar_right, legend_y, scale_text);
-    }
+    DrawFramesLegend(
+        &canvas, px_per_m, any_highlight, skipped_frames, skipped_segments);
     return canvas;
   });
 }
