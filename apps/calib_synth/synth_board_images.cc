@@ -109,6 +109,66 @@ std::string ViewName(int k) {
   return name;
 }
 
+// Renders the video of --video (RenderVideo through OpenCV's MJPG/AVI writer)
+// and adds its bytes to *files, with its frame count, still ranges and
+// fast-move frames (RenderVideo): kExitSuccess, or the status of Fail() after
+// its message.
+int AddVideo(const BoardRenderer& renderer,
+             const std::vector<Rigid3>& poses,
+             const Eigen::Vector2i& image_size,
+             std::mt19937_64* rng,
+             AtomicFileSet* files,
+             int* num_video_frames,
+             std::vector<std::pair<int, int>>* still_ranges,
+             std::vector<int>* move_frames) {
+  // cv::VideoWriter (OpenCV's own MJPG/AVI writer) writes a temporary
+  // next to the target; its bytes then go through AtomicFileSet with the
+  // other outputs, so a failure leaves no half-written video.
+  const std::filesystem::path target(FLAGS_video);
+  std::filesystem::path folder = target.parent_path();
+  if (folder.empty()) folder = ".";
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  const std::filesystem::path temporary =
+      folder / ("." + target.stem().string() + ".tmp." +
+                std::to_string(::getpid()) + ".avi");
+  std::string avi;
+  {
+    cv::VideoWriter writer;
+    try {
+      writer.open(temporary.string(),
+                  cv::CAP_OPENCV_MJPEG,
+                  cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                  FLAGS_video_fps,
+                  cv::Size(image_size.x(), image_size.y()));
+    } catch (const cv::Exception&) {
+    }
+    if (!writer.isOpened()) {
+      std::filesystem::remove(temporary, ec);
+      return Fail(kExitUsageError,
+                  "--video: cannot write '" + temporary.string() + "'");
+    }
+    RenderVideo(renderer,
+                poses,
+                rng,
+                &writer,
+                num_video_frames,
+                still_ranges,
+                move_frames);
+    writer.release();
+    std::ifstream in(temporary, std::ios::binary);
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    avi = bytes.str();
+    std::filesystem::remove(temporary, ec);
+  }
+  if (avi.empty()) {
+    return Fail(kExitUsageError, "--video: OpenCV wrote no video");
+  }
+  files->Add(FLAGS_video, std::move(avi));
+  return kExitSuccess;
+}
+
 }  // namespace
 
 int RunBoardImages() {
@@ -195,51 +255,17 @@ int RunBoardImages() {
   std::vector<int> move_frames;
   int num_video_frames = 0;
   if (!FLAGS_video.empty()) {
-    // cv::VideoWriter (OpenCV's own MJPG/AVI writer) writes a temporary
-    // next to the target; its bytes then go through AtomicFileSet with the
-    // other outputs, so a failure leaves no half-written video.
-    const std::filesystem::path target(FLAGS_video);
-    std::filesystem::path folder = target.parent_path();
-    if (folder.empty()) folder = ".";
-    std::error_code ec;
-    std::filesystem::create_directories(folder, ec);
-    const std::filesystem::path temporary =
-        folder / ("." + target.stem().string() + ".tmp." +
-                  std::to_string(::getpid()) + ".avi");
-    std::string avi;
-    {
-      cv::VideoWriter writer;
-      try {
-        writer.open(temporary.string(),
-                    cv::CAP_OPENCV_MJPEG,
-                    cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
-                    FLAGS_video_fps,
-                    cv::Size(image_size.x(), image_size.y()));
-      } catch (const cv::Exception&) {
-      }
-      if (!writer.isOpened()) {
-        std::filesystem::remove(temporary, ec);
-        return Fail(kExitUsageError,
-                    "--video: cannot write '" + temporary.string() + "'");
-      }
-      RenderVideo(renderer,
-                  *poses,
-                  &rng,
-                  &writer,
-                  &num_video_frames,
-                  &still_ranges,
-                  &move_frames);
-      writer.release();
-      std::ifstream in(temporary, std::ios::binary);
-      std::ostringstream bytes;
-      bytes << in.rdbuf();
-      avi = bytes.str();
-      std::filesystem::remove(temporary, ec);
+    if (const int status = AddVideo(renderer,
+                                    *poses,
+                                    image_size,
+                                    &rng,
+                                    &files,
+                                    &num_video_frames,
+                                    &still_ranges,
+                                    &move_frames);
+        status != kExitSuccess) {
+      return status;
     }
-    if (avi.empty()) {
-      return Fail(kExitUsageError, "--video: OpenCV wrote no video");
-    }
-    files.Add(FLAGS_video, std::move(avi));
   }
 
   CameraInfo info;

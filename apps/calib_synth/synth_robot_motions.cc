@@ -66,9 +66,10 @@ std::string StationImageName(int k) {
   return name;
 }
 
-}  // namespace
-
-int RunRobotMotions() {
+// The options of --setup, --motion, --num_stations and the noise flags, after
+// checking that no flag of another kind is given: kExitSuccess, or the status
+// of Fail() after its message.
+int RobotMotionOptionsFromFlags(RobotMotionOptions* options) {
   for (const char* name : {"num_views", "video", "video_fps"}) {
     if (FlagGiven(name)) {
       return Fail(kExitUsageError,
@@ -93,22 +94,21 @@ int RunRobotMotions() {
       }
     }
   }
-  RobotMotionOptions options;
   if (FLAGS_setup == "eye_in_hand") {
-    options.setup = HandEyeSetup::kEyeInHand;
+    options->setup = HandEyeSetup::kEyeInHand;
   } else if (FLAGS_setup == "eye_to_hand") {
-    options.setup = HandEyeSetup::kEyeToHand;
+    options->setup = HandEyeSetup::kEyeToHand;
   } else {
     return Fail(kExitUsageError,
                 "--setup must be eye_in_hand or eye_to_hand, got '" +
                     FLAGS_setup + "'");
   }
   if (FLAGS_motion == "general") {
-    options.kind = RobotMotionKind::kGeneral;
+    options->kind = RobotMotionKind::kGeneral;
   } else if (FLAGS_motion == "single_axis") {
-    options.kind = RobotMotionKind::kSingleAxis;
+    options->kind = RobotMotionKind::kSingleAxis;
   } else if (FLAGS_motion == "pure_translation") {
-    options.kind = RobotMotionKind::kPureTranslation;
+    options->kind = RobotMotionKind::kPureTranslation;
   } else {
     return Fail(kExitUsageError,
                 "--motion must be general, single_axis or pure_translation, "
@@ -131,12 +131,23 @@ int RunRobotMotions() {
                       FormatDouble(max) + ", got " + FormatDouble(value));
     }
   }
-  options.num_stations = FLAGS_num_stations;
-  options.camera_rotation_sigma_deg = FLAGS_rotation_noise_deg;
-  options.camera_translation_sigma_m = FLAGS_translation_noise_m;
-  options.robot_rotation_sigma_deg = FLAGS_robot_rotation_noise_deg;
-  options.robot_translation_sigma_m = FLAGS_robot_translation_noise_m;
-  options.corrupted_fraction = FLAGS_corrupted_fraction;
+  options->num_stations = FLAGS_num_stations;
+  options->camera_rotation_sigma_deg = FLAGS_rotation_noise_deg;
+  options->camera_translation_sigma_m = FLAGS_translation_noise_m;
+  options->robot_rotation_sigma_deg = FLAGS_robot_rotation_noise_deg;
+  options->robot_translation_sigma_m = FLAGS_robot_translation_noise_m;
+  options->corrupted_fraction = FLAGS_corrupted_fraction;
+  return kExitSuccess;
+}
+
+}  // namespace
+
+int RunRobotMotions() {
+  RobotMotionOptions options;
+  if (const int status = RobotMotionOptionsFromFlags(&options);
+      status != kExitSuccess) {
+    return status;
+  }
 
   std::string error;
   BoardSpec spec;

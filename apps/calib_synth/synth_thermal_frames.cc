@@ -84,9 +84,12 @@ std::string CameraYaml(const std::string& indent, const CameraSpec& camera) {
          std::to_string(camera.image_size.y()) + "]\n";
 }
 
-}  // namespace
-
-int RunThermalFrames() {
+// The board of --board (a 6x5 chessboard of 20.5 mm squares by default) and the
+// options of --num_views, the noise, blur and depth flags, after checking that
+// no flag of another kind is given: kExitSuccess, or the status of Fail()
+// after its message.
+int ThermalFrameOptionsFromFlags(BoardSpec* spec,
+                                 ThermalFrameOptions* options) {
   for (const char* name :
        {"model", "intrinsics", "image_size", "video", "video_fps"}) {
     if (FlagGiven(name)) {
@@ -101,11 +104,10 @@ int RunThermalFrames() {
     return Fail(kExitUsageError, "--num_views must be between 1 and 1000");
   const std::string board_text =
       FlagGiven("board") ? FLAGS_board : "chessboard:6x5:0.0205";
-  BoardSpec spec;
   std::string error;
-  if (!ParseBoardSpec(board_text, &spec, &error))
+  if (!ParseBoardSpec(board_text, spec, &error))
     return Fail(kExitUsageError, "--board: " + error);
-  if (spec.kind != BoardKind::kChessboard) {
+  if (spec->kind != BoardKind::kChessboard) {
     return Fail(kExitUsageError,
                 "--board: only chessboard boards can be rendered, got '" +
                     board_text + "'");
@@ -121,39 +123,52 @@ int RunThermalFrames() {
   if (!(FLAGS_depth_noise_m >= 0.0 && FLAGS_depth_noise_m <= 0.1))
     return Fail(kExitUsageError, "--depth_noise_m must be between 0 and 0.1");
   if (FLAGS_depth_holes_at_corners < 0 ||
-      FLAGS_depth_holes_at_corners > spec.cols * spec.rows) {
+      FLAGS_depth_holes_at_corners > spec->cols * spec->rows) {
     return Fail(kExitUsageError,
                 "--depth_holes_at_corners must be between 0 and " +
-                    std::to_string(spec.cols * spec.rows) +
+                    std::to_string(spec->cols * spec->rows) +
                     " (the board's inner corners)");
   }
   if (!(FLAGS_depth_hole_fraction >= 0.0 && FLAGS_depth_hole_fraction <= 1.0))
     return Fail(kExitUsageError,
                 "--depth_hole_fraction must be between 0 and 1");
 
-  ThermalFrameOptions options;
-  options.board.cols = spec.cols;
-  options.board.rows = spec.rows;
-  options.board.square_size_m = spec.square_m;
-  options.num_frames = num_frames;
-  options.supersampling = FLAGS_supersampling;
-  options.rgb_noise_sigma = FLAGS_noise;
-  options.thermal_noise_sigma = FLAGS_noise;
-  options.rgb_blur_sigma_px = FLAGS_blur_px;
-  options.thermal_blur_sigma_px = FLAGS_thermal_blur_px;
-  options.depth_noise_m = FLAGS_depth_noise_m;
-  options.num_corner_holes = FLAGS_depth_holes_at_corners;
-  options.depth_blob_fraction = FLAGS_depth_hole_fraction;
+  options->board.cols = spec->cols;
+  options->board.rows = spec->rows;
+  options->board.square_size_m = spec->square_m;
+  options->num_frames = num_frames;
+  options->supersampling = FLAGS_supersampling;
+  options->rgb_noise_sigma = FLAGS_noise;
+  options->thermal_noise_sigma = FLAGS_noise;
+  options->rgb_blur_sigma_px = FLAGS_blur_px;
+  options->thermal_blur_sigma_px = FLAGS_thermal_blur_px;
+  options->depth_noise_m = FLAGS_depth_noise_m;
+  options->num_corner_holes = FLAGS_depth_holes_at_corners;
+  options->depth_blob_fraction = FLAGS_depth_hole_fraction;
   if (!(FLAGS_depth_background_m == 0.0 ||
-        (FLAGS_depth_background_m >= options.max_distance_m + 0.2 &&
+        (FLAGS_depth_background_m >= options->max_distance_m + 0.2 &&
          FLAGS_depth_background_m <= 60.0))) {
     return Fail(kExitUsageError,
                 "--depth_background_m must be 0 or between " +
-                    FormatDouble(options.max_distance_m + 0.2) +
+                    FormatDouble(options->max_distance_m + 0.2) +
                     " (behind the farthest board) and 60");
   }
-  options.background_depth_m = FLAGS_depth_background_m;
-  if (!options.Check(&error)) return Fail(kExitUsageError, error);
+  options->background_depth_m = FLAGS_depth_background_m;
+  if (!options->Check(&error)) return Fail(kExitUsageError, error);
+  return kExitSuccess;
+}
+
+}  // namespace
+
+int RunThermalFrames() {
+  BoardSpec spec;
+  ThermalFrameOptions options;
+  if (const int status = ThermalFrameOptionsFromFlags(&spec, &options);
+      status != kExitSuccess) {
+    return status;
+  }
+  const int num_frames = options.num_frames;
+  std::string error;
 
   const ThermalRig rig = DefaultThermalRig();
   std::mt19937_64 rng(FLAGS_seed);
