@@ -20,7 +20,8 @@
 
 namespace {
 
-// Normals are stored normalised to within 1e-12 (point_cloud_io.cc).
+// Normals are stored normalised to within 1e-12 (CloudBuilder in
+// core/io/point_cloud_io_internal.h).
 constexpr double kUnitNormTol = 1e-9;
 
 void Require(bool condition, const char* what) {
