@@ -21,8 +21,8 @@ calib_add_library(NAME core_solvers
   LINK_LIBS calib::core_geometry calib::core_camera glog::glog opencv_core opencv_calib3d)
 
 calib_add_library(NAME core_io
-  SRCS io/atomic_file.cc io/camera_yaml.cc io/corners_io.cc io/point_cloud_io.cc io/point_pairs_io.cc
-       io/frame_list.cc io/lab_text.cc io/station_poses_io.cc io/text_parsing.cc io/transform_yaml.cc io/yaml_text.cc
+  SRCS io/atomic_file.cc io/camera_yaml.cc io/corners_io.cc io/ply_io.cc io/point_cloud_io.cc io/point_pairs_io.cc
+       io/frame_list.cc io/lab_text.cc io/station_poses_io.cc io/text_cloud_io.cc io/text_parsing.cc io/transform_yaml.cc io/yaml_text.cc
   LINK_LIBS calib::core_geometry glog::glog yaml-cpp opencv_core)
 
 calib_add_library(NAME core_detect
@@ -37,7 +37,8 @@ calib_add_library(NAME core_report
 # PNG pictures of reports, drawn with OpenCV (kept apart so the text/JSON/HTML writers need no
 # OpenCV).
 calib_add_library(NAME core_plots
-  SRCS report/plots.cc
+  SRCS report/plot_2d.cc report/plot_canvas.cc report/plot_clouds.cc report/plot_frames3d.cc
+       report/plot_histogram.cc
   LINK_LIBS calib::core_geometry Eigen3::Eigen glog::glog opencv_core opencv_imgproc opencv_imgcodecs)
 
 calib_add_library(NAME core_synthetic
