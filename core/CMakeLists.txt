@@ -5,6 +5,12 @@ calib_add_library(NAME core_geometry
   SRCS geometry/nearest_neighbors.cc geometry/point_cloud.cc geometry/rigid3.cc
   LINK_LIBS Eigen3::Eigen nanoflann::nanoflann Threads::Threads)
 
+# Numbers as text (core/report/number_format.h), header only: core_io, core_detect,
+# core_synthetic and the report writers all print numbers, and core_io must not link the
+# report writers (nor they core_io, which brings yaml-cpp and OpenCV).
+add_library(calib_core_number_format INTERFACE)
+add_library(calib::core_number_format ALIAS calib_core_number_format)
+
 calib_add_library(NAME core_camera
   SRCS camera/camera_model.cc
   LINK_LIBS Eigen3::Eigen Ceres::ceres glog::glog)
@@ -23,7 +29,7 @@ calib_add_library(NAME core_solvers
 calib_add_library(NAME core_io
   SRCS io/atomic_file.cc io/camera_yaml.cc io/corners_io.cc io/point_cloud_io.cc io/point_pairs_io.cc
        io/frame_list.cc io/lab_text.cc io/station_poses_io.cc io/text_parsing.cc io/transform_yaml.cc io/yaml_text.cc
-  LINK_LIBS calib::core_geometry glog::glog yaml-cpp opencv_core)
+  LINK_LIBS calib::core_geometry calib::core_number_format glog::glog yaml-cpp opencv_core)
 
 calib_add_library(NAME core_detect
   SRCS detect/board.cc detect/charuco.cc detect/chessboard.cc detect/frame_selection.cc detect/thermal.cc
@@ -32,7 +38,7 @@ calib_add_library(NAME core_detect
 
 calib_add_library(NAME core_report
   SRCS report/html_writer.cc report/json_writer.cc report/text_writer.cc
-  LINK_LIBS Eigen3::Eigen glog::glog nlohmann_json::nlohmann_json)
+  LINK_LIBS calib::core_number_format Eigen3::Eigen glog::glog nlohmann_json::nlohmann_json)
 
 # PNG pictures of reports, drawn with OpenCV (kept apart so the text/JSON/HTML writers need no
 # OpenCV).
@@ -47,6 +53,6 @@ calib_add_library(NAME core_synthetic
 add_library(calib_core INTERFACE)
 add_library(calib::core ALIAS calib_core)
 target_link_libraries(calib_core INTERFACE
-  calib::core_geometry calib::core_camera calib::core_optim calib::core_solvers
+  calib::core_number_format calib::core_geometry calib::core_camera calib::core_optim calib::core_solvers
   calib::core_io calib::core_detect
   calib::core_report calib::core_plots calib::core_synthetic)

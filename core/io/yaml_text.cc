@@ -1,6 +1,7 @@
 #include "core/io/yaml_text.h"
 
 #include <glog/logging.h>
+#include <yaml-cpp/yaml.h>
 
 #include <charconv>
 #include <cmath>
@@ -59,6 +60,39 @@ bool IsValidUtf8(std::string_view text) {
     i += length;
   }
   return true;
+}
+
+int YamlLine(const YAML::Node& node) {
+  if (!node.IsDefined()) return 0;
+  const YAML::Mark mark = node.Mark();
+  return mark.is_null() || mark.line < 0 ? 0 : mark.line + 1;
+}
+
+std::string YamlWhere(const std::string& path, const YAML::Node& node) {
+  const int line = YamlLine(node);
+  return line > 0 ? path + ":" + std::to_string(line) : path;
+}
+
+std::string YamlErrorText(const std::exception& e) {
+  const auto* parser = dynamic_cast<const YAML::ParserException*>(&e);
+  if (parser != nullptr) return "malformed YAML: " + parser->msg;
+  return std::string("cannot read the YAML: ") + e.what();
+}
+
+int YamlErrorLine(const std::exception& e) {
+  const auto* parser = dynamic_cast<const YAML::ParserException*>(&e);
+  if (parser == nullptr || parser->mark.is_null() || parser->mark.line < 0)
+    return 0;
+  return parser->mark.line + 1;
+}
+
+std::string YamlErrorMessage(const std::string& path, const std::exception& e) {
+  const auto* parser = dynamic_cast<const YAML::ParserException*>(&e);
+  if (parser != nullptr && !parser->mark.is_null()) {
+    return path + ":" + std::to_string(parser->mark.line + 1) + ":" +
+           std::to_string(parser->mark.column + 1) + ": " + YamlErrorText(e);
+  }
+  return path + ": " + YamlErrorText(e);
 }
 
 }  // namespace calib

@@ -1,7 +1,12 @@
 #pragma once
 
+#include <exception>
 #include <string>
 #include <string_view>
+
+namespace YAML {
+class Node;
+}  // namespace YAML
 
 namespace calib {
 
@@ -17,5 +22,34 @@ std::string FormatDouble(double value);
 // bytes through but its emitter replaces them, so such a string would not
 // survive a write/read round trip; the readers refuse it.
 bool IsValidUtf8(std::string_view text);
+
+// Where a YAML reader's messages point. yaml-cpp counts lines and columns from
+// 0; these are 1-based, as editors and compilers show them.
+
+// The 1-based line `node` was parsed from, or 0 when it has none (undefined,
+// or built in code rather than parsed).
+int YamlLine(const YAML::Node& node);
+
+// "<path>:<line>" for a node parsed from the text (YamlLine > 0), else `path`:
+// the prefix of a message about `node`, e.g. "cam.yaml:7" for a node on the
+// seventh line.
+std::string YamlWhere(const std::string& path, const YAML::Node& node);
+
+// What YAML::Load (or a conversion of its nodes) threw, without a position:
+// "malformed YAML: <message>" for a YAML::ParserException (its message without
+// yaml-cpp's own "yaml-cpp: error at line ..." prefix), "cannot read the YAML:
+// <what()>" for any other exception.
+std::string YamlErrorText(const std::exception& e);
+
+// The 1-based line of a YAML::ParserException, or 0 for another exception or a
+// parser error without a position. At the end of the text yaml-cpp may report
+// the line after the last one; callers that show the line's text clamp it.
+int YamlErrorLine(const std::exception& e);
+
+// The message of a reader that reports "<path>[:line[:column]]: <what>":
+// "<path>:<line>:<column>: malformed YAML: <message>" for a parser error with
+// a position, "<path>: " + YamlErrorText(e) otherwise, e.g.
+// "ost.yaml:3:9: malformed YAML: end of map not found".
+std::string YamlErrorMessage(const std::string& path, const std::exception& e);
 
 }  // namespace calib

@@ -4,6 +4,23 @@
 
 namespace calib {
 
+// The median of `values`: the element of rank n / 2 (0-based) in sorted order,
+// so an even count takes the UPPER of the two middle elements (Median({1, 2, 3,
+// 4}) = 3, Median({3, 1, 2}) = 2); 0 for no values. No averaging, so the result
+// is one of the values, bit for bit. NaNs are not allowed (nth_element's order
+// is then undefined). Used by RobustSigma*.
+double Median(std::vector<double> values);
+
+// The median that averages on an even count: the middle element for an odd
+// count, the mean of the two middle elements for an even one
+// (MedianAveraged({1, 2, 3, 4}) = 2.5, MedianAveraged({3, 1, 2}) = 2); NaN for
+// no values. What the report writers show as a column's median.
+double MedianAveraged(std::vector<double> values);
+
+// Root mean square of `values`: sqrt(sum v^2 / n), summed in order; 0 for no
+// values (e.g. Rms({3, 4}) = sqrt(12.5)). In the values' units.
+double Rms(const std::vector<double>& values);
+
 // The median of |r| of a 2-D residual with i.i.d. Gaussian components of sigma
 // s is s sqrt(2 ln 2) (a Rayleigh distribution's median).
 inline constexpr double kRayleighMedian = 1.1774100225154747;

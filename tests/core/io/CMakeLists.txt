@@ -11,3 +11,4 @@ calib_add_test(NAME frame_list_test SRCS frame_list_test.cc LINK_LIBS calib::cor
 calib_add_test(NAME station_poses_io_test SRCS station_poses_io_test.cc LINK_LIBS calib::core_io)
 # The camodocal sample lives next to the repository (../shared/data); skipped when absent.
 target_compile_definitions(core_io_station_poses_io_test PRIVATE CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+calib_add_test(NAME yaml_text_test SRCS yaml_text_test.cc LINK_LIBS calib::core_io yaml-cpp)
