@@ -4,8 +4,9 @@
 // only, target calib::core_number_format, so that core/io, core/detect and the
 // report writers can all use it without linking one another).
 //
-// Every function formats as C's printf does in the "C" locale ('.' as decimal
-// point, no digit grouping), whatever the process's C or C++ locale. Where
+// Every function formats as C's printf does ('.' as decimal point, no digit
+// grouping in the "C" locale, which no app changes: none calls setlocale),
+// independent of any stream state and of the C++ locale. Where
 // callers differ in what they print (negative zero, a ".0" on integers), the
 // variants below have their own names: tests compare reports and messages
 // byte for byte. Round-trip (shortest exact) forms for files are not here but
@@ -20,13 +21,32 @@ namespace number_format_internal {
 
 // snprintf of one double into a std::string, any length (a "%.3f" of 1e300 has
 // 305 characters): measured first, then written in place.
-inline std::string PrintDouble(const char* format, int precision, double value) {
+inline std::string PrintDouble(const char* format,
+                               int precision,
+                               double value) {
   const int size = std::snprintf(nullptr, 0, format, precision, value);
   if (size < 0) return "";
   std::string text(static_cast<size_t>(size), '\0');
   // Writes the terminator onto text[size], which std::string keeps as '\0'.
   std::snprintf(text.data(), text.size() + 1, format, precision, value);
   return text;
+}
+
+// `text` (a printed number) without the sign of a negative zero: "-0.000" ->
+// "0.000", "-0" -> "0", "-0.00e+00" -> "0.00e+00"; any text with a non-zero
+// digit is returned as it is.
+inline std::string WithoutNegativeZero(std::string text) {
+  if (!text.empty() && text[0] == '-' &&
+      text.find_first_of("123456789") == std::string::npos) {
+    text.erase(0, 1);
+  }
+  return text;
+}
+
+// "nan" for a NaN of either sign, "inf" / "-inf" for the infinities.
+inline std::string FormatNonFinite(double value) {
+  if (std::isnan(value)) return "nan";
+  return value > 0 ? "inf" : "-inf";
 }
 
 }  // namespace number_format_internal
@@ -47,14 +67,10 @@ inline std::string FormatFixed(double value, int decimals) {
 //   FormatFixedNoNegativeZero(-0.25, 1) -> "-0.2" (printf rounds half to even),
 //   NaN of either sign -> "nan", infinity -> "inf" / "-inf".
 inline std::string FormatFixedNoNegativeZero(double value, int decimals) {
-  if (std::isnan(value)) return "nan";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  std::string text = FormatFixed(value, decimals);
-  if (!text.empty() && text[0] == '-' &&
-      text.find_first_of("123456789") == std::string::npos) {
-    text.erase(0, 1);
-  }
-  return text;
+  if (!std::isfinite(value))
+    return number_format_internal::FormatNonFinite(value);
+  return number_format_internal::WithoutNegativeZero(
+      FormatFixed(value, decimals));
 }
 
 // `value` with `digits` significant digits, exactly printf's "%.*g" (trailing
@@ -78,6 +94,31 @@ inline std::string FormatSignificantReal(double value, int digits) {
   std::string text = FormatSignificant(value, digits);
   if (text.find_first_of(".eni") == std::string::npos) text += ".0";
   return text;
+}
+
+// Like FormatSignificant, but never a signed zero and always the same spelling
+// of the non-finite values (the report writers' figures of any magnitude):
+//   FormatSignificantNoNegativeZero(-0.0, 6) -> "0" (FormatSignificant: "-0"),
+//   FormatSignificantNoNegativeZero(-1.5e-7, 6) -> "-1.5e-07",
+//   FormatSignificantNoNegativeZero(2.0 / 3.0, 6) -> "0.666667",
+//   NaN of either sign -> "nan", infinity -> "inf" / "-inf".
+inline std::string FormatSignificantNoNegativeZero(double value, int digits) {
+  if (!std::isfinite(value))
+    return number_format_internal::FormatNonFinite(value);
+  return number_format_internal::WithoutNegativeZero(
+      FormatSignificant(value, digits));
+}
+
+// `value` in printf's "%.*e" with `decimals` decimals of the mantissa, never
+// a signed zero, non-finite values as FormatFixedNoNegativeZero spells them:
+//   FormatScientificNoNegativeZero(12345.678, 5) -> "1.23457e+04",
+//   FormatScientificNoNegativeZero(-3e-7, 2) -> "-3.00e-07",
+//   FormatScientificNoNegativeZero(-0.0, 2) -> "0.00e+00", NaN -> "nan".
+inline std::string FormatScientificNoNegativeZero(double value, int decimals) {
+  if (!std::isfinite(value))
+    return number_format_internal::FormatNonFinite(value);
+  return number_format_internal::WithoutNegativeZero(
+      number_format_internal::PrintDouble("%.*e", decimals, value));
 }
 
 }  // namespace calib

@@ -31,10 +31,13 @@ TEST(MedianAveraged, OddCountIsTheMiddleElement) {
 TEST(MedianAveraged, EvenCountAveragesTheTwoMiddleElements) {
   EXPECT_EQ(MedianAveraged({4.0, 1.0, 3.0, 2.0}), 2.5);
   EXPECT_EQ(MedianAveraged({2.0, 1.0}), 1.5);
-  EXPECT_EQ(MedianAveraged({10.0, -4.0, 6.0, 0.0, 8.0, 1.0}), 0.5 * (1.0 + 6.0));
+  EXPECT_EQ(MedianAveraged({10.0, -4.0, 6.0, 0.0, 8.0, 1.0}),
+            0.5 * (1.0 + 6.0));
 }
 
-TEST(MedianAveraged, EmptyIsNaN) { EXPECT_TRUE(std::isnan(MedianAveraged({}))); }
+TEST(MedianAveraged, EmptyIsNaN) {
+  EXPECT_TRUE(std::isnan(MedianAveraged({})));
+}
 
 TEST(Rms, ExactOnSmallInputs) {
   EXPECT_EQ(Rms({3.0, 4.0}), std::sqrt(12.5));

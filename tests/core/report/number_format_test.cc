@@ -36,9 +36,9 @@ std::string StreamSignificant(double value, int digits) {
 
 const std::vector<double>& Samples() {
   static const std::vector<double> samples = {
-      0.0,     -0.0,     1.0,       -1.0,     0.5,   2.5,     -0.25,
-      3.14159, 1e-5,     -1.234e-7, 123456.0, 1e20,  1e300,   -1e300,
-      0.1,     1.0 / 3., 999.9996,  -0.0004,  kInf,  -kInf};
+      0.0,     -0.0,     1.0,       -1.0,     0.5,  2.5,   -0.25,
+      3.14159, 1e-5,     -1.234e-7, 123456.0, 1e20, 1e300, -1e300,
+      0.1,     1.0 / 3., 999.9996,  -0.0004,  kInf, -kInf};
   return samples;
 }
 
@@ -107,6 +107,24 @@ TEST(FormatSignificantReal, IntegersGetPointZero) {
   EXPECT_EQ(FormatSignificantReal(1e20, 6), "1e+20");
   EXPECT_EQ(FormatSignificantReal(kNaN, 6), "nan");
   EXPECT_EQ(FormatSignificantReal(kInf, 6), "inf");
+}
+
+TEST(FormatSignificantNoNegativeZero, KnownValues) {
+  EXPECT_EQ(FormatSignificantNoNegativeZero(-0.0, 6), "0");
+  EXPECT_EQ(FormatSignificantNoNegativeZero(-1.5e-7, 6), "-1.5e-07");
+  EXPECT_EQ(FormatSignificantNoNegativeZero(2.0 / 3.0, 6), "0.666667");
+  EXPECT_EQ(FormatSignificantNoNegativeZero(-kNaN, 6), "nan");
+  EXPECT_EQ(FormatSignificantNoNegativeZero(kInf, 6), "inf");
+  EXPECT_EQ(FormatSignificantNoNegativeZero(-kInf, 6), "-inf");
+}
+
+TEST(FormatScientificNoNegativeZero, KnownValues) {
+  EXPECT_EQ(FormatScientificNoNegativeZero(12345.678, 5), "1.23457e+04");
+  EXPECT_EQ(FormatScientificNoNegativeZero(-3e-7, 2), "-3.00e-07");
+  EXPECT_EQ(FormatScientificNoNegativeZero(-0.0, 2), "0.00e+00");
+  EXPECT_EQ(FormatScientificNoNegativeZero(1e300, 1), "1.0e+300");
+  EXPECT_EQ(FormatScientificNoNegativeZero(-kNaN, 5), "nan");
+  EXPECT_EQ(FormatScientificNoNegativeZero(-kInf, 5), "-inf");
 }
 
 }  // namespace
