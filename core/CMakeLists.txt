@@ -36,9 +36,11 @@ calib_add_library(NAME core_detect
   LINK_LIBS calib::core_io calib::core_solvers Eigen3::Eigen glog::glog opencv_core
             opencv_imgproc opencv_calib3d opencv_aruco)
 
+# core_optim for MedianAveraged (robust_scale.h), the median of a residual column.
 calib_add_library(NAME core_report
   SRCS report/html_writer.cc report/json_writer.cc report/text_writer.cc
   LINK_LIBS calib::core_number_format Eigen3::Eigen glog::glog nlohmann_json::nlohmann_json)
+target_link_libraries(calib_core_report PRIVATE calib::core_optim)
 
 # PNG pictures of reports, drawn with OpenCV (kept apart so the text/JSON/HTML writers need no
 # OpenCV).

@@ -1,3 +1,5 @@
+#include "core/optim/robust_scale.h"
+#include "core/report/number_format.h"
 #include "core/report/report_format.h"
 #include "core/report/report_writers.h"
 
@@ -11,6 +13,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace calib {
@@ -20,7 +23,6 @@ using report_internal::FormatCell;
 using report_internal::FormatGeneral;
 using report_internal::FormatNumber;
 using report_internal::FormatSigma;
-using report_internal::StringPrintf;
 using report_internal::TableCell;
 using report_internal::TableFlagged;
 using report_internal::TableLabel;
@@ -139,7 +141,7 @@ std::string ImageMimeType(const std::string& path) {
 
 // An SVG coordinate: one decimal is finer than a device pixel at any sensible
 // zoom and keeps a chart with thousands of bars small.
-std::string Coord(double value) { return StringPrintf("%.1f", value); }
+std::string Coord(double value) { return FormatFixed(value, 1); }
 
 // "Nice" tick positions (1, 2 or 5 times a power of ten) covering [lo, hi] with
 // about `target` intervals; the returned range [*nice_lo, *nice_hi] is the
@@ -802,7 +804,7 @@ class HtmlWriter {
         stats[0].push_back(Escape(FormatCell(formats[c], *min)));
         stats[2].push_back(Escape(FormatCell(formats[c], *max)));
         stats[1].push_back(
-            Escape(FormatCell(formats[c], report_internal::Median(&column))));
+            Escape(FormatCell(formats[c], MedianAveraged(std::move(column)))));
       }
       const char* const kStatNames[] = {"min", "median", "max"};
       for (int s = 0; s < 3; ++s) {
@@ -836,7 +838,7 @@ class HtmlWriter {
       return;
     }
     const size_t num_finite = column.size();
-    const double median = report_internal::Median(&column);
+    const double median = MedianAveraged(std::move(column));
     const bool histogram = num_rows > kMaxBarChartRows;
     out_ << "<div class=\"chart-box\">\n"
          << (histogram ? Histogram(table, format, median)
@@ -932,7 +934,7 @@ class HtmlWriter {
            << Escape(FormatGeneral(run.initial_cost))
            << "</td><td class=\"num\">" << Escape(FormatGeneral(run.final_cost))
            << "</td><td class=\"num\">"
-           << Escape(report_internal::FormatFixed(run.time_s, 3))
+           << Escape(FormatFixedNoNegativeZero(run.time_s, 3))
            << " s</td></tr>\n";
       if (!run.brief_report.empty()) {
         out_ << "<tr><td></td><td colspan=\"6\"><pre class=\"brief\">"

@@ -2,14 +2,14 @@
 
 // Number formatting and row selection shared by the report writers (text,
 // HTML), so both show the same digits. Internal to core/report: not part of the
-// writers' contract.
+// writers' contract. The number forms themselves are core/report/number_format.h's.
 
+#include "core/report/number_format.h"
 #include "core/report/report.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
-#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -40,20 +40,6 @@ inline std::string UnitFromColumnName(const std::string& column) {
   return "";
 }
 
-// printf into a std::string.
-template <typename... Args>
-std::string StringPrintf(const char* format, Args... args) {
-  char buffer[64];
-  const int size = std::snprintf(buffer, sizeof(buffer), format, args...);
-  if (size < 0) return "";
-  if (static_cast<size_t>(size) < sizeof(buffer))
-    return std::string(buffer, size);
-  std::string result(static_cast<size_t>(size) + 1, '\0');
-  std::snprintf(&result[0], result.size(), format, args...);
-  result.resize(static_cast<size_t>(size));
-  return result;
-}
-
 // True when `text` is a printed number with no non-zero digit ("-0.000", "-0").
 inline bool IsPrintedZero(const std::string& text) {
   for (char c : text) {
@@ -62,30 +48,11 @@ inline bool IsPrintedZero(const std::string& text) {
   return true;
 }
 
-// "nan", "inf", "-inf" for non-finite values; otherwise `text` with the sign of
-// a negative zero removed ("-0.000" -> "0.000").
-inline std::string CleanNegativeZero(std::string text) {
-  if (!text.empty() && text[0] == '-' && IsPrintedZero(text)) text.erase(0, 1);
-  return text;
-}
-
-inline std::string FormatNonFinite(double value) {
-  if (std::isnan(value)) return "nan";
-  return value > 0 ? "inf" : "-inf";
-}
-
-// `value` with `decimals` fixed decimals, never "-0.000".
-inline std::string FormatFixed(double value, int decimals) {
-  if (!std::isfinite(value)) return FormatNonFinite(value);
-  return CleanNegativeZero(StringPrintf("%.*f", decimals, value));
-}
-
 // `value` as the report shows a number in `unit` (see DecimalsForUnit).
 inline std::string FormatNumber(double value, const std::string& unit) {
-  if (!std::isfinite(value)) return FormatNonFinite(value);
   const int decimals = DecimalsForUnit(unit);
-  if (decimals >= 0) return FormatFixed(value, decimals);
-  return CleanNegativeZero(StringPrintf("%.6g", value));
+  if (decimals >= 0) return FormatFixedNoNegativeZero(value, decimals);
+  return FormatSignificantNoNegativeZero(value, 6);
 }
 
 // A 1-sigma in `unit`: like FormatNumber, but a positive sigma too small for
@@ -94,15 +61,14 @@ inline std::string FormatNumber(double value, const std::string& unit) {
 inline std::string FormatSigma(double sigma, const std::string& unit) {
   std::string text = FormatNumber(sigma, unit);
   if (std::isfinite(sigma) && sigma != 0.0 && IsPrintedZero(text)) {
-    text = StringPrintf("%.2g", sigma);
+    text = FormatSignificant(sigma, 2);
   }
   return text;
 }
 
 // A cost or other figure of arbitrary magnitude.
 inline std::string FormatGeneral(double value) {
-  if (!std::isfinite(value)) return FormatNonFinite(value);
-  return CleanNegativeZero(StringPrintf("%.6g", value));
+  return FormatSignificantNoNegativeZero(value, 6);
 }
 
 // The cell at (row, column), or NaN when the row is shorter than the column
@@ -204,21 +170,9 @@ inline ColumnFormat MakeColumnFormat(const ReportTable& table, size_t column) {
 }
 
 inline std::string FormatCell(const ColumnFormat& format, double value) {
-  if (!std::isfinite(value)) return FormatNonFinite(value);
-  if (format.decimals >= 0) return FormatFixed(value, format.decimals);
-  return CleanNegativeZero(StringPrintf("%.5e", value));
-}
-
-// Median of `values` (NaN when empty); reorders `values`.
-inline double Median(std::vector<double>* values) {
-  if (values->empty()) return std::nan("");
-  const size_t middle = values->size() / 2;
-  std::nth_element(values->begin(), values->begin() + middle, values->end());
-  const double upper = (*values)[middle];
-  if (values->size() % 2 == 1) return upper;
-  const double lower =
-      *std::max_element(values->begin(), values->begin() + middle);
-  return 0.5 * (lower + upper);
+  if (format.decimals >= 0)
+    return FormatFixedNoNegativeZero(value, format.decimals);
+  return FormatScientificNoNegativeZero(value, 5);
 }
 
 }  // namespace report_internal

@@ -1,3 +1,5 @@
+#include "core/optim/robust_scale.h"
+#include "core/report/number_format.h"
 #include "core/report/report_format.h"
 #include "core/report/report_writers.h"
 
@@ -14,7 +16,6 @@ namespace calib {
 namespace {
 
 using report_internal::FormatCell;
-using report_internal::FormatFixed;
 using report_internal::FormatGeneral;
 using report_internal::FormatNumber;
 using report_internal::FormatSigma;
@@ -231,7 +232,6 @@ void WriteResidualTable(const ReportTable& table,
                         int max_table_rows,
                         std::ostringstream* out) {
   using report_internal::FiniteColumn;
-  using report_internal::Median;
   using report_internal::TableCell;
   using report_internal::TableFlagged;
   using report_internal::TableLabel;
@@ -306,7 +306,8 @@ void WriteResidualTable(const ReportTable& table,
       const auto [min, max] = std::minmax_element(column.begin(), column.end());
       stats[0].push_back(FormatCell(formats[c], *min));
       stats[2].push_back(FormatCell(formats[c], *max));
-      stats[1].push_back(FormatCell(formats[c], Median(&column)));
+      stats[1].push_back(
+          FormatCell(formats[c], MedianAveraged(std::move(column))));
     }
     for (int s = 0; s < 3; ++s) text_table.AddRow(stats[s]);
   }
@@ -343,8 +344,8 @@ void WriteSolverRuns(const Report& report, std::ostringstream* out) {
          << (run.usable ? "usable" : "NOT USABLE") << ", " << run.iterations
          << (run.iterations == 1 ? " iteration" : " iterations") << ", cost "
          << FormatGeneral(run.initial_cost) << " -> "
-         << FormatGeneral(run.final_cost) << ", " << FormatFixed(run.time_s, 3)
-         << " s\n";
+         << FormatGeneral(run.final_cost) << ", "
+         << FormatFixedNoNegativeZero(run.time_s, 3) << " s\n";
     if (!run.brief_report.empty()) {
       *out << "  " << IndentContinuation(run.brief_report, "  ") << "\n";
     }
@@ -370,7 +371,8 @@ std::string FormatMatrixNumpy(const Eigen::MatrixXd& matrix, int decimals) {
       } else if (std::isinf(value)) {
         cell = value > 0 ? " inf" : "-inf";
       } else {
-        std::string magnitude = FormatFixed(std::abs(value), decimals);
+        std::string magnitude =
+            FormatFixedNoNegativeZero(std::abs(value), decimals);
         if (decimals == 0) magnitude += ".";  // numpy prints 1. for precision 0
         const bool negative = value < 0 && !IsPrintedZero(magnitude);
         cell = (negative ? "-" : " ") + magnitude;
