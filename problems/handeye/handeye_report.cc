@@ -1,6 +1,7 @@
 #include "problems/handeye/handeye_report.h"
 
 #include "core/optim/covariance.h"
+#include "core/report/number_format.h"
 #include "core/report/plots.h"
 #include "core/report/units.h"
 

@@ -1,6 +1,7 @@
 #include "problems/registration/icp_report.h"
 
 #include "core/optim/solve.h"
+#include "core/report/number_format.h"
 #include "core/report/plots.h"
 #include "core/report/units.h"
 
@@ -18,8 +19,6 @@ namespace {
 // sigmas: worth a warning (the robust loss moved the result).
 constexpr double kClosedFormWarnSigmas = 3.0;
 constexpr int kHistogramBins = 40;
-
-std::string Fixed(double v, int decimals) { return FormatFixed(v, decimals); }
 
 std::string MetricName(IcpMetric metric) {
   return metric == IcpMetric::kPointToPlane ? "point-to-plane"
@@ -90,7 +89,7 @@ Report MakeIcpReport(const PointCloud& source,
       (result.voxel_size_m > 0.0
            ? "; down-sampled to " + std::to_string(result.num_source_used) +
                  " and " + std::to_string(result.num_target_used) + " (voxel " +
-                 Fixed(result.voxel_size_m * kMToMm, 2) + " mm)"
+                 FormatFixed(result.voxel_size_m * kMToMm, 2) + " mm)"
            : std::string()) +
       (result.normals_estimated
            ? "; target normals estimated from " +
@@ -203,7 +202,7 @@ Report MakeIcpReport(const PointCloud& source,
   const double worst = ClosedFormSigmasFromRefined(closed, refined);
   if (worst > kClosedFormWarnSigmas) {
     report.warnings.push_back(
-        "the closed-form ICP result is " + Fixed(worst, 1) +
+        "the closed-form ICP result is " + FormatFixed(worst, 1) +
         " sigma from the refined one: outlying correspondences pull it; use "
         "the refined one");
   }

@@ -2,6 +2,7 @@
 
 #include "core/optim/covariance.h"
 #include "core/optim/solve.h"
+#include "core/report/number_format.h"
 #include "core/report/units.h"
 
 #include <cmath>
@@ -24,8 +25,6 @@ constexpr double kSigmaMismatch = 0.5;
 // good pairs or does not act on bad ones.
 constexpr double kMinLossScaleSigmas = 2.0;
 constexpr double kMaxLossScaleSigmas = 30.0;
-
-std::string Fixed(double v, int decimals) { return FormatFixed(v, decimals); }
 
 std::string Where(const PointPairs& pairs, int i) {
   const std::string file = pairs.path.empty() ? "pair" : pairs.path;
@@ -265,11 +264,12 @@ Report MakeReport(const PointPairs& pairs,
       LossTypeName(result.loss) + " loss" +
       (result.loss == LossType::kNone
            ? std::string(".")
-           : " (scale " + Fixed(result.loss_scale_m * kMToMm, 3) + " mm)."));
+           : " (scale " + FormatFixed(result.loss_scale_m * kMToMm, 3) +
+                 " mm)."));
   report.notes.push_back(
       std::to_string(result.num_outliers) + " of " + std::to_string(n) +
       " pairs flagged as outliers; point sigma " +
-      Fixed(result.sigma_m * kMToMm, 3) + " mm (" +
+      FormatFixed(result.sigma_m * kMToMm, 3) + " mm (" +
       (result.sigma_estimated ? "estimated from the inliers" : "given") + ").");
 
   AddTransformSection(closed, refined, options, &report);
@@ -352,9 +352,10 @@ Report MakeReport(const PointPairs& pairs,
     outlier.where = Where(pairs, i);
     outlier.value = result.refined.errors_m[i] * kMToMm;
     outlier.unit = "mm";
-    outlier.reason = "error " + Fixed(outlier.value, 2) + " mm > threshold " +
-                     Fixed(result.outlier_threshold_m * kMToMm, 2) +
-                     " mm; robust weight " + Fixed(result.weights[i], 4);
+    outlier.reason = "error " + FormatFixed(outlier.value, 2) +
+                     " mm > threshold " +
+                     FormatFixed(result.outlier_threshold_m * kMToMm, 2) +
+                     " mm; robust weight " + FormatFixed(result.weights[i], 4);
     report.outliers.push_back(outlier);
   }
 
@@ -377,7 +378,7 @@ Report MakeReport(const PointPairs& pairs,
   const double worst = ClosedFormSigmasFromRefined(closed, refined);
   if (worst > kClosedFormWarnSigmas && result.num_outliers > 0) {
     report.warnings.push_back(
-        "the closed form is " + Fixed(worst, 1) +
+        "the closed form is " + FormatFixed(worst, 1) +
         " sigma from the refined result: the outliers pull the least-squares "
         "solution; use the refined one");
   }
@@ -392,9 +393,9 @@ Report MakeReport(const PointPairs& pairs,
     const double ratio = result.sigma_m / result.data_sigma_m;
     if (ratio < kSigmaMismatch || ratio > 1.0 / kSigmaMismatch) {
       report.warnings.push_back(
-          "the given point sigma (" + Fixed(result.sigma_m * kMToMm, 3) +
+          "the given point sigma (" + FormatFixed(result.sigma_m * kMToMm, 3) +
           " mm) disagrees with the residuals (" +
-          Fixed(result.data_sigma_m * kMToMm, 3) +
+          FormatFixed(result.data_sigma_m * kMToMm, 3) +
           " mm, robust estimate): the uncertainty and the outlier list assume "
           "the given one; check --sigma_m, or leave it out to estimate it");
     }
@@ -403,15 +404,15 @@ Report MakeReport(const PointPairs& pairs,
     const double in_sigmas = result.loss_scale_m / result.data_sigma_m;
     if (in_sigmas < kMinLossScaleSigmas) {
       report.warnings.push_back(
-          "the loss scale (" + Fixed(result.loss_scale_m * kMToMm, 3) +
-          " mm) is below " + Fixed(kMinLossScaleSigmas, 0) +
+          "the loss scale (" + FormatFixed(result.loss_scale_m * kMToMm, 3) +
+          " mm) is below " + FormatFixed(kMinLossScaleSigmas, 0) +
           " point sigmas: the loss discounts good pairs too, the result is "
           "noisier and its uncertainty conservative; raise --loss_scale or "
           "leave it at 0 (automatic)");
     } else if (in_sigmas > kMaxLossScaleSigmas) {
       report.warnings.push_back(
-          "the loss scale (" + Fixed(result.loss_scale_m * kMToMm, 3) +
-          " mm) is over " + Fixed(kMaxLossScaleSigmas, 0) +
+          "the loss scale (" + FormatFixed(result.loss_scale_m * kMToMm, 3) +
+          " mm) is over " + FormatFixed(kMaxLossScaleSigmas, 0) +
           " point sigmas: the robust loss hardly acts on outliers (is "
           "--loss_scale in metres?)");
     }
