@@ -1,22 +1,16 @@
 #include "problems/intrinsics/intrinsics_report.h"
 
+#include "core/optim/robust_scale.h"
 #include "core/optim/solve.h"
+#include "core/report/number_format.h"
 #include "core/report/plots.h"
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <sstream>
 
 namespace calib::intrinsics {
 namespace {
-
-std::string Num(double value, int precision = 3) {
-  std::ostringstream out;
-  out.precision(precision);
-  out << value;
-  return out.str();
-}
 
 std::string UnitOf(int index) { return index < 4 ? "px" : ""; }
 
@@ -135,13 +129,13 @@ Report MakeReport(const Board& board,
                          std::to_string(result.image_size.y()) + " px, board " +
                          std::to_string(board.cols) + "x" +
                          std::to_string(board.rows) + " inner corners of " +
-                         Num(board.square_m * 1000, 4) + " mm");
-  report.notes.push_back(std::to_string(result.views.size()) + " views used, " +
-                         std::to_string(result.skipped_views.size()) +
-                         " skipped; " + std::to_string(result.all.num_corners) +
-                         " corners, " + std::to_string(result.num_outliers) +
-                         " outliers (|residual| > " +
-                         Num(result.outlier_threshold_px) + " px)");
+                         FormatSignificant(board.square_m * 1000, 4) + " mm");
+  report.notes.push_back(
+      std::to_string(result.views.size()) + " views used, " +
+      std::to_string(result.skipped_views.size()) + " skipped; " +
+      std::to_string(result.all.num_corners) + " corners, " +
+      std::to_string(result.num_outliers) + " outliers (|residual| > " +
+      FormatSignificant(result.outlier_threshold_px, 3) + " px)");
   report.notes.push_back(
       "pixels (0,0) = centre of the top-left pixel; sigmas are 1-sigma from "
       "the covariance scaled by the residual variance (" +
@@ -286,9 +280,10 @@ Report MakeReport(const Board& board,
     outlier.value = c.residual.norm();
     outlier.unit = "px";
     outlier.reason =
-        "error " + Num(c.residual.norm()) + " px > " +
-        Num(result.outlier_threshold_px) + " px (" +
-        "outlier_sigma rule); robust weight " + Num(c.robust_weight, 2) +
+        "error " + FormatSignificant(c.residual.norm(), 3) + " px > " +
+        FormatSignificant(result.outlier_threshold_px, 3) + " px (" +
+        "outlier_sigma rule); robust weight " +
+        FormatSignificant(c.robust_weight, 2) +
         (result.loss == LossType::kNone ? "; kept (--loss=none)"
                                         : "; removed from the fit");
     report.outliers.push_back(outlier);
@@ -391,17 +386,17 @@ std::vector<std::pair<std::string, std::string>> MakeReportPictures(
   for (int v : order) {
     const ViewStats& view = result.views[v];
     add("view_" + Slug(view.name) + ".png",
-        DrawViewResiduals(load_image(v),
-                          result.image_size,
-                          observed[v],
-                          residuals[v],
-                          outliers[v],
-                          magnification,
-                          view.name + ": RMS " + Num(view.rms_error_px) +
-                              " px, " + std::to_string(view.num_outliers) +
-                              " outliers"),
+        DrawViewResiduals(
+            load_image(v),
+            result.image_size,
+            observed[v],
+            residuals[v],
+            outliers[v],
+            magnification,
+            view.name + ": RMS " + FormatSignificant(view.rms_error_px, 3) +
+                " px, " + std::to_string(view.num_outliers) + " outliers"),
         view.name + ": detected corners (green; outliers red) and residuals x" +
-            Num(magnification));
+            FormatSignificant(magnification, 3));
   }
   add("residuals.png",
       PlotResidualScatter(all_residuals,
@@ -448,16 +443,14 @@ std::vector<std::pair<std::string, std::string>> MakeReportPictures(
     }
     std::string title = "projection uncertainty (1-sigma)";
     if (!finite.empty()) {
-      std::nth_element(
-          finite.begin(), finite.begin() + finite.size() / 2, finite.end());
-      const double cap = 4.0 * finite[finite.size() / 2];
+      const double cap = 4.0 * Median(finite);
       const double largest = *std::max_element(finite.begin(), finite.end());
       if (largest > cap) {
         for (int i = 0; i < map.size(); ++i) {
           if (std::isfinite(map(i))) map(i) = std::min(map(i), cap);
         }
-        title +=
-            ", clipped at " + Num(cap, 2) + " px (max " + Num(largest, 3) + ")";
+        title += ", clipped at " + FormatSignificant(cap, 2) + " px (max " +
+                 FormatSignificant(largest, 3) + ")";
       }
     }
     add("uncertainty.png",

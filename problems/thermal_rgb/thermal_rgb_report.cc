@@ -1,22 +1,15 @@
 #include "problems/thermal_rgb/thermal_rgb_report.h"
 
+#include "core/report/number_format.h"
 #include "core/report/plots.h"
 #include "core/report/units.h"
 
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
-#include <sstream>
 
 namespace calib::thermal_rgb {
 namespace {
-
-std::string Num(double value, int precision = 3) {
-  std::ostringstream out;
-  out.precision(precision);
-  out << value;
-  return out.str();
-}
 
 cv::Mat ToBgr(const cv::Mat& image) {
   cv::Mat bgr;
@@ -302,12 +295,13 @@ Report MakeReport(const Result& result, const ReportOptions& options) {
       corners.values.push_back({r.norm(), r.x(), r.y()});
       corners.flagged.push_back(f.outlier[c]);
       if (f.outlier[c]) {
-        report.outliers.push_back({f.name + ":" + std::to_string(c),
-                                   r.norm(),
-                                   "px",
-                                   "thermal error " + Num(r.norm()) + " px > " +
-                                       Num(result.outlier_threshold_px) +
-                                       " px (k-sigma rule)"});
+        report.outliers.push_back(
+            {f.name + ":" + std::to_string(c),
+             r.norm(),
+             "px",
+             "thermal error " + FormatSignificant(r.norm(), 3) + " px > " +
+                 FormatSignificant(result.outlier_threshold_px, 3) +
+                 " px (k-sigma rule)"});
       }
     }
   }
@@ -365,18 +359,18 @@ std::vector<std::pair<std::string, std::string>> MakeFramePictures(
     }
     const double magnification = 20.0;
     add("thermal_residuals_" + slug + ".png",
-        DrawViewResiduals(
-            ToBgr(thermal),
-            Eigen::Vector2i(thermal.cols, thermal.rows),
-            observed,
-            residuals,
-            outliers,
-            magnification,
-            frame.name + ": thermal RMS " + Num(frame.rms_px) + " px"),
+        DrawViewResiduals(ToBgr(thermal),
+                          Eigen::Vector2i(thermal.cols, thermal.rows),
+                          observed,
+                          residuals,
+                          outliers,
+                          magnification,
+                          frame.name + ": thermal RMS " +
+                              FormatSignificant(frame.rms_px, 3) + " px"),
         frame.name +
             ": thermal corners (green; outliers red) and their "
             "residuals x" +
-            Num(magnification));
+            FormatSignificant(magnification, 3));
   }
   if (!alignment.empty()) {
     add("alignment_" + slug + ".png",
