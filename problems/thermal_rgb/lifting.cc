@@ -1,5 +1,6 @@
 #include "problems/thermal_rgb/lifting.h"
 
+#include "core/optim/robust_scale.h"
 #include "core/solvers/homography.h"
 
 #include <Eigen/Geometry>
@@ -10,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <utility>
 
 namespace calib::thermal_rgb {
 namespace {
@@ -160,12 +162,9 @@ std::optional<Plane> RobustPlane(const LiftOptions& options,
     for (int i : inliers) {
       signed_distances.push_back(best->normal.dot(points[i]) + best->offset);
     }
-    auto middle = signed_distances.begin() + signed_distances.size() / 2;
-    std::nth_element(signed_distances.begin(), middle, signed_distances.end());
-    const double median = *middle;
+    const double median = Median(signed_distances);
     for (double& d : signed_distances) d = std::abs(d - median);
-    std::nth_element(signed_distances.begin(), middle, signed_distances.end());
-    *noise_floor_m = 3.0 * 1.4826 * *middle;
+    *noise_floor_m = 3.0 * 1.4826 * Median(std::move(signed_distances));
   }
   return best;
 }
