@@ -35,6 +35,8 @@ calib_add_library(NAME core_detect
   SRCS detect/board.cc detect/charuco.cc detect/chessboard.cc detect/frame_selection.cc detect/thermal.cc
   LINK_LIBS calib::core_io calib::core_solvers Eigen3::Eigen glog::glog opencv_core
             opencv_imgproc opencv_calib3d opencv_aruco)
+# core_optim for Median (robust_scale.h): thermal.cc's reference contrast.
+target_link_libraries(calib_core_detect PRIVATE calib::core_optim)
 
 # core_optim for MedianAveraged (robust_scale.h), the median of a residual column.
 calib_add_library(NAME core_report

@@ -1,5 +1,8 @@
 #include "core/detect/thermal.h"
 
+#include "core/optim/robust_scale.h"
+#include "core/report/number_format.h"
+
 #include <glog/logging.h>
 #include <opencv2/imgproc.hpp>
 
@@ -7,7 +10,6 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <sstream>
 #include <utility>
 
 namespace calib {
@@ -18,14 +20,6 @@ constexpr char kAccepted[] =
 
 std::string SizeName(int cols, int rows) {
   return std::to_string(cols) + "x" + std::to_string(rows);
-}
-
-std::string FormatFixed(double value, int precision) {
-  std::ostringstream out;
-  out.setf(std::ios::fixed);
-  out.precision(precision);
-  out << value;
-  return out.str();
 }
 
 // Percentile stretch of a CV_16UC1 image to CV_8UC1 (see ThermalTo8Bit).
@@ -292,10 +286,7 @@ bool SquaresAlternate(const Squares& squares,
     *why = "no square between the corners lies inside the image";
     return false;
   }
-  std::nth_element(inner_contrasts.begin(),
-                   inner_contrasts.begin() + inner_contrasts.size() / 2,
-                   inner_contrasts.end());
-  const double reference = inner_contrasts[inner_contrasts.size() / 2];
+  const double reference = Median(std::move(inner_contrasts));
   if (!(reference > 0.0)) {
     *why = "the squares between the corners do not alternate";
     return false;
