@@ -33,8 +33,6 @@ constexpr double kCorruptMaxM = 0.100;
 // RandomBoardPoses.
 constexpr double kRoundTripAngleTol = 1e-6;
 
-std::string Num(double value) { return FormatDouble(value); }
-
 bool FiniteRigid(const Rigid3& t) {
   return t.rotation.coeffs().allFinite() && t.translation.allFinite() &&
          std::abs(t.rotation.norm() - 1.0) < 1e-6;
@@ -242,33 +240,35 @@ bool RobotMotionOptions::Check(std::string* error) const {
     reason =
         "min_distance_m and max_distance_m must satisfy 0 < min <= max "
         "<= 50, got " +
-        Num(min_distance_m) + " and " + Num(max_distance_m);
+        FormatDouble(min_distance_m) + " and " + FormatDouble(max_distance_m);
   } else if (!in(max_tilt_deg, 0.0, 80.0)) {
-    reason = "max_tilt_deg must be in [0, 80], got " + Num(max_tilt_deg);
+    reason =
+        "max_tilt_deg must be in [0, 80], got " + FormatDouble(max_tilt_deg);
   } else if (!in(camera_rotation_sigma_deg, 0.0, 10.0)) {
     reason = "camera_rotation_sigma_deg must be in [0, 10], got " +
-             Num(camera_rotation_sigma_deg);
+             FormatDouble(camera_rotation_sigma_deg);
   } else if (!in(camera_translation_sigma_m, 0.0, 1.0)) {
     reason = "camera_translation_sigma_m must be in [0, 1], got " +
-             Num(camera_translation_sigma_m);
+             FormatDouble(camera_translation_sigma_m);
   } else if (!in(robot_rotation_sigma_deg, 0.0, 10.0)) {
     reason = "robot_rotation_sigma_deg must be in [0, 10], got " +
-             Num(robot_rotation_sigma_deg);
+             FormatDouble(robot_rotation_sigma_deg);
   } else if (!in(robot_translation_sigma_m, 0.0, 1.0)) {
     reason = "robot_translation_sigma_m must be in [0, 1], got " +
-             Num(robot_translation_sigma_m);
+             FormatDouble(robot_translation_sigma_m);
   } else if (!in(corrupted_fraction, 0.0, 1.0)) {
-    reason =
-        "corrupted_fraction must be in [0, 1], got " + Num(corrupted_fraction);
+    reason = "corrupted_fraction must be in [0, 1], got " +
+             FormatDouble(corrupted_fraction);
   } else if (board_cols < 2 || board_rows < 2 || board_cols > 1000 ||
              board_rows > 1000) {
     reason = "board_cols and board_rows must be in [2, 1000], got " +
              std::to_string(board_cols) + " and " + std::to_string(board_rows);
   } else if (!(square_size_m > 0.0 && square_size_m <= 10.0)) {
-    reason = "square_size_m must be in (0, 10], got " + Num(square_size_m);
-  } else if (!in(border_margin_px, 0.0, 1000.0)) {
     reason =
-        "border_margin_px must be in [0, 1000], got " + Num(border_margin_px);
+        "square_size_m must be in (0, 10], got " + FormatDouble(square_size_m);
+  } else if (!in(border_margin_px, 0.0, 1000.0)) {
+    reason = "border_margin_px must be in [0, 1000], got " +
+             FormatDouble(border_margin_px);
   } else if (camera) {
     if (static_cast<int>(camera->params.size()) != NumParams(camera->type)) {
       reason = "camera: " + CameraModelName(camera->type) + " needs " +
@@ -344,11 +344,12 @@ std::optional<RobotMotions> SynthesizeRobotMotions(
             (options.camera
                  ? "the whole board (" + std::to_string(options.board_cols) +
                        "x" + std::to_string(options.board_rows) +
-                       " corners of " + Num(options.square_size_m) +
-                       " m) does not stay " + Num(options.border_margin_px) +
+                       " corners of " + FormatDouble(options.square_size_m) +
+                       " m) does not stay " +
+                       FormatDouble(options.border_margin_px) +
                        " px inside the image at " +
-                       Num(options.min_distance_m) + "-" +
-                       Num(options.max_distance_m) + " m"
+                       FormatDouble(options.min_distance_m) + "-" +
+                       FormatDouble(options.max_distance_m) + " m"
                  : std::string("the tilt limit cannot be met")) +
             (options.kind == RobotMotionKind::kGeneral
                  ? ""
