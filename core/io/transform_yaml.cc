@@ -285,11 +285,8 @@ class RecordReader {
   bool Fail(const YAML::Node& node,
             const std::string& key,
             const std::string& what) {
-    std::string where = path_;
-    if (node.IsDefined() && node.Mark().line >= 0) {
-      where += ":" + std::to_string(node.Mark().line + 1);
-    }
-    *error_ = where + ": " + (key.empty() ? "" : "'" + key + "' ") + what;
+    *error_ = YamlWhere(path_, node) + ": " +
+              (key.empty() ? "" : "'" + key + "' ") + what;
     return false;
   }
 
@@ -366,16 +363,8 @@ bool TransformRecordsFromYaml(const std::string& yaml_text,
   try {
     const YAML::Node root = YAML::Load(yaml_text);
     return RecordReader(path, error).ReadDocument(root, records);
-  } catch (const YAML::ParserException& e) {
-    const std::string where =
-        e.mark.is_null() ? path
-                         : path + ":" + std::to_string(e.mark.line + 1) + ":" +
-                               std::to_string(e.mark.column + 1);
-    *error = where + ": malformed YAML: " + e.msg;
-  } catch (const YAML::Exception& e) {
-    *error = path + ": cannot read the YAML: " + e.what();
   } catch (const std::exception& e) {
-    *error = path + ": cannot read the YAML: " + e.what();
+    *error = YamlErrorMessage(path, e);
   }
   return false;
 }
