@@ -1,6 +1,7 @@
 #include "core/io/station_poses_io.h"
 
 #include "core/io/yaml_text.h"
+#include "core/report/number_format.h"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -10,11 +11,8 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
-#include <iomanip>
-#include <locale>
 #include <map>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -27,14 +25,6 @@ constexpr int kMaxContentMib = 4;
 constexpr double kQuaternionNormTol = 1e-3;
 constexpr double kOrthonormalTol = 1e-4;
 constexpr double kBottomRowTol = 1e-6;
-
-// A number for a message: `digits` significant digits, '.' as decimal point.
-std::string Short(double value, int digits = 6) {
-  std::ostringstream out;
-  out.imbue(std::locale::classic());
-  out << std::setprecision(digits) << value;
-  return out.str();
-}
 
 constexpr char kStationHeader[] =
     "robot_x robot_y robot_z robot_qx robot_qy robot_qz robot_qw "
@@ -53,7 +43,8 @@ bool PoseFromSeven(const double* v, Rigid3* pose, std::string* what) {
   const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);  // w, x, y, z
   const double norm = q.norm();
   if (!(std::abs(norm - 1.0) <= kQuaternionNormTol)) {
-    *what = "quaternion norm " + Short(norm) + " is not 1 (within 1e-3)";
+    *what = "quaternion norm " + FormatSignificant(norm, 6) +
+            " is not 1 (within 1e-3)";
     return false;
   }
   *pose = Rigid3(q, Eigen::Vector3d(v[0], v[1], v[2]));
@@ -66,22 +57,23 @@ bool PoseFromMatrix(const Eigen::Matrix4d& m, Rigid3* pose, std::string* what) {
   const Eigen::RowVector4d bottom = m.row(3);
   if (!((bottom - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() <=
         kBottomRowTol)) {
-    *what = "last row is " + Short(bottom[0]) + " " + Short(bottom[1]) + " " +
-            Short(bottom[2]) + " " + Short(bottom[3]) +
-            ", not 0 0 0 1 (within 1e-6)";
+    *what = "last row is " + FormatSignificant(bottom[0], 6) + " " +
+            FormatSignificant(bottom[1], 6) + " " +
+            FormatSignificant(bottom[2], 6) + " " +
+            FormatSignificant(bottom[3], 6) + ", not 0 0 0 1 (within 1e-6)";
     return false;
   }
   const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
   const double deviation =
       (r.transpose() * r - Eigen::Matrix3d::Identity()).norm();
   if (!(deviation <= kOrthonormalTol)) {
-    *what =
-        "rotation is not orthonormal (|R^T R - I| = " + Short(deviation, 3) +
-        ", more than 1e-4)";
+    *what = "rotation is not orthonormal (|R^T R - I| = " +
+            FormatSignificant(deviation, 3) + ", more than 1e-4)";
     return false;
   }
   if (!(r.determinant() > 0.0)) {
-    *what = "rotation is a reflection (det R = " + Short(r.determinant()) + ")";
+    *what = "rotation is a reflection (det R = " +
+            FormatSignificant(r.determinant(), 6) + ")";
     return false;
   }
   *pose = Rigid3(Eigen::Quaterniond(NearestRotation(r)),
@@ -334,9 +326,7 @@ class OpenCvYamlReader {
   }
 
   int LineOf(const YAML::Node& node) const {
-    const YAML::Mark mark = node.Mark();
-    if (mark.is_null() || mark.line < 0) return 0;
-    const int line = mark.line + 1;
+    const int line = YamlLine(node);
     return line <= static_cast<int>(lines_.size()) ? line : 0;
   }
 
@@ -365,20 +355,10 @@ bool ParseOpenCvYaml(std::string_view content,
   try {
     const YAML::Node root = YAML::Load(std::string(content));
     return OpenCvYamlReader(content, path, error).Read(root, poses);
-  } catch (const YAML::ParserException& e) {
-    // At the end of the file yaml-cpp's mark may be one line past the last.
-    const int num_lines = static_cast<int>(lines.size());
-    const int line = e.mark.is_null() || e.mark.line < 0
-                         ? 0
-                         : std::min(e.mark.line + 1, num_lines);
-    *error =
-        ParseError{path, line, line_text(line), "malformed YAML: " + e.msg};
-  } catch (const YAML::Exception& e) {
-    *error = ParseError{
-        path, 0, "", std::string("cannot read the YAML: ") + e.what()};
   } catch (const std::exception& e) {
-    *error = ParseError{
-        path, 0, "", std::string("cannot read the YAML: ") + e.what()};
+    // At the end of the file yaml-cpp's mark may be one line past the last.
+    const int line = std::min(YamlErrorLine(e), static_cast<int>(lines.size()));
+    *error = ParseError{path, line, line_text(line), YamlErrorText(e)};
   }
   return false;
 }
