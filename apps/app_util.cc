@@ -15,7 +15,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
-#include <sstream>
 #include <vector>
 
 namespace calib {
@@ -222,14 +221,6 @@ bool ReadCameraFile(const std::string& flag,
   camera->params = *p;
   camera->image_size = Eigen::Vector2i(info.image_width, info.image_height);
   return true;
-}
-
-std::string Fixed(double value, int decimals) {
-  std::ostringstream out;
-  out.setf(std::ios::fixed);
-  out.precision(decimals);
-  out << value;
-  return out.str();
 }
 
 namespace {

@@ -44,9 +44,6 @@ bool ReadCameraFile(const std::string& flag,
                     CameraSpec* camera,
                     std::string* error);
 
-// `value` with a fixed number of decimals.
-std::string Fixed(double value, int decimals);
-
 // The image files of --images: a folder's files with an image extension
 // (.png .jpg .jpeg .bmp .tif .tiff .pgm .ppm) or a glob's matches, sorted by
 // path. False with *error ("--images: ...") when there are none.

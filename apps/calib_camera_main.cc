@@ -9,6 +9,7 @@
 #include "core/io/corners_io.h"
 #include "core/io/text_parsing.h"
 #include "core/optim/loss.h"
+#include "core/report/number_format.h"
 #include "core/report/report_writers.h"
 #include "problems/intrinsics/intrinsics.h"
 #include "problems/intrinsics/intrinsics_report.h"
@@ -649,9 +650,9 @@ int Run(int argc, char** argv) {
       return Fail(kExitUsageError, "--out_dir: " + error);
     std::cout << ReportToText(report, report_options.max_text_rows);
     std::cout << "\nverified " << verified.views.size() << " views: RMS "
-              << Fixed(verified.all.rms_px, 3) << " px, linearity "
-              << Fixed(verified.all.linearity_px, 3) << " px\nwrote " << out
-              << "/report.json, " << out << "/report.html\n";
+              << FormatFixed(verified.all.rms_px, 3) << " px, linearity "
+              << FormatFixed(verified.all.linearity_px, 3) << " px\nwrote "
+              << out << "/report.json, " << out << "/report.html\n";
     return kExitSuccess;
   }
 
@@ -689,12 +690,12 @@ int Run(int argc, char** argv) {
       const Eigen::Vector2d& p = view.pixels[c];
       if (!(p.x() > -0.5 && p.y() > -0.5 && p.x() < image_size.x() - 0.5 &&
             p.y() < image_size.y() - 0.5)) {
-        return Fail(kExitDataError,
-                    view.name + ": corner " + std::to_string(view.ids[c]) +
-                        " at (" + Fixed(p.x(), 1) + ", " + Fixed(p.y(), 1) +
-                        ") is outside the " + std::to_string(image_size.x()) +
-                        "x" + std::to_string(image_size.y()) +
-                        " image (check --image_size)");
+        return Fail(
+            kExitDataError,
+            view.name + ": corner " + std::to_string(view.ids[c]) + " at (" +
+                FormatFixed(p.x(), 1) + ", " + FormatFixed(p.y(), 1) +
+                ") is outside the " + std::to_string(image_size.x()) + "x" +
+                std::to_string(image_size.y()) + " image (check --image_size)");
       }
     }
   }
@@ -752,8 +753,8 @@ int Run(int argc, char** argv) {
     return Fail(kExitUsageError, "--out_dir: " + error);
 
   std::cout << ReportToText(report, report_options.max_text_rows);
-  std::cout << "\nRMS " << Fixed(result.all.rms_px, 3) << " px ("
-            << Fixed(result.inliers.rms_px, 3) << " px without the "
+  std::cout << "\nRMS " << FormatFixed(result.all.rms_px, 3) << " px ("
+            << FormatFixed(result.inliers.rms_px, 3) << " px without the "
             << result.num_outliers << " outliers), " << result.views.size()
             << " views\n";
   if (report_options.truth) {
@@ -765,11 +766,11 @@ int Run(int argc, char** argv) {
       const double error =
           result.refined.params[i] - (*report_options.truth)[i];
       std::cout << (i % 4 == 0 ? "\n  " : ", ") << names[i] << " "
-                << (error >= 0 ? "+" : "") << Fixed(error, i < 4 ? 3 : 6);
+                << (error >= 0 ? "+" : "") << FormatFixed(error, i < 4 ? 3 : 6);
       if (result.refined.covariance.size()) {
         const double sigma = std::sqrt(result.refined.covariance(i, i));
         if (sigma > 0)
-          std::cout << " (" << Fixed(error / sigma, 1) << " sigma)";
+          std::cout << " (" << FormatFixed(error / sigma, 1) << " sigma)";
       }
     }
     std::cout << "\n";

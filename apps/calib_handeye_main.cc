@@ -10,6 +10,7 @@
 #include "core/io/station_poses_io.h"
 #include "core/io/transform_yaml.h"
 #include "core/optim/loss.h"
+#include "core/report/number_format.h"
 #include "core/report/report_writers.h"
 #include "core/solvers/pnp.h"
 #include "problems/handeye/handeye.h"
@@ -500,7 +501,7 @@ void AddCornerReport(const ImageStations& stations,
       "robot chain (intrinsics held, robot poses taken as exact). " +
       std::to_string(corners.num_outlier_corners) + " of " +
       std::to_string(corners.num_corners) + " corners flagged; corner sigma " +
-      Fixed(corners.sigma_px, 3) + " px. " +
+      FormatFixed(corners.sigma_px, 3) + " px. " +
       std::to_string(stations.num_flipped) +
       " stations had their chessboard corner order reversed to agree with the "
       "robot motion.");

@@ -12,6 +12,8 @@
 #include "core/io/text_parsing.h"
 #include "core/io/yaml_text.h"
 #include "core/optim/loss.h"
+#include "core/optim/robust_scale.h"
+#include "core/report/number_format.h"
 #include "core/report/plots.h"
 #include "core/report/report_writers.h"
 #include "problems/thermal_rgb/lifting.h"
@@ -29,6 +31,7 @@
 #include <filesystem>
 #include <iostream>
 #include <sstream>
+#include <utility>
 
 DEFINE_string(rgb_intrinsics,
               "",
@@ -569,16 +572,17 @@ int Run(int argc, char** argv) {
   if (!principal_point_inside(rgb.params, rgb_size)) {
     return Fail(kExitDataError,
                 "--rgb_intrinsics: " + FLAGS_rgb_intrinsics +
-                    ": the principal point (" + Fixed(rgb.params[2], 1) + ", " +
-                    Fixed(rgb.params[3], 1) + ") is outside the " +
+                    ": the principal point (" + FormatFixed(rgb.params[2], 1) +
+                    ", " + FormatFixed(rgb.params[3], 1) + ") is outside the " +
                     ImageSizeText(rgb_size.x(), rgb_size.y()) +
                     " RGB image: intrinsics of another camera or resolution?");
   }
   if (thermal_guess && !principal_point_inside(*thermal_guess, thermal_size)) {
     return Fail(kExitDataError,
                 "--thermal_intrinsics: " + FLAGS_thermal_intrinsics +
-                    ": the principal point (" + Fixed((*thermal_guess)[2], 1) +
-                    ", " + Fixed((*thermal_guess)[3], 1) + ") is outside the " +
+                    ": the principal point (" +
+                    FormatFixed((*thermal_guess)[2], 1) + ", " +
+                    FormatFixed((*thermal_guess)[3], 1) + ") is outside the " +
                     ImageSizeText(thermal_size.x(), thermal_size.y()) +
                     " thermal image: intrinsics of another camera?");
   }
@@ -610,7 +614,7 @@ int Run(int argc, char** argv) {
     if (frame.lift.plane) {
       std::cout << ", board plane from " << frame.lift.plane->num_pixels
                 << " depth pixels, RMS "
-                << Fixed(frame.lift.plane->rms_m * 1e3, 2) << " mm";
+                << FormatFixed(frame.lift.plane->rms_m * 1e3, 2) << " mm";
     }
     if (frame.lift.num_filled) {
       std::cout << ", " << frame.lift.num_filled << " filled from the window";
@@ -636,18 +640,17 @@ int Run(int argc, char** argv) {
       }
     }
     if (!ratios.empty()) {
-      std::nth_element(
-          ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
-      const double ratio = ratios[ratios.size() / 2];
+      const double ratio = Median(std::move(ratios));
       if (!(ratio > 0.9 && ratio < 1.1)) {
-        return Fail(
-            kExitDataError,
-            "the board lifted with the depth has " +
-                Fixed(ratio * board.square_m * 1e3, 2) +
-                " mm squares, --board says " + Fixed(board.square_m * 1e3, 2) +
-                " mm: check --depth_scale (" + FormatDouble(FLAGS_depth_scale) +
-                " m per unit), --rgb_intrinsics and the square size "
-                "of --board");
+        return Fail(kExitDataError,
+                    "the board lifted with the depth has " +
+                        FormatFixed(ratio * board.square_m * 1e3, 2) +
+                        " mm squares, --board says " +
+                        FormatFixed(board.square_m * 1e3, 2) +
+                        " mm: check --depth_scale (" +
+                        FormatDouble(FLAGS_depth_scale) +
+                        " m per unit), --rgb_intrinsics and the square size "
+                        "of --board");
       }
     }
   }
@@ -762,7 +765,7 @@ int Run(int argc, char** argv) {
            frame.name +
                ": the RGB image with the warped thermal image in "
                "JET colours (alpha " +
-               Fixed(FLAGS_alpha, 2) + ")",
+               FormatFixed(FLAGS_alpha, 2) + ")",
            combined_png});
     }
     if (num_pictures >= FLAGS_max_frame_pictures) continue;
@@ -816,12 +819,12 @@ int Run(int argc, char** argv) {
   const thermal_rgb::PresentedPose p = thermal_rgb::PresentPose(
       result.thermal_from_rgb,
       result.has_covariance ? &result.pose_covariance : nullptr);
-  std::cout << "\nthermal RMS " << Fixed(result.rms_px, 3) << " px ("
-            << Fixed(result.inlier_rms_px, 3) << " px without the "
+  std::cout << "\nthermal RMS " << FormatFixed(result.rms_px, 3) << " px ("
+            << FormatFixed(result.inlier_rms_px, 3) << " px without the "
             << result.num_outliers << " outliers), " << result.num_used
             << " corners in " << num_used_frames << " frame(s), " << num_dropped
             << " corner(s) dropped without depth; rotation "
-            << Fixed(p.angle_deg, 2)
+            << FormatFixed(p.angle_deg, 2)
             << " deg; corner order: " << result.num_reversed_frames << " of "
             << num_used_frames << " frame(s) reversed\n"
             << result.intrinsics_note << "\n";
@@ -832,20 +835,21 @@ int Run(int argc, char** argv) {
     const Eigen::Vector3d dt =
         result.thermal_from_rgb.translation - truth.translation;
     std::cout << "against the ground truth: rotation error "
-              << Fixed(dr.norm() * 180.0 / M_PI, 3)
-              << " deg, translation error " << Fixed(dt.norm() * 1e3, 2)
+              << FormatFixed(dr.norm() * 180.0 / M_PI, 3)
+              << " deg, translation error " << FormatFixed(dt.norm() * 1e3, 2)
               << " mm";
     if (result.has_covariance) {
       std::cout << " (per axis in sigmas:";
       for (int i = 0; i < 3; ++i) {
         std::cout << " "
-                  << Fixed(dr[i] / std::sqrt(result.pose_covariance(i, i)), 1);
+                  << FormatFixed(
+                         dr[i] / std::sqrt(result.pose_covariance(i, i)), 1);
       }
       for (int i = 0; i < 3; ++i) {
         std::cout << " "
-                  << Fixed(dt[i] /
-                               std::sqrt(result.pose_covariance(3 + i, 3 + i)),
-                           1);
+                  << FormatFixed(dt[i] / std::sqrt(result.pose_covariance(
+                                             3 + i, 3 + i)),
+                                 1);
       }
       std::cout << ")";
     }
