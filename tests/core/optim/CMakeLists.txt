@@ -1,3 +1,3 @@
 # tests for core/optim
-calib_add_test(NAME optim SRCS optim_test.cc LINK_LIBS calib::core_optim)
 calib_add_test(NAME robust_scale SRCS robust_scale_test.cc LINK_LIBS calib::core_optim)
+calib_add_test(NAME optim SRCS optim_test.cc LINK_LIBS calib::core_optim)
