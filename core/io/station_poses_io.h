@@ -1,6 +1,7 @@
 #pragma once
 // Readers and writers of robot stations for hand-eye calibration (docs/formats.md).
 #include "core/geometry/rigid3.h"
+#include "core/geometry/station_poses.h"
 #include "core/io/text_parsing.h"
 
 #include <string>
@@ -8,19 +9,6 @@
 #include <vector>
 
 namespace calib {
-
-// One pose per station from the robot, and (optionally) one from the camera.
-struct StationPoses {
-  std::vector<Rigid3> base_from_gripper;
-  std::vector<Rigid3>
-      camera_from_target;  // same size as base_from_gripper, or empty (robot-only file)
-  // 1-based line of each station in a text file; for OpenCV YAML the 1-based line of its T1_i key.
-  std::vector<int> line_numbers;
-  // How a user finds each station in its file: "line 12", or "T1_5/T2_5" for OpenCV YAML.
-  std::vector<std::string> labels;
-  std::string path;  // the file they were read from ("" when made in memory)
-  int size() const { return static_cast<int>(base_from_gripper.size()); }
-};
 
 // Parses a poses file. Two layouts, chosen by the content:
 //  * OpenCV FileStorage YAML (content starts with "%YAML" or has a "T1_0:" key): 4x4

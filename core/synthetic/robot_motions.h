@@ -2,7 +2,7 @@
 // Synthetic hand-eye stations with known X and Y (core/solvers/hand_eye.h's A_i X = Y C_i).
 #include "core/camera/camera_model.h"
 #include "core/geometry/rigid3.h"
-#include "core/io/station_poses_io.h"
+#include "core/geometry/station_poses.h"
 #include "core/solvers/hand_eye.h"
 
 #include <optional>

@@ -1,6 +1,6 @@
 #pragma once
 // The report of a hand-eye calibration from poses (docs/handeye.md).
-#include "core/io/station_poses_io.h"
+#include "core/geometry/station_poses.h"
 #include "core/io/transform_yaml.h"
 #include "core/report/report.h"
 #include "problems/handeye/handeye_types.h"

@@ -1,6 +1,6 @@
 #pragma once
 
-#include "core/io/point_pairs_io.h"
+#include "core/geometry/point_pairs.h"
 #include "problems/registration/registration_types.h"
 
 namespace calib::registration {

@@ -1,7 +1,7 @@
 #pragma once
 
+#include "core/geometry/point_pairs.h"
 #include "core/geometry/rigid3.h"
-#include "core/io/point_pairs_io.h"
 #include "core/io/transform_yaml.h"
 #include "core/report/report.h"
 #include "problems/registration/registration_types.h"

@@ -5,7 +5,7 @@
 //
 // Run by scripts/bench (Release): it prints the table and checks that the
 // closed form stays within 1.5x of Eigen::umeyama at every N.
-#include "core/io/point_pairs_io.h"
+#include "core/geometry/point_pairs.h"
 #include "core/solvers/umeyama.h"
 #include "core/synthetic/point_pairs.h"
 #include "problems/registration/registration.h"

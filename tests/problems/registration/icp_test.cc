@@ -1,8 +1,8 @@
 #include "problems/registration/icp.h"
 
 #include "core/geometry/point_cloud.h"
+#include "core/geometry/point_pairs.h"
 #include "core/geometry/rigid3.h"
-#include "core/io/point_pairs_io.h"
 #include "core/synthetic/clouds.h"
 #include "problems/registration/registration.h"
 #include "tests/testing/random.h"
