@@ -4,6 +4,7 @@
 #include "core/optim/covariance.h"
 #include "core/optim/robust_scale.h"
 #include "core/parameter_blocks.h"
+#include "core/solvers/pnp.h"
 #include "core/solvers/zhang.h"
 #include "problems/thermal_rgb/cost_functions.h"
 
@@ -12,8 +13,6 @@
 #include <ceres/problem.h>
 #include <ceres/solver.h>
 #include <glog/logging.h>
-#include <opencv2/calib3d.hpp>
-#include <opencv2/core/eigen.hpp>
 
 #include <algorithm>
 #include <array>
@@ -115,58 +114,6 @@ bool Options::Check(std::string* error) const {
     }
   }
   return solve.Check(error);
-}
-
-std::optional<Rigid3> SolvePnP(const std::vector<double>& params,
-                               const std::vector<Eigen::Vector3d>& p_in_rgb,
-                               const std::vector<Eigen::Vector2d>& pixels,
-                               double* rms_px) {
-  CHECK_EQ(params.size(), 9u);
-  CHECK_EQ(p_in_rgb.size(), pixels.size());
-  if (p_in_rgb.size() < 4) return std::nullopt;
-  std::vector<cv::Point3d> object;
-  std::vector<cv::Point2d> image;
-  for (size_t i = 0; i < p_in_rgb.size(); ++i) {
-    object.emplace_back(p_in_rgb[i].x(), p_in_rgb[i].y(), p_in_rgb[i].z());
-    image.emplace_back(pixels[i].x(), pixels[i].y());
-  }
-  const cv::Matx33d k(
-      params[0], 0.0, params[2], 0.0, params[1], params[3], 0.0, 0.0, 1.0);
-  const std::vector<double> distortion(params.begin() + 4, params.end());
-  cv::Mat rvec, tvec;
-  try {
-    if (!cv::solvePnP(object,
-                      image,
-                      k,
-                      distortion,
-                      rvec,
-                      tvec,
-                      false,
-                      cv::SOLVEPNP_SQPNP)) {
-      return std::nullopt;
-    }
-    cv::solvePnPRefineLM(object, image, k, distortion, rvec, tvec);
-  } catch (const cv::Exception&) {
-    return std::nullopt;
-  }
-  const Eigen::Vector3d r(
-      rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2));
-  const Eigen::Vector3d t(
-      tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
-  if (!r.allFinite() || !t.allFinite()) return std::nullopt;
-  const Rigid3 pose(QuaternionFromRotationVector(r), t);
-  if (rms_px) {
-    double ss = 0.0;
-    for (size_t i = 0; i < p_in_rgb.size(); ++i) {
-      Eigen::Vector2d pixel;
-      if (!Project(kThermalModel, params.data(), pose * p_in_rgb[i], &pixel)) {
-        return std::nullopt;
-      }
-      ss += (pixel - pixels[i]).squaredNorm();
-    }
-    *rms_px = std::sqrt(ss / (2.0 * p_in_rgb.size()));
-  }
-  return pose;
 }
 
 Rigid3 RobustMeanPose(const std::vector<Rigid3>& poses) {
@@ -318,6 +265,7 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
   }
 
   // 1b. Corner order and per-frame PnP. A frame whose PnP fails is skipped.
+  const CameraSpec thermal_camera{kThermalModel, result.seed_params, {}};
   std::vector<Rigid3> frame_poses;
   std::vector<WorkFrame> posed;
   for (WorkFrame& w : work) {
@@ -330,9 +278,8 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     }
     double rms_a = kNaN, rms_r = kNaN;
     const auto pose_a =
-        SolvePnP(result.seed_params, w.p_in_rgb, as_detected, &rms_a);
-    const auto pose_r =
-        SolvePnP(result.seed_params, w.p_in_rgb, reversed, &rms_r);
+        SolvePnP(thermal_camera, w.p_in_rgb, as_detected, &rms_a);
+    const auto pose_r = SolvePnP(thermal_camera, w.p_in_rgb, reversed, &rms_r);
     out.angle_as_detected_deg = pose_a ? AngleDeg(*pose_a) : kNaN;
     out.angle_reversed_deg = pose_r ? AngleDeg(*pose_r) : kNaN;
     out.pnp_rms_as_detected_px = pose_a ? rms_a : kNaN;
@@ -778,7 +725,10 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
         points.push_back(w.p_in_rgb[c]);
         pixels.push_back(w.thermal_px[c]);
       }
-      const auto own = SolvePnP(result.params, points, pixels, nullptr);
+      const auto own = SolvePnP(CameraSpec{kThermalModel, result.params, {}},
+                                points,
+                                pixels,
+                                nullptr);
       if (!own) continue;
       const double angle =
           RotationAngleBetween(own->rotation,

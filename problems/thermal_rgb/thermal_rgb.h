@@ -7,8 +7,9 @@
 //
 // 1. Seed. Thermal intrinsics: the guess, or Zhang's closed form on the
 //    thermal views (core/solvers/zhang.h; at least 3 frames). Corner order:
-//    per frame, PnP (cv::solvePnP SQPnP + LM) of the lifted points against
-//    the thermal corners as detected and reversed (the 180-degree ambiguity of
+//    per frame, PnP (core/solvers/pnp.h: SQPnP + LM on the unprojected rays)
+//    of the lifted points against the thermal corners as detected and
+//    reversed (the 180-degree ambiguity of
 //    a chessboard: the reversed order also fits, with a rotation near 180
 //    degrees); the order whose rotation is smaller is kept (it must be under
 //    90 degrees). thermal_from_rgb: a robust mean of the per-frame PnP poses.
@@ -33,15 +34,6 @@ namespace calib::thermal_rgb {
 // listed in the warnings. CHECKs nothing else than the types' sizes.
 Result Calibrate(const std::vector<FrameObservations>& frames,
                  const Options& options);
-
-// thermal_from_rgb of one frame with known thermal intrinsics (radtan5
-// params): cv::solvePnP (SQPnP, then Levenberg-Marquardt) of the points
-// against the pixels (at least 4 pairs). *rms_px gets the RMS per axis of the
-// reprojection error. std::nullopt when OpenCV fails.
-std::optional<Rigid3> SolvePnP(const std::vector<double>& params,
-                               const std::vector<Eigen::Vector3d>& p_in_rgb,
-                               const std::vector<Eigen::Vector2d>& pixels,
-                               double* rms_px);
 
 // A robust mean of poses: iteratively reweighted (weights 1 / distance, so a
 // geometric median) around the medoid, the distance being angle / 1 deg +
