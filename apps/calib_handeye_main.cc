@@ -435,39 +435,35 @@ int ReadImageStations(ImageStations* out) {
                         "); check --board (inner corners COLSxROWS)");
       continue;
     }
-    handeye::StationCorners as_detected;
-    for (size_t j = 0; j < detection.corners.size(); ++j) {
-      if (!detection.corners[j]) continue;
-      as_detected.p_in_target.emplace_back(
-          board_points[j].x(), board_points[j].y(), 0.0);
-      as_detected.pixels.push_back(*detection.corners[j]);
-    }
-    std::vector<Rigid3> poses;
-    std::vector<handeye::StationCorners> orders;
-    double rms = 0.0;
-    const auto pose = SolvePnP(
-        out->camera, as_detected.p_in_target, as_detected.pixels, &rms);
-    if (!pose) {
+    std::vector<std::optional<Eigen::Vector3d>> points;
+    for (const Eigen::Vector2d& p : board_points)
+      points.emplace_back(Eigen::Vector3d(p.x(), p.y(), 0.0));
+    const CornerOrdersPnP orders =
+        SolvePnPBothCornerOrders(out->camera, points, detection.corners);
+    if (!orders.as_detected.camera_from_points) {
       out->skipped.push_back(name + ": PnP failed");
       continue;
     }
-    poses.push_back(*pose);
-    orders.push_back(as_detected);
-    if (board.kind == BoardKind::kChessboard) {
-      // The same corners read the other way round: the board turned by half a
-      // turn about its centre.
-      handeye::StationCorners reversed = as_detected;
-      std::reverse(reversed.pixels.begin(), reversed.pixels.end());
-      const auto flipped =
-          SolvePnP(out->camera, reversed.p_in_target, reversed.pixels, &rms);
-      if (flipped) {
-        poses.push_back(*flipped);
-        orders.push_back(reversed);
-      }
+    const auto station_corners = [&](const CornerOrderPnP& order) {
+      handeye::StationCorners station;
+      for (int j : order.corners) station.p_in_target.push_back(*points[j]);
+      station.pixels = order.pixels;
+      return station;
+    };
+    std::vector<Rigid3> poses = {*orders.as_detected.camera_from_points};
+    std::vector<handeye::StationCorners> corners = {
+        station_corners(orders.as_detected)};
+    // A chessboard's corners read the other way round are the board turned by
+    // half a turn about its centre: both are candidates, the robot motion
+    // decides (a ChArUco board's order is unique).
+    if (board.kind == BoardKind::kChessboard &&
+        orders.reversed.camera_from_points) {
+      poses.push_back(*orders.reversed.camera_from_points);
+      corners.push_back(station_corners(orders.reversed));
     }
     base_from_gripper.push_back(robot.base_from_gripper[k]);
     candidates.push_back(poses);
-    corner_candidates.push_back(orders);
+    corner_candidates.push_back(std::move(corners));
     kept_index.push_back(static_cast<int>(k));
     out->poses.labels.push_back(name);
     out->poses.line_numbers.push_back(robot.line_numbers[k]);

@@ -59,4 +59,46 @@ std::optional<Rigid3> SolvePnP(const CameraSpec& camera,
   return pose;
 }
 
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+CornerOrderPnP SolveOneOrder(
+    const CameraSpec& camera,
+    const std::vector<std::optional<Eigen::Vector3d>>& points,
+    const std::vector<std::optional<Eigen::Vector2d>>& pixels,
+    bool reversed) {
+  const int n = static_cast<int>(points.size());
+  CornerOrderPnP out;
+  std::vector<Eigen::Vector3d> used_points;
+  for (int i = 0; i < n; ++i) {
+    const std::optional<Eigen::Vector2d>& pixel =
+        pixels[reversed ? n - 1 - i : i];
+    if (!points[i] || !pixel) continue;
+    out.corners.push_back(i);
+    used_points.push_back(*points[i]);
+    out.pixels.push_back(*pixel);
+  }
+  double rms_px = 0.0;
+  out.camera_from_points = SolvePnP(camera, used_points, out.pixels, &rms_px);
+  if (out.camera_from_points) {
+    out.rms_px = rms_px;
+    out.angle_deg = out.camera_from_points->RotationVector().norm() * kRadToDeg;
+  }
+  return out;
+}
+
+}  // namespace
+
+CornerOrdersPnP SolvePnPBothCornerOrders(
+    const CameraSpec& camera,
+    const std::vector<std::optional<Eigen::Vector3d>>& points,
+    const std::vector<std::optional<Eigen::Vector2d>>& pixels) {
+  CHECK_EQ(points.size(), pixels.size());
+  CornerOrdersPnP out;
+  out.as_detected = SolveOneOrder(camera, points, pixels, false);
+  out.reversed = SolveOneOrder(camera, points, pixels, true);
+  return out;
+}
+
 }  // namespace calib

@@ -271,19 +271,19 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
   for (WorkFrame& w : work) {
     const FrameObservations& frame = frames[w.input];
     FrameResult& out = result.frames[w.input];
-    std::vector<Eigen::Vector2d> as_detected, reversed;
-    for (int i : w.corners) {
-      as_detected.push_back(frame.thermal_px[i]);
-      reversed.push_back(frame.thermal_px[n_corners - 1 - i]);
-    }
-    double rms_a = kNaN, rms_r = kNaN;
-    const auto pose_a =
-        SolvePnP(thermal_camera, w.p_in_rgb, as_detected, &rms_a);
-    const auto pose_r = SolvePnP(thermal_camera, w.p_in_rgb, reversed, &rms_r);
-    out.angle_as_detected_deg = pose_a ? AngleDeg(*pose_a) : kNaN;
-    out.angle_reversed_deg = pose_r ? AngleDeg(*pose_r) : kNaN;
-    out.pnp_rms_as_detected_px = pose_a ? rms_a : kNaN;
-    out.pnp_rms_reversed_px = pose_r ? rms_r : kNaN;
+    std::vector<std::optional<Eigen::Vector3d>> points(n_corners);
+    for (size_t k = 0; k < w.corners.size(); ++k)
+      points[w.corners[k]] = w.p_in_rgb[k];
+    const std::vector<std::optional<Eigen::Vector2d>> pixels(
+        frame.thermal_px.begin(), frame.thermal_px.end());
+    const CornerOrdersPnP orders =
+        SolvePnPBothCornerOrders(thermal_camera, points, pixels);
+    const auto& pose_a = orders.as_detected.camera_from_points;
+    const auto& pose_r = orders.reversed.camera_from_points;
+    out.angle_as_detected_deg = orders.as_detected.angle_deg;
+    out.angle_reversed_deg = orders.reversed.angle_deg;
+    out.pnp_rms_as_detected_px = orders.as_detected.rms_px;
+    out.pnp_rms_reversed_px = orders.reversed.rms_px;
     bool use_reversed = false;
     switch (options.order) {
       case CornerOrder::kAsDetected:
@@ -314,7 +314,8 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
           Num(out.angle_reversed_deg) +
           " reversed): are the cameras really looking the same way?");
     }
-    w.thermal_px = use_reversed ? reversed : as_detected;
+    w.thermal_px =
+        use_reversed ? orders.reversed.pixels : orders.as_detected.pixels;
     w.included.assign(w.corners.size(), true);
     frame_poses.push_back(*pose);
     posed.push_back(std::move(w));

@@ -7,9 +7,9 @@
 //
 // 1. Seed. Thermal intrinsics: the guess, or Zhang's closed form on the
 //    thermal views (core/solvers/zhang.h; at least 3 frames). Corner order:
-//    per frame, PnP (core/solvers/pnp.h: SQPnP + LM on the unprojected rays)
-//    of the lifted points against the thermal corners as detected and
-//    reversed (the 180-degree ambiguity of
+//    per frame, PnP (core/solvers/pnp.h: SolvePnPBothCornerOrders, SQPnP +
+//    LM on the unprojected rays) of the lifted points against the thermal
+//    corners as detected and reversed (the 180-degree ambiguity of
 //    a chessboard: the reversed order also fits, with a rotation near 180
 //    degrees); the order whose rotation is smaller is kept (it must be under
 //    90 degrees). thermal_from_rgb: a robust mean of the per-frame PnP poses.
