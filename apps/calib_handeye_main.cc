@@ -4,28 +4,24 @@
 // camera poses (AX=XB, AX=YB). docs/handeye.md is the manual.
 #include "apps/app_util.h"
 #include "core/detect/board.h"
-#include "core/detect/chessboard.h"
 #include "core/io/atomic_file.h"
 #include "core/io/point_pairs_io.h"
 #include "core/io/station_poses_io.h"
 #include "core/io/transform_yaml.h"
 #include "core/optim/loss.h"
 #include "core/report/report_writers.h"
-#include "core/solvers/pnp.h"
 #include "problems/handeye/handeye.h"
 #include "problems/handeye/handeye_corners.h"
+#include "problems/handeye/handeye_images.h"
 #include "problems/handeye/handeye_report.h"
 #include "problems/handeye/opencv_handeye.h"
 #include "problems/registration/registration.h"
 #include "problems/registration/registration_report.h"
 
 #include <gflags/gflags.h>
-#include <opencv2/imgcodecs.hpp>
 
-#include <algorithm>
 #include <filesystem>
 #include <iostream>
-#include <sstream>
 
 DEFINE_string(mode,
               "points",
@@ -363,21 +359,15 @@ int Run(int argc, char** argv) {
   return kExitSuccess;
 }
 
-// --images: stop when the board is in none of the first this many images.
-constexpr int kMaxLeadingMisses = 3;
-
-// --images: the stations whose image shows the board.
+// --images: the stations whose image shows the board, and the camera.
 struct ImageStations {
-  StationPoses poses;  // labels = image names, path/lines = --robot_poses
-  std::vector<handeye::StationCorners> corners;
+  handeye::ImageStations stations;
   CameraSpec camera;
-  std::vector<std::string> skipped;  // "<image>: <reason>"
-  int num_flipped = 0;               // stations whose corner order was reversed
 };
 
-// Reads --images, --intrinsics, --board and --robot_poses; detects the board
-// and solves PnP per image; resolves the half-turn ambiguity of a chessboard's
-// corner order with the robot motion. Returns an exit status.
+// Reads --images, --intrinsics, --board and --robot_poses and makes the
+// stations of the images (handeye::ImageStationsFromImages: board detection,
+// PnP, the chessboard's corner order). Returns an exit status.
 int ReadImageStations(ImageStations* out) {
   std::string error;
   if (!ReadCameraFile("--intrinsics", FLAGS_intrinsics, &out->camera, &error))
@@ -398,96 +388,38 @@ int ReadImageStations(ImageStations* out) {
                     " robot poses for " + std::to_string(paths.size()) +
                     " images in --images (one pose per image, in the images' "
                     "sorted order)");
-  const std::vector<Eigen::Vector2d> board_points = BoardCornerPoints(board);
-  std::vector<Rigid3> base_from_gripper;
-  std::vector<std::vector<Rigid3>> candidates;
-  std::vector<std::vector<handeye::StationCorners>> corner_candidates;
-  std::vector<int> kept_index;
-  for (size_t k = 0; k < paths.size(); ++k) {
-    const std::string name =
-        std::filesystem::path(paths[k]).filename().string();
-    const cv::Mat image = cv::imread(paths[k], cv::IMREAD_GRAYSCALE);
-    if (image.empty())
-      return Fail(kExitDataError, paths[k] + ": cannot read the image");
-    if (out->camera.image_size.x() > 0 &&
-        (image.cols != out->camera.image_size.x() ||
-         image.rows != out->camera.image_size.y()))
+  const handeye::ImageStationsOptions options;
+  out->stations = handeye::ImageStationsFromImages(
+      paths, board, out->camera, robot, options);
+  const handeye::ImageStations& stations = out->stations;
+  switch (stations.failure) {
+    case handeye::ImageStationsFailure::kNone:
+      return kExitSuccess;
+    case handeye::ImageStationsFailure::kUnreadableImage:
+      return Fail(kExitDataError, stations.message);
+    case handeye::ImageStationsFailure::kImageSizeMismatch:
       return Fail(kExitDataError,
-                  paths[k] + ": image is " + std::to_string(image.cols) + "x" +
-                      std::to_string(image.rows) + " but --intrinsics is for " +
+                  stations.failed_image + ": image is " +
+                      std::to_string(stations.failed_image_size.x()) + "x" +
+                      std::to_string(stations.failed_image_size.y()) +
+                      " but --intrinsics is for " +
                       std::to_string(out->camera.image_size.x()) + "x" +
                       std::to_string(out->camera.image_size.y()));
-    const BoardDetection detection =
-        DetectBoard(image, board, ChessboardOptions(), name);
-    if (!detection.found) {
-      out->skipped.push_back(name + ": " + detection.reason);
-      // A wrong --board costs seconds per image (OpenCV's search): stop
-      // when none of the first images shows it.
-      if (kept_index.empty() &&
-          static_cast<int>(out->skipped.size()) == kMaxLeadingMisses &&
-          static_cast<int>(paths.size()) > kMaxLeadingMisses)
-        return Fail(kExitDataError,
-                    FLAGS_images + ": the board --board=" + FLAGS_board +
-                        " was found in none of the first " +
-                        std::to_string(kMaxLeadingMisses) + " of " +
-                        std::to_string(paths.size()) +
-                        " images (first: " + out->skipped[0] +
-                        "); check --board (inner corners COLSxROWS)");
-      continue;
-    }
-    std::vector<std::optional<Eigen::Vector3d>> points;
-    for (const Eigen::Vector2d& p : board_points)
-      points.emplace_back(Eigen::Vector3d(p.x(), p.y(), 0.0));
-    const CornerOrdersPnP orders =
-        SolvePnPBothCornerOrders(out->camera, points, detection.corners);
-    if (!orders.as_detected.camera_from_points) {
-      out->skipped.push_back(name + ": PnP failed");
-      continue;
-    }
-    const auto station_corners = [&](const CornerOrderPnP& order) {
-      handeye::StationCorners station;
-      for (int j : order.corners) station.p_in_target.push_back(*points[j]);
-      station.pixels = order.pixels;
-      return station;
-    };
-    std::vector<Rigid3> poses = {*orders.as_detected.camera_from_points};
-    std::vector<handeye::StationCorners> corners = {
-        station_corners(orders.as_detected)};
-    // A chessboard's corners read the other way round are the board turned by
-    // half a turn about its centre: both are candidates, the robot motion
-    // decides (a ChArUco board's order is unique).
-    if (board.kind == BoardKind::kChessboard &&
-        orders.reversed.camera_from_points) {
-      poses.push_back(*orders.reversed.camera_from_points);
-      corners.push_back(station_corners(orders.reversed));
-    }
-    base_from_gripper.push_back(robot.base_from_gripper[k]);
-    candidates.push_back(poses);
-    corner_candidates.push_back(std::move(corners));
-    kept_index.push_back(static_cast<int>(k));
-    out->poses.labels.push_back(name);
-    out->poses.line_numbers.push_back(robot.line_numbers[k]);
+    case handeye::ImageStationsFailure::kBoardNotInFirstImages:
+      return Fail(kExitDataError,
+                  FLAGS_images + ": the board --board=" + FLAGS_board +
+                      " was found in none of the first " +
+                      std::to_string(options.max_leading_misses) + " of " +
+                      std::to_string(stations.num_images) +
+                      " images (first: " + stations.skipped[0] +
+                      "); check --board (inner corners COLSxROWS)");
+    case handeye::ImageStationsFailure::kTooFewStations:
+      return Fail(kExitDataError, FLAGS_images + ": " + stations.message);
   }
-  if (kept_index.size() < 3)
-    return Fail(
-        kExitDataError,
-        FLAGS_images + ": the board was found in " +
-            std::to_string(kept_index.size()) + " of " +
-            std::to_string(paths.size()) + " images; need at least 3 stations" +
-            (out->skipped.empty() ? "" : " (first: " + out->skipped[0] + ")"));
-  const std::vector<int> chosen =
-      handeye::ChooseConsistentCandidates(base_from_gripper, candidates);
-  for (size_t i = 0; i < kept_index.size(); ++i) {
-    out->poses.base_from_gripper.push_back(base_from_gripper[i]);
-    out->poses.camera_from_target.push_back(candidates[i][chosen[i]]);
-    out->corners.push_back(corner_candidates[i][chosen[i]]);
-    out->num_flipped += chosen[i] != 0;
-  }
-  out->poses.path = FLAGS_robot_poses;
-  return kExitSuccess;
+  return Fail(kExitDataError, stations.message);
 }
 
-void AddCornerReport(const ImageStations& stations,
+void AddCornerReport(const handeye::ImageStations& stations,
                      const handeye::CornerRefinement& corners,
                      Report* report) {
   report->notes.push_back(
@@ -658,7 +590,7 @@ int RunPoses(const std::string& command_line) {
   StationPoses poses;
   ParseError parse_error;
   if (from_images) {
-    poses = image_stations.poses;
+    poses = image_stations.stations.poses;
   } else if (!ReadStationPoses(FLAGS_input, &poses, &parse_error)) {
     return Fail(kExitDataError, parse_error.ToString());
   }
@@ -690,7 +622,7 @@ int RunPoses(const std::string& command_line) {
     corners = handeye::RefineWithCorners(*setup,
                                          a,
                                          b,
-                                         image_stations.corners,
+                                         image_stations.stations.corners,
                                          image_stations.camera,
                                          result.refined,
                                          use,
@@ -703,7 +635,7 @@ int RunPoses(const std::string& command_line) {
     for (size_t i = 0; i < a.size(); ++i) {
       result.is_outlier[i] =
           2 * corners.station_outlier_corners[i] >
-          static_cast<int>(image_stations.corners[i].pixels.size());
+          static_cast<int>(image_stations.stations.corners[i].pixels.size());
       result.num_outliers += result.is_outlier[i];
     }
     pose_refined = result.refined;
@@ -748,7 +680,7 @@ int RunPoses(const std::string& command_line) {
     report_options.inputs.push_back({"robot_poses", FLAGS_robot_poses});
   }
   Report report = handeye::MakeReport(poses, result, report_options);
-  if (from_images) AddCornerReport(image_stations, corners, &report);
+  if (from_images) AddCornerReport(image_stations.stations, corners, &report);
   const std::vector<handeye::PresentedPose> refined =
       handeye::PresentPoses(result, result.refined);
 

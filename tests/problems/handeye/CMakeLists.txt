@@ -5,3 +5,5 @@ target_compile_definitions(problems_handeye_handeye PRIVATE
 calib_add_test(NAME handeye_monte_carlo SRCS handeye_monte_carlo_test.cc
                LINK_LIBS calib::hand_eye LABELS slow)
 calib_add_test(NAME handeye_corners SRCS handeye_corners_test.cc LINK_LIBS calib::hand_eye calib::core_synthetic)
+calib_add_test(NAME handeye_images SRCS handeye_images_test.cc
+               LINK_LIBS calib::hand_eye calib::core_synthetic ${OpenCV_LIBS})
