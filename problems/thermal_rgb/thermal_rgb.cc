@@ -5,6 +5,7 @@
 #include "core/optim/robust_scale.h"
 #include "core/optim/staged_solve.h"
 #include "core/parameter_blocks.h"
+#include "core/solvers/pnp.h"
 #include "core/solvers/zhang.h"
 #include "problems/thermal_rgb/cost_functions.h"
 
@@ -13,8 +14,6 @@
 #include <ceres/problem.h>
 #include <ceres/solver.h>
 #include <glog/logging.h>
-#include <opencv2/calib3d.hpp>
-#include <opencv2/core/eigen.hpp>
 
 #include <algorithm>
 #include <array>
@@ -240,58 +239,6 @@ bool Options::Check(std::string* error) const {
   return solve.Check(error);
 }
 
-std::optional<Rigid3> SolvePnP(const std::vector<double>& params,
-                               const std::vector<Eigen::Vector3d>& p_in_rgb,
-                               const std::vector<Eigen::Vector2d>& pixels,
-                               double* rms_px) {
-  CHECK_EQ(params.size(), 9u);
-  CHECK_EQ(p_in_rgb.size(), pixels.size());
-  if (p_in_rgb.size() < 4) return std::nullopt;
-  std::vector<cv::Point3d> object;
-  std::vector<cv::Point2d> image;
-  for (size_t i = 0; i < p_in_rgb.size(); ++i) {
-    object.emplace_back(p_in_rgb[i].x(), p_in_rgb[i].y(), p_in_rgb[i].z());
-    image.emplace_back(pixels[i].x(), pixels[i].y());
-  }
-  const cv::Matx33d k(
-      params[0], 0.0, params[2], 0.0, params[1], params[3], 0.0, 0.0, 1.0);
-  const std::vector<double> distortion(params.begin() + 4, params.end());
-  cv::Mat rvec, tvec;
-  try {
-    if (!cv::solvePnP(object,
-                      image,
-                      k,
-                      distortion,
-                      rvec,
-                      tvec,
-                      false,
-                      cv::SOLVEPNP_SQPNP)) {
-      return std::nullopt;
-    }
-    cv::solvePnPRefineLM(object, image, k, distortion, rvec, tvec);
-  } catch (const cv::Exception&) {
-    return std::nullopt;
-  }
-  const Eigen::Vector3d r(
-      rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2));
-  const Eigen::Vector3d t(
-      tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
-  if (!r.allFinite() || !t.allFinite()) return std::nullopt;
-  const Rigid3 pose(QuaternionFromRotationVector(r), t);
-  if (rms_px) {
-    double ss = 0.0;
-    for (size_t i = 0; i < p_in_rgb.size(); ++i) {
-      Eigen::Vector2d pixel;
-      if (!Project(kThermalModel, params.data(), pose * p_in_rgb[i], &pixel)) {
-        return std::nullopt;
-      }
-      ss += (pixel - pixels[i]).squaredNorm();
-    }
-    *rms_px = std::sqrt(ss / (2.0 * p_in_rgb.size()));
-  }
-  return pose;
-}
-
 Rigid3 RobustMeanPose(const std::vector<Rigid3>& poses) {
   CHECK(!poses.empty());
   auto distance = [](const Rigid3& a, const Rigid3& b) {
@@ -441,25 +388,25 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
   }
 
   // 1b. Corner order and per-frame PnP. A frame whose PnP fails is skipped.
+  const CameraSpec thermal_camera{kThermalModel, result.seed_params, {}};
   std::vector<Rigid3> frame_poses;
   std::vector<WorkFrame> posed;
   for (WorkFrame& w : work) {
     const FrameObservations& frame = frames[w.input];
     FrameResult& out = result.frames[w.input];
-    std::vector<Eigen::Vector2d> as_detected, reversed;
-    for (int i : w.corners) {
-      as_detected.push_back(frame.thermal_px[i]);
-      reversed.push_back(frame.thermal_px[n_corners - 1 - i]);
-    }
-    double rms_a = kNaN, rms_r = kNaN;
-    const auto pose_a =
-        SolvePnP(result.seed_params, w.p_in_rgb, as_detected, &rms_a);
-    const auto pose_r =
-        SolvePnP(result.seed_params, w.p_in_rgb, reversed, &rms_r);
-    out.angle_as_detected_deg = pose_a ? AngleDeg(*pose_a) : kNaN;
-    out.angle_reversed_deg = pose_r ? AngleDeg(*pose_r) : kNaN;
-    out.pnp_rms_as_detected_px = pose_a ? rms_a : kNaN;
-    out.pnp_rms_reversed_px = pose_r ? rms_r : kNaN;
+    std::vector<std::optional<Eigen::Vector3d>> points(n_corners);
+    for (size_t k = 0; k < w.corners.size(); ++k)
+      points[w.corners[k]] = w.p_in_rgb[k];
+    const std::vector<std::optional<Eigen::Vector2d>> pixels(
+        frame.thermal_px.begin(), frame.thermal_px.end());
+    const CornerOrdersPnP orders =
+        SolvePnPBothCornerOrders(thermal_camera, points, pixels);
+    const auto& pose_a = orders.as_detected.camera_from_points;
+    const auto& pose_r = orders.reversed.camera_from_points;
+    out.angle_as_detected_deg = orders.as_detected.angle_deg;
+    out.angle_reversed_deg = orders.reversed.angle_deg;
+    out.pnp_rms_as_detected_px = orders.as_detected.rms_px;
+    out.pnp_rms_reversed_px = orders.reversed.rms_px;
     bool use_reversed = false;
     switch (options.order) {
       case CornerOrder::kAsDetected:
@@ -490,7 +437,8 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
           Num(out.angle_reversed_deg) +
           " reversed): are the cameras really looking the same way?");
     }
-    w.thermal_px = use_reversed ? reversed : as_detected;
+    w.thermal_px =
+        use_reversed ? orders.reversed.pixels : orders.as_detected.pixels;
     w.included.assign(w.corners.size(), true);
     frame_poses.push_back(*pose);
     posed.push_back(std::move(w));
@@ -878,7 +826,10 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
         points.push_back(w.p_in_rgb[c]);
         pixels.push_back(w.thermal_px[c]);
       }
-      const auto own = SolvePnP(result.params, points, pixels, nullptr);
+      const auto own = SolvePnP(CameraSpec{kThermalModel, result.params, {}},
+                                points,
+                                pixels,
+                                nullptr);
       if (!own) continue;
       const double angle =
           RotationAngleBetween(own->rotation,
