@@ -75,7 +75,8 @@ DEFINE_double(outlier_sigma,
               "flag none.");
 DEFINE_int32(threads,
              0,
-             "Threads for detection and the refinement; 0 = all cores.");
+             "Threads for detection, the refinement and the report's "
+             "pictures; 0 = all cores.");
 DEFINE_string(save_corners,
               "",
               "Write the detections to this corners.vnl file (mrcal's "
@@ -712,6 +713,7 @@ int Run(int argc, char** argv) {
       result,
       [&](int v) { return load_image(result.views[v].name); },
       FLAGS_max_view_pictures,
+      NumThreads(),
       &report);
   for (const auto& [name, bytes] : pictures) files.Add(out + "/" + name, bytes);
 

@@ -40,6 +40,12 @@ calib_add_library(NAME core_plots
   SRCS report/plots.cc
   LINK_LIBS calib::core_geometry Eigen3::Eigen glog::glog opencv_core opencv_imgproc opencv_imgcodecs)
 
+# Rendering and encoding a report's pictures over threads (deterministic: the
+# same bytes whatever the thread count).
+calib_add_library(NAME core_report_images
+  SRCS report/parallel_images.cc
+  LINK_LIBS glog::glog Threads::Threads opencv_core opencv_imgcodecs)
+
 calib_add_library(NAME core_synthetic
   SRCS synthetic/board_images.cc synthetic/clouds.cc synthetic/point_pairs.cc synthetic/robot_motions.cc synthetic/thermal_frames.cc
   LINK_LIBS calib::core_io calib::core_geometry calib::core_camera opencv_core opencv_imgproc)
@@ -49,4 +55,5 @@ add_library(calib::core ALIAS calib_core)
 target_link_libraries(calib_core INTERFACE
   calib::core_geometry calib::core_camera calib::core_optim calib::core_solvers
   calib::core_io calib::core_detect
-  calib::core_report calib::core_plots calib::core_synthetic)
+  calib::core_report calib::core_plots calib::core_synthetic
+  calib::core_report_images)

@@ -1,6 +1,7 @@
 #include "problems/intrinsics/intrinsics_report.h"
 
 #include "core/optim/solve.h"
+#include "core/report/parallel_images.h"
 #include "core/report/plots.h"
 
 #include <algorithm>
@@ -349,15 +350,16 @@ std::vector<std::pair<std::string, std::string>> MakeReportPictures(
     const Result& result,
     const std::function<cv::Mat(int)>& load_image,
     int max_view_pictures,
+    int num_threads,
     Report* report) {
-  std::vector<std::pair<std::string, std::string>> files;
+  // Every picture is a job drawn and encoded on the worker threads; the jobs
+  // only read what is built here (and the Result), so the bytes do not depend
+  // on the thread count.
+  std::vector<PictureJob> jobs;
   auto add = [&](const std::string& path,
-                 const cv::Mat& picture,
+                 std::function<cv::Mat()> draw,
                  const std::string& caption) {
-    std::string bytes = EncodePng(picture);
-    if (bytes.empty()) return;
-    report->images.push_back({path, caption, bytes});
-    files.push_back({path, std::move(bytes)});
+    jobs.push_back({path, caption, std::move(draw)});
   };
   // Per-view corners, residuals and outlier flags.
   std::vector<std::vector<Eigen::Vector2d>> observed(result.views.size());
@@ -390,25 +392,33 @@ std::vector<std::pair<std::string, std::string>> MakeReportPictures(
                  1000.0);
   for (int v : order) {
     const ViewStats& view = result.views[v];
-    add("view_" + Slug(view.name) + ".png",
-        DrawViewResiduals(load_image(v),
-                          result.image_size,
-                          observed[v],
-                          residuals[v],
-                          outliers[v],
-                          magnification,
-                          view.name + ": RMS " + Num(view.rms_error_px) +
-                              " px, " + std::to_string(view.num_outliers) +
-                              " outliers"),
+    add(
+        "view_" + Slug(view.name) + ".png",
+        [&, v]() {
+          const ViewStats& shown = result.views[v];
+          return DrawViewResiduals(
+              load_image(v),
+              result.image_size,
+              observed[v],
+              residuals[v],
+              outliers[v],
+              magnification,
+              shown.name + ": RMS " + Num(shown.rms_error_px) + " px, " +
+                  std::to_string(shown.num_outliers) + " outliers");
+        },
         view.name + ": detected corners (green; outliers red) and residuals x" +
             Num(magnification));
   }
-  add("residuals.png",
-      PlotResidualScatter(all_residuals,
-                          all_outliers,
-                          result.outlier_threshold_px,
-                          "outlier threshold",
-                          "residuals (projected - observed), all corners"),
+  add(
+      "residuals.png",
+      [&]() {
+        return PlotResidualScatter(
+            all_residuals,
+            all_outliers,
+            result.outlier_threshold_px,
+            "outlier threshold",
+            "residuals (projected - observed), all corners");
+      },
       "every corner's residual; the circle is the outlier threshold");
   std::vector<std::string> labels;
   std::vector<double> rms;
@@ -416,28 +426,39 @@ std::vector<std::pair<std::string, std::string>> MakeReportPictures(
     labels.push_back(view.name);
     rms.push_back(view.rms_error_px);
   }
-  add("per_view_rms.png",
-      PlotBars(labels,
-               rms,
-               "px",
-               result.all.rms_px,
-               "overall RMS",
-               2.0 * std::max(result.inliers.rms_px, 1e-9),
-               "RMS per view"),
+  add(
+      "per_view_rms.png",
+      [&]() {
+        return PlotBars(labels,
+                        rms,
+                        "px",
+                        result.all.rms_px,
+                        "overall RMS",
+                        2.0 * std::max(result.inliers.rms_px, 1e-9),
+                        "RMS per view");
+      },
       "RMS reprojection error per view; red: above twice the inlier RMS");
-  add("coverage.png",
-      PlotCoverage(
-          result.image_size, all_points, 0, "coverage: corners of all views"),
+  add(
+      "coverage.png",
+      [&]() {
+        return PlotCoverage(
+            result.image_size, all_points, 0, "coverage: corners of all views");
+      },
       "where the corners fell on the image: empty cells are not calibrated "
       "by data");
-  add("distortion.png",
-      PlotScalarField(result.image_size,
-                      result.maps.distortion_px,
-                      "px",
-                      "distortion: |pixel - pinhole pixel|",
-                      "not invertible",
-                      {}),
+  add(
+      "distortion.png",
+      [&]() {
+        return PlotScalarField(result.image_size,
+                               result.maps.distortion_px,
+                               "px",
+                               "distortion: |pixel - pinhole pixel|",
+                               "not invertible",
+                               {});
+      },
       "how far the lens moves each pixel from its pinhole position");
+  Eigen::MatrixXd uncertainty;
+  std::string uncertainty_title;
   if (result.maps.projection_sigma_px.size()) {
     // Far from the corners the uncertainty grows by orders of magnitude; clip
     // the colours at 4x the median so the calibrated region stays readable.
@@ -460,11 +481,27 @@ std::vector<std::pair<std::string, std::string>> MakeReportPictures(
             ", clipped at " + Num(cap, 2) + " px (max " + Num(largest, 3) + ")";
       }
     }
-    add("uncertainty.png",
-        PlotScalarField(
-            result.image_size, map, "px", title, "not invertible", all_points),
+    uncertainty = std::move(map);
+    uncertainty_title = title;
+    add(
+        "uncertainty.png",
+        [&]() {
+          return PlotScalarField(result.image_size,
+                                 uncertainty,
+                                 "px",
+                                 uncertainty_title,
+                                 "not invertible",
+                                 all_points);
+        },
         "1-sigma pixel error of projecting a fixed camera-frame ray, from the "
         "intrinsics' covariance; dots are the corners");
+  }
+  const std::vector<std::string> pngs = RenderPictures(jobs, num_threads);
+  std::vector<std::pair<std::string, std::string>> files;
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    if (pngs[i].empty()) continue;
+    report->images.push_back({jobs[i].path, jobs[i].caption, pngs[i]});
+    files.push_back({jobs[i].path, pngs[i]});
   }
   return files;
 }

@@ -52,11 +52,16 @@ Report MakeVerifyReport(CameraModelType model,
 //   distortion.png    distortion magnitude over the image;
 //   uncertainty.png   the projection-uncertainty map.
 // `load_image(v)` returns the image of result.views[v] (empty when not at
-// hand); it is called only for the views drawn.
+// hand); it is called only for the views drawn, once each, from the worker
+// threads (concurrently for different v: it must be safe to call so).
+// The pictures are drawn and PNG-encoded over ResolveNumThreads(num_threads)
+// threads (core/report/parallel_images.h; 0 = every core); the names, bytes
+// and order do not depend on the thread count.
 std::vector<std::pair<std::string, std::string>> MakeReportPictures(
     const Result& result,
     const std::function<cv::Mat(int)>& load_image,
     int max_view_pictures,
+    int num_threads,
     Report* report);
 
 }  // namespace calib::intrinsics
