@@ -22,7 +22,9 @@ bool WriteFileAtomically(const std::string& path,
 // Several output files written as one: Add() only remembers them; Commit()
 // creates the parent folder of each file if needed
 // (std::filesystem::create_directories), writes every file to a temporary next
-// to it, and only when all of them are written renames them into place. On
+// to it (on up to 8 threads, each file by one thread; the fsyncs overlap), and
+// only when all of them are written renames them into place (in the order of
+// Add). On
 // failure no temporary is left and no target is changed (the folders may
 // remain, empty of our files), and *error names the file and the reason. The
 // one exception: should a rename fail after an earlier one succeeded (not
