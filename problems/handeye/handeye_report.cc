@@ -1,6 +1,7 @@
 #include "problems/handeye/handeye_report.h"
 
 #include "core/optim/covariance.h"
+#include "core/report/parallel_images.h"
 #include "core/report/plots.h"
 #include "core/report/units.h"
 
@@ -437,33 +438,36 @@ Report MakeReport(const StationPoses& poses,
   }
   report.solver_runs = result.solver_runs;
 
-  // Pictures.
+  // Pictures: the data of each is gathered here, the two are then drawn and
+  // encoded in parallel (every core; the bytes do not depend on the thread
+  // count, core/report/parallel_images.h).
+  std::vector<PictureJob> jobs;
+  std::vector<std::string> labels;
+  std::vector<double> values;
+  std::vector<PlotFrame> frames;
+  std::vector<PlotSegment> segments;
   {
-    std::vector<std::string> labels;
-    std::vector<double> values;
     for (int i = 0; i < n; ++i) {
       labels.push_back(Label(poses, i));
       values.push_back(result.whitened_norms[i]);
     }
-    const cv::Mat bars =
-        PlotBars(labels,
-                 values,
-                 "sigmas",
-                 std::sqrt(6.0),
-                 "expected",
-                 std::optional<double>(result.outlier_threshold),
-                 "whitened residual of each station (outliers red)");
-    report.images.push_back(
+    jobs.push_back(
         {"station_residuals.png",
          "whitened 6-D residual of each station under the refined result",
-         EncodePng(bars)});
+         [&]() {
+           return PlotBars(labels,
+                           values,
+                           "sigmas",
+                           std::sqrt(6.0),
+                           "expected",
+                           std::optional<double>(result.outlier_threshold),
+                           "whitened residual of each station (outliers red)");
+         }});
   }
   {
     // The stations and the estimated frames in the robot base frame.
     const Rigid3& x = result.refined.x;
     const Rigid3& y = result.refined.y;
-    std::vector<PlotFrame> frames;
-    std::vector<PlotSegment> segments;
     double extent = 0.0;
     for (const Rigid3& a : poses.base_from_gripper)
       extent = std::max(extent, a.translation.norm());
@@ -483,22 +487,24 @@ Report MakeReport(const StationPoses& poses,
       segments.push_back({a.translation, moving.translation, false});
       segments.push_back({moving.translation, y.translation, true});
     }
-    const cv::Mat sketch =
-        PlotFrames3d(frames,
-                     segments,
-                     std::string("stations in the base frame: gripper, ") +
-                         (in_hand ? "camera (small axes) and target"
-                                  : "target (small axes) and camera") +
-                         "; outliers highlighted",
-                     1000,
-                     600);
-    report.images.push_back(
-        {"stations_3d.png",
-         "the robot's gripper at every station, the " +
-             std::string(in_hand ? "camera" : "target") +
-             " it carries (gripper -> " + (in_hand ? "camera" : "target") +
-             " solid) and the " + fixed + " (dashed), under the refined result",
-         EncodePng(sketch)});
+    const std::string title =
+        std::string("stations in the base frame: gripper, ") +
+        (in_hand ? "camera (small axes) and target"
+                 : "target (small axes) and camera") +
+        "; outliers highlighted";
+    jobs.push_back({"stations_3d.png",
+                    "the robot's gripper at every station, the " +
+                        std::string(in_hand ? "camera" : "target") +
+                        " it carries (gripper -> " +
+                        (in_hand ? "camera" : "target") + " solid) and the " +
+                        fixed + " (dashed), under the refined result",
+                    [&frames, &segments, title]() {
+                      return PlotFrames3d(frames, segments, title, 1000, 600);
+                    }});
+  }
+  const std::vector<std::string> pngs = RenderPictures(jobs, 0);
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    report.images.push_back({jobs[i].path, jobs[i].caption, pngs[i]});
   }
   return report;
 }

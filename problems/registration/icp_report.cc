@@ -1,6 +1,7 @@
 #include "problems/registration/icp_report.h"
 
 #include "core/optim/solve.h"
+#include "core/report/parallel_images.h"
 #include "core/report/plots.h"
 #include "core/report/units.h"
 
@@ -220,43 +221,52 @@ Report MakeIcpReport(const PointCloud& source,
   distances_mm.reserve(result.distances_m.size());
   for (const double d : result.distances_m) distances_mm.push_back(d * kMToMm);
   const double cutoff_mm = result.final_max_distance_m * kMToMm;
-  report.images.push_back(
-      {"residual_histogram.png",
-       "distance of each source point (as used) to its nearest target point "
-       "under the refined result; the dashed line is the cut-off, the last "
-       "bar collects the points beyond 3 cut-offs (no overlap, outliers)",
-       EncodePng(PlotHistogram(distances_mm,
-                               kHistogramBins,
-                               3.0 * cutoff_mm,
-                               "mm",
-                               cutoff_mm,
-                               "cut-off",
-                               "Source-to-target distances (refined)"))});
+  // The three pictures are drawn and encoded in parallel (every core; the
+  // bytes do not depend on the thread count, core/report/parallel_images.h).
   const std::string source_label =
       options.source_frame + " (" + source.path + ")";
   const std::string target_label =
       options.target_frame + " (" + target.path + ")";
-  report.images.push_back(
+  const std::vector<PictureJob> jobs = {
+      {"residual_histogram.png",
+       "distance of each source point (as used) to its nearest target point "
+       "under the refined result; the dashed line is the cut-off, the last "
+       "bar collects the points beyond 3 cut-offs (no overlap, outliers)",
+       [&]() {
+         return PlotHistogram(distances_mm,
+                              kHistogramBins,
+                              3.0 * cutoff_mm,
+                              "mm",
+                              cutoff_mm,
+                              "cut-off",
+                              "Source-to-target distances (refined)");
+       }},
       {"clouds_before.png",
        "the clouds before registration (source under " +
            std::string(result.init_name == "--init" ? "--init"
                                                     : "the identity") +
            "), projected along the target's principal axes",
-       EncodePng(PlotCloudViews(target.points,
-                                Moved(source, before),
-                                target_label,
-                                source_label,
-                                "Before registration"))});
-  report.images.push_back(
+       [&]() {
+         return PlotCloudViews(target.points,
+                               Moved(source, before),
+                               target_label,
+                               source_label,
+                               "Before registration");
+       }},
       {"clouds_after.png",
        "the clouds after registration (source under the refined " +
            refined.name + ")",
-       EncodePng(
-           PlotCloudViews(target.points,
-                          Moved(source, result.refined.target_from_source),
-                          target_label,
-                          source_label,
-                          "After registration"))});
+       [&]() {
+         return PlotCloudViews(target.points,
+                               Moved(source, result.refined.target_from_source),
+                               target_label,
+                               source_label,
+                               "After registration");
+       }}};
+  const std::vector<std::string> pngs = RenderPictures(jobs, 0);
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    report.images.push_back({jobs[i].path, jobs[i].caption, pngs[i]});
+  }
   return report;
 }
 
