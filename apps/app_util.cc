@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -222,6 +223,27 @@ bool ReadCameraFile(const std::string& flag,
   camera->params = *p;
   camera->image_size = Eigen::Vector2i(info.image_width, info.image_height);
   return true;
+}
+
+namespace {
+
+double NowSeconds() {
+  return std::chrono::duration<double>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+StepTimer::StepTimer() : start_s_(NowSeconds()), last_s_(start_s_) {}
+
+double StepTimer::Lap(const std::string& step) {
+  const double now = NowSeconds();
+  const double lap = now - last_s_;
+  last_s_ = now;
+  VLOG(1) << "timing: " << step << " " << Fixed(lap * 1e3, 1) << " ms (total "
+          << Fixed((now - start_s_) * 1e3, 1) << " ms)";
+  return lap;
 }
 
 std::string Fixed(double value, int decimals) {

@@ -44,6 +44,20 @@ bool ReadCameraFile(const std::string& flag,
                     CameraSpec* camera,
                     std::string* error);
 
+// Wall-clock laps of an app's steps, for --v=1: Lap("calibrate") logs (glog
+// INFO, verbose level 1) "timing: calibrate <ms> ms (total <ms> ms)", the time
+// since the previous lap (or the construction) and since the construction,
+// and returns the lap in seconds. Logs nothing unless VLOG_IS_ON(1).
+class StepTimer {
+ public:
+  StepTimer();
+  double Lap(const std::string& step);
+
+ private:
+  double start_s_;
+  double last_s_;
+};
+
 // `value` with a fixed number of decimals.
 std::string Fixed(double value, int decimals);
 

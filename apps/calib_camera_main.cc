@@ -319,6 +319,7 @@ intrinsics::View ViewFromCorners(
 }
 
 int Run(int argc, char** argv) {
+  StepTimer timer;
   const std::string command_line = CommandLineString(argc, argv);
   ParseAppCommandLine(kUsage, &argc, &argv);
   const int num_sources =
@@ -699,8 +700,10 @@ int Run(int argc, char** argv) {
       }
     }
   }
+  timer.Lap("read and check the input");
   const intrinsics::Result result =
       intrinsics::Calibrate(board, views, image_size, options);
+  timer.Lap("calibrate");
   if (!result.ok) {
     for (const std::string& skipped : result.skipped_views) {
       std::cerr << "skipped " << skipped << "\n";
@@ -709,6 +712,7 @@ int Run(int argc, char** argv) {
   }
 
   Report report = intrinsics::MakeReport(board, result, report_options);
+  timer.Lap("report");
   const auto pictures = intrinsics::MakeReportPictures(
       result,
       [&](int v) { return load_image(result.views[v].name); },
@@ -716,6 +720,7 @@ int Run(int argc, char** argv) {
       NumThreads(),
       &report);
   for (const auto& [name, bytes] : pictures) files.Add(out + "/" + name, bytes);
+  timer.Lap("pictures (drawn and PNG-encoded)");
 
   CameraInfo info;
   info.camera_name = FLAGS_camera_name;
@@ -749,9 +754,12 @@ int Run(int argc, char** argv) {
   files.Add(out + "/ost.yaml", CameraInfoToRosYaml(info));
   files.Add(out + "/camera.yaml", opencv_yaml);
   files.Add(out + "/report.json", ReportToJson(report).dump(2) + "\n");
+  timer.Lap("ost.yaml, camera.yaml, report.json");
   files.Add(out + "/report.html", ReportToHtml(report, out));
+  timer.Lap("report.html");
   if (!files.Commit(&error))
     return Fail(kExitUsageError, "--out_dir: " + error);
+  timer.Lap("files written");
 
   std::cout << ReportToText(report, report_options.max_text_rows);
   std::cout << "\nRMS " << Fixed(result.all.rms_px, 3) << " px ("
@@ -779,6 +787,7 @@ int Run(int argc, char** argv) {
   std::cout << "wrote " << out << "/ost.yaml (ROS camera_info), " << out
             << "/camera.yaml (OpenCV), " << out << "/report.json, " << out
             << "/report.html and " << pictures.size() << " pictures\n";
+  timer.Lap("text report");
   return kExitSuccess;
 }
 
