@@ -78,9 +78,9 @@ TEST(EncodePngAtLevel, DefaultIsEncodePngAndLevelsDecodeToTheSamePixels) {
 TEST(RenderPictures, SameBytesInJobOrderWhateverTheThreadCount) {
   std::vector<PictureJob> jobs;
   for (int i = 0; i < 9; ++i) {
-    jobs.push_back({"p" + std::to_string(i) + ".png",
-                    "",
-                    [i]() { return NoisePicture(i); }});
+    jobs.push_back({"p" + std::to_string(i) + ".png", "", [i]() {
+                      return NoisePicture(i);
+                    }});
   }
   // An empty drawing and a throwing one give no bytes and leave the others.
   jobs.push_back({"empty.png", "", []() { return cv::Mat(); }});

@@ -53,9 +53,9 @@ Result SyntheticResult() {
     view.name = "view" + std::to_string(v) + ".png";
     for (size_t id = 0; id < pixels.size(); ++id) {
       view.ids.push_back(static_cast<int>(id));
-      view.pixels.push_back(pixels[id] +
-                            Eigen::Vector2d(noise(testing::Random()),
-                                            noise(testing::Random())));
+      view.pixels.push_back(
+          pixels[id] +
+          Eigen::Vector2d(noise(testing::Random()), noise(testing::Random())));
     }
     views.push_back(view);
   }
@@ -106,13 +106,13 @@ TEST(MakeReportPictures, SameFilesAndBytesWhateverTheThreadCount) {
   for (int i = 0; i < kMaxViewPictures; ++i) {
     EXPECT_EQ(names[i].rfind("view_view", 0), 0u) << names[i];
   }
-  EXPECT_THAT(std::vector<std::string>(names.begin() + kMaxViewPictures,
-                                       names.end()),
-              ElementsAre("residuals.png",
-                          "per_view_rms.png",
-                          "coverage.png",
-                          "distortion.png",
-                          "uncertainty.png"));
+  EXPECT_THAT(
+      std::vector<std::string>(names.begin() + kMaxViewPictures, names.end()),
+      ElementsAre("residuals.png",
+                  "per_view_rms.png",
+                  "coverage.png",
+                  "distortion.png",
+                  "uncertainty.png"));
   EXPECT_EQ(one.loads, kMaxViewPictures);
   ASSERT_EQ(one.report.images.size(), one.files.size());
   for (size_t i = 0; i < one.files.size(); ++i) {
@@ -169,7 +169,8 @@ TEST(MakeReportPictures, ViewPictureIsTheDrawingOfThatView) {
       std::stod(magnification),
       result.views[worst].name + ": RMS " + rms.str() + " px, " +
           std::to_string(result.views[worst].num_outliers) + " outliers"));
-  EXPECT_EQ(many.files[0].first, "view_view" + std::to_string(worst) + "_png.png");
+  EXPECT_EQ(many.files[0].first,
+            "view_view" + std::to_string(worst) + "_png.png");
   EXPECT_EQ(many.files[0].second, expected);
 }
 
