@@ -7,6 +7,10 @@ target_link_libraries(calib_bench_registration PRIVATE
 add_executable(calib_bench_intrinsics intrinsics_bench.cc)
 target_link_libraries(calib_bench_intrinsics PRIVATE
   benchmark::benchmark calib::intrinsics calib::core opencv_core opencv_imgcodecs opencv_calib3d)
+# The whole-process benchmark runs the calib_camera executable.
+add_dependencies(calib_bench_intrinsics calib_camera)
+target_compile_definitions(calib_bench_intrinsics PRIVATE
+  CALIB_CAMERA_PATH="$<TARGET_FILE:calib_camera>")
 
 add_executable(calib_bench_thermal_warp thermal_warp_bench.cc)
 target_link_libraries(calib_bench_thermal_warp PRIVATE

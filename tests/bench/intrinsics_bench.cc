@@ -5,6 +5,12 @@
 //     (flags 0, its default criteria) on the same corners, at N = 10 ... 1000
 //     views of a 9x6 board (0.025 m squares) seen by a 640x480 radtan5 camera
 //     with 0.5 px corner noise. OpenCV only up to N = 100 (minutes at 300);
+//   - the whole calib_camera process at N = 100 (issue 13): the executable
+//     run on a corners.vnl of the same corners (reading, Calibrate, the
+//     report, every picture, every file written), with its default threads
+//     and with --threads=1, to set against cv::calibrateCamera above;
+//   - MakeReportPictures at 100 views on 1 and 2 threads, and the PNG
+//     encoding of those pictures at every compression level (bytes, ms);
 //   - chessboard detection (calib::DetectChessboard) over the OpenCV sample
 //     images left01..left14.jpg, one worker thread vs two.
 //
@@ -14,16 +20,26 @@
 // so that OpenCV's own parallel_for_ does not change the comparison.
 #include "core/camera/camera_model.h"
 #include "core/detect/chessboard.h"
+#include "core/io/atomic_file.h"
+#include "core/io/corners_io.h"
+#include "core/report/parallel_images.h"
+#include "core/report/report.h"
 #include "core/solvers/homography.h"
 #include "core/solvers/zhang.h"
 #include "core/synthetic/board_images.h"
 #include "problems/intrinsics/intrinsics.h"
+#include "problems/intrinsics/intrinsics_report.h"
 
 #include <Eigen/Core>
 #include <benchmark/benchmark.h>
+#include <fcntl.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -284,6 +300,229 @@ BENCHMARK(BM_CalibLossNone)->Apply(CalibSizes)->Arg(1000)->Iterations(1);
 BENCHMARK(BM_OpenCV)->Apply(CalibSizes)->Arg(10)->Iterations(3);
 BENCHMARK(BM_OpenCV)->Apply(CalibSizes)->Arg(30)->Iterations(1);
 BENCHMARK(BM_OpenCV)->Apply(CalibSizes)->Arg(100)->Iterations(1);
+
+// ---- The whole calib_camera process -----------------------------------------
+
+// The folder of the whole-process benchmarks: corners.vnl of Data(n) (written
+// once per n with FormatCorners, so calib_camera reads back exactly the
+// corners Calibrate and OpenCV get above) and the out_dir of the runs. Empty
+// (with *error) when it cannot be made.
+std::string CornersFile(int num_views, std::string* error) {
+  static std::map<int, std::string> cache;
+  auto it = cache.find(num_views);
+  if (it != cache.end()) return it->second;
+  const CornerData& data = Data(num_views);
+  if (!data.error.empty()) {
+    *error = data.error;
+    return "";
+  }
+  BoardDetections detections;
+  for (const intrinsics::View& view : data.views) {
+    ImageCorners image;
+    image.filename = view.name + ".png";
+    image.corners.assign(data.board.cols * data.board.rows, std::nullopt);
+    image.weights.assign(image.corners.size(), 1.0);
+    for (size_t k = 0; k < view.ids.size(); ++k) {
+      image.corners[view.ids[k]] = view.pixels[k];
+    }
+    detections.images.push_back(std::move(image));
+  }
+  std::string text;
+  if (!FormatCorners(
+          detections, data.board.cols, data.board.rows, &text, error)) {
+    return "";
+  }
+  const std::filesystem::path folder =
+      std::filesystem::temp_directory_path() /
+      ("calib_bench_intrinsics_" + std::to_string(::getpid()));
+  std::error_code code;
+  std::filesystem::create_directories(folder, code);
+  const std::string path =
+      (folder / ("corners_" + std::to_string(num_views) + ".vnl")).string();
+  if (code || !WriteFileAtomically(path, text, error)) {
+    if (error->empty()) *error = "cannot create " + folder.string();
+    return "";
+  }
+  return cache.emplace(num_views, path).first->second;
+}
+
+// Runs `argv` (argv[0] the executable) with stdout and stderr to /dev/null;
+// its exit status, or -1 when it could not be started. *cpu_s is the child's
+// user + system CPU time.
+int RunProcess(const std::vector<std::string>& argv, double* cpu_s) {
+  std::vector<char*> args;
+  for (const std::string& arg : argv)
+    args.push_back(const_cast<char*>(arg.c_str()));
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  const int spawned =
+      posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0) return -1;
+  int status = 0;
+  struct rusage usage;
+  if (wait4(pid, &status, 0, &usage) != pid) return -1;
+  *cpu_s = usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
+           1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// The calib_camera executable (built with this benchmark) run on
+// corners.vnl of the same N views as above, --image_size=640x480, its
+// default options (threads = every core unless `threads` is given): reading
+// the corners, Calibrate, the report, every picture rendered and encoded,
+// ost.yaml, camera.yaml, report.json, report.html, the files written, and the
+// process start and exit. Wall time; cpu_s is the child's CPU time (both
+// cores count), pictures the number of PNGs written.
+void RunCalibCamera(benchmark::State& state, int threads) {
+  const int num_views = static_cast<int>(state.range(0));
+  std::string error;
+  const std::string corners = CornersFile(num_views, &error);
+  if (corners.empty()) {
+    state.SkipWithError(error.c_str());
+    return;
+  }
+  const std::string out_dir =
+      (std::filesystem::path(corners).parent_path() /
+       ("out_" + std::to_string(num_views) + "_" + std::to_string(threads)))
+          .string();
+  const std::vector<std::string> argv = {CALIB_CAMERA_PATH,
+                                         "--corners=" + corners,
+                                         "--image_size=640x480",
+                                         "--board=chessboard:9x6:0.025",
+                                         "--threads=" + std::to_string(threads),
+                                         "--out_dir=" + out_dir};
+  double cpu_s = 0.0;
+  for (auto _ : state) {
+    const int status = RunProcess(argv, &cpu_s);
+    if (status != 0) {
+      error = std::string(CALIB_CAMERA_PATH) + " exited with status " +
+              std::to_string(status);
+      state.SkipWithError(error.c_str());
+      return;
+    }
+  }
+  int pictures = 0;
+  std::error_code code;
+  for (const auto& entry : std::filesystem::directory_iterator(out_dir, code)) {
+    pictures += entry.path().extension() == ".png";
+  }
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+  state.counters["cpu_s"] = cpu_s;
+  state.counters["pictures"] = pictures;
+}
+
+void BM_CalibCameraProcess(benchmark::State& state) {
+  RunCalibCamera(state, 0);
+}
+
+void BM_CalibCameraProcessOneThread(benchmark::State& state) {
+  RunCalibCamera(state, 1);
+}
+
+BENCHMARK(BM_CalibCameraProcess)->Apply(CalibSizes)->Arg(100)->Iterations(3);
+BENCHMARK(BM_CalibCameraProcessOneThread)
+    ->Apply(CalibSizes)
+    ->Arg(100)
+    ->Iterations(3);
+
+// The pictures of the 100-view calibration (default options), from
+// MakeReportPictures: the PNGs, and the images decoded from them (lossless)
+// for the encoding benchmark. Computed once.
+struct ReportPictureData {
+  intrinsics::Result result;
+  std::vector<cv::Mat> images;
+  std::string error;
+};
+
+const ReportPictureData& Pictures() {
+  static const ReportPictureData pictures = [] {
+    ReportPictureData out;
+    const CornerData& data = Data(100);
+    if (!data.error.empty()) {
+      out.error = data.error;
+      return out;
+    }
+    out.result = intrinsics::Calibrate(
+        data.board, data.views, kImageSize, intrinsics::Options());
+    if (!out.result.ok) {
+      out.error = out.result.message;
+      return out;
+    }
+    Report report;
+    for (const auto& [name, png] : intrinsics::MakeReportPictures(
+             out.result, [](int) { return cv::Mat(); }, 24, 1, &report)) {
+      out.images.push_back(cv::imdecode(
+          std::vector<uchar>(png.begin(), png.end()), cv::IMREAD_UNCHANGED));
+    }
+    return out;
+  }();
+  return pictures;
+}
+
+// MakeReportPictures as calib_camera --corners runs it at 100 views (24 view
+// pictures on white canvases and the 5 charts, drawn and encoded) on
+// state.range(0) threads. Wall time; bytes = the PNGs' total size.
+void BM_ReportPictures(benchmark::State& state) {
+  const ReportPictureData& pictures = Pictures();
+  if (!pictures.error.empty()) {
+    state.SkipWithError(pictures.error.c_str());
+    return;
+  }
+  size_t bytes = 0;
+  size_t count = 0;
+  for (auto _ : state) {
+    Report report;
+    const auto files = intrinsics::MakeReportPictures(
+        pictures.result,
+        [](int) { return cv::Mat(); },
+        24,
+        static_cast<int>(state.range(0)),
+        &report);
+    bytes = 0;
+    for (const auto& file : files) bytes += file.second.size();
+    count = files.size();
+  }
+  state.counters["bytes"] = static_cast<double>(bytes);
+  state.counters["pictures"] = static_cast<double>(count);
+}
+
+BENCHMARK(BM_ReportPictures)
+    ->Arg(1)
+    ->Arg(2)
+    ->Iterations(3)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// Encoding the same 29 pictures (800x500 and larger, BGR) once each on one
+// thread with EncodePngAtLevel(image, state.range(0)): -1 is OpenCV's fastest
+// setting (EncodePng's), 0-9 the zlib levels. CPU time; bytes = total size.
+void BM_EncodePng(benchmark::State& state) {
+  const ReportPictureData& pictures = Pictures();
+  if (!pictures.error.empty()) {
+    state.SkipWithError(pictures.error.c_str());
+    return;
+  }
+  const int level = static_cast<int>(state.range(0));
+  size_t bytes = 0;
+  for (auto _ : state) {
+    bytes = 0;
+    for (const cv::Mat& image : pictures.images) {
+      bytes += EncodePngAtLevel(image, level).size();
+    }
+  }
+  state.counters["bytes"] = static_cast<double>(bytes);
+  state.counters["pictures"] = static_cast<double>(pictures.images.size());
+}
+
+BENCHMARK(BM_EncodePng)
+    ->DenseRange(-1, 9)
+    ->Iterations(2)
+    ->Unit(benchmark::kMillisecond);
 
 // ---- Detection -------------------------------------------------------------
 
