@@ -416,6 +416,53 @@ TEST_F(CalibCamera, SavedCornersGiveTheSameIntrinsics) {
   ExpectSameParams(fit3.ost, images_fit.ost);
 }
 
+// The pictures (drawn and encoded over --threads threads, the view pictures
+// over the images read on those threads) are the same files, byte for byte,
+// on 1 and 3 threads. (The solve itself also runs on --threads: ost.yaml may
+// differ in the last digits, so it is compared with the usual tolerance.)
+TEST_F(CalibCamera, PicturesAreTheSameBytesOnOneAndThreeThreads) {
+  const fs::path with_images = folder_ / "with_images";
+  fs::create_directories(with_images);
+  for (const auto& entry : fs::directory_iterator(shared().images)) {
+    if (entry.path().extension() == ".png")
+      fs::copy_file(entry.path(), with_images / entry.path().filename());
+  }
+  fs::copy_file(shared().corners, with_images / "corners.vnl");
+  std::map<std::string, std::string> pictures[2];
+  Fit fits[2];
+  for (int k = 0; k < 2; ++k) {
+    const fs::path out = folder_ / ("out_threads_" + std::to_string(k));
+    const RunResult r = RunCamera({Flag("corners", with_images / "corners.vnl"),
+                                   "--board=chessboard:9x6:0.025",
+                                   k == 0 ? "--threads=1" : "--threads=3",
+                                   Flag("out_dir", out)});
+    ASSERT_EQ(r.status, 0) << r.err;
+    fits[k] = ReadFit(out);
+    ASSERT_TRUE(fits[k].ok);
+    for (const auto& entry : fs::directory_iterator(out)) {
+      if (entry.path().extension() == ".png") {
+        pictures[k][entry.path().filename().string()] = ReadAll(entry.path());
+      }
+    }
+  }
+  // A picture per view (at most --max_view_pictures) and the 5 charts.
+  for (const char* chart : {"residuals.png",
+                            "per_view_rms.png",
+                            "coverage.png",
+                            "distortion.png",
+                            "uncertainty.png"}) {
+    EXPECT_EQ(pictures[0].count(chart), 1u) << chart;
+  }
+  EXPECT_GT(pictures[0].size(), 5u);
+  ASSERT_EQ(pictures[0].size(), pictures[1].size());
+  for (const auto& [name, bytes] : pictures[0]) {
+    ASSERT_EQ(pictures[1].count(name), 1u) << name;
+    EXPECT_FALSE(bytes.empty()) << name;
+    EXPECT_TRUE(bytes == pictures[1].at(name)) << name << " differs";
+  }
+  ExpectSameParams(fits[1].ost, fits[0].ost);
+}
+
 // ---- 4 (second half). --fix
 // -----------------------------------------------------
 
