@@ -303,6 +303,13 @@ BENCHMARK(BM_OpenCV)->Apply(CalibSizes)->Arg(100)->Iterations(1);
 
 // ---- The whole calib_camera process -----------------------------------------
 
+// A folder of this process under the system's temporary folder, removed by
+// main() at the end.
+std::filesystem::path BenchFolder() {
+  return std::filesystem::temp_directory_path() /
+         ("calib_bench_intrinsics_" + std::to_string(::getpid()));
+}
+
 // The folder of the whole-process benchmarks: corners.vnl of Data(n) (written
 // once per n with FormatCorners, so calib_camera reads back exactly the
 // corners Calibrate and OpenCV get above) and the out_dir of the runs. Empty
@@ -332,9 +339,7 @@ std::string CornersFile(int num_views, std::string* error) {
           detections, data.board.cols, data.board.rows, &text, error)) {
     return "";
   }
-  const std::filesystem::path folder =
-      std::filesystem::temp_directory_path() /
-      ("calib_bench_intrinsics_" + std::to_string(::getpid()));
+  const std::filesystem::path folder = BenchFolder();
   std::error_code code;
   std::filesystem::create_directories(folder, code);
   const std::string path =
@@ -604,5 +609,7 @@ int main(int argc, char** argv) {
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
+  std::error_code ignored;
+  std::filesystem::remove_all(calib::BenchFolder(), ignored);
   return 0;
 }
