@@ -14,3 +14,5 @@ set_tests_properties(problems/intrinsics/intrinsics_monte_carlo_slow PROPERTIES
                      LABELS slow ENVIRONMENT "CALIB_MONTE_CARLO_TRIALS=300")
 calib_add_test(NAME cost_functions SRCS cost_functions_test.cc LINK_LIBS calib::intrinsics)
 calib_add_test(NAME intrinsics_seed_refine SRCS intrinsics_seed_refine_test.cc LINK_LIBS calib::intrinsics calib::core_synthetic)
+calib_add_test(NAME intrinsics_report SRCS intrinsics_report_test.cc
+  LINK_LIBS calib::intrinsics ${OpenCV_LIBS})
