@@ -50,11 +50,15 @@ DEFINE_string(board,
               "chessboard:COLSxROWS:SQUARE_M (inner corners, as OpenCV's "
               "patternSize; the OpenCV samples are chessboard:9x6:0.025) or "
               "charuco:SQUARES_XxSQUARES_Y:SQUARE_M:MARKER_M:DICT. Required.");
-DEFINE_string(model,
-              "radtan5",
-              "radtan5 (OpenCV / ROS plumb_bob), rational8 (ROS "
-              "rational_polynomial), kannala_brandt4 (OpenCV fisheye, ROS "
-              "equidistant) or pinhole.");
+// --model's help, from the model registry (core/camera/camera_model_list.h).
+const char* ModelFlagHelp() {
+  static const std::string help =
+      "Camera model: " + calib::CameraModelNamesText(true) +
+      ". A model without a ROS distortion_model writes no ost.yaml "
+      "(docs/calib_camera.md).";
+  return help.c_str();
+}
+DEFINE_string(model, "radtan5", ModelFlagHelp());
 DEFINE_string(fix,
               "",
               "Parameters held at their closed-form value, comma-separated, "
@@ -339,8 +343,7 @@ int Run(int argc, char** argv) {
   const auto model = CameraModelTypeFromName(FLAGS_model);
   if (!model) {
     return Fail(kExitUsageError,
-                "--model must be radtan5, rational8, kannala_brandt4 or "
-                "pinhole, got '" +
+                "--model must be " + CameraModelNamesText() + ", got '" +
                     FLAGS_model + "'");
   }
   const auto loss = LossTypeFromName(FLAGS_loss);
@@ -744,7 +747,21 @@ int Run(int argc, char** argv) {
   if (!CameraInfoToOpenCvYaml(info, quality, &opencv_yaml, &error)) {
     return Fail(kExitDataError, error);
   }
-  files.Add(out + "/ost.yaml", CameraInfoToRosYaml(info));
+  // ROS has no distortion_model for some models (double_sphere): an ost.yaml
+  // would be a camera_info no ROS tool can use, so it is left out with a
+  // warning and everything else is written (docs/calib_camera.md says why).
+  const bool write_ost = HasRosDistortionModel(*model);
+  if (write_ost) {
+    files.Add(out + "/ost.yaml", CameraInfoToRosYaml(info));
+  } else {
+    std::cerr << "warning: no ost.yaml: ROS camera_info has no "
+                 "distortion_model for the "
+              << FLAGS_model << " model; camera.yaml holds the calibration"
+              << (std::filesystem::exists(out + "/ost.yaml")
+                      ? " (the ost.yaml in --out_dir is from an earlier run)"
+                      : "")
+              << "\n";
+  }
   files.Add(out + "/camera.yaml", opencv_yaml);
   files.Add(out + "/report.json", ReportToJson(report).dump(2) + "\n");
   files.Add(out + "/report.html", ReportToHtml(report, out));
@@ -774,7 +791,8 @@ int Run(int argc, char** argv) {
     }
     std::cout << "\n";
   }
-  std::cout << "wrote " << out << "/ost.yaml (ROS camera_info), " << out
+  std::cout << "wrote "
+            << (write_ost ? out + "/ost.yaml (ROS camera_info), " : "") << out
             << "/camera.yaml (OpenCV), " << out << "/report.json, " << out
             << "/report.html and " << pictures.size() << " pictures\n";
   return kExitSuccess;

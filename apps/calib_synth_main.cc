@@ -406,33 +406,13 @@ int RunPointPairs() {
 
 // ---- --kind=board_images ---------------------------------------------------
 
-// The default intrinsics of --intrinsics for a 640x480 image, in model order.
+// The default intrinsics of --intrinsics for a 640x480 image, in model order
+// (each model's kTypicalParams640x480).
 std::vector<double> DefaultIntrinsics640x480(CameraModelType type) {
-  switch (type) {
-    case CameraModelType::kPinhole:
-      return {520.0, 520.0, 319.5, 239.5};
-    case CameraModelType::kRadtan5:
-      return {520.0, 520.0, 319.5, 239.5, -0.25, 0.08, 0.0, 0.0, 0.0};
-    case CameraModelType::kRational8:
-      // Radial (1 - 0.1 r^2 + 0.02 r^4) / (1 + 0.15 r^2) ~ 1 - 0.25 r^2: the
-      // same barrel as the radtan5 default, in the rational form.
-      return {520.0,
-              520.0,
-              319.5,
-              239.5,
-              -0.1,
-              0.02,
-              0.0,
-              0.0,
-              0.0,
-              0.15,
-              0.0,
-              0.0};
-    case CameraModelType::kKannalaBrandt4:
-      // A wide-angle lens, about 100 degrees across the diagonal.
-      return {360.0, 360.0, 319.5, 239.5, -0.02, 0.01, -0.005, 0.001};
-  }
-  return {};
+  return VisitCameraModel(type, [](auto model) {
+    const auto& params = decltype(model)::kTypicalParams640x480;
+    return std::vector<double>(params.begin(), params.end());
+  });
 }
 
 // "WxH" with 16 <= W, H <= 8192.
@@ -521,8 +501,7 @@ int CameraFromFlags(CameraSpec* camera) {
       CameraModelTypeFromName(FLAGS_model);
   if (!type) {
     return Fail(kExitUsageError,
-                "--model must be pinhole, radtan5, rational8 or "
-                "kannala_brandt4, got '" +
+                "--model must be " + CameraModelNamesText() + ", got '" +
                     FLAGS_model + "'");
   }
   Eigen::Vector2i image_size;

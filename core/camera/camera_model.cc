@@ -4,15 +4,21 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <iterator>
+#include <string_view>
 
 namespace calib {
 namespace {
 
-// Every model's first four parameters.
-static_assert(PinholeModel::kFx == 0 && PinholeModel::kFy == 1 &&
-              PinholeModel::kCx == 2 && PinholeModel::kCy == 3);
-static_assert(Radtan5Model::kK1 == 4 && Rational8Model::kK1 == 4 &&
-              KannalaBrandt4Model::kK1 == 4);
+// Every model's first four parameters are [fx, fy, cx, cy] (K() and the file
+// conversions rely on it), and its traits agree with its size.
+#define CALIB_CHECK_MODEL_LAYOUT(kEnum, Model)                           \
+  static_assert(Model::kFx == 0 && Model::kFy == 1 && Model::kCx == 2 && \
+                Model::kCy == 3);                                        \
+  static_assert(Model::kParamNames.size() == Model::kNumParams);         \
+  static_assert(Model::kTypicalParams640x480.size() == Model::kNumParams);
+CALIB_CAMERA_MODELS(CALIB_CHECK_MODEL_LAYOUT)
+#undef CALIB_CHECK_MODEL_LAYOUT
 
 bool AllZero(const std::vector<double>& values, size_t begin) {
   return std::all_of(values.begin() + std::min(begin, values.size()),
@@ -23,18 +29,8 @@ bool AllZero(const std::vector<double>& values, size_t begin) {
 }  // namespace
 
 std::string CameraModelName(CameraModelType type) {
-  switch (type) {
-    case CameraModelType::kPinhole:
-      return "pinhole";
-    case CameraModelType::kRadtan5:
-      return "radtan5";
-    case CameraModelType::kRational8:
-      return "rational8";
-    case CameraModelType::kKannalaBrandt4:
-      return "kannala_brandt4";
-  }
-  LOG(FATAL) << "unknown CameraModelType " << static_cast<int>(type);
-  return "";
+  return VisitCameraModel(
+      type, [](auto model) { return std::string(decltype(model)::kName); });
 }
 
 std::optional<CameraModelType> CameraModelTypeFromName(std::string_view name) {
@@ -44,67 +40,55 @@ std::optional<CameraModelType> CameraModelTypeFromName(std::string_view name) {
   return std::nullopt;
 }
 
-std::string RosDistortionModelName(CameraModelType type) {
-  switch (type) {
-    case CameraModelType::kPinhole:
-    case CameraModelType::kRadtan5:
-      return "plumb_bob";
-    case CameraModelType::kRational8:
-      return "rational_polynomial";
-    case CameraModelType::kKannalaBrandt4:
-      return "equidistant";
+std::string CameraModelNamesText(bool with_ros_names) {
+  std::string text;
+  const size_t n = std::size(kAllCameraModelTypes);
+  for (size_t i = 0; i < n; ++i) {
+    const CameraModelType type = kAllCameraModelTypes[i];
+    text += (i == 0 ? "" : i + 1 == n ? " or " : ", ") + CameraModelName(type);
+    if (with_ros_names) {
+      text += HasRosDistortionModel(type)
+                  ? " (ROS " + RosDistortionModelName(type) + ")"
+                  : std::string(" (no ROS model)");
+    }
   }
-  LOG(FATAL) << "unknown CameraModelType " << static_cast<int>(type);
-  return "";
+  return text;
+}
+
+bool HasRosDistortionModel(CameraModelType type) {
+  return VisitCameraModel(
+      type, [](auto model) { return decltype(model)::kRosName != nullptr; });
+}
+
+std::string RosDistortionModelName(CameraModelType type) {
+  return VisitCameraModel(type, [](auto model) {
+    using Model = decltype(model);
+    return std::string(Model::kRosName != nullptr ? Model::kRosName
+                                                  : Model::kName);
+  });
 }
 
 std::optional<CameraModelType> CameraModelTypeFromRosName(
     std::string_view ros_name) {
-  if (ros_name == "plumb_bob") return CameraModelType::kRadtan5;
-  if (ros_name == "rational_polynomial") return CameraModelType::kRational8;
-  if (ros_name == "equidistant") return CameraModelType::kKannalaBrandt4;
-  return std::nullopt;
+  std::optional<CameraModelType> found;
+  for (const CameraModelType type : kAllCameraModelTypes) {
+    if (ros_name != RosDistortionModelName(type)) continue;
+    if (!found || NumParams(type) > NumParams(*found)) found = type;
+  }
+  return found;
 }
 
 int NumParams(CameraModelType type) {
-  switch (type) {
-    case CameraModelType::kPinhole:
-      return PinholeModel::kNumParams;
-    case CameraModelType::kRadtan5:
-      return Radtan5Model::kNumParams;
-    case CameraModelType::kRational8:
-      return Rational8Model::kNumParams;
-    case CameraModelType::kKannalaBrandt4:
-      return KannalaBrandt4Model::kNumParams;
-  }
-  LOG(FATAL) << "unknown CameraModelType " << static_cast<int>(type);
-  return 0;
+  return VisitCameraModel(
+      type, [](auto model) { return decltype(model)::kNumParams; });
 }
 
 std::vector<std::string> ParamNames(CameraModelType type) {
-  switch (type) {
-    case CameraModelType::kPinhole:
-      return {"fx", "fy", "cx", "cy"};
-    case CameraModelType::kRadtan5:
-      return {"fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3"};
-    case CameraModelType::kRational8:
-      return {"fx",
-              "fy",
-              "cx",
-              "cy",
-              "k1",
-              "k2",
-              "p1",
-              "p2",
-              "k3",
-              "k4",
-              "k5",
-              "k6"};
-    case CameraModelType::kKannalaBrandt4:
-      return {"fx", "fy", "cx", "cy", "k1", "k2", "k3", "k4"};
-  }
-  LOG(FATAL) << "unknown CameraModelType " << static_cast<int>(type);
-  return {};
+  return VisitCameraModel(type, [](auto model) {
+    using Model = decltype(model);
+    return std::vector<std::string>(Model::kParamNames.begin(),
+                                    Model::kParamNames.end());
+  });
 }
 
 std::optional<int> ParamIndex(CameraModelType type, std::string_view name) {
@@ -118,17 +102,15 @@ std::optional<int> ParamIndex(CameraModelType type, std::string_view name) {
 std::vector<double> OpenCVDistortion(CameraModelType type,
                                      const double* params) {
   CHECK(params != nullptr);
-  switch (type) {
-    case CameraModelType::kPinhole:
-      return std::vector<double>(5, 0.0);
-    case CameraModelType::kRadtan5:
-    case CameraModelType::kRational8:
-    case CameraModelType::kKannalaBrandt4:
-      // The distortion coefficients follow fx, fy, cx, cy in OpenCV's order.
-      return std::vector<double>(params + 4, params + NumParams(type));
-  }
-  LOG(FATAL) << "unknown CameraModelType " << static_cast<int>(type);
-  return {};
+  return VisitCameraModel(type, [&](auto model) {
+    using Model = decltype(model);
+    // The coefficients follow fx, fy, cx, cy in OpenCV's order.
+    std::vector<double> distortion(params + 4, params + Model::kNumParams);
+    if (static_cast<int>(distortion.size()) < Model::kOpenCvMinLength) {
+      distortion.resize(Model::kOpenCvMinLength, 0.0);
+    }
+    return distortion;
+  });
 }
 
 std::optional<std::vector<double>> ParamsFromOpenCV(
@@ -140,41 +122,30 @@ std::optional<std::vector<double>> ParamsFromOpenCV(
       camera_matrix(2, 2) != 1.0) {
     return std::nullopt;
   }
-  const size_t n = distortion.size();
-  std::vector<double> params = {camera_matrix(0, 0),
-                                camera_matrix(1, 1),
-                                camera_matrix(0, 2),
-                                camera_matrix(1, 2)};
-  // How many of OpenCV's coefficients the model keeps, and which lengths it
-  // takes (the rest must be zero).
-  size_t kept = 0;
-  switch (type) {
-    case CameraModelType::kPinhole:
-      if (!AllZero(distortion, 0)) return std::nullopt;
-      return params;
-    case CameraModelType::kRadtan5:
-      if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14) {
-        return std::nullopt;
-      }
-      kept = 5;
-      break;
-    case CameraModelType::kRational8:
-      if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14) {
-        return std::nullopt;
-      }
-      kept = 8;
-      break;
-    case CameraModelType::kKannalaBrandt4:
-      if (n != 4) return std::nullopt;
-      kept = 4;
-      break;
-  }
-  if (!AllZero(distortion, kept)) return std::nullopt;
-  for (size_t i = 0; i < kept; ++i) {
-    params.push_back(i < n ? distortion[i] : 0.0);
-  }
-  CHECK_EQ(static_cast<int>(params.size()), NumParams(type));
-  return params;
+  return VisitCameraModel(
+      type, [&](auto model) -> std::optional<std::vector<double>> {
+        using Model = decltype(model);
+        const size_t n = distortion.size();
+        std::vector<double> params = {camera_matrix(0, 0),
+                                      camera_matrix(1, 1),
+                                      camera_matrix(0, 2),
+                                      camera_matrix(1, 2)};
+        // How many of OpenCV's coefficients the model keeps, and which
+        // lengths it takes (the rest must be zero; no list = any length).
+        const size_t kept = Model::kNumParams - 4;
+        const auto& lengths = Model::kOpenCvLengths;
+        if (!lengths.empty() &&
+            std::find(lengths.begin(), lengths.end(), static_cast<int>(n)) ==
+                lengths.end()) {
+          return std::nullopt;
+        }
+        if (!AllZero(distortion, kept)) return std::nullopt;
+        for (size_t i = 0; i < kept; ++i) {
+          params.push_back(i < n ? distortion[i] : 0.0);
+        }
+        CHECK_EQ(static_cast<int>(params.size()), Model::kNumParams);
+        return params;
+      });
 }
 
 Eigen::Matrix3d K(const double* params) {
@@ -194,21 +165,9 @@ bool Project(CameraModelType type,
   CHECK(params != nullptr);
   CHECK(pixel != nullptr);
   double result[2];
-  bool ok = false;
-  switch (type) {
-    case CameraModelType::kPinhole:
-      ok = PinholeModel::Project(params, p_in_camera.data(), result);
-      break;
-    case CameraModelType::kRadtan5:
-      ok = Radtan5Model::Project(params, p_in_camera.data(), result);
-      break;
-    case CameraModelType::kRational8:
-      ok = Rational8Model::Project(params, p_in_camera.data(), result);
-      break;
-    case CameraModelType::kKannalaBrandt4:
-      ok = KannalaBrandt4Model::Project(params, p_in_camera.data(), result);
-      break;
-  }
+  const bool ok = VisitCameraModel(type, [&](auto model) {
+    return decltype(model)::Project(params, p_in_camera.data(), result);
+  });
   if (!ok) return false;
   *pixel = Eigen::Vector2d(result[0], result[1]);
   return true;
@@ -221,21 +180,9 @@ bool Unproject(CameraModelType type,
   CHECK(params != nullptr);
   CHECK(ray != nullptr);
   double result[3];
-  bool ok = false;
-  switch (type) {
-    case CameraModelType::kPinhole:
-      ok = PinholeModel::Unproject(params, pixel.data(), result);
-      break;
-    case CameraModelType::kRadtan5:
-      ok = Radtan5Model::Unproject(params, pixel.data(), result);
-      break;
-    case CameraModelType::kRational8:
-      ok = Rational8Model::Unproject(params, pixel.data(), result);
-      break;
-    case CameraModelType::kKannalaBrandt4:
-      ok = KannalaBrandt4Model::Unproject(params, pixel.data(), result);
-      break;
-  }
+  const bool ok = VisitCameraModel(type, [&](auto model) {
+    return decltype(model)::Unproject(params, pixel.data(), result);
+  });
   if (!ok) return false;
   *ray = Eigen::Vector3d(result[0], result[1], result[2]);
   return true;

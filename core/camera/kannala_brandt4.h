@@ -5,8 +5,12 @@
 // equivalent model). docs/camera_models.md has the equations next to the other
 // models; docs/conventions.md the frames and the pixel convention.
 
+#include "core/camera/model_traits.h"
+
+#include <Eigen/Core>
 #include <ceres/jet.h>
 
+#include <array>
 #include <cmath>
 
 namespace calib {
@@ -42,6 +46,34 @@ struct KannalaBrandt4Model {
   static constexpr int kNumParams = 8;
   // Indices into the parameter vector (libmv's OFFSET_* style).
   enum ParamOffset : int { kFx = 0, kFy, kCx, kCy, kK1, kK2, kK3, kK4 };
+
+  // Registry traits (model_traits.h).
+  static constexpr const char* kName = "kannala_brandt4";
+  static constexpr const char* kRosName = "equidistant";
+  static constexpr std::array<const char*, kNumParams> kParamNames = {
+      "fx", "fy", "cx", "cy", "k1", "k2", "k3", "k4"};
+  static constexpr std::array<int, 1> kOpenCvLengths = {4};
+  static constexpr int kOpenCvMinLength = 0;
+  static constexpr bool kPerspective = false;
+  static constexpr CameraSeed kSeed = CameraSeed::kKannalaBrandt;
+  // A wide-angle lens, about 100 degrees across the diagonal.
+  static constexpr std::array<double, kNumParams> kTypicalParams640x480 = {
+      360.0, 360.0, 319.5, 239.5, -0.02, 0.01, -0.005, 0.001};
+  // theta is walked up to pi (a lens seeing all around).
+  static constexpr double kMaxRadius = 3.14159265358979323846;
+
+  // theta_d(theta) (r is the field angle theta, rad).
+  static double DistortedRadius(const double* params, double r) {
+    return DistortTheta(params, r);
+  }
+
+  // The seed is this model's own fit: copied.
+  static bool ParamsFromSeed(const double* seed,
+                             const Eigen::Vector2i& /*image_size*/,
+                             double* params) {
+    for (int i = 0; i < kNumParams; ++i) params[i] = seed[i];
+    return true;
+  }
 
   // Below this (X^2 + Y^2) / Z^2 = tan^2(theta), Project evaluates theta / r
   // by its Taylor series instead of atan2(r, Z) / r: sqrt(r^2) has no

@@ -4,6 +4,9 @@
 // K, no distortion. docs/camera_models.md has the equations next to the other
 // models; docs/conventions.md the frames and the pixel convention.
 
+#include "core/camera/perspective.h"
+
+#include <array>
 #include <cmath>
 
 namespace calib {
@@ -18,10 +21,26 @@ namespace calib {
 // D = 0.
 //
 // Parameters (kNumParams = 4), in this order: [fx, fy, cx, cy], in pixels.
-struct PinholeModel {
+struct PinholeModel : PerspectiveModel<PinholeModel> {
   static constexpr int kNumParams = 4;
   // Indices into the parameter vector (libmv's OFFSET_* style).
   enum ParamOffset : int { kFx = 0, kFy, kCx, kCy };
+
+  // Registry traits (model_traits.h).
+  static constexpr const char* kName = "pinhole";
+  // ROS cannot say "pinhole": plumb_bob with D = 0 (read back as radtan5).
+  static constexpr const char* kRosName = "plumb_bob";
+  static constexpr std::array<const char*, kNumParams> kParamNames = {
+      "fx", "fy", "cx", "cy"};
+  static constexpr std::array<int, 0> kOpenCvLengths = {};
+  static constexpr int kOpenCvMinLength = 5;
+  static constexpr std::array<double, kNumParams> kTypicalParams640x480 = {
+      520.0, 520.0, 319.5, 239.5};
+
+  // No distortion: r.
+  static double DistortedRadius(const double* /*params*/, double r) {
+    return r;
+  }
 
   // Normalized image coordinates -> normalized image coordinates: the
   // identity. Present so that every perspective model has the same shape.
@@ -29,19 +48,6 @@ struct PinholeModel {
   static void Distort(const T* /*params*/, const T* undistorted, T* distorted) {
     distorted[0] = undistorted[0];
     distorted[1] = undistorted[1];
-  }
-
-  // The pixel of a point p_in_camera (any unit, only the direction matters).
-  // Returns false, leaving `pixel` untouched, when the point is not in front
-  // of the camera (Z <= 0), where the perspective projection is undefined.
-  // Instantiable with ceres::Jet.
-  template <typename T>
-  static bool Project(const T* params, const T* p_in_camera, T* pixel) {
-    if (!(p_in_camera[2] > T(0.0))) return false;
-    const T inverse_z = T(1.0) / p_in_camera[2];
-    pixel[0] = params[kFx] * (p_in_camera[0] * inverse_z) + params[kCx];
-    pixel[1] = params[kFy] * (p_in_camera[1] * inverse_z) + params[kCy];
-    return true;
   }
 
   // The ray (x, y, 1) of a pixel: Project(ray) == pixel. Returns false when a

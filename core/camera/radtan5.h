@@ -5,9 +5,9 @@
 // next to the other models; docs/conventions.md the frames and the pixel
 // convention.
 
-#include "core/camera/undistort.h"
+#include "core/camera/perspective.h"
 
-#include <cmath>
+#include <array>
 
 namespace calib {
 
@@ -27,10 +27,27 @@ namespace calib {
 //   [fx, fy, cx, cy, k1, k2, p1, p2, k3]
 // fx..cy in pixels, the rest unitless; [k1, k2, p1, p2, k3] is OpenCV's
 // distCoeffs order and ROS plumb_bob's D.
-struct Radtan5Model {
+struct Radtan5Model : PerspectiveModel<Radtan5Model> {
   static constexpr int kNumParams = 9;
   // Indices into the parameter vector (libmv's OFFSET_* style).
   enum ParamOffset : int { kFx = 0, kFy, kCx, kCy, kK1, kK2, kP1, kP2, kK3 };
+
+  // Registry traits (model_traits.h).
+  static constexpr const char* kName = "radtan5";
+  static constexpr const char* kRosName = "plumb_bob";
+  static constexpr std::array<const char*, kNumParams> kParamNames = {
+      "fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3"};
+  static constexpr std::array<int, 5> kOpenCvLengths = {4, 5, 8, 12, 14};
+  static constexpr int kOpenCvMinLength = 0;
+  static constexpr std::array<double, kNumParams> kTypicalParams640x480 = {
+      520.0, 520.0, 319.5, 239.5, -0.25, 0.08, 0.0, 0.0, 0.0};
+
+  // The radial term alone (tangential terms left out), r times it.
+  static double DistortedRadius(const double* params, double r) {
+    const double r2 = r * r;
+    return r *
+           (1.0 + r2 * (params[kK1] + r2 * (params[kK2] + r2 * params[kK3])));
+  }
 
   // Normalized undistorted (x, y) -> normalized distorted (x_d, y_d), the
   // equations above. Instantiable with ceres::Jet.
@@ -48,45 +65,6 @@ struct Radtan5Model {
                    params[kP2] * (r2 + T(2.0) * x2);
     distorted[1] = y * radial + params[kP1] * (r2 + T(2.0) * y2) +
                    T(2.0) * params[kP2] * xy;
-  }
-
-  // The pixel of a point p_in_camera (any unit, only the direction matters).
-  // Returns false, leaving `pixel` untouched, when the point is not in front
-  // of the camera (Z <= 0). No other check: beyond the radius where the radial
-  // term stops being monotonic the projection folds back, as OpenCV's does.
-  // Instantiable with ceres::Jet.
-  template <typename T>
-  static bool Project(const T* params, const T* p_in_camera, T* pixel) {
-    if (!(p_in_camera[2] > T(0.0))) return false;
-    const T inverse_z = T(1.0) / p_in_camera[2];
-    const T undistorted[2] = {p_in_camera[0] * inverse_z,
-                              p_in_camera[1] * inverse_z};
-    T distorted[2];
-    Distort(params, undistorted, distorted);
-    pixel[0] = params[kFx] * distorted[0] + params[kCx];
-    pixel[1] = params[kFy] * distorted[1] + params[kCy];
-    return true;
-  }
-
-  // The ray (x, y, 1) with Project(ray) == pixel, by Newton's method on the
-  // distortion (camera_internal::UndistortByNewton). Returns false when a
-  // focal length is zero, or Newton does not converge to a point where the
-  // distortion is locally invertible (the pixel lies outside the image of the
-  // monotonic part of the lens).
-  static bool Unproject(const double* params,
-                        const double* pixel,
-                        double* ray) {
-    const double distorted[2] = {(pixel[0] - params[kCx]) / params[kFx],
-                                 (pixel[1] - params[kCy]) / params[kFy]};
-    if (!std::isfinite(distorted[0]) || !std::isfinite(distorted[1])) {
-      return false;
-    }
-    if (!camera_internal::UndistortByNewton<Radtan5Model>(
-            params, distorted, ray)) {
-      return false;
-    }
-    ray[2] = 1.0;
-    return true;
   }
 };
 

@@ -5,9 +5,9 @@
 // equations next to the other models; docs/conventions.md the frames and the
 // pixel convention.
 
-#include "core/camera/undistort.h"
+#include "core/camera/perspective.h"
 
-#include <cmath>
+#include <array>
 
 namespace calib {
 
@@ -28,7 +28,7 @@ namespace calib {
 //   [fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, k5, k6]
 // fx..cy in pixels, the rest unitless; the last 8 are OpenCV's distCoeffs
 // order and ROS rational_polynomial's D.
-struct Rational8Model {
+struct Rational8Model : PerspectiveModel<Rational8Model> {
   static constexpr int kNumParams = 12;
   // Indices into the parameter vector (libmv's OFFSET_* style).
   enum ParamOffset : int {
@@ -45,6 +45,37 @@ struct Rational8Model {
     kK5,
     kK6
   };
+
+  // Registry traits (model_traits.h).
+  static constexpr const char* kName = "rational8";
+  static constexpr const char* kRosName = "rational_polynomial";
+  static constexpr std::array<const char*, kNumParams> kParamNames = {
+      "fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"};
+  static constexpr std::array<int, 5> kOpenCvLengths = {4, 5, 8, 12, 14};
+  static constexpr int kOpenCvMinLength = 0;
+  static constexpr std::array<double, kNumParams> kTypicalParams640x480 = {
+      // Radial (1 - 0.1 r^2 + 0.02 r^4) / (1 + 0.15 r^2) ~ 1 - 0.25 r^2: the
+      // same barrel as radtan5's, in the rational form.
+      520.0,
+      520.0,
+      319.5,
+      239.5,
+      -0.1,
+      0.02,
+      0.0,
+      0.0,
+      0.0,
+      0.15,
+      0.0,
+      0.0};
+
+  // The radial term alone (tangential terms left out), r times it.
+  static double DistortedRadius(const double* params, double r) {
+    const double r2 = r * r;
+    return r *
+           (1.0 + r2 * (params[kK1] + r2 * (params[kK2] + r2 * params[kK3]))) /
+           (1.0 + r2 * (params[kK4] + r2 * (params[kK5] + r2 * params[kK6])));
+  }
 
   // Normalized undistorted (x, y) -> normalized distorted (x_d, y_d), the
   // equations above. Where the denominator vanishes the result is not finite
@@ -67,45 +98,6 @@ struct Rational8Model {
                    params[kP2] * (r2 + T(2.0) * x2);
     distorted[1] = y * radial + params[kP1] * (r2 + T(2.0) * y2) +
                    T(2.0) * params[kP2] * xy;
-  }
-
-  // The pixel of a point p_in_camera (any unit, only the direction matters).
-  // Returns false, leaving `pixel` untouched, when the point is not in front
-  // of the camera (Z <= 0). No other check: beyond the radius where the radial
-  // term stops being monotonic the projection folds back, as OpenCV's does.
-  // Instantiable with ceres::Jet.
-  template <typename T>
-  static bool Project(const T* params, const T* p_in_camera, T* pixel) {
-    if (!(p_in_camera[2] > T(0.0))) return false;
-    const T inverse_z = T(1.0) / p_in_camera[2];
-    const T undistorted[2] = {p_in_camera[0] * inverse_z,
-                              p_in_camera[1] * inverse_z};
-    T distorted[2];
-    Distort(params, undistorted, distorted);
-    pixel[0] = params[kFx] * distorted[0] + params[kCx];
-    pixel[1] = params[kFy] * distorted[1] + params[kCy];
-    return true;
-  }
-
-  // The ray (x, y, 1) with Project(ray) == pixel, by Newton's method on the
-  // distortion (camera_internal::UndistortByNewton). Returns false when a
-  // focal length is zero, or Newton does not converge to a point where the
-  // distortion is locally invertible (the pixel lies outside the image of the
-  // monotonic part of the lens).
-  static bool Unproject(const double* params,
-                        const double* pixel,
-                        double* ray) {
-    const double distorted[2] = {(pixel[0] - params[kCx]) / params[kFx],
-                                 (pixel[1] - params[kCy]) / params[kFy]};
-    if (!std::isfinite(distorted[0]) || !std::isfinite(distorted[1])) {
-      return false;
-    }
-    if (!camera_internal::UndistortByNewton<Rational8Model>(
-            params, distorted, ray)) {
-      return false;
-    }
-    ray[2] = 1.0;
-    return true;
   }
 };
 

@@ -1,5 +1,6 @@
 #include "core/io/camera_yaml.h"
 
+#include "core/camera/camera_model.h"
 #include "core/io/text_parsing.h"
 #include "core/io/yaml_text.h"
 
@@ -92,8 +93,7 @@ bool CheckValues(const CameraInfo& info, std::string* key, std::string* what) {
       NumDistortionCoefficients(info.distortion_model);
   if (!count) {
     *key = kDistortionModel;
-    *what = "'" + info.distortion_model +
-            "' is not plumb_bob, rational_polynomial or equidistant";
+    *what = "'" + info.distortion_model + "' is not " + KnownDistortionModels();
     return false;
   }
   if (static_cast<int>(info.distortion_coefficients.size()) != *count) {
@@ -212,8 +212,8 @@ class RosReader {
     if (!NumDistortionCoefficients(parsed.distortion_model)) {
       return Fail(model,
                   kDistortionModel,
-                  "'" + parsed.distortion_model +
-                      "' is not plumb_bob, rational_polynomial or equidistant");
+                  "'" + parsed.distortion_model + "' is not " +
+                      KnownDistortionModels());
     }
     if (!ReadMatrix(root,
                     kDistortionCoefficients,
@@ -570,10 +570,25 @@ std::string OpenCvParseError(const std::string& path, const cv::Exception& e) {
 }  // namespace
 
 std::optional<int> NumDistortionCoefficients(const std::string& model) {
-  if (model == "plumb_bob") return 5;
-  if (model == "rational_polynomial") return 8;
-  if (model == "equidistant") return 4;
-  return std::nullopt;
+  const std::optional<CameraModelType> type = CameraModelTypeFromRosName(model);
+  if (!type) return std::nullopt;
+  const std::vector<double> zeros(NumParams(*type), 0.0);
+  return static_cast<int>(OpenCVDistortion(*type, zeros.data()).size());
+}
+
+std::string KnownDistortionModels() {
+  std::vector<std::string> names;
+  for (const CameraModelType type : kAllCameraModelTypes) {
+    const std::string name = RosDistortionModelName(type);
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+      names.push_back(name);
+    }
+  }
+  std::string text;
+  for (size_t i = 0; i < names.size(); ++i) {
+    text += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+  }
+  return text;
 }
 
 Eigen::Matrix<double, 3, 4> ProjectionFromCameraMatrix(

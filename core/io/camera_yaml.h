@@ -19,12 +19,13 @@ struct CameraInfo {
   int image_height = 0;  // pixels
   // ROS name of the distortion model: "plumb_bob" (OpenCV k1 k2 p1 p2 k3),
   // "rational_polynomial" (k1 k2 p1 p2 k3 k4 k5 k6) or "equidistant" (OpenCV
-  // fisheye k1 k2 k3 k4).
+  // fisheye k1 k2 k3 k4); calib's name of a model ROS has none for:
+  // "double_sphere" (xi alpha), which only camera.yaml should carry.
   std::string distortion_model = "plumb_bob";
   // K = [fx 0 cx; 0 fy cy; 0 0 1], pixels; pixel (0,0) is the centre of the
   // top-left pixel (docs/conventions.md).
   Eigen::Matrix3d camera_matrix = Eigen::Matrix3d::Identity();
-  // In the model's order; 5, 8 or 4 values (KnownDistortionModel).
+  // In the model's order; 5, 8, 4 or 2 values (NumDistortionCoefficients).
   std::vector<double> distortion_coefficients;
   // R of ROS' stereo rectification; identity for a single camera.
   Eigen::Matrix3d rectification_matrix = Eigen::Matrix3d::Identity();
@@ -40,9 +41,14 @@ struct CalibrationQuality {
   std::vector<double> per_view_reprojection_errors;  // RMS per view, px
 };
 
-// The number of distortion coefficients of a ROS distortion model: plumb_bob 5,
-// rational_polynomial 8, equidistant 4; std::nullopt for any other name.
+// The number of distortion coefficients of a file's distortion model
+// (core/camera's RosDistortionModelName): plumb_bob 5, rational_polynomial 8,
+// equidistant 4, and for the models ROS has no name for their calib name
+// (double_sphere 2: [xi, alpha]); std::nullopt for any other name.
 std::optional<int> NumDistortionCoefficients(const std::string& model);
+// The distortion models NumDistortionCoefficients knows, as text for messages:
+// "plumb_bob, rational_polynomial, equidistant or double_sphere".
+std::string KnownDistortionModels();
 
 // [K | 0]: the projection matrix of a single, unrectified camera.
 Eigen::Matrix<double, 3, 4> ProjectionFromCameraMatrix(
@@ -85,8 +91,10 @@ std::string CameraInfoToRosYaml(const CameraInfo& info);
 // distortion_coefficients, rectification_matrix, projection_matrix (each a map
 // {rows, cols, data} with rows * cols == the length of data, 3x3, 1xN (or
 // Nx1), 3x3, 3x4), every number finite. distortion_model must be plumb_bob,
-// rational_polynomial or equidistant with 5, 8 or 4 coefficients; when the key
-// is absent the model is plumb_bob, as in ROS. camera_name is optional (then
+// rational_polynomial or equidistant with 5, 8 or 4 coefficients, or
+// double_sphere with 2 (a calib file in the ROS layout, as calib_synth's
+// ground truth: ROS tools cannot use it); when the key is absent the model is
+// plumb_bob, as in ROS. camera_name is optional (then
 // "unknown", as in ROS). Other keys are ignored; a key given twice is an error.
 // `path` is used only in messages. False, with *error =
 // "<path>:<line>: '<key>' <what>" (the line when known), on any problem;

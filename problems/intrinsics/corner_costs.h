@@ -2,8 +2,11 @@
 
 // The cost functions of cost_functions.h for a camera model chosen at run
 // time. Each model's AutoDiffCostFunction is compiled in its own translation
-// unit (corner_costs_<model>.cc): all four in one file took 2 minutes to
-// compile in Release and 4 under AddressSanitizer, the longest step of CI.
+// unit: all four in one file took 2 minutes to compile in Release and 4 under
+// AddressSanitizer, the longest step of CI. CMake generates one
+// corner_costs_<Model>.cc per line of CALIB_CAMERA_MODELS
+// (core/camera/camera_model_list.h) from corner_costs_model.cc.in, so adding
+// a model needs no file here.
 
 #include "core/camera/camera_model.h"
 
@@ -28,7 +31,7 @@ ceres::CostFunction* CreateRayProjection(CameraModelType type,
 
 namespace internal {
 
-// One definition per model, in corner_costs_<model>.cc.
+// One definition per model, in the generated corner_costs_<Model>.cc.
 template <typename Model>
 ceres::CostFunction* CreateCornerCostFor(const Eigen::Vector2d& p_on_board,
                                          const Eigen::Vector2d& observed,
@@ -46,10 +49,10 @@ ceres::CostFunction* CreateRayProjectionFor(const Eigen::Vector3d& ray);
   ceres::CostFunction* CreateRayProjectionFor<Model>( \
       const Eigen::Vector3d& ray)
 
-CALIB_DECLARE_CORNER_COSTS(PinholeModel);
-CALIB_DECLARE_CORNER_COSTS(Radtan5Model);
-CALIB_DECLARE_CORNER_COSTS(Rational8Model);
-CALIB_DECLARE_CORNER_COSTS(KannalaBrandt4Model);
+#define CALIB_DECLARE_CORNER_COSTS_OF(kEnum, Model) \
+  CALIB_DECLARE_CORNER_COSTS(Model);
+CALIB_CAMERA_MODELS(CALIB_DECLARE_CORNER_COSTS_OF)
+#undef CALIB_DECLARE_CORNER_COSTS_OF
 #undef CALIB_DECLARE_CORNER_COSTS
 
 }  // namespace internal

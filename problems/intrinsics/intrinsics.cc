@@ -282,20 +282,37 @@ std::string CheckView(const Board& board, const View& view) {
   return "";
 }
 
-// Params from the seed for `type`: [fx, fy, cx, cy] from K and the seed's
-// distortion in the model's first slots, zeros elsewhere.
-std::vector<double> ParamsFromSeed(CameraModelType type,
-                                   const IntrinsicsSeed& seed) {
-  std::vector<double> params(NumParams(type), 0.0);
-  params[0] = seed.camera_matrix(0, 0);
-  params[1] = seed.camera_matrix(1, 1);
-  params[2] = seed.camera_matrix(0, 2);
-  params[3] = seed.camera_matrix(1, 2);
-  if (type == CameraModelType::kPinhole) return params;
-  // radtan5 / rational8: k1, k2 at 4, 5; kannala_brandt4: k1..k4 at 4..7.
-  for (int i = 0; i < seed.distortion.size() && 4 + i < NumParams(type); ++i) {
-    params[4 + i] = seed.distortion[i];
+// The closed form the model starts from (Model::kSeed).
+CameraSeed SeedOf(CameraModelType type) {
+  return VisitCameraModel(type,
+                          [](auto model) { return decltype(model)::kSeed; });
+}
+
+// Params from the seed for `type`: the seed's [fx, fy, cx, cy, distortion...]
+// (the layout of CameraSeed) converted by the model's ParamsFromSeed (Zhang's
+// k1, k2 in the first slots and zeros elsewhere for the perspective models,
+// the Kannala-Brandt fit as it is, or fitted to the model's lens);
+// std::nullopt when the model cannot represent the seed.
+std::optional<std::vector<double>> ParamsFromSeed(
+    CameraModelType type,
+    const IntrinsicsSeed& seed,
+    const Eigen::Vector2i& image_size) {
+  std::vector<double> seed_params(NumSeedParams(SeedOf(type)), 0.0);
+  seed_params[0] = seed.camera_matrix(0, 0);
+  seed_params[1] = seed.camera_matrix(1, 1);
+  seed_params[2] = seed.camera_matrix(0, 2);
+  seed_params[3] = seed.camera_matrix(1, 2);
+  for (int i = 0; i < seed.distortion.size() &&
+                  4 + i < static_cast<int>(seed_params.size());
+       ++i) {
+    seed_params[4 + i] = seed.distortion[i];
   }
+  std::vector<double> params(NumParams(type), 0.0);
+  const bool ok = VisitCameraModel(type, [&](auto model) {
+    return decltype(model)::ParamsFromSeed(
+        seed_params.data(), image_size, params.data());
+  });
+  if (!ok) return std::nullopt;
   return params;
 }
 
@@ -427,14 +444,21 @@ Result Calibrate(const Board& board,
   }
   std::string why;
   const std::optional<IntrinsicsSeed> seed =
-      type == CameraModelType::kKannalaBrandt4
+      SeedOf(type) == CameraSeed::kKannalaBrandt
           ? SeedKannalaBrandt(seed_points, seed_pixels, image_size, &why)
           : SeedIntrinsics(seed_points, seed_pixels, image_size, &why);
   if (!seed) {
     result.message = "closed-form seed failed: " + why;
     return result;
   }
-  std::vector<double> params = ParamsFromSeed(type, *seed);
+  const std::optional<std::vector<double>> seed_params =
+      ParamsFromSeed(type, *seed, image_size);
+  if (!seed_params) {
+    result.message = "closed-form seed failed: no " + CameraModelName(type) +
+                     " lens matches the seed's";
+    return result;
+  }
+  std::vector<double> params = *seed_params;
   std::vector<std::array<double, kPoseBlockSize>> poses(usable.size());
   std::vector<Rigid3> seed_poses(usable.size());
   for (size_t k = 0; k < seed_views.size(); ++k) {
@@ -1062,7 +1086,6 @@ bool RadialDistortionMonotonic(CameraModelType type,
                                const std::vector<double>& params,
                                const Eigen::Vector2i& image_size,
                                std::string* message) {
-  if (type == CameraModelType::kPinhole) return true;
   // The distorted normalized radius the lens must reach: the image corner
   // farthest from the principal point.
   double target = 0.0;
@@ -1073,25 +1096,20 @@ bool RadialDistortionMonotonic(CameraModelType type,
           std::hypot((u - params[2]) / params[0], (v - params[3]) / params[1]));
     }
   }
-  const double* k = params.data() + 4;
+  // The radial part of the lens (Model::DistortedRadius), tangential terms
+  // left out.
   auto mapped = [&](double r) {
-    const double r2 = r * r;
-    switch (type) {
-      case CameraModelType::kRadtan5:
-        return r * (1.0 + r2 * (k[0] + r2 * (k[1] + r2 * k[4])));
-      case CameraModelType::kRational8:
-        return r * (1.0 + r2 * (k[0] + r2 * (k[1] + r2 * k[4]))) /
-               (1.0 + r2 * (k[5] + r2 * (k[6] + r2 * k[7])));
-      case CameraModelType::kKannalaBrandt4:
-        return r * (1.0 + r2 * (k[0] + r2 * (k[1] + r2 * (k[2] + r2 * k[3]))));
-      case CameraModelType::kPinhole:
-        break;
-    }
-    return r;
+    return VisitCameraModel(type, [&](auto model) {
+      return decltype(model)::DistortedRadius(params.data(), r);
+    });
   };
   // r: the undistorted radius (tan of the field angle; the angle itself for
-  // kannala_brandt4), walked outwards until the lens reaches the corner.
-  const double limit = type == CameraModelType::kKannalaBrandt4 ? M_PI : 50.0;
+  // the models that are not perspective), walked outwards until the lens
+  // reaches the corner.
+  const bool perspective = VisitCameraModel(
+      type, [](auto model) { return decltype(model)::kPerspective; });
+  const double limit = VisitCameraModel(
+      type, [](auto model) { return decltype(model)::kMaxRadius; });
   const int steps = 20000;
   double previous = 0.0;
   for (int s = 1; s <= steps; ++s) {
@@ -1100,8 +1118,7 @@ bool RadialDistortionMonotonic(CameraModelType type,
     if (!(value > previous)) {
       if (message) {
         const double angle_deg =
-            (type == CameraModelType::kKannalaBrandt4 ? r : std::atan(r)) *
-            180.0 / M_PI;
+            (perspective ? std::atan(r) : r) * 180.0 / M_PI;
         *message = "radial distortion turns back at " + Num(angle_deg, 3) +
                    " deg off axis (distorted radius " + Num(previous, 3) +
                    "), before the image corner (radius " + Num(target, 3) +

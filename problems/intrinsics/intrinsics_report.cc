@@ -129,13 +129,15 @@ Report MakeReport(const Board& board,
   report.inputs = options.inputs;
   const std::vector<std::string> names = ParamNames(result.model);
   const int n = static_cast<int>(names.size());
-  report.notes.push_back("model " + CameraModelName(result.model) + " (ROS " +
-                         RosDistortionModelName(result.model) + "), image " +
-                         std::to_string(result.image_size.x()) + "x" +
-                         std::to_string(result.image_size.y()) + " px, board " +
-                         std::to_string(board.cols) + "x" +
-                         std::to_string(board.rows) + " inner corners of " +
-                         Num(board.square_m * 1000, 4) + " mm");
+  report.notes.push_back(
+      "model " + CameraModelName(result.model) +
+      (HasRosDistortionModel(result.model)
+           ? " (ROS " + RosDistortionModelName(result.model) + ")"
+           : std::string(" (no ROS distortion_model)")) +
+      ", image " + std::to_string(result.image_size.x()) + "x" +
+      std::to_string(result.image_size.y()) + " px, board " +
+      std::to_string(board.cols) + "x" + std::to_string(board.rows) +
+      " inner corners of " + Num(board.square_m * 1000, 4) + " mm");
   report.notes.push_back(std::to_string(result.views.size()) + " views used, " +
                          std::to_string(result.skipped_views.size()) +
                          " skipped; " + std::to_string(result.all.num_corners) +

@@ -70,9 +70,10 @@ void ProjectRow(const float* params,
                 int width,
                 float* __restrict map_x,
                 float* __restrict map_y) {
-  if constexpr (std::is_same_v<Model, KannalaBrandt4Model>) {
-    // atan2 and the series switch do not vectorize; the model's own
-    // Project, restricted to z > 0 as the perspective models.
+  if constexpr (!Model::kPerspective) {
+    // A model without Distort (kannala_brandt4, double_sphere): atan2, square
+    // roots and branches do not vectorize; the model's own Project,
+    // restricted to z > 0 as the perspective models.
     for (int x = 0; x < width; ++x) {
       const float p[3] = {z_m[x] * ray_x[x] + t[0],
                           z_m[x] * ray_y[x] + t[1],
@@ -209,7 +210,7 @@ ThermalToRgbWarper::ThermalToRgbWarper(const CameraSpec& rgb,
   const Eigen::Matrix3d rotation = thermal_from_rgb.rotation.toRotationMatrix();
   VisitCameraModel(rgb.type, [&](auto model) {
     using Model = decltype(model);
-    constexpr bool kUnitRay = std::is_same_v<Model, KannalaBrandt4Model>;
+    constexpr bool kUnitRay = !Model::kPerspective;
     for (int y = 0; y < height; ++y) {
       for (int x = 0; x < width; ++x) {
         const double pixel[2] = {double(x), double(y)};
