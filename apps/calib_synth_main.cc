@@ -100,8 +100,8 @@ DEFINE_int32(num_views,
              "number of frames (1 to 1000), 6 when not given.");
 DEFINE_string(model,
               "radtan5",
-              "board_images: camera model: pinhole, radtan5, rational8 or "
-              "kannala_brandt4.");
+              "board_images: camera model: pinhole, radtan5, rational8, "
+              "kannala_brandt4 or double_sphere.");
 DEFINE_string(intrinsics,
               "",
               "board_images: the model's parameters as a comma list in the "
@@ -109,7 +109,8 @@ DEFINE_string(intrinsics,
               "order). Empty = a 640x480 camera with fx=fy=520, cx=319.5, "
               "cy=239.5 and radtan5: k1=-0.25 k2=0.08; rational8: k1=-0.1 "
               "k2=0.02 k4=0.15; kannala_brandt4: fx=fy=360 "
-              "k1..k4=-0.02,0.01,-0.005,0.001; pinhole: none. For another "
+              "k1..k4=-0.02,0.01,-0.005,0.001; double_sphere: fx=fy=250 "
+              "xi=-0.2 alpha=0.6; pinhole: none. For another "
               "--image_size the default focal lengths scale with the width "
               "and the centre is the image's middle.");
 DEFINE_string(image_size, "640x480", "board_images: image size WxH (px).");

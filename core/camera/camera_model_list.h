@@ -29,6 +29,7 @@
 // report, camera.yaml and ost.yaml (refused when kRosName is nullptr) follow.
 // Keep each X(...) line on one line: CMake matches "^  X(k..., ...Model)".
 
+#include "core/camera/double_sphere.h"
 #include "core/camera/kannala_brandt4.h"
 #include "core/camera/pinhole.h"
 #include "core/camera/radtan5.h"
@@ -39,5 +40,6 @@
   X(kPinhole, PinholeModel)               \
   X(kRadtan5, Radtan5Model)               \
   X(kRational8, Rational8Model)           \
-  X(kKannalaBrandt4, KannalaBrandt4Model)
+  X(kKannalaBrandt4, KannalaBrandt4Model) \
+  X(kDoubleSphere, DoubleSphereModel)
 // clang-format on

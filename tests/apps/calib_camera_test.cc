@@ -120,13 +120,23 @@ struct Fit {
   }
 };
 
-Fit ReadFit(const fs::path& out_dir) {
+// `camera_file`: "ost.yaml" (ROS reader) or "camera.yaml" (OpenCV reader),
+// read into Fit::ost.
+Fit ReadFit(const fs::path& out_dir,
+            const std::string& camera_file = "ost.yaml") {
   Fit fit;
   std::string error;
-  if (!CameraInfoFromRosYaml(ReadAll(out_dir / "ost.yaml"),
-                             (out_dir / "ost.yaml").string(),
-                             &fit.ost,
-                             &error)) {
+  const fs::path camera_path = out_dir / camera_file;
+  const bool read =
+      camera_file == "ost.yaml"
+          ? CameraInfoFromRosYaml(
+                ReadAll(camera_path), camera_path.string(), &fit.ost, &error)
+          : CameraInfoFromOpenCvYaml(ReadAll(camera_path),
+                                     camera_path.string(),
+                                     &fit.ost,
+                                     nullptr,
+                                     &error);
+  if (!read) {
     ADD_FAILURE() << error;
     return fit;
   }
@@ -607,6 +617,63 @@ TEST(CalibCameraKannalaBrandt, RecoversTheTruth) {
   ExpectWithinSigmas(fit,
                      ReadTruth(dir / "views" / "ground_truth.yaml"),
                      {"fx", "fy", "cx", "cy", "k1", "k2", "k3", "k4"});
+}
+
+// ---- 4b. Double sphere
+// ------------------------------------------------------------
+
+// calib_synth renders a double-sphere camera (its default: fx = fy = 250,
+// xi = -0.2, alpha = 0.6, about 150 degrees across the diagonal);
+// calib_camera --model=double_sphere recovers it within the reported sigmas,
+// writes camera.yaml and the report, refuses ost.yaml with a warning (ROS has
+// no such distortion_model), and --verify reads the camera.yaml back.
+TEST(CalibCameraDoubleSphere, RecoversTheTruthAndWritesNoOstYaml) {
+  std::string pattern =
+      (fs::temp_directory_path() / "calib_camera_ds_XXXXXX").string();
+  ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
+  const fs::path dir = pattern;
+  struct Cleanup {
+    fs::path dir;
+    ~Cleanup() { fs::remove_all(dir); }
+  } cleanup{dir};
+  const RunResult synth = RunSynth({"--kind=board_images",
+                                    "--num_views=16",
+                                    "--seed=37",
+                                    "--model=double_sphere",
+                                    Flag("out_dir", dir / "views")});
+  ASSERT_EQ(synth.status, 0) << synth.err;
+  const fs::path out = dir / "out";
+  const RunResult r =
+      RunCamera({Flag("images", dir / "views"),
+                 "--board=chessboard:9x6:0.025",
+                 "--model=double_sphere",
+                 Flag("ground_truth", dir / "views" / "ground_truth.yaml"),
+                 Flag("out_dir", out)});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("no ost.yaml"));
+  EXPECT_THAT(r.err, HasSubstr("double_sphere"));
+  EXPECT_FALSE(fs::exists(out / "ost.yaml"));
+  EXPECT_TRUE(fs::exists(out / "report.html"));
+  const Fit fit = ReadFit(out, "camera.yaml");
+  ASSERT_TRUE(fit.ok);
+  EXPECT_EQ(fit.ost.distortion_model, "double_sphere");
+  EXPECT_EQ(fit.ost.distortion_coefficients.size(), 2u);
+  ExpectWithinSigmas(fit,
+                     ReadTruth(dir / "views" / "ground_truth.yaml"),
+                     {"fx", "fy", "cx", "cy", "xi", "alpha"});
+  // The --ground_truth comparison ran (same model).
+  EXPECT_THAT(r.out, HasSubstr("against the ground truth"));
+
+  const RunResult verify = RunCamera({Flag("images", dir / "views"),
+                                      "--board=chessboard:9x6:0.025",
+                                      Flag("verify", out / "camera.yaml"),
+                                      Flag("out_dir", dir / "verify")});
+  ASSERT_EQ(verify.status, 0) << verify.err;
+  // The right camera: the RMS is the detector's (0.47 px here, one view's
+  // three displaced corners included), well below the several px of a wrong
+  // one.
+  constexpr double kVerifyRmsPx = 1.0;
+  EXPECT_LT(NumberAfter(verify.out, "views: RMS "), kVerifyRmsPx) << verify.out;
 }
 
 // ---- 7. ChArUco

@@ -434,6 +434,7 @@ TEST(CameraModels, PerspectiveProjectFailsBehindTheCamera) {
         ok = Rational8Model::Project(jet_params.data(), p, pixel);
         break;
       case CameraModelType::kKannalaBrandt4:
+      case CameraModelType::kDoubleSphere:
         break;
     }
     EXPECT_FALSE(ok) << CameraModelName(c.type);

@@ -282,7 +282,7 @@ TEST(CameraInfoFromRosYaml, NumbersMustBeFinite) {
 TEST(CameraInfoFromRosYaml, DistortionModelAndCount) {
   EXPECT_THAT(RosFails(RosWith("distortion_model", "fisheye")),
               HasSubstr("'distortion_model' 'fisheye' is not plumb_bob, "
-                        "rational_polynomial or equidistant"));
+                        "rational_polynomial, equidistant or double_sphere"));
   EXPECT_THAT(RosFails(RosWith("distortion_model", "equidistant")),
               HasSubstr("'distortion_coefficients' has 5 values; equidistant "
                         "needs 4"));
@@ -517,7 +517,7 @@ TEST(CameraInfoFromOpenCvYaml, BadValues) {
       "5");
   EXPECT_EQ(OpenCvFails(OpenCvWith("distortion_model", "pinhole")),
             "camera.yaml: 'distortion_model' 'pinhole' is not plumb_bob, "
-            "rational_polynomial or equidistant");
+            "rational_polynomial, equidistant or double_sphere");
   EXPECT_EQ(OpenCvFails(OpenCvWith("avg_reprojection_error", "-1.0")),
             "camera.yaml: 'avg_reprojection_error' must be finite and not "
             "negative");

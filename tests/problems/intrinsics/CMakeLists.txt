@@ -13,3 +13,4 @@ add_test(NAME problems/intrinsics/intrinsics_monte_carlo_slow
 set_tests_properties(problems/intrinsics/intrinsics_monte_carlo_slow PROPERTIES
                      LABELS slow ENVIRONMENT "CALIB_MONTE_CARLO_TRIALS=300")
 calib_add_test(NAME cost_functions SRCS cost_functions_test.cc LINK_LIBS calib::intrinsics)
+calib_add_test(NAME double_sphere SRCS double_sphere_test.cc LINK_LIBS calib::intrinsics calib::core)

@@ -33,6 +33,8 @@ std::vector<double> ParamsOf(CameraModelType type) {
               0.02,
               -0.01,
               0.005};
+    case CameraModelType::kDoubleSphere:
+      return {250, 249, 322, 241, -0.2, 0.6};
     case CameraModelType::kKannalaBrandt4:
       break;
   }
