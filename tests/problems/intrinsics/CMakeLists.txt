@@ -16,3 +16,4 @@ calib_add_test(NAME cost_functions SRCS cost_functions_test.cc LINK_LIBS calib::
 calib_add_test(NAME intrinsics_seed_refine SRCS intrinsics_seed_refine_test.cc LINK_LIBS calib::intrinsics calib::core_synthetic)
 calib_add_test(NAME intrinsics_report SRCS intrinsics_report_test.cc
   LINK_LIBS calib::intrinsics ${OpenCV_LIBS})
+calib_add_test(NAME double_sphere SRCS double_sphere_test.cc LINK_LIBS calib::intrinsics calib::core)
