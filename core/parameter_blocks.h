@@ -17,9 +17,11 @@
 #include "core/geometry/rigid3.h"
 
 #include <ceres/manifold.h>
+#include <ceres/problem.h>
 #include <ceres/product_manifold.h>
 
 #include <array>
+#include <vector>
 
 namespace calib {
 
@@ -59,6 +61,23 @@ inline Rigid3 Rigid3FromPoseBlock(const double* block) {
       Eigen::Quaterniond(
           block[kPoseQw], block[kPoseQx], block[kPoseQy], block[kPoseQz]),
       Eigen::Vector3d(block[kPoseTx], block[kPoseTy], block[kPoseTz]));
+}
+
+// Adds the `size` parameters at `values` to *problem with the entries listed
+// in `held` (indices in [0, size), sorted, no repeats) held at their current
+// values: the whole block constant when every entry is held, a
+// ceres::SubsetManifold when some are (the problem takes ownership of it), a
+// free block when none is. The intrinsics of a calibration with --fix.
+inline void AddPartlyHeldBlock(ceres::Problem* problem,
+                               double* values,
+                               int size,
+                               const std::vector<int>& held) {
+  problem->AddParameterBlock(values, size);
+  if (static_cast<int>(held.size()) == size) {
+    problem->SetParameterBlockConstant(values);
+  } else if (!held.empty()) {
+    problem->SetManifold(values, new ceres::SubsetManifold(size, held));
+  }
 }
 
 }  // namespace calib

@@ -5,6 +5,7 @@
 #include "core/optim/staged_solve.h"
 #include "core/parameter_blocks.h"
 #include "problems/handeye/cost_functions.h"
+#include "problems/handeye/xy_problem.h"
 
 #include <Eigen/Eigenvalues>
 #include <ceres/problem.h>
@@ -43,13 +44,6 @@ double Seconds(std::chrono::steady_clock::time_point start) {
       .count();
 }
 
-double Median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  auto middle = values.begin() + values.size() / 2;
-  std::nth_element(values.begin(), middle, values.end());
-  return *middle;
-}
-
 // Rotation residual (rad, camera frame) and translation residual (m) of every
 // station.
 void StationResiduals(HandEyeSetup setup,
@@ -68,12 +62,6 @@ void StationResiduals(HandEyeSetup setup,
                                                   b[i].rotation.conjugate());
     (*translation)[i] = predicted[i].translation - b[i].translation;
   }
-}
-
-double Rms(const std::vector<double>& values) {
-  double sum = 0.0;
-  for (double v : values) sum += v * v;
-  return values.empty() ? 0.0 : std::sqrt(sum / values.size());
 }
 
 // The rotation (rad) and translation (m) residual of one station, as
@@ -96,7 +84,7 @@ void StationResidualAt(HandEyeSetup setup,
 // X and Y as a staged problem: one whitened 6-D residual block per station
 // (rotation in sigma_r, translation in sigma_t). The two sigmas weight the
 // kinds against each other, so a refit re-estimates them and solves twice.
-class StationProblem : public StagedProblem {
+class StationProblem : public XyProblem {
  public:
   StationProblem(HandEyeSetup setup,
                  const Rigid3& x0,
@@ -105,29 +93,23 @@ class StationProblem : public StagedProblem {
                  const std::vector<Rigid3>& b,
                  double sigma_r,
                  double sigma_t)
-      : setup_(setup),
+      : XyProblem(x0, y0),
+        setup_(setup),
         a_(a),
         b_(b),
-        x_(PoseBlockFromRigid3(x0)),
-        y_(PoseBlockFromRigid3(y0)),
         sigma_r_(sigma_r),
         sigma_t_(sigma_t) {}
 
   int NumObservations() const override { return static_cast<int>(a_.size()); }
   int ResidualSize(int) const override { return 6; }
-  int NumFreeParameters() const override { return 12; }
-  void AddParameterBlocks(ceres::Problem* problem) override {
-    problem->AddParameterBlock(x_.data(), kPoseBlockSize, CreatePoseManifold());
-    problem->AddParameterBlock(y_.data(), kPoseBlockSize, CreatePoseManifold());
-  }
   void AddResidualBlock(int i,
                         ceres::LossFunction* loss,
                         ceres::Problem* problem) override {
     problem->AddResidualBlock(
         StationResidual::Create(setup_, a_[i], b_[i], sigma_r_, sigma_t_),
         loss,
-        x_.data(),
-        y_.data());
+        x(),
+        y());
   }
   double WhitenedNorm(int i) const override {
     Eigen::Vector3d r, t;
@@ -170,9 +152,6 @@ class StationProblem : public StagedProblem {
                " outliers";
     return false;
   }
-  std::vector<const double*> CovarianceBlocks() const override {
-    return {x_.data(), y_.data()};
-  }
   std::string StageName(StageKind kind,
                         LossType loss,
                         int index,
@@ -182,8 +161,6 @@ class StationProblem : public StagedProblem {
                : "least squares on the inliers";
   }
 
-  Rigid3 X() const { return Rigid3FromPoseBlock(x_.data()); }
-  Rigid3 Y() const { return Rigid3FromPoseBlock(y_.data()); }
   double sigma_r() const { return sigma_r_; }
   double sigma_t() const { return sigma_t_; }
 
@@ -191,8 +168,6 @@ class StationProblem : public StagedProblem {
   const HandEyeSetup setup_;
   const std::vector<Rigid3>& a_;
   const std::vector<Rigid3>& b_;
-  std::array<double, kPoseBlockSize> x_;
-  std::array<double, kPoseBlockSize> y_;
   double sigma_r_;
   double sigma_t_;
 };
@@ -201,15 +176,6 @@ SolveOptions SmallSolve(const SolveOptions& options) {
   SolveOptions solve = options;
   solve.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 12 unknowns
   return solve;
-}
-
-// [X rotation vector, X translation, Y rotation vector, Y translation] from
-// the tangent covariance of the two pose blocks (Ceres' quaternion tangent is
-// half the rotation vector).
-Eigen::MatrixXd TwoPoseCovariance(const Eigen::MatrixXd& tangent) {
-  Eigen::VectorXd d(12);
-  d << 2, 2, 2, 1, 1, 1, 2, 2, 2, 1, 1, 1;
-  return d.asDiagonal() * tangent * d.asDiagonal();
 }
 
 void SetCovariance(const CovarianceResult& cov, Estimate* estimate) {

@@ -6,6 +6,7 @@
 #include "core/parameter_blocks.h"
 #include "problems/handeye/cost_functions.h"
 #include "problems/handeye/handeye.h"
+#include "problems/handeye/xy_problem.h"
 
 #include <ceres/problem.h>
 #include <glog/logging.h>
@@ -117,7 +118,7 @@ std::vector<std::vector<Eigen::Vector2d>> CornerErrors(
 
 // X and Y on the corners as a staged problem: observation k is corner
 // index_[k] = (station, corner), one whitened 2-D block through the chain.
-class CornerProblem : public StagedProblem {
+class CornerProblem : public XyProblem {
  public:
   CornerProblem(HandEyeSetup setup,
                 const Rigid3& x0,
@@ -125,12 +126,11 @@ class CornerProblem : public StagedProblem {
                 const std::vector<Rigid3>& a,
                 const std::vector<StationCorners>& corners,
                 const CameraSpec& camera)
-      : setup_(setup),
+      : XyProblem(x0, y0),
+        setup_(setup),
         a_(a),
         corners_(corners),
-        camera_(camera),
-        x_(PoseBlockFromRigid3(x0)),
-        y_(PoseBlockFromRigid3(y0)) {
+        camera_(camera) {
     for (size_t i = 0; i < a.size(); ++i) {
       for (size_t j = 0; j < corners[i].pixels.size(); ++j) {
         index_.push_back({static_cast<int>(i), static_cast<int>(j)});
@@ -142,11 +142,6 @@ class CornerProblem : public StagedProblem {
     return static_cast<int>(index_.size());
   }
   int ResidualSize(int) const override { return 2; }
-  int NumFreeParameters() const override { return 12; }
-  void AddParameterBlocks(ceres::Problem* problem) override {
-    problem->AddParameterBlock(x_.data(), kPoseBlockSize, CreatePoseManifold());
-    problem->AddParameterBlock(y_.data(), kPoseBlockSize, CreatePoseManifold());
-  }
   void AddResidualBlock(int k,
                         ceres::LossFunction* loss,
                         ceres::Problem* problem) override {
@@ -158,8 +153,8 @@ class CornerProblem : public StagedProblem {
                                                 corners_[i].pixels[j],
                                                 sigma_px_),
                               loss,
-                              x_.data(),
-                              y_.data());
+                              x(),
+                              y());
   }
   double WhitenedNorm(int k) const override { return ErrorPx(k) / sigma_px_; }
   // Robust: the Rayleigh median sigma. Inliers: the RMS per axis with m - 12
@@ -188,9 +183,6 @@ class CornerProblem : public StagedProblem {
     *message = "too few inlier corners for the chain refinement";
     return false;
   }
-  std::vector<const double*> CovarianceBlocks() const override {
-    return {x_.data(), y_.data()};
-  }
   std::string StageName(StageKind kind,
                         LossType loss,
                         int index,
@@ -203,8 +195,6 @@ class CornerProblem : public StagedProblem {
                : "corners: least squares on the inliers";
   }
 
-  Rigid3 X() const { return Rigid3FromPoseBlock(x_.data()); }
-  Rigid3 Y() const { return Rigid3FromPoseBlock(y_.data()); }
   double sigma_px() const { return sigma_px_; }
   // (station, corner) of observation k.
   std::pair<int, int> index(int k) const { return index_[k]; }
@@ -228,21 +218,12 @@ class CornerProblem : public StagedProblem {
   const std::vector<Rigid3>& a_;
   const std::vector<StationCorners>& corners_;
   const CameraSpec& camera_;
-  std::array<double, kPoseBlockSize> x_;
-  std::array<double, kPoseBlockSize> y_;
   std::vector<std::pair<int, int>> index_;
   double sigma_px_ = 1.0;
 };
 
 double AngleBetween(const Rigid3& p, const Rigid3& q) {
   return RotationAngleBetween(p.rotation, q.rotation);
-}
-
-double MedianOf(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  auto middle = v.begin() + v.size() / 2;
-  std::nth_element(v.begin(), middle, v.end());
-  return *middle;
 }
 
 }  // namespace
@@ -291,10 +272,7 @@ CornerRefinement RefineWithCorners(HandEyeSetup setup,
     return out;
   }
   if (solved.covariance.ok) {
-    Eigen::VectorXd d(12);
-    d << 2, 2, 2, 1, 1, 1, 2, 2, 2, 1, 1, 1;
-    out.refined.covariance =
-        d.asDiagonal() * solved.covariance.tangent * d.asDiagonal();
+    out.refined.covariance = TwoPoseCovariance(solved.covariance.tangent);
   } else {
     out.refined.covariance_message = solved.covariance.message;
   }
@@ -357,7 +335,7 @@ std::vector<int> ChooseConsistentCandidates(
           std::abs(AngleBetween(a[i], a[j]) -
                    AngleBetween(candidates[i][k], candidates[j][chosen[j]])));
     }
-    return MedianOf(d);
+    return Median(d);
   };
   for (int pass = 0; pass < 2; ++pass) {
     for (size_t i = 1; i < n; ++i) {

@@ -34,12 +34,6 @@ std::vector<double> Errors(const PointPairs& pairs,
   return errors;
 }
 
-double Rms(const std::vector<double>& values) {
-  double sum = 0.0;
-  for (const double v : values) sum += v * v;
-  return values.empty() ? 0.0 : std::sqrt(sum / values.size());
-}
-
 // The point pairs as a staged problem: the pose (and scale) of
 // target_from_source, one whitened 3-D residual block per pair. Owns the
 // parameter blocks, so their values carry from stage to stage.

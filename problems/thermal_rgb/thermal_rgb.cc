@@ -5,6 +5,7 @@
 #include "core/optim/robust_scale.h"
 #include "core/optim/staged_solve.h"
 #include "core/parameter_blocks.h"
+#include "core/report/number_format.h"
 #include "core/solvers/pnp.h"
 #include "core/solvers/zhang.h"
 #include "problems/thermal_rgb/cost_functions.h"
@@ -19,6 +20,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <sstream>
 
 namespace calib::thermal_rgb {
@@ -39,11 +41,9 @@ constexpr double kFrameDisagreementM = 0.02;
 // orientation: the intrinsics are then held (Zhang's closed form refuses 2).
 constexpr double kMinNormalSpreadDeg = 5.0;
 
+// A number with `precision` significant digits (%g).
 std::string Num(double value, int precision = 3) {
-  std::ostringstream out;
-  out.precision(precision);
-  out << value;
-  return out.str();
+  return FormatSignificant(value, precision);
 }
 
 double AngleDeg(const Rigid3& pose) {
@@ -93,13 +93,8 @@ class ThermalProblem : public StagedProblem {
   int ResidualSize(int) const override { return 2; }
   int NumFreeParameters() const override { return 6 + num_free_params_; }
   void AddParameterBlocks(ceres::Problem* problem) override {
-    const int n = static_cast<int>(params_.size());
-    problem->AddParameterBlock(params_.data(), n);
-    if (static_cast<int>(held_.size()) == n) {
-      problem->SetParameterBlockConstant(params_.data());
-    } else if (!held_.empty()) {
-      problem->SetManifold(params_.data(), new ceres::SubsetManifold(n, held_));
-    }
+    AddPartlyHeldBlock(
+        problem, params_.data(), static_cast<int>(params_.size()), held_);
     problem->AddParameterBlock(
         pose_.data(), kPoseBlockSize, CreatePoseManifold());
   }
@@ -187,6 +182,388 @@ class ThermalProblem : public StagedProblem {
   std::vector<std::pair<int, int>> index_;
   double sigma_px_ = 1.0;
 };
+
+// The largest angle between two frames' board normals (deg; the smallest
+// principal direction of each frame's lifted corners).
+double BoardNormalSpreadDeg(const std::vector<WorkFrame>& work) {
+  double normal_spread_deg = 0.0;
+  std::vector<Eigen::Vector3d> normals;
+  for (const WorkFrame& w : work) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& p : w.p_in_rgb) mean += p;
+    mean /= static_cast<double>(w.p_in_rgb.size());
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    for (const Eigen::Vector3d& p : w.p_in_rgb) {
+      scatter += (p - mean) * (p - mean).transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+    normals.push_back(eigen.eigenvectors().col(0));
+  }
+  for (size_t a = 0; a < normals.size(); ++a) {
+    for (size_t b = a + 1; b < normals.size(); ++b) {
+      const double c = std::min(1.0, std::abs(normals[a].dot(normals[b])));
+      normal_spread_deg = std::max(normal_spread_deg, std::acos(c) * kRadToDeg);
+    }
+  }
+  return normal_spread_deg;
+}
+
+// Which thermal intrinsics the refinement frees (Result::free_params) and
+// why (intrinsics_note, a warning when they are held for lack of views).
+void ChooseFreeIntrinsics(int num_posed,
+                          double normal_spread_deg,
+                          const Options& options,
+                          Result* out) {
+  Result& result = *out;
+  const int n_params = NumParams(kThermalModel);
+  const bool one_orientation =
+      num_posed < 2 || normal_spread_deg < kMinNormalSpreadDeg;
+  std::vector<int> held;
+  if (options.fix_intrinsics || one_orientation) {
+    result.intrinsics_refined = false;
+    const std::string at = options.thermal_guess ? "the guess" : "Zhang's seed";
+    result.intrinsics_note =
+        options.fix_intrinsics
+            ? "thermal intrinsics held at " + at + " (--fix_intrinsics)"
+        : num_posed < 2
+            ? "thermal intrinsics held at " + at +
+                  ": one frame (a planar board in one view) cannot determine "
+                  "them together with the pose"
+            : "thermal intrinsics held at " + at + ": the boards of the " +
+                  std::to_string(num_posed) + " frames are within " +
+                  Num(normal_spread_deg, 2) +
+                  " deg of parallel (the same view recorded again?), which "
+                  "cannot determine them; tilt the board differently";
+    if (!options.fix_intrinsics && num_posed >= 2) {
+      result.warnings.push_back(result.intrinsics_note);
+    }
+    for (int i = 0; i < n_params; ++i) held.push_back(i);
+  } else {
+    result.intrinsics_refined = true;
+    for (const std::string& name : options.fixed) {
+      held.push_back(*ParamIndex(kThermalModel, name));
+    }
+    std::sort(held.begin(), held.end());
+    held.erase(std::unique(held.begin(), held.end()), held.end());
+    result.intrinsics_note = "thermal intrinsics refined from " +
+                             std::to_string(num_posed) +
+                             " frames (board normals up to " +
+                             Num(normal_spread_deg, 3) + " deg apart)";
+    if (!held.empty()) {
+      std::string names;
+      for (int i : held) {
+        names += (names.empty() ? "" : ", ") + ParamNames(kThermalModel)[i];
+      }
+      result.intrinsics_note += "; held at the seed: " + names;
+    }
+    if (static_cast<int>(held.size()) == n_params) {
+      result.intrinsics_refined = false;
+    }
+  }
+  for (int i = 0; i < n_params; ++i) {
+    if (std::find(held.begin(), held.end(), i) == held.end()) {
+      result.free_params.push_back(i);
+    }
+  }
+}
+
+// Thermal residuals (predicted - observed, px) of every used corner of every
+// work frame at `params`, `pose`; from the point parameters (depth prior) or
+// the lifted points. NaN where a point cannot be projected.
+std::vector<std::vector<Eigen::Vector2d>> ThermalResiduals(
+    const std::vector<WorkFrame>& work,
+    const std::vector<double>& params,
+    const std::array<double, kPoseBlockSize>& pose,
+    bool use_points) {
+  std::vector<std::vector<Eigen::Vector2d>> out(work.size());
+  for (size_t f = 0; f < work.size(); ++f) {
+    const WorkFrame& w = work[f];
+    for (size_t c = 0; c < w.corners.size(); ++c) {
+      const double* p = use_points ? w.points[c].data() : w.p_in_rgb[c].data();
+      double pixel[2];
+      Eigen::Vector2d r = Eigen::Vector2d::Constant(kNaN);
+      if (ThermalCornerResidual::ProjectThrough(
+              params.data(), pose.data(), p, pixel)) {
+        r = Eigen::Vector2d(pixel[0], pixel[1]) - w.thermal_px[c];
+      }
+      out[f].push_back(r);
+    }
+  }
+  return out;
+}
+
+// The RMS per axis of every residual (+infinity when one is not finite, as a
+// seed that cannot project a corner is no seed).
+double RmsPx(const std::vector<std::vector<Eigen::Vector2d>>& residuals) {
+  double ss = 0.0;
+  int count = 0;
+  for (const auto& frame : residuals) {
+    for (const Eigen::Vector2d& r : frame) {
+      const double norm =
+          r.allFinite() ? r.norm() : std::numeric_limits<double>::infinity();
+      ss += norm * norm;
+      ++count;
+    }
+  }
+  return std::sqrt(ss / (2.0 * count));
+}
+
+// The per-corner and per-frame results of the refinement (residuals at
+// r_final, flags, RMS values, a warning per frame with more outliers than
+// inliers) and the refined values into *result.
+void FillFrameResults(const std::vector<WorkFrame>& work,
+                      const std::vector<std::vector<Eigen::Vector2d>>& r_final,
+                      const std::vector<std::vector<bool>>& flagged,
+                      const std::vector<double>& params,
+                      const std::array<double, kPoseBlockSize>& pose,
+                      Result* out_result) {
+  Result& result = *out_result;
+  double ss_all = 0.0, ss_in = 0.0;
+  int n_all = 0, n_in = 0;
+  for (size_t f = 0; f < work.size(); ++f) {
+    const WorkFrame& w = work[f];
+    FrameResult& out = result.frames[w.input];
+    double ss_frame = 0.0;
+    int n_frame = 0;
+    for (size_t c = 0; c < w.corners.size(); ++c) {
+      const Eigen::Vector2d& res = r_final[f][c];
+      out.residuals_px[w.corners[c]] = res;
+      out.outlier[w.corners[c]] = flagged[f][c];
+      if (!res.allFinite()) continue;
+      ss_all += res.squaredNorm();
+      ++n_all;
+      if (!flagged[f][c]) {
+        ss_in += res.squaredNorm();
+        ++n_in;
+        ss_frame += res.squaredNorm();
+        ++n_frame;
+      } else {
+        ++out.num_outliers;
+        ++result.num_outliers;
+      }
+    }
+    out.rms_px = n_frame ? std::sqrt(ss_frame / (2.0 * n_frame)) : kNaN;
+    result.num_used += static_cast<int>(w.corners.size());
+    if (out.num_outliers * 2 > static_cast<int>(w.corners.size())) {
+      result.warnings.push_back(
+          out.name + ": " + std::to_string(out.num_outliers) + " of " +
+          std::to_string(w.corners.size()) +
+          " corners are outliers (another board, or a misdetection?)");
+    }
+  }
+  result.rms_px = n_all ? std::sqrt(ss_all / (2.0 * n_all)) : kNaN;
+  result.inlier_rms_px = n_in ? std::sqrt(ss_in / (2.0 * n_in)) : kNaN;
+  result.params = params;
+  result.thermal_from_rgb =
+      Rigid3(Eigen::Quaterniond(
+                 pose[kPoseQw], pose[kPoseQx], pose[kPoseQy], pose[kPoseQz]),
+             Eigen::Vector3d(pose[kPoseTx], pose[kPoseTy], pose[kPoseTz]));
+}
+
+// A warning for each work frame whose own PnP (its inliers, the refined
+// intrinsics) is far from the joint thermal_from_rgb.
+void WarnFramesFarFromJoint(const std::vector<FrameObservations>& frames,
+                            const std::vector<WorkFrame>& work,
+                            Result* out_result) {
+  Result& result = *out_result;
+  for (const WorkFrame& w : work) {
+    std::vector<Eigen::Vector3d> points;
+    std::vector<Eigen::Vector2d> pixels;
+    for (size_t c = 0; c < w.corners.size(); ++c) {
+      if (!w.included[c]) continue;
+      points.push_back(w.p_in_rgb[c]);
+      pixels.push_back(w.thermal_px[c]);
+    }
+    const auto own = SolvePnP(
+        CameraSpec{kThermalModel, result.params, {}}, points, pixels, nullptr);
+    if (!own) continue;
+    const double angle =
+        RotationAngleBetween(own->rotation, result.thermal_from_rgb.rotation) *
+        kRadToDeg;
+    const double shift =
+        (own->translation - result.thermal_from_rgb.translation).norm();
+    if (angle > kFrameDisagreementDeg || shift > kFrameDisagreementM) {
+      result.warnings.push_back(frames[w.input].name +
+                                ": its own PnP pose (at the refined "
+                                "intrinsics) is " +
+                                Num(angle) + " deg, " + Num(shift * 1e3) +
+                                " mm from the joint thermal_from_rgb");
+    }
+  }
+}
+
+// 0, 1, ..., n - 1.
+std::vector<int> AllIndices(int n) {
+  std::vector<int> all(n);
+  std::iota(all.begin(), all.end(), 0);
+  return all;
+}
+
+// A least-squares problem over the thermal intrinsics (`held` entries held),
+// thermal_from_rgb and, with free_points, each used corner's 3-D point: the
+// thermal residual of every included corner (weighted by thermal_weight with
+// the points free, whose RGB and depth priors are added), into *problem.
+void BuildLeastSquaresStage(std::vector<WorkFrame>* work,
+                            const Options& options,
+                            const std::vector<int>& held,
+                            double thermal_weight,
+                            bool free_points,
+                            std::vector<double>* params,
+                            std::array<double, kPoseBlockSize>* pose,
+                            ceres::Problem* problem) {
+  AddPartlyHeldBlock(
+      problem, params->data(), static_cast<int>(params->size()), held);
+  problem->AddParameterBlock(
+      pose->data(), kPoseBlockSize, CreatePoseManifold());
+  for (WorkFrame& w : *work) {
+    for (size_t c = 0; c < w.corners.size(); ++c) {
+      if (!w.included[c]) continue;
+      if (!free_points) {
+        problem->AddResidualBlock(
+            ThermalCornerResidual::Create(w.p_in_rgb[c], w.thermal_px[c], 1.0),
+            nullptr,
+            params->data(),
+            pose->data());
+        continue;
+      }
+      problem->AddResidualBlock(
+          ThermalPointResidual::Create(w.thermal_px[c], thermal_weight),
+          nullptr,
+          params->data(),
+          pose->data(),
+          w.points[c].data());
+      ceres::CostFunction* prior =
+          VisitCameraModel(options.rgb.type, [&](auto model) {
+            using Model = decltype(model);
+            return RgbDepthPrior<Model>::Create(options.rgb.params,
+                                                w.rgb_px[c],
+                                                w.p_in_rgb[c].z(),
+                                                options.rgb_sigma_px,
+                                                options.depth_sigma_m);
+          });
+      problem->AddResidualBlock(prior, nullptr, w.points[c].data());
+    }
+  }
+}
+
+// The covariances of the refined result (with the depth prior: that of known
+// sigmas; else scaled by the thermal residual variance) and of the seed pose
+// (the same residuals at the seed, intrinsics held) into *result.
+void FillCovariances(std::vector<WorkFrame>* work,
+                     const Options& options,
+                     const std::vector<int>& held,
+                     double thermal_weight,
+                     int num_inliers,
+                     double sigma_thermal_px,
+                     std::vector<double>* params,
+                     std::array<double, kPoseBlockSize>* pose,
+                     Result* out_result) {
+  Result& result = *out_result;
+  const bool depth_prior = options.depth_sigma_m > 0.0;
+  // 3. Covariance of the final fit, scaled by its residual variance.
+  {
+    ceres::Problem::Options problem_options;
+    problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(problem_options);
+    BuildLeastSquaresStage(work,
+                           options,
+                           held,
+                           thermal_weight,
+                           depth_prior,
+                           params,
+                           pose,
+                           &problem);
+    const int n_free = 6 + static_cast<int>(result.free_params.size()) +
+                       (depth_prior ? 3 * num_inliers : 0);
+    const int m = (depth_prior ? 5 : 2) * num_inliers;
+    // Known sigmas with the depth prior (scale 1); else the residual
+    // variance of the thermal residuals.
+    const auto variance =
+        depth_prior ? (m > n_free ? std::optional<double>(1.0) : std::nullopt)
+                    : ResidualVariance(LossFreeCost(&problem), m, n_free);
+    result.sigma_px = depth_prior ? sigma_thermal_px
+                      : variance  ? std::sqrt(*variance)
+                                  : kNaN;
+    if (!variance) {
+      result.covariance_message = "not computed: no redundancy (" +
+                                  std::to_string(m) + " residuals, " +
+                                  std::to_string(n_free) + " parameters)";
+    } else {
+      std::vector<const double*> blocks = {pose->data()};
+      if (!result.free_params.empty()) blocks.push_back(params->data());
+      const CovarianceResult cov =
+          ComputeTangentCovariance(&problem, blocks, *variance);
+      if (!cov.ok) {
+        result.covariance_message = "not computed: " + cov.message;
+      } else {
+        const Eigen::MatrixXd full = PoseCovarianceFromTangent(cov.tangent);
+        result.pose_covariance = full.topLeftCorner<6, 6>();
+        if (!result.free_params.empty()) {
+          const int k = static_cast<int>(result.free_params.size());
+          result.intrinsics_covariance = full.block(6, 6, k, k);
+        }
+        result.has_covariance = true;
+      }
+    }
+  }
+  // The seed's covariance: the same residuals at the seed, intrinsics held.
+  {
+    std::vector<double> seed_params = result.seed_params;
+    std::array<double, kPoseBlockSize> seed_pose =
+        PoseBlockFromRigid3(result.seed_thermal_from_rgb);
+    ceres::Problem::Options problem_options;
+    problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(problem_options);
+    BuildLeastSquaresStage(work,
+                           options,
+                           AllIndices(static_cast<int>(seed_params.size())),
+                           1.0,
+                           /*free_points=*/false,
+                           &seed_params,
+                           &seed_pose,
+                           &problem);
+    const auto variance =
+        ResidualVariance(LossFreeCost(&problem), 2 * num_inliers, 6);
+    if (variance) {
+      const CovarianceResult cov =
+          ComputeTangentCovariance(&problem, {seed_pose.data()}, *variance);
+      if (cov.ok) {
+        result.seed_pose_covariance =
+            PoseCovarianceFromTangent(cov.tangent).topLeftCorner<6, 6>();
+        result.has_seed_covariance = true;
+      }
+    }
+  }
+}
+
+// The frames Seed() used (FrameResult::used), as work frames: the corners
+// with a lifted point, the thermal corners in the order Seed() chose.
+std::vector<WorkFrame> WorkFramesOf(
+    const std::vector<FrameObservations>& frames,
+    const Result& seeded,
+    const Options& options) {
+  const int n_corners = options.cols * options.rows;
+  std::vector<WorkFrame> work;
+  for (size_t f = 0; f < frames.size(); ++f) {
+    const FrameObservations& frame = frames[f];
+    const FrameResult& seen = seeded.frames[f];
+    if (!seen.used) continue;
+    CHECK_EQ(static_cast<int>(frame.thermal_px.size()), n_corners);
+    WorkFrame w;
+    w.input = static_cast<int>(f);
+    for (int i = 0; i < n_corners; ++i) {
+      if (!frame.p_in_rgb[i] || !frame.p_in_rgb[i]->allFinite()) continue;
+      w.corners.push_back(i);
+      w.p_in_rgb.push_back(*frame.p_in_rgb[i]);
+      w.rgb_px.push_back(frame.rgb_px[i]);
+      w.thermal_px.push_back(
+          frame.thermal_px[seen.reversed ? n_corners - 1 - i : i]);
+    }
+    w.included.assign(w.corners.size(), true);
+    work.push_back(std::move(w));
+  }
+  return work;
+}
 
 }  // namespace
 
@@ -279,8 +656,8 @@ Rigid3 RobustMeanPose(const std::vector<Rigid3>& poses) {
   return mean;
 }
 
-Result Calibrate(const std::vector<FrameObservations>& frames,
-                 const Options& options) {
+Result Seed(const std::vector<FrameObservations>& frames,
+            const Options& options) {
   Result result;
   std::string error;
   if (!options.Check(&error)) {
@@ -288,7 +665,6 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     return result;
   }
   const int n_corners = options.cols * options.rows;
-  const bool depth_prior = options.depth_sigma_m > 0.0;
 
   // Frames with enough corners with a point.
   std::vector<WorkFrame> work;
@@ -440,6 +816,7 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     w.thermal_px =
         use_reversed ? orders.reversed.pixels : orders.as_detected.pixels;
     w.included.assign(w.corners.size(), true);
+    out.used = true;
     frame_poses.push_back(*pose);
     posed.push_back(std::move(w));
   }
@@ -472,78 +849,29 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
   // Which intrinsics are refined: not with one frame, nor when all boards
   // are (nearly) parallel, e.g. one static scene recorded several times: a
   // planar board in one orientation cannot determine them with the pose.
+  ChooseFreeIntrinsics(num_posed, BoardNormalSpreadDeg(work), options, &result);
+  result.ok = true;
+  return result;
+}
+
+Result Refine(const std::vector<FrameObservations>& frames,
+              const Result& seeded,
+              const Options& options) {
+  CHECK(seeded.ok);
+  CHECK_EQ(seeded.frames.size(), frames.size());
+  Result result = seeded;
+  result.ok = false;
+  const bool depth_prior = options.depth_sigma_m > 0.0;
   const int n_params = NumParams(kThermalModel);
-  double normal_spread_deg = 0.0;
-  {
-    std::vector<Eigen::Vector3d> normals;
-    for (const WorkFrame& w : work) {
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (const Eigen::Vector3d& p : w.p_in_rgb) mean += p;
-      mean /= static_cast<double>(w.p_in_rgb.size());
-      Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-      for (const Eigen::Vector3d& p : w.p_in_rgb) {
-        scatter += (p - mean) * (p - mean).transpose();
-      }
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
-      normals.push_back(eigen.eigenvectors().col(0));
-    }
-    for (size_t a = 0; a < normals.size(); ++a) {
-      for (size_t b = a + 1; b < normals.size(); ++b) {
-        const double c = std::min(1.0, std::abs(normals[a].dot(normals[b])));
-        normal_spread_deg =
-            std::max(normal_spread_deg, std::acos(c) * kRadToDeg);
-      }
-    }
-  }
-  const bool one_orientation =
-      num_posed < 2 || normal_spread_deg < kMinNormalSpreadDeg;
+  CHECK_EQ(static_cast<int>(seeded.seed_params.size()), n_params);
   std::vector<int> held;
-  if (options.fix_intrinsics || one_orientation) {
-    result.intrinsics_refined = false;
-    const std::string at = options.thermal_guess ? "the guess" : "Zhang's seed";
-    result.intrinsics_note =
-        options.fix_intrinsics
-            ? "thermal intrinsics held at " + at + " (--fix_intrinsics)"
-        : num_posed < 2
-            ? "thermal intrinsics held at " + at +
-                  ": one frame (a planar board in one view) cannot determine "
-                  "them together with the pose"
-            : "thermal intrinsics held at " + at + ": the boards of the " +
-                  std::to_string(num_posed) + " frames are within " +
-                  Num(normal_spread_deg, 2) +
-                  " deg of parallel (the same view recorded again?), which "
-                  "cannot determine them; tilt the board differently";
-    if (!options.fix_intrinsics && num_posed >= 2) {
-      result.warnings.push_back(result.intrinsics_note);
-    }
-    for (int i = 0; i < n_params; ++i) held.push_back(i);
-  } else {
-    result.intrinsics_refined = true;
-    for (const std::string& name : options.fixed) {
-      held.push_back(*ParamIndex(kThermalModel, name));
-    }
-    std::sort(held.begin(), held.end());
-    held.erase(std::unique(held.begin(), held.end()), held.end());
-    result.intrinsics_note = "thermal intrinsics refined from " +
-                             std::to_string(num_posed) +
-                             " frames (board normals up to " +
-                             Num(normal_spread_deg, 3) + " deg apart)";
-    if (!held.empty()) {
-      std::string names;
-      for (int i : held) {
-        names += (names.empty() ? "" : ", ") + ParamNames(kThermalModel)[i];
-      }
-      result.intrinsics_note += "; held at the seed: " + names;
-    }
-    if (static_cast<int>(held.size()) == n_params) {
-      result.intrinsics_refined = false;
-    }
-  }
   for (int i = 0; i < n_params; ++i) {
-    if (std::find(held.begin(), held.end(), i) == held.end()) {
-      result.free_params.push_back(i);
+    if (std::find(seeded.free_params.begin(), seeded.free_params.end(), i) ==
+        seeded.free_params.end()) {
+      held.push_back(i);
     }
   }
+  std::vector<WorkFrame> work = WorkFramesOf(frames, seeded, options);
 
   // 2. Refinement.
   std::vector<double> params = result.seed_params;
@@ -555,98 +883,26 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
       w.points.push_back({p.x(), p.y(), p.z()});
     }
   }
-  // Thermal residuals (predicted - observed) at the current parameters, per
-  // used corner.
-  auto residuals_at = [&](const std::vector<double>& at_params,
-                          const std::array<double, kPoseBlockSize>& at_pose,
-                          bool use_points) {
-    std::vector<std::vector<Eigen::Vector2d>> out(work.size());
-    for (size_t f = 0; f < work.size(); ++f) {
-      const WorkFrame& w = work[f];
-      for (size_t c = 0; c < w.corners.size(); ++c) {
-        const double* p =
-            use_points ? w.points[c].data() : w.p_in_rgb[c].data();
-        double pixel[2];
-        Eigen::Vector2d r = Eigen::Vector2d::Constant(kNaN);
-        if (ThermalCornerResidual::ProjectThrough(
-                at_params.data(), at_pose.data(), p, pixel)) {
-          r = Eigen::Vector2d(pixel[0], pixel[1]) - w.thermal_px[c];
-        }
-        out[f].push_back(r);
-      }
-    }
-    return out;
-  };
-  auto norms_of = [&](const std::vector<std::vector<Eigen::Vector2d>>& r,
-                      bool inliers_only) {
-    std::vector<double> norms;
-    for (size_t f = 0; f < work.size(); ++f) {
-      for (size_t c = 0; c < r[f].size(); ++c) {
-        if (inliers_only && !work[f].included[c]) continue;
-        norms.push_back(r[f][c].allFinite()
-                            ? r[f][c].norm()
-                            : std::numeric_limits<double>::infinity());
-      }
-    }
-    return norms;
-  };
-
-  // Builds the problem of one stage into *problem.
   double thermal_weight = 1.0;
   auto build = [&](ceres::Problem* problem,
                    std::vector<double>* at_params,
                    std::array<double, kPoseBlockSize>* at_pose,
-                   LossType loss,
-                   double loss_scale,
                    bool free_points,
                    bool hold_intrinsics) {
-    problem->AddParameterBlock(at_params->data(), n_params);
-    if (hold_intrinsics || static_cast<int>(held.size()) == n_params) {
-      problem->SetParameterBlockConstant(at_params->data());
-    } else if (!held.empty()) {
-      problem->SetManifold(at_params->data(),
-                           new ceres::SubsetManifold(n_params, held));
-    }
-    problem->AddParameterBlock(
-        at_pose->data(), kPoseBlockSize, CreatePoseManifold());
-    for (WorkFrame& w : work) {
-      for (size_t c = 0; c < w.corners.size(); ++c) {
-        if (!w.included[c]) continue;
-        if (free_points) {
-          problem->AddResidualBlock(
-              ThermalPointResidual::Create(w.thermal_px[c], thermal_weight),
-              CreateLoss(loss, loss_scale * thermal_weight),
-              at_params->data(),
-              at_pose->data(),
-              w.points[c].data());
-          ceres::CostFunction* prior =
-              VisitCameraModel(options.rgb.type, [&](auto model) {
-                using Model = decltype(model);
-                return RgbDepthPrior<Model>::Create(options.rgb.params,
-                                                    w.rgb_px[c],
-                                                    w.p_in_rgb[c].z(),
-                                                    options.rgb_sigma_px,
-                                                    options.depth_sigma_m);
-              });
-          problem->AddResidualBlock(prior, nullptr, w.points[c].data());
-        } else {
-          problem->AddResidualBlock(ThermalCornerResidual::Create(
-                                        w.p_in_rgb[c], w.thermal_px[c], 1.0),
-                                    CreateLoss(loss, loss_scale),
-                                    at_params->data(),
-                                    at_pose->data());
-        }
-      }
-    }
+    BuildLeastSquaresStage(&work,
+                           options,
+                           hold_intrinsics ? AllIndices(n_params) : held,
+                           thermal_weight,
+                           free_points,
+                           at_params,
+                           at_pose,
+                           problem);
   };
-  auto solve_stage = [&](const std::string& name,
-                         LossType loss,
-                         double loss_scale,
-                         bool free_points) -> bool {
+  auto solve_stage = [&](const std::string& name, bool free_points) -> bool {
     ceres::Problem::Options problem_options;
     problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
     ceres::Problem problem(problem_options);
-    build(&problem, &params, &pose, loss, loss_scale, free_points, false);
+    build(&problem, &params, &pose, free_points, false);
     SolveOptions solve = options.solve;
     solve.linear_solver_type =
         free_points ? ceres::DENSE_SCHUR : ceres::DENSE_QR;
@@ -659,14 +915,7 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     return usable;
   };
 
-  result.seed_rms_px = 0.0;
-  {
-    const std::vector<double> norms =
-        norms_of(residuals_at(params, pose, false), false);
-    double ss = 0.0;
-    for (double v : norms) ss += v * v;
-    result.seed_rms_px = std::sqrt(ss / (2.0 * norms.size()));
-  }
+  result.seed_rms_px = RmsPx(ThermalResiduals(work, params, pose, false));
 
   // The staged solve (core/optim/staged_solve.h): with a robust loss two
   // robust stages (the loss scale re-estimated from the first's residuals),
@@ -726,7 +975,7 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
     const int dof =
         2 * num_inliers - 6 - static_cast<int>(result.free_params.size());
     auto thermal_ss = [&](bool use_points) {
-      const auto r = residuals_at(params, pose, use_points);
+      const auto r = ThermalResiduals(work, params, pose, use_points);
       double ss = 0.0;
       for (size_t f = 0; f < work.size(); ++f) {
         for (size_t c = 0; c < r[f].size(); ++c) {
@@ -742,8 +991,6 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
                            Num(options.depth_sigma_m * 1e3) +
                            " mm, thermal sigma " + Num(sigma_thermal_px) +
                            " px)",
-                       LossType::kNone,
-                       1.0,
                        true)) {
         return result;
       }
@@ -773,144 +1020,28 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
   }
 
   // Results per corner and frame.
-  const auto r_final = residuals_at(params, pose, depth_prior);
-  double ss_all = 0.0, ss_in = 0.0;
-  int n_all = 0, n_in = 0;
-  for (size_t f = 0; f < work.size(); ++f) {
-    const WorkFrame& w = work[f];
-    FrameResult& out = result.frames[w.input];
-    double ss_frame = 0.0;
-    int n_frame = 0;
-    for (size_t c = 0; c < w.corners.size(); ++c) {
-      const Eigen::Vector2d& res = r_final[f][c];
-      out.residuals_px[w.corners[c]] = res;
-      out.outlier[w.corners[c]] = flagged[f][c];
-      if (!res.allFinite()) continue;
-      ss_all += res.squaredNorm();
-      ++n_all;
-      if (!flagged[f][c]) {
-        ss_in += res.squaredNorm();
-        ++n_in;
-        ss_frame += res.squaredNorm();
-        ++n_frame;
-      } else {
-        ++out.num_outliers;
-        ++result.num_outliers;
-      }
-    }
-    out.rms_px = n_frame ? std::sqrt(ss_frame / (2.0 * n_frame)) : kNaN;
-    result.num_used += static_cast<int>(w.corners.size());
-    if (out.num_outliers * 2 > static_cast<int>(w.corners.size())) {
-      result.warnings.push_back(
-          out.name + ": " + std::to_string(out.num_outliers) + " of " +
-          std::to_string(w.corners.size()) +
-          " corners are outliers (another board, or a misdetection?)");
-    }
-  }
-  result.rms_px = n_all ? std::sqrt(ss_all / (2.0 * n_all)) : kNaN;
-  result.inlier_rms_px = n_in ? std::sqrt(ss_in / (2.0 * n_in)) : kNaN;
-  result.params = params;
-  result.thermal_from_rgb =
-      Rigid3(Eigen::Quaterniond(
-                 pose[kPoseQw], pose[kPoseQx], pose[kPoseQy], pose[kPoseQz]),
-             Eigen::Vector3d(pose[kPoseTx], pose[kPoseTy], pose[kPoseTz]));
+  FillFrameResults(work,
+                   ThermalResiduals(work, params, pose, depth_prior),
+                   flagged,
+                   params,
+                   pose,
+                   &result);
 
   // Each frame's own PnP at the refined intrinsics against the joint pose: a
   // frame far from it disagrees with the others (another board, a moved rig).
-  if (work.size() > 1) {
-    for (const WorkFrame& w : work) {
-      std::vector<Eigen::Vector3d> points;
-      std::vector<Eigen::Vector2d> pixels;
-      for (size_t c = 0; c < w.corners.size(); ++c) {
-        if (!w.included[c]) continue;
-        points.push_back(w.p_in_rgb[c]);
-        pixels.push_back(w.thermal_px[c]);
-      }
-      const auto own = SolvePnP(CameraSpec{kThermalModel, result.params, {}},
-                                points,
-                                pixels,
-                                nullptr);
-      if (!own) continue;
-      const double angle =
-          RotationAngleBetween(own->rotation,
-                               result.thermal_from_rgb.rotation) *
-          kRadToDeg;
-      const double shift =
-          (own->translation - result.thermal_from_rgb.translation).norm();
-      if (angle > kFrameDisagreementDeg || shift > kFrameDisagreementM) {
-        result.warnings.push_back(frames[w.input].name +
-                                  ": its own PnP pose (at the refined "
-                                  "intrinsics) is " +
-                                  Num(angle) + " deg, " + Num(shift * 1e3) +
-                                  " mm from the joint thermal_from_rgb");
-      }
-    }
-  }
+  if (work.size() > 1) WarnFramesFarFromJoint(frames, work, &result);
 
-  // 3. Covariance of the final fit, scaled by its residual variance.
-  {
-    ceres::Problem::Options problem_options;
-    problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
-    ceres::Problem problem(problem_options);
-    build(&problem, &params, &pose, LossType::kNone, 1.0, depth_prior, false);
-    const int n_free = 6 + static_cast<int>(result.free_params.size()) +
-                       (depth_prior ? 3 * num_inliers : 0);
-    const int m = (depth_prior ? 5 : 2) * num_inliers;
-    // Known sigmas with the depth prior (scale 1); else the residual
-    // variance of the thermal residuals.
-    const auto variance =
-        depth_prior ? (m > n_free ? std::optional<double>(1.0) : std::nullopt)
-                    : ResidualVariance(LossFreeCost(&problem), m, n_free);
-    result.sigma_px = depth_prior ? sigma_thermal_px
-                      : variance  ? std::sqrt(*variance)
-                                  : kNaN;
-    if (!variance) {
-      result.covariance_message = "not computed: no redundancy (" +
-                                  std::to_string(m) + " residuals, " +
-                                  std::to_string(n_free) + " parameters)";
-    } else {
-      std::vector<const double*> blocks = {pose.data()};
-      if (!result.free_params.empty()) blocks.push_back(params.data());
-      const CovarianceResult cov =
-          ComputeTangentCovariance(&problem, blocks, *variance);
-      if (!cov.ok) {
-        result.covariance_message = "not computed: " + cov.message;
-      } else {
-        const Eigen::MatrixXd full = PoseCovarianceFromTangent(cov.tangent);
-        result.pose_covariance = full.topLeftCorner<6, 6>();
-        if (!result.free_params.empty()) {
-          const int k = static_cast<int>(result.free_params.size());
-          result.intrinsics_covariance = full.block(6, 6, k, k);
-        }
-        result.has_covariance = true;
-      }
-    }
-  }
-  // The seed's covariance: the same residuals at the seed, intrinsics held.
-  {
-    std::vector<double> seed_params = result.seed_params;
-    std::array<double, kPoseBlockSize> seed_pose =
-        PoseBlockFromRigid3(result.seed_thermal_from_rgb);
-    ceres::Problem::Options problem_options;
-    problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
-    ceres::Problem problem(problem_options);
-    const double saved_weight = thermal_weight;
-    thermal_weight = 1.0;
-    build(
-        &problem, &seed_params, &seed_pose, LossType::kNone, 1.0, false, true);
-    thermal_weight = saved_weight;
-    const auto variance =
-        ResidualVariance(LossFreeCost(&problem), 2 * num_inliers, 6);
-    if (variance) {
-      const CovarianceResult cov =
-          ComputeTangentCovariance(&problem, {seed_pose.data()}, *variance);
-      if (cov.ok) {
-        result.seed_pose_covariance =
-            PoseCovarianceFromTangent(cov.tangent).topLeftCorner<6, 6>();
-        result.has_seed_covariance = true;
-      }
-    }
-  }
+  // 3. Covariance of the final fit, scaled by its residual variance, and of
+  // the seed.
+  FillCovariances(&work,
+                  options,
+                  held,
+                  thermal_weight,
+                  num_inliers,
+                  sigma_thermal_px,
+                  &params,
+                  &pose,
+                  &result);
 
   if (AngleDeg(result.thermal_from_rgb) >= 90.0) {
     result.warnings.push_back("thermal_from_rgb rotates by " +
@@ -919,6 +1050,13 @@ Result Calibrate(const std::vector<FrameObservations>& frames,
   }
   result.ok = true;
   return result;
+}
+
+Result Calibrate(const std::vector<FrameObservations>& frames,
+                 const Options& options) {
+  const Result seeded = Seed(frames, options);
+  if (!seeded.ok) return seeded;
+  return Refine(frames, seeded, options);
 }
 
 }  // namespace calib::thermal_rgb

@@ -35,6 +35,23 @@ namespace calib::thermal_rgb {
 Result Calibrate(const std::vector<FrameObservations>& frames,
                  const Options& options);
 
+// Step 1 of Calibrate alone: the usable frames (FrameResult::used), the seed
+// intrinsics (the guess or Zhang), each frame's corner order and PnP pose, the
+// seed thermal_from_rgb (their robust mean) and which intrinsics are refined
+// (Result::free_params, intrinsics_note). Result::ok is true when a seed was
+// found; the refined values, residuals and covariances are empty until
+// Refine(). ok == false with the reason as Calibrate().
+Result Seed(const std::vector<FrameObservations>& frames,
+            const Options& options);
+
+// Steps 2-3 of Calibrate alone, from `seeded` (Seed()'s result on the same
+// frames and options; its seed_params, seed_thermal_from_rgb and free_params
+// may be replaced by another start): the staged refinement, the optional
+// depth-prior stage, the per-frame checks and the covariances.
+Result Refine(const std::vector<FrameObservations>& frames,
+              const Result& seeded,
+              const Options& options);
+
 // A robust mean of poses: iteratively reweighted (weights 1 / distance, so a
 // geometric median) around the medoid, the distance being angle / 1 deg +
 // translation / 10 mm. The rotation is the normalized weighted sum of the

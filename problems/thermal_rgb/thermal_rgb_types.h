@@ -80,6 +80,9 @@ struct Options {
 
 struct FrameResult {
   std::string name;
+  // Whether the frame was used: enough corners with a lifted point, and a
+  // thermal PnP for the chosen corner order (Seed()).
+  bool used = false;
   // Whether the thermal corners were used reversed, and the rotation angle of
   // the per-frame thermal_from_rgb for each order (deg; NaN when PnP failed).
   bool reversed = false;
