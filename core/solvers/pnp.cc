@@ -4,6 +4,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include <cmath>
+#include <limits>
 
 namespace calib {
 
@@ -24,39 +25,55 @@ std::optional<Rigid3> SolvePnP(const CameraSpec& camera,
     object.emplace_back(points[i].x(), points[i].y(), points[i].z());
     normalized.emplace_back(ray.x() / ray.z(), ray.y() / ray.z());
   }
+  // SQPnP alone can land in a wrong minimum on a planar board (measured: a
+  // noise-free frame 12.6 deg off at 2.7 px RMS while the truth fits to
+  // 1e-11 px), so IPPE (planar points) and OpenCV's iterative solve start too;
+  // each is refined by LM on the rays and the one with the lowest pixel RMS
+  // is kept (ties to the earlier method, so results are deterministic).
   const cv::Matx33d identity = cv::Matx33d::eye();
-  cv::Mat rvec, tvec;
-  try {
-    if (!cv::solvePnP(object,
-                      normalized,
-                      identity,
-                      cv::noArray(),
-                      rvec,
-                      tvec,
-                      false,
-                      cv::SOLVEPNP_SQPNP)) {
-      return std::nullopt;
+  std::optional<Rigid3> best;
+  double best_ss = std::numeric_limits<double>::infinity();
+  for (const int method :
+       {cv::SOLVEPNP_SQPNP, cv::SOLVEPNP_IPPE, cv::SOLVEPNP_ITERATIVE}) {
+    cv::Mat rvec, tvec;
+    try {
+      if (!cv::solvePnP(object,
+                        normalized,
+                        identity,
+                        cv::noArray(),
+                        rvec,
+                        tvec,
+                        false,
+                        method)) {
+        continue;
+      }
+      cv::solvePnPRefineLM(
+          object, normalized, identity, cv::noArray(), rvec, tvec);
+    } catch (const cv::Exception&) {
+      continue;  // IPPE refuses points that are not planar
     }
-    cv::solvePnPRefineLM(
-        object, normalized, identity, cv::noArray(), rvec, tvec);
-  } catch (const cv::Exception&) {
-    return std::nullopt;
+    const Eigen::Vector3d r(
+        rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2));
+    const Eigen::Vector3d t(
+        tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
+    if (!r.allFinite() || !t.allFinite()) continue;
+    const Rigid3 pose(QuaternionFromRotationVector(r), t);
+    double ss = 0.0;
+    for (size_t i = 0; i < points.size() && std::isfinite(ss); ++i) {
+      Eigen::Vector2d pixel;
+      if (!Project(camera.type, camera.params.data(), pose * points[i], &pixel))
+        ss = std::numeric_limits<double>::infinity();
+      else
+        ss += (pixel - pixels[i]).squaredNorm();
+    }
+    if (ss < best_ss) {
+      best_ss = ss;
+      best = pose;
+    }
   }
-  const Eigen::Vector3d r(
-      rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2));
-  const Eigen::Vector3d t(
-      tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
-  if (!r.allFinite() || !t.allFinite()) return std::nullopt;
-  const Rigid3 pose(QuaternionFromRotationVector(r), t);
-  double ss = 0.0;
-  for (size_t i = 0; i < points.size(); ++i) {
-    Eigen::Vector2d pixel;
-    if (!Project(camera.type, camera.params.data(), pose * points[i], &pixel))
-      return std::nullopt;
-    ss += (pixel - pixels[i]).squaredNorm();
-  }
-  if (rms_px) *rms_px = std::sqrt(ss / (2.0 * points.size()));
-  return pose;
+  if (!best) return std::nullopt;
+  if (rms_px) *rms_px = std::sqrt(best_ss / (2.0 * points.size()));
+  return best;
 }
 
 namespace {

@@ -13,11 +13,14 @@ namespace calib {
 
 // camera_from_points of `camera` (type and params; image_size unused) from at
 // least 4 points and their pixels: every pixel is unprojected through the
-// model to its normalized ray, then cv::solvePnP (SQPnP) on the rays with an
-// identity K and no distortion, refined by cv::solvePnPRefineLM; so every
-// model works, fisheye included. *rms_px (may be null) gets the RMS per axis
-// of the reprojection error through the model. std::nullopt when a pixel
-// cannot be unprojected, a point projects behind the camera, or OpenCV fails.
+// model to its normalized ray, then cv::solvePnP on the rays with an identity
+// K and no distortion, started three ways (SQPnP, IPPE for planar points,
+// OpenCV's iterative solve), each refined by cv::solvePnPRefineLM; the pose
+// with the lowest pixel RMS is kept (SQPnP alone can end in a wrong minimum on
+// a planar board). Every model works, fisheye included. *rms_px (may be null)
+// gets the RMS per axis of the reprojection error through the model.
+// std::nullopt when a pixel cannot be unprojected, or no start gives a pose
+// with every point in front of the camera.
 std::optional<Rigid3> SolvePnP(const CameraSpec& camera,
                                const std::vector<Eigen::Vector3d>& points,
                                const std::vector<Eigen::Vector2d>& pixels,

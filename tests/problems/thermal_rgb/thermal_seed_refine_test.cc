@@ -96,7 +96,8 @@ std::vector<FrameObservations> MakeFrames(int num_frames,
     for (const Eigen::Vector3d& p : p_on_board) {
       const Eigen::Vector3d p_in_rgb = (*poses)[f] * p;
       Eigen::Vector2d rgb_px, thermal_px;
-      CHECK(Project(Rig().rgb.type, Rig().rgb.params.data(), p_in_rgb, &rgb_px));
+      CHECK(
+          Project(Rig().rgb.type, Rig().rgb.params.data(), p_in_rgb, &rgb_px));
       CHECK(Project(Rig().thermal.type,
                     Rig().thermal.params.data(),
                     Rig().thermal_from_rgb * p_in_rgb,
@@ -280,16 +281,16 @@ TEST_P(RefineOfSeed, IsCalibrate) {
       refined, calibrated, c.depth_prior ? kPointCovarianceRelTol : 0.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    SeedRefine,
-    RefineOfSeed,
-    ::testing::Values(Case{"Guess", true, false},
-                      Case{"GuessDepthPrior", true, true},
-                      Case{"Zhang", false, false},
-                      Case{"ZhangDepthPrior", false, true}),
-    [](const ::testing::TestParamInfo<Case>& info) {
-      return std::string(info.param.name);
-    });
+INSTANTIATE_TEST_SUITE_P(SeedRefine,
+                         RefineOfSeed,
+                         ::testing::Values(Case{"Guess", true, false},
+                                           Case{"GuessDepthPrior", true, true},
+                                           Case{"Zhang", false, false},
+                                           Case{
+                                               "ZhangDepthPrior", false, true}),
+                         [](const ::testing::TestParamInfo<Case>& info) {
+                           return std::string(info.param.name);
+                         });
 
 // The scalar sigma of the norm of a 3-vector error with covariance `block`:
 // sqrt(E|e|^2) = sqrt(trace).
@@ -320,10 +321,10 @@ void ExpectConvergesFromAPerturbedStart(bool depth_prior) {
   Result start = seeded;
   const Eigen::Vector3d axis = Eigen::Vector3d(1.0, -2.0, 0.5).normalized();
   const Eigen::Vector3d shift = Eigen::Vector3d(-3.0, 1.0, 2.0).normalized();
-  start.seed_thermal_from_rgb = Rigid3(
-      QuaternionFromRotationVector(2.0 / kRadToDeg * axis) *
-          seeded.seed_thermal_from_rgb.rotation,
-      seeded.seed_thermal_from_rgb.translation + 0.010 * shift);
+  start.seed_thermal_from_rgb =
+      Rigid3(QuaternionFromRotationVector(2.0 / kRadToDeg * axis) *
+                 seeded.seed_thermal_from_rgb.rotation,
+             seeded.seed_thermal_from_rgb.translation + 0.010 * shift);
   start.seed_params[0] *= 1.03;
   start.seed_params[1] *= 1.03;
   const Result from_start = Refine(frames, start, options);
@@ -343,8 +344,8 @@ void ExpectConvergesFromAPerturbedStart(bool depth_prior) {
   const double distance_sigma_m =
       NormSigma(from_start.pose_covariance.bottomRightCorner<3, 3>());
   EXPECT_LT(angle_rad, kSigmas * angle_sigma_rad)
-      << angle_rad * kRadToDeg << " deg, sigma "
-      << angle_sigma_rad * kRadToDeg << " deg";
+      << angle_rad * kRadToDeg << " deg, sigma " << angle_sigma_rad * kRadToDeg
+      << " deg";
   EXPECT_LT(distance_m, kSigmas * distance_sigma_m)
       << distance_m * 1e3 << " mm, sigma " << distance_sigma_m * 1e3 << " mm";
   const std::vector<double>& true_params = Rig().thermal.params;
@@ -374,8 +375,9 @@ void ExpectConvergesFromAPerturbedStart(bool depth_prior) {
             kSameMinimumSigmas * distance_sigma_m);
   for (size_t k = 0; k < from_seed.free_params.size(); ++k) {
     const int i = from_seed.free_params[k];
-    EXPECT_LT(std::abs(from_start.params[i] - from_seed.params[i]),
-              kSameMinimumSigmas * std::sqrt(from_seed.intrinsics_covariance(k, k)))
+    EXPECT_LT(
+        std::abs(from_start.params[i] - from_seed.params[i]),
+        kSameMinimumSigmas * std::sqrt(from_seed.intrinsics_covariance(k, k)))
         << ParamNames(kThermalModel)[i];
   }
 }
@@ -486,9 +488,9 @@ TEST(SeedRefine, SeedFillsTheClosedFormAndLeavesTheRefinedPartEmpty) {
                                  truth.rotation) *
                 kRadToDeg,
             kSeedDeg);
-  EXPECT_LT((seeded.seed_thermal_from_rgb.translation - truth.translation)
-                .norm(),
-            kSeedM);
+  EXPECT_LT(
+      (seeded.seed_thermal_from_rgb.translation - truth.translation).norm(),
+      kSeedM);
   EXPECT_EQ(seeded.num_reversed_frames, 1);
   for (size_t f = 0; f < frames.size(); ++f) {
     const FrameResult& frame = seeded.frames[f];
@@ -525,15 +527,12 @@ TEST(SeedRefine, SeedFillsTheClosedFormAndLeavesTheRefinedPartEmpty) {
   }
 }
 
-// Known failure, disabled: on these noise-free corners with the true
-// intrinsics every frame's PnP (core/solvers/pnp.h: OpenCV 4.6's SQPnP on the
-// unprojected rays, then solvePnPRefineLM) should be exact up to round-off,
-// but frame 2 (as detected, the order kAuto rightly keeps) comes out 12.6 deg
-// and 73 mm off the truth with a PnP RMS of 2.68 px, while its reversed order
-// fits to 5e-12 px; frame 3 (reversed) is 3e-5 deg off, RMS 1.5e-5 px. Enable
-// when core PnP is fixed (e.g. by keeping the better of SQPnP and an
-// iterative solve).
-TEST(SeedRefine, DISABLED_SeedPnPIsExactOnNoiseFreeCorners) {
+// On these noise-free corners with the true intrinsics every frame's PnP
+// (core/solvers/pnp.h) is exact up to round-off, in both corner orders. With
+// OpenCV 4.6's SQPnP alone, frame 2 came out 12.6 deg and 73 mm off the truth
+// with a PnP RMS of 2.68 px (and frame 3 3e-5 deg off): SolvePnP now also
+// starts from IPPE and the iterative solve and keeps the lowest RMS.
+TEST(SeedRefine, SeedPnPIsExactOnNoiseFreeCorners) {
   // Round-off of a noise-free PnP (frames 0 and 1: 3e-12 deg, RMS 6e-12 px).
   constexpr double kExactDeg = 1e-6;
   constexpr double kExactM = 1e-9;
@@ -553,9 +552,9 @@ TEST(SeedRefine, DISABLED_SeedPnPIsExactOnNoiseFreeCorners) {
         << "frame " << f << ", PnP RMS as detected "
         << frame.pnp_rms_as_detected_px << " px, reversed "
         << frame.pnp_rms_reversed_px << " px";
-    EXPECT_LT((frame.pnp_thermal_from_rgb.translation - truth.translation)
-                  .norm(),
-              kExactM)
+    EXPECT_LT(
+        (frame.pnp_thermal_from_rgb.translation - truth.translation).norm(),
+        kExactM)
         << "frame " << f;
   }
 }
