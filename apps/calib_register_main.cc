@@ -159,47 +159,12 @@ bool ReadInit(Rigid3* init, std::string* error) {
   return ParseRigidTransformText(FLAGS_init, "--init", init, error);
 }
 
-int Run(int argc, char** argv) {
-  const std::string command_line = CommandLineString(argc, argv);
-  ParseAppCommandLine(kUsage, &argc, &argv);
+// The helpers below return kExitSuccess to go on, or Fail's exit status (the
+// message already printed) for Run to return.
 
-  if (const int status = CheckInputFile("source", FLAGS_source)) return status;
-  if (const int status = CheckInputFile("target", FLAGS_target)) return status;
-  PointCloudFormat format;
-  if (!ParsePointCloudFormat(FLAGS_format, &format) && FLAGS_format != "auto")
-    return Fail(
-        kExitUsageError,
-        "--format must be auto, ply, xyz or csv, got '" + FLAGS_format + "'");
-  if (FLAGS_format == "auto") format = PointCloudFormat::kAuto;
-  const bool known = FLAGS_correspondences == "known";
-  if (!known && FLAGS_correspondences != "nearest")
-    return Fail(kExitUsageError,
-                "--correspondences must be nearest or known, got '" +
-                    FLAGS_correspondences + "'");
-  registration::IcpOptions icp;
-  if (FLAGS_metric == "point_to_plane") {
-    icp.metric = registration::IcpMetric::kPointToPlane;
-  } else if (FLAGS_metric == "point_to_point") {
-    icp.metric = registration::IcpMetric::kPointToPoint;
-  } else {
-    return Fail(kExitUsageError,
-                "--metric must be point_to_plane or point_to_point, got '" +
-                    FLAGS_metric + "'");
-  }
-  if (FLAGS_step == "closed_form") {
-    icp.step = registration::IcpStep::kClosedForm;
-  } else if (FLAGS_step == "ceres") {
-    icp.step = registration::IcpStep::kCeres;
-  } else {
-    return Fail(
-        kExitUsageError,
-        "--step must be closed_form or ceres, got '" + FLAGS_step + "'");
-  }
-  const std::optional<LossType> loss = LossTypeFromName(FLAGS_loss);
-  if (!loss)
-    return Fail(kExitUsageError,
-                "--loss must be one of " + LossTypeNames() + ", got '" +
-                    FLAGS_loss + "'");
+// Checks the numeric flags' ranges, and that the ICP-only flags are left at
+// their defaults with --correspondences=known.
+int CheckRangeFlags(bool known) {
   // Range checks that name the flag.
   const auto positive_or_zero = [](double v) {
     return std::isfinite(v) && v >= 0.0 && v <= 1e6;
@@ -261,6 +226,60 @@ int Run(int argc, char** argv) {
                         " applies to --correspondences=nearest only");
     }
   }
+  return kExitSuccess;
+}
+
+// Checks --source, --target, --format, --correspondences, --metric, --step
+// and --loss, then the ranges; fills *format, *known, *loss and *icp's
+// metric and step.
+int ParseChoiceFlags(PointCloudFormat* format,
+                     bool* known_out,
+                     LossType* loss_out,
+                     registration::IcpOptions* icp_out) {
+  registration::IcpOptions& icp = *icp_out;
+  if (const int status = CheckInputFile("source", FLAGS_source)) return status;
+  if (const int status = CheckInputFile("target", FLAGS_target)) return status;
+  if (!ParsePointCloudFormat(FLAGS_format, format) && FLAGS_format != "auto")
+    return Fail(
+        kExitUsageError,
+        "--format must be auto, ply, xyz or csv, got '" + FLAGS_format + "'");
+  if (FLAGS_format == "auto") *format = PointCloudFormat::kAuto;
+  const bool known = FLAGS_correspondences == "known";
+  *known_out = known;
+  if (!known && FLAGS_correspondences != "nearest")
+    return Fail(kExitUsageError,
+                "--correspondences must be nearest or known, got '" +
+                    FLAGS_correspondences + "'");
+  if (FLAGS_metric == "point_to_plane") {
+    icp.metric = registration::IcpMetric::kPointToPlane;
+  } else if (FLAGS_metric == "point_to_point") {
+    icp.metric = registration::IcpMetric::kPointToPoint;
+  } else {
+    return Fail(kExitUsageError,
+                "--metric must be point_to_plane or point_to_point, got '" +
+                    FLAGS_metric + "'");
+  }
+  if (FLAGS_step == "closed_form") {
+    icp.step = registration::IcpStep::kClosedForm;
+  } else if (FLAGS_step == "ceres") {
+    icp.step = registration::IcpStep::kCeres;
+  } else {
+    return Fail(
+        kExitUsageError,
+        "--step must be closed_form or ceres, got '" + FLAGS_step + "'");
+  }
+  const std::optional<LossType> loss = LossTypeFromName(FLAGS_loss);
+  if (!loss)
+    return Fail(kExitUsageError,
+                "--loss must be one of " + LossTypeNames() + ", got '" +
+                    FLAGS_loss + "'");
+  *loss_out = *loss;
+  return CheckRangeFlags(known);
+}
+
+// The ICP options from the flags, with --init read when given.
+int MakeIcpOptions(LossType loss, registration::IcpOptions* icp_out) {
+  registration::IcpOptions& icp = *icp_out;
   std::string error;
   if (!FLAGS_init.empty()) {
     Rigid3 init;
@@ -278,14 +297,20 @@ int Run(int argc, char** argv) {
   icp.relative_rmse_tolerance = FLAGS_relative_rmse;
   icp.rotation_tolerance_rad = FLAGS_rotation_tolerance_deg * M_PI / 180.0;
   icp.translation_tolerance_m = FLAGS_translation_tolerance;
-  icp.loss = *loss;
+  icp.loss = loss;
   icp.loss_scale_m = FLAGS_loss_scale;
   icp.verbose = FLAGS_verbose;
   if (!icp.Check(&error)) return Fail(kExitUsageError, error);
 
-  const std::string forward_name =
-      FLAGS_target_frame + "_from_" + FLAGS_source_frame;
-  std::optional<Rigid3> truth;
+  return kExitSuccess;
+}
+
+// The --ground_truth transform named forward_name (or target_from_source),
+// when --ground_truth is given.
+int ReadTruth(const std::string& forward_name,
+              std::optional<Rigid3>* truth_out) {
+  std::optional<Rigid3>& truth = *truth_out;
+  std::string error;
   if (!FLAGS_ground_truth.empty()) {
     std::string yaml;
     std::vector<TransformRecord> records;
@@ -302,13 +327,16 @@ int Run(int argc, char** argv) {
                   FLAGS_ground_truth + ": no " + forward_name +
                       " or target_from_source in it");
   }
+  return kExitSuccess;
+}
 
-  PointCloud source, target;
-  if (!ReadPointCloud(FLAGS_source, format, &source, &error))
-    return Fail(kExitDataError, error);
-  if (!ReadPointCloud(FLAGS_target, format, &target, &error))
-    return Fail(kExitDataError, error);
-
+// The report's options: the frames, the truth, the command line and inputs.
+registration::ReportOptions MakeReportOptions(
+    const std::string& command_line,
+    const std::optional<Rigid3>& truth,
+    const PointCloud& source,
+    const PointCloud& target,
+    bool known) {
   registration::ReportOptions report_options;
   report_options.source_frame = FLAGS_source_frame;
   report_options.target_frame = FLAGS_target_frame;
@@ -336,10 +364,28 @@ int Run(int argc, char** argv) {
          {"voxel_size_m",
           FLAGS_voxel_size != 0 ? FormatDouble(FLAGS_voxel_size) : "auto"}});
   }
+  return report_options;
+}
 
+// What a registration gives the report, the files and the terminal.
+struct Registered {
   Report report;
   registration::PresentedTransform refined, closed;
   Rigid3 aligned_transform;
+};
+
+// Registers the clouds, by their known correspondences or by ICP, into *out.
+int RegisterClouds(const PointCloud& source,
+                   const PointCloud& target,
+                   bool known,
+                   LossType loss,
+                   const registration::IcpOptions& icp,
+                   const registration::ReportOptions& report_options,
+                   Registered* out) {
+  Report& report = out->report;
+  registration::PresentedTransform& refined = out->refined;
+  registration::PresentedTransform& closed = out->closed;
+  Rigid3& aligned_transform = out->aligned_transform;
   if (known) {
     if (source.size() != target.size())
       return Fail(kExitDataError,
@@ -353,7 +399,7 @@ int Run(int argc, char** argv) {
     pairs.line_numbers.assign(source.size(), 0);
     pairs.path = FLAGS_source;
     registration::Options options;
-    options.loss = *loss;
+    options.loss = loss;
     options.loss_scale_m = FLAGS_loss_scale;
     options.leave_one_out = source.size() <= 100000;
     options.source_name = FLAGS_source_frame;
@@ -385,8 +431,19 @@ int Run(int argc, char** argv) {
     aligned_transform = result.refined.target_from_source;
   }
 
-  // Files first, so that a failure to write is reported before anything is
-  // printed as done.
+  return kExitSuccess;
+}
+
+// Writes registration.yaml, the report, its pictures and, with
+// --write_aligned, source_aligned.ply into --out_dir (nothing without it).
+int WriteFiles(const Registered& registered,
+               const PointCloud& source,
+               const std::string& forward_name) {
+  const Report& report = registered.report;
+  const registration::PresentedTransform& refined = registered.refined;
+  const registration::PresentedTransform& closed = registered.closed;
+  const Rigid3& aligned_transform = registered.aligned_transform;
+  std::string error;
   if (!FLAGS_out_dir.empty()) {
     TransformRecord closed_record = closed.record;
     closed_record.name += "_closed_form";
@@ -415,6 +472,49 @@ int Run(int argc, char** argv) {
     if (!files.Commit(&error))
       return Fail(kExitUsageError, "--out_dir: " + error);
   }
+
+  return kExitSuccess;
+}
+
+int Run(int argc, char** argv) {
+  const std::string command_line = CommandLineString(argc, argv);
+  ParseAppCommandLine(kUsage, &argc, &argv);
+
+  PointCloudFormat format;
+  bool known = false;
+  LossType loss = LossType::kNone;
+  registration::IcpOptions icp;
+  int status = ParseChoiceFlags(&format, &known, &loss, &icp);
+  if (status != kExitSuccess) return status;
+  status = MakeIcpOptions(loss, &icp);
+  if (status != kExitSuccess) return status;
+
+  const std::string forward_name =
+      FLAGS_target_frame + "_from_" + FLAGS_source_frame;
+  std::optional<Rigid3> truth;
+  status = ReadTruth(forward_name, &truth);
+  if (status != kExitSuccess) return status;
+
+  std::string error;
+  PointCloud source, target;
+  if (!ReadPointCloud(FLAGS_source, format, &source, &error))
+    return Fail(kExitDataError, error);
+  if (!ReadPointCloud(FLAGS_target, format, &target, &error))
+    return Fail(kExitDataError, error);
+
+  const registration::ReportOptions report_options =
+      MakeReportOptions(command_line, truth, source, target, known);
+  Registered registered;
+  status = RegisterClouds(
+      source, target, known, loss, icp, report_options, &registered);
+  if (status != kExitSuccess) return status;
+  const Report& report = registered.report;
+  const registration::PresentedTransform& refined = registered.refined;
+
+  // Files first, so that a failure to write is reported before anything is
+  // printed as done.
+  status = WriteFiles(registered, source, forward_name);
+  if (status != kExitSuccess) return status;
 
   std::cout << FormatMatrixNumpy(refined.matrix, 8) << "\n";
   std::cout << refined.direction << "\n\n";

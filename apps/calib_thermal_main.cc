@@ -257,13 +257,24 @@ std::string ThermalYaml(const CameraInfo& info,
   return out.str();
 }
 
-int Run(int argc, char** argv) {
-  const std::string command_line = CommandLineString(argc, argv);
-  const std::vector<std::string> frames_flags = AllFramesFlags(argc, argv);
-  ParseAppCommandLine(kUsage, &argc, &argv);
-  std::string error;
+// The flags that say what the inputs are and how to read them.
+struct InputFlags {
+  BoardSpec board;
+  ThermalPolarity polarity = ThermalPolarity::kAuto;
+  LossType loss = LossType::kNone;
+  thermal_rgb::LiftOptions lift_options;
+};
 
-  // Flags.
+// The helpers below return kExitSuccess to go on, or Fail's exit status (the
+// message already printed) for Run to return.
+
+// Checks --board, the frames flags, --depth_scale, --lift, --thermal_polarity,
+// --loss and --kernel_size into *parsed.
+int ParseInputFlags(const std::vector<std::string>& frames_flags,
+                    InputFlags* parsed) {
+  std::string error;
+  BoardSpec& board = parsed->board;
+  thermal_rgb::LiftOptions& lift_options = parsed->lift_options;
   if (FLAGS_rgb_intrinsics.empty()) {
     return Fail(kExitUsageError,
                 "--rgb_intrinsics is required (rgb_intrinsic.txt or an "
@@ -273,7 +284,6 @@ int Run(int argc, char** argv) {
     return Fail(kExitUsageError,
                 "--board is required, e.g. --board=chessboard:6x5:0.0205");
   }
-  BoardSpec board;
   if (!ParseBoardSpec(FLAGS_board, &board, &error)) {
     return Fail(kExitUsageError, "--board: " + error);
   }
@@ -310,14 +320,25 @@ int Run(int argc, char** argv) {
                 "--loss must be one of " + LossTypeNames() + ", got '" +
                     PrintableText(FLAGS_loss) + "'");
   }
-  thermal_rgb::LiftOptions lift_options;
   lift_options.method = *lift_method;
   lift_options.depth_scale_m = FLAGS_depth_scale;
   lift_options.kernel_size = FLAGS_kernel_size;
   if (!lift_options.Check(&error)) {
     return Fail(kExitUsageError, "--kernel_size: " + error);
   }
-  thermal_rgb::Options options;
+  parsed->polarity = *polarity;
+  parsed->loss = *loss;
+  return kExitSuccess;
+}
+
+// The solver's flags (--fix, --loss_scale, the sigmas, --max_iterations) into
+// *options, and the picture and output flags, each checked before any image
+// is read.
+int ParseSolverFlags(const BoardSpec& board,
+                     LossType loss,
+                     thermal_rgb::Options* options_out) {
+  std::string error;
+  thermal_rgb::Options& options = *options_out;
   options.cols = board.cols;
   options.rows = board.rows;
   options.square_m = board.square_m;
@@ -330,7 +351,7 @@ int Run(int argc, char** argv) {
       if (!name.empty()) options.fixed.push_back(name);
     }
   }
-  options.loss = *loss;
+  options.loss = loss;
   options.loss_scale_px = FLAGS_loss_scale;
   options.outlier_sigma = FLAGS_outlier_sigma;
   options.depth_sigma_m = FLAGS_depth_sigma_m;
@@ -371,8 +392,16 @@ int Run(int argc, char** argv) {
     return Fail(kExitUsageError, "--out_dir must not be empty");
   }
 
+  return kExitSuccess;
+}
+
+// The frame triplets of --frames or --frames_list, after checking that every
+// file named on the command line exists.
+int ReadTriplets(const std::vector<std::string>& frames_flags,
+                 std::vector<FrameTriplet>* triplets_out) {
+  std::string error;
   // Files named on the command line must exist (usage error, exit 2).
-  std::vector<FrameTriplet> triplets;
+  std::vector<FrameTriplet>& triplets = *triplets_out;
   {
     const std::pair<const char*, std::string> paths[] = {
         {"--rgb_intrinsics", FLAGS_rgb_intrinsics},
@@ -420,13 +449,21 @@ int Run(int argc, char** argv) {
     }
   }
 
-  // Cameras.
-  CameraSpec rgb;
+  return kExitSuccess;
+}
+
+// Reads --rgb_intrinsics and the optional --thermal_intrinsics guess (its
+// parameters as radtan5 and the image size it names, zero when none).
+int ReadCameras(CameraSpec* rgb_out,
+                std::optional<std::vector<double>>* thermal_guess_out,
+                Eigen::Vector2i* thermal_file_size_out) {
+  std::string error;
+  CameraSpec& rgb = *rgb_out;
   if (!ReadCameraFile("--rgb_intrinsics", FLAGS_rgb_intrinsics, &rgb, &error)) {
     return Fail(kExitDataError, error);
   }
-  std::optional<std::vector<double>> thermal_guess;
-  Eigen::Vector2i thermal_file_size = Eigen::Vector2i::Zero();
+  std::optional<std::vector<double>>& thermal_guess = *thermal_guess_out;
+  Eigen::Vector2i& thermal_file_size = *thermal_file_size_out;
   if (!FLAGS_thermal_intrinsics.empty()) {
     CameraSpec guess;
     if (!ReadCameraFile(
@@ -446,70 +483,94 @@ int Run(int argc, char** argv) {
     thermal_file_size = guess.image_size;
   }
 
-  // Frames: read, detect in both images, lift.
+  return kExitSuccess;
+}
+
+// Reads frame f's three images into *frame and checks them: a 16-bit depth of
+// the RGB image's size, and the same image sizes as the first frame (frame 0
+// sets *rgb_size and *thermal_size).
+int ReadFrame(const std::vector<FrameTriplet>& triplets,
+              size_t f,
+              Eigen::Vector2i* rgb_size_out,
+              Eigen::Vector2i* thermal_size_out,
+              LoadedFrame* frame_out) {
+  std::string error;
+  LoadedFrame& frame = *frame_out;
+  Eigen::Vector2i& rgb_size = *rgb_size_out;
+  Eigen::Vector2i& thermal_size = *thermal_size_out;
+  frame.paths = triplets[f];
+  frame.name = "frame " + std::to_string(f) + " (" +
+               std::filesystem::path(triplets[f].rgb).filename().string() + ")";
+  if (!ReadImage(
+          "RGB", frame.paths.rgb, cv::IMREAD_COLOR, &frame.rgb, &error) ||
+      !ReadImage("depth",
+                 frame.paths.depth,
+                 cv::IMREAD_UNCHANGED,
+                 &frame.depth,
+                 &error) ||
+      !ReadImage("thermal",
+                 frame.paths.thermal,
+                 cv::IMREAD_UNCHANGED,
+                 &frame.thermal,
+                 &error)) {
+    return Fail(kExitDataError, error);
+  }
+  if (frame.depth.type() != CV_16UC1) {
+    return Fail(kExitDataError,
+                frame.paths.depth +
+                    ": the depth image must be 16-bit, one "
+                    "channel (a RealSense depth PNG); this one is " +
+                    std::to_string(8 * frame.depth.elemSize1()) + "-bit with " +
+                    std::to_string(frame.depth.channels()) +
+                    " channel(s) (an 8-bit depth has lost its metric values)");
+  }
+  if (frame.depth.size() != frame.rgb.size()) {
+    return Fail(kExitDataError,
+                frame.paths.depth + ": the depth image is " +
+                    ImageSizeText(frame.depth.cols, frame.depth.rows) +
+                    ", its RGB image " + frame.paths.rgb + " is " +
+                    ImageSizeText(frame.rgb.cols, frame.rgb.rows) +
+                    ": the depth must be aligned to the colour image");
+  }
+  const Eigen::Vector2i this_rgb(frame.rgb.cols, frame.rgb.rows);
+  const Eigen::Vector2i this_thermal(frame.thermal.cols, frame.thermal.rows);
+  if (f == 0) {
+    rgb_size = this_rgb;
+    thermal_size = this_thermal;
+  } else if (this_rgb != rgb_size || this_thermal != thermal_size) {
+    return Fail(kExitDataError,
+                frame.name + ": images are " +
+                    ImageSizeText(this_rgb.x(), this_rgb.y()) + " (RGB) and " +
+                    ImageSizeText(this_thermal.x(), this_thermal.y()) +
+                    " (thermal), the first frame's " +
+                    ImageSizeText(rgb_size.x(), rgb_size.y()) + " and " +
+                    ImageSizeText(thermal_size.x(), thermal_size.y()));
+  }
+  return kExitSuccess;
+}
+
+// Reads every frame and detects the board in its RGB and thermal images:
+// frames with both detections go to *frames, the others to *skipped with the
+// reason; *rgb_size and *thermal_size are the images' sizes.
+int LoadFrames(const std::vector<FrameTriplet>& triplets,
+               const BoardSpec& board,
+               ThermalPolarity polarity,
+               std::vector<LoadedFrame>* frames_out,
+               std::vector<std::string>* skipped_out,
+               Eigen::Vector2i* rgb_size_out,
+               Eigen::Vector2i* thermal_size_out) {
   ChessboardOptions chessboard;
   chessboard.cols = board.cols;
   chessboard.rows = board.rows;
   ThermalDetectionOptions thermal_detection;
-  thermal_detection.polarity = *polarity;
-  std::vector<LoadedFrame> frames;
-  std::vector<std::string> skipped;
-  Eigen::Vector2i rgb_size = Eigen::Vector2i::Zero();
-  Eigen::Vector2i thermal_size = Eigen::Vector2i::Zero();
-  int num_dropped = 0;
+  thermal_detection.polarity = polarity;
+  std::vector<LoadedFrame>& frames = *frames_out;
+  std::vector<std::string>& skipped = *skipped_out;
   for (size_t f = 0; f < triplets.size(); ++f) {
     LoadedFrame frame;
-    frame.paths = triplets[f];
-    frame.name = "frame " + std::to_string(f) + " (" +
-                 std::filesystem::path(triplets[f].rgb).filename().string() +
-                 ")";
-    if (!ReadImage(
-            "RGB", frame.paths.rgb, cv::IMREAD_COLOR, &frame.rgb, &error) ||
-        !ReadImage("depth",
-                   frame.paths.depth,
-                   cv::IMREAD_UNCHANGED,
-                   &frame.depth,
-                   &error) ||
-        !ReadImage("thermal",
-                   frame.paths.thermal,
-                   cv::IMREAD_UNCHANGED,
-                   &frame.thermal,
-                   &error)) {
-      return Fail(kExitDataError, error);
-    }
-    if (frame.depth.type() != CV_16UC1) {
-      return Fail(
-          kExitDataError,
-          frame.paths.depth +
-              ": the depth image must be 16-bit, one "
-              "channel (a RealSense depth PNG); this one is " +
-              std::to_string(8 * frame.depth.elemSize1()) + "-bit with " +
-              std::to_string(frame.depth.channels()) +
-              " channel(s) (an 8-bit depth has lost its metric values)");
-    }
-    if (frame.depth.size() != frame.rgb.size()) {
-      return Fail(kExitDataError,
-                  frame.paths.depth + ": the depth image is " +
-                      ImageSizeText(frame.depth.cols, frame.depth.rows) +
-                      ", its RGB image " + frame.paths.rgb + " is " +
-                      ImageSizeText(frame.rgb.cols, frame.rgb.rows) +
-                      ": the depth must be aligned to the colour image");
-    }
-    const Eigen::Vector2i this_rgb(frame.rgb.cols, frame.rgb.rows);
-    const Eigen::Vector2i this_thermal(frame.thermal.cols, frame.thermal.rows);
-    if (f == 0) {
-      rgb_size = this_rgb;
-      thermal_size = this_thermal;
-    } else if (this_rgb != rgb_size || this_thermal != thermal_size) {
-      return Fail(kExitDataError,
-                  frame.name + ": images are " +
-                      ImageSizeText(this_rgb.x(), this_rgb.y()) +
-                      " (RGB) and " +
-                      ImageSizeText(this_thermal.x(), this_thermal.y()) +
-                      " (thermal), the first frame's " +
-                      ImageSizeText(rgb_size.x(), rgb_size.y()) + " and " +
-                      ImageSizeText(thermal_size.x(), thermal_size.y()));
-    }
+    const int status =
+        ReadFrame(triplets, f, rgb_size_out, thermal_size_out, &frame);
+    if (status != kExitSuccess) return status;
     // Detection.
     const BoardDetection rgb_detection =
         DetectBoard(frame.rgb, board, chessboard, frame.paths.rgb);
@@ -543,9 +604,17 @@ int Run(int argc, char** argv) {
               << thermal_found.description << "\n";
     frames.push_back(std::move(frame));
   }
-  if (triplets.empty()) return Fail(kExitUsageError, "no frames given");
+  return kExitSuccess;
+}
 
-  // The cameras' sizes against the images.
+// Checks the cameras' files against the images' sizes (an RGB camera without
+// a size takes the images') and their principal points inside the images.
+int CheckCameraSizes(const Eigen::Vector2i& rgb_size,
+                     const Eigen::Vector2i& thermal_size,
+                     const Eigen::Vector2i& thermal_file_size,
+                     const std::optional<std::vector<double>>& thermal_guess,
+                     CameraSpec* rgb_out) {
+  CameraSpec& rgb = *rgb_out;
   if (rgb.image_size.x() == 0) {
     rgb.image_size = rgb_size;
   } else if (rgb.image_size != rgb_size) {
@@ -587,9 +656,24 @@ int Run(int argc, char** argv) {
                     " thermal image: intrinsics of another camera?");
   }
 
-  // Lifting.
-  std::vector<thermal_rgb::FrameObservations> observations;
-  std::vector<int> used;  // index into frames per observation
+  return kExitSuccess;
+}
+
+// Lifts each frame's RGB corners to 3-D with its depth: the lifted frames'
+// observations go to *observations (their frame indices to *used), the
+// others to *skipped; adds the corners without depth to *num_dropped.
+void LiftFrames(const CameraSpec& rgb,
+                const BoardSpec& board,
+                const thermal_rgb::LiftOptions& lift_options,
+                std::vector<LoadedFrame>* frames_out,
+                std::vector<std::string>* skipped_out,
+                std::vector<thermal_rgb::FrameObservations>* observations_out,
+                std::vector<int>* used_out,
+                int* num_dropped) {
+  std::vector<LoadedFrame>& frames = *frames_out;
+  std::vector<std::string>& skipped = *skipped_out;
+  std::vector<thermal_rgb::FrameObservations>& observations = *observations_out;
+  std::vector<int>& used = *used_out;  // index into frames per observation
   for (size_t f = 0; f < frames.size(); ++f) {
     LoadedFrame& frame = frames[f];
     frame.lift = thermal_rgb::LiftCorners(
@@ -599,7 +683,7 @@ int Run(int argc, char** argv) {
                         frame.lift.failure);
       continue;
     }
-    num_dropped += frame.lift.num_dropped;
+    *num_dropped += frame.lift.num_dropped;
     thermal_rgb::FrameObservations o;
     o.name = frame.name;
     o.rgb_px = frame.rgb_px;
@@ -621,6 +705,12 @@ int Run(int argc, char** argv) {
     }
     std::cout << ")\n";
   }
+}
+
+// Fails unless the lifted boards' median square is within 10 % of --board's.
+int CheckLiftedSquares(
+    const std::vector<thermal_rgb::FrameObservations>& observations,
+    const BoardSpec& board) {
   // The lifted board must have the board's squares: a wrong --depth_scale,
   // RGB intrinsics of another resolution or a wrong --board square size shows
   // as a scaled board (and would give a scaled thermal_from_rgb).
@@ -654,38 +744,21 @@ int Run(int argc, char** argv) {
       }
     }
   }
-  for (const std::string& s : skipped) std::cerr << "skipped " << s << "\n";
-  if (observations.empty()) {
-    return Fail(kExitDataError,
-                "no usable frame: " + std::to_string(triplets.size()) +
-                    " given, " + std::to_string(skipped.size()) +
-                    " skipped (see above)");
-  }
+  return kExitSuccess;
+}
 
-  options.thermal_image_size = thermal_size;
-  options.rgb = rgb;
-  options.thermal_guess = thermal_guess;
-  // The flags were checked above; what is left is the data (the guess).
-  if (!options.Check(&error)) {
-    return Fail(kExitDataError, "--thermal_intrinsics: " + error);
-  }
-  const thermal_rgb::Result result =
-      thermal_rgb::Calibrate(observations, options);
-  if (!result.ok) {
-    for (const std::string& w : result.warnings)
-      std::cerr << "warning: " << w << "\n";
-    return Fail(kExitDataError, "calibration failed: " + result.message);
-  }
-
-  int num_used_frames = 0;
-  for (const thermal_rgb::FrameResult& f : result.frames) {
-    num_used_frames += std::isfinite(f.rms_px) ? 1 : 0;
-  }
-  for (const std::string& w : result.warnings)
-    std::cerr << "warning: " << w << "\n";
-
-  // Ground truth.
-  thermal_rgb::ReportOptions report_options;
+// The report's options: the command line, the inputs, the skipped frames
+// and the --ground_truth camera model when given.
+int MakeReportOptions(const std::string& command_line,
+                      const BoardSpec& board,
+                      const CameraSpec& rgb,
+                      const thermal_rgb::LiftOptions& lift_options,
+                      size_t num_triplets,
+                      int num_used_frames,
+                      const std::vector<std::string>& skipped,
+                      thermal_rgb::ReportOptions* report_options_out) {
+  std::string error;
+  thermal_rgb::ReportOptions& report_options = *report_options_out;
   report_options.command_line = command_line;
   report_options.inputs = {
       {"rgb_intrinsics",
@@ -694,7 +767,7 @@ int Run(int argc, char** argv) {
        FLAGS_thermal_intrinsics.empty() ? "(none: Zhang seed)"
                                         : FLAGS_thermal_intrinsics},
       {"frames",
-       std::to_string(triplets.size()) + " given, " +
+       std::to_string(num_triplets) + " given, " +
            std::to_string(num_used_frames) + " used"},
       {"board", BoardSpecToString(board)},
       {"lift", thermal_rgb::LiftMethodName(lift_options.method)},
@@ -713,11 +786,21 @@ int Run(int argc, char** argv) {
     report_options.truth_params = p;
     report_options.truth_thermal_from_rgb = truth.thermal_from_rgb;
   }
-  Report report = thermal_rgb::MakeReport(result, report_options);
+  return kExitSuccess;
+}
 
-  // Warp of the first used frame, and pictures.
+// Warps the used frames' thermal images into their RGB images: the first
+// gives thermal_to_rgb.png and combined.png, the first --max_frame_pictures
+// their frame pictures, added to *files and *report.
+int AddPictures(const std::vector<LoadedFrame>& frames,
+                const std::vector<int>& used,
+                const CameraSpec& rgb,
+                const Eigen::Vector2i& thermal_size,
+                const BoardSpec& board,
+                const thermal_rgb::Result& result,
+                Report* report,
+                AtomicFileSet* files) {
   const std::string out = FLAGS_out_dir;
-  AtomicFileSet files;
   CameraSpec thermal_camera{
       thermal_rgb::kThermalModel, result.params, thermal_size};
   thermal_rgb::WarpOptions warp_options;
@@ -755,12 +838,12 @@ int Run(int argc, char** argv) {
                                          raw_ok ? frame.thermal : thermal8,
                                          fill ? &*fill : nullptr,
                                          &valid_raw);
-      files.Add(out + "/thermal_to_rgb.png", EncodePng(warped));
+      files->Add(out + "/thermal_to_rgb.png", EncodePng(warped));
       const cv::Mat combined =
           thermal_rgb::CombinedOverlay(frame.rgb, warped8, valid, FLAGS_alpha);
       const std::string combined_png = EncodePng(combined);
-      files.Add(out + "/combined.png", combined_png);
-      report.images.push_back(
+      files->Add(out + "/combined.png", combined_png);
+      report->images.push_back(
           {"combined.png",
            frame.name +
                ": the RGB image with the warped thermal image in "
@@ -780,12 +863,22 @@ int Run(int argc, char** argv) {
                                                          frame.thermal_px,
                                                          board.cols,
                                                          alignment,
-                                                         &report);
+                                                         report);
     for (const auto& [name, bytes] : pictures)
-      files.Add(out + "/" + name, bytes);
+      files->Add(out + "/" + name, bytes);
   }
 
-  // Camera files.
+  return kExitSuccess;
+}
+
+// Adds camera_model.txt, thermal.yaml, report.json and report.html to *files
+// and writes them all.
+int WriteFiles(const thermal_rgb::Result& result,
+               const Eigen::Vector2i& thermal_size,
+               const Report& report,
+               AtomicFileSet* files) {
+  const std::string out = FLAGS_out_dir;
+  std::string error;
   LabCameraModel model;
   std::copy(result.params.begin(),
             result.params.begin() + 4,
@@ -803,14 +896,24 @@ int Run(int argc, char** argv) {
       OpenCVDistortion(thermal_rgb::kThermalModel, result.params.data());
   info.projection_matrix = ProjectionFromCameraMatrix(info.camera_matrix);
   if (!CheckCameraInfo(info, &error)) return Fail(kExitDataError, error);
-  files.Add(out + "/camera_model.txt", LabCameraModelToText(model));
-  files.Add(out + "/thermal.yaml", ThermalYaml(info, result));
-  files.Add(out + "/report.json", ReportToJson(report).dump(2) + "\n");
-  files.Add(out + "/report.html", ReportToHtml(report, out));
-  if (!files.Commit(&error))
+  files->Add(out + "/camera_model.txt", LabCameraModelToText(model));
+  files->Add(out + "/thermal.yaml", ThermalYaml(info, result));
+  files->Add(out + "/report.json", ReportToJson(report).dump(2) + "\n");
+  files->Add(out + "/report.html", ReportToHtml(report, out));
+  if (!files->Commit(&error))
     return Fail(kExitUsageError, "--out_dir: " + error);
 
-  // Terminal.
+  return kExitSuccess;
+}
+
+// Prints thermal_from_rgb, the report's text, the fit's summary and the
+// error against the ground truth when given.
+void PrintSummary(const thermal_rgb::Result& result,
+                  const Report& report,
+                  const thermal_rgb::ReportOptions& report_options,
+                  int num_used_frames,
+                  int num_dropped) {
+  const std::string out = FLAGS_out_dir;
   std::cout << "\nthermal_from_rgb (p_in_thermal = thermal_from_rgb * "
                "p_in_rgb, m):\n"
             << FormatMatrixNumpy(result.thermal_from_rgb.ToMatrix4(), 8)
@@ -857,6 +960,108 @@ int Run(int argc, char** argv) {
   }
   std::cout << "wrote " << out << "/camera_model.txt, thermal.yaml, "
             << "thermal_to_rgb.png, combined.png, report.json, report.html\n";
+}
+
+int Run(int argc, char** argv) {
+  const std::string command_line = CommandLineString(argc, argv);
+  const std::vector<std::string> frames_flags = AllFramesFlags(argc, argv);
+  ParseAppCommandLine(kUsage, &argc, &argv);
+  std::string error;
+  InputFlags flags;
+  int status = ParseInputFlags(frames_flags, &flags);
+  if (status != kExitSuccess) return status;
+  const BoardSpec& board = flags.board;
+  thermal_rgb::Options options;
+  status = ParseSolverFlags(board, flags.loss, &options);
+  if (status != kExitSuccess) return status;
+  std::vector<FrameTriplet> triplets;
+  status = ReadTriplets(frames_flags, &triplets);
+  if (status != kExitSuccess) return status;
+  CameraSpec rgb;
+  std::optional<std::vector<double>> thermal_guess;
+  Eigen::Vector2i thermal_file_size = Eigen::Vector2i::Zero();
+  status = ReadCameras(&rgb, &thermal_guess, &thermal_file_size);
+  if (status != kExitSuccess) return status;
+
+  std::vector<LoadedFrame> frames;
+  std::vector<std::string> skipped;
+  Eigen::Vector2i rgb_size = Eigen::Vector2i::Zero();
+  Eigen::Vector2i thermal_size = Eigen::Vector2i::Zero();
+  status = LoadFrames(triplets,
+                      board,
+                      flags.polarity,
+                      &frames,
+                      &skipped,
+                      &rgb_size,
+                      &thermal_size);
+  if (status != kExitSuccess) return status;
+  if (triplets.empty()) return Fail(kExitUsageError, "no frames given");
+  status = CheckCameraSizes(
+      rgb_size, thermal_size, thermal_file_size, thermal_guess, &rgb);
+  if (status != kExitSuccess) return status;
+
+  std::vector<thermal_rgb::FrameObservations> observations;
+  std::vector<int> used;  // index into frames per observation
+  int num_dropped = 0;
+  LiftFrames(rgb,
+             board,
+             flags.lift_options,
+             &frames,
+             &skipped,
+             &observations,
+             &used,
+             &num_dropped);
+  status = CheckLiftedSquares(observations, board);
+  if (status != kExitSuccess) return status;
+  for (const std::string& s : skipped) std::cerr << "skipped " << s << "\n";
+  if (observations.empty()) {
+    return Fail(kExitDataError,
+                "no usable frame: " + std::to_string(triplets.size()) +
+                    " given, " + std::to_string(skipped.size()) +
+                    " skipped (see above)");
+  }
+
+  options.thermal_image_size = thermal_size;
+  options.rgb = rgb;
+  options.thermal_guess = thermal_guess;
+  // The flags were checked above; what is left is the data (the guess).
+  if (!options.Check(&error)) {
+    return Fail(kExitDataError, "--thermal_intrinsics: " + error);
+  }
+  const thermal_rgb::Result result =
+      thermal_rgb::Calibrate(observations, options);
+  if (!result.ok) {
+    for (const std::string& w : result.warnings)
+      std::cerr << "warning: " << w << "\n";
+    return Fail(kExitDataError, "calibration failed: " + result.message);
+  }
+
+  int num_used_frames = 0;
+  for (const thermal_rgb::FrameResult& f : result.frames) {
+    num_used_frames += std::isfinite(f.rms_px) ? 1 : 0;
+  }
+  for (const std::string& w : result.warnings)
+    std::cerr << "warning: " << w << "\n";
+
+  thermal_rgb::ReportOptions report_options;
+  status = MakeReportOptions(command_line,
+                             board,
+                             rgb,
+                             flags.lift_options,
+                             triplets.size(),
+                             num_used_frames,
+                             skipped,
+                             &report_options);
+  if (status != kExitSuccess) return status;
+  Report report = thermal_rgb::MakeReport(result, report_options);
+
+  AtomicFileSet files;
+  status = AddPictures(
+      frames, used, rgb, thermal_size, board, result, &report, &files);
+  if (status != kExitSuccess) return status;
+  status = WriteFiles(result, thermal_size, report, &files);
+  if (status != kExitSuccess) return status;
+  PrintSummary(result, report, report_options, num_used_frames, num_dropped);
   return kExitSuccess;
 }
 
