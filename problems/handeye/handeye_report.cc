@@ -95,24 +95,31 @@ std::vector<PresentedPose> PresentPoses(const Result& result,
   return out;
 }
 
-Report MakeReport(const StationPoses& poses,
-                  const Result& result,
-                  const ReportOptions& options) {
-  Report report;
-  report.title = options.title;
-  report.command_line = options.command_line;
-  report.inputs = options.inputs;
-  const int n = poses.size();
-  const auto names = UnknownNames(result.setup);
-  const bool in_hand = result.setup == HandEyeSetup::kEyeInHand;
-  const Estimate* kept =
-      result.kept_seed >= 0 ? &result.seeds[result.kept_seed] : nullptr;
-  const std::vector<PresentedPose> refined =
-      PresentPoses(result, result.refined);
-  const std::vector<PresentedPose> closed =
-      kept ? PresentPoses(result, *kept) : std::vector<PresentedPose>{};
+namespace {
 
-  report.notes.push_back(
+// What MakeReport's sections share: the inputs, the unknowns' names, the
+// setup, the kept closed form (nullptr when none) and the presented poses.
+struct ReportContext {
+  const StationPoses& poses;
+  const Result& result;
+  const ReportOptions& options;
+  int n;
+  std::pair<std::string, std::string> names;
+  bool in_hand;
+  const Estimate* kept;
+  std::vector<PresentedPose> refined;
+  std::vector<PresentedPose> closed;
+};
+
+// The notes: the setup's equation, the closed forms and the refinement, the
+// outliers and the station sigmas.
+void AddNotes(const ReportContext& c, Report* report) {
+  const Result& result = c.result;
+  const int n = c.n;
+  const auto& names = c.names;
+  const bool in_hand = c.in_hand;
+  const Estimate* const kept = c.kept;
+  report->notes.push_back(
       std::string("setup ") + HandEyeSetupName(result.setup) +
       ": every station i "
       "satisfies base_from_gripper_i * " +
@@ -122,7 +129,7 @@ Report MakeReport(const StationPoses& poses,
       "the one predicted from the robot pose (rotation angle, translation), in "
       "the camera frame.");
   if (kept) {
-    report.notes.push_back(
+    report->notes.push_back(
         "closed forms: " +
         std::string(
             result.mode == Mode::kAxyb
@@ -140,20 +147,29 @@ Report MakeReport(const StationPoses& poses,
         FormatFixed(result.loss_scale, 1) +
         " sigmas, then least squares on the inliers.");
   }
-  report.notes.push_back(
+  report->notes.push_back(
       std::to_string(result.num_outliers) + " of " + std::to_string(n) +
       " stations flagged as outliers; station sigmas " +
       FormatFixed(result.sigma_rotation_deg, 4) + " deg, " +
       FormatFixed(result.sigma_translation_m * kMToMm, 3) + " mm per axis (" +
       (result.sigma_estimated ? "estimated from the inliers" : "given") + ").");
+}
 
+// The refined and closed-form transforms, and the refined covariance (deg,
+// mm).
+void AddMatrices(const ReportContext& c, Report* report) {
+  const Result& result = c.result;
+  const auto& names = c.names;
+  const Estimate* const kept = c.kept;
+  const std::vector<PresentedPose>& refined = c.refined;
+  const std::vector<PresentedPose>& closed = c.closed;
   for (size_t k = 0; k < refined.size(); ++k) {
-    report.matrices.push_back({refined[k].name + " (refined)",
-                               refined[k].direction,
-                               refined[k].matrix});
+    report->matrices.push_back({refined[k].name + " (refined)",
+                                refined[k].direction,
+                                refined[k].matrix});
   }
   for (size_t k = 0; k < closed.size(); ++k) {
-    report.matrices.push_back(
+    report->matrices.push_back(
         {closed[k].name + " (closed form " + kept->name + ")",
          closed[k].direction,
          closed[k].matrix});
@@ -162,68 +178,77 @@ Report MakeReport(const StationPoses& poses,
     Eigen::VectorXd units(12);
     units << kRadToDeg, kRadToDeg, kRadToDeg, kMToMm, kMToMm, kMToMm, kRadToDeg,
         kRadToDeg, kRadToDeg, kMToMm, kMToMm, kMToMm;
-    report.matrices.push_back(
+    report->matrices.push_back(
         {"covariance of " + names.first + " and " + names.second + " (refined)",
          "12x12 over [small rotation of " + names.first +
              " about its target axes (deg), translation (mm), the same for " +
              names.second + "]",
          units.asDiagonal() * result.refined.covariance * units.asDiagonal()});
   }
+}
 
-  // Values side by side: the camera's transform first.
-  const auto add_values = [&](const std::vector<PresentedPose>& presented,
-                              bool is_refined) {
-    for (size_t p = 0; p < presented.size(); ++p) {
-      const PresentedPose& pose = presented[p];
-      const Rigid3& t = pose.record.transform;
-      const Eigen::Vector3d rotvec = t.RotationVector() * kRadToDeg;
-      const Eigen::Vector3d trans = t.translation * kMToMm;
-      std::optional<Eigen::Vector3d> rs, ts;
-      if (pose.record.covariance) {
-        rs = RotationVectorSigma(
-                 t, pose.record.covariance->topLeftCorner<3, 3>()) *
-             kRadToDeg;
-        ts = pose.record.covariance->bottomRightCorner<3, 3>()
-                 .diagonal()
-                 .cwiseMax(0.0)
-                 .cwiseSqrt() *
-             kMToMm;
-      }
-      const bool is_x = pose.name == names.first;
-      const std::optional<Rigid3>& truth =
-          is_x ? options.truth_x : options.truth_y;
-      const char* axes[] = {"x", "y", "z"};
-      for (int k = 0; k < 6; ++k) {
-        const size_t index = p * 6 + k;
-        if (report.values.size() <= index) {
-          ReportValue v;
-          v.group = pose.name + (k < 3 ? " rotation vector" : " translation");
-          v.name = std::string(k < 3 ? "r" : "t") + axes[k % 3];
-          v.unit = k < 3 ? "deg" : "mm";
-          if (truth)
-            v.truth = k < 3 ? (truth->RotationVector() * kRadToDeg)(k)
-                            : (truth->translation * kMToMm)(k - 3);
-          report.values.push_back(v);
-        }
-        ReportValue& v = report.values[index];
-        const double value = k < 3 ? rotvec(k) : trans(k - 3);
-        std::optional<double> sigma;
-        if (k < 3 && rs) sigma = (*rs)(k);
-        if (k >= 3 && ts) sigma = (*ts)(k - 3);
-        (is_refined ? v.refined : v.closed_form) = value;
-        (is_refined ? v.refined_sigma : v.closed_form_sigma) = sigma;
-      }
+// One set of transforms (closed form or refined) into the side-by-side
+// values, the camera's transform first; the first set creates the rows.
+void AddPoseValues(const ReportContext& c,
+                   const std::vector<PresentedPose>& presented,
+                   bool is_refined,
+                   Report* report) {
+  const ReportOptions& options = c.options;
+  const auto& names = c.names;
+  for (size_t p = 0; p < presented.size(); ++p) {
+    const PresentedPose& pose = presented[p];
+    const Rigid3& t = pose.record.transform;
+    const Eigen::Vector3d rotvec = t.RotationVector() * kRadToDeg;
+    const Eigen::Vector3d trans = t.translation * kMToMm;
+    std::optional<Eigen::Vector3d> rs, ts;
+    if (pose.record.covariance) {
+      rs = RotationVectorSigma(t,
+                               pose.record.covariance->topLeftCorner<3, 3>()) *
+           kRadToDeg;
+      ts = pose.record.covariance->bottomRightCorner<3, 3>()
+               .diagonal()
+               .cwiseMax(0.0)
+               .cwiseSqrt() *
+           kMToMm;
     }
-  };
-  if (kept) add_values(closed, false);
-  add_values(refined, true);
+    const bool is_x = pose.name == names.first;
+    const std::optional<Rigid3>& truth =
+        is_x ? options.truth_x : options.truth_y;
+    const char* axes[] = {"x", "y", "z"};
+    for (int k = 0; k < 6; ++k) {
+      const size_t index = p * 6 + k;
+      if (report->values.size() <= index) {
+        ReportValue v;
+        v.group = pose.name + (k < 3 ? " rotation vector" : " translation");
+        v.name = std::string(k < 3 ? "r" : "t") + axes[k % 3];
+        v.unit = k < 3 ? "deg" : "mm";
+        if (truth)
+          v.truth = k < 3 ? (truth->RotationVector() * kRadToDeg)(k)
+                          : (truth->translation * kMToMm)(k - 3);
+        report->values.push_back(v);
+      }
+      ReportValue& v = report->values[index];
+      const double value = k < 3 ? rotvec(k) : trans(k - 3);
+      std::optional<double> sigma;
+      if (k < 3 && rs) sigma = (*rs)(k);
+      if (k >= 3 && ts) sigma = (*ts)(k - 3);
+      (is_refined ? v.refined : v.closed_form) = value;
+      (is_refined ? v.refined_sigma : v.closed_form_sigma) = sigma;
+    }
+  }
+}
 
-  // Metrics.
+// The metrics: stations, outliers, sigmas, RMS residuals, held-out errors
+// and the motion's diversity.
+void AddMetrics(const ReportContext& c, Report* report) {
+  const Result& result = c.result;
+  const int n = c.n;
+  const Estimate* const kept = c.kept;
   const auto metric = [&](const std::string& name,
                           double value,
                           const std::string& unit,
                           const std::string& description) {
-    report.metrics.push_back({name, value, unit, description});
+    report->metrics.push_back({name, value, unit, description});
   };
   metric("num_stations", n, "", "stations read");
   metric(
@@ -280,6 +305,21 @@ Report MakeReport(const StationPoses& poses,
          "",
          "smallest / largest eigenvalue of the scatter of the rotation axes "
          "between stations (0: one axis only)");
+}
+
+// The closed form's and the refined errors against the ground truth, when
+// both transforms are given.
+void AddTruthMetrics(const ReportContext& c, Report* report) {
+  const Result& result = c.result;
+  const ReportOptions& options = c.options;
+  const auto& names = c.names;
+  const Estimate* const kept = c.kept;
+  const auto metric = [&](const std::string& name,
+                          double value,
+                          const std::string& unit,
+                          const std::string& description) {
+    report->metrics.push_back({name, value, unit, description});
+  };
   if (options.truth_x && options.truth_y) {
     const auto errors = [&](const Estimate& e, const std::string& prefix) {
       metric(prefix + "_" + names.first + "_rotation_error_deg",
@@ -304,7 +344,14 @@ Report MakeReport(const StationPoses& poses,
     if (kept) errors(*kept, "closed_form");
     errors(result.refined, "refined");
   }
+}
 
+// The table of every closed form (ours and the others) and the refinement.
+void AddClosedFormTable(const ReportContext& c, Report* report) {
+  const Result& result = c.result;
+  const ReportOptions& options = c.options;
+  const auto& names = c.names;
+  const Estimate* const kept = c.kept;
   // Every closed form (ours and the others) in one table.
   {
     ReportTable table;
@@ -342,12 +389,18 @@ Report MakeReport(const StationPoses& poses,
       table.values.push_back(row);
       table.flagged.push_back(!e->ok);
       if (!e->ok)
-        report.notes.push_back(e->name +
-                               " could not be computed: " + e->message);
+        report->notes.push_back(e->name +
+                                " could not be computed: " + e->message);
     }
-    report.tables.push_back(table);
+    report->tables.push_back(table);
   }
+}
 
+// The per-station table and the outliers.
+void AddStationTable(const ReportContext& c, Report* report) {
+  const StationPoses& poses = c.poses;
+  const Result& result = c.result;
+  const int n = c.n;
   // Per-station table.
   {
     ReportTable table;
@@ -373,7 +426,7 @@ Report MakeReport(const StationPoses& poses,
                               result.holdout_errors[i].translation_mm});
       table.flagged.push_back(result.is_outlier[i]);
     }
-    report.tables.push_back(table);
+    report->tables.push_back(table);
   }
   for (int i = 0; i < n; ++i) {
     if (!result.is_outlier[i]) continue;
@@ -387,25 +440,33 @@ Report MakeReport(const StationPoses& poses,
         " mm = " + FormatFixed(result.whitened_norms[i], 1) +
         " sigmas > outlier threshold; robust weight " +
         FormatFixed(result.weights[i], 4);
-    report.outliers.push_back(outlier);
+    report->outliers.push_back(outlier);
   }
+}
 
+// The warnings (motion diversity, direction, covariance, outliers, few
+// stations, closed form far from the refinement, no convergence) and the
+// solver runs.
+void AddWarnings(const ReportContext& c, Report* report) {
+  const Result& result = c.result;
+  const int n = c.n;
+  const Estimate* const kept = c.kept;
   // Warnings.
   if (!result.diversity.ok)
-    report.warnings.push_back("motion diversity: " + result.diversity.warning);
+    report->warnings.push_back("motion diversity: " + result.diversity.warning);
   if (result.direction.suspicious)
-    report.warnings.push_back("direction: " + result.direction.advice);
+    report->warnings.push_back("direction: " + result.direction.advice);
   if (!result.refined.covariance_message.empty())
-    report.warnings.push_back("no covariance for the refined result: " +
-                              result.refined.covariance_message);
+    report->warnings.push_back("no covariance for the refined result: " +
+                               result.refined.covariance_message);
   if (n > 0 && result.num_outliers > kManyOutliersFraction * n) {
-    report.warnings.push_back(
+    report->warnings.push_back(
         std::to_string(result.num_outliers) + " of " + std::to_string(n) +
         " stations are outliers: check the input (pose directions, units, "
         "robot and camera poses that were not recorded together)");
   }
   if (n < kFewStations) {
-    report.warnings.push_back(
+    report->warnings.push_back(
         "only " + std::to_string(n) +
         " stations: the noise estimate, and so the uncertainty, is rough; "
         "record 10-20");
@@ -425,20 +486,27 @@ Report MakeReport(const StationPoses& poses,
     const double worst =
         difference.cwiseQuotient(sigma.cwiseMax(1e-300)).cwiseAbs().maxCoeff();
     if (worst > kClosedFormWarnSigmas && result.num_outliers > 0) {
-      report.warnings.push_back(
+      report->warnings.push_back(
           "the closed form is " + FormatFixed(worst, 1) +
           " sigma from the refined result: the outliers pull the closed forms; "
           "use the refined one");
     }
   }
   if (result.summary.termination_type != ceres::CONVERGENCE) {
-    report.warnings.push_back(
+    report->warnings.push_back(
         std::string("the refinement did not converge (") +
         ceres::TerminationTypeToString(result.summary.termination_type) +
         "): raise --max_iterations");
   }
-  report.solver_runs = result.solver_runs;
+  report->solver_runs = result.solver_runs;
+}
 
+// The station residuals and the stations in 3-D, drawn in parallel.
+void AddPictures(const ReportContext& c, Report* report) {
+  const StationPoses& poses = c.poses;
+  const Result& result = c.result;
+  const int n = c.n;
+  const bool in_hand = c.in_hand;
   // Pictures: the data of each is gathered here, the two are then drawn and
   // encoded in parallel (every core; the bytes do not depend on the thread
   // count, core/report/parallel_images.h).
@@ -505,8 +573,42 @@ Report MakeReport(const StationPoses& poses,
   }
   const std::vector<std::string> pngs = RenderPictures(jobs, 0);
   for (size_t i = 0; i < jobs.size(); ++i) {
-    report.images.push_back({jobs[i].path, jobs[i].caption, pngs[i]});
+    report->images.push_back({jobs[i].path, jobs[i].caption, pngs[i]});
   }
+}
+
+}  // namespace
+
+Report MakeReport(const StationPoses& poses,
+                  const Result& result,
+                  const ReportOptions& options) {
+  Report report;
+  report.title = options.title;
+  report.command_line = options.command_line;
+  report.inputs = options.inputs;
+  const Estimate* kept =
+      result.kept_seed >= 0 ? &result.seeds[result.kept_seed] : nullptr;
+  const ReportContext c{
+      poses,
+      result,
+      options,
+      static_cast<int>(poses.size()),
+      UnknownNames(result.setup),
+      result.setup == HandEyeSetup::kEyeInHand,
+      kept,
+      PresentPoses(result, result.refined),
+      kept ? PresentPoses(result, *kept) : std::vector<PresentedPose>{}};
+  AddNotes(c, &report);
+  AddMatrices(c, &report);
+  // Values side by side: the camera's transform first.
+  if (kept) AddPoseValues(c, c.closed, false, &report);
+  AddPoseValues(c, c.refined, true, &report);
+  AddMetrics(c, &report);
+  AddTruthMetrics(c, &report);
+  AddClosedFormTable(c, &report);
+  AddStationTable(c, &report);
+  AddWarnings(c, &report);
+  AddPictures(c, &report);
   return report;
 }
 
