@@ -50,26 +50,22 @@ PresentedTransform PresentIcpClosedForm(const IcpResult& result,
                          options);
 }
 
-Report MakeIcpReport(const PointCloud& source,
-                     const PointCloud& target,
-                     const Rigid3& before,
-                     const IcpResult& result,
-                     const IcpOptions& icp_options,
-                     const ReportOptions& options) {
-  Report report;
-  report.title = options.title;
-  report.command_line = options.command_line;
-  report.inputs = options.inputs;
-  const PresentedTransform refined = PresentIcpRefined(result, options);
-  const PresentedTransform closed = PresentIcpClosedForm(result, options);
+namespace {
 
-  report.notes.push_back(
+// The notes: what the transform maps, how the closed form and the refinement
+// were computed, and the clouds' sizes.
+void AddIcpNotes(const IcpResult& result,
+                 const IcpOptions& icp_options,
+                 const ReportOptions& options,
+                 const PresentedTransform& refined,
+                 Report* report) {
+  report->notes.push_back(
       refined.name + " maps " +
       (options.invert ? options.target_frame : options.source_frame) +
       " points onto the " +
       (options.invert ? options.source_frame : options.target_frame) +
       " cloud: " + refined.direction + ".");
-  report.notes.push_back(
+  report->notes.push_back(
       "closed form: ICP, " + MetricName(icp_options.metric) + ", " +
       std::to_string(result.iterations.size()) + " iterations, each " +
       (icp_options.step == IcpStep::kClosedForm
@@ -79,12 +75,12 @@ Report MakeIcpReport(const PointCloud& source,
            : std::string("a robust Ceres solve")) +
       ", started from " + result.init_name + "; stopped by " +
       IcpStopName(result.stop) + " (" + result.stop_reason + ").");
-  report.notes.push_back(
+  report->notes.push_back(
       "refined: point-to-plane Ceres over the final correspondences with the " +
       LossTypeName(icp_options.loss) +
       " loss, re-matched until they settle. Covariances: Gauss-Newton on the "
       "last correspondence set, scaled by its residual variance.");
-  report.notes.push_back(
+  report->notes.push_back(
       "clouds: source " + std::to_string(result.num_source_points) +
       " points, target " + std::to_string(result.num_target_points) +
       (result.voxel_size_m > 0.0
@@ -97,14 +93,15 @@ Report MakeIcpReport(const PointCloud& source,
                  std::to_string(icp_options.normal_neighbors) + " neighbours"
            : "; target normals from the file") +
       ".");
+}
 
-  AddTransformSection(closed, refined, options, &report);
-
+// The metrics of the refined and closed-form results and of the ICP run.
+void AddIcpMetrics(const IcpResult& result, Report* report) {
   const auto metric = [&](const std::string& name,
                           double value,
                           const std::string& unit,
                           const std::string& description) {
-    report.metrics.push_back({name, value, unit, description});
+    report->metrics.push_back({name, value, unit, description});
   };
   metric("fitness",
          result.refined.fitness,
@@ -149,8 +146,10 @@ Report MakeIcpReport(const PointCloud& source,
            "smallest / largest eigenvalue of the point-to-plane normal matrix "
            "(near 0: a direction the geometry does not fix)");
   }
-  AddTransformMetrics(closed, refined, options, &report);
+}
 
+// The tables of the ICP iterations and of the starting guesses (when tried).
+void AddIcpTables(const IcpResult& result, Report* report) {
   // Tables: iterations and starting guesses.
   ReportTable iterations;
   iterations.name = "iterations";
@@ -175,7 +174,7 @@ Report MakeIcpReport(const PointCloud& source,
                                  it.translation_change_m * kMToMm});
     iterations.flagged.push_back(false);
   }
-  report.tables.push_back(iterations);
+  report->tables.push_back(iterations);
   if (!result.candidates.empty()) {
     ReportTable candidates;
     candidates.name = "starting_guesses";
@@ -191,30 +190,46 @@ Report MakeIcpReport(const PointCloud& source,
                                    c.init.RotationVector().norm() * kRadToDeg});
       candidates.flagged.push_back(false);
     }
-    report.tables.push_back(candidates);
+    report->tables.push_back(candidates);
   }
+}
 
+// The warnings: ICP's, no covariance, a closed form far from the refinement,
+// a refinement that did not converge; and the refinement's solver run.
+void AddIcpWarnings(const IcpResult& result,
+                    const PresentedTransform& closed,
+                    const PresentedTransform& refined,
+                    Report* report) {
   // Warnings.
-  report.warnings = result.warnings;
+  report->warnings = result.warnings;
   if (!result.refined.covariance_message.empty()) {
-    report.warnings.push_back("no covariance for the refined result: " +
-                              result.refined.covariance_message);
+    report->warnings.push_back("no covariance for the refined result: " +
+                               result.refined.covariance_message);
   }
   const double worst = ClosedFormSigmasFromRefined(closed, refined);
   if (worst > kClosedFormWarnSigmas) {
-    report.warnings.push_back(
+    report->warnings.push_back(
         "the closed-form ICP result is " + FormatFixed(worst, 1) +
         " sigma from the refined one: outlying correspondences pull it; use "
         "the refined one");
   }
   if (result.summary.termination_type != ceres::CONVERGENCE) {
-    report.warnings.push_back(
+    report->warnings.push_back(
         std::string("the refinement did not converge (") +
         ceres::TerminationTypeToString(result.summary.termination_type) + ")");
   }
-  report.solver_runs.push_back(
+  report->solver_runs.push_back(
       SolverRunFromSummary("refinement (last round)", result.summary));
+}
 
+// The residual histogram and the clouds before and after registration.
+void AddIcpPictures(const PointCloud& source,
+                    const PointCloud& target,
+                    const Rigid3& before,
+                    const IcpResult& result,
+                    const ReportOptions& options,
+                    const PresentedTransform& refined,
+                    Report* report) {
   // Pictures.
   std::vector<double> distances_mm;
   distances_mm.reserve(result.distances_m.size());
@@ -264,8 +279,32 @@ Report MakeIcpReport(const PointCloud& source,
        }}};
   const std::vector<std::string> pngs = RenderPictures(jobs, 0);
   for (size_t i = 0; i < jobs.size(); ++i) {
-    report.images.push_back({jobs[i].path, jobs[i].caption, pngs[i]});
+    report->images.push_back({jobs[i].path, jobs[i].caption, pngs[i]});
   }
+}
+
+}  // namespace
+
+Report MakeIcpReport(const PointCloud& source,
+                     const PointCloud& target,
+                     const Rigid3& before,
+                     const IcpResult& result,
+                     const IcpOptions& icp_options,
+                     const ReportOptions& options) {
+  Report report;
+  report.title = options.title;
+  report.command_line = options.command_line;
+  report.inputs = options.inputs;
+  const PresentedTransform refined = PresentIcpRefined(result, options);
+  const PresentedTransform closed = PresentIcpClosedForm(result, options);
+
+  AddIcpNotes(result, icp_options, options, refined, &report);
+  AddTransformSection(closed, refined, options, &report);
+  AddIcpMetrics(result, &report);
+  AddTransformMetrics(closed, refined, options, &report);
+  AddIcpTables(result, &report);
+  AddIcpWarnings(result, closed, refined, &report);
+  AddIcpPictures(source, target, before, result, options, refined, &report);
   return report;
 }
 
