@@ -102,45 +102,37 @@ PresentedPose PresentPose(const Rigid3& pose,
   return p;
 }
 
-Report MakeReport(const Result& result, const ReportOptions& options) {
-  Report report;
-  report.title = options.title;
-  report.command_line = options.command_line;
-  report.inputs = options.inputs;
-  report.notes = options.notes;
-  report.notes.push_back("seed: " + result.seed_method);
-  report.notes.push_back(result.intrinsics_note);
-  report.notes.push_back(
-      "corner order: " + std::to_string(result.num_reversed_frames) +
-      " frame(s) with the thermal corners reversed (the chessboard's "
-      "180-degree ambiguity), the others as detected; in each frame the order "
-      "whose thermal_from_rgb rotates less was kept");
-  if (!result.has_covariance) {
-    report.notes.push_back("covariance " + result.covariance_message);
-  }
+namespace {
 
-  // Matrices.
-  report.matrices.push_back({"thermal_from_rgb (refined)",
-                             "p_in_thermal = thermal_from_rgb * p_in_rgb (m)",
-                             result.thermal_from_rgb.ToMatrix4()});
-  report.matrices.push_back({"thermal_from_rgb (closed form)",
-                             "per-frame PnP, robust mean",
-                             result.seed_thermal_from_rgb.ToMatrix4()});
-  report.matrices.push_back({"thermal camera matrix (refined)",
-                             "K of the thermal camera (px)",
-                             K(result.params.data())});
+// The refined and closed-form thermal_from_rgb, the thermal K and the pose's
+// covariance (deg, mm) when there is one.
+void AddMatrices(const Result& result, Report* report) {
+  report->matrices.push_back({"thermal_from_rgb (refined)",
+                              "p_in_thermal = thermal_from_rgb * p_in_rgb (m)",
+                              result.thermal_from_rgb.ToMatrix4()});
+  report->matrices.push_back({"thermal_from_rgb (closed form)",
+                              "per-frame PnP, robust mean",
+                              result.seed_thermal_from_rgb.ToMatrix4()});
+  report->matrices.push_back({"thermal camera matrix (refined)",
+                              "K of the thermal camera (px)",
+                              K(result.params.data())});
   if (result.has_covariance) {
     Eigen::Matrix<double, 6, 6> units = Eigen::Matrix<double, 6, 6>::Identity();
     units.topLeftCorner<3, 3>() *= kRadToDeg;
     units.bottomRightCorner<3, 3>() *= kMToMm;
-    report.matrices.push_back(
+    report->matrices.push_back(
         {"covariance of thermal_from_rgb (refined)",
          "6x6 over [small rotation about the thermal axes x, y, z (deg), "
          "translation x, y, z (mm)]",
          units * result.pose_covariance * units});
   }
+}
 
-  // Values side by side.
+// The pose (rotation vector, angle) and the thermal intrinsics, closed form
+// and refined side by side with their sigmas and the truth when given.
+void AddValues(const Result& result,
+               const ReportOptions& options,
+               Report* report) {
   const PresentedPose seed = PresentPose(
       result.seed_thermal_from_rgb,
       result.has_seed_covariance ? &result.seed_pose_covariance : nullptr);
@@ -171,7 +163,7 @@ Report MakeReport(const Result& result, const ReportOptions& options) {
     }
     if (truth)
       v.truth = rot ? truth->rotation_deg[a] : truth->translation_mm[a];
-    report.values.push_back(v);
+    report->values.push_back(v);
   }
   {
     ReportValue v;
@@ -181,7 +173,7 @@ Report MakeReport(const Result& result, const ReportOptions& options) {
     v.closed_form = seed.angle_deg;
     v.refined = refined.angle_deg;
     if (truth) v.truth = truth->angle_deg;
-    report.values.push_back(v);
+    report->values.push_back(v);
   }
   const std::vector<std::string> names = ParamNames(kThermalModel);
   for (size_t i = 0; i < names.size(); ++i) {
@@ -198,15 +190,21 @@ Report MakeReport(const Result& result, const ReportOptions& options) {
       }
     }
     if (options.truth_params) v.truth = (*options.truth_params)[i];
-    report.values.push_back(v);
+    report->values.push_back(v);
   }
+}
 
-  // Metrics.
+// The fit's metrics: RMS at the closed form and refined, sigma, rotation
+// angle, corners used, outliers, reversed frames, corners without depth.
+void AddMetrics(const Result& result, Report* report) {
+  const PresentedPose refined =
+      PresentPose(result.thermal_from_rgb,
+                  result.has_covariance ? &result.pose_covariance : nullptr);
   auto metric = [&](const std::string& name,
                     double value,
                     const std::string& unit,
                     const std::string& description) {
-    report.metrics.push_back({name, value, unit, description});
+    report->metrics.push_back({name, value, unit, description});
   };
   metric("closed_form_rms_px",
          result.seed_rms_px,
@@ -253,8 +251,10 @@ Report MakeReport(const Result& result, const ReportOptions& options) {
          without_depth,
          "",
          "corners dropped because they could not be lifted to 3-D");
+}
 
-  // Tables.
+// The per-frame and per-corner tables, and the outliers.
+void AddTables(const Result& result, Report* report) {
   ReportTable frames;
   frames.name = "frames";
   frames.caption =
@@ -279,7 +279,7 @@ Report MakeReport(const Result& result, const ReportOptions& options) {
                              f.angle_reversed_deg});
     frames.flagged.push_back(f.num_outliers * 2 > f.num_corners);
   }
-  report.tables.push_back(frames);
+  report->tables.push_back(frames);
   ReportTable corners;
   corners.name = "corners";
   corners.caption =
@@ -295,7 +295,7 @@ Report MakeReport(const Result& result, const ReportOptions& options) {
       corners.values.push_back({r.norm(), r.x(), r.y()});
       corners.flagged.push_back(f.outlier[c]);
       if (f.outlier[c]) {
-        report.outliers.push_back(
+        report->outliers.push_back(
             {f.name + ":" + std::to_string(c),
              r.norm(),
              "px",
@@ -305,7 +305,32 @@ Report MakeReport(const Result& result, const ReportOptions& options) {
       }
     }
   }
-  report.tables.push_back(corners);
+  report->tables.push_back(corners);
+}
+
+}  // namespace
+
+Report MakeReport(const Result& result, const ReportOptions& options) {
+  Report report;
+  report.title = options.title;
+  report.command_line = options.command_line;
+  report.inputs = options.inputs;
+  report.notes = options.notes;
+  report.notes.push_back("seed: " + result.seed_method);
+  report.notes.push_back(result.intrinsics_note);
+  report.notes.push_back(
+      "corner order: " + std::to_string(result.num_reversed_frames) +
+      " frame(s) with the thermal corners reversed (the chessboard's "
+      "180-degree ambiguity), the others as detected; in each frame the order "
+      "whose thermal_from_rgb rotates less was kept");
+  if (!result.has_covariance) {
+    report.notes.push_back("covariance " + result.covariance_message);
+  }
+
+  AddMatrices(result, &report);
+  AddValues(result, options, &report);
+  AddMetrics(result, &report);
+  AddTables(result, &report);
   report.solver_runs = result.solver_runs;
   report.warnings = result.warnings;
   return report;
