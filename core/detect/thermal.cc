@@ -430,6 +430,138 @@ bool ThermalTo8Bit(const cv::Mat& image, cv::Mat* gray, std::string* reason) {
                        reason);
 }
 
+namespace {
+
+// One pre-processed image to try: with or without CLAHE, in one polarity.
+struct Attempt {
+  bool clahe;
+  ThermalPolarity polarity;
+};
+
+// The pre-processed images in the order tried (thermal.h): CLAHE (when on)
+// in each polarity, then without CLAHE in each polarity.
+std::vector<Attempt> PreprocessingAttempts(
+    const ThermalDetectionOptions& options) {
+  std::vector<ThermalPolarity> polarities;
+  if (options.polarity == ThermalPolarity::kAuto) {
+    polarities = {ThermalPolarity::kInverted, ThermalPolarity::kNormal};
+  } else {
+    polarities = {options.polarity};
+  }
+  std::vector<Attempt> attempts;
+  if (options.clahe_clip_limit > 0.0) {
+    for (ThermalPolarity p : polarities) attempts.push_back({true, p});
+  }
+  for (ThermalPolarity p : polarities) attempts.push_back({false, p});
+  return attempts;
+}
+
+// Sets *why when a plausible (cols+1)x rows or cols x (rows+1) grid is found in
+// input too (SB only): the board size is wrong or the detection ambiguous.
+void LargerGridFits(const cv::Mat& input,
+                    const cv::Mat& gray,
+                    int cols,
+                    int rows,
+                    const ChessboardOptions& chessboard,
+                    const ThermalDetectionOptions& options,
+                    const ChessboardDetection& found,
+                    std::string* why) {
+  ChessboardOptions larger = chessboard;
+  // SB only: for a classic detection DetectChessboard has already run
+  // the classic larger-grid check (chessboard.check_larger_board), and
+  // classic calls on a larger size cost 0.2-0.7 s each on the real
+  // frame (FAST_CHECK passes, the grid search then fails).
+  larger.use_sb = true;
+  larger.use_classic = false;
+  larger.refine = false;
+  larger.check_larger_board = false;
+  for (const std::pair<int, int>& size :
+       {std::make_pair(cols + 1, rows), std::make_pair(cols, rows + 1)}) {
+    larger.cols = size.first;
+    larger.rows = size.second;
+    const ChessboardDetection big = DetectChessboard(input, larger);
+    std::string big_why;
+    if (!big.found ||
+        !PlausibleChessboardGrid(size.first,
+                                 size.second,
+                                 big.corners,
+                                 input.size(),
+                                 options.max_step_change,
+                                 &big_why) ||
+        !SquaresAlternate(SampleSquares(gray,
+                                        size.first,
+                                        size.second,
+                                        big.corners,
+                                        big.corner_spacing_px),
+                          size.first,
+                          options.min_square_contrast,
+                          &big_why)) {
+      continue;
+    }
+    const std::string big_name = SizeName(size.first, size.second);
+    if (ContainedIn(
+            found.corners, big.corners, 0.25 * found.corner_spacing_px)) {
+      *why = "a " + big_name + " grid fits too (wrong board size?)";
+    } else {
+      *why = "a " + big_name + " grid fits elsewhere too (ambiguous)";
+    }
+    break;
+  }
+}
+
+// Refines *found's corners to sub-pixel on refine_image; false with
+// *last_rejection when that gives non-finite corners or an implausible grid.
+bool RefineFound(const cv::Mat& refine_image,
+                 const ChessboardOptions& chessboard,
+                 int cols,
+                 int rows,
+                 const cv::Size& size,
+                 double max_step_change,
+                 const std::string& preprocessing,
+                 ChessboardDetection* found,
+                 std::string* last_rejection) {
+  std::string why;
+  found->refine_half_window_px = RefineChessboardCorners(
+      refine_image, chessboard, found->corner_spacing_px, &found->corners);
+  if (found->refine_half_window_px == 0) {
+    *last_rejection =
+        preprocessing + ": sub-pixel refinement gave non-finite corners";
+    return false;
+  }
+  if (!PlausibleChessboardGrid(
+          cols, rows, found->corners, size, max_step_change, &why)) {
+    *last_rejection =
+        preprocessing + ": implausible grid after refinement: " + why;
+    return false;
+  }
+  return true;
+}
+
+// Fills *detection from an accepted detection: its corners, detector and
+// pre-processing, the board's measured polarity and the one-line description.
+void FillDetection(const ChessboardDetection& found,
+                   const cv::Mat& gray,
+                   int cols,
+                   int rows,
+                   const std::string& preprocessing,
+                   const std::string& image_name,
+                   ThermalDetection* detection) {
+  detection->found = true;
+  detection->corners = found.corners;
+  detection->detector = found.detector;
+  detection->preprocessing = preprocessing;
+  detection->corner_spacing_px = found.corner_spacing_px;
+  detection->refine_half_window_px = found.refine_half_window_px;
+  detection->polarity = MeasurePolarity(
+      SampleSquares(gray, cols, rows, found.corners, found.corner_spacing_px));
+  std::string line = DescribeDetection(image_name, found);
+  line.pop_back();  // the closing parenthesis
+  detection->description = line + "; " + preprocessing + "; board " +
+                           ThermalPolarityName(detection->polarity) + ")";
+}
+
+}  // namespace
+
 ThermalDetection DetectThermalChessboard(const cv::Mat& image,
                                          int cols,
                                          int rows,
@@ -467,21 +599,7 @@ ThermalDetection DetectThermalChessboard(const cv::Mat& image,
     }
 
     // The pre-processed images, in the order tried (thermal.h).
-    std::vector<ThermalPolarity> polarities;
-    if (options.polarity == ThermalPolarity::kAuto) {
-      polarities = {ThermalPolarity::kInverted, ThermalPolarity::kNormal};
-    } else {
-      polarities = {options.polarity};
-    }
-    struct Attempt {
-      bool clahe;
-      ThermalPolarity polarity;
-    };
-    std::vector<Attempt> attempts;
-    if (options.clahe_clip_limit > 0.0) {
-      for (ThermalPolarity p : polarities) attempts.push_back({true, p});
-    }
-    for (ThermalPolarity p : polarities) attempts.push_back({false, p});
+    const std::vector<Attempt> attempts = PreprocessingAttempts(options);
     cv::Mat equalised;
     if (options.clahe_clip_limit > 0.0) {
       cv::createCLAHE(options.clahe_clip_limit,
@@ -546,83 +664,26 @@ ThermalDetection DetectThermalChessboard(const cv::Mat& image,
         continue;
       }
       if (options.check_larger_board) {
-        ChessboardOptions larger = chessboard;
-        // SB only: for a classic detection DetectChessboard has already run
-        // the classic larger-grid check (chessboard.check_larger_board), and
-        // classic calls on a larger size cost 0.2-0.7 s each on the real
-        // frame (FAST_CHECK passes, the grid search then fails).
-        larger.use_sb = true;
-        larger.use_classic = false;
-        larger.refine = false;
-        larger.check_larger_board = false;
-        for (const std::pair<int, int>& size :
-             {std::make_pair(cols + 1, rows), std::make_pair(cols, rows + 1)}) {
-          larger.cols = size.first;
-          larger.rows = size.second;
-          const ChessboardDetection big = DetectChessboard(input, larger);
-          std::string big_why;
-          if (!big.found ||
-              !PlausibleChessboardGrid(size.first,
-                                       size.second,
-                                       big.corners,
-                                       input.size(),
-                                       options.max_step_change,
-                                       &big_why) ||
-              !SquaresAlternate(SampleSquares(gray,
-                                              size.first,
-                                              size.second,
-                                              big.corners,
-                                              big.corner_spacing_px),
-                                size.first,
-                                options.min_square_contrast,
-                                &big_why)) {
-            continue;
-          }
-          const std::string big_name = SizeName(size.first, size.second);
-          if (ContainedIn(
-                  found.corners, big.corners, 0.25 * found.corner_spacing_px)) {
-            why = "a " + big_name + " grid fits too (wrong board size?)";
-          } else {
-            why = "a " + big_name + " grid fits elsewhere too (ambiguous)";
-          }
-          break;
-        }
+        LargerGridFits(
+            input, gray, cols, rows, chessboard, options, found, &why);
         if (!why.empty()) {
           last_rejection = preprocessing + ": " + why;
           continue;
         }
       }
-      if (chessboard.refine) {
-        found.refine_half_window_px = RefineChessboardCorners(
-            refine_image, chessboard, found.corner_spacing_px, &found.corners);
-        if (found.refine_half_window_px == 0) {
-          last_rejection =
-              preprocessing + ": sub-pixel refinement gave non-finite corners";
-          continue;
-        }
-        if (!PlausibleChessboardGrid(cols,
-                                     rows,
-                                     found.corners,
-                                     input.size(),
-                                     options.max_step_change,
-                                     &why)) {
-          last_rejection =
-              preprocessing + ": implausible grid after refinement: " + why;
-          continue;
-        }
+      if (chessboard.refine && !RefineFound(refine_image,
+                                            chessboard,
+                                            cols,
+                                            rows,
+                                            input.size(),
+                                            options.max_step_change,
+                                            preprocessing,
+                                            &found,
+                                            &last_rejection)) {
+        continue;
       }
-      detection.found = true;
-      detection.corners = found.corners;
-      detection.detector = found.detector;
-      detection.preprocessing = preprocessing;
-      detection.corner_spacing_px = found.corner_spacing_px;
-      detection.refine_half_window_px = found.refine_half_window_px;
-      detection.polarity = MeasurePolarity(SampleSquares(
-          gray, cols, rows, found.corners, found.corner_spacing_px));
-      std::string line = DescribeDetection(image_name, found);
-      line.pop_back();  // the closing parenthesis
-      detection.description = line + "; " + preprocessing + "; board " +
-                              ThermalPolarityName(detection.polarity) + ")";
+      FillDetection(
+          found, gray, cols, rows, preprocessing, image_name, &detection);
       return detection;
     }
     std::string reason_text = "no " + board + " chessboard found";
