@@ -5,6 +5,7 @@
 #include "core/optim/solve.h"
 #include "core/optim/staged_solve.h"
 #include "core/parameter_blocks.h"
+#include "core/report/number_format.h"
 #include "core/solvers/umeyama.h"
 #include "problems/registration/cost_functions.h"
 #include "problems/registration/registration_types.h"
@@ -57,17 +58,8 @@ constexpr double kStableFraction = 1e-3;
 // Targets: the median spacing is measured on at most this many points.
 constexpr int kSpacingSamples = 2000;
 
-double Rms(const std::vector<double>& values) {
-  double sum = 0.0;
-  for (const double v : values) sum += v * v;
-  return values.empty() ? 0.0 : std::sqrt(sum / values.size());
-}
-
-std::string Sci(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.2g", value);
-  return buffer;
-}
+// Significant digits of the numbers in messages and warnings ("%.2g").
+constexpr int kMessageDigits = 2;
 
 // The clouds as the iterations use them: down-sampled, target normals and
 // tree.
@@ -441,10 +433,8 @@ double MedianSpacing(const Clouds& clouds) {
     clouds.tree->KNearest(clouds.target[i], 2, &indices, &squared);
     if (squared.size() == 2) spacing.push_back(std::sqrt(squared[1]));
   }
-  if (spacing.empty()) return 0.0;
-  auto middle = spacing.begin() + spacing.size() / 2;
-  std::nth_element(spacing.begin(), middle, spacing.end());
-  return *middle;
+  // Median: the upper middle element on an even count, 0 for none.
+  return Median(std::move(spacing));
 }
 
 // The voxel size that brings `points` to about `wanted` points (a few
@@ -568,7 +558,8 @@ RunResult RunIterations(const Clouds& clouds,
     if (record.num_correspondences < kMinCorrespondences) {
       run.stop = IcpStop::kNoCorrespondences;
       run.stop_reason = std::to_string(record.num_correspondences) +
-                        " correspondences within " + Sci(run.cutoff_m) +
+                        " correspondences within " +
+                        FormatSignificant(run.cutoff_m, kMessageDigits) +
                         " m (need " + std::to_string(kMinCorrespondences) + ")";
       run.iterations.push_back(record);
       run.matches = std::move(m);
@@ -582,8 +573,11 @@ RunResult RunIterations(const Clouds& clouds,
       run.stop = IcpStop::kRelativeRmse;
       run.stop_reason =
           "relative RMSE change " +
-          Sci(std::abs(previous_rmse - record.rmse_m) / previous_rmse) +
-          " <= " + Sci(options.relative_rmse_tolerance);
+          FormatSignificant(
+              std::abs(previous_rmse - record.rmse_m) / previous_rmse,
+              kMessageDigits) +
+          " <= " +
+          FormatSignificant(options.relative_rmse_tolerance, kMessageDigits);
       run.iterations.push_back(record);
       run.matches = std::move(m);
       run.ok = true;
@@ -624,10 +618,15 @@ RunResult RunIterations(const Clouds& clouds,
     if (record.rotation_change_rad <= options.rotation_tolerance_rad &&
         record.translation_change_m <= options.translation_tolerance_m) {
       run.stop = IcpStop::kTransformChange;
-      run.stop_reason = "transform change " + Sci(record.rotation_change_rad) +
-                        " rad <= " + Sci(options.rotation_tolerance_rad) +
-                        " and " + Sci(record.translation_change_m) +
-                        " m <= " + Sci(options.translation_tolerance_m);
+      run.stop_reason =
+          "transform change " +
+          FormatSignificant(record.rotation_change_rad, kMessageDigits) +
+          " rad <= " +
+          FormatSignificant(options.rotation_tolerance_rad, kMessageDigits) +
+          " and " +
+          FormatSignificant(record.translation_change_m, kMessageDigits) +
+          " m <= " +
+          FormatSignificant(options.translation_tolerance_m, kMessageDigits);
       run.ok = true;
       break;
     }
@@ -781,8 +780,10 @@ void CheckConstraints(const Clouds& clouds,
     if (eig.eigenvalues()(k) >= options.degenerate_ratio * largest) break;
     std::string text;
     Describe(eig.eigenvectors().col(k), c, &text);
-    weak.push_back(text + " (eigenvalue " +
-                   Sci(eig.eigenvalues()(k) / largest) + " of the largest)");
+    weak.push_back(
+        text + " (eigenvalue " +
+        FormatSignificant(eig.eigenvalues()(k) / largest, kMessageDigits) +
+        " of the largest)");
   }
   if (weak.empty()) return;
   result->degenerate = true;
@@ -866,33 +867,53 @@ bool IcpOptions::Check(std::string* error) const {
   return false;
 }
 
-IcpResult RegisterIcp(const PointCloud& source,
-                      const PointCloud& target,
-                      const IcpOptions& options) {
-  IcpResult result;
+namespace {
+
+// Step 0: the options and both clouds are usable (enough finite, distinct
+// points). false with result->message saying why; also records the input
+// sizes.
+bool CheckInputs(const PointCloud& source,
+                 const PointCloud& target,
+                 const IcpOptions& options,
+                 IcpResult* result) {
   std::string why;
   if (!options.Check(&why)) {
-    result.message = "invalid options: " + why;
-    return result;
+    result->message = "invalid options: " + why;
+    return false;
   }
-  result.num_source_points = source.size();
-  result.num_target_points = target.size();
+  result->num_source_points = source.size();
+  result->num_target_points = target.size();
   if (source.size() < kMinCorrespondences ||
       target.size() < kMinCorrespondences) {
-    result.message =
+    result->message =
         "the " +
         std::string(source.size() < kMinCorrespondences ? "source" : "target") +
         " cloud has fewer than " + std::to_string(kMinCorrespondences) +
         " points";
-    return result;
+    return false;
   }
   if (!CheckPointSet(target.points, "target", &why) ||
       !CheckPointSet(source.points, "source", &why)) {
-    result.message = why;
-    return result;
+    result->message = why;
+    return false;
   }
+  return true;
+}
 
-  // 1. Down-sampling and normals.
+// The match distances of the fine run (m): the starting cut-off and the floor
+// it shrinks to.
+struct Cutoffs {
+  double diagonal_m = 0.0;  // of the (down-sampled) target's bounding box
+  double cutoff_m = 0.0;
+  double floor_m = 0.0;
+};
+
+// Step 1: down-sampling (--voxel_size, or automatic on large clouds) and
+// normals; fills result's voxel size, normals flag and used-point counts.
+Clouds DownSample(const PointCloud& source,
+                  const PointCloud& target,
+                  const IcpOptions& options,
+                  IcpResult* result) {
   double voxel = options.voxel_size_m;
   if (voxel == 0.0) {
     const PointCloud& larger = source.size() >= target.size() ? source : target;
@@ -900,147 +921,188 @@ IcpResult RegisterIcp(const PointCloud& source,
                 ? VoxelForCount(larger, kAutoVoxelPoints)
                 : -1.0;
   }
-  result.voxel_size_m = std::max(0.0, voxel);
-  const Clouds clouds =
-      PrepareClouds(source, target, voxel, options, &result.normals_estimated);
-  result.num_source_used = static_cast<int>(clouds.source.size());
-  result.num_target_used = static_cast<int>(clouds.target.size());
+  result->voxel_size_m = std::max(0.0, voxel);
+  Clouds clouds =
+      PrepareClouds(source, target, voxel, options, &result->normals_estimated);
+  result->num_source_used = static_cast<int>(clouds.source.size());
+  result->num_target_used = static_cast<int>(clouds.target.size());
+  return clouds;
+}
 
-  const double diagonal = BoundingBoxDiagonal(clouds.target);
-  const double cutoff =
-      options.max_distance_m > 0.0 ? options.max_distance_m : 0.1 * diagonal;
+// The fine run's cut-off (--max_distance, else a tenth of the target's
+// diagonal) and its floor (--final_max_distance, else three point spacings or
+// voxels), both at most the cut-off.
+Cutoffs ChooseCutoffs(const Clouds& clouds,
+                      const IcpOptions& options,
+                      double voxel_size_m) {
+  Cutoffs c;
+  c.diagonal_m = BoundingBoxDiagonal(clouds.target);
+  c.cutoff_m = options.max_distance_m > 0.0 ? options.max_distance_m
+                                            : 0.1 * c.diagonal_m;
   const double spacing = MedianSpacing(clouds);
-  const double floor_m =
-      options.final_max_distance_m > 0.0
-          ? std::min(options.final_max_distance_m, cutoff)
-          : std::min(cutoff, 3.0 * std::max(spacing, result.voxel_size_m));
+  c.floor_m = options.final_max_distance_m > 0.0
+                  ? std::min(options.final_max_distance_m, c.cutoff_m)
+                  : std::min(c.cutoff_m, 3.0 * std::max(spacing, voxel_size_m));
+  return c;
+}
 
-  // 2. The initial guess.
+// Step 2: the initial guess, --init or the best of the candidates. Each
+// candidate runs coarsely on down-sampled clouds; the one that ends with the
+// most source points near the target (then the lowest RMSE) is kept, and the
+// fine run starts from where its coarse run ended. Fills result->init,
+// init_name and candidates.
+void ChooseInitialGuess(const Clouds& clouds,
+                        const Cutoffs& cutoffs,
+                        const IcpOptions& options,
+                        IcpResult* result) {
   if (options.init) {
-    result.init = *options.init;
-    result.init_name = "--init";
-  } else {
-    // Each candidate runs coarsely on down-sampled clouds; the one that ends
-    // with the most source points near the target (then the lowest RMSE) is
-    // kept, and the fine run starts from where its coarse run ended.
-    // The coarse clouds take every k-th point (not a voxel grid: sparse
-    // outliers each keep a voxel of their own, so a grid would raise their
-    // share), with the fine target's normals.
-    const Clouds coarse = StrideSubsample(clouds, kCoarsePoints);
-    const double coarse_floor = std::max(floor_m, 2.0 * MedianSpacing(coarse));
-    // The score: the fraction of the coarse source points within 1.5 coarse
-    // point spacings of the target, untrimmed (trimmed, every candidate would
-    // score the overlap fraction), the same distance for every candidate.
-    const double score_distance =
-        std::min(cutoff, 1.5 * std::max(MedianSpacing(coarse), floor_m / 3.0));
-    const double coarse_cutoff = options.max_distance_m > 0.0
-                                     ? options.max_distance_m
-                                     : kCoarseCutoffFraction * diagonal;
-    result.candidates =
-        Candidates(clouds.source, clouds.target, options.overlap);
-    // The coarse runs are point-to-plane with closed-form steps whatever the
-    // metric: it converges from further away, and only ranks the guesses.
-    IcpOptions coarse_options = options;
-    coarse_options.metric = IcpMetric::kPointToPlane;
-    coarse_options.step = IcpStep::kClosedForm;
-    int best = -1;
-    Rigid3 best_transform;
-    for (size_t k = 0; k < result.candidates.size(); ++k) {
-      IcpCandidate& c = result.candidates[k];
-      RunResult run = RunIterations(coarse,
-                                    c.init,
-                                    coarse_options,
-                                    kCoarseIterations,
-                                    coarse_cutoff,
-                                    coarse_floor);
-      const Matches scored = Match(coarse,
-                                   run.target_from_source,
-                                   score_distance,
-                                   /*overlap=*/1.0,
-                                   false,
-                                   options.num_threads);
-      c.fitness = coarse.source.empty()
-                      ? 0.0
-                      : static_cast<double>(scored.source_index.size()) /
-                            coarse.source.size();
-      c.rmse_m = Rms(scored.distance_m);
-      if (best < 0 || c.fitness > result.candidates[best].fitness + 1e-9 ||
-          (std::abs(c.fitness - result.candidates[best].fitness) <= 1e-9 &&
-           c.rmse_m < result.candidates[best].rmse_m)) {
-        best = static_cast<int>(k);
-        best_transform = run.target_from_source;
-      }
-    }
-    result.candidates[best].chosen = true;
-    result.init_name = result.candidates[best].name;
-    // The fine run starts from where the chosen candidate's coarse run ended.
-    result.init = best_transform;
+    result->init = *options.init;
+    result->init_name = "--init";
+    return;
   }
+  // The coarse clouds take every k-th point (not a voxel grid: sparse
+  // outliers each keep a voxel of their own, so a grid would raise their
+  // share), with the fine target's normals.
+  const Clouds coarse = StrideSubsample(clouds, kCoarsePoints);
+  const double coarse_floor =
+      std::max(cutoffs.floor_m, 2.0 * MedianSpacing(coarse));
+  // The score: the fraction of the coarse source points within 1.5 coarse
+  // point spacings of the target, untrimmed (trimmed, every candidate would
+  // score the overlap fraction), the same distance for every candidate.
+  const double score_distance =
+      std::min(cutoffs.cutoff_m,
+               1.5 * std::max(MedianSpacing(coarse), cutoffs.floor_m / 3.0));
+  const double coarse_cutoff = options.max_distance_m > 0.0
+                                   ? options.max_distance_m
+                                   : kCoarseCutoffFraction * cutoffs.diagonal_m;
+  result->candidates =
+      Candidates(clouds.source, clouds.target, options.overlap);
+  // The coarse runs are point-to-plane with closed-form steps whatever the
+  // metric: it converges from further away, and only ranks the guesses.
+  IcpOptions coarse_options = options;
+  coarse_options.metric = IcpMetric::kPointToPlane;
+  coarse_options.step = IcpStep::kClosedForm;
+  int best = -1;
+  Rigid3 best_transform;
+  for (size_t k = 0; k < result->candidates.size(); ++k) {
+    IcpCandidate& c = result->candidates[k];
+    RunResult run = RunIterations(coarse,
+                                  c.init,
+                                  coarse_options,
+                                  kCoarseIterations,
+                                  coarse_cutoff,
+                                  coarse_floor);
+    const Matches scored = Match(coarse,
+                                 run.target_from_source,
+                                 score_distance,
+                                 /*overlap=*/1.0,
+                                 false,
+                                 options.num_threads);
+    c.fitness = coarse.source.empty()
+                    ? 0.0
+                    : static_cast<double>(scored.source_index.size()) /
+                          coarse.source.size();
+    c.rmse_m = Rms(scored.distance_m);
+    if (best < 0 || c.fitness > result->candidates[best].fitness + 1e-9 ||
+        (std::abs(c.fitness - result->candidates[best].fitness) <= 1e-9 &&
+         c.rmse_m < result->candidates[best].rmse_m)) {
+      best = static_cast<int>(k);
+      best_transform = run.target_from_source;
+    }
+  }
+  result->candidates[best].chosen = true;
+  result->init_name = result->candidates[best].name;
+  // The fine run starts from where the chosen candidate's coarse run ended.
+  result->init = best_transform;
+}
 
-  // 3. The iterations.
-  RunResult run = RunIterations(
-      clouds, result.init, options, options.max_iterations, cutoff, floor_m);
-  result.iterations = run.iterations;
-  result.stop = run.stop;
-  result.stop_reason = run.stop_reason;
-  result.final_max_distance_m = run.cutoff_m;
-  if (!run.ok) {
-    result.message = "ICP failed: " + run.stop_reason +
-                     "; give --init closer to the answer or a larger "
-                     "--max_distance";
-    return result;
+// Step 3: the fine ICP iterations from result->init, and the closed-form
+// estimate of their last correspondences. Fills result's iterations, stop,
+// final cut-off and closed_form; false with result->message when the run
+// failed (the returned run is then still filled).
+bool RunFineIcp(const Clouds& clouds,
+                const Cutoffs& cutoffs,
+                const IcpOptions& options,
+                RunResult* run,
+                IcpResult* result) {
+  *run = RunIterations(clouds,
+                       result->init,
+                       options,
+                       options.max_iterations,
+                       cutoffs.cutoff_m,
+                       cutoffs.floor_m);
+  result->iterations = run->iterations;
+  result->stop = run->stop;
+  result->stop_reason = run->stop_reason;
+  result->final_max_distance_m = run->cutoff_m;
+  if (!run->ok) {
+    result->message = "ICP failed: " + run->stop_reason +
+                      "; give --init closer to the answer or a larger "
+                      "--max_distance";
+    return false;
   }
   // Point-to-point matches are off along the surface by up to the point
   // spacing, an error that is neither noise nor independent between
   // neighbours: a Gauss-Newton covariance of the point-to-point residuals is
   // about 10 times too small (tests/problems/registration/icp_test.cc), so
   // that estimate gets none.
-  result.closed_form = MakeEstimate(
+  result->closed_form = MakeEstimate(
       clouds,
-      run.target_from_source,
-      run.matches,
+      run->target_from_source,
+      run->matches,
       options.metric,
       /*with_covariance=*/options.metric == IcpMetric::kPointToPlane);
   if (options.metric == IcpMetric::kPointToPoint) {
-    result.closed_form.covariance_message =
+    result->closed_form.covariance_message =
         "point-to-point ICP: the matches' error along the surface (the point "
         "spacing) is not noise, so no honest covariance (the point-to-plane "
         "refinement has one)";
   }
+  return true;
+}
 
-  // 4. The robust refinement on the final correspondences, re-matched until
-  // they settle. Point-to-plane whatever the ICP metric: its residual is the
-  // one whose noise model holds (the distance across the surface), so its
-  // estimate is the efficient one and its covariance is honest.
+// Step 4: the robust refinement on the final correspondences, re-matched until
+// they settle. Point-to-plane whatever the ICP metric: its residual is the
+// one whose noise model holds (the distance across the surface), so its
+// estimate is the efficient one and its covariance is honest. Fills result's
+// refined, sigma, summary, per-point distances and inlier flags, and
+// *matches with the final correspondences; false with result->message when
+// too few correspondences remain or Ceres fails.
+bool RefineOnCorrespondences(const Clouds& clouds,
+                             const RunResult& run,
+                             const IcpOptions& options,
+                             Matches* matches,
+                             IcpResult* result) {
   IcpOptions refine_options = options;
   refine_options.metric = IcpMetric::kPointToPlane;
   const IcpMetric refine_metric = IcpMetric::kPointToPlane;
   Rigid3 refined = run.target_from_source;
-  Matches matches = run.matches;
+  *matches = run.matches;
   if (options.metric == IcpMetric::kPointToPoint) {
     // Point-to-point matches need not have a target normal.
-    matches = Match(clouds,
-                    refined,
-                    run.cutoff_m,
-                    options.overlap,
-                    /*need_normal=*/true,
-                    options.num_threads);
+    *matches = Match(clouds,
+                     refined,
+                     run.cutoff_m,
+                     options.overlap,
+                     /*need_normal=*/true,
+                     options.num_threads);
   }
-  if (matches.source_index.size() < kMinCorrespondences) {
-    result.message = "too few matched target points have a normal";
-    return result;
+  if (matches->source_index.size() < kMinCorrespondences) {
+    result->message = "too few matched target points have a normal";
+    return false;
   }
   for (int round = 0; round < kMaxRefinementRounds; ++round) {
-    const double sigma = MetricSigma(clouds, refined, matches, refine_metric);
+    const double sigma = MetricSigma(clouds, refined, *matches, refine_metric);
     if (!CeresSolve(clouds,
-                    matches,
+                    *matches,
                     refine_options,
                     sigma,
                     50,
                     &refined,
-                    &result.summary)) {
-      result.message = "the refinement failed: " + result.summary.BriefReport();
-      return result;
+                    &result->summary)) {
+      result->message =
+          "the refinement failed: " + result->summary.BriefReport();
+      return false;
     }
     Matches next = Match(clouds,
                          refined,
@@ -1048,46 +1110,76 @@ IcpResult RegisterIcp(const PointCloud& source,
                          options.overlap,
                          /*need_normal=*/true,
                          options.num_threads);
-    const int same = SameMatches(matches, next);
+    const int same = SameMatches(*matches, next);
     const size_t larger =
-        std::max(matches.source_index.size(), next.source_index.size());
-    matches = std::move(next);
-    if (matches.source_index.size() < kMinCorrespondences) {
-      result.message = "the refinement lost its correspondences";
-      return result;
+        std::max(matches->source_index.size(), next.source_index.size());
+    *matches = std::move(next);
+    if (matches->source_index.size() < kMinCorrespondences) {
+      result->message = "the refinement lost its correspondences";
+      return false;
     }
     if (larger - same <= kStableFraction * larger) break;
   }
-  result.refined = MakeEstimate(clouds, refined, matches, refine_metric, true);
-  result.sigma_m = MetricSigma(clouds, refined, matches, refine_metric);
+  result->refined =
+      MakeEstimate(clouds, refined, *matches, refine_metric, true);
+  result->sigma_m = MetricSigma(clouds, refined, *matches, refine_metric);
   // Per source point in the (down-sampled) source's own order.
-  result.distances_m.assign(clouds.source.size(), 0.0);
+  result->distances_m.assign(clouds.source.size(), 0.0);
   for (size_t k = 0; k < clouds.source.size(); ++k)
-    result.distances_m[clouds.source_order[k]] = matches.nearest_distance_m[k];
-  result.is_inlier.assign(clouds.source.size(), false);
-  for (const int k : matches.source_index)
-    result.is_inlier[clouds.source_order[k]] = true;
+    result->distances_m[clouds.source_order[k]] =
+        matches->nearest_distance_m[k];
+  result->is_inlier.assign(clouds.source.size(), false);
+  for (const int k : matches->source_index)
+    result->is_inlier[clouds.source_order[k]] = true;
+  return true;
+}
 
-  // 5. Checks.
-  CheckConstraints(clouds, matches, options, &result);
-  if (result.stop == IcpStop::kMaxIterations) {
-    result.warnings.push_back(
+// Step 5: the checks that become warnings: unconstrained directions, no
+// convergence, less overlap than --overlap says.
+void AddWarnings(const Clouds& clouds,
+                 const Matches& matches,
+                 const IcpOptions& options,
+                 IcpResult* result) {
+  CheckConstraints(clouds, matches, options, result);
+  if (result->stop == IcpStop::kMaxIterations) {
+    result->warnings.push_back(
         "ICP did not converge in " + std::to_string(options.max_iterations) +
         " iterations (last change " +
-        Sci(result.iterations.back().rotation_change_rad) + " rad, " +
-        Sci(result.iterations.back().translation_change_m) +
+        FormatSignificant(result->iterations.back().rotation_change_rad,
+                          kMessageDigits) +
+        " rad, " +
+        FormatSignificant(result->iterations.back().translation_change_m,
+                          kMessageDigits) +
         " m): raise --max_iterations or check --init");
   }
-  if (result.refined.fitness < 0.5 * options.overlap) {
-    result.warnings.push_back(
+  if (result->refined.fitness < 0.5 * options.overlap) {
+    result->warnings.push_back(
         "only " +
         std::to_string(
-            static_cast<int>(std::round(100.0 * result.refined.fitness))) +
+            static_cast<int>(std::round(100.0 * result->refined.fitness))) +
         " % of the source points have a target point within " +
-        Sci(result.final_max_distance_m) +
+        FormatSignificant(result->final_max_distance_m, kMessageDigits) +
         " m: the clouds overlap less than --overlap says, or the "
         "alignment is wrong");
   }
+}
+
+}  // namespace
+
+IcpResult RegisterIcp(const PointCloud& source,
+                      const PointCloud& target,
+                      const IcpOptions& options) {
+  IcpResult result;
+  if (!CheckInputs(source, target, options, &result)) return result;
+  const Clouds clouds = DownSample(source, target, options, &result);
+  const Cutoffs cutoffs = ChooseCutoffs(clouds, options, result.voxel_size_m);
+  ChooseInitialGuess(clouds, cutoffs, options, &result);
+  RunResult run;
+  if (!RunFineIcp(clouds, cutoffs, options, &run, &result)) return result;
+  Matches matches;
+  if (!RefineOnCorrespondences(clouds, run, options, &matches, &result))
+    return result;
+  AddWarnings(clouds, matches, options, &result);
   result.ok = true;
   return result;
 }
