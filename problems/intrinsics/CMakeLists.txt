@@ -25,6 +25,7 @@ endif()
 calib_add_library(
   NAME intrinsics
   SRCS
+    camera_info.cc
     corner_costs.cc
     ${CALIB_CORNER_COST_SRCS}
     intrinsics.cc
