@@ -11,6 +11,7 @@
 #include "core/optim/loss.h"
 #include "core/report/number_format.h"
 #include "core/report/report_writers.h"
+#include "problems/intrinsics/camera_info.h"
 #include "problems/intrinsics/intrinsics.h"
 #include "problems/intrinsics/intrinsics_report.h"
 
@@ -323,10 +324,17 @@ intrinsics::View ViewFromCorners(
   return view;
 }
 
-int Run(int argc, char** argv) {
-  StepTimer timer;
-  const std::string command_line = CommandLineString(argc, argv);
-  ParseAppCommandLine(kUsage, &argc, &argv);
+// The flags, parsed and checked.
+struct Setup {
+  BoardSpec board_spec;
+  CameraModelType model = CameraModelType::kRadtan5;
+  intrinsics::Options options;
+  Eigen::Vector2i given_size = Eigen::Vector2i::Zero();  // --image_size
+};
+
+// --images / --video / --corners, --board, --model, --loss and the options of
+// the solve (--fix, --loss_scale, ...); a usage error names the flag.
+int ParseProblemFlags(Setup* setup) {
   const int num_sources =
       !FLAGS_images.empty() + !FLAGS_video.empty() + !FLAGS_corners.empty();
   if (num_sources != 1) {
@@ -338,9 +346,8 @@ int Run(int argc, char** argv) {
     return Fail(kExitUsageError,
                 "--board is required, e.g. --board=chessboard:9x6:0.025");
   }
-  BoardSpec board_spec;
   std::string error;
-  if (!ParseBoardSpec(FLAGS_board, &board_spec, &error)) {
+  if (!ParseBoardSpec(FLAGS_board, &setup->board_spec, &error)) {
     return Fail(kExitUsageError, "--board: " + error);
   }
   const auto model = CameraModelTypeFromName(FLAGS_model);
@@ -349,13 +356,14 @@ int Run(int argc, char** argv) {
                 "--model must be " + CameraModelNamesText() + ", got '" +
                     FLAGS_model + "'");
   }
+  setup->model = *model;
   const auto loss = LossTypeFromName(FLAGS_loss);
   if (!loss) {
     return Fail(kExitUsageError,
                 "--loss must be one of " + LossTypeNames() + ", got '" +
                     FLAGS_loss + "'");
   }
-  intrinsics::Options options;
+  intrinsics::Options& options = setup->options;
   options.model = *model;
   options.loss = *loss;
   options.loss_scale_px = FLAGS_loss_scale;
@@ -378,6 +386,12 @@ int Run(int argc, char** argv) {
                                                      : "--max_iterations";
     return Fail(kExitUsageError, flag + ": " + error);
   }
+  return kExitSuccess;
+}
+
+// The remaining flags' ranges (--threads, the --video limits, --image_size,
+// --camera_name, --out_dir); --image_size goes to setup->given_size.
+int CheckOtherFlags(Setup* setup) {
   if (FLAGS_threads < 0) return Fail(kExitUsageError, "--threads must be >= 0");
   if (FLAGS_max_view_pictures < 0) {
     return Fail(kExitUsageError, "--max_view_pictures must be >= 0");
@@ -390,9 +404,8 @@ int Run(int argc, char** argv) {
   if (!(FLAGS_min_difference >= 0.0 && FLAGS_min_difference <= 4.0)) {
     return Fail(kExitUsageError, "--min_difference must be between 0 and 4");
   }
-  Eigen::Vector2i given_size = Eigen::Vector2i::Zero();
   if (!FLAGS_image_size.empty() &&
-      !ParseImageSize(FLAGS_image_size, &given_size)) {
+      !ParseImageSize(FLAGS_image_size, &setup->given_size)) {
     return Fail(kExitUsageError,
                 "--image_size must be WxH with W, H >= 2, e.g. 640x480; got '" +
                     FLAGS_image_size + "'");
@@ -409,211 +422,231 @@ int Run(int argc, char** argv) {
   }
   if (FLAGS_out_dir.empty())
     return Fail(kExitUsageError, "--out_dir must not be empty");
-  if (!FLAGS_verify.empty() && !FLAGS_corners.empty() && given_size.x() == 0) {
-    // Verify reads the size from the camera file; fine.
-  }
+  return kExitSuccess;
+}
 
-  // A path that does not exist is a usage error (exit 2, as calib_handeye's
-  // --input); a file that exists but cannot be used is a data error (1).
-  {
-    const bool video_is_device =
-        !FLAGS_video.empty() &&
-        std::all_of(FLAGS_video.begin(), FLAGS_video.end(), ::isdigit);
-    const std::pair<const char*, std::string> paths[] = {
-        {"--images",
-         FLAGS_images.find_first_of("*?[") == std::string::npos ? FLAGS_images
-                                                                : ""},
-        {"--video", video_is_device ? "" : FLAGS_video},
-        {"--corners", FLAGS_corners},
-        {"--verify", FLAGS_verify},
-        {"--ground_truth", FLAGS_ground_truth}};
-    for (const auto& [flag, path] : paths) {
-      std::error_code ec;
-      if (!path.empty() && !std::filesystem::exists(path, ec)) {
-        return Fail(kExitUsageError,
-                    std::string(flag) + ": '" + path + "' does not exist");
-      }
+// A path that does not exist is a usage error (exit 2, as calib_handeye's
+// --input); a file that exists but cannot be used is a data error (1).
+int CheckInputPathsExist() {
+  const bool video_is_device =
+      !FLAGS_video.empty() &&
+      std::all_of(FLAGS_video.begin(), FLAGS_video.end(), ::isdigit);
+  const std::pair<const char*, std::string> paths[] = {
+      {"--images",
+       FLAGS_images.find_first_of("*?[") == std::string::npos ? FLAGS_images
+                                                              : ""},
+      {"--video", video_is_device ? "" : FLAGS_video},
+      {"--corners", FLAGS_corners},
+      {"--verify", FLAGS_verify},
+      {"--ground_truth", FLAGS_ground_truth}};
+  for (const auto& [flag, path] : paths) {
+    std::error_code ec;
+    if (!path.empty() && !std::filesystem::exists(path, ec)) {
+      return Fail(kExitUsageError,
+                  std::string(flag) + ": '" + path + "' does not exist");
     }
   }
+  return kExitSuccess;
+}
 
-  intrinsics::Board board{
-      board_spec.cols, board_spec.rows, board_spec.square_m};
-
-  // Detections.
-  std::vector<Frame> frames;
+// --images or --video: the frames with their detections, all of one size,
+// which becomes *image_size (it must agree with --image_size). The
+// detections' descriptions (or the video's selection log) go to stderr.
+int ReadImagesOrVideo(const Setup& setup,
+                      std::vector<Frame>* frames,
+                      Eigen::Vector2i* image_size) {
+  std::string error;
   std::vector<std::string> log;
-  Eigen::Vector2i image_size = given_size;
-  if (!FLAGS_images.empty() || !FLAGS_video.empty()) {
-    if (!FLAGS_images.empty()) {
-      std::vector<std::string> paths;
-      if (!ListImages(FLAGS_images, &paths, &error))
-        return Fail(kExitDataError, error);
-      frames = DetectImages(paths, board_spec);
-      for (const Frame& frame : frames) {
-        if (!frame.readable) {
-          return Fail(kExitDataError,
-                      frame.path + ": cannot be read as an image");
-        }
-      }
-    } else if (!DetectVideo(FLAGS_video, board_spec, &frames, &log, &error)) {
+  if (!FLAGS_images.empty()) {
+    std::vector<std::string> paths;
+    if (!ListImages(FLAGS_images, &paths, &error))
       return Fail(kExitDataError, error);
-    }
-    for (const Frame& frame : frames) {
-      if (frame.size != frames.front().size) {
+    *frames = DetectImages(paths, setup.board_spec);
+    for (const Frame& frame : *frames) {
+      if (!frame.readable) {
         return Fail(kExitDataError,
-                    "image sizes differ: " + frames.front().name + " is " +
-                        std::to_string(frames.front().size.x()) + "x" +
-                        std::to_string(frames.front().size.y()) + ", " +
-                        frame.name + " is " + std::to_string(frame.size.x()) +
-                        "x" + std::to_string(frame.size.y()));
+                    frame.path + ": cannot be read as an image");
       }
     }
-    if (!frames.empty()) {
-      if (given_size.x() && given_size != frames.front().size) {
-        return Fail(kExitUsageError,
-                    "--image_size " + FLAGS_image_size +
-                        " disagrees with the images (" +
-                        std::to_string(frames.front().size.x()) + "x" +
-                        std::to_string(frames.front().size.y()) + ")");
-      }
-      image_size = frames.front().size;
+  } else if (!DetectVideo(
+                 FLAGS_video, setup.board_spec, frames, &log, &error)) {
+    return Fail(kExitDataError, error);
+  }
+  for (const Frame& frame : *frames) {
+    if (frame.size != frames->front().size) {
+      return Fail(kExitDataError,
+                  "image sizes differ: " + frames->front().name + " is " +
+                      std::to_string(frames->front().size.x()) + "x" +
+                      std::to_string(frames->front().size.y()) + ", " +
+                      frame.name + " is " + std::to_string(frame.size.x()) +
+                      "x" + std::to_string(frame.size.y()));
     }
-    if (FLAGS_video.empty()) {
-      for (const Frame& frame : frames) {
-        std::cerr << frame.detection.description << "\n";
-      }
-    } else {
-      for (const std::string& line : log) std::cerr << line << "\n";
+  }
+  if (!frames->empty()) {
+    if (setup.given_size.x() && setup.given_size != frames->front().size) {
+      return Fail(kExitUsageError,
+                  "--image_size " + FLAGS_image_size +
+                      " disagrees with the images (" +
+                      std::to_string(frames->front().size.x()) + "x" +
+                      std::to_string(frames->front().size.y()) + ")");
+    }
+    *image_size = frames->front().size;
+  }
+  if (FLAGS_video.empty()) {
+    for (const Frame& frame : *frames) {
+      std::cerr << frame.detection.description << "\n";
     }
   } else {
-    std::string text;
-    if (!ReadTextFile(FLAGS_corners, &text, &error)) {
-      return Fail(kExitDataError, "--corners: " + error);
-    }
-    BoardDetections detections;
-    ParseError parse_error;
-    if (!ParseCorners(text,
-                      FLAGS_corners,
-                      board_spec.cols,
-                      board_spec.rows,
-                      &detections,
-                      &parse_error)) {
-      return Fail(kExitDataError, parse_error.ToString());
-    }
-    const std::filesystem::path folder =
-        std::filesystem::path(FLAGS_corners).parent_path();
-    for (const ImageCorners& image : detections.images) {
-      Frame frame;
-      frame.name = image.filename;
-      for (const std::filesystem::path& candidate :
-           {folder / image.filename, std::filesystem::path(image.filename)}) {
-        std::error_code ec;
-        if (std::filesystem::is_regular_file(candidate, ec)) {
-          frame.path = candidate.string();
-          break;
-        }
-      }
-      frame.detection.found = !image.corners.empty();
-      frame.detection.corners = image.corners;
-      frame.detection.reason =
-          frame.detection.found ? "" : "no detection in the corners file";
-      frames.push_back(frame);
-      if (frame.detection.found) {
-        frames.back().size = Eigen::Vector2i::Zero();
-      }
-    }
-    if (image_size.x() == 0) {
-      for (const Frame& frame : frames) {
-        if (frame.path.empty()) continue;
-        const cv::Mat image = cv::imread(frame.path, cv::IMREAD_GRAYSCALE);
-        if (!image.empty()) {
-          image_size = Eigen::Vector2i(image.cols, image.rows);
-          break;
-        }
-      }
-    }
-    if (image_size.x() == 0 && FLAGS_verify.empty()) {
-      return Fail(
-          kExitUsageError,
-          "--image_size is required: the corners file does not give the "
-          "image size and none of its images is at hand");
-    }
-    for (size_t i = 0; i < frames.size(); ++i) {
-      frames[i].weights = detections.images[i].weights;
-      frames[i].detection.detector = "corners file";
-    }
+    for (const std::string& line : log) std::cerr << line << "\n";
   }
-  if (frames.empty())
-    return Fail(kExitDataError, "no images to calibrate from");
+  return kExitSuccess;
+}
 
-  // --save_corners, written now so that a failed calibration keeps them.
-  if (!FLAGS_save_corners.empty()) {
-    BoardDetections detections;
-    for (const Frame& frame : frames) {
-      ImageCorners image;
-      image.filename = frame.name;
-      if (frame.detection.found) {
-        image.corners = frame.detection.corners;
-        for (size_t k = 0; k < image.corners.size(); ++k) {
-          // Levels read from --corners are kept; detections have level 0.
-          const double weight =
-              k < frame.weights.size() ? frame.weights[k] : 1.0;
-          image.weights.push_back(image.corners[k] ? weight : 0.0);
-        }
-      }
-      detections.images.push_back(image);
-    }
-    std::string text;
-    if (!FormatCorners(
-            detections, board_spec.cols, board_spec.rows, &text, &error)) {
-      return Fail(kExitDataError, "--save_corners: " + error);
-    }
-    if (!WriteFileAtomically(FLAGS_save_corners, text, &error)) {
-      return Fail(kExitUsageError, "--save_corners: " + error);
-    }
-    std::cerr << "wrote " << FLAGS_save_corners << "\n";
+// --corners: one frame per image of the file, each found when it has corners;
+// its images are looked for beside the file, then as named. *image_size
+// (when still 0) is read from the first image at hand; without one it is a
+// usage error unless --verify gives the size.
+int ReadCornersFile(const Setup& setup,
+                    std::vector<Frame>* frames,
+                    Eigen::Vector2i* image_size) {
+  std::string text;
+  std::string error;
+  if (!ReadTextFile(FLAGS_corners, &text, &error)) {
+    return Fail(kExitDataError, "--corners: " + error);
   }
-
-  // Views.
-  std::vector<intrinsics::View> views;
-  std::vector<int> frame_of_view;
-  int num_found = 0;
-  for (size_t i = 0; i < frames.size(); ++i) {
-    if (!frames[i].detection.found) continue;
-    ++num_found;
-    views.push_back(ViewFromCorners(
-        frames[i].name, frames[i].detection.corners, frames[i].weights));
-    frame_of_view.push_back(static_cast<int>(i));
+  BoardDetections detections;
+  ParseError parse_error;
+  if (!ParseCorners(text,
+                    FLAGS_corners,
+                    setup.board_spec.cols,
+                    setup.board_spec.rows,
+                    &detections,
+                    &parse_error)) {
+    return Fail(kExitDataError, parse_error.ToString());
   }
-  if (num_found == 0) {
-    std::string hint;
-    for (const Frame& frame : frames) {
-      if (frame.detection.reason.find("wrong board size") !=
-          std::string::npos) {
-        hint = " (" + frame.detection.reason + ")";
+  const std::filesystem::path folder =
+      std::filesystem::path(FLAGS_corners).parent_path();
+  for (const ImageCorners& image : detections.images) {
+    Frame frame;
+    frame.name = image.filename;
+    for (const std::filesystem::path& candidate :
+         {folder / image.filename, std::filesystem::path(image.filename)}) {
+      std::error_code ec;
+      if (std::filesystem::is_regular_file(candidate, ec)) {
+        frame.path = candidate.string();
         break;
       }
     }
-    return Fail(kExitDataError,
-                "no " + BoardSpecToString(board_spec) +
-                    " board found in any of the " +
-                    std::to_string(frames.size()) +
-                    (FLAGS_video.empty() ? " images" : " frames") + hint +
-                    "; check --board (inner corners, as OpenCV's patternSize)");
+    frame.detection.found = !image.corners.empty();
+    frame.detection.corners = image.corners;
+    frame.detection.reason =
+        frame.detection.found ? "" : "no detection in the corners file";
+    frames->push_back(frame);
+    if (frame.detection.found) {
+      frames->back().size = Eigen::Vector2i::Zero();
+    }
   }
-  auto load_image = [&](const std::string& name) -> cv::Mat {
-    for (const Frame& frame : frames) {
-      if (frame.name != name) continue;
-      if (!frame.image.empty()) return frame.image;
-      if (frame.path.empty()) return cv::Mat();
-      try {
-        return cv::imread(frame.path, cv::IMREAD_COLOR);
-      } catch (const cv::Exception&) {
-        return cv::Mat();
+  if (image_size->x() == 0) {
+    for (const Frame& frame : *frames) {
+      if (frame.path.empty()) continue;
+      const cv::Mat image = cv::imread(frame.path, cv::IMREAD_GRAYSCALE);
+      if (!image.empty()) {
+        *image_size = Eigen::Vector2i(image.cols, image.rows);
+        break;
       }
     }
-    return cv::Mat();
-  };
+  }
+  if (image_size->x() == 0 && FLAGS_verify.empty()) {
+    return Fail(kExitUsageError,
+                "--image_size is required: the corners file does not give the "
+                "image size and none of its images is at hand");
+  }
+  for (size_t i = 0; i < frames->size(); ++i) {
+    (*frames)[i].weights = detections.images[i].weights;
+    (*frames)[i].detection.detector = "corners file";
+  }
+  return kExitSuccess;
+}
+
+// --save_corners: the detections as a corners.vnl, written right after
+// detection so that a failed calibration keeps them.
+int SaveCorners(const std::vector<Frame>& frames, const BoardSpec& board_spec) {
+  if (FLAGS_save_corners.empty()) return kExitSuccess;
+  BoardDetections detections;
+  for (const Frame& frame : frames) {
+    ImageCorners image;
+    image.filename = frame.name;
+    if (frame.detection.found) {
+      image.corners = frame.detection.corners;
+      for (size_t k = 0; k < image.corners.size(); ++k) {
+        // Levels read from --corners are kept; detections have level 0.
+        const double weight = k < frame.weights.size() ? frame.weights[k] : 1.0;
+        image.weights.push_back(image.corners[k] ? weight : 0.0);
+      }
+    }
+    detections.images.push_back(image);
+  }
+  std::string text;
+  std::string error;
+  if (!FormatCorners(
+          detections, board_spec.cols, board_spec.rows, &text, &error)) {
+    return Fail(kExitDataError, "--save_corners: " + error);
+  }
+  if (!WriteFileAtomically(FLAGS_save_corners, text, &error)) {
+    return Fail(kExitUsageError, "--save_corners: " + error);
+  }
+  std::cerr << "wrote " << FLAGS_save_corners << "\n";
+  return kExitSuccess;
+}
+
+// One view per frame with a detection; a data error (with a hint when a
+// detector saw a board of another size) when there is none.
+int MakeViews(const std::vector<Frame>& frames,
+              const BoardSpec& board_spec,
+              std::vector<intrinsics::View>* views) {
+  for (const Frame& frame : frames) {
+    if (!frame.detection.found) continue;
+    views->push_back(
+        ViewFromCorners(frame.name, frame.detection.corners, frame.weights));
+  }
+  if (!views->empty()) return kExitSuccess;
+  std::string hint;
+  for (const Frame& frame : frames) {
+    if (frame.detection.reason.find("wrong board size") != std::string::npos) {
+      hint = " (" + frame.detection.reason + ")";
+      break;
+    }
+  }
+  return Fail(kExitDataError,
+              "no " + BoardSpecToString(board_spec) +
+                  " board found in any of the " +
+                  std::to_string(frames.size()) +
+                  (FLAGS_video.empty() ? " images" : " frames") + hint +
+                  "; check --board (inner corners, as OpenCV's patternSize)");
+}
+
+// The colour image of the frame called `name`: kept (video) or read again;
+// empty when it is not at hand or cannot be read.
+cv::Mat LoadFrameImage(const std::vector<Frame>& frames,
+                       const std::string& name) {
+  for (const Frame& frame : frames) {
+    if (frame.name != name) continue;
+    if (!frame.image.empty()) return frame.image;
+    if (frame.path.empty()) return cv::Mat();
+    try {
+      return cv::imread(frame.path, cv::IMREAD_COLOR);
+    } catch (const cv::Exception&) {
+      return cv::Mat();
+    }
+  }
+  return cv::Mat();
+}
+
+// The report's command line and inputs section.
+intrinsics::ReportOptions MakeReportOptions(const std::string& command_line,
+                                            const BoardSpec& board_spec,
+                                            size_t num_frames,
+                                            size_t num_found) {
   intrinsics::ReportOptions report_options;
   report_options.command_line = command_line;
   report_options.inputs = {
@@ -622,45 +655,60 @@ int Run(int argc, char** argv) {
        : !FLAGS_video.empty() ? "--video=" + FLAGS_video
                               : "--corners=" + FLAGS_corners},
       {"board", BoardSpecToString(board_spec)},
-      {"images", std::to_string(frames.size())},
+      {"images", std::to_string(num_frames)},
       {"boards found", std::to_string(num_found)}};
+  return report_options;
+}
+
+// --verify: checks the given intrinsics on the views, solves nothing; writes
+// report.json and report.html and prints the report.
+int RunVerify(const intrinsics::Board& board,
+              const std::vector<intrinsics::View>& views,
+              const Eigen::Vector2i& image_size,
+              const intrinsics::Options& options,
+              intrinsics::ReportOptions* report_options) {
+  std::string error;
+  CameraSpec camera;
+  if (!ReadCameraFile("--verify", FLAGS_verify, &camera, &error)) {
+    return Fail(kExitDataError, error);
+  }
+  const CameraModelType type = camera.type;
+  const std::vector<double>& params = camera.params;
+  const Eigen::Vector2i& camera_size = camera.image_size;
+  if (image_size.x() && camera_size.x() && camera_size != image_size) {
+    std::cerr << "warning: " << FLAGS_verify << " is for " << camera_size.x()
+              << "x" << camera_size.y() << " images, these are "
+              << image_size.x() << "x" << image_size.y() << "\n";
+  }
+  const intrinsics::VerifyResult verified =
+      intrinsics::Verify(type, params, board, views, options.solve);
+  if (!verified.ok)
+    return Fail(kExitDataError, "--verify: " + verified.message);
+  report_options->title = "calib_camera --verify";
+  report_options->inputs.push_back({"verify", FLAGS_verify});
+  Report report =
+      intrinsics::MakeVerifyReport(type, params, verified, *report_options);
   const std::string out = FLAGS_out_dir;
   AtomicFileSet files;
+  files.Add(out + "/report.json", ReportToJson(report).dump(2) + "\n");
+  files.Add(out + "/report.html", ReportToHtml(report, out));
+  if (!files.Commit(&error))
+    return Fail(kExitUsageError, "--out_dir: " + error);
+  std::cout << ReportToText(report, report_options->max_text_rows);
+  std::cout << "\nverified " << verified.views.size() << " views: RMS "
+            << FormatFixed(verified.all.rms_px, 3) << " px, linearity "
+            << FormatFixed(verified.all.linearity_px, 3) << " px\nwrote " << out
+            << "/report.json, " << out << "/report.html\n";
+  return kExitSuccess;
+}
 
-  // --verify: check given intrinsics, solve nothing.
-  if (!FLAGS_verify.empty()) {
-    CameraSpec camera;
-    if (!ReadCameraFile("--verify", FLAGS_verify, &camera, &error)) {
-      return Fail(kExitDataError, error);
-    }
-    const CameraModelType type = camera.type;
-    const std::vector<double>& params = camera.params;
-    const Eigen::Vector2i& camera_size = camera.image_size;
-    if (image_size.x() && camera_size.x() && camera_size != image_size) {
-      std::cerr << "warning: " << FLAGS_verify << " is for " << camera_size.x()
-                << "x" << camera_size.y() << " images, these are "
-                << image_size.x() << "x" << image_size.y() << "\n";
-    }
-    const intrinsics::VerifyResult verified =
-        intrinsics::Verify(type, params, board, views, options.solve);
-    if (!verified.ok)
-      return Fail(kExitDataError, "--verify: " + verified.message);
-    report_options.title = "calib_camera --verify";
-    report_options.inputs.push_back({"verify", FLAGS_verify});
-    Report report =
-        intrinsics::MakeVerifyReport(type, params, verified, report_options);
-    files.Add(out + "/report.json", ReportToJson(report).dump(2) + "\n");
-    files.Add(out + "/report.html", ReportToHtml(report, out));
-    if (!files.Commit(&error))
-      return Fail(kExitUsageError, "--out_dir: " + error);
-    std::cout << ReportToText(report, report_options.max_text_rows);
-    std::cout << "\nverified " << verified.views.size() << " views: RMS "
-              << FormatFixed(verified.all.rms_px, 3) << " px, linearity "
-              << FormatFixed(verified.all.linearity_px, 3) << " px\nwrote "
-              << out << "/report.json, " << out << "/report.html\n";
-    return kExitSuccess;
-  }
-
+// Before calibrating: an image size, at least 2 views, every corner on the
+// image; --ground_truth (when of the fitted model) goes to
+// report_options->truth.
+int CheckCalibrationInputs(const Setup& setup,
+                           const std::vector<intrinsics::View>& views,
+                           const Eigen::Vector2i& image_size,
+                           intrinsics::ReportOptions* report_options) {
   if (image_size.x() == 0) {
     return Fail(kExitUsageError,
                 "--image_size is required with --corners here");
@@ -672,20 +720,21 @@ int Run(int argc, char** argv) {
   }
   if (!FLAGS_ground_truth.empty()) {
     CameraSpec camera;
+    std::string error;
     if (!ReadCameraFile(
             "--ground_truth", FLAGS_ground_truth, &camera, &error)) {
       return Fail(kExitDataError, error);
     }
     const CameraModelType type = camera.type;
     std::vector<double> params = camera.params;
-    if (type == *model || (type == CameraModelType::kRadtan5 &&
-                           *model == CameraModelType::kPinhole)) {
-      params.resize(NumParams(*model));
-      report_options.truth = params;
+    if (type == setup.model || (type == CameraModelType::kRadtan5 &&
+                                setup.model == CameraModelType::kPinhole)) {
+      params.resize(NumParams(setup.model));
+      report_options->truth = params;
     } else {
       std::cerr << "warning: --ground_truth is a " << CameraModelName(type)
-                << " camera, not compared with a " << CameraModelName(*model)
-                << " fit\n";
+                << " camera, not compared with a "
+                << CameraModelName(setup.model) << " fit\n";
     }
   }
   // Corners must lie on the image (a swapped --image_size would give a
@@ -704,37 +753,22 @@ int Run(int argc, char** argv) {
       }
     }
   }
-  timer.Lap("read and check the input");
-  const intrinsics::Result result =
-      intrinsics::Calibrate(board, views, image_size, options);
-  timer.Lap("calibrate");
-  if (!result.ok) {
-    for (const std::string& skipped : result.skipped_views) {
-      std::cerr << "skipped " << skipped << "\n";
-    }
-    return Fail(kExitDataError, "calibration failed: " + result.message);
-  }
+  return kExitSuccess;
+}
 
-  Report report = intrinsics::MakeReport(board, result, report_options);
-  timer.Lap("report");
-  const auto pictures = intrinsics::MakeReportPictures(
-      result,
-      [&](int v) { return load_image(result.views[v].name); },
-      FLAGS_max_view_pictures,
-      NumThreads(),
-      &report);
-  for (const auto& [name, bytes] : pictures) files.Add(out + "/" + name, bytes);
-  timer.Lap("pictures (drawn and PNG-encoded)");
-
-  CameraInfo info;
-  info.camera_name = FLAGS_camera_name;
-  info.image_width = image_size.x();
-  info.image_height = image_size.y();
-  info.distortion_model = RosDistortionModelName(*model);
-  info.camera_matrix = K(result.refined.params.data());
-  info.distortion_coefficients =
-      OpenCVDistortion(*model, result.refined.params.data());
-  info.projection_matrix = ProjectionFromCameraMatrix(info.camera_matrix);
+// ost.yaml (when the model has a ROS distortion_model; *write_ost says
+// whether), camera.yaml, report.json and report.html added to `files`, then
+// all of them (with the pictures already added) committed to --out_dir.
+int WriteOutputs(const Setup& setup,
+                 const intrinsics::Result& result,
+                 const Report& report,
+                 AtomicFileSet* files,
+                 StepTimer* timer,
+                 bool* write_ost) {
+  const std::string out = FLAGS_out_dir;
+  std::string error;
+  const CameraInfo info =
+      intrinsics::CameraInfoFromResult(result, FLAGS_camera_name);
   if (!CheckCameraInfo(info, &error)) {
     return Fail(
         error.find("camera name") != std::string::npos ? kExitUsageError
@@ -743,14 +777,7 @@ int Run(int argc, char** argv) {
                                                         : "") +
             error);
   }
-  CalibrationQuality quality;
-  // OpenCV's definition: sqrt(mean |r|^2) over corners (2-D norm), what
-  // cv::calibrateCamera returns; our per-axis RMS times sqrt(2).
-  quality.avg_reprojection_error = result.all.rms_px * std::sqrt(2.0);
-  for (const auto& view : result.views) {
-    quality.per_view_reprojection_errors.push_back(view.rms_error_px *
-                                                   std::sqrt(2.0));
-  }
+  const CalibrationQuality quality = intrinsics::QualityFromResult(result);
   std::string opencv_yaml;
   if (!CameraInfoToOpenCvYaml(info, quality, &opencv_yaml, &error)) {
     return Fail(kExitDataError, error);
@@ -758,9 +785,9 @@ int Run(int argc, char** argv) {
   // ROS has no distortion_model for some models (double_sphere): an ost.yaml
   // would be a camera_info no ROS tool can use, so it is left out with a
   // warning and everything else is written (docs/calib_camera.md says why).
-  const bool write_ost = HasRosDistortionModel(*model);
-  if (write_ost) {
-    files.Add(out + "/ost.yaml", CameraInfoToRosYaml(info));
+  *write_ost = HasRosDistortionModel(setup.model);
+  if (*write_ost) {
+    files->Add(out + "/ost.yaml", CameraInfoToRosYaml(info));
   } else {
     std::cerr << "warning: no ost.yaml: ROS camera_info has no "
                  "distortion_model for the "
@@ -770,15 +797,26 @@ int Run(int argc, char** argv) {
                       : "")
               << "\n";
   }
-  files.Add(out + "/camera.yaml", opencv_yaml);
-  files.Add(out + "/report.json", ReportToJson(report).dump(2) + "\n");
-  timer.Lap("ost.yaml, camera.yaml, report.json");
-  files.Add(out + "/report.html", ReportToHtml(report, out));
-  timer.Lap("report.html");
-  if (!files.Commit(&error))
+  files->Add(out + "/camera.yaml", opencv_yaml);
+  files->Add(out + "/report.json", ReportToJson(report).dump(2) + "\n");
+  timer->Lap("ost.yaml, camera.yaml, report.json");
+  files->Add(out + "/report.html", ReportToHtml(report, out));
+  timer->Lap("report.html");
+  if (!files->Commit(&error))
     return Fail(kExitUsageError, "--out_dir: " + error);
-  timer.Lap("files written");
+  timer->Lap("files written");
+  return kExitSuccess;
+}
 
+// The text report, the RMS line, the refined - truth errors (with
+// --ground_truth) and the list of written files, on stdout.
+void PrintSummary(const Setup& setup,
+                  const intrinsics::Result& result,
+                  const Report& report,
+                  const intrinsics::ReportOptions& report_options,
+                  size_t num_pictures,
+                  bool write_ost) {
+  const std::string out = FLAGS_out_dir;
   std::cout << ReportToText(report, report_options.max_text_rows);
   std::cout << "\nRMS " << FormatFixed(result.all.rms_px, 3) << " px ("
             << FormatFixed(result.inliers.rms_px, 3) << " px without the "
@@ -787,7 +825,7 @@ int Run(int argc, char** argv) {
   if (report_options.truth) {
     // The error of each refined parameter against the truth, in sigmas.
     std::cout << "against the ground truth (refined - truth):";
-    const std::vector<std::string> names = ParamNames(*model);
+    const std::vector<std::string> names = ParamNames(setup.model);
     for (size_t i = 0; i < names.size(); ++i) {
       if (result.fixed[i]) continue;
       const double error =
@@ -805,7 +843,71 @@ int Run(int argc, char** argv) {
   std::cout << "wrote "
             << (write_ost ? out + "/ost.yaml (ROS camera_info), " : "") << out
             << "/camera.yaml (OpenCV), " << out << "/report.json, " << out
-            << "/report.html and " << pictures.size() << " pictures\n";
+            << "/report.html and " << num_pictures << " pictures\n";
+}
+
+// Parse flags, read the detections, calibrate (or --verify), write, print.
+int Run(int argc, char** argv) {
+  StepTimer timer;
+  const std::string command_line = CommandLineString(argc, argv);
+  ParseAppCommandLine(kUsage, &argc, &argv);
+  Setup setup;
+  if (const int status = ParseProblemFlags(&setup)) return status;
+  if (const int status = CheckOtherFlags(&setup)) return status;
+  if (const int status = CheckInputPathsExist()) return status;
+  const intrinsics::Board board{
+      setup.board_spec.cols, setup.board_spec.rows, setup.board_spec.square_m};
+
+  std::vector<Frame> frames;
+  Eigen::Vector2i image_size = setup.given_size;
+  const int read_status = FLAGS_corners.empty()
+                              ? ReadImagesOrVideo(setup, &frames, &image_size)
+                              : ReadCornersFile(setup, &frames, &image_size);
+  if (read_status != kExitSuccess) return read_status;
+  if (frames.empty())
+    return Fail(kExitDataError, "no images to calibrate from");
+  if (const int status = SaveCorners(frames, setup.board_spec)) return status;
+  std::vector<intrinsics::View> views;
+  if (const int status = MakeViews(frames, setup.board_spec, &views))
+    return status;
+  intrinsics::ReportOptions report_options = MakeReportOptions(
+      command_line, setup.board_spec, frames.size(), views.size());
+  if (!FLAGS_verify.empty()) {
+    return RunVerify(board, views, image_size, setup.options, &report_options);
+  }
+  if (const int status =
+          CheckCalibrationInputs(setup, views, image_size, &report_options))
+    return status;
+  timer.Lap("read and check the input");
+
+  const intrinsics::Result result =
+      intrinsics::Calibrate(board, views, image_size, setup.options);
+  timer.Lap("calibrate");
+  if (!result.ok) {
+    for (const std::string& skipped : result.skipped_views) {
+      std::cerr << "skipped " << skipped << "\n";
+    }
+    return Fail(kExitDataError, "calibration failed: " + result.message);
+  }
+
+  Report report = intrinsics::MakeReport(board, result, report_options);
+  timer.Lap("report");
+  const auto pictures = intrinsics::MakeReportPictures(
+      result,
+      [&](int v) { return LoadFrameImage(frames, result.views[v].name); },
+      FLAGS_max_view_pictures,
+      NumThreads(),
+      &report);
+  AtomicFileSet files;
+  for (const auto& [name, bytes] : pictures)
+    files.Add(FLAGS_out_dir + "/" + name, bytes);
+  timer.Lap("pictures (drawn and PNG-encoded)");
+  bool write_ost = false;
+  if (const int status =
+          WriteOutputs(setup, result, report, &files, &timer, &write_ost))
+    return status;
+  PrintSummary(
+      setup, result, report, report_options, pictures.size(), write_ost);
   timer.Lap("text report");
   return kExitSuccess;
 }
