@@ -168,6 +168,130 @@ bool IsDefault(const char* flag) {
 
 int RunPoses(const std::string& command_line);
 
+// 0 (the automatic or estimated value) or within [lo, hi].
+bool ZeroOrInRange(double v, double lo, double hi) {
+  return v == 0.0 || (v >= lo && v <= hi);
+}
+
+// --loss as a LossType; a usage error listing the losses otherwise.
+int ParseLossFlag(LossType* loss) {
+  const std::optional<LossType> parsed = LossTypeFromName(FLAGS_loss);
+  if (!parsed)
+    return Fail(kExitUsageError,
+                "--loss must be one of " + LossTypeNames() + ", got '" +
+                    FLAGS_loss + "'");
+  *loss = *parsed;
+  return kExitSuccess;
+}
+
+// `path`, given by `flag` ("--input"), is a regular file; a usage error
+// saying whether it is missing or not a file otherwise.
+int CheckRegularFile(const std::string& flag, const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(path, ec)) return kExitSuccess;
+  return Fail(kExitUsageError,
+              flag + ": " + path +
+                  (std::filesystem::exists(path, ec) ? " is not a regular file"
+                                                     : " does not exist"));
+}
+
+// The transforms in --ground_truth: a usage error when it cannot be read, a
+// data error when it is not a transforms YAML.
+int ReadGroundTruthRecords(std::vector<TransformRecord>* records) {
+  std::string yaml;
+  std::string error;
+  if (!ReadTextFile(FLAGS_ground_truth, &yaml, &error))
+    return Fail(kExitUsageError, "--ground_truth: " + error);
+  if (!TransformRecordsFromYaml(yaml, FLAGS_ground_truth, records, &error))
+    return Fail(kExitDataError, error);
+  return kExitSuccess;
+}
+
+// handeye.yaml (the `records`), report.json, report.html and, with
+// `with_pictures`, the report's pictures, written into --out_dir all or none;
+// a usage error when they cannot be.
+int WriteOutDir(const std::vector<TransformRecord>& records,
+                const Report& report,
+                bool with_pictures) {
+  AtomicFileSet files;
+  const std::filesystem::path dir(FLAGS_out_dir);
+  files.Add((dir / "handeye.yaml").string(), TransformRecordsToYaml(records));
+  files.Add((dir / "report.json").string(),
+            ReportToJson(report).dump(2) + "\n");
+  files.Add((dir / "report.html").string(),
+            ReportToHtml(report, FLAGS_out_dir));
+  if (with_pictures) {
+    for (const ReportImage& image : report.images)
+      files.Add((dir / image.path).string(), image.bytes);
+  }
+  std::string error;
+  if (!files.Commit(&error))
+    return Fail(kExitUsageError, "--out_dir: " + error);
+  return kExitSuccess;
+}
+
+// --mode=points: --columns and the registration options from the flags, each
+// range checked with a message that names the flag, then Options::Check.
+int MakePointsOptions(PairColumns* columns, registration::Options* options) {
+  if (FLAGS_columns == "camera_first") {
+    *columns = PairColumns::kSourceFirst;
+  } else if (FLAGS_columns == "robot_first") {
+    *columns = PairColumns::kTargetFirst;
+  } else {
+    return Fail(kExitUsageError,
+                "--columns must be camera_first or robot_first, got '" +
+                    FLAGS_columns + "'");
+  }
+  LossType loss;
+  if (const int status = ParseLossFlag(&loss)) return status;
+
+  // Range checks that name the flag (Options::Check would name the field).
+  if (!ZeroOrInRange(FLAGS_loss_scale, 1e-9, 1e3)) {
+    return Fail(kExitUsageError,
+                "--loss_scale must be 0 (automatic) or between 1e-9 and 1000 "
+                "metres, got " +
+                    std::to_string(FLAGS_loss_scale));
+  }
+  if (!ZeroOrInRange(FLAGS_sigma_m, 1e-12, 1e3)) {
+    return Fail(kExitUsageError,
+                "--sigma_m must be 0 (estimate it) or between 1e-12 and 1000 "
+                "metres, got " +
+                    std::to_string(FLAGS_sigma_m));
+  }
+  if (!(FLAGS_outlier_sigma > 0.0 && FLAGS_outlier_sigma <= 1e6)) {
+    return Fail(kExitUsageError,
+                "--outlier_sigma must be a positive number of sigmas, got " +
+                    std::to_string(FLAGS_outlier_sigma));
+  }
+  if (FLAGS_max_iterations < 1) {
+    return Fail(kExitUsageError, "--max_iterations must be at least 1");
+  }
+  if (FLAGS_threads < 1) {
+    return Fail(kExitUsageError, "--threads must be at least 1");
+  }
+
+  options->with_scale = FLAGS_with_scale;
+  options->loss = loss;
+  options->loss_scale_m = FLAGS_loss_scale;
+  options->sigma_m = FLAGS_sigma_m;
+  options->outlier_sigma = FLAGS_outlier_sigma;
+  options->leave_one_out = FLAGS_leave_one_out;
+  options->solve.max_iterations = FLAGS_max_iterations;
+  options->solve.num_threads = FLAGS_threads;
+  options->solve.verbose = FLAGS_verbose;
+  options->source_name = "camera";
+  options->target_name = "robot";
+  std::string error;
+  if (!options->Check(&error))
+    return Fail(kExitUsageError,
+                error +
+                    " (check --loss_scale, --sigma_m, --outlier_sigma, "
+                    "--max_iterations, --threads)");
+  return kExitSuccess;
+}
+
+int RunPoints(const std::string& command_line);
+
 int Run(int argc, char** argv) {
   const std::string command_line = CommandLineString(argc, argv);
   ParseAppCommandLine(kUsage, &argc, &argv);
@@ -208,85 +332,20 @@ int Run(int argc, char** argv) {
   if (FLAGS_input.empty())
     return Fail(kExitUsageError,
                 "--input is required (a calibration.txt file)");
-  PairColumns columns;
-  if (FLAGS_columns == "camera_first") {
-    columns = PairColumns::kSourceFirst;
-  } else if (FLAGS_columns == "robot_first") {
-    columns = PairColumns::kTargetFirst;
-  } else {
-    return Fail(kExitUsageError,
-                "--columns must be camera_first or robot_first, got '" +
-                    FLAGS_columns + "'");
-  }
-  const std::optional<LossType> loss = LossTypeFromName(FLAGS_loss);
-  if (!loss)
-    return Fail(kExitUsageError,
-                "--loss must be one of " + LossTypeNames() + ", got '" +
-                    FLAGS_loss + "'");
+  return RunPoints(command_line);
+}
 
-  // Range checks that name the flag (Options::Check would name the field).
-  const auto in_range = [](double v, double lo, double hi) {
-    return v == 0.0 || (v >= lo && v <= hi);
-  };
-  if (!in_range(FLAGS_loss_scale, 1e-9, 1e3)) {
-    return Fail(kExitUsageError,
-                "--loss_scale must be 0 (automatic) or between 1e-9 and 1000 "
-                "metres, got " +
-                    std::to_string(FLAGS_loss_scale));
-  }
-  if (!in_range(FLAGS_sigma_m, 1e-12, 1e3)) {
-    return Fail(kExitUsageError,
-                "--sigma_m must be 0 (estimate it) or between 1e-12 and 1000 "
-                "metres, got " +
-                    std::to_string(FLAGS_sigma_m));
-  }
-  if (!(FLAGS_outlier_sigma > 0.0 && FLAGS_outlier_sigma <= 1e6)) {
-    return Fail(kExitUsageError,
-                "--outlier_sigma must be a positive number of sigmas, got " +
-                    std::to_string(FLAGS_outlier_sigma));
-  }
-  if (FLAGS_max_iterations < 1) {
-    return Fail(kExitUsageError, "--max_iterations must be at least 1");
-  }
-  if (FLAGS_threads < 1) {
-    return Fail(kExitUsageError, "--threads must be at least 1");
-  }
-
+// --mode=points: read the point pairs, register, write, print.
+int RunPoints(const std::string& command_line) {
+  PairColumns columns = PairColumns::kSourceFirst;  // set from --columns
   registration::Options options;
-  options.with_scale = FLAGS_with_scale;
-  options.loss = *loss;
-  options.loss_scale_m = FLAGS_loss_scale;
-  options.sigma_m = FLAGS_sigma_m;
-  options.outlier_sigma = FLAGS_outlier_sigma;
-  options.leave_one_out = FLAGS_leave_one_out;
-  options.solve.max_iterations = FLAGS_max_iterations;
-  options.solve.num_threads = FLAGS_threads;
-  options.solve.verbose = FLAGS_verbose;
-  options.source_name = "camera";
-  options.target_name = "robot";
-  std::string error;
-  if (!options.Check(&error))
-    return Fail(kExitUsageError,
-                error +
-                    " (check --loss_scale, --sigma_m, --outlier_sigma, "
-                    "--max_iterations, --threads)");
-
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(FLAGS_input, ec)) {
-    return Fail(
-        kExitUsageError,
-        "--input: " + FLAGS_input +
-            (std::filesystem::exists(FLAGS_input, ec) ? " is not a regular file"
-                                                      : " does not exist"));
-  }
+  if (const int status = MakePointsOptions(&columns, &options)) return status;
+  if (const int status = CheckRegularFile("--input", FLAGS_input))
+    return status;
   std::optional<Rigid3> truth;
   if (!FLAGS_ground_truth.empty()) {
-    std::string yaml;
     std::vector<TransformRecord> records;
-    if (!ReadTextFile(FLAGS_ground_truth, &yaml, &error))
-      return Fail(kExitUsageError, "--ground_truth: " + error);
-    if (!TransformRecordsFromYaml(yaml, FLAGS_ground_truth, &records, &error))
-      return Fail(kExitDataError, error);
+    if (const int status = ReadGroundTruthRecords(&records)) return status;
     for (const TransformRecord& r : records) {
       if (r.name == "robot_from_camera") truth = r.transform;
     }
@@ -338,16 +397,9 @@ int Run(int argc, char** argv) {
   if (!FLAGS_out_dir.empty()) {
     TransformRecord closed_record = closed.record;
     closed_record.name += "_closed_form";
-    AtomicFileSet files;
-    const std::filesystem::path dir(FLAGS_out_dir);
-    files.Add((dir / "handeye.yaml").string(),
-              TransformRecordsToYaml({refined.record, closed_record}));
-    files.Add((dir / "report.json").string(),
-              ReportToJson(report).dump(2) + "\n");
-    files.Add((dir / "report.html").string(),
-              ReportToHtml(report, FLAGS_out_dir));
-    if (!files.Commit(&error))
-      return Fail(kExitUsageError, "--out_dir: " + error);
+    if (const int status = WriteOutDir(
+            {refined.record, closed_record}, report, /*with_pictures=*/false))
+      return status;
   }
 
   std::cout << FormatMatrixNumpy(refined.matrix, 8) << "\n";
@@ -460,14 +512,9 @@ void AddCornerReport(const handeye::ImageStations& stations,
   }
 }
 
-// --mode=axxb|axyb.
-int RunPoses(const std::string& command_line) {
-  const std::optional<HandEyeSetup> setup = HandEyeSetupFromName(FLAGS_setup);
-  if (!setup)
-    return Fail(kExitUsageError,
-                "--setup must be eye_in_hand or eye_to_hand, got '" +
-                    FLAGS_setup + "'");
-  const bool from_images = !FLAGS_images.empty();
+// --mode=axxb|axyb: --setup, and --input (a poses file) or --images with
+// --intrinsics, --board and --robot_poses, never both.
+int CheckPosesInputFlags(bool from_images) {
   if (from_images) {
     if (!FLAGS_input.empty())
       return Fail(kExitUsageError,
@@ -490,25 +537,25 @@ int RunPoses(const std::string& command_line) {
                     std::string("--") + flag + " goes with --images");
     }
   }
-  const std::optional<LossType> loss = LossTypeFromName(FLAGS_loss);
-  if (!loss)
-    return Fail(kExitUsageError,
-                "--loss must be one of " + LossTypeNames() + ", got '" +
-                    FLAGS_loss + "'");
-  const auto in_range = [](double v, double lo, double hi) {
-    return v == 0.0 || (v >= lo && v <= hi);
-  };
-  if (!in_range(FLAGS_loss_scale, 0.1, 1e3))
+  return kExitSuccess;
+}
+
+// The hand-eye options from the flags, each range checked with a message that
+// names the flag, then Options::Check.
+int MakePosesOptions(HandEyeSetup setup, handeye::Options* options) {
+  LossType loss;
+  if (const int status = ParseLossFlag(&loss)) return status;
+  if (!ZeroOrInRange(FLAGS_loss_scale, 0.1, 1e3))
     return Fail(kExitUsageError,
                 "--loss_scale must be 0 (automatic: 3) or between 0.1 and 1000 "
                 "sigmas of the station residual, got " +
                     std::to_string(FLAGS_loss_scale));
-  if (!in_range(FLAGS_sigma_rotation_deg, 1e-9, 90))
+  if (!ZeroOrInRange(FLAGS_sigma_rotation_deg, 1e-9, 90))
     return Fail(kExitUsageError,
                 "--sigma_rotation_deg must be 0 (estimate it) or between 1e-9 "
                 "and 90 degrees, got " +
                     std::to_string(FLAGS_sigma_rotation_deg));
-  if (!in_range(FLAGS_sigma_translation_m, 1e-12, 1e3))
+  if (!ZeroOrInRange(FLAGS_sigma_translation_m, 1e-12, 1e3))
     return Fail(kExitUsageError,
                 "--sigma_translation_m must be 0 (estimate it) or between "
                 "1e-12 and 1000 metres, got " +
@@ -534,70 +581,204 @@ int RunPoses(const std::string& command_line) {
   if (FLAGS_threads < 1)
     return Fail(kExitUsageError, "--threads must be at least 1");
 
-  handeye::Options options;
-  options.setup = *setup;
-  options.mode =
+  options->setup = setup;
+  options->mode =
       FLAGS_mode == "axyb" ? handeye::Mode::kAxyb : handeye::Mode::kAxxb;
-  options.seed = FLAGS_seed;
-  options.pairs.min_rotation_deg = FLAGS_min_pair_rotation_deg;
-  options.loss = *loss;
-  options.loss_scale = FLAGS_loss_scale;
-  options.sigma_rotation_deg = FLAGS_sigma_rotation_deg;
-  options.sigma_translation_m = FLAGS_sigma_translation_m;
-  options.outlier_sigma = outlier_sigma;
-  options.folds = FLAGS_folds;
-  options.solve.max_iterations = FLAGS_max_iterations;
-  options.solve.num_threads = FLAGS_threads;
-  options.solve.verbose = FLAGS_verbose;
+  options->seed = FLAGS_seed;
+  options->pairs.min_rotation_deg = FLAGS_min_pair_rotation_deg;
+  options->loss = loss;
+  options->loss_scale = FLAGS_loss_scale;
+  options->sigma_rotation_deg = FLAGS_sigma_rotation_deg;
+  options->sigma_translation_m = FLAGS_sigma_translation_m;
+  options->outlier_sigma = outlier_sigma;
+  options->folds = FLAGS_folds;
+  options->solve.max_iterations = FLAGS_max_iterations;
+  options->solve.num_threads = FLAGS_threads;
+  options->solve.verbose = FLAGS_verbose;
   std::string error;
-  if (!options.Check(&error))
+  if (!options->Check(&error))
     return Fail(kExitUsageError,
                 error + " (check --seed for --mode=" + FLAGS_mode + ")");
+  return kExitSuccess;
+}
 
-  std::error_code ec;
-  const std::string& input_file = from_images ? FLAGS_robot_poses : FLAGS_input;
-  const std::string input_flag = from_images ? "--robot_poses" : "--input";
-  if (!std::filesystem::is_regular_file(input_file, ec)) {
-    return Fail(
-        kExitUsageError,
-        input_flag + ": " + input_file +
-            (std::filesystem::exists(input_file, ec) ? " is not a regular file"
-                                                     : " does not exist"));
+// --ground_truth's two unknowns of `setup` (handeye::UnknownNames), when
+// given; a data error when either is missing.
+int ReadPosesGroundTruth(HandEyeSetup setup,
+                         std::optional<Rigid3>* truth_x,
+                         std::optional<Rigid3>* truth_y) {
+  if (FLAGS_ground_truth.empty()) return kExitSuccess;
+  const auto names = handeye::UnknownNames(setup);
+  std::vector<TransformRecord> records;
+  if (const int status = ReadGroundTruthRecords(&records)) return status;
+  for (const TransformRecord& r : records) {
+    if (r.name == names.first) *truth_x = r.transform;
+    if (r.name == names.second) *truth_y = r.transform;
   }
+  if (!*truth_x || !*truth_y)
+    return Fail(kExitDataError,
+                FLAGS_ground_truth + ": needs both " + names.first + " and " +
+                    names.second + " (--setup=" + FLAGS_setup + ")");
+  return kExitSuccess;
+}
+
+// The stations (from the images, or --input), each with a robot and a camera
+// pose; a data error when the file cannot be parsed or has robot poses only.
+int ReadPoses(bool from_images,
+              const ImageStations& image_stations,
+              StationPoses* poses) {
+  ParseError parse_error;
+  if (from_images) {
+    *poses = image_stations.stations.poses;
+  } else if (!ReadStationPoses(FLAGS_input, poses, &parse_error)) {
+    return Fail(kExitDataError, parse_error.ToString());
+  }
+  if (poses->camera_from_target.size() != poses->base_from_gripper.size())
+    return Fail(kExitDataError,
+                FLAGS_input + ": has no camera poses (robot poses only)");
+  return kExitSuccess;
+}
+
+// --images: the strongest estimate, the corners through the chain from the
+// poses' refined result. result->refined becomes the corners' estimate (the
+// poses' one goes to *pose_refined), a station is an outlier when most of its
+// corners are, and the corner solver runs join result's. A data error when
+// the corner refinement fails.
+int RefineThroughCorners(HandEyeSetup setup,
+                         const std::vector<Rigid3>& a,
+                         const std::vector<Rigid3>& b,
+                         const ImageStations& image_stations,
+                         const handeye::Options& options,
+                         handeye::Result* result,
+                         handeye::CornerRefinement* corners,
+                         handeye::Estimate* pose_refined) {
+  handeye::CornerOptions corner_options;
+  corner_options.loss = options.loss;
+  corner_options.solve = options.solve;
+  // Every station: a pose from PnP is noisier about some axes than others,
+  // so the poses step may flag good stations; the corners decide here.
+  const std::vector<bool> use(a.size(), true);
+  *corners = handeye::RefineWithCorners(setup,
+                                        a,
+                                        b,
+                                        image_stations.stations.corners,
+                                        image_stations.camera,
+                                        result->refined,
+                                        use,
+                                        corner_options);
+  if (!corners->ok)
+    return Fail(kExitDataError,
+                FLAGS_images + ": cannot calibrate: " + corners->message);
+  // A station is an outlier when most of its corners are.
+  result->num_outliers = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    result->is_outlier[i] =
+        2 * corners->station_outlier_corners[i] >
+        static_cast<int>(image_stations.stations.corners[i].pixels.size());
+    result->num_outliers += result->is_outlier[i];
+  }
+  *pose_refined = result->refined;
+  pose_refined->name = "refined (camera poses)";
+  result->refined = corners->refined;
+  result->refined.name = "refined";
+  for (const auto& run : corners->solver_runs)
+    result->solver_runs.push_back(run);
+  return kExitSuccess;
+}
+
+// The report's truth, OpenCV's closed forms (--compare_opencv), title,
+// command line and inputs; with --images also the poses' estimate.
+handeye::ReportOptions MakePosesReportOptions(
+    const std::string& command_line,
+    bool from_images,
+    int num_stations,
+    const handeye::Options& options,
+    const std::vector<Rigid3>& a,
+    const std::vector<Rigid3>& b,
+    const std::optional<Rigid3>& truth_x,
+    const std::optional<Rigid3>& truth_y,
+    const handeye::Estimate& pose_refined) {
+  handeye::ReportOptions report_options;
+  report_options.truth_x = truth_x;
+  report_options.truth_y = truth_y;
+  if (FLAGS_compare_opencv)
+    report_options.others = handeye::OpenCvHandEye(options.setup, a, b);
+  report_options.title = "calib_handeye --mode=" + FLAGS_mode;
+  report_options.command_line = command_line;
+  report_options.inputs = {
+      {"input", from_images ? std::string("(board images)") : FLAGS_input},
+      {"stations", std::to_string(num_stations)},
+      {"setup", FLAGS_setup},
+      {"seed", FLAGS_seed},
+      {"loss", FLAGS_loss},
+      {"loss_scale_sigmas",
+       FLAGS_loss_scale > 0 ? std::to_string(FLAGS_loss_scale) : "auto (3)"},
+      {"sigma_rotation_deg",
+       FLAGS_sigma_rotation_deg > 0 ? std::to_string(FLAGS_sigma_rotation_deg)
+                                    : "estimated"},
+      {"sigma_translation_m",
+       FLAGS_sigma_translation_m > 0 ? std::to_string(FLAGS_sigma_translation_m)
+                                     : "estimated"},
+      {"outlier_sigma", std::to_string(options.outlier_sigma)},
+      {"invert_robot", FLAGS_invert_robot ? "true" : "false"},
+      {"invert_camera", FLAGS_invert_camera ? "true" : "false"}};
+  if (!FLAGS_ground_truth.empty())
+    report_options.inputs.push_back({"ground_truth", FLAGS_ground_truth});
+  if (from_images) {
+    report_options.others.push_back(pose_refined);
+    report_options.inputs.push_back({"images", FLAGS_images});
+    report_options.inputs.push_back({"intrinsics", FLAGS_intrinsics});
+    report_options.inputs.push_back({"board", FLAGS_board});
+    report_options.inputs.push_back({"robot_poses", FLAGS_robot_poses});
+  }
+  return report_options;
+}
+
+// --out_dir: the refined unknowns and the kept closed form's (suffixed
+// "_closed_form") in handeye.yaml, with the report and its pictures.
+int WritePosesOutputs(const handeye::Result& result,
+                      const std::vector<handeye::PresentedPose>& refined,
+                      const Report& report) {
+  std::vector<TransformRecord> records;
+  for (const auto& p : refined) records.push_back(p.record);
+  if (result.kept_seed >= 0) {
+    const handeye::Estimate& kept = result.seeds[result.kept_seed];
+    for (auto p : handeye::PresentPoses(result, kept)) {
+      p.record.name += "_closed_form";
+      p.record.description += " (closed form " + kept.name + ")";
+      records.push_back(p.record);
+    }
+  }
+  return WriteOutDir(records, report, /*with_pictures=*/true);
+}
+
+// --mode=axxb|axyb: check the flags, read the stations (poses file or board
+// images), calibrate, refine through the corners (images), write, print.
+int RunPoses(const std::string& command_line) {
+  const std::optional<HandEyeSetup> setup = HandEyeSetupFromName(FLAGS_setup);
+  if (!setup)
+    return Fail(kExitUsageError,
+                "--setup must be eye_in_hand or eye_to_hand, got '" +
+                    FLAGS_setup + "'");
+  const bool from_images = !FLAGS_images.empty();
+  if (const int status = CheckPosesInputFlags(from_images)) return status;
+  handeye::Options options;
+  if (const int status = MakePosesOptions(*setup, &options)) return status;
+  const std::string& input_file = from_images ? FLAGS_robot_poses : FLAGS_input;
+  if (const int status = CheckRegularFile(
+          from_images ? "--robot_poses" : "--input", input_file))
+    return status;
   ImageStations image_stations;
   if (from_images) {
     const int status = ReadImageStations(&image_stations);
     if (status != kExitSuccess) return status;
   }
-  const auto names = handeye::UnknownNames(*setup);
   std::optional<Rigid3> truth_x, truth_y;
-  if (!FLAGS_ground_truth.empty()) {
-    std::string yaml;
-    std::vector<TransformRecord> records;
-    if (!ReadTextFile(FLAGS_ground_truth, &yaml, &error))
-      return Fail(kExitUsageError, "--ground_truth: " + error);
-    if (!TransformRecordsFromYaml(yaml, FLAGS_ground_truth, &records, &error))
-      return Fail(kExitDataError, error);
-    for (const TransformRecord& r : records) {
-      if (r.name == names.first) truth_x = r.transform;
-      if (r.name == names.second) truth_y = r.transform;
-    }
-    if (!truth_x || !truth_y)
-      return Fail(kExitDataError,
-                  FLAGS_ground_truth + ": needs both " + names.first + " and " +
-                      names.second + " (--setup=" + FLAGS_setup + ")");
-  }
-
+  if (const int status = ReadPosesGroundTruth(*setup, &truth_x, &truth_y))
+    return status;
   StationPoses poses;
-  ParseError parse_error;
-  if (from_images) {
-    poses = image_stations.stations.poses;
-  } else if (!ReadStationPoses(FLAGS_input, &poses, &parse_error)) {
-    return Fail(kExitDataError, parse_error.ToString());
-  }
-  if (poses.camera_from_target.size() != poses.base_from_gripper.size())
-    return Fail(kExitDataError,
-                FLAGS_input + ": has no camera poses (robot poses only)");
+  if (const int status = ReadPoses(from_images, image_stations, &poses))
+    return status;
   std::vector<Rigid3> a = poses.base_from_gripper;
   std::vector<Rigid3> b = poses.camera_from_target;
   if (FLAGS_invert_robot)
@@ -612,101 +793,34 @@ int RunPoses(const std::string& command_line) {
   handeye::CornerRefinement corners;
   handeye::Estimate pose_refined;
   if (from_images) {
-    // The strongest estimate: the corners through the chain, from the poses'
-    // refined result on its inlier stations.
-    handeye::CornerOptions corner_options;
-    corner_options.loss = *loss;
-    corner_options.solve = options.solve;
-    // Every station: a pose from PnP is noisier about some axes than others,
-    // so the poses step may flag good stations; the corners decide here.
-    const std::vector<bool> use(a.size(), true);
-    corners = handeye::RefineWithCorners(*setup,
-                                         a,
-                                         b,
-                                         image_stations.stations.corners,
-                                         image_stations.camera,
-                                         result.refined,
-                                         use,
-                                         corner_options);
-    if (!corners.ok)
-      return Fail(kExitDataError,
-                  FLAGS_images + ": cannot calibrate: " + corners.message);
-    // A station is an outlier when most of its corners are.
-    result.num_outliers = 0;
-    for (size_t i = 0; i < a.size(); ++i) {
-      result.is_outlier[i] =
-          2 * corners.station_outlier_corners[i] >
-          static_cast<int>(image_stations.stations.corners[i].pixels.size());
-      result.num_outliers += result.is_outlier[i];
-    }
-    pose_refined = result.refined;
-    pose_refined.name = "refined (camera poses)";
-    result.refined = corners.refined;
-    result.refined.name = "refined";
-    for (const auto& run : corners.solver_runs)
-      result.solver_runs.push_back(run);
+    if (const int status = RefineThroughCorners(*setup,
+                                                a,
+                                                b,
+                                                image_stations,
+                                                options,
+                                                &result,
+                                                &corners,
+                                                &pose_refined))
+      return status;
   }
 
-  handeye::ReportOptions report_options;
-  report_options.truth_x = truth_x;
-  report_options.truth_y = truth_y;
-  if (FLAGS_compare_opencv)
-    report_options.others = handeye::OpenCvHandEye(*setup, a, b);
-  report_options.title = "calib_handeye --mode=" + FLAGS_mode;
-  report_options.command_line = command_line;
-  report_options.inputs = {
-      {"input", from_images ? std::string("(board images)") : FLAGS_input},
-      {"stations", std::to_string(poses.size())},
-      {"setup", FLAGS_setup},
-      {"seed", FLAGS_seed},
-      {"loss", FLAGS_loss},
-      {"loss_scale_sigmas",
-       FLAGS_loss_scale > 0 ? std::to_string(FLAGS_loss_scale) : "auto (3)"},
-      {"sigma_rotation_deg",
-       FLAGS_sigma_rotation_deg > 0 ? std::to_string(FLAGS_sigma_rotation_deg)
-                                    : "estimated"},
-      {"sigma_translation_m",
-       FLAGS_sigma_translation_m > 0 ? std::to_string(FLAGS_sigma_translation_m)
-                                     : "estimated"},
-      {"outlier_sigma", std::to_string(outlier_sigma)},
-      {"invert_robot", FLAGS_invert_robot ? "true" : "false"},
-      {"invert_camera", FLAGS_invert_camera ? "true" : "false"}};
-  if (!FLAGS_ground_truth.empty())
-    report_options.inputs.push_back({"ground_truth", FLAGS_ground_truth});
-  if (from_images) {
-    report_options.others.push_back(pose_refined);
-    report_options.inputs.push_back({"images", FLAGS_images});
-    report_options.inputs.push_back({"intrinsics", FLAGS_intrinsics});
-    report_options.inputs.push_back({"board", FLAGS_board});
-    report_options.inputs.push_back({"robot_poses", FLAGS_robot_poses});
-  }
+  const handeye::ReportOptions report_options =
+      MakePosesReportOptions(command_line,
+                             from_images,
+                             poses.size(),
+                             options,
+                             a,
+                             b,
+                             truth_x,
+                             truth_y,
+                             pose_refined);
   Report report = handeye::MakeReport(poses, result, report_options);
   if (from_images) AddCornerReport(image_stations.stations, corners, &report);
   const std::vector<handeye::PresentedPose> refined =
       handeye::PresentPoses(result, result.refined);
-
   if (!FLAGS_out_dir.empty()) {
-    std::vector<TransformRecord> records;
-    for (const auto& p : refined) records.push_back(p.record);
-    if (result.kept_seed >= 0) {
-      const handeye::Estimate& kept = result.seeds[result.kept_seed];
-      for (auto p : handeye::PresentPoses(result, kept)) {
-        p.record.name += "_closed_form";
-        p.record.description += " (closed form " + kept.name + ")";
-        records.push_back(p.record);
-      }
-    }
-    AtomicFileSet files;
-    const std::filesystem::path dir(FLAGS_out_dir);
-    files.Add((dir / "handeye.yaml").string(), TransformRecordsToYaml(records));
-    files.Add((dir / "report.json").string(),
-              ReportToJson(report).dump(2) + "\n");
-    files.Add((dir / "report.html").string(),
-              ReportToHtml(report, FLAGS_out_dir));
-    for (const ReportImage& image : report.images)
-      files.Add((dir / image.path).string(), image.bytes);
-    if (!files.Commit(&error))
-      return Fail(kExitUsageError, "--out_dir: " + error);
+    if (const int status = WritePosesOutputs(result, refined, report))
+      return status;
   }
 
   for (const auto& p : refined) {
