@@ -237,6 +237,54 @@ std::vector<std::vector<Eigen::Vector2d>> UndistortRadial(
 }
 
 // Steps 1-3 of SeedIntrinsics.
+// The linear least squares the distortion seeds share: checks the views,
+// stacks kRowsPerCorner rows per corner (written by `fill_rows(p_in_camera,
+// pixel, first_row, &d_matrix, &d_vector)`), solves. Fails (nullopt, the
+// reason in *why, prefixed by `what` in the log) on inconsistent views, a
+// corner behind the camera, or a rank-deficient system.
+template <int kCols, int kRowsPerCorner, typename FillRows>
+std::optional<Eigen::Matrix<double, kCols, 1>> DistortionFromPoses(
+    const char* what,
+    const std::vector<Rigid3>& camera_from_board,
+    const std::vector<std::vector<Eigen::Vector2d>>& p_on_board,
+    const std::vector<std::vector<Eigen::Vector2d>>& pixels,
+    const FillRows& fill_rows,
+    std::string* why) {
+  using Coefficients = Eigen::Matrix<double, kCols, 1>;
+  std::string reason;
+  const auto fail = [&](const std::string& r) -> std::optional<Coefficients> {
+    VLOG(1) << what << ": " << r;
+    if (why != nullptr) *why = r;
+    return std::nullopt;
+  };
+  if (!CheckViews(camera_from_board, p_on_board, pixels, &reason)) {
+    return fail(reason);
+  }
+  int rows = 0;
+  for (const auto& view : pixels) {
+    rows += kRowsPerCorner * static_cast<int>(view.size());
+  }
+  Eigen::Matrix<double, Eigen::Dynamic, kCols> d_matrix(rows, kCols);
+  Eigen::VectorXd d_vector(rows);
+  int row = 0;
+  for (size_t v = 0; v < pixels.size(); ++v) {
+    for (size_t i = 0; i < pixels[v].size(); ++i) {
+      const Eigen::Vector3d p =
+          BoardPointInCamera(camera_from_board[v], p_on_board[v][i]);
+      if (!(p.z() > 0.0)) {
+        return fail("view " + std::to_string(v) + ": corner " +
+                    std::to_string(i) + " is behind the camera");
+      }
+      fill_rows(p, pixels[v][i], row, &d_matrix, &d_vector);
+      row += kRowsPerCorner;
+    }
+  }
+  const std::optional<Coefficients> k =
+      SolveDistortion<kCols>(d_matrix, d_vector, &reason);
+  if (!k) return fail(reason);
+  return k;
+}
+
 std::optional<IntrinsicsSeed> SeedPinhole(
     const std::vector<std::vector<Eigen::Vector2d>>& p_on_board,
     const std::vector<std::vector<Eigen::Vector2d>>& pixels,
@@ -437,45 +485,28 @@ std::optional<Eigen::Vector2d> RadialDistortionFromPoses(
     const std::vector<std::vector<Eigen::Vector2d>>& p_on_board,
     const std::vector<std::vector<Eigen::Vector2d>>& pixels,
     std::string* why) {
-  std::string reason;
-  const auto fail =
-      [&](const std::string& r) -> std::optional<Eigen::Vector2d> {
-    VLOG(1) << "radial distortion: " << r;
-    if (why != nullptr) *why = r;
-    return std::nullopt;
-  };
-  if (!CheckViews(camera_from_board, p_on_board, pixels, &reason)) {
-    return fail(reason);
-  }
   const double fx = camera_matrix(0, 0), fy = camera_matrix(1, 1);
   const double cx = camera_matrix(0, 2), cy = camera_matrix(1, 2);
-  int rows = 0;
-  for (const auto& view : pixels) rows += 2 * static_cast<int>(view.size());
-  Eigen::Matrix<double, Eigen::Dynamic, 2> d_matrix(rows, 2);
-  Eigen::VectorXd d_vector(rows);
-  int row = 0;
-  for (size_t v = 0; v < pixels.size(); ++v) {
-    for (size_t i = 0; i < pixels[v].size(); ++i) {
-      const Eigen::Vector3d p =
-          BoardPointInCamera(camera_from_board[v], p_on_board[v][i]);
-      if (!(p.z() > 0.0)) {
-        return fail("view " + std::to_string(v) + ": corner " +
-                    std::to_string(i) + " is behind the camera");
-      }
-      const double x = p.x() / p.z(), y = p.y() / p.z();
-      const double r2 = x * x + y * y;
-      const double u = fx * x + cx, w = fy * y + cy;
-      // Zhang eq. (12).
-      d_matrix.row(row) << (u - cx) * r2, (u - cx) * r2 * r2;
-      d_vector(row++) = pixels[v][i].x() - u;
-      d_matrix.row(row) << (w - cy) * r2, (w - cy) * r2 * r2;
-      d_vector(row++) = pixels[v][i].y() - w;
-    }
-  }
-  const std::optional<Eigen::Vector2d> k =
-      SolveDistortion<2>(d_matrix, d_vector, &reason);
-  if (!k) return fail(reason);
-  return k;
+  return DistortionFromPoses<2, 2>(
+      "radial distortion",
+      camera_from_board,
+      p_on_board,
+      pixels,
+      [&](const Eigen::Vector3d& p,
+          const Eigen::Vector2d& pixel,
+          int row,
+          Eigen::Matrix<double, Eigen::Dynamic, 2>* d_matrix,
+          Eigen::VectorXd* d_vector) {
+        const double x = p.x() / p.z(), y = p.y() / p.z();
+        const double r2 = x * x + y * y;
+        const double u = fx * x + cx, w = fy * y + cy;
+        // Zhang eq. (12).
+        d_matrix->row(row) << (u - cx) * r2, (u - cx) * r2 * r2;
+        (*d_vector)(row) = pixel.x() - u;
+        d_matrix->row(row + 1) << (w - cy) * r2, (w - cy) * r2 * r2;
+        (*d_vector)(row + 1) = pixel.y() - w;
+      },
+      why);
 }
 
 std::optional<Eigen::Vector4d> KannalaBrandtFromPoses(
@@ -484,47 +515,30 @@ std::optional<Eigen::Vector4d> KannalaBrandtFromPoses(
     const std::vector<std::vector<Eigen::Vector2d>>& p_on_board,
     const std::vector<std::vector<Eigen::Vector2d>>& pixels,
     std::string* why) {
-  std::string reason;
-  const auto fail =
-      [&](const std::string& r) -> std::optional<Eigen::Vector4d> {
-    VLOG(1) << "Kannala-Brandt distortion: " << r;
-    if (why != nullptr) *why = r;
-    return std::nullopt;
-  };
-  if (!CheckViews(camera_from_board, p_on_board, pixels, &reason)) {
-    return fail(reason);
-  }
   const double fx = camera_matrix(0, 0), fy = camera_matrix(1, 1);
   const double cx = camera_matrix(0, 2), cy = camera_matrix(1, 2);
-  int rows = 0;
-  for (const auto& view : pixels) rows += static_cast<int>(view.size());
-  Eigen::Matrix<double, Eigen::Dynamic, 4> d_matrix(rows, 4);
-  Eigen::VectorXd d_vector(rows);
-  int row = 0;
-  for (size_t v = 0; v < pixels.size(); ++v) {
-    for (size_t i = 0; i < pixels[v].size(); ++i) {
-      const Eigen::Vector3d p =
-          BoardPointInCamera(camera_from_board[v], p_on_board[v][i]);
-      // theta = atan2(r, z) is defined behind the camera too, but a board
-      // behind a fisheye is an error in the poses.
-      if (!(p.z() > 0.0)) {
-        return fail("view " + std::to_string(v) + ": corner " +
-                    std::to_string(i) + " is behind the camera");
-      }
-      const double theta = std::atan2(p.head<2>().norm(), p.z());
-      const double rho = Eigen::Vector2d((pixels[v][i].x() - cx) / fx,
-                                         (pixels[v][i].y() - cy) / fy)
-                             .norm();
-      const double t2 = theta * theta;
-      const double t3 = theta * t2;
-      d_matrix.row(row) << t3, t3 * t2, t3 * t2 * t2, t3 * t2 * t2 * t2;
-      d_vector(row++) = rho - theta;
-    }
-  }
-  const std::optional<Eigen::Vector4d> k =
-      SolveDistortion<4>(d_matrix, d_vector, &reason);
-  if (!k) return fail(reason);
-  return k;
+  // theta = atan2(r, z) is defined behind the camera too, but a board behind
+  // a fisheye is an error in the poses: DistortionFromPoses rejects it.
+  return DistortionFromPoses<4, 1>(
+      "Kannala-Brandt distortion",
+      camera_from_board,
+      p_on_board,
+      pixels,
+      [&](const Eigen::Vector3d& p,
+          const Eigen::Vector2d& pixel,
+          int row,
+          Eigen::Matrix<double, Eigen::Dynamic, 4>* d_matrix,
+          Eigen::VectorXd* d_vector) {
+        const double theta = std::atan2(p.head<2>().norm(), p.z());
+        const double rho =
+            Eigen::Vector2d((pixel.x() - cx) / fx, (pixel.y() - cy) / fy)
+                .norm();
+        const double t2 = theta * theta;
+        const double t3 = theta * t2;
+        d_matrix->row(row) << t3, t3 * t2, t3 * t2 * t2, t3 * t2 * t2 * t2;
+        (*d_vector)(row) = rho - theta;
+      },
+      why);
 }
 
 std::optional<IntrinsicsSeed> SeedIntrinsics(
