@@ -241,11 +241,7 @@ class RosReader {
   bool ReadNumber(const YAML::Node& node,
                   const std::string& key,
                   double* value) {
-    if (!node.IsScalar()) return Fail(node, key, "must be a number");
-    if (!ParseFiniteDouble(node.Scalar(), value)) {
-      return Fail(node, key, "'" + node.Scalar() + "' is not a finite number");
-    }
-    return true;
+    return ReadYamlNumber(path_, node, key, value, error_);
   }
 
   bool ReadDimension(const YAML::Node& matrix,
@@ -319,8 +315,7 @@ class RosReader {
   bool Fail(const YAML::Node& node,
             const std::string& key,
             const std::string& what) {
-    *error_ = YamlWhere(path_, node) + ": " +
-              (key.empty() ? "" : "'" + key + "' ") + what;
+    *error_ = YamlNodeMessage(path_, node, key, what);
     return false;
   }
 

@@ -103,13 +103,11 @@ bool ParseFrameList(std::string_view content,
                     std::string* error) {
   CHECK(frames != nullptr);
   CHECK(error != nullptr);
-  const std::string size_error =
-      TextSizeError(content, kMaxContentMib, "a frame list");
-  if (!size_error.empty()) {
+  std::string size_error;
+  if (!PrepareText(&content, kMaxContentMib, "a frame list", &size_error)) {
     *error = path + ": " + size_error;
     return false;
   }
-  content = StripUtf8Bom(content);
 
   const auto fail =
       [&](int line_number, std::string_view text, std::string message) {

@@ -181,13 +181,11 @@ bool ParseLabText(std::string_view content,
                   std::string* error) {
   CHECK(entries != nullptr);
   CHECK(error != nullptr);
-  const std::string size_error =
-      TextSizeError(content, kMaxContentMib, "a lab text file");
-  if (!size_error.empty()) {
+  std::string size_error;
+  if (!PrepareText(&content, kMaxContentMib, "a lab text file", &size_error)) {
     *error = path + ": " + size_error;
     return false;
   }
-  content = StripUtf8Bom(content);
   std::vector<LabTextEntry> parsed;
   std::map<std::string, int, std::less<>> first_line;
   const std::vector<std::string_view> lines = SplitLines(content);

@@ -73,15 +73,7 @@ bool ReadPointPairs(const std::string& path,
   CHECK(pairs != nullptr);
   CHECK(error != nullptr);
   std::string content;
-  std::string read_error;
-  if (!ReadTextFile(path, &content, &read_error)) {
-    // ReadTextFile says "<path>: <reason>"; ParseError adds the path itself.
-    const std::string prefix = path + ": ";
-    if (read_error.compare(0, prefix.size(), prefix) == 0)
-      read_error.erase(0, prefix.size());
-    *error = ParseError{path, 0, "", read_error};
-    return false;
-  }
+  if (!ReadTextFile(path, &content, error)) return false;
   return ParsePointPairs(content, path, columns, pairs, error);
 }
 
@@ -90,17 +82,7 @@ std::string FormatPointPairs(const PointPairs& pairs,
   CHECK_EQ(pairs.source.size(), pairs.target.size());
   std::string out;
   if (!header_comment.empty()) {
-    std::string_view rest = header_comment;
-    if (rest.back() == '\n') rest.remove_suffix(1);
-    while (true) {
-      const size_t newline = rest.find('\n');
-      const std::string_view line = rest.substr(0, newline);
-      out += line.empty() ? "#" : "# ";
-      out += line;
-      out += '\n';
-      if (newline == std::string_view::npos) break;
-      rest.remove_prefix(newline + 1);
-    }
+    AppendCommentLines(header_comment, /*drop_cr=*/false, &out);
   }
   out += kSourceFirstHeader;
   out += '\n';

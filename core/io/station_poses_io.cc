@@ -97,13 +97,11 @@ bool PoseFromNumbers(const double* v,
 bool PrepareContent(std::string_view* content,
                     const std::string& path,
                     ParseError* error) {
-  std::string size_error =
-      TextSizeError(*content, kMaxContentMib, "a poses file");
-  if (!size_error.empty()) {
+  std::string size_error;
+  if (!PrepareText(content, kMaxContentMib, "a poses file", &size_error)) {
     *error = ParseError{path, 0, "", std::move(size_error)};
     return false;
   }
-  *content = StripUtf8Bom(*content);
   return true;
 }
 
@@ -363,21 +361,6 @@ bool ParseOpenCvYaml(std::string_view content,
   return false;
 }
 
-bool ReadFile(const std::string& path,
-              std::string* content,
-              ParseError* error) {
-  std::string read_error;
-  if (!ReadTextFile(path, content, &read_error)) {
-    // ReadTextFile says "<path>: <reason>"; ParseError adds the path itself.
-    const std::string prefix = path + ": ";
-    if (read_error.compare(0, prefix.size(), prefix) == 0)
-      read_error.erase(0, prefix.size());
-    *error = ParseError{path, 0, "", read_error};
-    return false;
-  }
-  return true;
-}
-
 void AppendPose(const Rigid3& pose, std::string* out) {
   const Eigen::Quaterniond q = pose.rotation.normalized();
   const double values[7] = {pose.translation.x(),
@@ -413,7 +396,7 @@ bool ReadStationPoses(const std::string& path,
   CHECK(poses != nullptr);
   CHECK(error != nullptr);
   std::string content;
-  if (!ReadFile(path, &content, error)) return false;
+  if (!ReadTextFile(path, &content, error)) return false;
   return ParseStationPoses(content, path, poses, error);
 }
 
@@ -433,7 +416,7 @@ bool ReadRobotPoses(const std::string& path,
   CHECK(poses != nullptr);
   CHECK(error != nullptr);
   std::string content;
-  if (!ReadFile(path, &content, error)) return false;
+  if (!ReadTextFile(path, &content, error)) return false;
   return ParseRobotPoses(content, path, poses, error);
 }
 
@@ -445,18 +428,7 @@ std::string FormatStationPoses(const StationPoses& poses,
   }
   std::string out;
   if (!header_comment.empty()) {
-    std::string_view rest = header_comment;
-    if (rest.back() == '\n') rest.remove_suffix(1);
-    while (true) {
-      const size_t newline = rest.find('\n');
-      std::string_view line = rest.substr(0, newline);
-      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-      out += line.empty() ? "#" : "# ";
-      out += line;
-      out += '\n';
-      if (newline == std::string_view::npos) break;
-      rest.remove_prefix(newline + 1);
-    }
+    AppendCommentLines(header_comment, /*drop_cr=*/true, &out);
   }
   out += with_camera ? kStationHeader : kRobotHeader;
   out += '\n';

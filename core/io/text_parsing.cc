@@ -306,6 +306,48 @@ bool ParseFiniteDouble(std::string_view token, double* value) {
   return true;
 }
 
+bool PrepareText(std::string_view* content,
+                 int max_mib,
+                 std::string_view what,
+                 std::string* size_error) {
+  *size_error = TextSizeError(*content, max_mib, what);
+  if (!size_error->empty()) return false;
+  *content = StripUtf8Bom(*content);
+  return true;
+}
+
+bool ReadTextFile(const std::string& path,
+                  std::string* content,
+                  ParseError* error) {
+  std::string read_error;
+  if (!ReadTextFile(path, content, &read_error)) {
+    // ReadTextFile says "<path>: <reason>"; ParseError adds the path itself.
+    const std::string prefix = path + ": ";
+    if (read_error.compare(0, prefix.size(), prefix) == 0)
+      read_error.erase(0, prefix.size());
+    *error = ParseError{path, 0, "", read_error};
+    return false;
+  }
+  return true;
+}
+
+void AppendCommentLines(std::string_view comment,
+                        bool drop_cr,
+                        std::string* out) {
+  std::string_view rest = comment;
+  if (rest.back() == '\n') rest.remove_suffix(1);
+  while (true) {
+    const size_t newline = rest.find('\n');
+    std::string_view line = rest.substr(0, newline);
+    if (drop_cr && !line.empty() && line.back() == '\r') line.remove_suffix(1);
+    *out += line.empty() ? "#" : "# ";
+    *out += line;
+    *out += '\n';
+    if (newline == std::string_view::npos) break;
+    rest.remove_prefix(newline + 1);
+  }
+}
+
 std::string_view StripUtf8Bom(std::string_view content) {
   constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
   if (content.substr(0, kUtf8Bom.size()) == kUtf8Bom)

@@ -32,6 +32,22 @@ bool ReadTextFile(const std::string& path,
                   std::string* content,
                   std::string* error);
 
+// ReadTextFile for the readers that report a ParseError: false with *error =
+// {path, 0, "", <reason>} (ReadTextFile's message without its "<path>: ",
+// which ParseError::ToString adds), e.g. "poses.txt: No such file or
+// directory".
+bool ReadTextFile(const std::string& path,
+                  std::string* content,
+                  ParseError* error);
+
+// Appends `comment` to *out as '#' lines, one per line of `comment` ("# text",
+// or "#" for an empty line); one final '\n' of `comment` does not start
+// another line. With drop_cr, a '\r' ending a line is dropped (CRLF text).
+// `comment` must not be empty.
+void AppendCommentLines(std::string_view comment,
+                        bool drop_cr,
+                        std::string* out);
+
 // `content` without a leading UTF-8 byte order mark (Windows editors write
 // one), which is not part of the first line.
 std::string_view StripUtf8Bom(std::string_view content);
@@ -48,6 +64,15 @@ std::string TextSizeError(std::string_view content,
 std::string TextSizeErrorForBytes(size_t num_bytes,
                                   int max_mib,
                                   std::string_view what);
+
+// The first step of the text readers: false with *size_error =
+// TextSizeError(*content, max_mib, what) when *content is larger than max_mib
+// MiB (*content then unchanged), else true with the leading UTF-8 byte order
+// mark dropped from *content (StripUtf8Bom).
+bool PrepareText(std::string_view* content,
+                 int max_mib,
+                 std::string_view what,
+                 std::string* size_error);
 
 // The lines of `content`, split at '\n'; a trailing '\r' of each line is
 // dropped (CRLF files), and a final line without newline counts. A final '\n'

@@ -230,11 +230,7 @@ class RecordReader {
   bool ReadNumber(const YAML::Node& node,
                   const std::string& key,
                   double* value) {
-    if (!node.IsScalar()) return Fail(node, key, "must be a number");
-    if (!ParseFiniteDouble(node.Scalar(), value)) {
-      return Fail(node, key, "'" + node.Scalar() + "' is not a finite number");
-    }
-    return true;
+    return ReadYamlNumber(path_, node, key, value, error_);
   }
 
   template <int kSize>
@@ -285,8 +281,7 @@ class RecordReader {
   bool Fail(const YAML::Node& node,
             const std::string& key,
             const std::string& what) {
-    *error_ = YamlWhere(path_, node) + ": " +
-              (key.empty() ? "" : "'" + key + "' ") + what;
+    *error_ = YamlNodeMessage(path_, node, key, what);
     return false;
   }
 

@@ -1,5 +1,7 @@
 #include "core/io/yaml_text.h"
 
+#include "core/io/text_parsing.h"
+
 #include <glog/logging.h>
 #include <yaml-cpp/yaml.h>
 
@@ -71,6 +73,31 @@ int YamlLine(const YAML::Node& node) {
 std::string YamlWhere(const std::string& path, const YAML::Node& node) {
   const int line = YamlLine(node);
   return line > 0 ? path + ":" + std::to_string(line) : path;
+}
+
+std::string YamlNodeMessage(const std::string& path,
+                            const YAML::Node& node,
+                            const std::string& key,
+                            const std::string& what) {
+  return YamlWhere(path, node) + ": " + (key.empty() ? "" : "'" + key + "' ") +
+         what;
+}
+
+bool ReadYamlNumber(const std::string& path,
+                    const YAML::Node& node,
+                    const std::string& key,
+                    double* value,
+                    std::string* error) {
+  if (!node.IsScalar()) {
+    *error = YamlNodeMessage(path, node, key, "must be a number");
+    return false;
+  }
+  if (!ParseFiniteDouble(node.Scalar(), value)) {
+    *error = YamlNodeMessage(
+        path, node, key, "'" + node.Scalar() + "' is not a finite number");
+    return false;
+  }
+  return true;
 }
 
 std::string YamlErrorText(const std::exception& e) {

@@ -35,6 +35,24 @@ int YamlLine(const YAML::Node& node);
 // seventh line.
 std::string YamlWhere(const std::string& path, const YAML::Node& node);
 
+// The message of a YAML reader about `node`: "<YamlWhere(path, node)>: '<key>'
+// <what>", or "<YamlWhere(path, node)>: <what>" when `key` is empty, e.g.
+// "ost.yaml:7: 'camera_matrix.rows' must be a positive integer".
+std::string YamlNodeMessage(const std::string& path,
+                            const YAML::Node& node,
+                            const std::string& key,
+                            const std::string& what);
+
+// Reads the finite number (ParseFiniteDouble's syntax) of the scalar `node`,
+// named `key` in messages. Returns false with *error = YamlNodeMessage(...) of
+// "must be a number" (not a scalar) or "'<text>' is not a finite number";
+// *value is then unspecified.
+bool ReadYamlNumber(const std::string& path,
+                    const YAML::Node& node,
+                    const std::string& key,
+                    double* value,
+                    std::string* error);
+
 // What YAML::Load (or a conversion of its nodes) threw, without a position:
 // "malformed YAML: <message>" for a YAML::ParserException (its message without
 // yaml-cpp's own "yaml-cpp: error at line ..." prefix), "cannot read the YAML:

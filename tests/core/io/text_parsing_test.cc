@@ -454,5 +454,45 @@ TEST_F(ReadTextFileTest, Folder) {
   EXPECT_EQ(error, folder_.string() + ": Is a directory");
 }
 
+TEST_F(ReadTextFileTest, ParseErrorWithoutThePathTwice) {
+  const std::string path = (folder_ / "missing.txt").string();
+  std::string content = "untouched";
+  ParseError error;
+  EXPECT_FALSE(ReadTextFile(path, &content, &error));
+  EXPECT_EQ(error.path, path);
+  EXPECT_EQ(error.line, 0);
+  EXPECT_EQ(error.message, "No such file or directory");
+  EXPECT_EQ(error.ToString(), path + ": No such file or directory");
+  EXPECT_EQ(content, "untouched");
+}
+
+TEST(PrepareText, DropsTheByteOrderMark) {
+  std::string_view content =
+      "\xEF\xBB\xBF"
+      "a b\n";
+  std::string size_error = "stale";
+  EXPECT_TRUE(PrepareText(&content, 1, "a test file", &size_error));
+  EXPECT_EQ(content, "a b\n");
+  EXPECT_EQ(size_error, "");
+}
+
+TEST(PrepareText, RefusesTooLargeText) {
+  const std::string big((1 << 20) + 1, 'x');
+  std::string_view content = big;
+  std::string size_error;
+  EXPECT_FALSE(PrepareText(&content, 1, "a test file", &size_error));
+  EXPECT_EQ(size_error, TextSizeError(big, 1, "a test file"));
+  EXPECT_EQ(content.size(), big.size());
+}
+
+TEST(AppendCommentLines, OneHashLinePerLine) {
+  std::string out = "x\n";
+  AppendCommentLines("first\n\nthird\r\n", /*drop_cr=*/true, &out);
+  EXPECT_EQ(out, "x\n# first\n#\n# third\n");
+  std::string kept;
+  AppendCommentLines("a\r\nb", /*drop_cr=*/false, &kept);
+  EXPECT_EQ(kept, "# a\r\n# b\n");
+}
+
 }  // namespace
 }  // namespace calib

@@ -75,5 +75,27 @@ TEST(YamlErrorMessage, OtherExceptionsCannotBeRead) {
   EXPECT_EQ(YamlErrorText(other), "cannot read the YAML: out of memory");
 }
 
+TEST(YamlNodeMessage, KeyQuotedWhenGiven) {
+  const YAML::Node root = YAML::Load("a: 1\nb: x\n");
+  EXPECT_EQ(YamlNodeMessage("f.yaml", root["b"], "b", "is wrong"),
+            "f.yaml:2: 'b' is wrong");
+  EXPECT_EQ(YamlNodeMessage("f.yaml", root["b"], "", "is wrong"),
+            "f.yaml:2: is wrong");
+}
+
+TEST(ReadYamlNumber, FiniteNumbersOnly) {
+  const YAML::Node root = YAML::Load("a: 2.5\nb: x\nc: [1]\nd: .nan\n");
+  double value = 0.0;
+  std::string error;
+  EXPECT_TRUE(ReadYamlNumber("f.yaml", root["a"], "a", &value, &error));
+  EXPECT_EQ(value, 2.5);
+  EXPECT_FALSE(ReadYamlNumber("f.yaml", root["b"], "b", &value, &error));
+  EXPECT_EQ(error, "f.yaml:2: 'b' 'x' is not a finite number");
+  EXPECT_FALSE(ReadYamlNumber("f.yaml", root["c"], "c", &value, &error));
+  EXPECT_EQ(error, "f.yaml:3: 'c' must be a number");
+  EXPECT_FALSE(ReadYamlNumber("f.yaml", root["d"], "d", &value, &error));
+  EXPECT_EQ(error, "f.yaml:4: 'd' '.nan' is not a finite number");
+}
+
 }  // namespace
 }  // namespace calib
