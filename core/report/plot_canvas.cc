@@ -307,6 +307,12 @@ void DashedLine(cv::Mat* canvas,
 
 // The round length (1, 2 or 5 times a power of ten, metres) closest below
 // `max_px` on the picture, and its label in mm or m.
+const std::string& FittingCaption(const View3d& view, int max_width) {
+  return TextSize(view.caption, kTextScale).width <= max_width
+             ? view.caption
+             : view.short_caption;
+}
+
 std::pair<double, std::string> ScaleBarLength(double px_per_m, double max_px) {
   const double max_m = max_px / px_per_m;
   const double magnitude = std::pow(10.0, std::floor(std::log10(max_m)));

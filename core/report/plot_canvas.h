@@ -14,8 +14,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <exception>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -225,6 +227,59 @@ struct Projector {
             std::clamp(centre_px.y - q.y(), -1e6, 1e6)};
   }
 };
+
+// Fits the views of a 3-D picture to the same points: sets each of the
+// `num_views` projectors' centre_m to the centre of the points' bounding box in
+// its view plane (zero when there are no points or the box is not finite), and
+// returns the one scale (px per m) at which every view's box, its extent times
+// `margin`, fits in area_width x area_height px. Extents up to min_extent_m do
+// not limit the scale; when nothing does, min(area) / kDefaultExtent.
+// `for_each_point(visit)` calls visit(const Eigen::Vector3d&) for every point,
+// in the views' world frame (m). The projectors' `view` must be set.
+template <typename ForEachPoint>
+double FitProjectors(const ForEachPoint& for_each_point,
+                     double area_width,
+                     double area_height,
+                     double margin,
+                     double min_extent_m,
+                     int num_views,
+                     Projector* projectors) {
+  double px_per_m = std::numeric_limits<double>::infinity();
+  for (int v = 0; v < num_views; ++v) {
+    Projector& p = projectors[v];
+    Eigen::Vector2d lo =
+        Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+    Eigen::Vector2d hi = -lo;
+    bool any = false;
+    for_each_point([&](const Eigen::Vector3d& point) {
+      const Eigen::Vector2d q = p.Plane(point);
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+      any = true;
+    });
+    if (!any) lo = hi = Eigen::Vector2d::Zero();
+    p.centre_m = 0.5 * (lo + hi);
+    const Eigen::Vector2d extent = hi - lo;
+    if (!p.centre_m.allFinite() || !extent.allFinite()) {
+      p.centre_m.setZero();
+      continue;
+    }
+    if (extent.x() > min_extent_m) {
+      px_per_m = std::min(px_per_m, area_width / (margin * extent.x()));
+    }
+    if (extent.y() > min_extent_m) {
+      px_per_m = std::min(px_per_m, area_height / (margin * extent.y()));
+    }
+  }
+  if (!std::isfinite(px_per_m) || !(px_per_m > 0.0)) {
+    px_per_m = std::min(area_width, area_height) / kDefaultExtent;
+  }
+  return px_per_m;
+}
+
+// The caption of `view` that fits `max_width` px at kTextScale: `caption`, or
+// `short_caption` when it is wider.
+const std::string& FittingCaption(const View3d& view, int max_width);
 
 // A dashed line (7 px on, 5 px off; solid when very long or degenerate).
 void DashedLine(cv::Mat* canvas,

@@ -20,11 +20,12 @@ namespace calib {
 
 using plot_internal::Align;
 using plot_internal::DrawScaleBar;
+using plot_internal::FitProjectors;
 using plot_internal::FitText;
+using plot_internal::FittingCaption;
 using plot_internal::Fixed;
 using plot_internal::Guarded;
 using plot_internal::kAxisColour;
-using plot_internal::kDefaultExtent;
 using plot_internal::kHighlightOrange;
 using plot_internal::kInlierBlue;
 using plot_internal::kOutlierRed;
@@ -308,39 +309,21 @@ cv::Mat PlotCloudViews(const std::vector<Eigen::Vector3d>& first,
     const double area_width = panel_width - area_left - area_right;
     const double area_height = panel_height - area_top - area_bottom;
     Projector projectors[3];
-    double px_per_m = std::numeric_limits<double>::infinity();
-    for (int v = 0; v < 3; ++v) {
-      Projector& p = projectors[v];
-      p.view = &views[v];
-      Eigen::Vector2d lo =
-          Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
-      Eigen::Vector2d hi = -lo;
-      for (const auto& cloud : clouds) {
-        for (const Eigen::Vector3d& point : cloud) {
-          const Eigen::Vector2d q = p.Plane(point - pca.centroid);
-          lo = lo.cwiseMin(q);
-          hi = hi.cwiseMax(q);
-        }
-      }
-      if (clouds[0].empty() && clouds[1].empty()) {
-        lo = hi = Eigen::Vector2d::Zero();
-      }
-      p.centre_m = 0.5 * (lo + hi);
-      const Eigen::Vector2d extent = hi - lo;
-      if (!p.centre_m.allFinite() || !extent.allFinite()) {
-        p.centre_m.setZero();
-        continue;
-      }
-      if (extent.x() > 1e-12) {
-        px_per_m = std::min(px_per_m, area_width / (1.04 * extent.x()));
-      }
-      if (extent.y() > 1e-12) {
-        px_per_m = std::min(px_per_m, area_height / (1.04 * extent.y()));
-      }
-    }
-    if (!std::isfinite(px_per_m) || !(px_per_m > 0.0)) {
-      px_per_m = std::min(area_width, area_height) / kDefaultExtent;
-    }
+    for (int v = 0; v < 3; ++v) projectors[v].view = &views[v];
+    const double px_per_m = FitProjectors(
+        [&](const auto& visit) {
+          for (const auto& cloud : clouds) {
+            for (const Eigen::Vector3d& point : cloud) {
+              visit(point - pca.centroid);
+            }
+          }
+        },
+        area_width,
+        area_height,
+        /*margin=*/1.04,
+        /*min_extent_m=*/1e-12,
+        3,
+        projectors);
 
     // The dots of both clouds in one shuffled order (from a fixed seed), so
     // neither hides the other where they overlap: dense overlapping parts
@@ -378,10 +361,7 @@ cv::Mat PlotCloudViews(const std::vector<Eigen::Vector3d>& first,
         }
         BlendDot(&panel, q, kRadius[c], kAlpha[c], colours[c]);
       }
-      const std::string& caption =
-          TextSize(views[v].caption, kTextScale).width <= panel_width - 16
-              ? views[v].caption
-              : views[v].short_caption;
+      const std::string& caption = FittingCaption(views[v], panel_width - 16);
       PutText(&panel, caption, cv::Point(10, 16), Align::kLeft);
       DrawViewAxes(&panel, axis_names[v][0], axis_names[v][1]);
       if (clouds[0].empty() && clouds[1].empty()) {

@@ -21,7 +21,9 @@ using plot_internal::Align;
 using plot_internal::Circle;
 using plot_internal::DashedLine;
 using plot_internal::DrawScaleBar;
+using plot_internal::FitProjectors;
 using plot_internal::FitText;
+using plot_internal::FittingCaption;
 using plot_internal::Guarded;
 using plot_internal::kAxisColour;
 using plot_internal::kDefaultExtent;
@@ -390,35 +392,17 @@ cv::Mat PlotFrames3d(const std::vector<PlotFrame>& frames,
     const double area_height = panels[0].height - area_top - area_bottom;
 
     Projector projectors[2];
-    double px_per_m = std::numeric_limits<double>::infinity();
-    for (int v = 0; v < 2; ++v) {
-      Projector& p = projectors[v];
-      p.view = &views[v];
-      Eigen::Vector2d lo =
-          Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
-      Eigen::Vector2d hi = -lo;
-      for (const Eigen::Vector3d& point : points) {
-        const Eigen::Vector2d q = p.Plane(point);
-        lo = lo.cwiseMin(q);
-        hi = hi.cwiseMax(q);
-      }
-      if (points.empty()) lo = hi = Eigen::Vector2d::Zero();
-      p.centre_m = 0.5 * (lo + hi);
-      const Eigen::Vector2d extent = hi - lo;
-      if (!p.centre_m.allFinite() || !extent.allFinite()) {
-        p.centre_m.setZero();
-        continue;
-      }
-      if (extent.x() > 1e-9) {
-        px_per_m = std::min(px_per_m, area_width / extent.x());
-      }
-      if (extent.y() > 1e-9) {
-        px_per_m = std::min(px_per_m, area_height / extent.y());
-      }
-    }
-    if (!std::isfinite(px_per_m) || !(px_per_m > 0.0)) {
-      px_per_m = std::min(area_width, area_height) / kDefaultExtent;
-    }
+    for (int v = 0; v < 2; ++v) projectors[v].view = &views[v];
+    double px_per_m = FitProjectors(
+        [&](const auto& visit) {
+          for (const Eigen::Vector3d& point : points) visit(point);
+        },
+        area_width,
+        area_height,
+        /*margin=*/1.0,
+        /*min_extent_m=*/1e-9,
+        2,
+        projectors);
     // Not closer than the default extent (a lone frame stays small).
     px_per_m =
         std::min(px_per_m, std::min(area_width, area_height) / kDefaultExtent);
@@ -429,10 +413,7 @@ cv::Mat PlotFrames3d(const std::vector<PlotFrame>& frames,
       p.centre_px = cv::Point2d(area_left + area_width / 2.0,
                                 area_top + area_height / 2.0);
       cv::Mat panel = canvas(panels[v]);
-      const std::string& caption =
-          TextSize(views[v].caption, kTextScale).width <= panel_width - 16
-              ? views[v].caption
-              : views[v].short_caption;
+      const std::string& caption = FittingCaption(views[v], panel_width - 16);
       PutText(&panel,
               FitText(caption, kTextScale, panel_width - 16),
               cv::Point(10, 16),
