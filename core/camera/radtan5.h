@@ -11,6 +11,29 @@
 
 namespace calib {
 
+// Brown-Conrady distortion around a radial factor, the part radtan5 and
+// rational8 share: with r^2 = x^2 + y^2 of the normalized undistorted (x, y),
+//   x_d = x radial(r^2) + 2 p1 x y + p2 (r^2 + 2 x^2),
+//   y_d = y radial(r^2) + p1 (r^2 + 2 y^2) + 2 p2 x y.
+// `radial(const T& r2)` returns the model's radial factor. Instantiable with
+// ceres::Jet.
+template <typename T, typename Radial>
+void DistortRadialTangential(const T* undistorted,
+                             const T& p1,
+                             const T& p2,
+                             const Radial& radial,
+                             T* distorted) {
+  const T& x = undistorted[0];
+  const T& y = undistorted[1];
+  const T x2 = x * x;
+  const T y2 = y * y;
+  const T xy = x * y;
+  const T r2 = x2 + y2;
+  const T factor = radial(r2);
+  distorted[0] = x * factor + T(2.0) * p1 * xy + p2 * (r2 + T(2.0) * x2);
+  distorted[1] = y * factor + p1 * (r2 + T(2.0) * y2) + T(2.0) * p2 * xy;
+}
+
 // Perspective projection with Brown-Conrady radial-tangential distortion
 // (D. C. Brown, "Decentering distortion of lenses", Photogrammetric
 // Engineering 32(3), 1966, eqs. 8-9, with the sign and order of OpenCV's
@@ -53,18 +76,19 @@ struct Radtan5Model : PerspectiveModel<Radtan5Model> {
   // equations above. Instantiable with ceres::Jet.
   template <typename T>
   static void Distort(const T* params, const T* undistorted, T* distorted) {
-    const T& x = undistorted[0];
-    const T& y = undistorted[1];
-    const T x2 = x * x;
-    const T y2 = y * y;
-    const T xy = x * y;
-    const T r2 = x2 + y2;
-    const T radial =
-        T(1.0) + r2 * (params[kK1] + r2 * (params[kK2] + r2 * params[kK3]));
-    distorted[0] = x * radial + T(2.0) * params[kP1] * xy +
-                   params[kP2] * (r2 + T(2.0) * x2);
-    distorted[1] = y * radial + params[kP1] * (r2 + T(2.0) * y2) +
-                   T(2.0) * params[kP2] * xy;
+    DistortRadialTangential(
+        undistorted,
+        params[kP1],
+        params[kP2],
+        [&](const T& r2) { return RadialPolynomial(params, r2); },
+        distorted);
+  }
+
+  // 1 + k1 r^2 + k2 r^4 + k3 r^6 (rational8's numerator too: its k1, k2, k3
+  // sit at the same offsets).
+  template <typename T>
+  static T RadialPolynomial(const T* params, const T& r2) {
+    return T(1.0) + r2 * (params[kK1] + r2 * (params[kK2] + r2 * params[kK3]));
   }
 };
 

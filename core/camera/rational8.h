@@ -6,6 +6,7 @@
 // pixel convention.
 
 #include "core/camera/perspective.h"
+#include "core/camera/radtan5.h"
 
 #include <array>
 
@@ -83,21 +84,22 @@ struct Rational8Model : PerspectiveModel<Rational8Model> {
   // Instantiable with ceres::Jet.
   template <typename T>
   static void Distort(const T* params, const T* undistorted, T* distorted) {
-    const T& x = undistorted[0];
-    const T& y = undistorted[1];
-    const T x2 = x * x;
-    const T y2 = y * y;
-    const T xy = x * y;
-    const T r2 = x2 + y2;
-    const T numerator =
-        T(1.0) + r2 * (params[kK1] + r2 * (params[kK2] + r2 * params[kK3]));
-    const T denominator =
-        T(1.0) + r2 * (params[kK4] + r2 * (params[kK5] + r2 * params[kK6]));
-    const T radial = numerator / denominator;
-    distorted[0] = x * radial + T(2.0) * params[kP1] * xy +
-                   params[kP2] * (r2 + T(2.0) * x2);
-    distorted[1] = y * radial + params[kP1] * (r2 + T(2.0) * y2) +
-                   T(2.0) * params[kP2] * xy;
+    // Radtan5Model::RadialPolynomial reads k1, k2, k3 at radtan5's offsets.
+    static_assert(static_cast<int>(kK1) == Radtan5Model::kK1 &&
+                  static_cast<int>(kK2) == Radtan5Model::kK2 &&
+                  static_cast<int>(kK3) == Radtan5Model::kK3);
+    DistortRadialTangential(
+        undistorted,
+        params[kP1],
+        params[kP2],
+        [&](const T& r2) {
+          const T numerator = Radtan5Model::RadialPolynomial(params, r2);
+          const T denominator =
+              T(1.0) +
+              r2 * (params[kK4] + r2 * (params[kK5] + r2 * params[kK6]));
+          return numerator / denominator;
+        },
+        distorted);
   }
 };
 
