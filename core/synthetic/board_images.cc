@@ -326,6 +326,16 @@ bool ProjectBoardCorners(CameraModelType type,
   return true;
 }
 
+Eigen::Quaterniond TiltedBoardRotation(double roll,
+                                       double tilt,
+                                       double tilt_axis_angle) {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ())) *
+         Eigen::Quaterniond(Eigen::AngleAxisd(
+             tilt,
+             Eigen::Vector3d(
+                 std::cos(tilt_axis_angle), std::sin(tilt_axis_angle), 0.0)));
+}
+
 std::optional<std::vector<Rigid3>> RandomBoardPoses(
     CameraModelType type,
     const std::vector<double>& params,
@@ -403,12 +413,7 @@ std::optional<std::vector<Rigid3>> RandomBoardPoses(
       const double roll =
           options.max_roll_deg * kPi / 180.0 * (2.0 * uniform(*rng) - 1.0);
       const Eigen::Quaterniond rotation =
-          Eigen::Quaterniond(
-              Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ())) *
-          Eigen::Quaterniond(Eigen::AngleAxisd(
-              tilt,
-              Eigen::Vector3d(
-                  std::cos(tilt_axis_angle), std::sin(tilt_axis_angle), 0.0)));
+          TiltedBoardRotation(roll, tilt, tilt_axis_angle);
 
       Eigen::Vector3d ray;
       if (!Unproject(type, params.data(), center_px, &ray) ||

@@ -207,6 +207,14 @@ std::optional<std::vector<Rigid3>> RandomBoardPoses(
     const RandomBoardPoseOptions& options,
     std::mt19937_64* rng);
 
+// The orientation of a randomly placed board (RandomBoardPoses,
+// RandomThermalBoardPoses): tilted by `tilt` rad about the board-plane axis at
+// `tilt_axis_angle` rad from board x, then rolled by `roll` rad about camera z;
+// all zero faces the camera with board axes along camera axes.
+Eigen::Quaterniond TiltedBoardRotation(double roll,
+                                       double tilt,
+                                       double tilt_axis_angle);
+
 // A pose between a and b: the rotation by slerp, the translation linearly;
 // fraction 0 gives a, 1 gives b. For smooth video between views.
 Rigid3 InterpolatePose(const Rigid3& a, const Rigid3& b, double fraction);

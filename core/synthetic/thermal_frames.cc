@@ -73,17 +73,20 @@ bool BoardInView(const CameraSpec& camera,
   const double max_x = camera.image_size.x() - 1.0;
   const double max_y = camera.image_size.y() - 1.0;
   if (!(camera_from_board.Inverse().translation.z() < 0.0)) return false;
+  // Whether p_in_camera is in front of the camera and projects at least
+  // `margin` px inside the image, at *pixel.
+  const auto in_view = [&](const Eigen::Vector3d& p_in_camera,
+                           double margin,
+                           Eigen::Vector2d* pixel) {
+    return p_in_camera.z() > 0.0 &&
+           Project(camera.type, camera.params.data(), p_in_camera, pixel) &&
+           pixel->x() >= margin && pixel->x() <= max_x - margin &&
+           pixel->y() >= margin && pixel->y() <= max_y - margin;
+  };
   for (const Eigen::Vector3d& p_on_board : BoardCornerPoints(board)) {
     const Eigen::Vector3d p_in_camera = camera_from_board * p_on_board;
     Eigen::Vector2d pixel;
-    if (!(p_in_camera.z() > 0.0) ||
-        !Project(camera.type, camera.params.data(), p_in_camera, &pixel)) {
-      return false;
-    }
-    if (!(pixel.x() >= margin_px && pixel.x() <= max_x - margin_px &&
-          pixel.y() >= margin_px && pixel.y() <= max_y - margin_px)) {
-      return false;
-    }
+    if (!in_view(p_in_camera, margin_px, &pixel)) return false;
     Eigen::Vector3d ray;
     if (!Unproject(camera.type, camera.params.data(), pixel, &ray)) {
       return false;
@@ -104,16 +107,8 @@ bool BoardInView(const CameraSpec& camera,
           Eigen::Vector3d(x, extent.hi.y(), 0),
           Eigen::Vector3d(extent.lo.x(), y, 0),
           Eigen::Vector3d(extent.hi.x(), y, 0)}) {
-      const Eigen::Vector3d p_in_camera = camera_from_board * p_on_board;
       Eigen::Vector2d pixel;
-      if (!(p_in_camera.z() > 0.0) ||
-          !Project(camera.type, camera.params.data(), p_in_camera, &pixel)) {
-        return false;
-      }
-      if (!(pixel.x() >= 0.0 && pixel.x() <= max_x && pixel.y() >= 0.0 &&
-            pixel.y() <= max_y)) {
-        return false;
-      }
+      if (!in_view(camera_from_board * p_on_board, 0.0, &pixel)) return false;
     }
   }
   return true;
@@ -403,12 +398,7 @@ std::optional<std::vector<Rigid3>> RandomThermalBoardPoses(
       const double roll =
           options.max_roll_deg * kDegToRad * (2.0 * uniform(*rng) - 1.0);
       const Eigen::Quaterniond rotation =
-          Eigen::Quaterniond(
-              Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ())) *
-          Eigen::Quaterniond(Eigen::AngleAxisd(
-              tilt,
-              Eigen::Vector3d(
-                  std::cos(tilt_axis_angle), std::sin(tilt_axis_angle), 0.0)));
+          TiltedBoardRotation(roll, tilt, tilt_axis_angle);
       const Rigid3 rgb_from_board(rotation, aim - rotation * center_on_board);
       if (BoardInView(
               rig.rgb, board, rgb_from_board, options.border_margin_px) &&
