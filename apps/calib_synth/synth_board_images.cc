@@ -181,18 +181,11 @@ int RunBoardImages() {
   const Eigen::Vector2i image_size = camera.image_size;
   const std::vector<double> params = camera.params;
   BoardSpec spec;
-  std::string error;
-  if (!ParseBoardSpec(FLAGS_board, &spec, &error))
-    return Fail(kExitUsageError, "--board: " + error);
-  if (spec.kind != BoardKind::kChessboard) {
-    return Fail(kExitUsageError,
-                "--board: only chessboard boards can be rendered, got '" +
-                    FLAGS_board + "'");
-  }
-  if (!(FLAGS_noise >= 0.0 && FLAGS_noise <= 100.0))
-    return Fail(kExitUsageError, "--noise must be between 0 and 100");
-  if (!(FLAGS_blur_px >= 0.0 && FLAGS_blur_px <= 20.0))
-    return Fail(kExitUsageError, "--blur_px must be between 0 and 20");
+  if (const int status = ChessboardFromFlag(FLAGS_board, &spec);
+      status != kExitSuccess)
+    return status;
+  if (const int status = CheckNoiseAndBlurFlags(); status != kExitSuccess)
+    return status;
   if (FLAGS_supersampling < 1 || FLAGS_supersampling > 16)
     return Fail(kExitUsageError, "--supersampling must be between 1 and 16");
   if (!FLAGS_video.empty() &&
@@ -203,13 +196,8 @@ int RunBoardImages() {
   if (FLAGS_video_fps < 1 || FLAGS_video_fps > 240)
     return Fail(kExitUsageError, "--video_fps must be between 1 and 240");
 
-  BoardImageOptions options;
-  options.board.cols = spec.cols;
-  options.board.rows = spec.rows;
-  options.board.square_size_m = spec.square_m;
-  options.supersampling = FLAGS_supersampling;
-  options.blur_sigma_px = FLAGS_blur_px;
-  options.noise_sigma = FLAGS_noise;
+  const BoardImageOptions options = BoardImageOptionsFromFlags(spec);
+  std::string error;
   CHECK(options.Check(&error)) << error;
 
   std::mt19937_64 rng(FLAGS_seed);

@@ -4,9 +4,11 @@
 #include "apps/app_util.h"
 #include "apps/calib_synth/synth_kinds.h"
 #include "core/camera/camera_model.h"
+#include "core/detect/board.h"
 #include "core/geometry/rigid3.h"
 #include "core/io/text_parsing.h"
 #include "core/io/yaml_text.h"
+#include "core/synthetic/board_images.h"
 
 #include <Eigen/Core>
 #include <gflags/gflags.h>
@@ -16,9 +18,12 @@
 #include <string_view>
 #include <vector>
 
+DECLARE_double(blur_px);
 DECLARE_string(image_size);
 DECLARE_string(intrinsics);
 DECLARE_string(model);
+DECLARE_double(noise);
+DECLARE_int32(supersampling);
 DECLARE_string(truth);
 
 namespace calib {
@@ -144,6 +149,37 @@ int CameraFromFlags(CameraSpec* camera) {
 
 bool FlagGiven(const char* name) {
   return !gflags::GetCommandLineFlagInfoOrDie(name).is_default;
+}
+
+int ChessboardFromFlag(const std::string& board_text, BoardSpec* spec) {
+  std::string error;
+  if (!ParseBoardSpec(board_text, spec, &error))
+    return Fail(kExitUsageError, "--board: " + error);
+  if (spec->kind != BoardKind::kChessboard) {
+    return Fail(kExitUsageError,
+                "--board: only chessboard boards can be rendered, got '" +
+                    board_text + "'");
+  }
+  return kExitSuccess;
+}
+
+int CheckNoiseAndBlurFlags() {
+  if (!(FLAGS_noise >= 0.0 && FLAGS_noise <= 100.0))
+    return Fail(kExitUsageError, "--noise must be between 0 and 100");
+  if (!(FLAGS_blur_px >= 0.0 && FLAGS_blur_px <= 20.0))
+    return Fail(kExitUsageError, "--blur_px must be between 0 and 20");
+  return kExitSuccess;
+}
+
+BoardImageOptions BoardImageOptionsFromFlags(const BoardSpec& spec) {
+  BoardImageOptions options;
+  options.board.cols = spec.cols;
+  options.board.rows = spec.rows;
+  options.board.square_size_m = spec.square_m;
+  options.supersampling = FLAGS_supersampling;
+  options.blur_sigma_px = FLAGS_blur_px;
+  options.noise_sigma = FLAGS_noise;
+  return options;
 }
 
 }  // namespace synth

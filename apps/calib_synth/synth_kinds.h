@@ -8,7 +8,9 @@
 // or kExitUsageError / kExitDataError after printing the reason with Fail).
 
 #include "core/camera/camera_model.h"
+#include "core/detect/board.h"
 #include "core/geometry/rigid3.h"
+#include "core/synthetic/board_images.h"
 
 #include <cstddef>
 #include <string>
@@ -46,6 +48,20 @@ std::string FormatList(const double* values, size_t n);
 // robot_motions --board_images): kExitSuccess, or the status of Fail() after
 // its message.
 int CameraFromFlags(CameraSpec* camera);
+
+// The board of `board_text` (--board, or a kind's default), which must be a
+// chessboard: only those are rendered. kExitSuccess, or the usage error
+// printed ("--board: ...").
+int ChessboardFromFlag(const std::string& board_text, BoardSpec* spec);
+
+// The range checks of the rendering flags --noise ([0, 100] grey levels) and
+// --blur_px ([0, 20] px), in that order: kExitSuccess, or the usage error
+// printed.
+int CheckNoiseAndBlurFlags();
+
+// The rendering options of `spec`'s board with --supersampling, --blur_px and
+// --noise (checked beforehand), other fields at their defaults.
+BoardImageOptions BoardImageOptionsFromFlags(const BoardSpec& spec);
 
 // Whether the flag `name` was given on the command line (dies on an unknown
 // name: a programming error).

@@ -156,29 +156,18 @@ int RunRobotMotions() {
     CameraSpec camera;
     if (const int status = CameraFromFlags(&camera); status != kExitSuccess)
       return status;
-    if (!ParseBoardSpec(FLAGS_board, &spec, &error))
-      return Fail(kExitUsageError, "--board: " + error);
-    if (spec.kind != BoardKind::kChessboard) {
-      return Fail(kExitUsageError,
-                  "--board: only chessboard boards can be rendered, got '" +
-                      FLAGS_board + "'");
-    }
-    if (!(FLAGS_noise >= 0.0 && FLAGS_noise <= 100.0))
-      return Fail(kExitUsageError, "--noise must be between 0 and 100");
-    if (!(FLAGS_blur_px >= 0.0 && FLAGS_blur_px <= 20.0))
-      return Fail(kExitUsageError, "--blur_px must be between 0 and 20");
+    if (const int status = ChessboardFromFlag(FLAGS_board, &spec);
+        status != kExitSuccess)
+      return status;
+    if (const int status = CheckNoiseAndBlurFlags(); status != kExitSuccess)
+      return status;
     if (FLAGS_supersampling < 1 || FLAGS_supersampling > 16)
       return Fail(kExitUsageError, "--supersampling must be between 1 and 16");
     options.camera = camera;
     options.board_cols = spec.cols;
     options.board_rows = spec.rows;
     options.square_size_m = spec.square_m;
-    image_options.board.cols = spec.cols;
-    image_options.board.rows = spec.rows;
-    image_options.board.square_size_m = spec.square_m;
-    image_options.supersampling = FLAGS_supersampling;
-    image_options.blur_sigma_px = FLAGS_blur_px;
-    image_options.noise_sigma = FLAGS_noise;
+    image_options = BoardImageOptionsFromFlags(spec);
     CHECK(image_options.Check(&error)) << error;
   }
   if (!options.Check(&error)) return Fail(kExitUsageError, error);

@@ -104,18 +104,11 @@ int ThermalFrameOptionsFromFlags(BoardSpec* spec,
     return Fail(kExitUsageError, "--num_views must be between 1 and 1000");
   const std::string board_text =
       FlagGiven("board") ? FLAGS_board : "chessboard:6x5:0.0205";
-  std::string error;
-  if (!ParseBoardSpec(board_text, spec, &error))
-    return Fail(kExitUsageError, "--board: " + error);
-  if (spec->kind != BoardKind::kChessboard) {
-    return Fail(kExitUsageError,
-                "--board: only chessboard boards can be rendered, got '" +
-                    board_text + "'");
-  }
-  if (!(FLAGS_noise >= 0.0 && FLAGS_noise <= 100.0))
-    return Fail(kExitUsageError, "--noise must be between 0 and 100");
-  if (!(FLAGS_blur_px >= 0.0 && FLAGS_blur_px <= 20.0))
-    return Fail(kExitUsageError, "--blur_px must be between 0 and 20");
+  if (const int status = ChessboardFromFlag(board_text, spec);
+      status != kExitSuccess)
+    return status;
+  if (const int status = CheckNoiseAndBlurFlags(); status != kExitSuccess)
+    return status;
   if (!(FLAGS_thermal_blur_px >= 0.0 && FLAGS_thermal_blur_px <= 20.0))
     return Fail(kExitUsageError, "--thermal_blur_px must be between 0 and 20");
   if (FLAGS_supersampling < 1 || FLAGS_supersampling > 16)
@@ -154,6 +147,7 @@ int ThermalFrameOptionsFromFlags(BoardSpec* spec,
                     " (behind the farthest board) and 60");
   }
   options->background_depth_m = FLAGS_depth_background_m;
+  std::string error;
   if (!options->Check(&error)) return Fail(kExitUsageError, error);
   return kExitSuccess;
 }
