@@ -51,6 +51,7 @@ using plot_internal::Line;
 using plot_internal::MakeAxis;
 using plot_internal::NiceStep;
 using plot_internal::PutBoxedText;
+using plot_internal::PutCentredText;
 using plot_internal::PutText;
 using plot_internal::PutVerticalText;
 using plot_internal::Shorten;
@@ -644,11 +645,7 @@ cv::Mat PlotBars(const std::vector<std::string>& labels,
               value_unit,
               false);
     if (n == 0) {
-      PutText(&chart,
-              "no values",
-              cv::Point(frame.rect.x + frame.rect.width / 2,
-                        frame.rect.y + frame.rect.height / 2),
-              Align::kCenter);
+      PutCentredText(&chart, "no values", frame.rect);
     }
     return chart;
   });
@@ -849,22 +846,30 @@ cv::Mat PlotScalarField(const Eigen::Vector2i& image_size,
                   CV_64FC1,
                   cv::Scalar(std::numeric_limits<double>::quiet_NaN()));
     if (has_data) {
+      // The samples around plot pixel `p` of `area_px` along an image axis of
+      // `image_px` pixels and `samples` samples: the lower and upper sample
+      // indices and the fraction between them.
+      const auto around = [](int p,
+                             int area_px,
+                             int image_px,
+                             Eigen::Index samples,
+                             Eigen::Index* lower,
+                             Eigen::Index* upper) {
+        const double x = std::clamp(
+            (p + 0.5) * image_px / area_px - 0.5, 0.0, image_px - 1.0);
+        const double g = samples > 1 && image_px > 1
+                             ? x * (samples - 1) / (image_px - 1)
+                             : 0.0;
+        *lower = static_cast<Eigen::Index>(std::floor(g));
+        *upper = std::min<Eigen::Index>(*lower + 1, samples - 1);
+        return g - *lower;
+      };
       for (int v = 0; v < area.height; ++v) {
-        const double y = std::clamp(
-            (v + 0.5) * height / area.height - 0.5, 0.0, height - 1.0);
-        const double gy =
-            rows > 1 && height > 1 ? y * (rows - 1) / (height - 1) : 0.0;
-        const Eigen::Index i0 = static_cast<Eigen::Index>(std::floor(gy));
-        const Eigen::Index i1 = std::min<Eigen::Index>(i0 + 1, rows - 1);
-        const double fy = gy - i0;
+        Eigen::Index i0, i1;
+        const double fy = around(v, area.height, height, rows, &i0, &i1);
         for (int u = 0; u < area.width; ++u) {
-          const double x = std::clamp(
-              (u + 0.5) * width / area.width - 0.5, 0.0, width - 1.0);
-          const double gx =
-              cols > 1 && width > 1 ? x * (cols - 1) / (width - 1) : 0.0;
-          const Eigen::Index j0 = static_cast<Eigen::Index>(std::floor(gx));
-          const Eigen::Index j1 = std::min<Eigen::Index>(j0 + 1, cols - 1);
-          const double fx = gx - j0;
+          Eigen::Index j0, j1;
+          const double fx = around(u, area.width, width, cols, &j0, &j1);
           const double nearest = values(fy < 0.5 ? i0 : i1, fx < 0.5 ? j0 : j1);
           if (!std::isfinite(nearest)) continue;
           const double corner_values[4] = {

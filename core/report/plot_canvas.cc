@@ -45,6 +45,17 @@ void Circle(cv::Mat* canvas,
              kShift);
 }
 
+namespace {
+
+// The left end of a text `width` px wide whose `align` end is at `anchor_x`.
+int LeftEdge(int anchor_x, int width, Align align) {
+  if (align == Align::kCenter) return anchor_x - width / 2;
+  if (align == Align::kRight) return anchor_x - width;
+  return anchor_x;
+}
+
+}  // namespace
+
 cv::Size TextSize(const std::string& text, double scale) {
   int baseline = 0;
   return cv::getTextSize(text, kFont, scale, 1, &baseline);
@@ -59,9 +70,7 @@ void PutText(cv::Mat* canvas,
              double scale,
              const cv::Scalar& colour) {
   const cv::Size size = TextSize(text, scale);
-  int x = anchor.x;
-  if (align == Align::kCenter) x -= size.width / 2;
-  if (align == Align::kRight) x -= size.width;
+  const int x = LeftEdge(anchor.x, size.width, align);
   cv::putText(*canvas,
               text,
               cv::Point(x, anchor.y + size.height / 2),
@@ -72,6 +81,15 @@ void PutText(cv::Mat* canvas,
               cv::LINE_AA);
 }
 
+void PutCentredText(cv::Mat* canvas,
+                    const std::string& text,
+                    const cv::Rect& rect) {
+  PutText(canvas,
+          text,
+          cv::Point(rect.x + rect.width / 2, rect.y + rect.height / 2),
+          Align::kCenter);
+}
+
 // As PutText, on a white box with a 2 px margin (labels drawn over data).
 void PutBoxedText(cv::Mat* canvas,
                   const std::string& text,
@@ -80,9 +98,7 @@ void PutBoxedText(cv::Mat* canvas,
                   double scale,
                   const cv::Scalar& colour) {
   const cv::Size size = TextSize(text, scale);
-  int x = anchor.x;
-  if (align == Align::kCenter) x -= size.width / 2;
-  if (align == Align::kRight) x -= size.width;
+  const int x = LeftEdge(anchor.x, size.width, align);
   cv::rectangle(*canvas,
                 cv::Rect(x - 3,
                          anchor.y - size.height / 2 - 4,

@@ -90,6 +90,12 @@ void PutText(cv::Mat* canvas,
              double scale = kTextScale,
              const cv::Scalar& colour = kTextColour);
 
+// PutText centred on `rect` (integer halves of its size), in the default
+// scale and colour: the "no values" note of an empty chart.
+void PutCentredText(cv::Mat* canvas,
+                    const std::string& text,
+                    const cv::Rect& rect);
+
 // As PutText, on a white box with a 2 px margin (labels drawn over data).
 void PutBoxedText(cv::Mat* canvas,
                   const std::string& text,

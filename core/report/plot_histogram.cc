@@ -38,6 +38,7 @@ using plot_internal::kTextColour;
 using plot_internal::kTextScale;
 using plot_internal::MakeAxis;
 using plot_internal::PutBoxedText;
+using plot_internal::PutCentredText;
 using plot_internal::PutText;
 using plot_internal::Shorten;
 using plot_internal::TextSize;
@@ -280,11 +281,7 @@ cv::Mat PlotHistogram(const std::vector<double>& values,
     }
     DrawLegendRow(&chart, legend, kPlotRight, 44);
     if (finite.empty()) {
-      PutText(&chart,
-              "no values",
-              cv::Point(frame.rect.x + frame.rect.width / 2,
-                        frame.rect.y + frame.rect.height / 2),
-              Align::kCenter);
+      PutCentredText(&chart, "no values", frame.rect);
     }
     return chart;
   });

@@ -9,6 +9,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -213,19 +214,38 @@ void WriteValues(const Report& report, std::ostringstream* out) {
   *out << table.Render("");
 }
 
-void WriteMetrics(const Report& report, std::ostringstream* out) {
-  if (report.metrics.empty()) return;
-  Heading("Metrics", out);
+// A "<label_header> | value | unit | <note_header>" table under `heading`, one
+// row per item; `fields(item)` gives its label, value, unit and note.
+template <typename Item, typename Fields>
+void WriteValueTable(const std::string& heading,
+                     const std::string& label_header,
+                     const std::string& note_header,
+                     const std::vector<Item>& items,
+                     const Fields& fields,
+                     std::ostringstream* out) {
+  Heading(heading, out);
   using Align = TextTable::Align;
-  TextTable table({"metric", "value", "unit", "description"},
+  TextTable table({label_header, "value", "unit", note_header},
                   {Align::kLeft, Align::kRight, Align::kLeft, Align::kLeft});
-  for (const ReportMetric& metric : report.metrics) {
-    table.AddRow({metric.name,
-                  FormatNumber(metric.value, metric.unit),
-                  metric.unit,
-                  metric.description});
+  for (const Item& item : items) {
+    const auto [label, value, unit, note] = fields(item);
+    table.AddRow({label, FormatNumber(value, unit), unit, note});
   }
   *out << table.Render("");
+}
+
+void WriteMetrics(const Report& report, std::ostringstream* out) {
+  if (report.metrics.empty()) return;
+  WriteValueTable(
+      "Metrics",
+      "metric",
+      "description",
+      report.metrics,
+      [](const ReportMetric& metric) {
+        return std::tie(
+            metric.name, metric.value, metric.unit, metric.description);
+      },
+      out);
 }
 
 void WriteResidualTable(const ReportTable& table,
@@ -322,17 +342,16 @@ void WriteResidualTable(const ReportTable& table,
 
 void WriteOutliers(const Report& report, std::ostringstream* out) {
   if (report.outliers.empty()) return;
-  Heading("Outliers (" + std::to_string(report.outliers.size()) + ")", out);
-  using Align = TextTable::Align;
-  TextTable table({"where", "value", "unit", "reason"},
-                  {Align::kLeft, Align::kRight, Align::kLeft, Align::kLeft});
-  for (const ReportOutlier& outlier : report.outliers) {
-    table.AddRow({outlier.where,
-                  FormatNumber(outlier.value, outlier.unit),
-                  outlier.unit,
-                  outlier.reason});
-  }
-  *out << table.Render("");
+  WriteValueTable(
+      "Outliers (" + std::to_string(report.outliers.size()) + ")",
+      "where",
+      "reason",
+      report.outliers,
+      [](const ReportOutlier& outlier) {
+        return std::tie(
+            outlier.where, outlier.value, outlier.unit, outlier.reason);
+      },
+      out);
 }
 
 void WriteSolverRuns(const Report& report, std::ostringstream* out) {
