@@ -19,19 +19,15 @@ constexpr std::string_view kMissing = "-";
 constexpr int kMaxLevel = 52;
 constexpr char kLegend[] = "# filename x y level";
 
-bool IsSpace(char c) {
-  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
-
 // The whitespace-separated fields of `line`, up to the first field that starts
 // with '#' (a comment).
 std::vector<std::string_view> SplitFields(std::string_view line) {
   std::vector<std::string_view> fields;
   size_t i = 0;
   while (i < line.size()) {
-    while (i < line.size() && IsSpace(line[i])) ++i;
+    while (i < line.size() && IsSpaceChar(line[i])) ++i;
     const size_t begin = i;
-    while (i < line.size() && !IsSpace(line[i])) ++i;
+    while (i < line.size() && !IsSpaceChar(line[i])) ++i;
     if (i == begin) break;
     const std::string_view field = line.substr(begin, i - begin);
     if (field.front() == '#') break;
@@ -45,7 +41,7 @@ std::vector<std::string_view> SplitFields(std::string_view line) {
 std::optional<std::vector<std::string_view>> CommentFields(
     std::string_view line) {
   size_t i = 0;
-  while (i < line.size() && IsSpace(line[i])) ++i;
+  while (i < line.size() && IsSpaceChar(line[i])) ++i;
   if (i == line.size() || line[i] != '#') return std::nullopt;
   line.remove_prefix(i);
   std::vector<std::string_view> fields;
@@ -53,9 +49,9 @@ std::optional<std::vector<std::string_view>> CommentFields(
   line.remove_prefix(1);
   size_t j = 0;
   while (j < line.size()) {
-    while (j < line.size() && IsSpace(line[j])) ++j;
+    while (j < line.size() && IsSpaceChar(line[j])) ++j;
     const size_t begin = j;
-    while (j < line.size() && !IsSpace(line[j])) ++j;
+    while (j < line.size() && !IsSpaceChar(line[j])) ++j;
     if (j > begin) fields.push_back(line.substr(begin, j - begin));
   }
   return fields;
@@ -91,7 +87,7 @@ std::string FormatNumber(double value) {
 bool IsValidFilename(const std::string& filename) {
   if (filename.empty() || filename.front() == '#') return false;
   return std::none_of(filename.begin(), filename.end(), [](char c) {
-    return IsSpace(c) || c == '\n';
+    return IsSpaceChar(c) || c == '\n';
   });
 }
 

@@ -14,23 +14,12 @@ constexpr int kMaxContentMib = 1;
 constexpr size_t kMaxFrames = 10000;
 constexpr const char* kFieldNames[3] = {"rgb", "depth", "thermal"};
 
-bool IsSpace(char c) {
-  // '\r', '\v', '\f' as in text_parsing.cc: a stray '\r' is a space.
-  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
-
-std::string_view Trim(std::string_view text) {
-  while (!text.empty() && IsSpace(text.front())) text.remove_prefix(1);
-  while (!text.empty() && IsSpace(text.back())) text.remove_suffix(1);
-  return text;
-}
-
 // `line` up to the '#' that starts its comment: the first '#' at the start of
 // the line or right after a space (IsSpace). Not StripComment of
 // text_parsing.h: its "any '#'" would cut file names such as "a#1.png".
 std::string_view StripFrameComment(std::string_view line) {
   for (size_t i = 0; i < line.size(); ++i) {
-    if (line[i] == '#' && (i == 0 || IsSpace(line[i - 1]))) {
+    if (line[i] == '#' && (i == 0 || IsSpaceChar(line[i - 1]))) {
       return line.substr(0, i);
     }
   }
@@ -53,19 +42,19 @@ SplitResult SplitFields(std::string_view text,
     size_t begin = 0;
     while (true) {
       const size_t comma = text.find(',', begin);
-      parts.push_back(Trim(text.substr(begin,
-                                       comma == std::string_view::npos
-                                           ? std::string_view::npos
-                                           : comma - begin)));
+      parts.push_back(TrimSpaces(text.substr(begin,
+                                             comma == std::string_view::npos
+                                                 ? std::string_view::npos
+                                                 : comma - begin)));
       if (comma == std::string_view::npos) break;
       begin = comma + 1;
     }
   } else {
     size_t i = 0;
     while (i < text.size()) {
-      while (i < text.size() && IsSpace(text[i])) ++i;
+      while (i < text.size() && IsSpaceChar(text[i])) ++i;
       const size_t begin = i;
-      while (i < text.size() && !IsSpace(text[i])) ++i;
+      while (i < text.size() && !IsSpaceChar(text[i])) ++i;
       if (i > begin) parts.push_back(text.substr(begin, i - begin));
     }
   }
@@ -125,7 +114,7 @@ bool ParseFrameList(std::string_view content,
     if (line.find('\0') != std::string_view::npos)
       return fail(line_number, line, "NUL byte in the line");
     const std::string_view text = StripFrameComment(line);
-    if (Trim(text).empty()) continue;  // blank or comment-only
+    if (TrimSpaces(text).empty()) continue;  // blank or comment-only
 
     std::array<std::string_view, 3> fields;
     size_t num_fields = 0;
@@ -197,11 +186,11 @@ bool ParseFrameTriplet(std::string_view value,
 
 bool CanWriteFramePath(std::string_view path) {
   if (path.empty() || path.front() == '#') return false;
-  if (IsSpace(path.front()) || IsSpace(path.back())) return false;
+  if (IsSpaceChar(path.front()) || IsSpaceChar(path.back())) return false;
   for (size_t i = 0; i < path.size(); ++i) {
     const char c = path[i];
     if (c == ',' || c == '\n' || c == '\0') return false;
-    if (c == '#' && i > 0 && IsSpace(path[i - 1])) return false;
+    if (c == '#' && i > 0 && IsSpaceChar(path[i - 1])) return false;
   }
   return true;
 }

@@ -21,17 +21,6 @@ constexpr double kMaxQuaternionNorm = 1.1;
 constexpr const char* kIntrinsicNames = "fx, fy, cx, cy";
 constexpr const char* kDistortionNames = "k1, k2, p1, p2, k3";
 
-bool IsSpace(char c) {
-  // '\r', '\v', '\f' as in text_parsing.cc: a stray '\r' is a space.
-  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
-
-std::string_view Trim(std::string_view text) {
-  while (!text.empty() && IsSpace(text.front())) text.remove_prefix(1);
-  while (!text.empty() && IsSpace(text.back())) text.remove_suffix(1);
-  return text;
-}
-
 bool IsKeyChar(char c, bool first) {
   const bool letter = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z');
   return letter || c == '_' || (!first && c >= '0' && c <= '9');
@@ -51,31 +40,31 @@ std::string ForMessage(double value) {
 bool ParseEntryLine(std::string_view raw_line,
                     LabTextEntry* entry,
                     std::string* error) {
-  const std::string_view line = Trim(StripComment(raw_line));
+  const std::string_view line = TrimSpaces(StripComment(raw_line));
   const auto malformed = [&](const char* reason) {
     *error = std::string("expected 'key: [numbers]' (") + reason +
-             "), found '" + PrintableText(Trim(raw_line)) + "'";
+             "), found '" + PrintableText(TrimSpaces(raw_line)) + "'";
     return false;
   };
   size_t i = 0;
   while (i < line.size() && IsKeyChar(line[i], i == 0)) ++i;
   if (i == 0) return malformed("no key");
   entry->key = std::string(line.substr(0, i));
-  std::string_view rest = Trim(line.substr(i));
+  std::string_view rest = TrimSpaces(line.substr(i));
   if (rest.empty() || rest.front() != ':')
     return malformed("no ':' after the key");
-  rest = Trim(rest.substr(1));
+  rest = TrimSpaces(rest.substr(1));
   if (rest.empty() || rest.front() != '[') return malformed("no '[' after ':'");
   const size_t close = rest.find(']');
   if (close == std::string_view::npos) return malformed("no closing ']'");
   if (close + 1 != rest.size()) return malformed("text after ']'");
-  const std::string_view inner = Trim(rest.substr(1, close - 1));
+  const std::string_view inner = TrimSpaces(rest.substr(1, close - 1));
   entry->values.clear();
   if (inner.empty()) return true;  // "[]"
   size_t begin = 0;
   while (true) {
     const size_t comma = inner.find(',', begin);
-    const std::string_view token = Trim(
+    const std::string_view token = TrimSpaces(
         inner.substr(begin,
                      comma == std::string_view::npos ? std::string_view::npos
                                                      : comma - begin));
@@ -191,7 +180,7 @@ bool ParseLabText(std::string_view content,
   const std::vector<std::string_view> lines = SplitLines(content);
   for (size_t index = 0; index < lines.size(); ++index) {
     const int line_number = static_cast<int>(index) + 1;
-    if (Trim(StripComment(lines[index])).empty()) continue;
+    if (TrimSpaces(StripComment(lines[index])).empty()) continue;
     LabTextEntry entry;
     std::string line_error;
     if (!ParseEntryLine(lines[index], &entry, &line_error)) {

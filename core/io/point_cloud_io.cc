@@ -74,12 +74,6 @@ std::string_view Extension(const std::string& path) {
   return std::string_view(path).substr(dot);
 }
 
-std::string_view TrimSpaces(std::string_view text) {
-  while (!text.empty() && IsSpace(text.front())) text.remove_prefix(1);
-  while (!text.empty() && IsSpace(text.back())) text.remove_suffix(1);
-  return text;
-}
-
 }  // namespace
 
 bool ParsePointCloudFormat(std::string_view name, PointCloudFormat* format) {

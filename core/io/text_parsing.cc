@@ -89,15 +89,6 @@ void ForEachNumericField(std::string_view line, Visit visit) {
   }
 }
 
-std::string_view TrimSpaces(std::string_view text) {
-  const auto is_space = [](char c) {
-    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-  };
-  while (!text.empty() && is_space(text.front())) text.remove_prefix(1);
-  while (!text.empty() && is_space(text.back())) text.remove_suffix(1);
-  return text;
-}
-
 // "6", "14 or 32", "3, 6 or 9".
 std::string DescribeAllowedColumns(const std::vector<int>& allowed_columns) {
   std::string text;
@@ -109,6 +100,16 @@ std::string DescribeAllowedColumns(const std::vector<int>& allowed_columns) {
 }
 
 }  // namespace
+
+bool IsSpaceChar(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+
+std::string_view TrimSpaces(std::string_view text) {
+  while (!text.empty() && IsSpaceChar(text.front())) text.remove_prefix(1);
+  while (!text.empty() && IsSpaceChar(text.back())) text.remove_suffix(1);
+  return text;
+}
 
 std::string PrintableText(std::string_view text, size_t max_chars) {
   std::string shown;

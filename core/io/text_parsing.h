@@ -74,6 +74,13 @@ bool PrepareText(std::string_view* content,
                  std::string_view what,
                  std::string* size_error);
 
+// Whether `c` is white space in the text formats: ' ', '\t', '\r', '\v' or
+// '\f' (a stray '\r' counts, so CRLF lines need no special case).
+bool IsSpaceChar(char c);
+
+// `text` without leading and trailing IsSpaceChar characters.
+std::string_view TrimSpaces(std::string_view text);
+
 // The lines of `content`, split at '\n'; a trailing '\r' of each line is
 // dropped (CRLF files), and a final line without newline counts. A final '\n'
 // does not start another line: "a\nb\n" and "a\nb" both give {"a", "b"}; ""

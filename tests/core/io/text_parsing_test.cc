@@ -494,5 +494,13 @@ TEST(AppendCommentLines, OneHashLinePerLine) {
   EXPECT_EQ(kept, "# a\r\n# b\n");
 }
 
+TEST(TrimSpaces, DropsEdgeSpacesOnly) {
+  EXPECT_EQ(TrimSpaces(" \t\ra b\v\f"), "a b");
+  EXPECT_EQ(TrimSpaces("   "), "");
+  EXPECT_TRUE(IsSpaceChar('\r'));
+  EXPECT_FALSE(IsSpaceChar('\n'));
+  EXPECT_FALSE(IsSpaceChar('x'));
+}
+
 }  // namespace
 }  // namespace calib
