@@ -376,6 +376,21 @@ void AppendPose(const Rigid3& pose, std::string* out) {
   }
 }
 
+// Read*Poses: the file at `path` parsed by `parse` (Parse*Poses).
+bool ReadAndParse(const std::string& path,
+                  bool (*parse)(std::string_view,
+                                const std::string&,
+                                StationPoses*,
+                                ParseError*),
+                  StationPoses* poses,
+                  ParseError* error) {
+  CHECK(poses != nullptr);
+  CHECK(error != nullptr);
+  std::string content;
+  if (!ReadTextFile(path, &content, error)) return false;
+  return parse(content, path, poses, error);
+}
+
 }  // namespace
 
 bool ParseStationPoses(std::string_view content,
@@ -393,11 +408,7 @@ bool ParseStationPoses(std::string_view content,
 bool ReadStationPoses(const std::string& path,
                       StationPoses* poses,
                       ParseError* error) {
-  CHECK(poses != nullptr);
-  CHECK(error != nullptr);
-  std::string content;
-  if (!ReadTextFile(path, &content, error)) return false;
-  return ParseStationPoses(content, path, poses, error);
+  return ReadAndParse(path, ParseStationPoses, poses, error);
 }
 
 bool ParseRobotPoses(std::string_view content,
@@ -413,11 +424,7 @@ bool ParseRobotPoses(std::string_view content,
 bool ReadRobotPoses(const std::string& path,
                     StationPoses* poses,
                     ParseError* error) {
-  CHECK(poses != nullptr);
-  CHECK(error != nullptr);
-  std::string content;
-  if (!ReadTextFile(path, &content, error)) return false;
-  return ParseRobotPoses(content, path, poses, error);
+  return ReadAndParse(path, ParseRobotPoses, poses, error);
 }
 
 std::string FormatStationPoses(const StationPoses& poses,
