@@ -97,13 +97,11 @@ bool PoseFromNumbers(const double* v,
 bool PrepareContent(std::string_view* content,
                     const std::string& path,
                     ParseError* error) {
-  std::string size_error =
-      TextSizeError(*content, kMaxContentMib, "a poses file");
-  if (!size_error.empty()) {
+  std::string size_error;
+  if (!PrepareText(content, kMaxContentMib, "a poses file", &size_error)) {
     *error = ParseError{path, 0, "", std::move(size_error)};
     return false;
   }
-  *content = StripUtf8Bom(*content);
   return true;
 }
 
@@ -363,21 +361,6 @@ bool ParseOpenCvYaml(std::string_view content,
   return false;
 }
 
-bool ReadFile(const std::string& path,
-              std::string* content,
-              ParseError* error) {
-  std::string read_error;
-  if (!ReadTextFile(path, content, &read_error)) {
-    // ReadTextFile says "<path>: <reason>"; ParseError adds the path itself.
-    const std::string prefix = path + ": ";
-    if (read_error.compare(0, prefix.size(), prefix) == 0)
-      read_error.erase(0, prefix.size());
-    *error = ParseError{path, 0, "", read_error};
-    return false;
-  }
-  return true;
-}
-
 void AppendPose(const Rigid3& pose, std::string* out) {
   const Eigen::Quaterniond q = pose.rotation.normalized();
   const double values[7] = {pose.translation.x(),
@@ -391,6 +374,21 @@ void AppendPose(const Rigid3& pose, std::string* out) {
     if (i > 0) *out += ' ';
     *out += FormatDouble(values[i]);
   }
+}
+
+// Read*Poses: the file at `path` parsed by `parse` (Parse*Poses).
+bool ReadAndParse(const std::string& path,
+                  bool (*parse)(std::string_view,
+                                const std::string&,
+                                StationPoses*,
+                                ParseError*),
+                  StationPoses* poses,
+                  ParseError* error) {
+  CHECK(poses != nullptr);
+  CHECK(error != nullptr);
+  std::string content;
+  if (!ReadTextFile(path, &content, error)) return false;
+  return parse(content, path, poses, error);
 }
 
 }  // namespace
@@ -410,11 +408,7 @@ bool ParseStationPoses(std::string_view content,
 bool ReadStationPoses(const std::string& path,
                       StationPoses* poses,
                       ParseError* error) {
-  CHECK(poses != nullptr);
-  CHECK(error != nullptr);
-  std::string content;
-  if (!ReadFile(path, &content, error)) return false;
-  return ParseStationPoses(content, path, poses, error);
+  return ReadAndParse(path, ParseStationPoses, poses, error);
 }
 
 bool ParseRobotPoses(std::string_view content,
@@ -430,11 +424,7 @@ bool ParseRobotPoses(std::string_view content,
 bool ReadRobotPoses(const std::string& path,
                     StationPoses* poses,
                     ParseError* error) {
-  CHECK(poses != nullptr);
-  CHECK(error != nullptr);
-  std::string content;
-  if (!ReadFile(path, &content, error)) return false;
-  return ParseRobotPoses(content, path, poses, error);
+  return ReadAndParse(path, ParseRobotPoses, poses, error);
 }
 
 std::string FormatStationPoses(const StationPoses& poses,
@@ -445,18 +435,7 @@ std::string FormatStationPoses(const StationPoses& poses,
   }
   std::string out;
   if (!header_comment.empty()) {
-    std::string_view rest = header_comment;
-    if (rest.back() == '\n') rest.remove_suffix(1);
-    while (true) {
-      const size_t newline = rest.find('\n');
-      std::string_view line = rest.substr(0, newline);
-      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-      out += line.empty() ? "#" : "# ";
-      out += line;
-      out += '\n';
-      if (newline == std::string_view::npos) break;
-      rest.remove_prefix(newline + 1);
-    }
+    AppendCommentLines(header_comment, /*drop_cr=*/true, &out);
   }
   out += with_camera ? kStationHeader : kRobotHeader;
   out += '\n';

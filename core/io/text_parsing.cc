@@ -89,15 +89,6 @@ void ForEachNumericField(std::string_view line, Visit visit) {
   }
 }
 
-std::string_view TrimSpaces(std::string_view text) {
-  const auto is_space = [](char c) {
-    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-  };
-  while (!text.empty() && is_space(text.front())) text.remove_prefix(1);
-  while (!text.empty() && is_space(text.back())) text.remove_suffix(1);
-  return text;
-}
-
 // "6", "14 or 32", "3, 6 or 9".
 std::string DescribeAllowedColumns(const std::vector<int>& allowed_columns) {
   std::string text;
@@ -109,6 +100,16 @@ std::string DescribeAllowedColumns(const std::vector<int>& allowed_columns) {
 }
 
 }  // namespace
+
+bool IsSpaceChar(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+
+std::string_view TrimSpaces(std::string_view text) {
+  while (!text.empty() && IsSpaceChar(text.front())) text.remove_prefix(1);
+  while (!text.empty() && IsSpaceChar(text.back())) text.remove_suffix(1);
+  return text;
+}
 
 std::string PrintableText(std::string_view text, size_t max_chars) {
   std::string shown;
@@ -304,6 +305,48 @@ bool ParseFiniteDouble(std::string_view token, double* value) {
   if (ClassifyNumber(token, &parsed) != NumberKind::kFinite) return false;
   *value = parsed;
   return true;
+}
+
+bool PrepareText(std::string_view* content,
+                 int max_mib,
+                 std::string_view what,
+                 std::string* size_error) {
+  *size_error = TextSizeError(*content, max_mib, what);
+  if (!size_error->empty()) return false;
+  *content = StripUtf8Bom(*content);
+  return true;
+}
+
+bool ReadTextFile(const std::string& path,
+                  std::string* content,
+                  ParseError* error) {
+  std::string read_error;
+  if (!ReadTextFile(path, content, &read_error)) {
+    // ReadTextFile says "<path>: <reason>"; ParseError adds the path itself.
+    const std::string prefix = path + ": ";
+    if (read_error.compare(0, prefix.size(), prefix) == 0)
+      read_error.erase(0, prefix.size());
+    *error = ParseError{path, 0, "", read_error};
+    return false;
+  }
+  return true;
+}
+
+void AppendCommentLines(std::string_view comment,
+                        bool drop_cr,
+                        std::string* out) {
+  std::string_view rest = comment;
+  if (rest.back() == '\n') rest.remove_suffix(1);
+  while (true) {
+    const size_t newline = rest.find('\n');
+    std::string_view line = rest.substr(0, newline);
+    if (drop_cr && !line.empty() && line.back() == '\r') line.remove_suffix(1);
+    *out += line.empty() ? "#" : "# ";
+    *out += line;
+    *out += '\n';
+    if (newline == std::string_view::npos) break;
+    rest.remove_prefix(newline + 1);
+  }
 }
 
 std::string_view StripUtf8Bom(std::string_view content) {
