@@ -16,8 +16,8 @@ Result Radtan5Result() {
   result.model = CameraModelType::kRadtan5;
   result.image_size = Eigen::Vector2i(640, 480);
   // [fx, fy, cx, cy, k1, k2, p1, p2, k3]
-  result.refined.params = {520.0, 521.0, 319.5, 239.5, -0.25, 0.08,
-                           1e-4,  -2e-4, 0.003};
+  result.refined.params = {
+      520.0, 521.0, 319.5, 239.5, -0.25, 0.08, 1e-4, -2e-4, 0.003};
   result.all.rms_px = 0.5;
   result.views.resize(2);
   result.views[0].rms_error_px = 0.25;
@@ -60,8 +60,9 @@ TEST(QualityFromResult, IsTheTwoDimensionalRms) {
   ASSERT_TRUE(quality.avg_reprojection_error.has_value());
   EXPECT_NEAR(*quality.avg_reprojection_error, 0.5 * std::sqrt(2.0), kExactTol);
   ASSERT_EQ(quality.per_view_reprojection_errors.size(), 2u);
-  EXPECT_NEAR(
-      quality.per_view_reprojection_errors[0], 0.25 * std::sqrt(2.0), kExactTol);
+  EXPECT_NEAR(quality.per_view_reprojection_errors[0],
+              0.25 * std::sqrt(2.0),
+              kExactTol);
   EXPECT_NEAR(
       quality.per_view_reprojection_errors[1], std::sqrt(2.0), kExactTol);
 }
