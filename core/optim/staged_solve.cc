@@ -204,12 +204,12 @@ StagedSolveResult SolveStaged(const StagedSolveOptions& options,
   const bool refit =
       robust && options.final == StagedSolveOptions::Final::kInlierLeastSquares;
   if (refit) {
+    std::string why;
+    if (!problem->Veto(&inliers, &why)) {
+      result.message = why;
+      return result;
+    }
     for (int round = 0;; ++round) {
-      std::string why;
-      if (!problem->Veto(&inliers, &why)) {
-        result.message = why;
-        return result;
-      }
       const int passes_per_refit = std::max(1, problem->SigmaPassesPerRefit());
       for (int pass = 0; pass < passes_per_refit; ++pass) {
         if (estimate) problem->EstimateSigmas(inliers, SigmaSource::kInliers);
@@ -220,7 +220,13 @@ StagedSolveResult SolveStaged(const StagedSolveOptions& options,
       ++result.num_refits;
       if (estimate) problem->EstimateSigmas(inliers, SigmaSource::kInliers);
       if (round + 1 >= options.max_refits) break;
+      // The new flags pass the veto too, so that what it excluded (a dropped
+      // view) stays excluded and the comparison sees only real changes.
       std::vector<bool> now = flag();
+      if (!problem->Veto(&now, &why)) {
+        result.message = why;
+        return result;
+      }
       if (now == inliers) break;
       inliers = std::move(now);
     }

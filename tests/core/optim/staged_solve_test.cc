@@ -83,12 +83,13 @@ class LocationProblem : public StagedProblem {
     ++num_estimates;
   }
   double InSigmas(double value) const override { return value / sigma_; }
-  bool Veto(std::vector<bool>*, std::string* message) override {
+  bool Veto(std::vector<bool>* inliers, std::string* message) override {
     ++num_vetoes;
     if (veto_all) {
       *message = "vetoed";
       return false;
     }
+    for (int i = 0; i < num_dropped; ++i) (*inliers)[i] = false;
     return true;
   }
   std::vector<const double*> CovarianceBlocks() const override {
@@ -99,6 +100,9 @@ class LocationProblem : public StagedProblem {
   double sigma() const { return sigma_; }
 
   bool veto_all = false;
+  // The veto drops observations 0 .. num_dropped - 1 (as intrinsics drops a
+  // view with too few inliers).
+  int num_dropped = 0;
   int num_vetoes = 0;
   int num_estimates = 0;
 
@@ -265,6 +269,28 @@ TEST(SolveStaged, VetoStopsTheSolveWithItsMessage) {
   EXPECT_FALSE(r.ok);
   EXPECT_EQ(r.message, "vetoed");
   EXPECT_EQ(problem.num_vetoes, 1);
+}
+
+TEST(SolveStaged, WhatTheVetoDroppedStaysDroppedWithoutExtraRefits) {
+  const Sample s = MakeSample(kN, kTruth, kSigma, 0);
+  LocationProblem problem(s.points, kTruth, 1.0);
+  problem.num_dropped = 5;
+  const StagedSolveResult r = SolveStaged(StagedSolveOptions(), &problem);
+  ASSERT_TRUE(r.ok) << r.message;
+  // Clean data: the flags do not change after the first refit, so it is the
+  // only one (the dropped observations, inliers by their norms, must not
+  // count as a change of the flags).
+  EXPECT_EQ(r.num_refits, 1);
+  for (int i = 0; i < 5; ++i) EXPECT_TRUE(r.is_outlier[i]) << i;
+  EXPECT_EQ(r.num_residuals, 2 * (kN - r.num_outliers));
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (int i = 5; i < kN; ++i) {
+    if (!r.is_outlier[i]) mean += s.points[i];
+  }
+  mean /= static_cast<double>(kN - r.num_outliers);
+  // The least-squares optimum of the kept points, to the solver's
+  // convergence from the robust start: 1e-4 of the estimate's sigma.
+  EXPECT_LT((problem.mu() - mean).norm(), 1e-4 * kSigma / std::sqrt(kN));
 }
 
 TEST(SolveStaged, UnusedObservationsAreLeftOutAndNeverOutliers) {
