@@ -4,10 +4,13 @@
 // (DESIGN.md, steps 2 and 3; docs/architecture.md "The staged solve"):
 //
 //   1. robust stages: the problem's residuals, whitened by its sigmas, each
-//      wrapped in the robust loss. With an automatic loss scale (or estimated
-//      sigmas) two stages: the first with the sigmas of the seed's residuals
-//      (inflated by the outliers), the second with the sigmas re-estimated
-//      from the first stage's residuals;
+//      wrapped in the robust loss. With estimated sigmas and an automatic loss
+//      scale (or two kinds of residual weighted by their sigmas) two stages:
+//      the first with the sigmas of the seed's residuals (inflated by the
+//      outliers), the second with the sigmas re-estimated from the first
+//      stage's residuals; else one (a second would have the same minimum).
+//      A stage that another fit follows stops once the cost settles
+//      (settle_function_tolerance);
 //   2. outlier flags: an observation is an outlier when its whitened residual
 //      norm exceeds the threshold (options.outlier_sigma sigmas, floored by the
 //      problem's minimum threshold). With estimated sigmas the flags are
@@ -19,7 +22,8 @@
 //        inliers) and the fit repeated while they change, at most
 //        options.max_refits times, so that the flags reported agree with the
 //        residuals reported. The problem may veto (drop more observations, or
-//        stop) before each refit;
+//        stop) before each refit, and the new flags pass the veto before they
+//        are compared, so what it dropped stays dropped;
 //      - kRobustSandwich: the robust fit is kept; its covariance is the
 //        M-estimator's sandwich (core/optim/covariance.h), from the data alone;
 //   4. covariance of the final fit: (J^T J)^-1 of the whitened residuals,
