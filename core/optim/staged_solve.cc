@@ -1,6 +1,6 @@
 #include "core/optim/staged_solve.h"
 
-#include "core/report/units.h"
+#include "core/report/number_format.h"
 
 #include <ceres/loss_function.h>
 #include <glog/logging.h>
@@ -90,6 +90,21 @@ int BuildLeastSquares(StagedProblem* problem,
     num_residuals += problem->ResidualSize(i);
   }
   return num_residuals;
+}
+
+std::string CornerStageName(StageKind kind,
+                            LossType loss,
+                            double loss_scale_px) {
+  switch (kind) {
+    case StageKind::kRobust:
+      return LossTypeName(loss) + " at " + FormatSignificant(loss_scale_px, 3) +
+             " px, all corners";
+    case StageKind::kLeastSquaresAll:
+      return "least squares, all corners";
+    case StageKind::kLeastSquaresInliers:
+      break;
+  }
+  return "least squares, inliers";
 }
 
 std::string StagedProblem::StageName(StageKind kind,

@@ -255,6 +255,14 @@ StagedSolveResult SolveStaged(const StagedSolveOptions& options,
                               StagedProblem* problem,
                               const std::vector<bool>& use = {});
 
+// The stage names of the problems whose residuals are corner pixels
+// (intrinsics, thermal): "cauchy at 1.23 px, all corners" (the loss scale in
+// px, 3 significant digits), "least squares, all corners", "least squares,
+// inliers".
+std::string CornerStageName(StageKind kind,
+                            LossType loss,
+                            double loss_scale_px);
+
 // Adds `problem`'s parameter blocks and the plain (loss-free) residual blocks
 // of the observations with use[i] (empty = all), whitened by its current
 // sigmas, to *ceres_problem; returns their number of scalar residuals. For

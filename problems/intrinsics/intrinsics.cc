@@ -481,16 +481,7 @@ class CornersProblem : public StagedProblem {
                         LossType loss,
                         int,
                         double loss_scale_sigmas) const override {
-    switch (kind) {
-      case StageKind::kRobust:
-        return LossTypeName(loss) + " at " +
-               Num(loss_scale_sigmas * sigma_px_) + " px, all corners";
-      case StageKind::kLeastSquaresAll:
-        return "least squares, all corners";
-      case StageKind::kLeastSquaresInliers:
-        break;
-    }
-    return "least squares, inliers";
+    return CornerStageName(kind, loss, loss_scale_sigmas * sigma_px_);
   }
 
   int NumActiveViews() const {
