@@ -1,5 +1,7 @@
 #include "core/io/atomic_file.h"
 
+#include "core/io/temporary_files.h"
+
 #include <fcntl.h>
 #include <glog/logging.h>
 #include <sys/stat.h>
@@ -11,6 +13,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <system_error>
 #include <thread>
@@ -77,7 +80,7 @@ std::string FolderOf(const std::string& path) {
 // *error names `path`.
 bool WriteTemporary(const std::string& path,
                     std::string_view content,
-                    std::string* temporary,
+                    std::unique_ptr<TemporaryFile>* temporary,
                     std::string* error) {
   const std::string name = std::filesystem::path(path).filename().string();
   if (name.empty() || name == "." || name == "..") {
@@ -89,19 +92,18 @@ bool WriteTemporary(const std::string& path,
       (std::filesystem::path(folder) /
        ("." + name.substr(0, kMaxNameInTemporary) + ".tmp.XXXXXX"))
           .string();
-  std::vector<char> buffer(pattern.begin(), pattern.end());
-  buffer.push_back('\0');
-  const int fd = ::mkstemp(buffer.data());
-  if (fd < 0) {
+  auto file = std::make_unique<TemporaryFile>(pattern);
+  if (!file->ok()) {
     *error = Quote(path) + ": cannot create a temporary file in " +
              Quote(folder) + ": " + std::strerror(errno);
     return false;
   }
-  const std::string temporary_path(buffer.data());
+  const int fd = file->fd();
+  const std::string& temporary_path = file->path();
   const auto fail = [&](const std::string& what) {
     const int saved_errno = errno;
     ::close(fd);
-    ::unlink(temporary_path.c_str());
+    file->Remove();
     *error = Quote(path) + ": cannot " + what + " " + Quote(temporary_path) +
              ": " + std::strerror(saved_errno);
     return false;
@@ -121,25 +123,27 @@ bool WriteTemporary(const std::string& path,
   if (::fsync(fd) != 0) return fail("flush");
   if (::close(fd) != 0) {
     const int saved_errno = errno;
-    ::unlink(temporary_path.c_str());
     *error = Quote(path) + ": cannot close " + Quote(temporary_path) + ": " +
              std::strerror(saved_errno);
+    file->Remove();
     return false;
   }
-  *temporary = temporary_path;
+  *temporary = std::move(file);
   return true;
 }
 
-bool RenameOver(const std::string& temporary,
+// Renames the temporary over `path` and releases it; on failure removes it.
+bool RenameOver(TemporaryFile* temporary,
                 const std::string& path,
                 std::string* error) {
-  if (::rename(temporary.c_str(), path.c_str()) != 0) {
+  if (::rename(temporary->path().c_str(), path.c_str()) != 0) {
     const int saved_errno = errno;
-    ::unlink(temporary.c_str());
-    *error = Quote(path) + ": cannot rename " + Quote(temporary) +
+    temporary->Remove();
+    *error = Quote(path) + ": cannot rename " + Quote(temporary->path()) +
              " to it: " + std::strerror(saved_errno);
     return false;
   }
+  temporary->Release();
   return true;
 }
 
@@ -149,9 +153,9 @@ bool WriteFileAtomically(const std::string& path,
                          std::string_view content,
                          std::string* error) {
   CHECK(error != nullptr);
-  std::string temporary;
+  std::unique_ptr<TemporaryFile> temporary;
   if (!WriteTemporary(path, content, &temporary, error)) return false;
-  if (!RenameOver(temporary, path, error)) return false;
+  if (!RenameOver(temporary.get(), path, error)) return false;
   SyncFolder(FolderOf(path));
   return true;
 }
@@ -168,11 +172,9 @@ void AtomicFileSet::Add(const std::string& path, std::string content) {
 
 bool AtomicFileSet::Commit(std::string* error) {
   CHECK(error != nullptr);
-  std::vector<std::string> temporaries;
-  const auto remove_temporaries = [&temporaries](size_t from) {
-    for (size_t i = from; i < temporaries.size(); ++i)
-      ::unlink(temporaries[i].c_str());
-  };
+  // Each removes its file when it goes out of scope unreleased: on every
+  // early return below, and (temporary_files.h) when a signal stops us.
+  std::vector<std::unique_ptr<TemporaryFile>> temporaries;
 
   // Phase 1: every file to a temporary next to its target. Nothing visible
   // changes yet. The folders are made and checked first, one file after the
@@ -200,7 +202,7 @@ bool AtomicFileSet::Commit(std::string* error) {
       return false;
     }
   }
-  temporaries.assign(files_.size(), std::string());
+  temporaries.resize(files_.size());
   std::vector<std::string> errors(files_.size());
   std::vector<char> written(files_.size(), 0);
   std::atomic<size_t> next{0};
@@ -219,10 +221,8 @@ bool AtomicFileSet::Commit(std::string* error) {
   }
   for (size_t i = 0; i < files_.size(); ++i) {
     if (written[i]) continue;
-    // The first failed file (in the order of Add) is the one reported.
-    for (size_t k = 0; k < files_.size(); ++k) {
-      if (written[k]) ::unlink(temporaries[k].c_str());
-    }
+    // The first failed file (in the order of Add) is the one reported; the
+    // temporaries written go with `temporaries`.
     *error = errors[i];
     return false;
   }
@@ -230,8 +230,7 @@ bool AtomicFileSet::Commit(std::string* error) {
   // Phase 2: the renames. Each temporary is in its target's folder, so rename()
   // is atomic per file and, with the checks above, not expected to fail.
   for (size_t i = 0; i < files_.size(); ++i) {
-    if (!RenameOver(temporaries[i], files_[i].first, error)) {
-      remove_temporaries(i + 1);
+    if (!RenameOver(temporaries[i].get(), files_[i].first, error)) {
       if (i > 0) {
         std::string replaced;
         for (size_t k = 0; k < i; ++k)

@@ -14,7 +14,9 @@ namespace calib {
 // folder must exist. The temporary is
 // "<folder>/.<name>.tmp.XXXXXX" (mkstemp), flushed with fsync before the
 // rename. The new file keeps the permission bits of the file it replaces, else
-// gets 0666 minus the umask.
+// gets 0666 minus the umask. A temporary is a TemporaryFile
+// (temporary_files.h): a process stopped by SIGINT, SIGTERM, SIGHUP, SIGQUIT
+// or SIGABRT while writing removes it before it ends.
 bool WriteFileAtomically(const std::string& path,
                          std::string_view content,
                          std::string* error);

@@ -11,6 +11,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -319,6 +322,53 @@ TEST_F(EndToEnd, UnwritableOutDirFailsWithoutPartialFiles) {
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("--out_dir"));
   EXPECT_EQ(r.out, "");
+}
+
+// A run stopped by SIGTERM while it writes its outputs leaves no temporary
+// behind and ends by the signal. calib_synth writes ~22 MB of point pairs;
+// the output folder is watched until a temporary appears, and the run is
+// stopped then.
+TEST_F(EndToEnd, StoppedWhileWritingLeavesNoTemporary) {
+  const fs::path out = folder_ / "out";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string out_dir = "--out_dir=" + out.string();
+    ::execl(CALIB_SYNTH_BIN,
+            CALIB_SYNTH_BIN,
+            "--kind=point_pairs",
+            "--num_pairs=300000",
+            out_dir.c_str(),
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  const auto temporaries = [&out] {
+    std::vector<std::string> names;
+    std::error_code code;
+    for (fs::directory_iterator it(out, code), end; !code && it != end;
+         it.increment(code)) {
+      const std::string name = it->path().filename().string();
+      if (name.find(".tmp.") != std::string::npos) names.push_back(name);
+    }
+    return names;
+  };
+  bool seen = false;
+  int status = 0;
+  while (true) {
+    if (!temporaries().empty()) {
+      seen = true;
+      ::kill(pid, SIGTERM);
+      break;
+    }
+    if (::waitpid(pid, &status, WNOHANG) == pid) break;  // ended first
+    ::usleep(200);
+  }
+  if (seen) ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(seen) << "calib_synth ended (status " << status
+                    << ") before a temporary was seen";
+  ASSERT_TRUE(WIFSIGNALED(status)) << "status " << status;
+  EXPECT_EQ(WTERMSIG(status), SIGTERM);
+  EXPECT_THAT(temporaries(), ::testing::IsEmpty());
 }
 
 TEST_F(EndToEnd, HelpListsEveryFlagWithItsDefault) {
