@@ -1,6 +1,7 @@
 #include "apps/app_util.h"
 
 #include "core/io/camera_yaml.h"
+#include "core/io/input_files.h"
 #include "core/io/lab_text.h"
 #include "core/io/text_parsing.h"
 #include "core/report/number_format.h"
@@ -306,6 +307,41 @@ bool ListImages(const std::string& spec,
   }
   std::sort(paths->begin(), paths->end());
   return true;
+}
+
+namespace {
+
+bool SameFile(const std::string& a, const std::string& b) {
+  namespace fs = std::filesystem;
+  std::error_code code;
+  if (fs::exists(a, code) && fs::exists(b, code)) {
+    const bool same = fs::equivalent(a, b, code);
+    return !code && same;
+  }
+  const fs::path canonical_a = fs::weakly_canonical(a, code);
+  if (code) return false;
+  const fs::path canonical_b = fs::weakly_canonical(b, code);
+  return !code && canonical_a == canonical_b;
+}
+
+}  // namespace
+
+std::string OutputClash(const std::vector<NamedPath>& outputs,
+                        const std::vector<NamedPath>& inputs) {
+  for (const NamedPath& output : outputs) {
+    if (output.path.empty()) continue;
+    for (const NamedPath& input : inputs) {
+      if (input.path.empty() || !SameFile(output.path, input.path)) continue;
+      return output.what + " '" + output.path + "' is the input " + input.what +
+             " '" + input.path + "'; it would be overwritten";
+    }
+  }
+  return "";
+}
+
+const std::string& NoteInput(const std::string& path) {
+  NoteInputFile(path);
+  return path;
 }
 
 }  // namespace calib

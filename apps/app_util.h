@@ -65,4 +65,27 @@ bool ListImages(const std::string& spec,
                 std::vector<std::string>* paths,
                 std::string* error);
 
+// One file the run reads or writes, for OutputClash: what names it in a
+// message ("--source", "--out_dir's report.json") and its path.
+struct NamedPath {
+  std::string what;
+  std::string path;
+};
+
+// Before any work: the message of a usage error when an output would replace
+// an input, "--out_dir's source_aligned.ply 'out/source_aligned.ply' is the
+// input --source 'out/source_aligned.ply'; it would be overwritten", else "".
+// Two paths clash when they are the same file (std::filesystem::equivalent:
+// symbolic links, hard links and ".." followed) or, for an output that does not
+// exist yet, the same weakly canonical path. Outputs or inputs with an empty
+// path are skipped. AtomicFileSet refuses such a target too (input_files.h),
+// but only when it comes to write; this finds the clash up front.
+std::string OutputClash(const std::vector<NamedPath>& outputs,
+                        const std::vector<NamedPath>& inputs);
+
+// Notes `path` as an input of the run (input_files.h) and returns it, for
+// cv::imread(NoteInput(path), ...): no output may replace an image or a video
+// that was read.
+const std::string& NoteInput(const std::string& path);
+
 }  // namespace calib

@@ -189,7 +189,7 @@ std::vector<Frame> DetectImages(const std::vector<std::string>& paths,
       frame.name = std::filesystem::path(paths[i]).filename().string();
       cv::Mat image;
       try {
-        image = cv::imread(paths[i], cv::IMREAD_GRAYSCALE);
+        image = cv::imread(NoteInput(paths[i]), cv::IMREAD_GRAYSCALE);
       } catch (const cv::Exception&) {
       }
       if (image.empty()) {
@@ -227,7 +227,7 @@ bool DetectVideo(const std::string& source,
     if (is_device) {
       capture.open(std::atoi(source.c_str()));
     } else {
-      capture.open(source);
+      capture.open(NoteInput(source));
     }
   } catch (const cv::Exception& e) {
   }
@@ -425,8 +425,22 @@ int CheckOtherFlags(Setup* setup) {
   return kExitSuccess;
 }
 
+// The outputs whose names are known before any work: --save_corners and the
+// fixed files of --out_dir (the pictures' names come later; AtomicFileSet
+// still refuses to replace an input with them).
+std::vector<NamedPath> FixedOutputs() {
+  std::vector<NamedPath> outputs = {{"--save_corners", FLAGS_save_corners}};
+  for (const char* name :
+       {"report.json", "report.html", "ost.yaml", "camera.yaml"}) {
+    outputs.push_back({std::string("--out_dir's ") + name,
+                       (std::filesystem::path(FLAGS_out_dir) / name).string()});
+  }
+  return outputs;
+}
+
 // A path that does not exist is a usage error (exit 2, as calib_handeye's
-// --input); a file that exists but cannot be used is a data error (1).
+// --input); a file that exists but cannot be used is a data error (1). So is
+// an output that would replace an input (2).
 int CheckInputPathsExist() {
   const bool video_is_device =
       !FLAGS_video.empty() &&
@@ -446,6 +460,10 @@ int CheckInputPathsExist() {
                   std::string(flag) + ": '" + path + "' does not exist");
     }
   }
+  std::vector<NamedPath> inputs;
+  for (const auto& [flag, path] : paths) inputs.push_back({flag, path});
+  const std::string clash = OutputClash(FixedOutputs(), inputs);
+  if (!clash.empty()) return Fail(kExitUsageError, clash);
   return kExitSuccess;
 }
 
@@ -461,6 +479,10 @@ int ReadImagesOrVideo(const Setup& setup,
     std::vector<std::string> paths;
     if (!ListImages(FLAGS_images, &paths, &error))
       return Fail(kExitDataError, error);
+    std::vector<NamedPath> inputs;
+    for (const std::string& path : paths) inputs.push_back({"--images", path});
+    const std::string clash = OutputClash(FixedOutputs(), inputs);
+    if (!clash.empty()) return Fail(kExitUsageError, clash);
     *frames = DetectImages(paths, setup.board_spec);
     for (const Frame& frame : *frames) {
       if (!frame.readable) {

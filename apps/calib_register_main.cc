@@ -206,6 +206,22 @@ int CheckRangeFlags(bool known) {
     return Fail(kExitUsageError, "--shrink_sigmas must be a number");
   if (FLAGS_write_aligned && FLAGS_out_dir.empty())
     return Fail(kExitUsageError, "--write_aligned needs --out_dir");
+  if (!FLAGS_out_dir.empty()) {
+    std::vector<NamedPath> outputs;
+    for (const char* name : {"registration.yaml",
+                             "report.json",
+                             "report.html",
+                             "source_aligned.ply"}) {
+      if (std::string(name) == "source_aligned.ply" && !FLAGS_write_aligned)
+        continue;
+      outputs.push_back(
+          {std::string("--out_dir's ") + name,
+           (std::filesystem::path(FLAGS_out_dir) / name).string()});
+    }
+    const std::string clash = OutputClash(
+        outputs, {{"--source", FLAGS_source}, {"--target", FLAGS_target}});
+    if (!clash.empty()) return Fail(kExitUsageError, clash);
+  }
   if (known) {
     for (const char* flag : {"metric",
                              "step",

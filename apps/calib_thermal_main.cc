@@ -173,7 +173,7 @@ bool ReadImage(const std::string& what,
                cv::Mat* image,
                std::string* error) {
   try {
-    *image = cv::imread(path, flags);
+    *image = cv::imread(NoteInput(path), flags);
   } catch (const cv::Exception& e) {
     image->release();
   }

@@ -1,5 +1,6 @@
 #include "core/io/atomic_file.h"
 
+#include "core/io/input_files.h"
 #include "core/io/temporary_files.h"
 
 #include <fcntl.h>
@@ -14,6 +15,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <system_error>
 #include <thread>
@@ -147,12 +149,23 @@ bool RenameOver(TemporaryFile* temporary,
   return true;
 }
 
+// False, with *error, when `path` is an input of this run (input_files.h).
+bool RefuseInput(const std::string& path, std::string* error) {
+  const std::optional<std::string> input = FindInputFile(path);
+  if (!input) return true;
+  *error = Quote(path) + ": is an input of this run" +
+           (*input == path ? "" : " (read as " + Quote(*input) + ")") +
+           "; not overwritten";
+  return false;
+}
+
 }  // namespace
 
 bool WriteFileAtomically(const std::string& path,
                          std::string_view content,
                          std::string* error) {
   CHECK(error != nullptr);
+  if (!RefuseInput(path, error)) return false;
   std::unique_ptr<TemporaryFile> temporary;
   if (!WriteTemporary(path, content, &temporary, error)) return false;
   if (!RenameOver(temporary.get(), path, error)) return false;
@@ -194,6 +207,7 @@ bool AtomicFileSet::Commit(std::string* error) {
         return false;
       }
     }
+    if (!RefuseInput(path, error)) return false;
     // rename() cannot replace a folder; finding out now keeps the renames below
     // from failing half-way for this reason.
     struct stat status;

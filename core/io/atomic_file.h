@@ -16,7 +16,10 @@ namespace calib {
 // rename. The new file keeps the permission bits of the file it replaces, else
 // gets 0666 minus the umask. A temporary is a TemporaryFile
 // (temporary_files.h): a process stopped by SIGINT, SIGTERM, SIGHUP, SIGQUIT
-// or SIGABRT while writing removes it before it ends.
+// or SIGABRT while writing removes it before it ends. A `path` that is an
+// input of this run (input_files.h: read by ReadTextFile, or noted) is
+// refused before anything is written: "'x': is an input of this run; not
+// overwritten".
 bool WriteFileAtomically(const std::string& path,
                          std::string_view content,
                          std::string* error);
@@ -26,13 +29,13 @@ bool WriteFileAtomically(const std::string& path,
 // (std::filesystem::create_directories), writes every file to a temporary next
 // to it (on up to 8 threads, each file by one thread; the fsyncs overlap), and
 // only when all of them are written renames them into place (in the order of
-// Add). On
-// failure no temporary is left and no target is changed (the folders may
-// remain, empty of our files), and *error names the file and the reason. The
-// one exception: should a rename fail after an earlier one succeeded (not
-// expected, since each temporary is in its target's folder and targets that are
-// folders are refused before anything is written), the earlier files stay
-// replaced and *error lists them. An empty set commits trivially.
+// Add). On failure no temporary is left and no target is changed (the folders
+// may remain, empty of our files), and *error names the file and the reason.
+// A target that is an input of this run (input_files.h) or a folder is such a
+// failure, found before anything is written. The one exception: should a
+// rename fail after an earlier one succeeded (not expected, since each
+// temporary is in its target's folder), the earlier files stay replaced and
+// *error lists them. An empty set commits trivially.
 class AtomicFileSet {
  public:
   // `path` is used as given (relative to the working folder or absolute).

@@ -1,5 +1,7 @@
 #include "core/io/text_parsing.h"
 
+#include "core/io/input_files.h"
+
 #include <glog/logging.h>
 #include <sys/stat.h>
 
@@ -157,6 +159,7 @@ bool ReadTextFile(const std::string& path,
     *error = path + ": " + std::strerror(EISDIR);
     return false;
   }
+  if (have_status && S_ISREG(status.st_mode)) NoteInputFile(path);
   std::string text;
   // Growing the string chunk by chunk costs more than the reading itself for
   // a file of 50 MB (copies and page faults); a pipe has no size and grows.

@@ -27,7 +27,8 @@ struct ParseError {
 
 // The whole content of a file. False, with *error = "<path>: <reason>" (reason
 // = strerror), when it cannot be opened or read (missing, a directory, no
-// permission); *content is then unchanged.
+// permission); *content is then unchanged. A regular file read is noted as an
+// input (input_files.h): no output of the run may replace it.
 bool ReadTextFile(const std::string& path,
                   std::string* content,
                   std::string* error);

@@ -1,5 +1,6 @@
 #include "problems/handeye/handeye_images.h"
 
+#include "core/io/input_files.h"
 #include "core/solvers/pnp.h"
 
 #include <glog/logging.h>
@@ -54,6 +55,7 @@ ImageStations ImageStationsFromImages(
   for (size_t k = 0; k < image_paths.size(); ++k) {
     const std::string& path = image_paths[k];
     const std::string name = std::filesystem::path(path).filename().string();
+    NoteInputFile(path);  // no output may replace it
     const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
     if (image.empty()) {
       out.failed_image = path;

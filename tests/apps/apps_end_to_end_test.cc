@@ -191,6 +191,28 @@ TEST_F(EndToEnd, TheInputIsNeverModified) {
             before);
 }
 
+// An --input inside --out_dir named like an output (report.json) is not
+// replaced: the run ends with a usage error when it comes to write, and writes
+// none of its files.
+TEST_F(EndToEnd, AnInputNamedLikeAnOutputIsNotOverwritten) {
+  const fs::path out = folder_ / "o";
+  fs::create_directories(out);
+  const std::string pairs =
+      ReadAll(std::string(CALIB_SOURCE_DIR) + "/data/calibration.txt");
+  WriteAll(out / "report.json", pairs);
+  const RunResult r = Handeye("--input='" + (out / "report.json").string() +
+                              "' --out_dir='" + out.string() + "'");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_THAT(r.err,
+              HasSubstr("report.json': is an input of this run; not "
+                        "overwritten"));
+  EXPECT_EQ(ReadAll(out / "report.json"), pairs);
+  std::vector<std::string> names;
+  for (const fs::directory_entry& entry : fs::directory_iterator(out))
+    names.push_back(entry.path().filename().string());
+  EXPECT_THAT(names, ::testing::ElementsAre("report.json"));
+}
+
 // Bad input: a message naming the problem, the documented exit status, and
 // nothing written.
 struct BadCase {

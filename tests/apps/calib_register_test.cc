@@ -818,5 +818,41 @@ TEST_F(CalibRegister, BadInputExitsWithItsStatusAndMessageAndWritesNothing) {
   EXPECT_THAT(Listing(cwd), ::testing::IsEmpty());
 }
 
+// --write_aligned would write source_aligned.ply over the --source of that
+// name in --out_dir (also through a symbolic link): a usage error before any
+// work, the source untouched, nothing written.
+TEST_F(CalibRegister, AnOutputThatWouldReplaceAnInputIsRefusedUpFront) {
+  const fs::path clouds = StructuredClouds();
+  const fs::path out_a = folder_ / "out_a";
+  const fs::path out_b = folder_ / "out_b";
+  fs::create_directories(out_a);
+  fs::create_directories(out_b);
+  fs::copy_file(clouds / "source.ply", out_a / "source_aligned.ply");
+  fs::create_symlink(clouds / "target.ply", out_b / "registration.yaml");
+  const std::string source_bytes = ReadAll(out_a / "source_aligned.ply");
+  const std::vector<RunResult> runs =
+      RunAll({Register("--source=" + Quoted(out_a / "source_aligned.ply") +
+                       " --target=" + Quoted(clouds / "target.ply") +
+                       " --write_aligned --out_dir=" + Quoted(out_a)),
+              Register(Clouds(clouds) + " --out_dir=" + Quoted(out_b))},
+             folder_.string());
+  EXPECT_EQ(runs[0].status, 2) << runs[0].err;
+  EXPECT_THAT(runs[0].err,
+              HasSubstr("--out_dir's source_aligned.ply '" +
+                        (out_a / "source_aligned.ply").string() +
+                        "' is the input --source"));
+  EXPECT_THAT(runs[0].err, HasSubstr("it would be overwritten"));
+  EXPECT_EQ(runs[1].status, 2) << runs[1].err;
+  EXPECT_THAT(runs[1].err,
+              HasSubstr("--out_dir's registration.yaml '" +
+                        (out_b / "registration.yaml").string() +
+                        "' is the input --target"));
+  for (const RunResult& run : runs) EXPECT_EQ(run.out, "");
+  EXPECT_EQ(ReadAll(out_a / "source_aligned.ply"), source_bytes);
+  EXPECT_TRUE(fs::is_symlink(out_b / "registration.yaml"));
+  EXPECT_THAT(Listing(out_a), ::testing::ElementsAre("source_aligned.ply"));
+  EXPECT_THAT(Listing(out_b), ::testing::ElementsAre("registration.yaml"));
+}
+
 }  // namespace
 }  // namespace calib
