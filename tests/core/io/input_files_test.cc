@@ -54,7 +54,8 @@ TEST_F(InputFilesTest, EveryNameOfTheSameFileIsTheInput) {
   fs::create_directory(folder_ / "sub");
   fs::create_symlink(input_, folder_ / "link.txt");
   fs::create_hard_link(input_, folder_ / "hard.txt");
-  for (const fs::path& other : {folder_ / "link.txt", folder_ / "hard.txt",
+  for (const fs::path& other : {folder_ / "link.txt",
+                                folder_ / "hard.txt",
                                 folder_ / "sub" / ".." / "calibration.txt"}) {
     EXPECT_TRUE(FindInputFile(other.string()).has_value()) << other;
   }
@@ -67,8 +68,9 @@ TEST_F(InputFilesTest, CommitRefusesToReplaceAnInputAndWritesNothing) {
   files.Add((folder_ / "sub" / ".." / "calibration.txt").string(), "output\n");
   std::string error;
   EXPECT_FALSE(files.Commit(&error));
-  EXPECT_THAT(error, HasSubstr("is an input of this run (read as '" + input_ +
-                               "'); not overwritten"));
+  EXPECT_THAT(error,
+              HasSubstr("is an input of this run (read as '" + input_ +
+                        "'); not overwritten"));
   EXPECT_EQ(ReadAll(input_), "the input\n");
   EXPECT_FALSE(fs::exists(folder_ / "out" / "report.json"));
 }
@@ -77,7 +79,8 @@ TEST_F(InputFilesTest, WriteFileAtomicallyRefusesAnInputThroughALink) {
   ReadInput();
   fs::create_symlink(input_, folder_ / "link.txt");
   std::string error;
-  EXPECT_FALSE(WriteFileAtomically((folder_ / "link.txt").string(), "x", &error));
+  EXPECT_FALSE(
+      WriteFileAtomically((folder_ / "link.txt").string(), "x", &error));
   EXPECT_THAT(error, HasSubstr("is an input of this run"));
   EXPECT_EQ(ReadAll(input_), "the input\n");
 }
