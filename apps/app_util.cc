@@ -274,7 +274,13 @@ bool ListImages(const std::string& spec,
   std::error_code ec;
   if (fs::is_directory(spec, ec)) {
     for (const auto& entry : fs::directory_iterator(spec, ec)) {
-      if (entry.is_regular_file(ec) && IsImageFile(entry.path())) {
+      // A broken link named like an image is listed too: reading it then
+      // fails naming it, rather than the image going missing unsaid.
+      std::error_code entry_ec;
+      const bool broken_link =
+          entry.is_symlink(entry_ec) && !fs::exists(entry.path(), entry_ec);
+      if ((entry.is_regular_file(entry_ec) || broken_link) &&
+          IsImageFile(entry.path())) {
         paths->push_back(entry.path().string());
       }
     }

@@ -60,7 +60,9 @@ class StepTimer {
 
 // The image files of --images: a folder's files with an image extension
 // (.png .jpg .jpeg .bmp .tif .tiff .pgm .ppm) or a glob's matches, sorted by
-// path. False with *error ("--images: ...") when there are none.
+// path; a folder's broken symbolic links with such a name are listed too, so
+// that reading them fails naming them. False with *error ("--images: ...")
+// when there are none.
 bool ListImages(const std::string& spec,
                 std::vector<std::string>* paths,
                 std::string* error);

@@ -7,6 +7,7 @@
 #include "core/io/atomic_file.h"
 #include "core/io/camera_yaml.h"
 #include "core/io/corners_io.h"
+#include "core/io/image_file.h"
 #include "core/io/text_parsing.h"
 #include "core/optim/loss.h"
 #include "core/report/number_format.h"
@@ -79,6 +80,11 @@ DEFINE_double(outlier_sigma,
               "A corner is an outlier when its residual exceeds this many "
               "residual sigmas (5: one false alarm in 270000 corners); 0 = "
               "flag none.");
+DEFINE_bool(skip_unreadable,
+            false,
+            "Go on without an image of --images that cannot be read whole "
+            "(truncated, not an image, a broken link), a warning in the "
+            "report naming it; without it such an image is an error (exit 1).");
 DEFINE_int32(threads,
              0,
              "Threads for detection, the refinement and the report's "
@@ -143,6 +149,7 @@ struct Frame {
   BoardDetection detection;
   std::vector<double> weights;  // per corner (corners file); empty = 1
   bool readable = true;
+  std::string read_error;  // why not readable: "<path>: <what>"
 };
 
 int NumThreads() {
@@ -188,12 +195,10 @@ std::vector<Frame> DetectImages(const std::vector<std::string>& paths,
       frame.path = paths[i];
       frame.name = std::filesystem::path(paths[i]).filename().string();
       cv::Mat image;
-      try {
-        image = cv::imread(NoteInput(paths[i]), cv::IMREAD_GRAYSCALE);
-      } catch (const cv::Exception&) {
-      }
-      if (image.empty()) {
+      std::string what;
+      if (!ReadImageFile(paths[i], cv::IMREAD_GRAYSCALE, &image, &what)) {
         frame.readable = false;
+        frame.read_error = paths[i] + ": cannot be read as an image: " + what;
       } else {
         frame.size = Eigen::Vector2i(image.cols, image.rows);
         frame.detection =
@@ -472,7 +477,8 @@ int CheckInputPathsExist() {
 // detections' descriptions (or the video's selection log) go to stderr.
 int ReadImagesOrVideo(const Setup& setup,
                       std::vector<Frame>* frames,
-                      Eigen::Vector2i* image_size) {
+                      Eigen::Vector2i* image_size,
+                      std::vector<std::string>* warnings) {
   std::string error;
   std::vector<std::string> log;
   if (!FLAGS_images.empty()) {
@@ -484,12 +490,20 @@ int ReadImagesOrVideo(const Setup& setup,
     const std::string clash = OutputClash(FixedOutputs(), inputs);
     if (!clash.empty()) return Fail(kExitUsageError, clash);
     *frames = DetectImages(paths, setup.board_spec);
-    for (const Frame& frame : *frames) {
-      if (!frame.readable) {
-        return Fail(kExitDataError,
-                    frame.path + ": cannot be read as an image");
+    std::vector<Frame> readable;
+    for (Frame& frame : *frames) {
+      if (frame.readable) {
+        readable.push_back(std::move(frame));
+      } else if (FLAGS_skip_unreadable) {
+        warnings->push_back("skipped unreadable image " + frame.read_error);
+        std::cerr << "warning: " << warnings->back() << "\n";
+      } else {
+        return Fail(
+            kExitDataError,
+            frame.read_error + " (--skip_unreadable goes on without it)");
       }
     }
+    *frames = std::move(readable);
   } else if (!DetectVideo(
                  FLAGS_video, setup.board_spec, frames, &log, &error)) {
     return Fail(kExitDataError, error);
@@ -571,8 +585,10 @@ int ReadCornersFile(const Setup& setup,
   if (image_size->x() == 0) {
     for (const Frame& frame : *frames) {
       if (frame.path.empty()) continue;
-      const cv::Mat image = cv::imread(frame.path, cv::IMREAD_GRAYSCALE);
-      if (!image.empty()) {
+      cv::Mat image;
+      std::string read_error;
+      if (ReadImageFile(
+              frame.path, cv::IMREAD_GRAYSCALE, &image, &read_error)) {
         *image_size = Eigen::Vector2i(image.cols, image.rows);
         break;
       }
@@ -655,11 +671,10 @@ cv::Mat LoadFrameImage(const std::vector<Frame>& frames,
     if (frame.name != name) continue;
     if (!frame.image.empty()) return frame.image;
     if (frame.path.empty()) return cv::Mat();
-    try {
-      return cv::imread(frame.path, cv::IMREAD_COLOR);
-    } catch (const cv::Exception&) {
-      return cv::Mat();
-    }
+    cv::Mat image;
+    std::string read_error;
+    ReadImageFile(frame.path, cv::IMREAD_COLOR, &image, &read_error);
+    return image;
   }
   return cv::Mat();
 }
@@ -882,9 +897,11 @@ int Run(int argc, char** argv) {
 
   std::vector<Frame> frames;
   Eigen::Vector2i image_size = setup.given_size;
-  const int read_status = FLAGS_corners.empty()
-                              ? ReadImagesOrVideo(setup, &frames, &image_size)
-                              : ReadCornersFile(setup, &frames, &image_size);
+  std::vector<std::string> read_warnings;
+  const int read_status =
+      FLAGS_corners.empty()
+          ? ReadImagesOrVideo(setup, &frames, &image_size, &read_warnings)
+          : ReadCornersFile(setup, &frames, &image_size);
   if (read_status != kExitSuccess) return read_status;
   if (frames.empty())
     return Fail(kExitDataError, "no images to calibrate from");
@@ -894,6 +911,7 @@ int Run(int argc, char** argv) {
     return status;
   intrinsics::ReportOptions report_options = MakeReportOptions(
       command_line, setup.board_spec, frames.size(), views.size());
+  report_options.warnings = read_warnings;
   if (!FLAGS_verify.empty()) {
     return RunVerify(board, views, image_size, setup.options, &report_options);
   }

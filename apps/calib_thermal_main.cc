@@ -8,6 +8,7 @@
 #include "core/io/atomic_file.h"
 #include "core/io/camera_yaml.h"
 #include "core/io/frame_list.h"
+#include "core/io/image_file.h"
 #include "core/io/lab_text.h"
 #include "core/io/text_parsing.h"
 #include "core/io/yaml_text.h"
@@ -172,14 +173,9 @@ bool ReadImage(const std::string& what,
                int flags,
                cv::Mat* image,
                std::string* error) {
-  try {
-    *image = cv::imread(NoteInput(path), flags);
-  } catch (const cv::Exception& e) {
-    image->release();
-  }
-  if (image->empty()) {
-    *error = path + ": cannot read the " + what +
-             " image (missing, unreadable or not an image)";
+  std::string problem;
+  if (!ReadImageFile(path, flags, image, &problem)) {
+    *error = path + ": cannot read the " + what + " image: " + problem;
     return false;
   }
   return true;

@@ -1,6 +1,6 @@
 #include "problems/handeye/handeye_images.h"
 
-#include "core/io/input_files.h"
+#include "core/io/image_file.h"
 #include "core/solvers/pnp.h"
 
 #include <glog/logging.h>
@@ -55,12 +55,12 @@ ImageStations ImageStationsFromImages(
   for (size_t k = 0; k < image_paths.size(); ++k) {
     const std::string& path = image_paths[k];
     const std::string name = std::filesystem::path(path).filename().string();
-    NoteInputFile(path);  // no output may replace it
-    const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
-    if (image.empty()) {
+    cv::Mat image;
+    std::string problem;
+    if (!ReadImageFile(path, cv::IMREAD_GRAYSCALE, &image, &problem)) {
       out.failed_image = path;
       return fail(ImageStationsFailure::kUnreadableImage,
-                  path + ": cannot read the image");
+                  path + ": cannot read the image: " + problem);
     }
     const Eigen::Vector2i size(image.cols, image.rows);
     if (camera.image_size.x() > 0 && size != camera.image_size) {

@@ -296,6 +296,7 @@ Report MakeReport(const Board& board,
     report.solver_runs.push_back(
         SolverRunFromSummary(result.stage_names[s], result.summaries[s]));
   }
+  report.warnings = options.warnings;
   for (const std::string& skipped : result.skipped_views) {
     report.warnings.push_back("skipped " + skipped);
   }
@@ -338,6 +339,7 @@ Report MakeVerifyReport(CameraModelType model,
             "row's line");
   report.tables.push_back(ViewsTable(result.views));
   report.tables.push_back(CornersTable(result.views, result.corners, false));
+  report.warnings = options.warnings;
   for (const std::string& skipped : result.skipped_views) {
     report.warnings.push_back("skipped " + skipped);
   }

@@ -25,6 +25,9 @@ struct ReportOptions {
   // At most this many rows in the per-corner table of the text report (all
   // rows are in JSON and HTML).
   int max_text_rows = 20;
+  // The app's own warnings (e.g. the images --skip_unreadable left out),
+  // first among the report's.
+  std::vector<std::string> warnings;
 };
 
 // Closed form vs refined with 1-sigma, the metrics, the per-view and

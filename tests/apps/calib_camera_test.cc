@@ -498,6 +498,64 @@ TEST_F(CalibCamera, FixedParametersStayAtZero) {
   EXPECT_NE(ReadFit(shared().out).ost.distortion_coefficients[2], 0.0);
 }
 
+// A truncated JPEG and a broken link among the images are errors naming them
+// (OpenCV alone would decode the JPEG's top half, print libjpeg's "Premature
+// end of JPEG file" naming no file, and report "no chessboard found"); with
+// --skip_unreadable the run goes on without them, and the report says so.
+TEST_F(CalibCamera, UnreadableImagesAreErrorsOrSkippedWithAWarning) {
+  const fs::path dir = folder_ / "in";
+  fs::create_directories(dir);
+  for (const fs::directory_entry& entry :
+       fs::directory_iterator(shared().images)) {
+    if (entry.path().extension() == ".png")
+      fs::copy_file(entry.path(), dir / entry.path().filename());
+  }
+  std::vector<uchar> jpeg;
+  ASSERT_TRUE(
+      cv::imencode(".jpg", cv::imread((dir / "view_000.png").string()), jpeg));
+  WriteAll(dir / "cut.jpg",
+           std::string(jpeg.begin(), jpeg.begin() + jpeg.size() / 2));
+  fs::create_symlink(dir / "gone.png", dir / "link.png");
+
+  const RunResult refused = RunCamera({Flag("images", dir),
+                                       "--board=chessboard:9x6:0.025",
+                                       Flag("out_dir", folder_ / "refused")});
+  EXPECT_EQ(refused.status, 1);
+  EXPECT_THAT(refused.err,
+              HasSubstr((dir / "cut.jpg").string() +
+                        ": cannot be read as an image: truncated JPEG"));
+  EXPECT_THAT(refused.err, HasSubstr("--skip_unreadable"));
+  EXPECT_THAT(refused.err, Not(HasSubstr("Premature end of JPEG")));
+  EXPECT_TRUE(NoFilesIn(folder_ / "refused"));
+
+  const fs::path out = folder_ / "out";
+  const RunResult r = RunCamera({Flag("images", dir),
+                                 "--board=chessboard:9x6:0.025",
+                                 "--skip_unreadable",
+                                 Flag("out_dir", out)});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.err, Not(HasSubstr("Premature end of JPEG")));
+  const nlohmann::json report =
+      nlohmann::json::parse(ReadAll(out / "report.json"));
+  std::vector<std::string> warnings;
+  for (const auto& warning : report.at("warnings"))
+    warnings.push_back(warning.get<std::string>());
+  EXPECT_THAT(warnings,
+              ::testing::Contains(HasSubstr(
+                  "skipped unreadable image " + (dir / "cut.jpg").string() +
+                  ": cannot be read as an image: truncated JPEG")));
+  EXPECT_THAT(warnings,
+              ::testing::Contains(HasSubstr(
+                  "skipped unreadable image " + (dir / "link.png").string() +
+                  ": cannot be read as an image: broken symbolic link")));
+  // The same intrinsics as without the two files (to rounding: the solve's
+  // threads may sum in another order).
+  const Eigen::Matrix3d k = ReadFit(out).ost.camera_matrix;
+  const Eigen::Matrix3d k_without = ReadFit(shared().out).ost.camera_matrix;
+  EXPECT_LT((k - k_without).cwiseAbs().maxCoeff(), 1e-6) << k << "\n"
+                                                         << k_without;
+}
+
 // ---- 5. --loss=none
 // -----------------------------------------------------------
 

@@ -5,6 +5,7 @@ calib_add_test(NAME point_cloud_io_test SRCS point_cloud_io_test.cc LINK_LIBS ca
 calib_add_test(NAME atomic_file_test SRCS atomic_file_test.cc LINK_LIBS calib::core_io)
 calib_add_test(NAME temporary_files_test SRCS temporary_files_test.cc LINK_LIBS calib::core_io)
 calib_add_test(NAME input_files_test SRCS input_files_test.cc LINK_LIBS calib::core_io)
+calib_add_test(NAME image_file_test SRCS image_file_test.cc LINK_LIBS calib::core_io ${OpenCV_LIBS})
 calib_add_test(NAME transform_yaml_test SRCS transform_yaml_test.cc LINK_LIBS calib::core_io)
 calib_add_test(NAME camera_yaml_test SRCS camera_yaml_test.cc LINK_LIBS calib::core_io ${OpenCV_LIBS})
 calib_add_test(NAME corners_io_test SRCS corners_io_test.cc LINK_LIBS calib::core_io)

@@ -172,7 +172,8 @@ TEST_F(ImageStationsTest, UnreadableImageFails) {
       paths, Board(), Camera(), robot_, ImageStationsOptions());
   EXPECT_EQ(stations.failure, ImageStationsFailure::kUnreadableImage);
   EXPECT_EQ(stations.failed_image, paths[1]);
-  EXPECT_EQ(stations.message, paths[1] + ": cannot read the image");
+  EXPECT_EQ(stations.message,
+            paths[1] + ": cannot read the image: No such file or directory");
 }
 
 TEST_F(ImageStationsTest, ImageOfAnotherSizeFails) {
