@@ -18,6 +18,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <set>
+#include <thread>
 #include <vector>
 
 namespace calib {
@@ -62,6 +64,25 @@ bool ValueFits(const std::string& type, const std::string& value) {
   return true;
 }
 
+// The app's own flags are those defined under apps/; of gflags' and glog's
+// only --v (glog's verbosity, for the timing laps) is also taken.
+bool IsAppFlag(const gflags::CommandLineFlagInfo& info) {
+  return info.filename.find("apps/") != std::string::npos || info.name == "v";
+}
+
+// --threads, in every app that has it: 0 (all cores) to kMaxThreads.
+void CheckThreadsFlag() {
+  gflags::CommandLineFlagInfo info;
+  if (!gflags::GetCommandLineFlagInfo("threads", &info)) return;
+  const long long threads = std::atoll(info.current_value.c_str());
+  if (threads < 0 || threads > kMaxThreads) {
+    std::exit(Fail(kExitUsageError,
+                   "--threads must be 0 (all cores) to " +
+                       std::to_string(kMaxThreads) + ", got " +
+                       info.current_value));
+  }
+}
+
 // --help: the app's own flags (those defined under apps/), with type, default
 // and meaning.
 void PrintHelp(const std::string& usage) {
@@ -74,7 +95,8 @@ void PrintHelp(const std::string& usage) {
               << flag.default_value << "]\n      " << flag.description << "\n";
   }
   std::cout << "\nExit status: 0 success, 1 the data could not be calibrated, "
-               "2 bad usage.\n";
+               "2 bad usage.\nEach flag is given at most once; --v=1 logs "
+               "the time of each step.\n";
 }
 
 }  // namespace
@@ -104,6 +126,7 @@ void ParseAppCommandLine(const std::string& usage, int* argc, char*** argv) {
   MutableAppName() = name;
   gflags::SetUsageMessage(usage);
 
+  std::set<std::string> given;
   for (int i = 1; i < *argc; ++i) {
     const std::string arg = (*argv)[i];
     if (arg == "--") break;
@@ -132,6 +155,19 @@ void ParseAppCommandLine(const std::string& usage, int* argc, char*** argv) {
     if (!found) {
       std::exit(Fail(kExitUsageError,
                      "unknown flag --" + flag_name + " (see --help)"));
+    }
+    // gflags' own --flagfile, --fromenv, --helpxml, ... and glog's flags would
+    // bypass the checks here (and --flagfile read flags from a file unseen).
+    if (!IsAppFlag(info)) {
+      std::exit(Fail(kExitUsageError,
+                     "--" + info.name + " is not a flag of " + AppName() +
+                         " (gflags' and glog's own flags are not taken; "
+                         "see --help)"));
+    }
+    // gflags keeps the last of a repeated flag: say so rather than drop one.
+    if (!given.insert(info.name).second) {
+      std::exit(Fail(kExitUsageError,
+                     "--" + info.name + " is given twice; give it once"));
     }
     if (negated || info.type == "bool") {
       if (eq != std::string::npos && !ValueFits("bool", body.substr(eq + 1))) {
@@ -163,6 +199,7 @@ void ParseAppCommandLine(const std::string& usage, int* argc, char*** argv) {
     std::exit(Fail(kExitUsageError,
                    std::string("unexpected argument '") + (*argv)[1] + "'"));
   }
+  CheckThreadsFlag();
   FLAGS_logtostderr = true;
   // Warnings from the library are reasons the app also prints in its own words;
   // show errors only unless --v asks for more.
@@ -343,6 +380,11 @@ std::string OutputClash(const std::vector<NamedPath>& outputs,
     }
   }
   return "";
+}
+
+int ResolvedThreads(int threads) {
+  if (threads > 0) return threads;
+  return std::max(1u, std::thread::hardware_concurrency());
 }
 
 const std::string& NoteInput(const std::string& path) {

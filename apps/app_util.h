@@ -13,10 +13,19 @@ constexpr int kExitSuccess = 0;
 constexpr int kExitDataError = 1;
 constexpr int kExitUsageError = 2;
 
+// --threads of every app that has one: 0 = all cores, else at most this many
+// (ParseAppCommandLine refuses others: exit 2).
+constexpr int kMaxThreads = 1024;
+
+// A --threads value as a thread count: itself, or the cores for 0.
+int ResolvedThreads(int threads);
+
 // Parses the command line with gflags, after checking it ourselves so that
 // every usage error exits with status 2 and a one-line message naming the flag
 // (gflags alone exits with 1): unknown flags, a non-bool flag without a value,
-// values that do not parse as the flag's type, and positional arguments.
+// values that do not parse as the flag's type, positional arguments, a flag
+// given twice, gflags' and glog's own flags (--flagfile, --fromenv, --helpxml,
+// --logtostderr, ...: all but --v), and --threads outside 0..kMaxThreads.
 // `usage` is the text --help prints above the flags. Also sets up glog for an
 // app (messages to stderr, warnings and above).
 void ParseAppCommandLine(const std::string& usage, int* argc, char*** argv);

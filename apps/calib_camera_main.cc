@@ -88,7 +88,7 @@ DEFINE_bool(skip_unreadable,
 DEFINE_int32(threads,
              0,
              "Threads for detection, the refinement and the report's "
-             "pictures; 0 = all cores.");
+             "pictures; 0 = all cores, at most 1024.");
 DEFINE_string(save_corners,
               "",
               "Write the detections to this corners.vnl file (mrcal's "
@@ -397,7 +397,6 @@ int ParseProblemFlags(Setup* setup) {
 // The remaining flags' ranges (--threads, the --video limits, --image_size,
 // --camera_name, --out_dir); --image_size goes to setup->given_size.
 int CheckOtherFlags(Setup* setup) {
-  if (FLAGS_threads < 0) return Fail(kExitUsageError, "--threads must be >= 0");
   if (FLAGS_max_view_pictures < 0) {
     return Fail(kExitUsageError, "--max_view_pictures must be >= 0");
   }

@@ -144,7 +144,9 @@ DEFINE_bool(leave_one_out,
             true,
             "Compute the leave-one-out prediction error of every pair.");
 DEFINE_int32(max_iterations, 100, "Ceres iterations at most.");
-DEFINE_int32(threads, 1, "Threads for the Ceres refinement.");
+DEFINE_int32(threads,
+             1,
+             "Threads for the Ceres refinement; 0 = all cores, at most 1024.");
 DEFINE_bool(verbose, false, "Print Ceres' iteration log.");
 
 namespace calib {
@@ -266,9 +268,6 @@ int MakePointsOptions(PairColumns* columns, registration::Options* options) {
   if (FLAGS_max_iterations < 1) {
     return Fail(kExitUsageError, "--max_iterations must be at least 1");
   }
-  if (FLAGS_threads < 1) {
-    return Fail(kExitUsageError, "--threads must be at least 1");
-  }
 
   options->with_scale = FLAGS_with_scale;
   options->loss = loss;
@@ -277,7 +276,7 @@ int MakePointsOptions(PairColumns* columns, registration::Options* options) {
   options->outlier_sigma = FLAGS_outlier_sigma;
   options->leave_one_out = FLAGS_leave_one_out;
   options->solve.max_iterations = FLAGS_max_iterations;
-  options->solve.num_threads = FLAGS_threads;
+  options->solve.num_threads = ResolvedThreads(FLAGS_threads);
   options->solve.verbose = FLAGS_verbose;
   options->source_name = "camera";
   options->target_name = "robot";
@@ -578,8 +577,6 @@ int MakePosesOptions(HandEyeSetup setup, handeye::Options* options) {
     return Fail(kExitUsageError, "--folds must be 0 (none) or at least 2");
   if (FLAGS_max_iterations < 1)
     return Fail(kExitUsageError, "--max_iterations must be at least 1");
-  if (FLAGS_threads < 1)
-    return Fail(kExitUsageError, "--threads must be at least 1");
 
   options->setup = setup;
   options->mode =
@@ -593,7 +590,7 @@ int MakePosesOptions(HandEyeSetup setup, handeye::Options* options) {
   options->outlier_sigma = outlier_sigma;
   options->folds = FLAGS_folds;
   options->solve.max_iterations = FLAGS_max_iterations;
-  options->solve.num_threads = FLAGS_threads;
+  options->solve.num_threads = ResolvedThreads(FLAGS_threads);
   options->solve.verbose = FLAGS_verbose;
   std::string error;
   if (!options->Check(&error))

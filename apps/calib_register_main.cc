@@ -84,8 +84,8 @@ DEFINE_int32(normal_neighbors,
              "has none.");
 DEFINE_int32(threads,
              0,
-             "Threads of the nearest-neighbour search and the refinement; 0: "
-             "all cores.");
+             "Threads of the nearest-neighbour search and the refinement; 0 = "
+             "all cores, at most 1024.");
 DEFINE_double(relative_rmse,
               1e-5,
               "Stop when the RMSE changes by less than this fraction.");
@@ -199,9 +199,6 @@ int CheckRangeFlags(bool known) {
   if (FLAGS_normal_neighbors < 3 || FLAGS_normal_neighbors > 1000)
     return Fail(kExitUsageError,
                 "--normal_neighbors must be between 3 and 1000");
-  if (FLAGS_threads < 0 || FLAGS_threads > 1024)
-    return Fail(kExitUsageError,
-                "--threads must be 0 (all cores) or a positive count");
   if (!std::isfinite(FLAGS_shrink_sigmas))
     return Fail(kExitUsageError, "--shrink_sigmas must be a number");
   if (FLAGS_write_aligned && FLAGS_out_dir.empty())
