@@ -98,11 +98,22 @@ int RunPointPairs() {
                        &parse_error)) {
     return Fail(kExitDataError, "internal: " + parse_error.ToString());
   }
-  std::string lines;
+  // Every outlier's line in the file's header; the first kMaxPrintedLines on
+  // the terminal.
+  constexpr int kMaxPrintedLines = 20;
+  std::string lines, printed_lines;
+  int num_outliers = 0;
   for (int i = 0; i < pairs.size(); ++i) {
-    if (is_outlier[i])
-      lines +=
-          (lines.empty() ? "" : " ") + std::to_string(reread.line_numbers[i]);
+    if (!is_outlier[i]) continue;
+    const std::string line = std::to_string(reread.line_numbers[i]);
+    lines += (lines.empty() ? "" : " ") + line;
+    if (++num_outliers <= kMaxPrintedLines)
+      printed_lines += (printed_lines.empty() ? "" : " ") + line;
+  }
+  if (num_outliers > kMaxPrintedLines) {
+    printed_lines += " ... (" +
+                     std::to_string(num_outliers - kMaxPrintedLines) +
+                     " more, all in the file's header)";
   }
   text = FormatPointPairs(pairs,
                           header.str() + "\nGross outliers at lines: " +
@@ -123,11 +134,10 @@ int RunPointPairs() {
   if (!files.Commit(&error))
     return Fail(kExitUsageError, "--out_dir: " + error);
   std::cout << "wrote " << (dir / "calibration.txt").string() << " ("
-            << pairs.size() << " pairs, "
-            << std::count(is_outlier.begin(), is_outlier.end(), true)
-            << " gross outliers at lines " << (lines.empty() ? "none" : lines)
-            << ") and " << (dir / "calibration_ground_truth.yaml").string()
-            << "\n";
+            << pairs.size() << " pairs, " << num_outliers
+            << " gross outliers at lines "
+            << (printed_lines.empty() ? "none" : printed_lines) << ") and "
+            << (dir / "calibration_ground_truth.yaml").string() << "\n";
   return kExitSuccess;
 }
 

@@ -15,6 +15,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -431,6 +432,26 @@ TEST_F(EndToEnd, StoppedWhileWritingLeavesNoTemporary) {
   ASSERT_TRUE(WIFSIGNALED(status)) << "status " << status;
   EXPECT_EQ(WTERMSIG(status), SIGTERM);
   EXPECT_THAT(temporaries(), ::testing::IsEmpty());
+}
+
+// 2000 pairs with 10 % outliers: the terminal line names the first 20
+// outlier lines and says how many more; the file's header lists all 200.
+TEST_F(EndToEnd, SynthPrintsABoundedLineForManyOutliers) {
+  const RunResult r = Synth("--kind=point_pairs --num_pairs=2000 --out_dir='" +
+                            folder_.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+  EXPECT_LT(r.out.size(), 400u) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("200 gross outliers at lines "));
+  EXPECT_THAT(r.out, HasSubstr(" ... (180 more, all in the file's header)"));
+  const std::string text = ReadAll(folder_ / "calibration.txt");
+  const size_t at = text.find("# Gross outliers at lines: ");
+  ASSERT_NE(at, std::string::npos);
+  const std::string header_line = text.substr(at, text.find('\n', at) - at);
+  std::istringstream numbers(header_line.substr(27));
+  int count = 0;
+  for (int line; numbers >> line;) ++count;
+  EXPECT_EQ(count, 200);
 }
 
 TEST_F(EndToEnd, HelpListsEveryFlagWithItsDefault) {
