@@ -2,8 +2,11 @@
 # folder, so a change in one part rebuilds and relinks only what uses it; calib::core is all
 # of them.
 calib_add_library(NAME core_geometry
-  SRCS geometry/nearest_neighbors.cc geometry/point_cloud.cc geometry/rigid3.cc
+  SRCS geometry/nearest_neighbors.cc geometry/planar_board.cc geometry/point_cloud.cc
+       geometry/rigid3.cc
   LINK_LIBS Eigen3::Eigen nanoflann::nanoflann Threads::Threads)
+# glog for planar_board.cc's CHECKs.
+target_link_libraries(calib_core_geometry PRIVATE glog::glog)
 
 # Numbers as text (core/report/number_format.h), header only: core_io, core_detect,
 # core_synthetic and the report writers all print numbers, and core_io must not link the
