@@ -259,8 +259,8 @@ bool DetectVideo(const std::string& source,
         DetectBoard(gray, board, ChessboardOptions(), name);
     const FrameSelector::Decision decision = selector.Offer(
         gray,
-        board.cols,
-        board.rows,
+        board.board.cols,
+        board.board.rows,
         detection.found ? detection.corners
                         : std::vector<std::optional<Eigen::Vector2d>>());
     if (decision == FrameSelector::Decision::kKeep) {
@@ -518,8 +518,8 @@ int ReadCornersFile(const Setup& setup,
   ParseError parse_error;
   if (!ParseCorners(text,
                     FLAGS_corners,
-                    setup.board_spec.cols,
-                    setup.board_spec.rows,
+                    setup.board_spec.board.cols,
+                    setup.board_spec.board.rows,
                     &detections,
                     &parse_error)) {
     return Fail(kExitDataError, parse_error.ToString());
@@ -588,8 +588,11 @@ int SaveCorners(const std::vector<Frame>& frames, const BoardSpec& board_spec) {
   }
   std::string text;
   std::string error;
-  if (!FormatCorners(
-          detections, board_spec.cols, board_spec.rows, &text, &error)) {
+  if (!FormatCorners(detections,
+                     board_spec.board.cols,
+                     board_spec.board.rows,
+                     &text,
+                     &error)) {
     return Fail(kExitDataError, "--save_corners: " + error);
   }
   if (!WriteFileAtomically(FLAGS_save_corners, text, &error)) {
@@ -662,7 +665,7 @@ intrinsics::ReportOptions MakeReportOptions(const std::string& command_line,
 
 // --verify: checks the given intrinsics on the views, solves nothing; writes
 // report.json and report.html and prints the report.
-int RunVerify(const intrinsics::Board& board,
+int RunVerify(const PlanarBoard& board,
               const std::vector<intrinsics::View>& views,
               const Eigen::Vector2i& image_size,
               const intrinsics::Options& options,
@@ -855,8 +858,7 @@ int Run(int argc, char** argv) {
   if (const int status = ParseProblemFlags(&setup)) return status;
   if (const int status = CheckOtherFlags(&setup)) return status;
   if (const int status = CheckInputPathsExist()) return status;
-  const intrinsics::Board board{
-      setup.board_spec.cols, setup.board_spec.rows, setup.board_spec.square_m};
+  const PlanarBoard& board = setup.board_spec.board;
 
   std::vector<Frame> frames;
   Eigen::Vector2i image_size = setup.given_size;

@@ -339,9 +339,7 @@ int ParseSolverFlags(const BoardSpec& board,
                      thermal_rgb::Options* options_out) {
   std::string error;
   thermal_rgb::Options& options = *options_out;
-  options.cols = board.cols;
-  options.rows = board.rows;
-  options.square_m = board.square_m;
+  options.board = board.board;
   options.fix_intrinsics = FLAGS_fix_intrinsics;
   options.fixed.clear();
   {
@@ -560,8 +558,8 @@ int LoadFrames(const std::vector<FrameTriplet>& triplets,
                Eigen::Vector2i* rgb_size_out,
                Eigen::Vector2i* thermal_size_out) {
   ChessboardOptions chessboard;
-  chessboard.cols = board.cols;
-  chessboard.rows = board.rows;
+  chessboard.cols = board.board.cols;
+  chessboard.rows = board.board.rows;
   ThermalDetectionOptions thermal_detection;
   thermal_detection.polarity = polarity;
   std::vector<LoadedFrame>& frames = *frames_out;
@@ -581,8 +579,8 @@ int LoadFrames(const std::vector<FrameTriplet>& triplets,
     }
     const ThermalDetection thermal_found =
         DetectThermalChessboard(frame.thermal,
-                                board.cols,
-                                board.rows,
+                                board.board.cols,
+                                board.board.rows,
                                 thermal_detection,
                                 frame.paths.thermal);
     if (!thermal_found.found) {
@@ -676,8 +674,12 @@ void LiftFrames(const CameraSpec& rgb,
   std::vector<int>& used = *used_out;  // index into frames per observation
   for (size_t f = 0; f < frames.size(); ++f) {
     LoadedFrame& frame = frames[f];
-    frame.lift = thermal_rgb::LiftCorners(
-        rgb, frame.depth, board.cols, board.rows, frame.rgb_px, lift_options);
+    frame.lift = thermal_rgb::LiftCorners(rgb,
+                                          frame.depth,
+                                          board.board.cols,
+                                          board.board.rows,
+                                          frame.rgb_px,
+                                          lift_options);
     if (!frame.lift.failure.empty()) {
       skipped.push_back(frame.name + ": " + frame.paths.depth + ": " +
                         frame.lift.failure);
@@ -710,7 +712,7 @@ void LiftFrames(const CameraSpec& rgb,
 // Fails unless the lifted boards' median square is within 10 % of --board's.
 int CheckLiftedSquares(
     const std::vector<thermal_rgb::FrameObservations>& observations,
-    const BoardSpec& board) {
+    const PlanarBoard& board) {
   // The lifted board must have the board's squares: a wrong --depth_scale,
   // RGB intrinsics of another resolution or a wrong --board square size shows
   // as a scaled board (and would give a scaled thermal_from_rgb).
@@ -861,7 +863,7 @@ int AddPictures(const std::vector<LoadedFrame>& frames,
                                                          thermal8,
                                                          frame.rgb_px,
                                                          frame.thermal_px,
-                                                         board.cols,
+                                                         board.board.cols,
                                                          alignment,
                                                          report);
     for (const auto& [name, bytes] : pictures)
@@ -1011,7 +1013,7 @@ int Run(int argc, char** argv) {
              &observations,
              &used,
              &num_dropped);
-  status = CheckLiftedSquares(observations, board);
+  status = CheckLiftedSquares(observations, board.board);
   if (status != kExitSuccess) return status;
   for (const std::string& s : skipped) std::cerr << "skipped " << s << "\n";
   if (observations.empty()) {

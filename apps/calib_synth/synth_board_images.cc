@@ -235,7 +235,8 @@ int RunBoardImages() {
     truth.images.push_back(std::move(corners));
   }
   std::string corners_text;
-  if (!FormatCorners(truth, spec.cols, spec.rows, &corners_text, &error))
+  if (!FormatCorners(
+          truth, spec.board.cols, spec.board.rows, &corners_text, &error))
     return Fail(kExitDataError, "internal: " + error);
 
   // The video, after the views, so that adding --video changes no view.
@@ -276,9 +277,9 @@ int RunBoardImages() {
   yaml << "calib_param_names: [" << names << "]\n"
        << "calib_params: " << FormatList(params.data(), params.size()) << "\n"
        << "board: \"" << BoardSpecToString(spec) << "\"\n"
-       << "board_cols: " << spec.cols << "\n"
-       << "board_rows: " << spec.rows << "\n"
-       << "square_size_m: " << FormatDouble(spec.square_m) << "\n"
+       << "board_cols: " << spec.board.cols << "\n"
+       << "board_rows: " << spec.board.rows << "\n"
+       << "square_size_m: " << FormatDouble(spec.board.square_m) << "\n"
        << "noise_grey_levels: " << FormatDouble(FLAGS_noise) << "\n"
        << "blur_px: " << FormatDouble(FLAGS_blur_px) << "\n"
        << "supersampling: " << FLAGS_supersampling << "\n"

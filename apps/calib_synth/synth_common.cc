@@ -173,9 +173,7 @@ int CheckNoiseAndBlurFlags() {
 
 BoardImageOptions BoardImageOptionsFromFlags(const BoardSpec& spec) {
   BoardImageOptions options;
-  options.board.cols = spec.cols;
-  options.board.rows = spec.rows;
-  options.board.square_size_m = spec.square_m;
+  options.board = spec.board;
   options.supersampling = FLAGS_supersampling;
   options.blur_sigma_px = FLAGS_blur_px;
   options.noise_sigma = FLAGS_noise;

@@ -164,9 +164,7 @@ int RunRobotMotions() {
     if (FLAGS_supersampling < 1 || FLAGS_supersampling > 16)
       return Fail(kExitUsageError, "--supersampling must be between 1 and 16");
     options.camera = camera;
-    options.board_cols = spec.cols;
-    options.board_rows = spec.rows;
-    options.square_size_m = spec.square_m;
+    options.board = spec.board;
     image_options = BoardImageOptionsFromFlags(spec);
     CHECK(image_options.Check(&error)) << error;
   }

@@ -116,19 +116,17 @@ int ThermalFrameOptionsFromFlags(BoardSpec* spec,
   if (!(FLAGS_depth_noise_m >= 0.0 && FLAGS_depth_noise_m <= 0.1))
     return Fail(kExitUsageError, "--depth_noise_m must be between 0 and 0.1");
   if (FLAGS_depth_holes_at_corners < 0 ||
-      FLAGS_depth_holes_at_corners > spec->cols * spec->rows) {
+      FLAGS_depth_holes_at_corners > spec->board.cols * spec->board.rows) {
     return Fail(kExitUsageError,
                 "--depth_holes_at_corners must be between 0 and " +
-                    std::to_string(spec->cols * spec->rows) +
+                    std::to_string(spec->board.NumCorners()) +
                     " (the board's inner corners)");
   }
   if (!(FLAGS_depth_hole_fraction >= 0.0 && FLAGS_depth_hole_fraction <= 1.0))
     return Fail(kExitUsageError,
                 "--depth_hole_fraction must be between 0 and 1");
 
-  options->board.cols = spec->cols;
-  options->board.rows = spec->rows;
-  options->board.square_size_m = spec->square_m;
+  options->board = spec->board;
   options->num_frames = num_frames;
   options->supersampling = FLAGS_supersampling;
   options->rgb_noise_sigma = FLAGS_noise;
@@ -206,10 +204,16 @@ int RunThermalFrames() {
     corners_in_holes += static_cast<int>(frame.corners_in_holes.size());
   }
   std::string rgb_corners_text, thermal_corners_text;
-  if (!FormatCorners(
-          rgb_truth, spec.cols, spec.rows, &rgb_corners_text, &error) ||
-      !FormatCorners(
-          thermal_truth, spec.cols, spec.rows, &thermal_corners_text, &error)) {
+  if (!FormatCorners(rgb_truth,
+                     spec.board.cols,
+                     spec.board.rows,
+                     &rgb_corners_text,
+                     &error) ||
+      !FormatCorners(thermal_truth,
+                     spec.board.cols,
+                     spec.board.rows,
+                     &thermal_corners_text,
+                     &error)) {
     return Fail(kExitDataError, "internal: " + error);
   }
 
@@ -257,11 +261,10 @@ int RunThermalFrames() {
        << "thermal_from_rgb:  # p_in_thermal = thermal_from_rgb * p_in_rgb\n"
        << PoseYaml("  ", rig.thermal_from_rgb) << "board: \""
        << BoardSpecToString(spec) << "\"\n"
-       << "board_cols: " << spec.cols << "\n"
-       << "board_rows: " << spec.rows << "\n"
-       << "square_size_m: " << FormatDouble(spec.square_m) << "\n"
-       << "margin_squares: " << FormatDouble(options.board.margin_squares)
-       << "\n"
+       << "board_cols: " << spec.board.cols << "\n"
+       << "board_rows: " << spec.board.rows << "\n"
+       << "square_size_m: " << FormatDouble(spec.board.square_m) << "\n"
+       << "margin_squares: " << FormatDouble(options.margin_squares) << "\n"
        << "noise_grey_levels: " << FormatDouble(FLAGS_noise) << "\n"
        << "blur_px: " << FormatDouble(FLAGS_blur_px) << "\n"
        << "thermal_blur_px: " << FormatDouble(FLAGS_thermal_blur_px) << "\n"

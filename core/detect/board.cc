@@ -145,23 +145,23 @@ bool ParseChessboard(const std::vector<std::string_view>& parts,
   }
   BoardSpec out;
   out.kind = BoardKind::kChessboard;
-  if (!ParseSize(parts[1], &out.cols, &out.rows)) {
+  if (!ParseSize(parts[1], &out.board.cols, &out.board.rows)) {
     return Fail("board size " + Quote(parts[1]) +
                     " must be COLSxROWS inner corners, e.g. 9x6",
                 error);
   }
-  if (out.cols < 3 || out.rows < 3) {
+  if (out.board.cols < 3 || out.board.rows < 3) {
     return Fail("board size " + Quote(parts[1]) +
                     " needs at least 3x3 inner corners (OpenCV's chessboard "
                     "detectors need 3 per side)",
                 error);
   }
-  if (out.cols > kMaxBoardSide || out.rows > kMaxBoardSide) {
+  if (out.board.cols > kMaxBoardSide || out.board.rows > kMaxBoardSide) {
     return Fail("board size " + Quote(parts[1]) + " has more than " +
                     std::to_string(kMaxBoardSide) + " corners on a side",
                 error);
   }
-  if (!ParseLength(parts[2], &out.square_m)) {
+  if (!ParseLength(parts[2], &out.board.square_m)) {
     return Fail("square size " + Quote(parts[2]) +
                     " must be a positive number of metres",
                 error);
@@ -199,9 +199,9 @@ bool ParseCharuco(const std::vector<std::string_view>& parts,
                     std::to_string(kMaxBoardSide) + " squares on a side",
                 error);
   }
-  out.cols = out.squares_x - 1;
-  out.rows = out.squares_y - 1;
-  if (!ParseLength(parts[2], &out.square_m)) {
+  out.board.cols = out.squares_x - 1;
+  out.board.rows = out.squares_y - 1;
+  if (!ParseLength(parts[2], &out.board.square_m)) {
     return Fail("square size " + Quote(parts[2]) +
                     " must be a positive number of metres",
                 error);
@@ -211,7 +211,7 @@ bool ParseCharuco(const std::vector<std::string_view>& parts,
                     " must be a positive number of metres",
                 error);
   }
-  if (!(out.marker_m < out.square_m)) {
+  if (!(out.marker_m < out.board.square_m)) {
     return Fail("marker size " + Quote(parts[3]) +
                     " must be smaller than the square size " + Quote(parts[2]),
                 error);
@@ -267,29 +267,17 @@ bool ParseBoardSpec(std::string_view text,
 std::string BoardSpecToString(const BoardSpec& spec) {
   switch (spec.kind) {
     case BoardKind::kChessboard:
-      return "chessboard:" + std::to_string(spec.cols) + "x" +
-             std::to_string(spec.rows) + ":" + FormatLength(spec.square_m);
+      return "chessboard:" + std::to_string(spec.board.cols) + "x" +
+             std::to_string(spec.board.rows) + ":" +
+             FormatLength(spec.board.square_m);
     case BoardKind::kCharuco:
       return "charuco:" + std::to_string(spec.squares_x) + "x" +
              std::to_string(spec.squares_y) + ":" +
-             FormatLength(spec.square_m) + ":" + FormatLength(spec.marker_m) +
-             ":" + spec.dictionary;
+             FormatLength(spec.board.square_m) + ":" +
+             FormatLength(spec.marker_m) + ":" + spec.dictionary;
   }
   LOG(FATAL) << "unknown BoardKind " << static_cast<int>(spec.kind);
   return "";
-}
-
-std::vector<Eigen::Vector2d> BoardCornerPoints(const BoardSpec& spec) {
-  CHECK_GE(spec.cols, 1);
-  CHECK_GE(spec.rows, 1);
-  std::vector<Eigen::Vector2d> points;
-  points.reserve(static_cast<size_t>(spec.cols) * spec.rows);
-  for (int r = 0; r < spec.rows; ++r) {
-    for (int c = 0; c < spec.cols; ++c) {
-      points.emplace_back(c * spec.square_m, r * spec.square_m);
-    }
-  }
-  return points;
 }
 
 BoardDetection DetectBoard(const cv::Mat& image,
@@ -306,9 +294,9 @@ BoardDetection DetectBoard(const cv::Mat& image,
     if (charuco.found) {
       detection.corners = charuco.corners;
       detection.detector = "charuco";
-      description << charuco.num_corners << "/" << spec.cols * spec.rows
-                  << " corners (charuco, " << charuco.num_markers
-                  << " markers)";
+      description << charuco.num_corners << "/"
+                  << spec.board.cols * spec.board.rows << " corners (charuco, "
+                  << charuco.num_markers << " markers)";
     } else {
       description << "skipped: " << charuco.reason;
     }
@@ -317,8 +305,8 @@ BoardDetection DetectBoard(const cv::Mat& image,
   }
   CHECK(spec.kind == BoardKind::kChessboard);
   ChessboardOptions options = chessboard_options;
-  options.cols = spec.cols;
-  options.rows = spec.rows;
+  options.cols = spec.board.cols;
+  options.rows = spec.board.rows;
   const ChessboardDetection chessboard = DetectChessboard(image, options);
   detection.found = chessboard.found;
   detection.reason = chessboard.reason;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "core/detect/chessboard.h"
+#include "core/geometry/planar_board.h"
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
@@ -15,20 +16,20 @@ namespace calib {
 // The calibration board of --board (docs/detection.md, "Board specification").
 enum class BoardKind { kChessboard, kCharuco };
 
+// The board's geometry (inner corners, square side, corner order and frame:
+// core/geometry/planar_board.h) with the detection extras beside it.
 struct BoardSpec {
   BoardKind kind = BoardKind::kChessboard;
-  // Inner corners per row (cols) and per column (rows). Chessboard: OpenCV's
-  // patternSize (the OpenCV samples left*.jpg are 9x6). ChArUco: squares_x - 1
-  // and squares_y - 1 (set by ParseBoardSpec).
-  int cols = 0;
-  int rows = 0;
+  // Inner corners and square side. Chessboard: cols x rows is OpenCV's
+  // patternSize. ChArUco: cols and rows are squares_x - 1 and squares_y - 1
+  // (set by ParseBoardSpec).
+  PlanarBoard board;
   // ChArUco only: squares per row and per column, as
   // cv::aruco::CharucoBoard::create's squaresX, squaresY.
   int squares_x = 0;
   int squares_y = 0;
-  // Side of one chessboard square (m).
-  double square_m = 0.0;
-  // ChArUco only: side of one ArUco marker (m), 0 < marker_m < square_m.
+  // ChArUco only: side of one ArUco marker (m),
+  // 0 < marker_m < board.square_m.
   double marker_m = 0.0;
   // ChArUco only: a cv::aruco::PREDEFINED_DICTIONARY_NAME name, e.g.
   // "DICT_4X4_50".
@@ -65,24 +66,14 @@ int ArucoDictionarySize(std::string_view name);
 // name (0 for "DICT_4X4_50"), or -1 for an unknown name.
 int ArucoDictionaryId(std::string_view name);
 
-// The board's inner corners in the board frame (m), z = 0 implied: cols * rows
-// points, row-major, corner (r, c) (index r * cols + c) at (c * square_m,
-// r * square_m), so the first inner corner is the origin. For ChArUco that is
-// corner id i at ((i % cols) * square_m, (i / cols) * square_m): OpenCV's
-// CharucoBoard::chessboardCorners are the same points shifted by one square,
-// (+square_m, +square_m), because OpenCV puts the origin at the board's outer
-// corner. The shift is a constant change of the board frame, invisible to
-// intrinsics, but it matters when comparing poses with OpenCV's.
-std::vector<Eigen::Vector2d> BoardCornerPoints(const BoardSpec& spec);
-
 struct BoardDetection {
   bool found = false;
   // Why the board was not found; empty when found.
   std::string reason;
   // cols * rows entries by board position (index r * cols + c, the order of
-  // BoardCornerPoints), in pixels with (0,0) the centre of the top-left pixel;
-  // std::nullopt for a corner not seen (ChArUco partial views; a chessboard
-  // is found whole or not at all). Empty when not found.
+  // BoardCornerPoints(spec.board)), in pixels with (0,0) the centre of the
+  // top-left pixel; std::nullopt for a corner not seen (ChArUco partial views;
+  // a chessboard is found whole or not at all). Empty when not found.
   std::vector<std::optional<Eigen::Vector2d>> corners;
   // Which detector found the board: "sb", "classic" or "charuco"; empty when
   // not found.

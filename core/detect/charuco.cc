@@ -41,11 +41,11 @@ void CheckCharucoSpec(const BoardSpec& spec) {
   CHECK(spec.kind == BoardKind::kCharuco);
   CHECK_GE(spec.squares_x, 3);
   CHECK_GE(spec.squares_y, 3);
-  CHECK_EQ(spec.cols, spec.squares_x - 1);
-  CHECK_EQ(spec.rows, spec.squares_y - 1);
-  CHECK_GT(spec.square_m, 0.0);
+  CHECK_EQ(spec.board.cols, spec.squares_x - 1);
+  CHECK_EQ(spec.board.rows, spec.squares_y - 1);
+  CHECK_GT(spec.board.square_m, 0.0);
   CHECK_GT(spec.marker_m, 0.0);
-  CHECK_LT(spec.marker_m, spec.square_m);
+  CHECK_LT(spec.marker_m, spec.board.square_m);
   CHECK_GE(ArucoDictionaryId(spec.dictionary), 0)
       << "unknown dictionary " << spec.dictionary;
 }
@@ -54,7 +54,7 @@ cv::Ptr<cv::aruco::CharucoBoard> MakeBoard(const BoardSpec& spec) {
   return cv::aruco::CharucoBoard::create(
       spec.squares_x,
       spec.squares_y,
-      static_cast<float>(spec.square_m),
+      static_cast<float>(spec.board.square_m),
       static_cast<float>(spec.marker_m),
       cv::aruco::getPredefinedDictionary(ArucoDictionaryId(spec.dictionary)));
 }
@@ -64,16 +64,17 @@ cv::Ptr<cv::aruco::CharucoBoard> MakeBoard(const BoardSpec& spec) {
 double SmallestSpacing(const BoardSpec& spec,
                        const std::vector<std::optional<Eigen::Vector2d>>& c) {
   double spacing = std::numeric_limits<double>::infinity();
-  for (int r = 0; r < spec.rows; ++r) {
-    for (int col = 0; col < spec.cols; ++col) {
-      const auto& p = c[r * spec.cols + col];
+  for (int r = 0; r < spec.board.rows; ++r) {
+    for (int col = 0; col < spec.board.cols; ++col) {
+      const auto& p = c[r * spec.board.cols + col];
       if (!p) continue;
-      if (col + 1 < spec.cols && c[r * spec.cols + col + 1]) {
-        spacing = std::min(spacing, (*c[r * spec.cols + col + 1] - *p).norm());
-      }
-      if (r + 1 < spec.rows && c[(r + 1) * spec.cols + col]) {
+      if (col + 1 < spec.board.cols && c[r * spec.board.cols + col + 1]) {
         spacing =
-            std::min(spacing, (*c[(r + 1) * spec.cols + col] - *p).norm());
+            std::min(spacing, (*c[r * spec.board.cols + col + 1] - *p).norm());
+      }
+      if (r + 1 < spec.board.rows && c[(r + 1) * spec.board.cols + col]) {
+        spacing = std::min(spacing,
+                           (*c[(r + 1) * spec.board.cols + col] - *p).norm());
       }
     }
   }
@@ -123,7 +124,7 @@ CharucoDetection DetectCharuco(const cv::Mat& image,
     std::vector<int> ids;
     cv::aruco::interpolateCornersCharuco(
         board_corners, board_ids, gray, board, points, ids);
-    const int num_ids = spec.cols * spec.rows;
+    const int num_ids = spec.board.cols * spec.board.rows;
     std::vector<std::optional<Eigen::Vector2d>> corners(num_ids);
     for (size_t i = 0; i < ids.size() && i < points.size(); ++i) {
       if (ids[i] < 0 || ids[i] >= num_ids) continue;
@@ -135,7 +136,7 @@ CharucoDetection DetectCharuco(const cv::Mat& image,
     const double spacing = SmallestSpacing(spec, corners);
     if (std::isfinite(spacing)) {
       const double free_fraction =
-          (spec.square_m - spec.marker_m) / (2.0 * spec.square_m);
+          (spec.board.square_m - spec.marker_m) / (2.0 * spec.board.square_m);
       const int half_window =
           std::clamp(static_cast<int>(
                          std::lround(kWindowFactor * free_fraction * spacing)),
@@ -207,10 +208,10 @@ std::vector<Eigen::Vector2d> DrawnCharucoCorners(const BoardSpec& spec,
                                                  int pixels_per_square,
                                                  int margin_px) {
   std::vector<Eigen::Vector2d> corners;
-  for (int id = 0; id < spec.cols * spec.rows; ++id) {
+  for (int id = 0; id < spec.board.cols * spec.board.rows; ++id) {
     corners.emplace_back(
-        margin_px + (id % spec.cols + 1) * pixels_per_square - 0.5,
-        margin_px + (id / spec.cols + 1) * pixels_per_square - 0.5);
+        margin_px + (id % spec.board.cols + 1) * pixels_per_square - 0.5,
+        margin_px + (id / spec.board.cols + 1) * pixels_per_square - 0.5);
   }
   return corners;
 }

@@ -19,8 +19,8 @@ namespace calib {
 // corners row-major, id = r * cols + c, starting at the inner corner next to
 // the board's top-left square (as drawn by DrawCharucoBoard; in 4.6 that
 // square is black). The detection is indexed by id, which is the index of
-// BoardCornerPoints (that is, OpenCV's chessboardCorners shifted by one
-// square; see BoardCornerPoints). Unlike a chessboard, the ids identify the
+// BoardCornerPoints(spec.board) (that is, OpenCV's chessboardCorners shifted
+// by one square; see core/geometry/planar_board.h). Unlike a chessboard, the ids identify the
 // physical corner whatever the board's rotation in the image.
 struct CharucoDetection {
   bool found = false;

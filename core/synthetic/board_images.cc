@@ -19,13 +19,13 @@ constexpr double kRoundTripAngleTol = 1e-6;
 
 // Grey level of a point (x, y) of the board plane (m).
 double BoardColour(const BoardImageOptions& options, double x, double y) {
-  const BoardGeometry& board = options.board;
+  const PlanarBoard& board = options.board;
   // Square coordinates: the squares of the (cols + 1) x (rows + 1) board
   // occupy [0, cols + 1) x [0, rows + 1), so square (0, 0) ends at inner
   // corner (0, 0).
-  const double sx = x / board.square_size_m + 1.0;
-  const double sy = y / board.square_size_m + 1.0;
-  const double m = board.margin_squares;
+  const double sx = x / board.square_m + 1.0;
+  const double sy = y / board.square_m + 1.0;
+  const double m = options.margin_squares;
   if (!(sx >= -m && sx < board.cols + 1 + m && sy >= -m &&
         sy < board.rows + 1 + m)) {
     return options.background_level;
@@ -61,12 +61,12 @@ bool ProjectPoint(CameraModelType type,
 bool BoardInView(CameraModelType type,
                  const std::vector<double>& params,
                  const Eigen::Vector2i& image_size,
-                 const BoardGeometry& board,
+                 const PlanarBoard& board,
                  const Rigid3& camera_from_board,
                  double margin_px) {
   const double max_x = image_size.x() - 1.0;
   const double max_y = image_size.y() - 1.0;
-  for (const Eigen::Vector3d& p_on_board : BoardCornerPoints(board)) {
+  for (const Eigen::Vector3d& p_on_board : BoardCornerPoints3(board)) {
     const Eigen::Vector3d p_in_camera = camera_from_board * p_on_board;
     Eigen::Vector2d pixel;
     if (!ProjectPoint(type, params, p_in_camera, &pixel)) return false;
@@ -79,7 +79,7 @@ bool BoardInView(CameraModelType type,
     const double cos_angle = ray.normalized().dot(p_in_camera.normalized());
     if (!(cos_angle > std::cos(kRoundTripAngleTol))) return false;
   }
-  const double s = board.square_size_m;
+  const double s = board.square_m;
   const Eigen::Vector2d lo(-s, -s);
   const Eigen::Vector2d hi(board.cols * s, board.rows * s);
   constexpr int kSamplesPerEdge = 16;
@@ -106,28 +106,15 @@ bool BoardInView(CameraModelType type,
 
 }  // namespace
 
-std::vector<Eigen::Vector3d> BoardCornerPoints(const BoardGeometry& board) {
-  std::vector<Eigen::Vector3d> points;
-  points.reserve(static_cast<size_t>(board.cols) * board.rows);
-  for (int r = 0; r < board.rows; ++r) {
-    for (int c = 0; c < board.cols; ++c) {
-      points.emplace_back(
-          c * board.square_size_m, r * board.square_size_m, 0.0);
-    }
-  }
-  return points;
-}
-
 bool BoardImageOptions::Check(std::string* error) const {
   std::string reason;
   if (board.cols < 2 || board.rows < 2) {
     reason = "the board needs at least 2x2 inner corners";
   } else if (board.cols > 1000 || board.rows > 1000) {
     reason = "the board has more than 1000 inner corners per side";
-  } else if (!(board.square_size_m > 0.0) ||
-             !std::isfinite(board.square_size_m)) {
-    reason = "square_size_m must be positive";
-  } else if (!(board.margin_squares >= 0.0 && board.margin_squares <= 100.0)) {
+  } else if (!(board.square_m > 0.0) || !std::isfinite(board.square_m)) {
+    reason = "board.square_m must be positive";
+  } else if (!(margin_squares >= 0.0 && margin_squares <= 100.0)) {
     reason = "margin_squares must be in [0, 100]";
   } else if (supersampling < 1 || supersampling > 16) {
     reason = "supersampling must be in [1, 16]";
@@ -145,7 +132,7 @@ bool BoardImageOptions::Check(std::string* error) const {
     if (!(margin_level < 0.0 || margin_level <= 255.0)) {
       reason = "margin_level must be negative (= white_level) or in [0, 255]";
     } else if (!(rim_width_squares >= 0.0 &&
-                 rim_width_squares <= board.margin_squares)) {
+                 rim_width_squares <= margin_squares)) {
       reason = "rim_width_squares must be in [0, margin_squares]";
     }
   }
@@ -309,13 +296,13 @@ cv::Mat BoardRenderer::Render(const Rigid3& camera_from_board,
 
 bool ProjectBoardCorners(CameraModelType type,
                          const std::vector<double>& params,
-                         const BoardGeometry& board,
+                         const PlanarBoard& board,
                          const Rigid3& camera_from_board,
                          std::vector<Eigen::Vector2d>* pixels) {
   CHECK(pixels != nullptr);
   CHECK_EQ(static_cast<int>(params.size()), NumParams(type));
   std::vector<Eigen::Vector2d> result;
-  for (const Eigen::Vector3d& p_on_board : BoardCornerPoints(board)) {
+  for (const Eigen::Vector3d& p_on_board : BoardCornerPoints3(board)) {
     Eigen::Vector2d pixel;
     if (!ProjectPoint(type, params, camera_from_board * p_on_board, &pixel)) {
       return false;
@@ -340,7 +327,7 @@ std::optional<std::vector<Rigid3>> RandomBoardPoses(
     CameraModelType type,
     const std::vector<double>& params,
     const Eigen::Vector2i& image_size,
-    const BoardGeometry& board,
+    const PlanarBoard& board,
     const RandomBoardPoseOptions& options,
     std::mt19937_64* rng) {
   CHECK(rng != nullptr);
@@ -365,7 +352,7 @@ std::optional<std::vector<Rigid3>> RandomBoardPoses(
                                              {-1, 0}};
   constexpr int kNumAnchors = sizeof(kAnchors) / sizeof(kAnchors[0]);
 
-  const double s = board.square_size_m;
+  const double s = board.square_m;
   // The squares span (cols + 1) x (rows + 1) squares; centre of the board.
   const double board_width_m = (board.cols + 1) * s;
   const double board_height_m = (board.rows + 1) * s;

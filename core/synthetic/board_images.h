@@ -4,10 +4,10 @@
 // model, intrinsics, board poses, corner pixels), for the intrinsics tests and
 // the demo (calib_synth --kind=board_images).
 //
-// The board follows the detector's convention (core/detect/chessboard.h): a
-// board of cols x rows INNER corners, inner corner (r, c) at (c * s, r * s, 0)
-// in the board frame (s the square size, metres), row-major index r * cols +
-// c. Its squares are those of a (cols + 1) x (rows + 1) chessboard, so they
+// The board follows the detector's convention (core/geometry/planar_board.h):
+// a board of cols x rows INNER corners, inner corner (r, c) at (c * s, r * s,
+// 0) in the board frame (s the square size, metres), row-major index r * cols
+// + c. Its squares are those of a (cols + 1) x (rows + 1) chessboard, so they
 // cover [-s, cols * s] x [-s, rows * s] on the board plane; the outer square
 // at the board's (-s, -s) corner is black. Around the squares there is a white
 // margin (paper) of `margin_squares` squares; beyond it, and where a ray
@@ -21,6 +21,7 @@
 // pixel (u, v) covers [u - 0.5, u + 0.5] x [v - 0.5, v + 0.5].
 
 #include "core/camera/camera_model.h"
+#include "core/geometry/planar_board.h"
 #include "core/geometry/rigid3.h"
 
 #include <Eigen/Core>
@@ -33,25 +34,16 @@
 
 namespace calib {
 
-// The printed board.
-struct BoardGeometry {
-  // Inner corners per row and per column (OpenCV's patternSize; the detector's
-  // ChessboardOptions::cols / rows). Both >= 2.
-  int cols = 9;
-  int rows = 6;
-  // Side of one square (m), > 0.
-  double square_size_m = 0.025;
-  // White paper around the squares, in squares (>= 1 so that the detector
-  // sees a quiet zone around the outer squares).
-  double margin_squares = 1.0;
-};
-
-// The inner corners of `board` in the board frame (m): corner (r, c) at index
-// r * cols + c is (c * s, r * s, 0).
-std::vector<Eigen::Vector3d> BoardCornerPoints(const BoardGeometry& board);
-
+// How BoardRenderer draws the board: the printed board (its geometry and the
+// paper around it), the anti-aliasing, the lens blur, the noise and the grey
+// levels.
 struct BoardImageOptions {
-  BoardGeometry board;
+  // Inner corners and square side (core/geometry/planar_board.h); cols and
+  // rows in [2, 1000].
+  PlanarBoard board{9, 6, 0.025};
+  // White paper around the squares, in squares, in [0, 100] (>= 1 so that the
+  // detector sees a quiet zone around the outer squares).
+  double margin_squares = 1.0;
   // Subsamples per pixel along each axis (supersampling x supersampling per
   // pixel, see BoardRenderer::SubsamplePosition): the anti-aliasing, in
   // [1, 16]. The rays take 12 * supersampling^2 bytes per pixel (59 MB for
@@ -75,7 +67,7 @@ struct BoardImageOptions {
   // has a margin unlike either square colour.
   double margin_level = -1.0;
   // A rim of grey level rim_level (0..255) just outside the squares: a band
-  // of this width (squares, in [0, board.margin_squares]) on the inner side
+  // of this width (squares, in [0, margin_squares]) on the inner side
   // of the margin; 0 (the default) = no rim. The bright edge of a heated
   // board in a thermal image.
   double rim_width_squares = 0.0;
@@ -154,12 +146,12 @@ class BoardRenderer {
 };
 
 // The pixels of the inner corners of `board` (row-major, as
-// BoardCornerPoints) seen by camera (type, params) at `camera_from_board`.
+// BoardCornerPoints3) seen by camera (type, params) at `camera_from_board`.
 // False, leaving *pixels untouched, when a corner does not project (behind
 // the camera, or the model's Project fails).
 bool ProjectBoardCorners(CameraModelType type,
                          const std::vector<double>& params,
-                         const BoardGeometry& board,
+                         const PlanarBoard& board,
                          const Rigid3& camera_from_board,
                          std::vector<Eigen::Vector2d>* pixels);
 
@@ -203,7 +195,7 @@ std::optional<std::vector<Rigid3>> RandomBoardPoses(
     CameraModelType type,
     const std::vector<double>& params,
     const Eigen::Vector2i& image_size,
-    const BoardGeometry& board,
+    const PlanarBoard& board,
     const RandomBoardPoseOptions& options,
     std::mt19937_64* rng);
 

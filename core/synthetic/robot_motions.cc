@@ -119,13 +119,10 @@ class StationPlacer {
                 const Rigid3& x,
                 const Rigid3& y)
       : options_(options), x_(x), y_(y) {
-    board_.cols = options.board_cols;
-    board_.rows = options.board_rows;
-    board_.square_size_m = options.square_size_m;
-    center_ = Eigen::Vector3d((options.board_cols - 1) * 0.5,
-                              (options.board_rows - 1) * 0.5,
-                              0.0) *
-              options.square_size_m;
+    const PlanarBoard& board = options.board;
+    center_ =
+        Eigen::Vector3d((board.cols - 1) * 0.5, (board.rows - 1) * 0.5, 0.0) *
+        board.square_m;
   }
 
   // A random camera_from_target rotation: the optical axis within
@@ -175,11 +172,15 @@ class StationPlacer {
   bool BoardInImage(const Rigid3& camera_from_target) const {
     const CameraSpec& camera = *options_.camera;
     std::vector<Eigen::Vector2d> pixels;
-    if (!ProjectBoardCorners(
-            camera.type, camera.params, board_, camera_from_target, &pixels)) {
+    if (!ProjectBoardCorners(camera.type,
+                             camera.params,
+                             options_.board,
+                             camera_from_target,
+                             &pixels)) {
       return false;
     }
-    const std::vector<Eigen::Vector3d> points = BoardCornerPoints(board_);
+    const std::vector<Eigen::Vector3d> points =
+        BoardCornerPoints3(options_.board);
     const double m = options_.border_margin_px;
     const double max_x = camera.image_size.x() - 1.0 - m;
     const double max_y = camera.image_size.y() - 1.0 - m;
@@ -211,7 +212,6 @@ class StationPlacer {
   const RobotMotionOptions& options_;
   Rigid3 x_;
   Rigid3 y_;
-  BoardGeometry board_;
   Eigen::Vector3d center_;
 };
 
@@ -259,13 +259,13 @@ bool RobotMotionOptions::Check(std::string* error) const {
   } else if (!in(corrupted_fraction, 0.0, 1.0)) {
     reason = "corrupted_fraction must be in [0, 1], got " +
              FormatDouble(corrupted_fraction);
-  } else if (board_cols < 2 || board_rows < 2 || board_cols > 1000 ||
-             board_rows > 1000) {
-    reason = "board_cols and board_rows must be in [2, 1000], got " +
-             std::to_string(board_cols) + " and " + std::to_string(board_rows);
-  } else if (!(square_size_m > 0.0 && square_size_m <= 10.0)) {
-    reason =
-        "square_size_m must be in (0, 10], got " + FormatDouble(square_size_m);
+  } else if (board.cols < 2 || board.rows < 2 || board.cols > 1000 ||
+             board.rows > 1000) {
+    reason = "board.cols and board.rows must be in [2, 1000], got " +
+             std::to_string(board.cols) + " and " + std::to_string(board.rows);
+  } else if (!(board.square_m > 0.0 && board.square_m <= 10.0)) {
+    reason = "board.square_m must be in (0, 10], got " +
+             FormatDouble(board.square_m);
   } else if (!in(border_margin_px, 0.0, 1000.0)) {
     reason = "border_margin_px must be in [0, 1000], got " +
              FormatDouble(border_margin_px);
@@ -342,9 +342,9 @@ std::optional<RobotMotions> SynthesizeRobotMotions(
             "cannot place station " + std::to_string(k + 1) + " in " +
             std::to_string(kMaxAttemptsPerStation) + " attempts: " +
             (options.camera
-                 ? "the whole board (" + std::to_string(options.board_cols) +
-                       "x" + std::to_string(options.board_rows) +
-                       " corners of " + FormatDouble(options.square_size_m) +
+                 ? "the whole board (" + std::to_string(options.board.cols) +
+                       "x" + std::to_string(options.board.rows) +
+                       " corners of " + FormatDouble(options.board.square_m) +
                        " m) does not stay " +
                        FormatDouble(options.border_margin_px) +
                        " px inside the image at " +

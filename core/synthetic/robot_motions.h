@@ -1,6 +1,7 @@
 #pragma once
 // Synthetic hand-eye stations with known X and Y (core/solvers/hand_eye.h's A_i X = Y C_i).
 #include "core/camera/camera_model.h"
+#include "core/geometry/planar_board.h"
 #include "core/geometry/rigid3.h"
 #include "core/geometry/station_poses.h"
 #include "core/solvers/hand_eye.h"
@@ -51,9 +52,8 @@ struct RobotMotionOptions {
   // When set, every board corner must project inside the image with this margin (px), so
   // that board images can be rendered for every station.
   std::optional<CameraSpec> camera;
-  int board_cols = 9;
-  int board_rows = 6;
-  double square_size_m = 0.03;
+  // The target board: cols and rows in [2, 1000], square_m in (0, 10].
+  PlanarBoard board{9, 6, 0.03};
   double border_margin_px = 20.0;
 
   bool Check(std::string* error) const;

@@ -54,9 +54,10 @@ struct BoardExtent {
   Eigen::Vector2d hi;
 };
 
-BoardExtent Extent(const BoardGeometry& board) {
-  const double s = board.square_size_m;
-  const double m = board.margin_squares * s;
+BoardExtent Extent(const ThermalFrameOptions& options) {
+  const PlanarBoard& board = options.board;
+  const double s = board.square_m;
+  const double m = options.margin_squares * s;
   return {Eigen::Vector2d(-s - m, -s - m),
           Eigen::Vector2d(board.cols * s + m, board.rows * s + m)};
 }
@@ -65,11 +66,12 @@ BoardExtent Extent(const BoardGeometry& board) {
 // outline of the board (squares and margin, sampled densely, as distortion
 // bends it) in front of the camera and inside the image, the camera on the
 // board's front side (board z < 0 in the board frame), and every inner corner
-// at least margin_px inside the image and round-tripping through the model.
+// at least options.border_margin_px inside the image and round-tripping
+// through the model.
 bool BoardInView(const CameraSpec& camera,
-                 const BoardGeometry& board,
-                 const Rigid3& camera_from_board,
-                 double margin_px) {
+                 const ThermalFrameOptions& options,
+                 const Rigid3& camera_from_board) {
+  const double margin_px = options.border_margin_px;
   const double max_x = camera.image_size.x() - 1.0;
   const double max_y = camera.image_size.y() - 1.0;
   if (!(camera_from_board.Inverse().translation.z() < 0.0)) return false;
@@ -83,7 +85,7 @@ bool BoardInView(const CameraSpec& camera,
            pixel->x() >= margin && pixel->x() <= max_x - margin &&
            pixel->y() >= margin && pixel->y() <= max_y - margin;
   };
-  for (const Eigen::Vector3d& p_on_board : BoardCornerPoints(board)) {
+  for (const Eigen::Vector3d& p_on_board : BoardCornerPoints3(options.board)) {
     const Eigen::Vector3d p_in_camera = camera_from_board * p_on_board;
     Eigen::Vector2d pixel;
     if (!in_view(p_in_camera, margin_px, &pixel)) return false;
@@ -96,7 +98,7 @@ bool BoardInView(const CameraSpec& camera,
       return false;
     }
   }
-  const BoardExtent extent = Extent(board);
+  const BoardExtent extent = Extent(options);
   constexpr int kSamplesPerEdge = 24;
   for (int k = 0; k <= kSamplesPerEdge; ++k) {
     const double f = static_cast<double>(k) / kSamplesPerEdge;
@@ -154,7 +156,7 @@ cv::Mat DepthImage(const CameraSpec& rgb,
   const Eigen::Vector3d& t = rgb_from_board.translation;
   const Eigen::Vector3d normal = r.col(2);
   const double normal_dot_t = normal.dot(t);
-  const BoardExtent extent = Extent(options.board);
+  const BoardExtent extent = Extent(options);
   std::normal_distribution<double> noise(0.0, options.depth_noise_m);
 
   cv::Mat depth(rgb.image_size.y(), rgb.image_size.x(), CV_16UC1);
@@ -254,10 +256,10 @@ bool ThermalFrameOptions::Check(std::string* error) const {
   if (board.cols < 2 || board.rows < 2 || board.cols > 1000 ||
       board.rows > 1000) {
     reason = "board: cols and rows must be in [2, 1000]";
-  } else if (!(board.square_size_m > 0.0 && board.square_size_m <= 10.0)) {
-    reason = "board: square_size_m must be in (0, 10]";
-  } else if (!in(board.margin_squares, 0.0, 100.0)) {
-    reason = "board: margin_squares must be in [0, 100]";
+  } else if (!(board.square_m > 0.0 && board.square_m <= 10.0)) {
+    reason = "board: square_m must be in (0, 10]";
+  } else if (!in(margin_squares, 0.0, 100.0)) {
+    reason = "margin_squares must be in [0, 100]";
   } else if (num_frames < 1 || num_frames > 10000) {
     reason = "num_frames must be in [1, 10000]";
   } else if (!(min_distance_m > 0.0 && max_distance_m >= min_distance_m &&
@@ -282,8 +284,8 @@ bool ThermalFrameOptions::Check(std::string* error) const {
   } else if (!in(rgb_noise_sigma, 0.0, 255.0) ||
              !in(thermal_noise_sigma, 0.0, 255.0)) {
     reason = "rgb_noise_sigma and thermal_noise_sigma must be in [0, 255]";
-  } else if (!in(thermal_rim_width_squares, 0.0, board.margin_squares)) {
-    reason = "thermal_rim_width_squares must be in [0, board.margin_squares]";
+  } else if (!in(thermal_rim_width_squares, 0.0, margin_squares)) {
+    reason = "thermal_rim_width_squares must be in [0, margin_squares]";
   } else if (!in(depth_noise_m, 0.0, 0.1)) {
     reason = "depth_noise_m must be in [0, 0.1]";
   } else if (!in(depth_unit_m, 1e-5, 0.1)) {
@@ -322,6 +324,7 @@ bool ThermalFrameOptions::Check(std::string* error) const {
 BoardImageOptions ThermalFrameOptions::RgbImageOptions() const {
   BoardImageOptions image;
   image.board = board;
+  image.margin_squares = margin_squares;
   image.supersampling = supersampling;
   image.blur_sigma_px = rgb_blur_sigma_px;
   image.noise_sigma = rgb_noise_sigma;
@@ -334,6 +337,7 @@ BoardImageOptions ThermalFrameOptions::RgbImageOptions() const {
 BoardImageOptions ThermalFrameOptions::ThermalImageOptions() const {
   BoardImageOptions image;
   image.board = board;
+  image.margin_squares = margin_squares;
   image.supersampling = supersampling;
   image.blur_sigma_px = thermal_blur_sigma_px;
   image.noise_sigma = thermal_noise_sigma;
@@ -355,8 +359,8 @@ std::optional<std::vector<Rigid3>> RandomThermalBoardPoses(
   CHECK(CheckThermalRig(rig, &error)) << error;
   CHECK(options.Check(&error)) << error;
 
-  const BoardGeometry& board = options.board;
-  const double s = board.square_size_m;
+  const PlanarBoard& board = options.board;
+  const double s = board.square_m;
   const Eigen::Vector3d center_on_board(
       (board.cols - 1) * s / 2.0, (board.rows - 1) * s / 2.0, 0.0);
   // The thermal camera's centre and optical axis in the RGB frame.
@@ -400,12 +404,9 @@ std::optional<std::vector<Rigid3>> RandomThermalBoardPoses(
       const Eigen::Quaterniond rotation =
           TiltedBoardRotation(roll, tilt, tilt_axis_angle);
       const Rigid3 rgb_from_board(rotation, aim - rotation * center_on_board);
-      if (BoardInView(
-              rig.rgb, board, rgb_from_board, options.border_margin_px) &&
-          BoardInView(rig.thermal,
-                      board,
-                      rig.thermal_from_rgb * rgb_from_board,
-                      options.border_margin_px)) {
+      if (BoardInView(rig.rgb, options, rgb_from_board) &&
+          BoardInView(
+              rig.thermal, options, rig.thermal_from_rgb * rgb_from_board)) {
         poses.push_back(rgb_from_board);
         placed = true;
         break;
@@ -440,8 +441,8 @@ std::optional<std::vector<ThermalFrame>> RenderThermalFrames(
       RandomThermalBoardPoses(rig, options, rng);
   if (!poses) return std::nullopt;
 
-  const BoardGeometry& board = options.board;
-  const double s = board.square_size_m;
+  const PlanarBoard& board = options.board;
+  const double s = board.square_m;
   const BoardRenderer rgb_renderer(rig.rgb.type,
                                    rig.rgb.params,
                                    rig.rgb.image_size,
@@ -451,9 +452,9 @@ std::optional<std::vector<ThermalFrame>> RenderThermalFrames(
                                        rig.thermal.image_size,
                                        options.ThermalImageOptions());
   const std::vector<Eigen::Vector2d> rays = PixelRays(rig.rgb);
-  const std::vector<Eigen::Vector3d> corner_points = BoardCornerPoints(board);
+  const std::vector<Eigen::Vector3d> corner_points = BoardCornerPoints3(board);
   const int num_corners = static_cast<int>(corner_points.size());
-  const BoardExtent extent = Extent(board);
+  const BoardExtent extent = Extent(options);
   const double blob_radius = options.depth_blob_radius_squares * s;
   const int num_blobs = static_cast<int>(
       std::round(options.depth_blob_fraction * (extent.hi - extent.lo).prod() /

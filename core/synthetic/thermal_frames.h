@@ -13,8 +13,8 @@
 //   - thermal: the board as the thermal camera sees it, polarity inverted (the
 //     RGB-black squares are bright), with a bright rim just outside the
 //     squares.
-// The board follows core/synthetic/board_images.h (BoardGeometry, corner
-// order of BoardCornerPoints); camera_from_board poses are p_in_camera =
+// The board follows core/synthetic/board_images.h (a PlanarBoard, corner
+// order of BoardCornerPoints3); camera_from_board poses are p_in_camera =
 // camera_from_board * p_on_board, metres; thermal_from_rgb is p_in_thermal =
 // thermal_from_rgb * p_in_rgb (docs/conventions.md).
 
@@ -64,7 +64,8 @@ struct ThermalFrameOptions {
   // The lab's board: 6 x 5 inner corners (7 x 6 squares) of 20.5 mm, with a
   // margin of half a square around the squares (the physical board's extent:
   // what the depth camera sees; paper-white in the RGB image).
-  BoardGeometry board{6, 5, 0.0205, 0.5};
+  PlanarBoard board{6, 5, 0.0205};
+  double margin_squares = 0.5;
   // Number of frames, >= 1 (and <= 10000).
   int num_frames = 6;
 
@@ -114,7 +115,7 @@ struct ThermalFrameOptions {
   double thermal_rim_level = 170.0;
   double thermal_background_level = 100.0;
   // Width of the rim (in squares), a band just outside the squares, inside
-  // the margin: in [0, board.margin_squares]; 0 = no rim. 0.08 squares is
+  // the margin: in [0, margin_squares]; 0 = no rim. 0.08 squares is
   // ~4 px at the default distances.
   double thermal_rim_width_squares = 0.08;
 
@@ -162,7 +163,7 @@ struct ThermalFrame {
   // p_in_rgb = rgb_from_board * p_on_board; the thermal camera sees the board
   // at rig.thermal_from_rgb * rgb_from_board.
   Rigid3 rgb_from_board;
-  // True pixels of the inner corners, BoardCornerPoints order: their
+  // True pixels of the inner corners, BoardCornerPoints3 order: their
   // projection through the RGB model at rgb_from_board, and through the
   // thermal model at thermal_from_rgb * rgb_from_board.
   std::vector<Eigen::Vector2d> rgb_corners;

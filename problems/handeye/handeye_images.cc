@@ -39,8 +39,8 @@ ImageStations ImageStationsFromImages(
   };
 
   std::vector<std::optional<Eigen::Vector3d>> points;
-  for (const Eigen::Vector2d& p : BoardCornerPoints(board))
-    points.emplace_back(Eigen::Vector3d(p.x(), p.y(), 0.0));
+  for (const Eigen::Vector3d& p : BoardCornerPoints3(board.board))
+    points.emplace_back(p);
   const auto station_corners = [&](const CornerOrderPnP& order) {
     StationCorners station;
     for (int j : order.corners) station.p_in_target.push_back(*points[j]);

@@ -56,7 +56,7 @@ struct ImageStations {
 
   // The images that show the board, in the given order: base_from_gripper the
   // robot's pose of the image, camera_from_target the PnP pose (target = the
-  // board frame of BoardCornerPoints, z = 0 on the board, metres) in the
+  // board frame of BoardCornerPoints3, z = 0 on the board, metres) in the
   // chosen corner order; labels = the images' file names, line_numbers and
   // path = the robot poses'.
   StationPoses poses;

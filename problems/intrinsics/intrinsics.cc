@@ -238,7 +238,8 @@ ResidualStats StatsOf(const std::vector<CornerResidual>& corners,
   return stats;
 }
 
-std::vector<Eigen::Vector2d> PointsOf(const Board& board, const View& view) {
+std::vector<Eigen::Vector2d> PointsOf(const PlanarBoard& board,
+                                      const View& view) {
   std::vector<Eigen::Vector2d> points;
   points.reserve(view.ids.size());
   for (int id : view.ids) points.push_back(board.Point(id));
@@ -246,7 +247,7 @@ std::vector<Eigen::Vector2d> PointsOf(const Board& board, const View& view) {
 }
 
 // Checks one view's arrays; empty when fine, else the reason.
-std::string CheckView(const Board& board, const View& view) {
+std::string CheckView(const PlanarBoard& board, const View& view) {
   if (view.ids.size() != view.pixels.size()) {
     return "ids and pixels differ in size";
   }
@@ -541,7 +542,7 @@ class CornersProblem : public StagedProblem {
 
 // The usable views of `views` (Result::skipped_views gets the others with
 // the reason).
-std::vector<UsableView> UsableViews(const Board& board,
+std::vector<UsableView> UsableViews(const PlanarBoard& board,
                                     const std::vector<View>& views,
                                     std::vector<std::string>* skipped) {
   std::vector<UsableView> usable;
@@ -602,7 +603,7 @@ bool Options::Check(std::string* error) const {
 namespace {
 
 // The checks of Calibrate's start; empty when fine.
-std::string CheckInputs(const Board& board,
+std::string CheckInputs(const PlanarBoard& board,
                         const Eigen::Vector2i& image_size,
                         const Options& options) {
   std::string error;
@@ -644,7 +645,7 @@ double RmsPx(const CornersProblem& problem) {
 }
 
 // Step 4's per-corner and per-view results of the solved problem.
-void FillCornersAndViews(const Board& board,
+void FillCornersAndViews(const PlanarBoard& board,
                          const std::vector<View>& views,
                          const CornersProblem& problem,
                          const StagedSolveResult& solved,
@@ -771,7 +772,7 @@ void AddChecks(const Options& options, Result* result) {
 
 }  // namespace
 
-Result Seed(const Board& board,
+Result Seed(const PlanarBoard& board,
             const std::vector<View>& views,
             const Eigen::Vector2i& image_size,
             const Options& options) {
@@ -863,7 +864,7 @@ Result Seed(const Board& board,
   return result;
 }
 
-Result Refine(const Board& board,
+Result Refine(const PlanarBoard& board,
               const std::vector<View>& views,
               const Eigen::Vector2i& image_size,
               const Result& seeded,
@@ -960,7 +961,7 @@ Result Refine(const Board& board,
   return result;
 }
 
-Result Calibrate(const Board& board,
+Result Calibrate(const PlanarBoard& board,
                  const std::vector<View>& views,
                  const Eigen::Vector2i& image_size,
                  const Options& options) {
@@ -973,7 +974,7 @@ Result Calibrate(const Board& board,
 
 VerifyResult Verify(CameraModelType type,
                     const std::vector<double>& params,
-                    const Board& board,
+                    const PlanarBoard& board,
                     const std::vector<View>& views,
                     const SolveOptions& solve) {
   VerifyResult result;

@@ -26,7 +26,7 @@ namespace calib::intrinsics {
 // (Result::skipped_views). Never throws; ok == false with the reason when the
 // data cannot be calibrated (fewer than 2 usable views, a degenerate seed, a
 // failed solve).
-Result Calibrate(const Board& board,
+Result Calibrate(const PlanarBoard& board,
                  const std::vector<View>& views,
                  const Eigen::Vector2i& image_size,
                  const Options& options);
@@ -36,7 +36,7 @@ Result Calibrate(const Board& board,
 // closed form on them (Result::closed_form: the parameters of options.model,
 // one camera_from_board per usable view, RMS). ok == false with the reason as
 // Calibrate(); refined and the per-corner results are empty until Refine().
-Result Seed(const Board& board,
+Result Seed(const PlanarBoard& board,
             const std::vector<View>& views,
             const Eigen::Vector2i& image_size,
             const Options& options);
@@ -44,7 +44,7 @@ Result Seed(const Board& board,
 // Steps 2-4 of Calibrate alone, from `seeded` (Seed()'s result, ok; its
 // closed_form may be replaced by any start of the same model and views): the
 // staged robust refinement, the covariance, the metrics and checks.
-Result Refine(const Board& board,
+Result Refine(const PlanarBoard& board,
               const std::vector<View>& views,
               const Eigen::Vector2i& image_size,
               const Result& seeded,
@@ -64,7 +64,7 @@ struct VerifyResult {
 };
 VerifyResult Verify(CameraModelType model,
                     const std::vector<double>& params,
-                    const Board& board,
+                    const PlanarBoard& board,
                     const std::vector<View>& views,
                     const SolveOptions& solve);
 
@@ -78,7 +78,7 @@ VerifyResult Verify(CameraModelType model,
 // used corners, or a corner cannot be unprojected.
 double LinearityError(CameraModelType model,
                       const std::vector<double>& params,
-                      const Board& board,
+                      const PlanarBoard& board,
                       const View& view,
                       const std::vector<bool>& use);
 

@@ -115,7 +115,7 @@ ReportTable CornersTable(const std::vector<ViewStats>& views,
 
 }  // namespace
 
-Report MakeReport(const Board& board,
+Report MakeReport(const PlanarBoard& board,
                   const Result& result,
                   const ReportOptions& options) {
   Report report;

@@ -30,7 +30,7 @@ struct ReportOptions {
 // Closed form vs refined with 1-sigma, the metrics, the per-view and
 // per-corner tables, the outliers ("left02.jpg:17"), the solver runs and the
 // warnings. `result.ok` must hold.
-Report MakeReport(const Board& board,
+Report MakeReport(const PlanarBoard& board,
                   const Result& result,
                   const ReportOptions& options);
 

@@ -5,6 +5,7 @@
 // the covariance, and every metric.
 
 #include "core/camera/camera_model.h"
+#include "core/geometry/planar_board.h"
 #include "core/geometry/rigid3.h"
 #include "core/optim/loss.h"
 #include "core/optim/solve.h"
@@ -23,7 +24,7 @@ namespace calib::intrinsics {
 struct View {
   std::string name;  // image file name or "frame 12": used in every message
   // Board position of each corner: r * cols + c for the corner in board row r,
-  // column c (the row-major index of core/detect/board.h; ChArUco ids).
+  // column c (the corner id of core/geometry/planar_board.h; ChArUco ids).
   std::vector<int> ids;
   // The observed pixel of each corner (px, (0,0) the centre of the top-left
   // pixel), same order as ids.
@@ -31,17 +32,6 @@ struct View {
   // Per corner weight w (the corners file's 2^-level): the corner's sigma is
   // sigma / w, as in mrcal. Empty = all 1.
   std::vector<double> weights;
-};
-
-// A planar board of cols x rows inner corners, square_m apart: corner id i is
-// at ((i % cols) * square_m, (i / cols) * square_m, 0) in the board frame.
-struct Board {
-  int cols = 0;
-  int rows = 0;
-  double square_m = 0.0;
-  Eigen::Vector2d Point(int id) const {
-    return Eigen::Vector2d((id % cols) * square_m, (id / cols) * square_m);
-  }
 };
 
 struct Options {

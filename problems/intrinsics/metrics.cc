@@ -32,7 +32,7 @@ std::string Num(double value, int precision = 3) {
 
 double LinearityError(CameraModelType type,
                       const std::vector<double>& params,
-                      const Board& board,
+                      const PlanarBoard& board,
                       const View& view,
                       const std::vector<bool>& use) {
   const Eigen::Matrix3d k = K(params.data());

@@ -1,6 +1,6 @@
 #include "problems/thermal_rgb/thermal_rgb.h"
 
-#include "core/detect/board.h"
+#include "core/geometry/planar_board.h"
 #include "core/optim/covariance.h"
 #include "core/optim/robust_scale.h"
 #include "core/optim/staged_solve.h"
@@ -533,7 +533,7 @@ std::vector<WorkFrame> WorkFramesOf(
     const std::vector<FrameObservations>& frames,
     const Result& seeded,
     const Options& options) {
-  const int n_corners = options.cols * options.rows;
+  const int n_corners = options.board.NumCorners();
   std::vector<WorkFrame> work;
   for (size_t f = 0; f < frames.size(); ++f) {
     const FrameObservations& frame = frames[f];
@@ -563,7 +563,7 @@ bool Options::Check(std::string* error) const {
     if (error) *error = why;
     return false;
   };
-  if (cols < 2 || rows < 2 || !(square_m > 0.0)) {
+  if (board.cols < 2 || board.rows < 2 || !(board.square_m > 0.0)) {
     return fail("the board needs cols, rows >= 2 and a positive square size");
   }
   if (thermal_image_size.x() < 2 || thermal_image_size.y() < 2) {
@@ -655,7 +655,7 @@ Result Seed(const std::vector<FrameObservations>& frames,
     result.message = error;
     return result;
   }
-  const int n_corners = options.cols * options.rows;
+  const int n_corners = options.board.NumCorners();
 
   // Frames with enough corners with a point.
   std::vector<WorkFrame> work;
@@ -723,11 +723,8 @@ Result Seed(const std::vector<FrameObservations>& frames,
           std::to_string(num_frames) + " given: pass --thermal_intrinsics";
       return result;
     }
-    BoardSpec spec;
-    spec.cols = options.cols;
-    spec.rows = options.rows;
-    spec.square_m = options.square_m;
-    const std::vector<Eigen::Vector2d> board_points = BoardCornerPoints(spec);
+    const std::vector<Eigen::Vector2d> board_points =
+        BoardCornerPoints(options.board);
     std::vector<std::vector<Eigen::Vector2d>> p_on_board, pixels;
     for (const WorkFrame& w : work) {
       const FrameObservations& frame = frames[w.input];

@@ -4,6 +4,7 @@
 // (thermal_rgb.h; the math is in docs/calib_thermal.md).
 
 #include "core/camera/camera_model.h"
+#include "core/geometry/planar_board.h"
 #include "core/geometry/rigid3.h"
 #include "core/optim/loss.h"
 #include "core/optim/solve.h"
@@ -40,9 +41,7 @@ enum class CornerOrder { kAuto, kAsDetected, kReversed };
 
 struct Options {
   // The board (inner corners and square size), for the Zhang seed.
-  int cols = 0;
-  int rows = 0;
-  double square_m = 0.0;
+  PlanarBoard board;
   // Thermal image size (px).
   Eigen::Vector2i thermal_image_size = Eigen::Vector2i::Zero();
   // The RGB camera (used only when depth_sigma_m > 0: the points are then

@@ -745,14 +745,14 @@ TEST(CalibCameraCharuco, WarpedBoardsRecoverTheCameraMatrix) {
   // S: board-image pixel -> board metres. DrawCharucoBoard puts inner corner
   // (r, c) at pixel margin + (c + 1) * pps - 0.5 (pixel centres at integers,
   // as cv::warpPerspective), and the calibration puts it at (c, r) * square.
-  const double s = spec.square_m / kPixelsPerSquare;
+  const double s = spec.board.square_m / kPixelsPerSquare;
   const double o = kMargin + kPixelsPerSquare - 0.5;
   Eigen::Matrix3d S;
   S << s, 0, -o * s, 0, s, -o * s, 0, 0, 1;
   Eigen::Matrix3d K;
   K << 610.0, 0, 322.5, 0, 605.0, 236.0, 0, 0, 1;
-  const Eigen::Vector3d centre((spec.cols - 1) * spec.square_m / 2,
-                               (spec.rows - 1) * spec.square_m / 2,
+  const Eigen::Vector3d centre((spec.board.cols - 1) * spec.board.square_m / 2,
+                               (spec.board.rows - 1) * spec.board.square_m / 2,
                                0.0);
   // Tilts (deg about x, y, z) and where the board centre goes (m, camera
   // frame). The last one pushes a third of the board out of the image.

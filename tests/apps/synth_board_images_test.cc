@@ -129,7 +129,7 @@ TEST_F(SynthBoardImages, WritesViewsTruthAndCornersThatAgree) {
       << parse_error.ToString();
   ASSERT_EQ(truth.images.size(), 3u);
 
-  BoardGeometry board;
+  const PlanarBoard board{9, 6, 0.025};
   ChessboardOptions detect;
   detect.cols = 9;
   detect.rows = 6;

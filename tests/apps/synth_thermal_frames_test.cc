@@ -165,11 +165,8 @@ TEST_F(SynthThermalFrames, WritesFramesAndTheTruthInTheLabsFiles) {
   ASSERT_EQ(rgb_truth.images.size(), 3u);
   ASSERT_EQ(thermal_truth.images.size(), 3u);
 
-  BoardGeometry board;
-  board.cols = 6;
-  board.rows = 5;
-  board.square_size_m = 0.0205;
-  const std::vector<Eigen::Vector3d> points = BoardCornerPoints(board);
+  const PlanarBoard board{6, 5, 0.0205};
+  const std::vector<Eigen::Vector3d> points = BoardCornerPoints3(board);
   for (int k = 0; k < 3; ++k) {
     SCOPED_TRACE(k);
     const YAML::Node frame = root["frames"][k];

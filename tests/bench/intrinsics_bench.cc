@@ -79,7 +79,7 @@ double Seconds(std::chrono::steady_clock::time_point start) {
 // RandomBoardPoses, every corner projected and given N(0, 0.5^2) noise per
 // axis. OpenCV gets the same pixels as floats.
 struct CornerData {
-  intrinsics::Board board{9, 6, 0.025};
+  PlanarBoard board{9, 6, 0.025};
   std::vector<intrinsics::View> views;
   std::vector<std::vector<cv::Point3f>> object_points;
   std::vector<std::vector<cv::Point2f>> image_points;
@@ -93,10 +93,7 @@ const CornerData& Data(int num_views) {
   if (it != cache.end()) return it->second;
   CornerData data;
   std::mt19937_64 rng(kSeed + num_views);
-  BoardGeometry geometry;
-  geometry.cols = data.board.cols;
-  geometry.rows = data.board.rows;
-  geometry.square_size_m = data.board.square_m;
+  const PlanarBoard geometry = data.board;
   RandomBoardPoseOptions pose_options;
   pose_options.num_poses = num_views;
   const auto poses = RandomBoardPoses(CameraModelType::kRadtan5,
@@ -109,7 +106,7 @@ const CornerData& Data(int num_views) {
     data.error = "RandomBoardPoses failed";
     return cache.emplace(num_views, std::move(data)).first->second;
   }
-  const std::vector<Eigen::Vector3d> points = BoardCornerPoints(geometry);
+  const std::vector<Eigen::Vector3d> points = BoardCornerPoints3(geometry);
   std::vector<cv::Point3f> object;
   for (const Eigen::Vector3d& p : points) {
     object.emplace_back(static_cast<float>(p.x()),

@@ -34,15 +34,17 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // Chessboards need 3x3 inner corners (OpenCV's detectors), ChArUco boards
   // 3x3 squares (2x2 inner corners).
   const int min_inner = spec.kind == calib::BoardKind::kCharuco ? 2 : 3;
-  Require(spec.cols >= min_inner && spec.rows >= min_inner,
+  Require(spec.board.cols >= min_inner && spec.board.rows >= min_inner,
           "enough inner corners");
-  Require(spec.cols <= 1000 && spec.rows <= 1000, "at most 1000 per side");
-  Require(std::isfinite(spec.square_m) && spec.square_m > 0.0,
+  Require(spec.board.cols <= 1000 && spec.board.rows <= 1000,
+          "at most 1000 per side");
+  Require(std::isfinite(spec.board.square_m) && spec.board.square_m > 0.0,
           "square size finite and positive");
   if (spec.kind == calib::BoardKind::kCharuco) {
-    Require(spec.cols == spec.squares_x - 1 && spec.rows == spec.squares_y - 1,
+    Require(spec.board.cols == spec.squares_x - 1 &&
+                spec.board.rows == spec.squares_y - 1,
             "charuco inner corners = squares - 1");
-    Require(spec.marker_m > 0.0 && spec.marker_m < spec.square_m,
+    Require(spec.marker_m > 0.0 && spec.marker_m < spec.board.square_m,
             "marker inside the square");
     Require(calib::ArucoDictionarySize(spec.dictionary) >=
                 spec.squares_x * spec.squares_y / 2,
@@ -51,15 +53,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   calib::BoardSpec again;
   Require(calib::ParseBoardSpec(calib::BoardSpecToString(spec), &again, &error),
           "BoardSpecToString reads back");
-  Require(again.kind == spec.kind && again.cols == spec.cols &&
-              again.rows == spec.rows && again.squares_x == spec.squares_x &&
+  Require(again.kind == spec.kind && again.board.cols == spec.board.cols &&
+              again.board.rows == spec.board.rows &&
+              again.squares_x == spec.squares_x &&
               again.squares_y == spec.squares_y &&
-              again.square_m == spec.square_m &&
+              again.board.square_m == spec.board.square_m &&
               again.marker_m == spec.marker_m &&
               again.dictionary == spec.dictionary,
           "round trip is exact");
-  Require(static_cast<int>(calib::BoardCornerPoints(spec).size()) ==
-              spec.cols * spec.rows,
+  Require(static_cast<int>(calib::BoardCornerPoints(spec.board).size()) ==
+              spec.board.cols * spec.board.rows,
           "one point per inner corner");
   return 0;
 }

@@ -31,13 +31,13 @@ std::string ParseError(const std::string& text) {
 TEST(BoardSpec, ParsesChessboard) {
   const BoardSpec spec = Parse("chessboard:9x6:0.025");
   EXPECT_EQ(spec.kind, BoardKind::kChessboard);
-  EXPECT_EQ(spec.cols, 9);
-  EXPECT_EQ(spec.rows, 6);
-  EXPECT_EQ(spec.square_m, 0.025);
+  EXPECT_EQ(spec.board.cols, 9);
+  EXPECT_EQ(spec.board.rows, 6);
+  EXPECT_EQ(spec.board.square_m, 0.025);
   EXPECT_EQ(spec.squares_x, 0);
   EXPECT_EQ(spec.marker_m, 0.0);
   EXPECT_TRUE(spec.dictionary.empty());
-  EXPECT_EQ(Parse("  chessboard:3x3:1e-2\n").square_m, 0.01);
+  EXPECT_EQ(Parse("  chessboard:3x3:1e-2\n").board.square_m, 0.01);
 }
 
 TEST(BoardSpec, ParsesCharuco) {
@@ -45,9 +45,9 @@ TEST(BoardSpec, ParsesCharuco) {
   EXPECT_EQ(spec.kind, BoardKind::kCharuco);
   EXPECT_EQ(spec.squares_x, 5);
   EXPECT_EQ(spec.squares_y, 7);
-  EXPECT_EQ(spec.cols, 4);
-  EXPECT_EQ(spec.rows, 6);
-  EXPECT_EQ(spec.square_m, 0.04);
+  EXPECT_EQ(spec.board.cols, 4);
+  EXPECT_EQ(spec.board.rows, 6);
+  EXPECT_EQ(spec.board.square_m, 0.04);
   EXPECT_EQ(spec.marker_m, 0.03);
   EXPECT_EQ(spec.dictionary, "DICT_4X4_50");
   EXPECT_EQ(Parse("charuco:3x3:0.04:0.03:DICT_APRILTAG_36h11").dictionary,
@@ -66,9 +66,9 @@ TEST(BoardSpec, RoundTrips) {
   }
   // Any double survives, not only short decimals.
   BoardSpec spec = Parse("chessboard:9x6:0.025");
-  spec.square_m = 1.0 / 3.0;
+  spec.board.square_m = 1.0 / 3.0;
   const BoardSpec back = Parse(BoardSpecToString(spec));
-  EXPECT_EQ(back.square_m, spec.square_m);
+  EXPECT_EQ(back.board.square_m, spec.board.square_m);
 }
 
 TEST(BoardSpec, ErrorsQuoteTheBadPart) {
@@ -127,9 +127,9 @@ TEST(BoardSpec, ErrorsQuoteTheBadPart) {
 
 TEST(BoardSpec, ErrorMayBeNull) {
   BoardSpec spec;
-  spec.cols = 42;
+  spec.board.cols = 42;
   EXPECT_FALSE(ParseBoardSpec("nope", &spec, nullptr));
-  EXPECT_EQ(spec.cols, 42);  // untouched on failure
+  EXPECT_EQ(spec.board.cols, 42);  // untouched on failure
 }
 
 TEST(BoardSpec, DictionaryTables) {
@@ -144,7 +144,7 @@ TEST(BoardSpec, DictionaryTables) {
 
 TEST(BoardCornerPoints, RowMajorFromTheFirstInnerCorner) {
   const BoardSpec spec = Parse("chessboard:4x3:0.5");
-  const std::vector<Eigen::Vector2d> points = BoardCornerPoints(spec);
+  const std::vector<Eigen::Vector2d> points = BoardCornerPoints(spec.board);
   ASSERT_EQ(points.size(), 12u);
   EXPECT_EQ(points[0], Eigen::Vector2d(0.0, 0.0));
   EXPECT_EQ(points[3], Eigen::Vector2d(1.5, 0.0));
@@ -152,7 +152,7 @@ TEST(BoardCornerPoints, RowMajorFromTheFirstInnerCorner) {
   EXPECT_EQ(points[11], Eigen::Vector2d(1.5, 1.0));
   // ChArUco: id i at ((i % cols) s, (i / cols) s), cols = squares_x - 1.
   const BoardSpec charuco = Parse("charuco:5x7:0.04:0.03:DICT_4X4_50");
-  const std::vector<Eigen::Vector2d> ids = BoardCornerPoints(charuco);
+  const std::vector<Eigen::Vector2d> ids = BoardCornerPoints(charuco.board);
   ASSERT_EQ(ids.size(), 24u);
   EXPECT_EQ(ids[5], Eigen::Vector2d(0.04, 0.04));
   EXPECT_EQ(ids[23], Eigen::Vector2d(3 * 0.04, 5 * 0.04));

@@ -55,10 +55,8 @@ std::vector<double> ThermalParams() {
 
 BoardImageOptions ImageOptions(bool inverted) {
   BoardImageOptions options;
-  options.board.cols = kCols;
-  options.board.rows = kRows;
-  options.board.square_size_m = kSquareM;
-  options.board.margin_squares = 0.6;
+  options.board = PlanarBoard{kCols, kRows, kSquareM};
+  options.margin_squares = 0.6;
   options.blur_sigma_px = kBlurSigmaPx;
   options.noise_sigma = kNoiseSigma;
   // Inverted as a heated board: the printed black squares bright. Both

@@ -256,7 +256,7 @@ TEST(BoardRenderer, DetectedCornersMatchTheTruthKannalaBrandt4) {
 
 TEST(RandomBoardPoses, KeepTheBoardInViewAndCoverTheImage) {
   const std::vector<double> params = Radtan5Params();
-  const BoardGeometry board;
+  const PlanarBoard board = BoardImageOptions().board;
   RandomBoardPoseOptions options;
   options.num_poses = 20;
   const std::optional<std::vector<Rigid3>> poses = RandomBoardPoses(
@@ -304,7 +304,7 @@ TEST(RandomBoardPoses, FailsWhenTheBoardCannotFit) {
   EXPECT_FALSE(RandomBoardPoses(CameraModelType::kRadtan5,
                                 Radtan5Params(),
                                 kImageSize,
-                                BoardGeometry(),
+                                BoardImageOptions().board,
                                 options,
                                 &Random())
                    .has_value());
@@ -378,9 +378,9 @@ TEST(BoardImageOptions, CheckNamesTheProblem) {
   EXPECT_FALSE(options.Check(&error));
   EXPECT_EQ(error, "supersampling must be in [1, 16]");
   options = BoardImageOptions();
-  options.board.square_size_m = -1.0;
+  options.board.square_m = -1.0;
   EXPECT_FALSE(options.Check(&error));
-  EXPECT_EQ(error, "square_size_m must be positive");
+  EXPECT_EQ(error, "board.square_m must be positive");
 }
 
 TEST(InterpolatePose, EndsAndMiddle) {

@@ -325,10 +325,7 @@ TEST(SynthesizeRobotMotions, WithACameraEveryCornerIsInTheImage) {
       options.num_stations = 30;
       options.border_margin_px = 25.0;
       const RobotMotions m = Synthesize(options);
-      BoardGeometry board;
-      board.cols = options.board_cols;
-      board.rows = options.board_rows;
-      board.square_size_m = options.square_size_m;
+      const PlanarBoard& board = options.board;
       for (int i = 0; i < m.measured.size(); ++i) {
         std::vector<Eigen::Vector2d> pixels;
         ASSERT_TRUE(ProjectBoardCorners(camera.type,
@@ -355,7 +352,7 @@ TEST(SynthesizeRobotMotions, WithACameraEveryCornerIsInTheImage) {
 TEST(SynthesizeRobotMotions, FailsWithAMessageWhenTheBoardCannotBeInView) {
   RobotMotionOptions options;
   options.camera = Radtan5Camera();
-  options.square_size_m = 0.2;  // a 1.6 m board at 0.4-0.8 m
+  options.board.square_m = 0.2;  // a 1.6 m board at 0.4-0.8 m
   std::string error;
   EXPECT_FALSE(SynthesizeRobotMotions(options, &Random(), &error).has_value());
   EXPECT_THAT(error, HasSubstr("cannot place station 1"));
@@ -426,9 +423,9 @@ TEST(RobotMotionOptions, CheckNamesTheBadField) {
            "robot_translation_sigma_m"},
           {[](RobotMotionOptions* o) { o->corrupted_fraction = 1.5; },
            "corrupted_fraction"},
-          {[](RobotMotionOptions* o) { o->board_cols = 1; }, "board_cols"},
-          {[](RobotMotionOptions* o) { o->square_size_m = 0.0; },
-           "square_size_m"},
+          {[](RobotMotionOptions* o) { o->board.cols = 1; }, "board.cols"},
+          {[](RobotMotionOptions* o) { o->board.square_m = 0.0; },
+           "board.square_m"},
           {[](RobotMotionOptions* o) { o->border_margin_px = -1.0; },
            "border_margin_px"},
           {[](RobotMotionOptions* o) {

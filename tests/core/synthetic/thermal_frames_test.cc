@@ -127,7 +127,7 @@ TEST(ThermalFrameOptions, DefaultsAreTheLabsBoardAndBadValuesAreNamed) {
   EXPECT_TRUE(defaults.Check(&error)) << error;
   EXPECT_EQ(defaults.board.cols, 6);
   EXPECT_EQ(defaults.board.rows, 5);
-  EXPECT_EQ(defaults.board.square_size_m, 0.0205);
+  EXPECT_EQ(defaults.board.square_m, 0.0205);
   EXPECT_EQ(defaults.depth_unit_m, 0.001);
 
   const auto expect_bad = [](void (*change)(ThermalFrameOptions*),
@@ -180,7 +180,7 @@ TEST_F(ThermalFramesTest, ImagesHaveTheTypesAndSizesOfTheRig) {
 
 TEST_F(ThermalFramesTest, TruthCornersAreTheProjectionsThroughBothCameras) {
   const std::vector<Eigen::Vector3d> points =
-      BoardCornerPoints(options_->board);
+      BoardCornerPoints3(options_->board);
   for (const ThermalFrame& frame : *frames_) {
     ASSERT_EQ(frame.rgb_corners.size(), 30u);
     ASSERT_EQ(frame.thermal_corners.size(), 30u);
@@ -201,9 +201,9 @@ TEST_F(ThermalFramesTest, TruthCornersAreTheProjectionsThroughBothCameras) {
 }
 
 TEST_F(ThermalFramesTest, EveryBoardIsInsideBothImagesAndTheViewsDiffer) {
-  const BoardGeometry& board = options_->board;
-  const double s = board.square_size_m;
-  const double m = board.margin_squares * s;
+  const PlanarBoard& board = options_->board;
+  const double s = board.square_m;
+  const double m = options_->margin_squares * s;
   std::vector<Eigen::Vector3d> normals;
   for (const ThermalFrame& frame : *frames_) {
     for (const auto& [camera, camera_from_board] :
@@ -274,8 +274,8 @@ TEST_F(ThermalFramesTest, DepthIsThePlaneDepthWithinNoiseAndQuantisation) {
   // sigma over the ~10^5 board pixels (a 5.3 sigma excursion has
   // probability 1e-7 per pixel).
   const double tol_m = 0.5 * unit + 5.3 * options_->depth_noise_m;
-  const double s = options_->board.square_size_m;
-  const double m = options_->board.margin_squares * s;
+  const double s = options_->board.square_m;
+  const double m = options_->margin_squares * s;
   for (const ThermalFrame& frame : *frames_) {
     double sum = 0.0, sum_squared = 0.0;
     int on_board = 0, zeros = 0, background = 0;
@@ -351,9 +351,9 @@ TEST_F(ThermalFramesTest, CornerHolesAreZeroAndListed) {
 }
 
 TEST_F(ThermalFramesTest, CornersAreSaddlesOfInvertedPolarityWithARim) {
-  const BoardGeometry& board = options_->board;
-  const double s = board.square_size_m;
-  const std::vector<Eigen::Vector3d> points = BoardCornerPoints(board);
+  const PlanarBoard& board = options_->board;
+  const double s = board.square_m;
+  const std::vector<Eigen::Vector3d> points = BoardCornerPoints3(board);
   for (const ThermalFrame& frame : *frames_) {
     const Rigid3 thermal_from_board =
         rig_->thermal_from_rgb * frame.rgb_from_board;
@@ -441,8 +441,8 @@ TEST(RenderDepth, NoiseFreeDepthIsThePlaneDepthRoundedToUnits) {
                               Eigen::Vector3d(-0.05, -0.04, 0.33));
   const cv::Mat depth = RenderDepth(rig.rgb, rgb_from_board, options, nullptr);
   ASSERT_EQ(depth.type(), CV_16UC1);
-  const double s = options.board.square_size_m;
-  const double m = options.board.margin_squares * s;
+  const double s = options.board.square_m;
+  const double m = options.margin_squares * s;
   int on_board = 0;
   for (int v = 0; v < depth.rows; ++v) {
     for (int u = 0; u < depth.cols; ++u) {
@@ -482,7 +482,7 @@ TEST(RenderThermalFrames, SameRngSameFramesAndUnplaceableBoardsFail) {
     EXPECT_EQ((*first)[k].corners_in_holes, (*second)[k].corners_in_holes);
   }
   // A 0.3 m board cannot fit in the thermal image at <= 0.42 m.
-  options.board.square_size_m = 0.05;
+  options.board.square_m = 0.05;
   std::mt19937_64 c(3);
   options.max_attempts_per_frame = 50;
   EXPECT_FALSE(RandomThermalBoardPoses(rig, options, &c).has_value());

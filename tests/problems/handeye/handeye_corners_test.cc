@@ -39,13 +39,7 @@ CameraSpec Camera() {
           {640, 480}};
 }
 
-BoardGeometry Board() {
-  BoardGeometry board;
-  board.cols = 9;
-  board.rows = 6;
-  board.square_size_m = 0.025;
-  return board;
-}
+PlanarBoard Board() { return PlanarBoard{9, 6, 0.025}; }
 
 struct Stations {
   RobotMotions motions;
@@ -61,9 +55,7 @@ Stations MakeStations(HandEyeSetup setup, double sigma_px) {
   o.camera_rotation_sigma_deg = 0.1;
   o.camera_translation_sigma_m = 0.001;
   o.camera = Camera();
-  o.board_cols = Board().cols;
-  o.board_rows = Board().rows;
-  o.square_size_m = Board().square_size_m;
+  o.board = Board();
   std::string error;
   const auto motions = SynthesizeRobotMotions(o, &Random(), &error);
   EXPECT_TRUE(motions.has_value()) << error;
@@ -71,7 +63,7 @@ Stations MakeStations(HandEyeSetup setup, double sigma_px) {
   if (!motions) return s;
   s.motions = *motions;
   std::normal_distribution<double> noise(0.0, 1.0);
-  const std::vector<Eigen::Vector3d> points = BoardCornerPoints(Board());
+  const std::vector<Eigen::Vector3d> points = BoardCornerPoints3(Board());
   for (int i = 0; i < kNumStations; ++i) {
     StationCorners c;
     c.p_in_target = points;
@@ -280,14 +272,14 @@ TEST(RefineWithCorners, UnusedStationsAreIgnored) {
 // maps corner (c, r) of the flipped frame to corner (8 - c, 5 - r), i.e. a
 // rotation of pi about z, then a translation of (8 s, 5 s, 0).
 Rigid3 HalfTurn() {
-  const double s = Board().square_size_m;
+  const double s = Board().square_m;
   return Rigid3(
       Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ())),
       Eigen::Vector3d(8 * s, 5 * s, 0.0));
 }
 
 TEST(ChooseConsistentCandidates, HalfTurnIsTheBoardsCornerOrderReversed) {
-  const std::vector<Eigen::Vector3d> points = BoardCornerPoints(Board());
+  const std::vector<Eigen::Vector3d> points = BoardCornerPoints3(Board());
   for (int r = 0; r < 6; ++r)
     for (int c = 0; c < 9; ++c)
       EXPECT_LT((HalfTurn() * points[r * 9 + c] - points[(5 - r) * 9 + (8 - c)])

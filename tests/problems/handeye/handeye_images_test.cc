@@ -67,18 +67,14 @@ class ImageStationsTest : public calib::testing::TempDirTest {
     options.camera_rotation_sigma_deg = 0.0;
     options.camera_translation_sigma_m = 0.0;
     options.camera = Camera();
-    options.board_cols = kCols;
-    options.board_rows = kRows;
-    options.square_size_m = kSquareM;
+    options.board = PlanarBoard{kCols, kRows, kSquareM};
     std::mt19937_64 rng(11);
     std::string error;
     const auto motions = SynthesizeRobotMotions(options, &rng, &error);
     ASSERT_TRUE(motions.has_value()) << error;
     motions_ = *motions;
     BoardImageOptions image_options;
-    image_options.board.cols = kCols;
-    image_options.board.rows = kRows;
-    image_options.board.square_size_m = kSquareM;
+    image_options.board = PlanarBoard{kCols, kRows, kSquareM};
     image_options.supersampling = 1;
     const CameraSpec camera = Camera();
     const BoardRenderer renderer(

@@ -31,7 +31,7 @@ std::vector<double> Truth() {
 std::vector<View> SyntheticViews(const std::vector<double>& truth,
                                  int num_views,
                                  double noise_px) {
-  BoardGeometry board;
+  const PlanarBoard board{9, 6, 0.025};
   RandomBoardPoseOptions options;
   options.num_poses = num_views;
   const auto poses = RandomBoardPoses(CameraModelType::kDoubleSphere,
@@ -60,7 +60,7 @@ std::vector<View> SyntheticViews(const std::vector<double>& truth,
   return views;
 }
 
-Board NineBySix() { return Board{9, 6, 0.025}; }
+PlanarBoard NineBySix() { return PlanarBoard{9, 6, 0.025}; }
 
 TEST(CalibrateDoubleSphere, NoiseFreeCornersGiveTheTruth) {
   const std::vector<double> truth = Truth();

@@ -29,17 +29,13 @@ constexpr int kMaxViewPictures = 4;
 // A calibration of kNumViews synthetic views (0.3 px noise, two corners moved
 // by 8 px so that the outlier marks are drawn too).
 Result SyntheticResult() {
-  const Board board{9, 6, 0.025};
-  BoardGeometry geometry;
-  geometry.cols = board.cols;
-  geometry.rows = board.rows;
-  geometry.square_size_m = board.square_m;
+  const PlanarBoard board{9, 6, 0.025};
   RandomBoardPoseOptions pose_options;
   pose_options.num_poses = kNumViews;
   const auto poses = RandomBoardPoses(CameraModelType::kRadtan5,
                                       kTruth,
                                       kImageSize,
-                                      geometry,
+                                      board,
                                       pose_options,
                                       &testing::Random());
   CHECK(poses);
@@ -48,7 +44,7 @@ Result SyntheticResult() {
   for (size_t v = 0; v < poses->size(); ++v) {
     std::vector<Eigen::Vector2d> pixels;
     CHECK(ProjectBoardCorners(
-        CameraModelType::kRadtan5, kTruth, geometry, (*poses)[v], &pixels));
+        CameraModelType::kRadtan5, kTruth, board, (*poses)[v], &pixels));
     View view;
     view.name = "view" + std::to_string(v) + ".png";
     for (size_t id = 0; id < pixels.size(); ++id) {

@@ -33,15 +33,7 @@ constexpr double kNoisePx = 0.5;
 // P(|z| > 4) = 6e-5 per parameter).
 constexpr double kSigmas = 4.0;
 
-Board NineBySix() { return Board{9, 6, 0.025}; }
-
-BoardGeometry GeometryOf(const Board& board) {
-  BoardGeometry geometry;
-  geometry.cols = board.cols;
-  geometry.rows = board.rows;
-  geometry.square_size_m = board.square_m;
-  return geometry;
-}
+PlanarBoard NineBySix() { return PlanarBoard{9, 6, 0.025}; }
 
 // Views of the whole board at poses from core/synthetic's RandomBoardPoses
 // (the image covered, up to 45 deg tilt), every corner with N(0, noise_px)
@@ -51,18 +43,17 @@ std::vector<View> MakeViews(int num_views,
                             std::vector<Rigid3>* poses = nullptr,
                             CameraModelType model = kModel,
                             const std::vector<double>& params = kTruth) {
-  const Board board = NineBySix();
+  const PlanarBoard board = NineBySix();
   RandomBoardPoseOptions pose_options;
   pose_options.num_poses = num_views;
   const std::optional<std::vector<Rigid3>> truth = RandomBoardPoses(
-      model, params, kImageSize, GeometryOf(board), pose_options, &Random());
+      model, params, kImageSize, board, pose_options, &Random());
   CHECK(truth.has_value());
   std::normal_distribution<double> noise(0.0, 1.0);
   std::vector<View> views;
   for (int v = 0; v < num_views; ++v) {
     std::vector<Eigen::Vector2d> pixels;
-    CHECK(ProjectBoardCorners(
-        model, params, GeometryOf(board), (*truth)[v], &pixels));
+    CHECK(ProjectBoardCorners(model, params, board, (*truth)[v], &pixels));
     View view;
     view.name = "view" + std::to_string(v);
     for (int id = 0; id < static_cast<int>(pixels.size()); ++id) {
@@ -127,7 +118,7 @@ TEST(SeedRefine, RefineOfSeedIsCalibrate) {
   std::vector<View> views = MakeViews(15, kNoisePx);
   // A few displaced corners, so that the outlier rounds run too.
   Displace(0.03, 20.0, &views);
-  const Board board = NineBySix();
+  const PlanarBoard board = NineBySix();
   const Options options;
   const Result calibrated = Calibrate(board, views, kImageSize, options);
   const Result seeded = Seed(board, views, kImageSize, options);
@@ -173,7 +164,7 @@ TEST(SeedRefine, RefineFromAPerturbedStartConvergesToTheTruth) {
   // (measured: at most 4e-6 sigma over 9 data sets).
   constexpr double kSameMinimumSigmas = 1e-3;
   const std::vector<View> views = MakeViews(20, kNoisePx);
-  const Board board = NineBySix();
+  const PlanarBoard board = NineBySix();
   const Options options;
   const Result seeded = Seed(board, views, kImageSize, options);
   ASSERT_TRUE(seeded.ok) << seeded.message;
@@ -281,7 +272,7 @@ TEST(SeedRefine, RefineFlagsPlantedOutliersAndStaysOnTheTruth) {
   constexpr double kMaxCleanFlaggedFraction = 0.01;  // the brief's bound
   std::vector<View> views = MakeViews(25, kNoisePx);
   const std::vector<std::vector<bool>> planted = Displace(0.1, 20.0, &views);
-  const Board board = NineBySix();
+  const PlanarBoard board = NineBySix();
   const Options options;
   const Result seeded = Seed(board, views, kImageSize, options);
   ASSERT_TRUE(seeded.ok) << seeded.message;

@@ -23,7 +23,7 @@ const Eigen::Vector2i kImageSize(640, 480);
 const std::vector<double> kTruth = {
     520.0, 515.0, 322.0, 241.0, -0.25, 0.08, 0.001, -0.0005, 0.0};
 
-Board NineBySix() { return Board{9, 6, 0.025}; }
+PlanarBoard NineBySix() { return PlanarBoard{9, 6, 0.025}; }
 
 // camera_from_board of a board held in front of the camera: its centre on a
 // random ray through the image at 0.3-0.55 m, tilted up to 40 deg about a
@@ -31,7 +31,7 @@ Board NineBySix() { return Board{9, 6, 0.025}; }
 // projects at least 15 px inside the image.
 std::vector<Rigid3> RandomPoses(CameraModelType type,
                                 const std::vector<double>& params,
-                                const Board& board,
+                                const PlanarBoard& board,
                                 int count) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const Eigen::Vector3d centre((board.cols - 1) * board.square_m / 2,
@@ -74,7 +74,7 @@ std::vector<Rigid3> RandomPoses(CameraModelType type,
 
 std::vector<View> ViewsOf(CameraModelType type,
                           const std::vector<double>& params,
-                          const Board& board,
+                          const PlanarBoard& board,
                           const std::vector<Rigid3>& poses,
                           double noise_px) {
   std::normal_distribution<double> noise(0.0, 1.0);
@@ -129,7 +129,7 @@ TEST(Calibrate, NoiseFreeDataGivesTheTruthForEveryModel) {
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(CameraModelName(c.type));
-    const Board board = NineBySix();
+    const PlanarBoard board = NineBySix();
     const auto poses = RandomPoses(c.type, c.params, board, 15);
     Options options;
     options.model = c.type;
@@ -155,7 +155,7 @@ TEST(Calibrate, NoiseFreeDataGivesTheTruthForEveryModel) {
 }
 
 TEST(Calibrate, RecoversTheTruthWithinThreeSigma) {
-  const Board board = NineBySix();
+  const PlanarBoard board = NineBySix();
   const auto poses = RandomPoses(CameraModelType::kRadtan5, kTruth, board, 25);
   const Result result =
       Calibrate(board,
@@ -192,7 +192,7 @@ TEST(Calibrate, RecoversTheTruthWithinThreeSigma) {
 }
 
 TEST(Calibrate, LossNoneEqualsOpenCvCalibrateCamera) {
-  const Board board = NineBySix();
+  const PlanarBoard board = NineBySix();
   const auto poses = RandomPoses(CameraModelType::kRadtan5, kTruth, board, 15);
   const auto views =
       ViewsOf(CameraModelType::kRadtan5, kTruth, board, poses, 0.5);
@@ -222,7 +222,7 @@ TEST(Calibrate, LossNoneEqualsOpenCvCalibrateCamera) {
           Eigen::Vector2d(image_points[v][c].x, image_points[v][c].y);
     }
   }
-  Board float_board = board;
+  PlanarBoard float_board = board;
   float_board.square_m = static_cast<float>(board.square_m);
   const Result ours = Calibrate(float_board, rounded, kImageSize, options);
   ASSERT_TRUE(ours.ok);
@@ -297,7 +297,7 @@ struct Errors {
 
 TEST(Calibrate, DisplacedCornersAreFlaggedAndDoNotMoveTheResult) {
   // 5 % of the corners displaced by 5-20 px in a random direction.
-  const Board board = NineBySix();
+  const PlanarBoard board = NineBySix();
   const int trials = 20;
   Errors clean, dirty, opencv_like;
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -363,7 +363,7 @@ int MonteCarloTrials() {
 TEST(CalibrateMonteCarlo, ReportedSigmaMatchesTheSpread) {
   // 30 views, 0.5 px noise, the same poses every trial (the covariance is
   // conditional on the poses); only the noise changes.
-  const Board board = NineBySix();
+  const PlanarBoard board = NineBySix();
   const auto poses = RandomPoses(CameraModelType::kRadtan5, kTruth, board, 30);
   const int trials = MonteCarloTrials();
   const std::vector<int> checked = {0, 2, 4};  // fx, cx, k1
@@ -432,7 +432,7 @@ TEST(CalibrateMonteCarlo, ReportedSigmaMatchesTheSpread) {
 }
 
 TEST(Calibrate, SkipsViewsItCannotUseAndSaysWhy) {
-  const Board board = NineBySix();
+  const PlanarBoard board = NineBySix();
   const auto poses = RandomPoses(CameraModelType::kRadtan5, kTruth, board, 6);
   auto views = ViewsOf(CameraModelType::kRadtan5, kTruth, board, poses, 0.1);
   views[1].ids.resize(3);
@@ -449,7 +449,7 @@ TEST(Calibrate, SkipsViewsItCannotUseAndSaysWhy) {
 }
 
 TEST(Calibrate, FailsClearlyWithTooFewViews) {
-  const Board board = NineBySix();
+  const PlanarBoard board = NineBySix();
   const auto poses = RandomPoses(CameraModelType::kRadtan5, kTruth, board, 1);
   const Result result =
       Calibrate(board,
@@ -462,7 +462,7 @@ TEST(Calibrate, FailsClearlyWithTooFewViews) {
 }
 
 TEST(Calibrate, FixedParametersStayAtTheSeed) {
-  const Board board = NineBySix();
+  const PlanarBoard board = NineBySix();
   const auto poses = RandomPoses(CameraModelType::kRadtan5, kTruth, board, 12);
   Options options;
   options.fixed = {"k3", "p1", "p2"};
@@ -501,7 +501,7 @@ TEST(RadialDistortionMonotonic, FlagsALensThatFoldsInsideTheImage) {
 TEST(LinearityError, IsTheDistanceOfTheMiddleCornerToItsRow) {
   // Pinhole identity-like camera: undistorted pixels are the pixels.
   const std::vector<double> params = {1, 1, 0, 0};
-  Board board{3, 1, 1.0};
+  PlanarBoard board{3, 1, 1.0};
   View view;
   view.ids = {0, 1, 2};
   view.pixels = {{0, 0}, {1, 0.3}, {2, 0}};
@@ -514,7 +514,7 @@ TEST(LinearityError, IsTheDistanceOfTheMiddleCornerToItsRow) {
 }
 
 TEST(Verify, ReportsThePoseAndErrorOfEachView) {
-  const Board board = NineBySix();
+  const PlanarBoard board = NineBySix();
   const auto poses = RandomPoses(CameraModelType::kRadtan5, kTruth, board, 5);
   const VerifyResult result =
       Verify(CameraModelType::kRadtan5,
@@ -541,7 +541,7 @@ namespace calib::intrinsics {
 namespace {
 
 TEST(Calibrate, EveryParameterFixedStillGivesPosesAndNoCrash) {
-  const Board board = NineBySix();
+  const PlanarBoard board = NineBySix();
   const std::vector<double> pinhole = {520, 515, 322, 241};
   const auto poses = RandomPoses(CameraModelType::kPinhole, pinhole, board, 5);
   Options options;
@@ -560,7 +560,7 @@ TEST(Calibrate, EveryParameterFixedStillGivesPosesAndNoCrash) {
 }
 
 TEST(Calibrate, AViewWhoseCornersAreAllWrongIsDroppedAndListed) {
-  const Board board = NineBySix();
+  const PlanarBoard board = NineBySix();
   const auto poses = RandomPoses(CameraModelType::kRadtan5, kTruth, board, 8);
   auto views = ViewsOf(CameraModelType::kRadtan5, kTruth, board, poses, 0.3);
   // View 3's corners each moved 20-40 px in a random direction.

@@ -100,9 +100,7 @@ void AddThermalNoise(double sigma_px, std::vector<FrameObservations>* frames) {
 
 Options DefaultOptions() {
   Options options;
-  options.cols = kCols;
-  options.rows = kRows;
-  options.square_m = kSquareM;
+  options.board = PlanarBoard{kCols, kRows, kSquareM};
   options.thermal_image_size = kThermalSize;
   options.rgb = RgbCamera();
   return options;

@@ -50,9 +50,7 @@ ThermalFrameOptions FrameOptions(int num_frames) {
 Options DefaultOptions() {
   const ThermalFrameOptions frame_options = FrameOptions(1);
   Options options;
-  options.cols = frame_options.board.cols;
-  options.rows = frame_options.board.rows;
-  options.square_m = frame_options.board.square_size_m;
+  options.board = frame_options.board;
   options.thermal_image_size = Rig().thermal.image_size;
   options.rgb = Rig().rgb;
   return options;
@@ -87,7 +85,7 @@ std::vector<FrameObservations> MakeFrames(int num_frames,
       RandomThermalBoardPoses(Rig(), frame_options, &Random());
   CHECK(poses.has_value());
   const std::vector<Eigen::Vector3d> p_on_board =
-      BoardCornerPoints(frame_options.board);
+      BoardCornerPoints3(frame_options.board);
   std::normal_distribution<double> normal(0.0, 1.0);
   std::vector<FrameObservations> frames;
   for (int f = 0; f < num_frames; ++f) {
