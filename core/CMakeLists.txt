@@ -55,7 +55,7 @@ calib_add_library(NAME core_plots
 # same bytes whatever the thread count).
 calib_add_library(NAME core_report_images
   SRCS report/parallel_images.cc
-  LINK_LIBS glog::glog Threads::Threads opencv_core opencv_imgcodecs)
+  LINK_LIBS Eigen3::Eigen glog::glog Threads::Threads opencv_core opencv_imgcodecs)
 
 calib_add_library(NAME core_synthetic
   SRCS synthetic/board_images.cc synthetic/clouds.cc synthetic/point_pairs.cc synthetic/robot_motions.cc synthetic/thermal_frames.cc

@@ -350,4 +350,13 @@ Eigen::Matrix<double, 6, 6> InversePoseCovariance(
   return jacobian * a_from_b_covariance * jacobian.transpose();
 }
 
+Eigen::Vector3d RotationVectorSigma(const Rigid3& t,
+                                    const Eigen::Matrix3d& left_covariance) {
+  const Eigen::Matrix3d j = SO3LeftJacobianInverse(t.RotationVector());
+  return (j * left_covariance * j.transpose())
+      .diagonal()
+      .cwiseMax(0.0)
+      .cwiseSqrt();
+}
+
 }  // namespace calib

@@ -88,4 +88,11 @@ Eigen::Matrix<double, 6, 6> InversePoseCovariance(
     const Rigid3& a_from_b,
     const Eigen::Matrix<double, 6, 6>& a_from_b_covariance);
 
+// The 1-sigma of the rotation-vector components (rad) of `t`, from the
+// covariance `left_covariance` of a small rotation applied on the left (the
+// rotation block of the convention above), carried over by
+// SO3LeftJacobianInverse. Negative variances (round-off) count as 0.
+Eigen::Vector3d RotationVectorSigma(const Rigid3& t,
+                                    const Eigen::Matrix3d& left_covariance);
+
 }  // namespace calib

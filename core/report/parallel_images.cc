@@ -1,5 +1,7 @@
 #include "core/report/parallel_images.h"
 
+#include "core/report/report.h"
+
 #include <glog/logging.h>
 #include <opencv2/imgcodecs.hpp>
 
@@ -61,6 +63,15 @@ std::vector<std::string> RenderPictures(const std::vector<PictureJob>& jobs,
     }
   });
   return pngs;
+}
+
+void AddRenderedPictures(const std::vector<PictureJob>& jobs,
+                         int num_threads,
+                         Report* report) {
+  const std::vector<std::string> pngs = RenderPictures(jobs, num_threads);
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    report->images.push_back({jobs[i].path, jobs[i].caption, pngs[i]});
+  }
 }
 
 }  // namespace calib

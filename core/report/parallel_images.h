@@ -11,6 +11,8 @@
 
 namespace calib {
 
+struct Report;  // core/report/report.h
+
 // The number of worker threads for `requested`: requested itself when
 // positive, else std::thread::hardware_concurrency() (at least 1).
 int ResolveNumThreads(int requested);
@@ -51,5 +53,12 @@ std::string EncodePngAtLevel(const cv::Mat& image, int compression_level);
 std::vector<std::string> RenderPictures(const std::vector<PictureJob>& jobs,
                                         int num_threads,
                                         int compression_level = -1);
+
+// RenderPictures(jobs, num_threads) appended to report->images in the order of
+// `jobs`: every job's path, caption and PNG bytes (empty bytes when its picture
+// could not be drawn or encoded).
+void AddRenderedPictures(const std::vector<PictureJob>& jobs,
+                         int num_threads,
+                         Report* report);
 
 }  // namespace calib

@@ -110,4 +110,26 @@ struct Report {
   std::vector<ReportImage> images;
 };
 
+// The report every problem's MakeReport starts from: its title, how it was run
+// and its inputs (the problem's ReportOptions), with nothing else filled yet.
+inline Report StartReport(
+    const std::string& title,
+    const std::string& command_line,
+    const std::vector<std::pair<std::string, std::string>>& inputs) {
+  Report report;
+  report.title = title;
+  report.command_line = command_line;
+  report.inputs = inputs;
+  return report;
+}
+
+// Appends the metric {name, value, unit, description} to report->metrics.
+inline void AddMetric(Report* report,
+                      const std::string& name,
+                      double value,
+                      const std::string& unit,
+                      const std::string& description) {
+  report->metrics.push_back({name, value, unit, description});
+}
+
 }  // namespace calib

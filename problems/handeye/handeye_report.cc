@@ -4,6 +4,7 @@
 #include "core/report/number_format.h"
 #include "core/report/parallel_images.h"
 #include "core/report/plots.h"
+#include "core/report/pose_metrics.h"
 #include "core/report/units.h"
 
 #include <algorithm>
@@ -45,17 +46,6 @@ std::string Frame(const std::string& name, bool target) {
   // "gripper_from_camera": target frame "gripper", source frame "camera".
   const size_t at = name.find("_from_");
   return target ? name.substr(0, at) : name.substr(at + 6);
-}
-
-// 1-sigma of the rotation-vector components (rad) from a left-correction
-// covariance.
-Eigen::Vector3d RotationVectorSigma(const Rigid3& t,
-                                    const Eigen::Matrix3d& left_covariance) {
-  const Eigen::Matrix3d j = SO3LeftJacobianInverse(t.RotationVector());
-  return (j * left_covariance * j.transpose())
-      .diagonal()
-      .cwiseMax(0.0)
-      .cwiseSqrt();
 }
 
 std::optional<Eigen::Matrix<double, 6, 6>> Block(const Estimate& e, int k) {
@@ -244,67 +234,77 @@ void AddMetrics(const ReportContext& c, Report* report) {
   const Result& result = c.result;
   const int n = c.n;
   const Estimate* const kept = c.kept;
-  const auto metric = [&](const std::string& name,
-                          double value,
-                          const std::string& unit,
-                          const std::string& description) {
-    report->metrics.push_back({name, value, unit, description});
-  };
-  metric("num_stations", n, "", "stations read");
-  metric(
-      "num_outliers", result.num_outliers, "", "stations flagged as outliers");
-  metric("station_sigma_rotation_deg",
-         result.sigma_rotation_deg,
-         "deg",
-         "1-sigma per axis of a station's rotation residual (inliers)");
-  metric("station_sigma_translation_mm",
-         result.sigma_translation_m * kMToMm,
-         "mm",
-         "1-sigma per axis of a station's translation residual (inliers)");
-  metric("refined_rms_rotation_deg",
-         result.refined.rms_rotation_deg,
-         "deg",
-         "RMS rotation residual of all stations under the refined result");
-  metric("refined_rms_translation_mm",
-         result.refined.rms_translation_mm,
-         "mm",
-         "RMS translation residual of all stations under the refined result");
+  AddMetric(report, "num_stations", n, "", "stations read");
+  AddMetric(report,
+            "num_outliers",
+            result.num_outliers,
+            "",
+            "stations flagged as outliers");
+  AddMetric(report,
+            "station_sigma_rotation_deg",
+            result.sigma_rotation_deg,
+            "deg",
+            "1-sigma per axis of a station's rotation residual (inliers)");
+  AddMetric(report,
+            "station_sigma_translation_mm",
+            result.sigma_translation_m * kMToMm,
+            "mm",
+            "1-sigma per axis of a station's translation residual (inliers)");
+  AddMetric(report,
+            "refined_rms_rotation_deg",
+            result.refined.rms_rotation_deg,
+            "deg",
+            "RMS rotation residual of all stations under the refined result");
+  AddMetric(
+      report,
+      "refined_rms_translation_mm",
+      result.refined.rms_translation_mm,
+      "mm",
+      "RMS translation residual of all stations under the refined result");
   if (kept) {
-    metric("closed_form_rms_rotation_deg",
-           kept->rms_rotation_deg,
-           "deg",
-           "the same under the kept closed form (" + kept->name + ")");
-    metric("closed_form_rms_translation_mm",
-           kept->rms_translation_mm,
-           "mm",
-           "the same under the kept closed form (" + kept->name + ")");
+    AddMetric(report,
+              "closed_form_rms_rotation_deg",
+              kept->rms_rotation_deg,
+              "deg",
+              "the same under the kept closed form (" + kept->name + ")");
+    AddMetric(report,
+              "closed_form_rms_translation_mm",
+              kept->rms_translation_mm,
+              "mm",
+              "the same under the kept closed form (" + kept->name + ")");
   }
   if (result.folds >= 2) {
-    metric("holdout_rms_rotation_deg",
-           result.holdout_rms_rotation_deg,
-           "deg",
-           std::to_string(result.folds) +
-               "-fold held-out error of the predicted camera pose (inliers): "
-               "the accuracy to expect at a new station");
-    metric("holdout_rms_translation_mm",
-           result.holdout_rms_translation_mm,
-           "mm",
-           std::to_string(result.folds) +
-               "-fold held-out error of the predicted camera position");
+    AddMetric(
+        report,
+        "holdout_rms_rotation_deg",
+        result.holdout_rms_rotation_deg,
+        "deg",
+        std::to_string(result.folds) +
+            "-fold held-out error of the predicted camera pose (inliers): "
+            "the accuracy to expect at a new station");
+    AddMetric(report,
+              "holdout_rms_translation_mm",
+              result.holdout_rms_translation_mm,
+              "mm",
+              std::to_string(result.folds) +
+                  "-fold held-out error of the predicted camera position");
   }
-  metric("motion_pairs",
-         result.diversity.num_pairs,
-         "",
-         "station pairs used by the AX=XB closed forms");
-  metric("max_pair_rotation_deg",
-         result.diversity.max_pair_rotation_deg,
-         "deg",
-         "largest robot rotation between two stations");
-  metric("axis_spread",
-         result.diversity.axis_spread,
-         "",
-         "smallest / largest eigenvalue of the scatter of the rotation axes "
-         "between stations (0: one axis only)");
+  AddMetric(report,
+            "motion_pairs",
+            result.diversity.num_pairs,
+            "",
+            "station pairs used by the AX=XB closed forms");
+  AddMetric(report,
+            "max_pair_rotation_deg",
+            result.diversity.max_pair_rotation_deg,
+            "deg",
+            "largest robot rotation between two stations");
+  AddMetric(report,
+            "axis_spread",
+            result.diversity.axis_spread,
+            "",
+            "smallest / largest eigenvalue of the scatter of the rotation axes "
+            "between stations (0: one axis only)");
 }
 
 // The closed form's and the refined errors against the ground truth, when
@@ -314,32 +314,12 @@ void AddTruthMetrics(const ReportContext& c, Report* report) {
   const ReportOptions& options = c.options;
   const auto& names = c.names;
   const Estimate* const kept = c.kept;
-  const auto metric = [&](const std::string& name,
-                          double value,
-                          const std::string& unit,
-                          const std::string& description) {
-    report->metrics.push_back({name, value, unit, description});
-  };
   if (options.truth_x && options.truth_y) {
     const auto errors = [&](const Estimate& e, const std::string& prefix) {
-      metric(prefix + "_" + names.first + "_rotation_error_deg",
-             RotationAngleBetween(e.x.rotation, options.truth_x->rotation) *
-                 kRadToDeg,
-             "deg",
-             "angle between the estimate and the ground truth");
-      metric(prefix + "_" + names.first + "_translation_error_mm",
-             (e.x.translation - options.truth_x->translation).norm() * kMToMm,
-             "mm",
-             "distance between the estimated and the true translation");
-      metric(prefix + "_" + names.second + "_rotation_error_deg",
-             RotationAngleBetween(e.y.rotation, options.truth_y->rotation) *
-                 kRadToDeg,
-             "deg",
-             "angle between the estimate and the ground truth");
-      metric(prefix + "_" + names.second + "_translation_error_mm",
-             (e.y.translation - options.truth_y->translation).norm() * kMToMm,
-             "mm",
-             "distance between the estimated and the true translation");
+      AddPoseErrorMetrics(
+          report, prefix + "_" + names.first, e.x, *options.truth_x);
+      AddPoseErrorMetrics(
+          report, prefix + "_" + names.second, e.y, *options.truth_y);
     };
     if (kept) errors(*kept, "closed_form");
     errors(result.refined, "refined");
@@ -571,10 +551,7 @@ void AddPictures(const ReportContext& c, Report* report) {
                       return PlotFrames3d(frames, segments, title, 1000, 600);
                     }});
   }
-  const std::vector<std::string> pngs = RenderPictures(jobs, 0);
-  for (size_t i = 0; i < jobs.size(); ++i) {
-    report->images.push_back({jobs[i].path, jobs[i].caption, pngs[i]});
-  }
+  AddRenderedPictures(jobs, 0, report);
 }
 
 }  // namespace
@@ -582,10 +559,8 @@ void AddPictures(const ReportContext& c, Report* report) {
 Report MakeReport(const StationPoses& poses,
                   const Result& result,
                   const ReportOptions& options) {
-  Report report;
-  report.title = options.title;
-  report.command_line = options.command_line;
-  report.inputs = options.inputs;
+  Report report =
+      StartReport(options.title, options.command_line, options.inputs);
   const Estimate* kept =
       result.kept_seed >= 0 ? &result.seeds[result.kept_seed] : nullptr;
   const ReportContext c{

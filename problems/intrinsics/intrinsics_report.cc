@@ -24,14 +24,6 @@ std::string Slug(const std::string& name) {
   return out.substr(0, 80);
 }
 
-void AddMetric(Report* report,
-               const std::string& name,
-               double value,
-               const std::string& unit,
-               const std::string& description) {
-  report->metrics.push_back({name, value, unit, description});
-}
-
 // The views table: per view the corners, errors and the board pose.
 ReportTable ViewsTable(const std::vector<ViewStats>& views) {
   ReportTable table;
@@ -118,10 +110,8 @@ ReportTable CornersTable(const std::vector<ViewStats>& views,
 Report MakeReport(const Board& board,
                   const Result& result,
                   const ReportOptions& options) {
-  Report report;
-  report.title = options.title;
-  report.command_line = options.command_line;
-  report.inputs = options.inputs;
+  Report report =
+      StartReport(options.title, options.command_line, options.inputs);
   const std::vector<std::string> names = ParamNames(result.model);
   const int n = static_cast<int>(names.size());
   report.notes.push_back(
@@ -308,10 +298,8 @@ Report MakeVerifyReport(CameraModelType model,
                         const std::vector<double>& params,
                         const VerifyResult& result,
                         const ReportOptions& options) {
-  Report report;
-  report.title = options.title;
-  report.command_line = options.command_line;
-  report.inputs = options.inputs;
+  Report report =
+      StartReport(options.title, options.command_line, options.inputs);
   report.notes.push_back(
       "verification of given intrinsics (ROS cameracheck): each view's board "
       "pose by PnP with the intrinsics held; nothing is solved for the camera");

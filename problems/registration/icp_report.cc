@@ -97,54 +97,59 @@ void AddIcpNotes(const IcpResult& result,
 
 // The metrics of the refined and closed-form results and of the ICP run.
 void AddIcpMetrics(const IcpResult& result, Report* report) {
-  const auto metric = [&](const std::string& name,
-                          double value,
-                          const std::string& unit,
-                          const std::string& description) {
-    report->metrics.push_back({name, value, unit, description});
-  };
-  metric("fitness",
-         result.refined.fitness,
-         "",
-         "fraction of the source points matched within the cut-off (after "
-         "trimming)");
-  metric("inlier_rmse_mm",
-         result.refined.inlier_rmse_m * kMToMm,
-         "mm",
-         "RMS 3-D distance of the matched source points to their target "
-         "points");
-  metric("inlier_plane_rmse_mm",
-         result.refined.plane_rmse_m * kMToMm,
-         "mm",
-         "RMS point-to-plane distance of the matched source points");
-  metric("num_correspondences",
-         result.refined.num_correspondences,
-         "",
-         "correspondences of the refined result");
-  metric("closed_form_fitness", result.closed_form.fitness, "", "");
-  metric("closed_form_inlier_rmse_mm",
-         result.closed_form.inlier_rmse_m * kMToMm,
-         "mm",
-         "");
-  metric("iterations",
-         static_cast<double>(result.iterations.size()),
-         "",
-         std::string("ICP iterations; stopped by ") + IcpStopName(result.stop));
-  metric("final_max_distance_mm",
-         result.final_max_distance_m * kMToMm,
-         "mm",
-         "correspondence cut-off of the last iteration");
-  metric("residual_sigma_mm",
-         result.sigma_m * kMToMm,
-         "mm",
-         "robust sigma of the refined point-to-plane residuals");
+  AddMetric(report,
+            "fitness",
+            result.refined.fitness,
+            "",
+            "fraction of the source points matched within the cut-off (after "
+            "trimming)");
+  AddMetric(report,
+            "inlier_rmse_mm",
+            result.refined.inlier_rmse_m * kMToMm,
+            "mm",
+            "RMS 3-D distance of the matched source points to their target "
+            "points");
+  AddMetric(report,
+            "inlier_plane_rmse_mm",
+            result.refined.plane_rmse_m * kMToMm,
+            "mm",
+            "RMS point-to-plane distance of the matched source points");
+  AddMetric(report,
+            "num_correspondences",
+            result.refined.num_correspondences,
+            "",
+            "correspondences of the refined result");
+  AddMetric(report, "closed_form_fitness", result.closed_form.fitness, "", "");
+  AddMetric(report,
+            "closed_form_inlier_rmse_mm",
+            result.closed_form.inlier_rmse_m * kMToMm,
+            "mm",
+            "");
+  AddMetric(
+      report,
+      "iterations",
+      static_cast<double>(result.iterations.size()),
+      "",
+      std::string("ICP iterations; stopped by ") + IcpStopName(result.stop));
+  AddMetric(report,
+            "final_max_distance_mm",
+            result.final_max_distance_m * kMToMm,
+            "mm",
+            "correspondence cut-off of the last iteration");
+  AddMetric(report,
+            "residual_sigma_mm",
+            result.sigma_m * kMToMm,
+            "mm",
+            "robust sigma of the refined point-to-plane residuals");
   const double largest = result.constraint_eigenvalues(5);
   if (largest > 0.0) {
-    metric("constraint_ratio",
-           result.constraint_eigenvalues(0) / largest,
-           "",
-           "smallest / largest eigenvalue of the point-to-plane normal matrix "
-           "(near 0: a direction the geometry does not fix)");
+    AddMetric(
+        report,
+        "constraint_ratio",
+        result.constraint_eigenvalues(0) / largest,
+        "",
+        "smallest / largest eigenvalue of the point-to-plane normal matrix "
+        "(near 0: a direction the geometry does not fix)");
   }
 }
 
@@ -277,10 +282,7 @@ void AddIcpPictures(const PointCloud& source,
                                source_label,
                                "After registration");
        }}};
-  const std::vector<std::string> pngs = RenderPictures(jobs, 0);
-  for (size_t i = 0; i < jobs.size(); ++i) {
-    report->images.push_back({jobs[i].path, jobs[i].caption, pngs[i]});
-  }
+  AddRenderedPictures(jobs, 0, report);
 }
 
 }  // namespace
@@ -291,10 +293,8 @@ Report MakeIcpReport(const PointCloud& source,
                      const IcpResult& result,
                      const IcpOptions& icp_options,
                      const ReportOptions& options) {
-  Report report;
-  report.title = options.title;
-  report.command_line = options.command_line;
-  report.inputs = options.inputs;
+  Report report =
+      StartReport(options.title, options.command_line, options.inputs);
   const PresentedTransform refined = PresentIcpRefined(result, options);
   const PresentedTransform closed = PresentIcpClosedForm(result, options);
 

@@ -3,6 +3,7 @@
 #include "core/optim/covariance.h"
 #include "core/optim/solve.h"
 #include "core/report/number_format.h"
+#include "core/report/pose_metrics.h"
 #include "core/report/units.h"
 
 #include <cmath>
@@ -33,17 +34,6 @@ std::string Where(const PointPairs& pairs, int i) {
                        : 0;
   return line > 0 ? file + ":" + std::to_string(line)
                   : file + " #" + std::to_string(i + 1);
-}
-
-// 1-sigma of the rotation-vector components (rad) from a left-correction
-// covariance.
-Eigen::Vector3d RotationVectorSigma(const Rigid3& t,
-                                    const Eigen::Matrix3d& left_covariance) {
-  const Eigen::Matrix3d j = SO3LeftJacobianInverse(t.RotationVector());
-  return (j * left_covariance * j.transpose())
-      .diagonal()
-      .cwiseMax(0.0)
-      .cwiseSqrt();
 }
 
 }  // namespace
@@ -169,12 +159,6 @@ void AddTransformMetrics(const PresentedTransform& closed,
   std::optional<Rigid3> truth;
   if (options.truth)
     truth = options.invert ? options.truth->Inverse() : *options.truth;
-  const auto metric = [&](const std::string& name,
-                          double value,
-                          const std::string& unit,
-                          const std::string& description) {
-    report.metrics.push_back({name, value, unit, description});
-  };
   if (refined.record.covariance) {
     const std::string frame =
         options.invert ? options.source_frame : options.target_frame;
@@ -184,7 +168,8 @@ void AddTransformMetrics(const PresentedTransform& closed,
                                kRadToDeg;
     const char* axes[] = {"x", "y", "z"};
     for (int k = 0; k < 3; ++k) {
-      metric(
+      AddMetric(
+          &report,
           std::string("rotation_sigma_about_") + frame + "_" + axes[k] + "_deg",
           sr(k),
           "deg",
@@ -195,17 +180,7 @@ void AddTransformMetrics(const PresentedTransform& closed,
   if (truth) {
     for (const auto* p : {&closed, &refined}) {
       const std::string prefix = p == &closed ? "closed_form" : "refined";
-      metric(
-          prefix + "_rotation_error_deg",
-          RotationAngleBetween(p->record.transform.rotation, truth->rotation) *
-              kRadToDeg,
-          "deg",
-          "angle between the estimate and the ground truth");
-      metric(prefix + "_translation_error_mm",
-             (p->record.transform.translation - truth->translation).norm() *
-                 kMToMm,
-             "mm",
-             "distance between the estimated and the true translation");
+      AddPoseErrorMetrics(&report, prefix, p->record.transform, *truth);
     }
   }
 }
@@ -243,10 +218,8 @@ PresentedTransform PresentClosedForm(const Result& result,
 Report MakeReport(const PointPairs& pairs,
                   const Result& result,
                   const ReportOptions& options) {
-  Report report;
-  report.title = options.title;
-  report.command_line = options.command_line;
-  report.inputs = options.inputs;
+  Report report =
+      StartReport(options.title, options.command_line, options.inputs);
   const PresentedTransform refined = PresentRefined(result, options);
   const PresentedTransform closed = PresentClosedForm(result, options);
   const int n = pairs.size();
@@ -286,41 +259,45 @@ Report MakeReport(const PointPairs& pairs,
   }
 
   // Metrics.
-  const auto metric = [&](const std::string& name,
-                          double value,
-                          const std::string& unit,
-                          const std::string& description) {
-    report.metrics.push_back({name, value, unit, description});
-  };
-  metric("num_pairs", n, "", "point pairs read");
-  metric("num_outliers", result.num_outliers, "", "pairs flagged as outliers");
-  metric("point_sigma_mm",
-         result.sigma_m * kMToMm,
-         "mm",
-         "1-sigma per coordinate of a pair's residual (inliers)");
-  metric("closed_form_rms_error_mm",
-         result.closed_form.rms_error_m * kMToMm,
-         "mm",
-         "RMS 3-D distance of all pairs under the closed form");
-  metric("refined_rms_error_mm",
-         result.refined.rms_error_m * kMToMm,
-         "mm",
-         "RMS 3-D distance of all pairs under the refined result");
-  metric("inlier_rms_error_mm",
-         result.inlier_rms_error_m * kMToMm,
-         "mm",
-         "RMS 3-D distance of the inliers under the refined result");
+  AddMetric(&report, "num_pairs", n, "", "point pairs read");
+  AddMetric(&report,
+            "num_outliers",
+            result.num_outliers,
+            "",
+            "pairs flagged as outliers");
+  AddMetric(&report,
+            "point_sigma_mm",
+            result.sigma_m * kMToMm,
+            "mm",
+            "1-sigma per coordinate of a pair's residual (inliers)");
+  AddMetric(&report,
+            "closed_form_rms_error_mm",
+            result.closed_form.rms_error_m * kMToMm,
+            "mm",
+            "RMS 3-D distance of all pairs under the closed form");
+  AddMetric(&report,
+            "refined_rms_error_mm",
+            result.refined.rms_error_m * kMToMm,
+            "mm",
+            "RMS 3-D distance of all pairs under the refined result");
+  AddMetric(&report,
+            "inlier_rms_error_mm",
+            result.inlier_rms_error_m * kMToMm,
+            "mm",
+            "RMS 3-D distance of the inliers under the refined result");
   if (result.loo_rms_error_m > 0.0) {
-    metric("leave_one_out_rms_error_mm",
-           result.loo_rms_error_m * kMToMm,
-           "mm",
-           "RMS error predicting each inlier from a fit without it: the "
-           "accuracy to expect on a new point");
+    AddMetric(&report,
+              "leave_one_out_rms_error_mm",
+              result.loo_rms_error_m * kMToMm,
+              "mm",
+              "RMS error predicting each inlier from a fit without it: the "
+              "accuracy to expect on a new point");
   }
-  metric("loss_scale_mm",
-         result.loss_scale_m * kMToMm,
-         "mm",
-         "where the robust loss stops being quadratic");
+  AddMetric(&report,
+            "loss_scale_mm",
+            result.loss_scale_m * kMToMm,
+            "mm",
+            "where the robust loss stops being quadratic");
   AddTransformMetrics(closed, refined, options, &report);
 
   // Per-pair table.

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <utility>
 
 namespace calib::thermal_rgb {
 namespace {
@@ -54,22 +55,19 @@ cv::Mat DrawCornerOrder(const cv::Mat& image,
                cv::LINE_AA,
                4);
   }
-  cv::putText(out,
-              title,
-              cv::Point(8, 20),
-              cv::FONT_HERSHEY_SIMPLEX,
-              0.5,
-              cv::Scalar(0, 0, 0),
-              3,
-              cv::LINE_AA);
-  cv::putText(out,
-              title,
-              cv::Point(8, 20),
-              cv::FONT_HERSHEY_SIMPLEX,
-              0.5,
-              cv::Scalar(255, 255, 255),
-              1,
-              cv::LINE_AA);
+  // The title in white on a black outline: a 3 px black pass, then 1 px white.
+  for (const auto& [colour, thickness] :
+       {std::pair(cv::Scalar(0, 0, 0), 3),
+        std::pair(cv::Scalar(255, 255, 255), 1)}) {
+    cv::putText(out,
+                title,
+                cv::Point(8, 20),
+                cv::FONT_HERSHEY_SIMPLEX,
+                0.5,
+                colour,
+                thickness,
+                cv::LINE_AA);
+  }
   return out;
 }
 
@@ -200,57 +198,63 @@ void AddMetrics(const Result& result, Report* report) {
   const PresentedPose refined =
       PresentPose(result.thermal_from_rgb,
                   result.has_covariance ? &result.pose_covariance : nullptr);
-  auto metric = [&](const std::string& name,
-                    double value,
-                    const std::string& unit,
-                    const std::string& description) {
-    report->metrics.push_back({name, value, unit, description});
-  };
-  metric("closed_form_rms_px",
-         result.seed_rms_px,
-         "px",
-         "thermal reprojection RMS per axis at the closed form, all corners");
-  metric("rms_px",
-         result.rms_px,
-         "px",
-         "thermal reprojection RMS per axis, refined, all corners");
-  metric("inlier_rms_px",
-         result.inlier_rms_px,
-         "px",
-         "thermal reprojection RMS per axis, refined, inliers");
-  metric("sigma_px",
-         result.sigma_px,
-         "px",
-         "1-sigma of a thermal corner (residual variance with the degrees of "
-         "freedom counted)");
-  metric(
+  AddMetric(
+      report,
+      "closed_form_rms_px",
+      result.seed_rms_px,
+      "px",
+      "thermal reprojection RMS per axis at the closed form, all corners");
+  AddMetric(report,
+            "rms_px",
+            result.rms_px,
+            "px",
+            "thermal reprojection RMS per axis, refined, all corners");
+  AddMetric(report,
+            "inlier_rms_px",
+            result.inlier_rms_px,
+            "px",
+            "thermal reprojection RMS per axis, refined, inliers");
+  AddMetric(
+      report,
+      "sigma_px",
+      result.sigma_px,
+      "px",
+      "1-sigma of a thermal corner (residual variance with the degrees of "
+      "freedom counted)");
+  AddMetric(
+      report,
       "rotation_angle_deg",
       refined.angle_deg,
       "deg",
       "rotation angle of thermal_from_rgb (a wrong corner order gives ~180)");
-  metric("corners_used",
-         result.num_used,
-         "",
-         "corners with a 3-D point in the frames used");
-  metric("outliers",
-         result.num_outliers,
-         "",
-         "corners flagged by the k-sigma rule (left out of the final fit)");
-  metric("outlier_threshold_px",
-         result.outlier_threshold_px,
-         "px",
-         "outlier threshold on the thermal residual");
-  metric("reversed_frames",
-         result.num_reversed_frames,
-         "",
-         "frames whose thermal corners were reversed");
+  AddMetric(report,
+            "corners_used",
+            result.num_used,
+            "",
+            "corners with a 3-D point in the frames used");
+  AddMetric(report,
+            "outliers",
+            result.num_outliers,
+            "",
+            "corners flagged by the k-sigma rule (left out of the final fit)");
+  AddMetric(report,
+            "outlier_threshold_px",
+            result.outlier_threshold_px,
+            "px",
+            "outlier threshold on the thermal residual");
+  AddMetric(report,
+            "reversed_frames",
+            result.num_reversed_frames,
+            "",
+            "frames whose thermal corners were reversed");
   int without_depth = 0;
   for (const FrameResult& f : result.frames)
     without_depth += f.num_without_depth;
-  metric("corners_without_depth",
-         without_depth,
-         "",
-         "corners dropped because they could not be lifted to 3-D");
+  AddMetric(report,
+            "corners_without_depth",
+            without_depth,
+            "",
+            "corners dropped because they could not be lifted to 3-D");
 }
 
 // The per-frame and per-corner tables, and the outliers.
@@ -311,10 +315,8 @@ void AddTables(const Result& result, Report* report) {
 }  // namespace
 
 Report MakeReport(const Result& result, const ReportOptions& options) {
-  Report report;
-  report.title = options.title;
-  report.command_line = options.command_line;
-  report.inputs = options.inputs;
+  Report report =
+      StartReport(options.title, options.command_line, options.inputs);
   report.notes = options.notes;
   report.notes.push_back("seed: " + result.seed_method);
   report.notes.push_back(result.intrinsics_note);
