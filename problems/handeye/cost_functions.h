@@ -38,6 +38,31 @@ void PredictCameraPose(HandEyeSetup setup,
   }
 }
 
+// PredictCameraPose for the robot pose `a`, with X and Y read from their pose
+// blocks (core/parameter_blocks.h, 7 each): what every residual through the
+// chain starts from.
+template <typename T>
+void PredictCameraPoseFromBlocks(HandEyeSetup setup,
+                                 const Rigid3& a,
+                                 const T* const x,
+                                 const T* const y,
+                                 Eigen::Quaternion<T>* q_pred,
+                                 Eigen::Matrix<T, 3, 1>* t_pred) {
+  const Eigen::Map<const Eigen::Quaternion<T>> q_x(x + kPoseQx);
+  const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t_x(x + kPoseTx);
+  const Eigen::Map<const Eigen::Quaternion<T>> q_y(y + kPoseQx);
+  const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t_y(y + kPoseTx);
+  PredictCameraPose<T>(setup,
+                       a.rotation.cast<T>(),
+                       a.translation.cast<T>(),
+                       Eigen::Quaternion<T>(q_x),
+                       Eigen::Matrix<T, 3, 1>(t_x),
+                       Eigen::Quaternion<T>(q_y),
+                       Eigen::Matrix<T, 3, 1>(t_y),
+                       q_pred,
+                       t_pred);
+}
+
 // The whitened 6-D residual of one station, in the camera frame:
 //   r = [ log(R_pred R_meas^T) / sigma_rot ;  (t_pred - t_meas) / sigma_t ]
 // with (R_meas, t_meas) the measured camera_from_target and (R_pred, t_pred)
@@ -63,21 +88,9 @@ struct StationResidual {
 
   template <typename T>
   bool operator()(const T* const x, const T* const y, T* residuals) const {
-    const Eigen::Map<const Eigen::Quaternion<T>> q_x(x + kPoseQx);
-    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t_x(x + kPoseTx);
-    const Eigen::Map<const Eigen::Quaternion<T>> q_y(y + kPoseQx);
-    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t_y(y + kPoseTx);
     Eigen::Quaternion<T> q_pred;
     Eigen::Matrix<T, 3, 1> t_pred;
-    PredictCameraPose<T>(setup_,
-                         a_.rotation.cast<T>(),
-                         a_.translation.cast<T>(),
-                         Eigen::Quaternion<T>(q_x),
-                         Eigen::Matrix<T, 3, 1>(t_x),
-                         Eigen::Quaternion<T>(q_y),
-                         Eigen::Matrix<T, 3, 1>(t_y),
-                         &q_pred,
-                         &t_pred);
+    PredictCameraPoseFromBlocks(setup_, a_, x, y, &q_pred, &t_pred);
     Eigen::Quaternion<T> q_err = q_pred * b_.rotation.conjugate().cast<T>();
     const Eigen::Matrix<T, 3, 1> t_err = t_pred - b_.translation.cast<T>();
     if (q_err.w() < T(0)) q_err.coeffs() = -q_err.coeffs();

@@ -42,21 +42,9 @@ struct ChainCornerResidual {
 
   template <typename T>
   bool operator()(const T* const x, const T* const y, T* residuals) const {
-    const Eigen::Map<const Eigen::Quaternion<T>> q_x(x + kPoseQx);
-    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t_x(x + kPoseTx);
-    const Eigen::Map<const Eigen::Quaternion<T>> q_y(y + kPoseQx);
-    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t_y(y + kPoseTx);
     Eigen::Quaternion<T> q;
     Eigen::Matrix<T, 3, 1> t;
-    PredictCameraPose<T>(setup_,
-                         a_.rotation.cast<T>(),
-                         a_.translation.cast<T>(),
-                         Eigen::Quaternion<T>(q_x),
-                         Eigen::Matrix<T, 3, 1>(t_x),
-                         Eigen::Quaternion<T>(q_y),
-                         Eigen::Matrix<T, 3, 1>(t_y),
-                         &q,
-                         &t);
+    PredictCameraPoseFromBlocks(setup_, a_, x, y, &q, &t);
     const Eigen::Matrix<T, 3, 1> p_in_camera = q * p_.cast<T>() + t;
     std::array<T, Model::kNumParams> params;
     for (int k = 0; k < Model::kNumParams; ++k) params[k] = T(params_[k]);
