@@ -152,10 +152,10 @@ std::vector<double> RowMajor(const Eigen::Matrix<double, kRows, kCols>& m) {
 
 // Reads one document, turning every problem into a message that names the
 // file, the line when known, and the key.
-class RosReader {
+class RosReader : public YamlNodeReader {
  public:
   RosReader(const std::string& path, std::string* error)
-      : path_(path), error_(error) {}
+      : YamlNodeReader(path, error) {}
 
   bool Read(const YAML::Node& root, CameraInfo* info) {
     if (!root.IsDefined() || root.IsNull()) {
@@ -238,12 +238,6 @@ class RosReader {
     return true;
   }
 
-  bool ReadNumber(const YAML::Node& node,
-                  const std::string& key,
-                  double* value) {
-    return ReadYamlNumber(path_, node, key, value, error_);
-  }
-
   bool ReadDimension(const YAML::Node& matrix,
                      const std::string& key,
                      const char* name,
@@ -310,17 +304,6 @@ class RosReader {
     *values = std::move(parsed);
     return true;
   }
-
-  // "<path>:<line>: '<key>' <what>"; the line when the node came from the text.
-  bool Fail(const YAML::Node& node,
-            const std::string& key,
-            const std::string& what) {
-    *error_ = YamlNodeMessage(path_, node, key, what);
-    return false;
-  }
-
-  const std::string& path_;
-  std::string* error_;
 };
 
 // ---- OpenCV FileStorage -----------------------------------------------------

@@ -59,10 +59,10 @@ void EmitMatrix(const Matrix& matrix, YAML::Emitter* out) {
 
 // Reads the records of one document, turning every problem into a message that
 // names the file, the line when known, and the key.
-class RecordReader {
+class RecordReader : public YamlNodeReader {
  public:
   RecordReader(const std::string& path, std::string* error)
-      : path_(path), error_(error) {}
+      : YamlNodeReader(path, error) {}
 
   bool ReadDocument(const YAML::Node& root,
                     std::vector<TransformRecord>* records) {
@@ -227,12 +227,6 @@ class RecordReader {
     return true;
   }
 
-  bool ReadNumber(const YAML::Node& node,
-                  const std::string& key,
-                  double* value) {
-    return ReadYamlNumber(path_, node, key, value, error_);
-  }
-
   template <int kSize>
   bool ReadVector(const YAML::Node& node,
                   const std::string& key,
@@ -277,21 +271,10 @@ class RecordReader {
     return true;
   }
 
-  // "<path>:<line>: '<key>' <what>"; the line when the node came from the text.
-  bool Fail(const YAML::Node& node,
-            const std::string& key,
-            const std::string& what) {
-    *error_ = YamlNodeMessage(path_, node, key, what);
-    return false;
-  }
-
   bool FailFile(const std::string& what) {
     *error_ = path_ + ": " + what;
     return false;
   }
-
-  const std::string& path_;
-  std::string* error_;
 };
 
 }  // namespace

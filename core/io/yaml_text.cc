@@ -122,4 +122,17 @@ std::string YamlErrorMessage(const std::string& path, const std::exception& e) {
   return path + ": " + YamlErrorText(e);
 }
 
+bool YamlNodeReader::Fail(const YAML::Node& node,
+                          const std::string& key,
+                          const std::string& what) {
+  *error_ = YamlNodeMessage(path_, node, key, what);
+  return false;
+}
+
+bool YamlNodeReader::ReadNumber(const YAML::Node& node,
+                                const std::string& key,
+                                double* value) {
+  return ReadYamlNumber(path_, node, key, value, error_);
+}
+
 }  // namespace calib

@@ -70,4 +70,27 @@ int YamlErrorLine(const std::exception& e);
 // "ost.yaml:3:9: malformed YAML: end of map not found".
 std::string YamlErrorMessage(const std::string& path, const std::exception& e);
 
+// What the YAML readers of core/io derive from: the file's path and where
+// their first error goes, with the two ways they report one.
+class YamlNodeReader {
+ protected:
+  // `path` and `error` must outlive the reader.
+  YamlNodeReader(const std::string& path, std::string* error)
+      : path_(path), error_(error) {}
+
+  // *error = YamlNodeMessage(path, node, key, what): "<path>:<line>: '<key>'
+  // <what>", the line when the node came from the text. Returns false.
+  bool Fail(const YAML::Node& node,
+            const std::string& key,
+            const std::string& what);
+
+  // ReadYamlNumber of `node` into *value, the error into *error.
+  bool ReadNumber(const YAML::Node& node,
+                  const std::string& key,
+                  double* value);
+
+  const std::string& path_;
+  std::string* error_;
+};
+
 }  // namespace calib
