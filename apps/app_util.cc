@@ -169,6 +169,27 @@ void ParseAppCommandLine(const std::string& usage, int* argc, char*** argv) {
   google::InitGoogleLogging(MutableAppName().c_str());
 }
 
+int CheckRegularFile(const std::string& flag, const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(path, ec)) return kExitSuccess;
+  return Fail(kExitUsageError,
+              flag + ": " + path +
+                  (std::filesystem::exists(path, ec) ? " is not a regular file"
+                                                     : " does not exist"));
+}
+
+int ReadTransformRecordsFile(const std::string& flag,
+                             const std::string& path,
+                             std::vector<TransformRecord>* records) {
+  std::string yaml;
+  std::string error;
+  if (!ReadTextFile(path, &yaml, &error))
+    return Fail(kExitUsageError, flag + ": " + error);
+  if (!TransformRecordsFromYaml(yaml, path, records, &error))
+    return Fail(kExitDataError, error);
+  return kExitSuccess;
+}
+
 bool ReadCameraFile(const std::string& flag,
                     const std::string& path,
                     CameraSpec* camera,

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "core/camera/camera_model.h"
+#include "core/io/transform_yaml.h"
 
 #include <string>
 #include <vector>
@@ -43,6 +44,18 @@ bool ReadCameraFile(const std::string& flag,
                     const std::string& path,
                     CameraSpec* camera,
                     std::string* error);
+
+// kExitSuccess when `path`, given by `flag` ("--input"), is a regular file;
+// else the usage error "<flag>: <path> does not exist" or "... is not a
+// regular file", printed.
+int CheckRegularFile(const std::string& flag, const std::string& path);
+
+// The transform records of the YAML file `path` given by `flag`
+// ("--ground_truth"): kExitSuccess, or the usage error "<flag>: <why>" when it
+// cannot be read, or the data error of TransformRecordsFromYaml, printed.
+int ReadTransformRecordsFile(const std::string& flag,
+                             const std::string& path,
+                             std::vector<TransformRecord>* records);
 
 // Wall-clock laps of an app's steps, for --v=1: Lap("calibrate") logs (glog
 // INFO, verbose level 1) "timing: calibrate <ms> ms (total <ms> ms)", the time

@@ -184,27 +184,11 @@ int ParseLossFlag(LossType* loss) {
   return kExitSuccess;
 }
 
-// `path`, given by `flag` ("--input"), is a regular file; a usage error
-// saying whether it is missing or not a file otherwise.
-int CheckRegularFile(const std::string& flag, const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_regular_file(path, ec)) return kExitSuccess;
-  return Fail(kExitUsageError,
-              flag + ": " + path +
-                  (std::filesystem::exists(path, ec) ? " is not a regular file"
-                                                     : " does not exist"));
-}
-
 // The transforms in --ground_truth: a usage error when it cannot be read, a
 // data error when it is not a transforms YAML.
 int ReadGroundTruthRecords(std::vector<TransformRecord>* records) {
-  std::string yaml;
-  std::string error;
-  if (!ReadTextFile(FLAGS_ground_truth, &yaml, &error))
-    return Fail(kExitUsageError, "--ground_truth: " + error);
-  if (!TransformRecordsFromYaml(yaml, FLAGS_ground_truth, records, &error))
-    return Fail(kExitDataError, error);
-  return kExitSuccess;
+  return ReadTransformRecordsFile(
+      "--ground_truth", FLAGS_ground_truth, records);
 }
 
 // handeye.yaml (the `records`), report.json, report.html and, with

@@ -131,17 +131,9 @@ constexpr char kUsage[] =
     "and why they stopped, and warnings (an unconstrained direction).";
 
 int CheckInputFile(const std::string& flag, const std::string& path) {
-  std::error_code ec;
   if (path.empty())
     return Fail(kExitUsageError, "--" + flag + " is required (a point cloud)");
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    return Fail(
-        kExitUsageError,
-        "--" + flag + ": " + path +
-            (std::filesystem::exists(path, ec) ? " is not a regular file"
-                                               : " does not exist"));
-  }
-  return kExitSuccess;
+  return CheckRegularFile("--" + flag, path);
 }
 
 // --init: a file's content, or the flag's text itself.
@@ -310,14 +302,11 @@ int MakeIcpOptions(LossType loss, registration::IcpOptions* icp_out) {
 int ReadTruth(const std::string& forward_name,
               std::optional<Rigid3>* truth_out) {
   std::optional<Rigid3>& truth = *truth_out;
-  std::string error;
   if (!FLAGS_ground_truth.empty()) {
-    std::string yaml;
     std::vector<TransformRecord> records;
-    if (!ReadTextFile(FLAGS_ground_truth, &yaml, &error))
-      return Fail(kExitUsageError, "--ground_truth: " + error);
-    if (!TransformRecordsFromYaml(yaml, FLAGS_ground_truth, &records, &error))
-      return Fail(kExitDataError, error);
+    if (const int status = ReadTransformRecordsFile(
+            "--ground_truth", FLAGS_ground_truth, &records))
+      return status;
     for (const TransformRecord& r : records) {
       if (r.name == forward_name || r.name == "target_from_source")
         truth = r.transform;

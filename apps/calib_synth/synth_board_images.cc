@@ -181,13 +181,9 @@ int RunBoardImages() {
   const Eigen::Vector2i image_size = camera.image_size;
   const std::vector<double> params = camera.params;
   BoardSpec spec;
-  if (const int status = ChessboardFromFlag(FLAGS_board, &spec);
+  if (const int status = CheckBoardRenderingFlags(FLAGS_board, &spec);
       status != kExitSuccess)
     return status;
-  if (const int status = CheckNoiseAndBlurFlags(); status != kExitSuccess)
-    return status;
-  if (FLAGS_supersampling < 1 || FLAGS_supersampling > 16)
-    return Fail(kExitUsageError, "--supersampling must be between 1 and 16");
   if (!FLAGS_video.empty() &&
       std::filesystem::path(FLAGS_video).extension() != ".avi") {
     return Fail(kExitUsageError,

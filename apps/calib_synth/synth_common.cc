@@ -171,6 +171,17 @@ int CheckNoiseAndBlurFlags() {
   return kExitSuccess;
 }
 
+int CheckBoardRenderingFlags(const std::string& board_text, BoardSpec* spec) {
+  if (const int status = ChessboardFromFlag(board_text, spec);
+      status != kExitSuccess)
+    return status;
+  if (const int status = CheckNoiseAndBlurFlags(); status != kExitSuccess)
+    return status;
+  if (FLAGS_supersampling < 1 || FLAGS_supersampling > 16)
+    return Fail(kExitUsageError, "--supersampling must be between 1 and 16");
+  return kExitSuccess;
+}
+
 BoardImageOptions BoardImageOptionsFromFlags(const BoardSpec& spec) {
   BoardImageOptions options;
   options.board.cols = spec.cols;

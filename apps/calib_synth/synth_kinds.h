@@ -59,6 +59,11 @@ int ChessboardFromFlag(const std::string& board_text, BoardSpec* spec);
 // printed.
 int CheckNoiseAndBlurFlags();
 
+// What a kind that renders board images checks first, in this order: the
+// board of `board_text` (ChessboardFromFlag), CheckNoiseAndBlurFlags and
+// --supersampling ([1, 16]). kExitSuccess, or the first usage error printed.
+int CheckBoardRenderingFlags(const std::string& board_text, BoardSpec* spec);
+
 // The rendering options of `spec`'s board with --supersampling, --blur_px and
 // --noise (checked beforehand), other fields at their defaults.
 BoardImageOptions BoardImageOptionsFromFlags(const BoardSpec& spec);

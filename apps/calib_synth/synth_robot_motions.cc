@@ -42,7 +42,6 @@ DECLARE_double(robot_translation_noise_m);
 DECLARE_double(rotation_noise_deg);
 DECLARE_uint64(seed);
 DECLARE_string(setup);
-DECLARE_int32(supersampling);
 DECLARE_double(translation_noise_m);
 
 namespace calib {
@@ -156,13 +155,9 @@ int RunRobotMotions() {
     CameraSpec camera;
     if (const int status = CameraFromFlags(&camera); status != kExitSuccess)
       return status;
-    if (const int status = ChessboardFromFlag(FLAGS_board, &spec);
+    if (const int status = CheckBoardRenderingFlags(FLAGS_board, &spec);
         status != kExitSuccess)
       return status;
-    if (const int status = CheckNoiseAndBlurFlags(); status != kExitSuccess)
-      return status;
-    if (FLAGS_supersampling < 1 || FLAGS_supersampling > 16)
-      return Fail(kExitUsageError, "--supersampling must be between 1 and 16");
     options.camera = camera;
     options.board_cols = spec.cols;
     options.board_rows = spec.rows;
