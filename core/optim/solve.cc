@@ -15,6 +15,10 @@ bool SolveOptions::Check(std::string* error) const {
         "num_threads must be at least 1, got " + std::to_string(num_threads);
     return false;
   }
+  if (!(initial_trust_region_radius > 0.0)) {
+    *error = "initial_trust_region_radius must be positive";
+    return false;
+  }
   if (!(function_tolerance >= 0.0) || !(gradient_tolerance >= 0.0) ||
       !(parameter_tolerance >= 0.0)) {
     *error = "solver tolerances must be non-negative";
@@ -33,6 +37,8 @@ bool Solve(const SolveOptions& options,
   solver_options.function_tolerance = options.function_tolerance;
   solver_options.gradient_tolerance = options.gradient_tolerance;
   solver_options.parameter_tolerance = options.parameter_tolerance;
+  solver_options.initial_trust_region_radius =
+      options.initial_trust_region_radius;
   solver_options.num_threads = options.num_threads;
   solver_options.linear_solver_type = options.linear_solver_type;
   solver_options.minimizer_progress_to_stdout = options.verbose;

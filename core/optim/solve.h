@@ -20,6 +20,12 @@ struct SolveOptions {
   double function_tolerance = 1e-12;
   double gradient_tolerance = 1e-12;
   double parameter_tolerance = 1e-12;
+  // Levenberg-Marquardt's initial trust-region radius (Ceres' default 1e4:
+  // damping 1e-4 of the diagonal of J^T J). A fit that starts where another
+  // one ended (the staged solve's later stages) starts from that fit's last
+  // radius instead, so that it does not first re-grow it over several
+  // iterations that crawl along the weakly determined directions.
+  double initial_trust_region_radius = 1e4;
   // Threads for Jacobian evaluation and the linear solver.
   int num_threads = 1;
   ceres::LinearSolverType linear_solver_type = ceres::DENSE_QR;
