@@ -21,7 +21,8 @@ int CountTrue(const std::vector<bool>& flags) {
 
 // One stage: a fresh ceres::Problem over the problem's blocks (so every stage
 // starts from the values the last one left) with the residual blocks of the
-// observations in `in`.
+// observations in `in`, all sharing one loss. A warm start: a stage after the
+// first also starts with the trust region the last one ended with.
 class StageRunner {
  public:
   StageRunner(const StagedSolveOptions& options,
@@ -37,13 +38,17 @@ class StageRunner {
            double loss_scale_sigmas,
            const std::vector<bool>& in,
            bool settle_only = false) {
-    last_ = std::make_unique<ceres::Problem>();
+    // The last stage's problem goes before its loss (it points to it).
+    last_.reset();
+    loss_.reset(CreateLoss(loss, loss_scale_sigmas));
+    ceres::Problem::Options problem_options;
+    problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    last_ = std::make_unique<ceres::Problem>(problem_options);
     problem_->AddParameterBlocks(last_.get());
     num_residuals_ = 0;
     for (int i = 0; i < problem_->NumObservations(); ++i) {
       if (!in[i]) continue;
-      problem_->AddResidualBlock(
-          i, CreateLoss(loss, loss_scale_sigmas), last_.get());
+      problem_->AddResidualBlock(i, loss_.get(), last_.get());
       num_residuals_ += problem_->ResidualSize(i);
     }
     if (num_residuals_ == 0) {
@@ -52,11 +57,20 @@ class StageRunner {
     }
     SolveOptions solve = options_.solve;
     solve.linear_solver_type = problem_->LinearSolver();
+    // Never smaller than the initial radius of a cold start: a stage that
+    // ended on a shrunken region must not damp the next one more than that.
+    if (radius_ > 0.0) {
+      solve.initial_trust_region_radius =
+          std::max(solve.initial_trust_region_radius, radius_);
+    }
     if (settle_only) {
       solve.function_tolerance = std::max(solve.function_tolerance,
                                           options_.settle_function_tolerance);
     }
     const bool usable = Solve(solve, last_.get(), &result_->summary);
+    if (!result_->summary.iterations.empty()) {
+      radius_ = result_->summary.iterations.back().trust_region_radius;
+    }
     result_->runs.push_back(SolverRunFromSummary(name, result_->summary));
     result_->summaries.push_back(result_->summary);
     if (!usable) {
@@ -73,8 +87,13 @@ class StageRunner {
   const StagedSolveOptions& options_;
   StagedProblem* problem_;
   StagedSolveResult* result_;
+  // One loss for every residual block of the stage (nullptr: plain squares),
+  // declared before last_ so that it outlives it.
+  std::unique_ptr<ceres::LossFunction> loss_;
   std::unique_ptr<ceres::Problem> last_;
   int num_residuals_ = 0;
+  // The trust-region radius the last stage ended with (0: none yet).
+  double radius_ = 0.0;
 };
 
 }  // namespace

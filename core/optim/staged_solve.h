@@ -10,7 +10,7 @@
 //      outliers), the second with the sigmas re-estimated from the first
 //      stage's residuals; else one (a second would have the same minimum).
 //      A stage that another fit follows stops once the cost settles
-//      (settle_function_tolerance);
+//      (settle_function_tolerance, kSettleFunctionTolerance);
 //   2. outlier flags: an observation is an outlier when its whitened residual
 //      norm exceeds the threshold (options.outlier_sigma sigmas, floored by the
 //      problem's minimum threshold). With estimated sigmas the flags are
@@ -40,7 +40,11 @@
 // observation at the current values, how its sigmas are estimated, an
 // optional veto and, optionally, its covariance. The parameter values live in
 // the problem (it owns the blocks), so every stage starts from where the last
-// one ended. The constants below are the one place their values are set.
+// one ended; it also starts with the Levenberg-Marquardt trust region the last
+// one ended with (a warm start: otherwise each stage would spend its first
+// iterations re-growing the region from Ceres' default, crawling along the
+// weakly determined directions). The constants below are the one place their
+// values are set.
 
 #include "core/optim/covariance.h"
 #include "core/optim/loss.h"
@@ -64,6 +68,15 @@ inline constexpr double kAutoLossScaleSigmas = 3.0;
 inline constexpr int kRobustStagesAutomatic = 2;
 // Least-squares refits on the inliers while the flags change.
 inline constexpr int kDefaultMaxRefits = 3;
+// Ceres' function tolerance (relative cost change of an iteration) of a stage
+// that another fit follows: it only has to settle the weights and the flags.
+// The cost is half the sum of the observations' (robustified) squared
+// whitened norms, so a relative change of 1e-4 moves their mean by 1e-4 of
+// itself (about 2e-4 sigma^2 for a corner), against an outlier threshold of
+// 16 sigma^2 (4 sigma): only a flag right on the threshold can move, and the
+// next fit converges from there. (1e-6 before: one or two more iterations
+// per stage, about 1/8 of a least-squares solve each, that moved no flag.)
+inline constexpr double kSettleFunctionTolerance = 1e-4;
 // The floors of the problems whose residuals are pixels (corners), in px:
 // the automatic loss scale never goes below kMinAutoLossScalePx (sub-pixel
 // noise must not make the loss discount good corners), and the outlier
@@ -104,8 +117,9 @@ class StagedProblem {
   // residual blocks.
   virtual void AddParameterBlocks(ceres::Problem* problem) = 0;
   // Adds the residual block of observation i to *problem, whitened by the
-  // current sigmas, wrapped in `loss` (nullptr: plain squares; ownership
-  // passes to *problem).
+  // current sigmas, wrapped in `loss` (nullptr: plain squares). The stage's
+  // residual blocks share one loss, which outlives *problem: *problem does
+  // not take it (Problem::Options::loss_function_ownership).
   virtual void AddResidualBlock(int i,
                                 ceres::LossFunction* loss,
                                 ceres::Problem* problem) = 0;
@@ -201,7 +215,7 @@ struct StagedSolveOptions {
   // flags, and the fit that follows starts from it (a warm start) and
   // converges with options.solve's tolerances. The larger of this and
   // solve.function_tolerance is used.
-  double settle_function_tolerance = 1e-6;
+  double settle_function_tolerance = kSettleFunctionTolerance;
 
   // Ceres settings; the linear solver is the problem's.
   SolveOptions solve;
