@@ -18,11 +18,12 @@ inline void AddPoseErrorMetrics(Report* report,
                                 const std::string& prefix,
                                 const Rigid3& estimated,
                                 const Rigid3& truth) {
-  AddMetric(report,
-            prefix + "_rotation_error_deg",
-            RotationAngleBetween(estimated.rotation, truth.rotation) * kRadToDeg,
-            "deg",
-            "angle between the estimate and the ground truth");
+  AddMetric(
+      report,
+      prefix + "_rotation_error_deg",
+      RotationAngleBetween(estimated.rotation, truth.rotation) * kRadToDeg,
+      "deg",
+      "angle between the estimate and the ground truth");
   AddMetric(report,
             prefix + "_translation_error_mm",
             (estimated.translation - truth.translation).norm() * kMToMm,
