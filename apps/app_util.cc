@@ -119,7 +119,10 @@ std::string CommandLineString(int argc, char** argv) {
   return line;
 }
 
-void ParseAppCommandLine(const std::string& usage, int* argc, char*** argv) {
+void ParseAppCommandLine(const std::string& usage,
+                         int* argc,
+                         char*** argv,
+                         const std::vector<std::string>& repeatable) {
   std::string name = (*argc > 0) ? (*argv)[0] : "calib";
   const size_t slash = name.find_last_of('/');
   if (slash != std::string::npos) name = name.substr(slash + 1);
@@ -165,7 +168,10 @@ void ParseAppCommandLine(const std::string& usage, int* argc, char*** argv) {
                          "see --help)"));
     }
     // gflags keeps the last of a repeated flag: say so rather than drop one.
-    if (!given.insert(info.name).second) {
+    const bool may_repeat =
+        std::find(repeatable.begin(), repeatable.end(), info.name) !=
+        repeatable.end();
+    if (!given.insert(info.name).second && !may_repeat) {
       std::exit(Fail(kExitUsageError,
                      "--" + info.name + " is given twice; give it once"));
     }

@@ -29,7 +29,12 @@ int ResolvedThreads(int threads);
 // --logtostderr, ...: all but --v), and --threads outside 0..kMaxThreads.
 // `usage` is the text --help prints above the flags. Also sets up glog for an
 // app (messages to stderr, warnings and above).
-void ParseAppCommandLine(const std::string& usage, int* argc, char*** argv);
+// `repeatable` names the flags that may be given more than once (the app reads
+// every value from argv itself, e.g. calib_thermal's --frames).
+void ParseAppCommandLine(const std::string& usage,
+                         int* argc,
+                         char*** argv,
+                         const std::vector<std::string>& repeatable = {});
 
 // Prints "<app>: error: <message>" to stderr and returns `status`, for
 // `return Fail(kExitUsageError, "...")` in main().

@@ -963,7 +963,7 @@ void PrintSummary(const thermal_rgb::Result& result,
 int Run(int argc, char** argv) {
   const std::string command_line = CommandLineString(argc, argv);
   const std::vector<std::string> frames_flags = AllFramesFlags(argc, argv);
-  ParseAppCommandLine(kUsage, &argc, &argv);
+  ParseAppCommandLine(kUsage, &argc, &argv, /*repeatable=*/{"frames"});
   std::string error;
   InputFlags flags;
   int status = ParseInputFlags(frames_flags, &flags);

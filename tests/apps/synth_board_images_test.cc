@@ -274,8 +274,12 @@ class SynthBoardImagesBadFlags : public SynthBoardImages,
 };
 
 TEST_P(SynthBoardImagesBadFlags, ExitTwoNamingTheFlagAndWriteNothing) {
-  const RunResult r = Synth(std::string("--kind=board_images ") +
-                            GetParam().args + " " + OutDir());
+  // A case of --kind itself gives it instead (a flag given twice is an error
+  // of its own).
+  const std::string args = GetParam().args;
+  const RunResult r =
+      Synth((args.rfind("--kind=", 0) == 0 ? "" : "--kind=board_images ") +
+            args + " " + OutDir());
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_THAT(r.err, HasSubstr(GetParam().message));
   EXPECT_FALSE(fs::exists(folder_ / "out"));
