@@ -705,6 +705,53 @@ void LiftFrames(const CameraSpec& rgb,
   }
 }
 
+// Leaves out the frames whose depth-lifted board disagrees with the board
+// their RGB corners show alone (thermal_rgb::CompareLiftWithRgbPose), each
+// named in *skipped with both numbers; prints the agreement of the others.
+void DropFramesWhoseDepthDisagrees(
+    const CameraSpec& rgb,
+    const PlanarBoard& board,
+    std::vector<thermal_rgb::FrameObservations>* observations,
+    std::vector<int>* used,
+    std::vector<std::string>* skipped) {
+  std::vector<thermal_rgb::FrameObservations> kept;
+  std::vector<int> kept_used;
+  for (size_t k = 0; k < observations->size(); ++k) {
+    thermal_rgb::FrameObservations& o = (*observations)[k];
+    const thermal_rgb::LiftAgreement agreement =
+        thermal_rgb::CompareLiftWithRgbPose(rgb, board, o.rgb_px, o.p_in_rgb);
+    const double max_rms_m =
+        thermal_rgb::kMaxLiftRmsFractionOfDistance * agreement.board_distance_m;
+    if (agreement.ok &&
+        (agreement.normal_angle_deg > thermal_rgb::kMaxLiftAngleDeg ||
+         agreement.rms_distance_m > max_rms_m)) {
+      skipped->push_back(
+          o.name +
+          ": the depth does not show the board the RGB image shows: "
+          "the lifted board is " +
+          FormatFixed(agreement.normal_angle_deg, 1) + " deg from and " +
+          FormatFixed(agreement.rms_distance_m * 1e3, 1) +
+          " mm (RMS) off the board its RGB corners give (at most " +
+          FormatFixed(thermal_rgb::kMaxLiftAngleDeg, 0) + " deg and " +
+          FormatFixed(max_rms_m * 1e3, 1) + " mm, 3 % of its " +
+          FormatFixed(agreement.board_distance_m, 2) +
+          " m): is the depth image aligned to the colour image, of the same "
+          "moment, and --rgb_intrinsics the colour camera's?");
+      continue;
+    }
+    if (agreement.ok) {
+      std::cout << o.name << ": depth agrees with the RGB pose to "
+                << FormatFixed(agreement.normal_angle_deg, 2) << " deg, "
+                << FormatFixed(agreement.rms_distance_m * 1e3, 2)
+                << " mm RMS\n";
+    }
+    kept.push_back(std::move(o));
+    kept_used.push_back((*used)[k]);
+  }
+  *observations = std::move(kept);
+  *used = std::move(kept_used);
+}
+
 // Fails unless the lifted boards' median square is within 10 % of --board's.
 int CheckLiftedSquares(
     const std::vector<thermal_rgb::FrameObservations>& observations,
@@ -1011,6 +1058,8 @@ int Run(int argc, char** argv) {
              &num_dropped);
   status = CheckLiftedSquares(observations, board.board);
   if (status != kExitSuccess) return status;
+  DropFramesWhoseDepthDisagrees(
+      rgb, board.board, &observations, &used, &skipped);
   for (const std::string& s : skipped) std::cerr << "skipped " << s << "\n";
   if (observations.empty()) {
     return Fail(kExitDataError,

@@ -2,7 +2,9 @@
 
 #include "core/optim/robust_scale.h"
 #include "core/solvers/homography.h"
+#include "core/solvers/pnp.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <glog/logging.h>
@@ -327,6 +329,55 @@ LiftResult LiftCorners(const CameraSpec& rgb,
                   std::to_string(options.kernel_size) + " px)";
   }
   return result;
+}
+
+LiftAgreement CompareLiftWithRgbPose(
+    const CameraSpec& rgb,
+    const PlanarBoard& board,
+    const std::vector<Eigen::Vector2d>& rgb_px,
+    const std::vector<std::optional<Eigen::Vector3d>>& p_in_rgb) {
+  CHECK_EQ(rgb_px.size(), p_in_rgb.size());
+  CHECK_EQ(static_cast<int>(rgb_px.size()), board.NumCorners());
+  LiftAgreement agreement;
+  std::vector<Eigen::Vector3d> board_points;
+  for (int i = 0; i < board.NumCorners(); ++i)
+    board_points.push_back(board.Point3(i));
+  const std::optional<Rigid3> rgb_from_board =
+      SolvePnP(rgb, board_points, rgb_px, nullptr);
+  if (!rgb_from_board) return agreement;
+  std::vector<Eigen::Vector3d> lifted, predicted;
+  for (size_t i = 0; i < p_in_rgb.size(); ++i) {
+    if (!p_in_rgb[i]) continue;
+    lifted.push_back(*p_in_rgb[i]);
+    predicted.push_back(*rgb_from_board * board_points[i]);
+  }
+  agreement.num_points = static_cast<int>(lifted.size());
+  if (lifted.size() < 4) return agreement;
+  double sum_squares = 0.0;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < lifted.size(); ++i) {
+    sum_squares += (lifted[i] - predicted[i]).squaredNorm();
+    centroid += lifted[i];
+  }
+  centroid /= static_cast<double>(lifted.size());
+  agreement.rms_distance_m = std::sqrt(sum_squares / lifted.size());
+  Eigen::Vector3d board_centre = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : board_points) board_centre += p;
+  board_centre /= static_cast<double>(board_points.size());
+  agreement.board_distance_m = (*rgb_from_board * board_centre).norm();
+  // The lifted points' plane: the direction of least spread.
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : lifted)
+    scatter += (p - centroid) * (p - centroid).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+  const Eigen::Vector3d lifted_normal = eigen.eigenvectors().col(0);
+  const Eigen::Vector3d pnp_normal =
+      rgb_from_board->rotation.toRotationMatrix().col(2);
+  agreement.normal_angle_deg =
+      std::acos(std::min(1.0, std::abs(lifted_normal.dot(pnp_normal)))) *
+      180.0 / M_PI;
+  agreement.ok = true;
+  return agreement;
 }
 
 }  // namespace calib::thermal_rgb

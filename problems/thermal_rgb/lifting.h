@@ -9,6 +9,7 @@
 // depth), as a RealSense "aligned to colour" depth stream does.
 
 #include "core/camera/camera_model.h"
+#include "core/geometry/planar_board.h"
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
@@ -105,5 +106,40 @@ LiftResult LiftCorners(const CameraSpec& rgb,
                        int rows,
                        const std::vector<Eigen::Vector2d>& rgb_corners,
                        const LiftOptions& options);
+
+// The depth-lifted board against the board the RGB image shows alone
+// (docs/calib_thermal.md, "Depth against the RGB image"): the RGB corners and
+// the RGB intrinsics give the board's pose without the depth (SolvePnP on the
+// board's corners), and each lifted corner should lie where that pose puts
+// it. A depth image of something else at about the board's distance (a wall:
+// the wrong topic, a depth camera that lost the board), depth not aligned to
+// the colour image, or RGB intrinsics of another camera show as a tilted or
+// shifted board.
+struct LiftAgreement {
+  bool ok = false;  // false: fewer than 4 lifted corners, or no PnP pose
+  // Between the plane of the lifted corners and the PnP board (deg).
+  double normal_angle_deg = 0.0;
+  // RMS 3-D distance of the lifted corners to where the PnP pose puts them
+  // (m), and the PnP board centre's distance from the camera (m).
+  double rms_distance_m = 0.0;
+  double board_distance_m = 0.0;
+  int num_points = 0;
+};
+
+// `rgb_px` in the order of `board`'s corners (the detector's: either of the
+// chessboard's two orders works, since both are the same physical points),
+// `p_in_rgb` the lifted corners (nullopt = not lifted), of equal size.
+LiftAgreement CompareLiftWithRgbPose(
+    const CameraSpec& rgb,
+    const PlanarBoard& board,
+    const std::vector<Eigen::Vector2d>& rgb_px,
+    const std::vector<std::optional<Eigen::Vector3d>>& p_in_rgb);
+
+// A frame whose lift disagrees with its RGB pose by more than either bound is
+// left out of the calibration, with a warning giving both numbers; the PnP
+// pose's own uncertainty at 1-2 m is a few mm and a fraction of a degree for
+// a board of 30 corners, the depth's ~1 % of z (docs/calib_thermal.md).
+inline constexpr double kMaxLiftAngleDeg = 5.0;
+inline constexpr double kMaxLiftRmsFractionOfDistance = 0.03;
 
 }  // namespace calib::thermal_rgb

@@ -23,6 +23,7 @@
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdlib>
@@ -408,6 +409,67 @@ TEST_F(CalibThermal, RepeatedFramesFlagsEqualTheFramesList) {
             ReadAll(shared().out / "camera_model.txt"));
   EXPECT_EQ(ReadAll(out / "thermal.yaml"),
             ReadAll(shared().out / "thermal.yaml"));
+}
+
+// The depth of two frames replaced by a flat wall at the board's distance (the
+// wrong depth topic): their squares keep about the board's size, so only the
+// comparison with the RGB-only board pose finds them. They are left out with
+// the numbers; the four others still calibrate. With every depth a wall,
+// nothing is left: exit 1.
+TEST_F(CalibThermal, DepthOfAWallInsteadOfTheBoardIsFoundAndLeftOut) {
+  const fs::path dir = folder_ / "walls";
+  fs::create_directories(dir);
+  for (const fs::directory_entry& entry :
+       fs::directory_iterator(shared().frames)) {
+    fs::copy_file(entry.path(), dir / entry.path().filename());
+  }
+  const auto make_wall = [&](int k) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "depth_%04d.png", k);
+    cv::Mat depth = cv::imread((dir / name).string(), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(depth.type(), CV_16UC1);
+    // The board is nearer than the 0.8 m background: its median depth.
+    std::vector<uint16_t> board;
+    for (int v = 0; v < depth.rows; ++v) {
+      for (int u = 0; u < depth.cols; ++u) {
+        const uint16_t z = depth.at<uint16_t>(v, u);
+        if (z > 0 && z < 780) board.push_back(z);
+      }
+    }
+    ASSERT_FALSE(board.empty());
+    std::nth_element(
+        board.begin(), board.begin() + board.size() / 2, board.end());
+    depth.setTo(board[board.size() / 2]);
+    ASSERT_TRUE(cv::imwrite((dir / name).string(), depth));
+  };
+  const auto run = [&](const fs::path& out) {
+    std::vector<std::string> args = {
+        Flag("rgb_intrinsics", dir / "rgb_intrinsic.txt"),
+        kBoard,
+        Flag("out_dir", out)};
+    for (int k = 0; k < 6; ++k) args.push_back(FramesFlag(dir, k));
+    return RunThermal(args);
+  };
+  make_wall(1);
+  make_wall(4);
+  const RunResult two = run(folder_ / "out_two");
+  ASSERT_EQ(two.status, 0) << two.err;
+  for (const char* frame :
+       {"frame 1 (rgb_0001.png)", "frame 4 (rgb_0004.png)"}) {
+    EXPECT_THAT(two.err,
+                HasSubstr(std::string("skipped ") + frame +
+                          ": the depth does not show the board the "
+                          "RGB image shows: the lifted board is "));
+  }
+  EXPECT_THAT(two.err, Not(HasSubstr("frame 0 (rgb_0000.png): the depth")));
+  EXPECT_THAT(two.out,
+              HasSubstr("frame 0 (rgb_0000.png): depth agrees with "
+                        "the RGB pose to "));
+  for (int k : {0, 2, 3, 5}) make_wall(k);
+  const RunResult all = run(folder_ / "out_all");
+  EXPECT_EQ(all.status, 1) << all.err;
+  EXPECT_THAT(all.err, HasSubstr("no usable frame: 6 given, 6 skipped"));
+  EXPECT_TRUE(NoFilesIn(folder_ / "out_all"));
 }
 
 // ---- 2. One frame with the guess -------------------------------------------

@@ -179,6 +179,76 @@ TEST(LiftCorners, WindowAtTheImageBorderStaysInside) {
   EXPECT_TRUE(result.p_in_rgb[1].has_value());
 }
 
+PlanarBoard Board() { return PlanarBoard{kCols, kRows, kSquareM}; }
+
+// The lift of the true board plane agrees with the RGB pose to well within
+// the bounds: PnP of 30 exact pixels and corners lifted to 0.3 mm.
+TEST(CompareLiftWithRgbPose, TheBoardsOwnDepthAgrees) {
+  PlaneScene scene = MakePlaneScene(0.002);
+  const LiftResult lift = LiftCorners(
+      RgbCamera(), scene.depth, kCols, kRows, scene.pixels, LiftOptions());
+  ASSERT_TRUE(lift.failure.empty()) << lift.failure;
+  const LiftAgreement agreement =
+      CompareLiftWithRgbPose(RgbCamera(), Board(), scene.pixels, lift.p_in_rgb);
+  ASSERT_TRUE(agreement.ok);
+  EXPECT_EQ(agreement.num_points, kCols * kRows);
+  EXPECT_LT(agreement.normal_angle_deg, 0.2);
+  EXPECT_LT(agreement.rms_distance_m, 5e-4);
+  EXPECT_NEAR(agreement.board_distance_m, 0.3, 1e-3);
+  EXPECT_LT(agreement.normal_angle_deg, kMaxLiftAngleDeg);
+  EXPECT_LT(agreement.rms_distance_m,
+            kMaxLiftRmsFractionOfDistance * agreement.board_distance_m);
+}
+
+// A flat wall at the board's distance (the wrong depth topic): the lifted
+// "board" lies in the wall, tilted from the RGB board by the board's own
+// tilt, and its corners are off by centimetres: past both bounds.
+TEST(CompareLiftWithRgbPose, AWallAtTheBoardsDistanceDisagreesByTheBoardsTilt) {
+  PlaneScene scene = MakePlaneScene(0.0);
+  scene.depth.setTo(300);  // mm: a wall facing the camera at 0.3 m
+  const LiftResult lift = LiftCorners(
+      RgbCamera(), scene.depth, kCols, kRows, scene.pixels, LiftOptions());
+  ASSERT_TRUE(lift.failure.empty()) << lift.failure;
+  const LiftAgreement agreement =
+      CompareLiftWithRgbPose(RgbCamera(), Board(), scene.pixels, lift.p_in_rgb);
+  ASSERT_TRUE(agreement.ok);
+  const Eigen::Vector3d normal =
+      scene.rgb_from_board.rotation * Eigen::Vector3d::UnitZ();
+  const double tilt_deg = std::acos(std::abs(normal.z())) * 180.0 / M_PI;
+  EXPECT_NEAR(agreement.normal_angle_deg, tilt_deg, 0.1);
+  EXPECT_GT(agreement.normal_angle_deg, kMaxLiftAngleDeg);
+  EXPECT_GT(agreement.rms_distance_m,
+            kMaxLiftRmsFractionOfDistance * agreement.board_distance_m);
+}
+
+// The chessboard's other corner order (pixels and lifted points reversed) is
+// the same physical board: the same agreement.
+TEST(CompareLiftWithRgbPose, EitherCornerOrderGivesTheSameAgreement) {
+  PlaneScene scene = MakePlaneScene(0.002);
+  const LiftResult lift = LiftCorners(
+      RgbCamera(), scene.depth, kCols, kRows, scene.pixels, LiftOptions());
+  ASSERT_TRUE(lift.failure.empty());
+  std::vector<Eigen::Vector2d> pixels(scene.pixels.rbegin(),
+                                      scene.pixels.rend());
+  std::vector<std::optional<Eigen::Vector3d>> points(lift.p_in_rgb.rbegin(),
+                                                     lift.p_in_rgb.rend());
+  const LiftAgreement forward =
+      CompareLiftWithRgbPose(RgbCamera(), Board(), scene.pixels, lift.p_in_rgb);
+  const LiftAgreement reversed =
+      CompareLiftWithRgbPose(RgbCamera(), Board(), pixels, points);
+  ASSERT_TRUE(forward.ok && reversed.ok);
+  EXPECT_NEAR(reversed.normal_angle_deg, forward.normal_angle_deg, 1e-6);
+  EXPECT_NEAR(reversed.rms_distance_m, forward.rms_distance_m, 1e-9);
+}
+
+TEST(CompareLiftWithRgbPose, FewerThanFourLiftedCornersCannotBeCompared) {
+  PlaneScene scene = MakePlaneScene(0.0);
+  std::vector<std::optional<Eigen::Vector3d>> points(kCols * kRows);
+  for (int i = 0; i < 3; ++i) points[i] = scene.points[i];
+  EXPECT_FALSE(
+      CompareLiftWithRgbPose(RgbCamera(), Board(), scene.pixels, points).ok);
+}
+
 TEST(LiftMethod, NamesRoundTrip) {
   for (LiftMethod method : {LiftMethod::kPlane, LiftMethod::kWindow}) {
     EXPECT_EQ(LiftMethodFromName(LiftMethodName(method)), method);
