@@ -12,6 +12,7 @@
 #include "core/report/number_format.h"
 #include "core/report/report_writers.h"
 #include "problems/handeye/handeye.h"
+#include "problems/handeye/handeye_consistency.h"
 #include "problems/handeye/handeye_corners.h"
 #include "problems/handeye/handeye_images.h"
 #include "problems/handeye/handeye_report.h"
@@ -767,6 +768,13 @@ int RunPoses(const std::string& command_line) {
   if (FLAGS_invert_camera)
     for (Rigid3& p : b) p = p.Inverse();
 
+  // Up-front evidence, before the solve: motion angles that disagree between
+  // robot and camera, motions too long for a rig (docs/handeye.md).
+  const handeye::Consistency consistency =
+      handeye::CheckConsistency(*setup, a, b);
+  if (consistency.inputs_disagree)
+    return Fail(kExitDataError,
+                input_file + ": " + handeye::ConsistencyFailure(consistency));
   handeye::Result result = handeye::Calibrate(a, b, options);
   if (!result.ok)
     return Fail(kExitDataError,
@@ -796,6 +804,18 @@ int RunPoses(const std::string& command_line) {
                              truth_y,
                              pose_refined);
   Report report = handeye::MakeReport(poses, result, report_options);
+  for (std::string& w : handeye::ConsistencyWarnings(consistency, poses))
+    report.warnings.push_back(std::move(w));
+  report.metrics.push_back({"motion_angle_noise_deg",
+                            consistency.noise_deg,
+                            "deg",
+                            "robust sigma of angle(A_ij) - angle(B_ij) over "
+                            "the motion pairs (consistency check)"});
+  report.metrics.push_back({"median_motion_angle_difference_deg",
+                            consistency.median_abs_angle_diff_deg,
+                            "deg",
+                            "median |angle(A_ij) - angle(B_ij)|; above 5 deg "
+                            "the inputs do not belong together"});
   if (from_images) AddCornerReport(image_stations.stations, corners, &report);
   const std::vector<handeye::PresentedPose> refined =
       handeye::PresentPoses(result, result.refined);

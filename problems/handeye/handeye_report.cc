@@ -22,20 +22,6 @@ constexpr double kClosedFormWarnSigmas = 3.0;
 constexpr double kManyOutliersFraction = 0.25;
 constexpr int kFewStations = 8;
 
-std::string Where(const StationPoses& poses, int i) {
-  const std::string label = i < static_cast<int>(poses.labels.size())
-                                ? poses.labels[i]
-                                : "station " + std::to_string(i + 1);
-  const int line = i < static_cast<int>(poses.line_numbers.size())
-                       ? poses.line_numbers[i]
-                       : 0;
-  if (poses.path.empty()) return label;
-  if (line > 0 && label.rfind("line ", 0) == 0)
-    return poses.path + ":" + std::to_string(line);
-  return poses.path + ":" + (line > 0 ? std::to_string(line) + " (" : "") +
-         label + (line > 0 ? ")" : "");
-}
-
 std::string Label(const StationPoses& poses, int i) {
   return i < static_cast<int>(poses.labels.size())
              ? poses.labels[i]
@@ -54,6 +40,20 @@ std::optional<Eigen::Matrix<double, 6, 6>> Block(const Estimate& e, int k) {
 }
 
 }  // namespace
+
+std::string StationPlace(const StationPoses& poses, int i) {
+  const std::string label = i < static_cast<int>(poses.labels.size())
+                                ? poses.labels[i]
+                                : "station " + std::to_string(i + 1);
+  const int line = i < static_cast<int>(poses.line_numbers.size())
+                       ? poses.line_numbers[i]
+                       : 0;
+  if (poses.path.empty()) return label;
+  if (line > 0 && label.rfind("line ", 0) == 0)
+    return poses.path + ":" + std::to_string(line);
+  return poses.path + ":" + (line > 0 ? std::to_string(line) + " (" : "") +
+         label + (line > 0 ? ")" : "");
+}
 
 std::pair<std::string, std::string> UnknownNames(HandEyeSetup setup) {
   if (setup == HandEyeSetup::kEyeInHand)
@@ -411,7 +411,7 @@ void AddStationTable(const ReportContext& c, Report* report) {
   for (int i = 0; i < n; ++i) {
     if (!result.is_outlier[i]) continue;
     ReportOutlier outlier;
-    outlier.where = Where(poses, i);
+    outlier.where = StationPlace(poses, i);
     outlier.value = result.whitened_norms[i];
     outlier.unit = "sigma";
     outlier.reason =

@@ -44,6 +44,12 @@ std::vector<PresentedPose> PresentPoses(const Result& result,
 // {"gripper_from_target", "base_from_camera"}.
 std::pair<std::string, std::string> UnknownNames(HandEyeSetup setup);
 
+// Where a user finds station i (0-based) of `poses`: "path:12" for a text
+// file's "line 12" label, "path:12 (station 3)" or "path:40 (T1_5/T2_5)"
+// otherwise, the label alone for poses made in memory. The outliers and the
+// consistency warnings name stations so.
+std::string StationPlace(const StationPoses& poses, int i);
+
 // The report: both unknowns (kept closed form vs refined, 1-sigma, truth),
 // every closed form in a table, metrics, per-station residuals labelled as in
 // the file, outliers, warnings (diversity, direction, closed form far from the

@@ -324,6 +324,96 @@ TEST_F(HandeyePoses, CorruptedStationsAreTheOutliersByFileAndLine) {
   EXPECT_LT(normalized.cwiseAbs().maxCoeff(), 4.0) << normalized.transpose();
 }
 
+// The consistency check before the solve (docs/handeye.md): the corrupted
+// stations' motions rotate by other angles on the robot than in the camera,
+// so each is named by its line in a warning with the numbers; the clean
+// stations of the same run are not.
+TEST_F(HandeyePoses, CorruptedStationsAreNamedBeforeTheSolve) {
+  const std::string poses =
+      Synth("synth", "--num_stations=20 --corrupted_fraction=0.1 --seed=12");
+  ASSERT_FALSE(poses.empty());
+  const std::vector<int> lines = StationLines(poses);
+  ASSERT_EQ(lines.size(), 20u);
+  std::set<std::string> expected;
+  const std::string corrupted = ReadAll(folder_ / "synth" / "corrupted.txt");
+  for (const std::string_view k : SplitLines(corrupted)) {  // views into it
+    if (k.empty()) continue;
+    expected.insert(poses + ":" +
+                    std::to_string(lines[std::stoi(std::string(k)) - 1]));
+  }
+  ASSERT_EQ(expected.size(), 2u);
+  const fs::path out_dir = folder_ / "out";
+  const RunResult r = Handeye("--mode=axxb --input=" + ShellQuote(poses) +
+                              " --out_dir=" + ShellQuote(out_dir.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json report = ReadJson(out_dir / "report.json");
+  ASSERT_FALSE(report.is_discarded());
+  std::set<std::string> named;
+  for (const nlohmann::json& w : report["warnings"]) {
+    const std::string text = w.get<std::string>();
+    const size_t at = text.find(": its motions to the other stations rotate");
+    if (at == std::string::npos) continue;
+    named.insert(text.substr(0, at));
+    EXPECT_THAT(text, HasSubstr("over 19 pairs")) << text;
+    EXPECT_THAT(text, HasSubstr("noise 0.")) << text;
+  }
+  EXPECT_EQ(named, expected) << report["warnings"].dump(2);
+  EXPECT_THAT(r.out, HasSubstr(*expected.begin() + ": its motions"));
+
+  const std::string clean = Synth("clean", "--num_stations=20 --seed=12");
+  ASSERT_FALSE(clean.empty());
+  const RunResult c = Handeye("--mode=axxb --input=" + ShellQuote(clean));
+  ASSERT_EQ(c.status, 0) << c.err;
+  EXPECT_THAT(c.out, Not(HasSubstr("its motions")));
+}
+
+// The robot poses of one run with the camera poses of another: the motions'
+// angles disagree throughout, so the run stops before the solve with exit 1
+// and a message that says so, and writes nothing.
+TEST_F(HandeyePoses, PosesOfTwoRunsDoNotBelongTogether) {
+  const std::string one = Synth("one", "--num_stations=20 --seed=12");
+  const std::string two = Synth("two", "--num_stations=20 --seed=13");
+  ASSERT_FALSE(one.empty());
+  ASSERT_FALSE(two.empty());
+  const std::vector<int> lines_one = StationLines(one);
+  const std::vector<int> lines_two = StationLines(two);
+  ASSERT_EQ(lines_one, lines_two);
+  const std::string text_one = ReadAll(one), text_two = ReadAll(two);
+  const std::vector<std::string_view> a = SplitLines(text_one);
+  const std::vector<std::string_view> b = SplitLines(text_two);
+  std::string mixed;
+  int next = 0;
+  for (size_t k = 0; k < a.size(); ++k) {
+    if (next < static_cast<int>(lines_one.size()) &&
+        lines_one[next] == static_cast<int>(k) + 1) {
+      ++next;
+      const auto robot = TokenizeNumericLine(StripComment(a[k]));
+      const auto camera = TokenizeNumericLine(StripComment(b[k]));
+      ASSERT_EQ(robot.size(), 14u);
+      ASSERT_EQ(camera.size(), 14u);
+      for (int t = 0; t < 14; ++t) {
+        mixed += std::string(t < 7 ? robot[t] : camera[t]);
+        mixed += t < 13 ? " " : "\n";
+      }
+    } else {
+      mixed += std::string(a[k]) + "\n";
+    }
+  }
+  const fs::path input = folder_ / "mixed.txt";
+  WriteAll(input, mixed);
+  const fs::path out_dir = folder_ / "out";
+  const RunResult r =
+      Handeye("--mode=axxb --input=" + ShellQuote(input.string()) +
+              " --out_dir=" + ShellQuote(out_dir.string()));
+  EXPECT_EQ(r.status, 1) << r.out << r.err;
+  EXPECT_THAT(
+      r.err,
+      HasSubstr(input.string() + ": the robot and camera poses do not belong "
+                                 "together"));
+  EXPECT_THAT(r.err, HasSubstr("motion pairs (bound 5.0 deg"));
+  EXPECT_FALSE(fs::exists(out_dir / "report.json"));
+}
+
 TEST_F(HandeyePoses, CompareOpencvAddsItsRowsToTheClosedForms) {
   const std::string poses = Synth("synth", "--num_stations=10 --seed=2");
   ASSERT_FALSE(poses.empty());

@@ -8,3 +8,5 @@ calib_add_test(NAME handeye_corners SRCS handeye_corners_test.cc LINK_LIBS calib
 calib_add_test(NAME handeye_seed_refine SRCS handeye_seed_refine_test.cc LINK_LIBS calib::hand_eye calib::core_synthetic)
 calib_add_test(NAME handeye_images SRCS handeye_images_test.cc
                LINK_LIBS calib::hand_eye calib::core_synthetic ${OpenCV_LIBS})
+calib_add_test(NAME handeye_consistency SRCS handeye_consistency_test.cc
+               LINK_LIBS calib::hand_eye calib::core_synthetic)
