@@ -83,7 +83,8 @@ Consistency CheckConsistency(HandEyeSetup setup,
     }
     s.median_abs_angle_diff_deg = Median(abs_d);
     s.median_angle_diff_deg = Median(diffs[i]);
-    s.inconsistent = s.num_pairs >= 2 && s.median_abs_angle_diff_deg > station_bound;
+    s.inconsistent =
+        s.num_pairs >= 2 && s.median_abs_angle_diff_deg > station_bound;
     check.num_inconsistent += s.inconsistent;
     s.median_robot_motion_m = Median(robot_m[i]);
     s.median_camera_motion_m = Median(camera_m[i]);

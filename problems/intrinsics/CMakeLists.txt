@@ -29,6 +29,7 @@ calib_add_library(
     corner_costs.cc
     ${CALIB_CORNER_COST_SRCS}
     intrinsics.cc
+    view_checks.cc
     metrics.cc
     intrinsics_report.cc
   LINK_LIBS

@@ -8,6 +8,7 @@
 #include "core/solvers/homography.h"
 #include "core/solvers/zhang.h"
 #include "problems/intrinsics/corner_costs.h"
+#include "problems/intrinsics/view_checks.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -424,7 +425,18 @@ class CornersProblem : public StagedProblem {
       kept[index_[k].first] += (*inliers)[k];
     }
     for (size_t v = 0; v < usable_.size(); ++v) {
-      if (dropped_[v] || (kept[v] >= 4 && 2 * kept[v] >= total[v])) continue;
+      if (dropped_[v]) continue;
+      // A board behind the camera is an implausible pose, however it fits
+      // (view_checks.h).
+      const double z =
+          MinBoardDepthM(pose(static_cast<int>(v)), usable_[v].p_on_board);
+      if (!(z > 0.0)) {
+        dropped_[v] = true;
+        dropped_messages_.push_back(BehindCameraMessage(
+            views_[usable_[v].input_index].name, z, "in the refinement"));
+        continue;
+      }
+      if (kept[v] >= 4 && 2 * kept[v] >= total[v]) continue;
       dropped_[v] = true;
       dropped_messages_.push_back(
           views_[usable_[v].input_index].name + ": " + std::to_string(kept[v]) +
@@ -879,16 +891,36 @@ Result Refine(const PlanarBoard& board,
            static_cast<size_t>(NumParams(options.model)));
   result.skipped_views = seeded.skipped_views;
   result.closed_form = seeded.closed_form;
+  // A view whose seed puts the board behind the camera is dropped before the
+  // solve (view_checks.h).
   std::vector<UsableView> usable;
-  for (const int index : seeded.view_indices) {
-    usable.push_back({index, PointsOf(board, views[index])});
+  std::vector<Rigid3> seed_poses;
+  for (size_t v = 0; v < seeded.view_indices.size(); ++v) {
+    const int index = seeded.view_indices[v];
+    std::vector<Eigen::Vector2d> points = PointsOf(board, views[index]);
+    const Rigid3& pose = seeded.closed_form.camera_from_board[v];
+    const double z = MinBoardDepthM(pose, points);
+    if (!(z > 0.0)) {
+      result.skipped_views.push_back(
+          BehindCameraMessage(views[index].name, z, "at the closed-form seed"));
+      continue;
+    }
+    usable.push_back({index, std::move(points)});
+    seed_poses.push_back(pose);
   }
+  if (usable.size() < 2) {
+    result.message = "need at least 2 usable views, have " +
+                     std::to_string(usable.size()) +
+                     " with the board in front of the camera";
+    return result;
+  }
+  result.closed_form.camera_from_board = seed_poses;
   CornersProblem problem(options.model,
                          result.fixed,
                          views,
                          std::move(usable),
                          seeded.closed_form.params,
-                         seeded.closed_form.camera_from_board);
+                         seed_poses);
 
   // 2-3. The staged solve (core/optim/staged_solve.h): with a robust loss two
   // robust stages (the loss scale re-estimated from the first one's
@@ -925,8 +957,7 @@ Result Refine(const PlanarBoard& board,
     result.closed_form.camera_from_board.clear();
     for (size_t v = 0; v < problem.usable().size(); ++v) {
       if (!problem.dropped(v)) {
-        result.closed_form.camera_from_board.push_back(
-            seeded.closed_form.camera_from_board[v]);
+        result.closed_form.camera_from_board.push_back(seed_poses[v]);
       }
     }
   }
@@ -957,6 +988,11 @@ Result Refine(const PlanarBoard& board,
   result.refined.rms_error_px = RmsPx(problem);
   FillCornersAndViews(board, views, problem, solved, &result);
   AddChecks(options, &result);
+  std::vector<std::vector<Eigen::Vector2d>> points;
+  for (const int index : result.view_indices)
+    points.push_back(PointsOf(board, views[index]));
+  for (std::string& w : ViewWarnings(result.views, points))
+    result.warnings.push_back(std::move(w));
   result.ok = true;
   return result;
 }

@@ -45,9 +45,8 @@ RobotMotions Synthesize(HandEyeSetup setup,
 }
 
 Consistency Check(const RobotMotions& m) {
-  return CheckConsistency(m.setup,
-                          m.measured.base_from_gripper,
-                          m.measured.camera_from_target);
+  return CheckConsistency(
+      m.setup, m.measured.base_from_gripper, m.measured.camera_from_target);
 }
 
 std::string Describe(const Consistency& c) {
@@ -147,9 +146,8 @@ TEST(HandeyeConsistency, PosesOfTwoRunsDoNotBelongTogether) {
   for (const HandEyeSetup setup : kSetups) {
     const RobotMotions one = Synthesize(setup, 20, 0.1, 0.001);
     const RobotMotions two = Synthesize(setup, 20, 0.1, 0.001);
-    const Consistency c = CheckConsistency(setup,
-                                           one.measured.base_from_gripper,
-                                           two.measured.camera_from_target);
+    const Consistency c = CheckConsistency(
+        setup, one.measured.base_from_gripper, two.measured.camera_from_target);
     EXPECT_TRUE(c.inputs_disagree) << Describe(c);
     EXPECT_GT(c.median_abs_angle_diff_deg, 5.0);
     EXPECT_THAT(ConsistencyFailure(c), HasSubstr("do not belong together"));

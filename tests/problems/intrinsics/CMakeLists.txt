@@ -18,3 +18,5 @@ calib_add_test(NAME intrinsics_report SRCS intrinsics_report_test.cc
   LINK_LIBS calib::intrinsics ${OpenCV_LIBS})
 calib_add_test(NAME double_sphere SRCS double_sphere_test.cc LINK_LIBS calib::intrinsics calib::core)
 calib_add_test(NAME camera_info SRCS camera_info_test.cc LINK_LIBS calib::intrinsics)
+calib_add_test(NAME view_checks SRCS view_checks_test.cc
+  LINK_LIBS calib::intrinsics calib::core_synthetic)
