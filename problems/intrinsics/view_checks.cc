@@ -23,7 +23,8 @@ double MinBoardDepthM(const Rigid3& camera_from_board,
                       const std::vector<Eigen::Vector2d>& p_on_board) {
   double z = std::numeric_limits<double>::infinity();
   for (const Eigen::Vector2d& p : p_on_board)
-    z = std::min(z, (camera_from_board * Eigen::Vector3d(p.x(), p.y(), 0.0)).z());
+    z = std::min(z,
+                 (camera_from_board * Eigen::Vector3d(p.x(), p.y(), 0.0)).z());
   return z;
 }
 
@@ -70,14 +71,14 @@ std::vector<std::string> ViewWarnings(
   const double bound = std::max(kFarViewRmsRatio * median, kMinFarViewRmsPx);
   for (const ViewStats& s : views) {
     if (!(s.inlier_rms_error_px > bound)) continue;
-    out.push_back(
-        s.name + ": its corners fit the model far worse than the other "
-                 "views' (inlier RMS " +
-        Fixed(s.inlier_rms_error_px, 3) + " px, " +
-        Fixed(s.inlier_rms_error_px / std::max(median, 1e-300), 1) +
-        " times the median view's " + Fixed(median, 3) +
-        " px): they disagree with the board's geometry (a bent or "
-        "mis-sized board, a misdetection)");
+    out.push_back(s.name +
+                  ": its corners fit the model far worse than the other "
+                  "views' (inlier RMS " +
+                  Fixed(s.inlier_rms_error_px, 3) + " px, " +
+                  Fixed(s.inlier_rms_error_px / std::max(median, 1e-300), 1) +
+                  " times the median view's " + Fixed(median, 3) +
+                  " px): they disagree with the board's geometry (a bent or "
+                  "mis-sized board, a misdetection)");
   }
   return out;
 }

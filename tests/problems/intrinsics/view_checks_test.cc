@@ -112,8 +112,9 @@ TEST(ViewChecks, EdgeOnBoardsAreWarnedAboutAndFacingOnesAreNot) {
   const std::vector<std::string> w =
       ViewWarnings(views, std::vector<std::vector<Eigen::Vector2d>>(4, points));
   ASSERT_EQ(w.size(), 1u);
-  EXPECT_THAT(w[0], HasSubstr("view2: the board is seen edge-on (its normal "
-                              "86.0 deg from the viewing ray"));
+  EXPECT_THAT(w[0],
+              HasSubstr("view2: the board is seen edge-on (its normal "
+                        "86.0 deg from the viewing ray"));
 }
 
 // A seed that puts one board behind the camera: that view is dropped before
