@@ -331,6 +331,11 @@ bool ParseLabCameraModel(std::string_view content,
   // idempotence CanonicalQuaternion gives the round trip.
   parsed.thermal_from_rgb.rotation = CanonicalQuaternion(quaternion);
   const std::vector<double>& t = found[3]->values;
+  const std::string range_error = CoordinateRangeError("'origin'", t.data());
+  if (!range_error.empty()) {
+    *error = Where(path, found[3]->line) + range_error;
+    return false;
+  }
   parsed.thermal_from_rgb.translation = Eigen::Vector3d(t[0], t[1], t[2]);
   *model = parsed;
   return true;

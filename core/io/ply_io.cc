@@ -391,6 +391,11 @@ bool AddPlyVertex(const double (&coordinates)[6],
                   std::string* zero_normal_error,
                   std::string* error) {
   const Eigen::Vector3d point(coordinates[0], coordinates[1], coordinates[2]);
+  const std::string range_error = CoordinateRangeError("point", point.data());
+  if (!range_error.empty()) {
+    *error = locate(InstanceName(element, index) + ": " + range_error);
+    return false;
+  }
   if (!normals) {
     builder->Add(point);
     return true;

@@ -198,6 +198,16 @@ bool ParseRigidTransformText(std::string_view text,
              std::to_string(num_values);
     return false;
   }
+  // The translation: values 1-3 of the 7, or the 4x4 matrix's last column.
+  const double translation[3] = {num_values == 7 ? values[0] : values[3],
+                                 num_values == 7 ? values[1] : values[7],
+                                 num_values == 7 ? values[2] : values[11]};
+  const std::string range_error =
+      CoordinateRangeError("translation", translation);
+  if (!range_error.empty()) {
+    *error = what + ": " + range_error;
+    return false;
+  }
   if (num_values == 7) {
     const Eigen::Quaterniond q(values[6], values[3], values[4], values[5]);
     const double norm = q.norm();

@@ -4,6 +4,7 @@
 
 #include <charconv>
 #include <string>
+#include <string_view>
 #include <system_error>
 #include <utility>
 
@@ -25,6 +26,17 @@ void AppendFixed9(double value, std::string* out) {
       buffer, buffer + sizeof(buffer), value, std::chars_format::fixed, 9);
   CHECK(result.ec == std::errc()) << "to_chars failed for " << value;
   out->append(buffer, result.ptr);
+}
+
+// The text of the 1-based `line` of `content`, for an error message (a leading
+// byte order mark is not part of it, as in ParseNumericTable).
+std::string LineText(std::string_view content, int line) {
+  LineReader reader(StripUtf8Bom(content));
+  std::string_view text;
+  while (reader.Next(&text)) {
+    if (reader.line_number() == line) return std::string(text);
+  }
+  return "";
 }
 
 }  // namespace
@@ -57,7 +69,17 @@ bool ParsePointPairs(std::string_view content,
   parsed.path = path;
   parsed.source.reserve(table.rows.size());
   parsed.target.reserve(table.rows.size());
-  for (const std::vector<double>& row : table.rows) {
+  for (size_t i = 0; i < table.rows.size(); ++i) {
+    const std::vector<double>& row = table.rows[i];
+    for (const int start : {first, second}) {
+      const std::string what = CoordinateRangeError(
+          start == first ? "source point" : "target point", &row[start]);
+      if (!what.empty()) {
+        const int line = table.line_numbers[i];
+        *error = ParseError{path, line, LineText(content, line), what};
+        return false;
+      }
+    }
     parsed.source.emplace_back(row[first], row[first + 1], row[first + 2]);
     parsed.target.emplace_back(row[second], row[second + 1], row[second + 2]);
   }

@@ -37,9 +37,12 @@ std::string_view TrimLeft(std::string_view text) {
   return text;
 }
 
-// "x y z qx qy qz qw" -> Rigid3; false with *what on a quaternion whose norm is
-// not 1 within kQuaternionNormTol.
+// "x y z qx qy qz qw" -> Rigid3; false with *what on a translation beyond
+// kMaxCoordinate_m or a quaternion whose norm is not 1 within
+// kQuaternionNormTol.
 bool PoseFromSeven(const double* v, Rigid3* pose, std::string* what) {
+  *what = CoordinateRangeError("translation", v);
+  if (!what->empty()) return false;
   const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);  // w, x, y, z
   const double norm = q.norm();
   if (!(std::abs(norm - 1.0) <= kQuaternionNormTol)) {
@@ -52,8 +55,12 @@ bool PoseFromSeven(const double* v, Rigid3* pose, std::string* what) {
 }
 
 // A 4x4 matrix -> Rigid3; false with *what when its bottom row is not
-// 0 0 0 1, its rotation not orthonormal or a reflection.
+// 0 0 0 1, its translation beyond kMaxCoordinate_m, its rotation not
+// orthonormal or a reflection.
 bool PoseFromMatrix(const Eigen::Matrix4d& m, Rigid3* pose, std::string* what) {
+  const Eigen::Vector3d translation = m.topRightCorner<3, 1>();
+  *what = CoordinateRangeError("translation", translation.data());
+  if (!what->empty()) return false;
   const Eigen::RowVector4d bottom = m.row(3);
   if (!((bottom - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() <=
         kBottomRowTol)) {

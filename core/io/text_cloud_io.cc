@@ -162,6 +162,8 @@ bool ParseTextCloud(std::string_view content,
     }
     const Eigen::Vector3d point(
         values[column[0]], values[column[1]], values[column[2]]);
+    what = CoordinateRangeError("point", point.data());
+    if (!what.empty()) return fail(line_number, line, what);
     if (!normals) {
       builder->Add(point);
       continue;

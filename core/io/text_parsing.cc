@@ -429,4 +429,26 @@ bool ParseNumericTable(std::string_view content,
   return true;
 }
 
+std::string CoordinateRangeError(std::string_view label,
+                                 const double* coordinates_m,
+                                 int count) {
+  static constexpr const char* kAxes[3] = {"x", "y", "z"};
+  for (int i = 0; i < count; ++i) {
+    const double value = coordinates_m[i];
+    if (std::abs(value) <= kMaxCoordinate_m) continue;  // false for NaN
+    std::string name(label);
+    name += count == 3 ? std::string(" ") + kAxes[i]
+                       : "[" + std::to_string(i) + "]";
+    if (!std::isfinite(value)) return name + " is NaN or infinite";
+    // to_chars, not printf: '.' as the decimal point whatever the C locale.
+    char buffer[32];
+    const std::to_chars_result result = std::to_chars(
+        buffer, buffer + sizeof(buffer), value, std::chars_format::general, 6);
+    CHECK(result.ec == std::errc());
+    return name + " " + std::string(buffer, result.ptr) +
+           " m is beyond the 1e6 m a coordinate may have";
+  }
+  return "";
+}
+
 }  // namespace calib

@@ -158,6 +158,23 @@ int ReadNumericLine(std::string_view line,
                     std::string* bad_field,
                     bool* header_like);
 
+// The largest magnitude a coordinate may have in the input formats (a point,
+// a position or a translation component, in metres): 1000 km. No calibration
+// rig is larger, and a value beyond it is a wrong column, a unit mix-up or a
+// corrupted number ("1e308"), which would otherwise end in a degeneracy
+// message far from the line that caused it.
+inline constexpr double kMaxCoordinate_m = 1e6;
+
+// "" when each of the `count` values at `coordinates_m` is finite and at most
+// kMaxCoordinate_m in magnitude; else the message for the first that is not,
+// `label` naming the group ("point", "translation") and the component by x, y,
+// z (count 3; "[i]" otherwise): "translation y 1e+308 m is beyond the 1e6 m a
+// coordinate may have", "point x is NaN or infinite". Every reader says it the
+// same way.
+std::string CoordinateRangeError(std::string_view label,
+                                 const double* coordinates_m,
+                                 int count = 3);
+
 // A table of numbers read from text: one row per data line.
 struct NumericTable {
   std::vector<std::vector<double>> rows;

@@ -170,6 +170,10 @@ class RecordReader : public YamlNodeReader {
                     "is not [s*R t; 0 0 0 1] with R a rotation and s the "
                     "record's scale");
       }
+      const std::string range_error =
+          CoordinateRangeError("translation", from_matrix.translation.data());
+      if (!range_error.empty())
+        return Fail(matrix_node, name + ".matrix", range_error);
       record->transform = from_matrix;
     }
     if (has_quaternion) {
@@ -179,11 +183,16 @@ class RecordReader : public YamlNodeReader {
           !ReadVector(translation_node, name + ".translation", &translation)) {
         return false;
       }
-      if (std::abs(xyzw.norm() - 1.0) > kRotationTolerance) {
+      if (!(std::abs(xyzw.norm() - 1.0) <= kRotationTolerance)) {
         return Fail(quaternion_node,
                     name + ".quaternion",
-                    "is not a unit quaternion [qx, qy, qz, qw]");
+                    "is not a unit quaternion [qx, qy, qz, qw] (norm " +
+                        FormatDouble(xyzw.norm()) + ", not 1 within 1e-5)");
       }
+      const std::string range_error =
+          CoordinateRangeError("translation", translation.data());
+      if (!range_error.empty())
+        return Fail(translation_node, name + ".translation", range_error);
       const Eigen::Quaterniond rotation(xyzw[3], xyzw[0], xyzw[1], xyzw[2]);
       record->transform = Rigid3(rotation, translation);
       // Normalizing is not idempotent in floating point; a quaternion that is

@@ -9,6 +9,7 @@
 // content.
 #include "core/geometry/rigid3.h"
 #include "core/io/point_cloud_io.h"
+#include "core/io/text_parsing.h"
 
 #include <cmath>
 #include <cstddef>
@@ -91,6 +92,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
             "no normals or one per point");
     for (int i = 0; i < cloud.size(); ++i) {
       Require(cloud.points[i].allFinite(), "points are finite");
+      Require(cloud.points[i].cwiseAbs().maxCoeff() <= calib::kMaxCoordinate_m,
+              "coordinates within 1e6 m");
       if (cloud.has_normals()) {
         Require(std::abs(cloud.normals[i].norm() - 1.0) <= kUnitNormTol,
                 "normals are unit vectors");

@@ -58,6 +58,10 @@ void CheckPairs(const calib::PointPairs& pairs, int num_lines) {
   for (int i = 0; i < pairs.size(); ++i) {
     Require(pairs.source[i].allFinite() && pairs.target[i].allFinite(),
             "points are finite");
+    Require(
+        pairs.source[i].cwiseAbs().maxCoeff() <= calib::kMaxCoordinate_m &&
+            pairs.target[i].cwiseAbs().maxCoeff() <= calib::kMaxCoordinate_m,
+        "coordinates within 1e6 m");
   }
 }
 

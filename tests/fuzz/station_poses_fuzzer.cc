@@ -52,6 +52,8 @@ void CheckPoses(const calib::StationPoses& poses,
     const calib::Rigid3& pose = poses.base_from_gripper[i];
     Require(pose.translation.allFinite() && pose.rotation.coeffs().allFinite(),
             "pose is finite");
+    Require(pose.translation.cwiseAbs().maxCoeff() <= calib::kMaxCoordinate_m,
+            "translation within 1e6 m");
     Require(std::abs(pose.rotation.norm() - 1.0) <= kUnitTol,
             "rotation is a unit quaternion");
     if (!robot_only) {
@@ -59,6 +61,9 @@ void CheckPoses(const calib::StationPoses& poses,
       Require(camera.translation.allFinite() &&
                   std::abs(camera.rotation.norm() - 1.0) <= kUnitTol,
               "camera pose is finite and unit");
+      Require(
+          camera.translation.cwiseAbs().maxCoeff() <= calib::kMaxCoordinate_m,
+          "camera translation within 1e6 m");
     }
   }
 }

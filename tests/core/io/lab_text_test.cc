@@ -509,6 +509,9 @@ TEST(ParseLabCameraModel, Refusals) {
       {intrinsic + distortion + "quaternion: [1e300, 1e300, 0, 0]\n" + origin,
        "camera_model.txt:3: 'quaternion' has norm 1.4142135623730952e+300, "
        "expected a unit quaternion (within [0.9, 1.1])"},
+      {intrinsic + distortion + quaternion + "origin: [0, -1e308, 0]\n",
+       "camera_model.txt:4: 'origin' y -1e+308 m is beyond the 1e6 m a "
+       "coordinate may have"},
       {intrinsic + distortion + quaternion + origin + quaternion,
        "camera_model.txt:5: 'quaternion' given again (first on line 3)"},
   };

@@ -182,6 +182,9 @@ TEST(ParsePly, AsciiLineErrorsNameTheLine) {
   EXPECT_EQ(ParseFails(header + "1 2 3\n1 2 x\n", PointCloudFormat::kPly),
             "cloud.ply:9: vertex 2 of 3: field 3 (z) 'x' is not a number: "
             "'1 2 x'");
+  EXPECT_EQ(ParseFails(header + "1 2 3\n1 -1e7 3\n", PointCloudFormat::kPly),
+            "cloud.ply:9: vertex 2 of 3: point y -1e+07 m is beyond the 1e6 m "
+            "a coordinate may have: '1 -1e7 3'");
   EXPECT_EQ(ParseFails(header + "1 2 3\n\n4 5 6\n", PointCloudFormat::kPly),
             "cloud.ply: file ends in vertex 3 of 3 (after line 10)");
   EXPECT_EQ(ParseFails(header + "1 2 3\n4 5 6\n7 8 9\n10 11 12\n",
@@ -294,11 +297,29 @@ TEST(ParsePly, BinaryCrlfHeaderAndTrailingNewline) {
       "end_header\r\n";
   Append<double>(1.0, &content);
   Append<double>(-2.0, &content);
-  Append<double>(1e300, &content);
+  // 1e6 m: the largest coordinate magnitude a reader accepts
+  // (kMaxCoordinate_m), which needs a double.
+  Append<double>(1e6, &content);
   content += "\n";
   const PointCloud cloud = ParseOk(content, PointCloudFormat::kAuto, "a.bin");
   ASSERT_EQ(cloud.size(), 1);
-  EXPECT_EQ(cloud.points[0], Eigen::Vector3d(1.0, -2.0, 1e300));
+  EXPECT_EQ(cloud.points[0], Eigen::Vector3d(1.0, -2.0, 1e6));
+}
+
+TEST(ParsePly, BinaryCoordinateBeyondOneMillionMetresNamesTheVertex) {
+  std::string content =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 2\n"
+      "property double x\nproperty double y\nproperty double z\n"
+      "end_header\n";
+  for (const double v : {1.0, 2.0, 3.0, 1.0, 2.0, 1e300}) {
+    Append<double>(v, &content);
+  }
+  const std::string error = ParseFails(content, PointCloudFormat::kPly);
+  EXPECT_NE(error.find("vertex 2 of 2: point z 1e+300 m is beyond the 1e6 m a "
+                       "coordinate may have"),
+            std::string::npos)
+      << error;
+  EXPECT_EQ(error.rfind("cloud.ply: byte ", 0), 0u) << error;
 }
 
 TEST(ParsePly, BinaryErrorsNameTheByte) {
@@ -526,6 +547,9 @@ TEST(ParseXyz, Errors) {
             "c.xyz:2: field 3 '1e999' is too large for a double: '1 2 1e999'");
   EXPECT_EQ(fails("x y z\n1 2 3\nx y z\n"),
             "c.xyz:3: field 1 'x' is not a number: 'x y z'");
+  EXPECT_EQ(fails("1 2 3\n1e6 -1e6 0\n1 2.5e6 3\n"),
+            "c.xyz:3: point y 2.5e+06 m is beyond the 1e6 m a coordinate may "
+            "have: '1 2.5e6 3'");
   EXPECT_EQ(fails(""), "c.xyz: no points");
   EXPECT_EQ(fails("# only a comment\nx y z\n"), "c.xyz: no points");
   EXPECT_EQ(fails("1 2 3 0 0 1\n1 2 3 0 0 0\n"),
@@ -737,6 +761,12 @@ TEST(ParseRigidTransformText, Errors) {
             "--init: value 3 'abc' is not a number");
   EXPECT_EQ(TransformFails("1 2 nan 0 0 0 1"),
             "--init: value 3 is NaN or infinite");
+  EXPECT_EQ(TransformFails("1 2 3e6 0 0 0 1"),
+            "--init: translation z 3e+06 m is beyond the 1e6 m a coordinate "
+            "may have");
+  EXPECT_EQ(TransformFails("1 0 0 0  0 1 0 -1e300  0 0 1 0  0 0 0 1"),
+            "--init: translation y -1e+300 m is beyond the 1e6 m a coordinate "
+            "may have");
   EXPECT_EQ(TransformFails("1 2 3 0 0 0 0.5"),
             "--init: quaternion norm 0.5 is not within [0.9, 1.1]");
   EXPECT_EQ(TransformFails("-1 0 0 0  0 1 0 0  0 0 1 0  0 0 0 1"),

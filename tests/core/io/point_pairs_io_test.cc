@@ -99,6 +99,30 @@ TEST(ParsePointPairs, MalformedLineIsNamed) {
             "calibration.txt:3: expected 6 numbers, found 5: '1 2 3 4 5'");
 }
 
+TEST(ParsePointPairs, CoordinatesBeyondOneMillionMetresAreNamed) {
+  // 1e6 m is the limit (kMaxCoordinate_m); past it a line is refused with the
+  // half and the axis, before any solver sees it.
+  PointPairs pairs;
+  ParseError error;
+  EXPECT_TRUE(ParsePointPairs("1e6 -1e6 0 1 2 3\n",
+                              "calibration.txt",
+                              PairColumns::kSourceFirst,
+                              &pairs,
+                              &error))
+      << error.ToString();
+  error = ParseFails(
+      "\xEF\xBB\xBF"
+      "1 2 3 4 5 6\n1 2 3 4 1e308 6\n");
+  EXPECT_EQ(error.line, 2);
+  EXPECT_EQ(error.ToString(),
+            "calibration.txt:2: target point y 1e+308 m is beyond the 1e6 m a "
+            "coordinate may have: '1 2 3 4 1e308 6'");
+  error = ParseFails("-2e6 2 3 4 5 6\n");
+  EXPECT_EQ(error.ToString(),
+            "calibration.txt:1: source point x -2e+06 m is beyond the 1e6 m a "
+            "coordinate may have: '-2e6 2 3 4 5 6'");
+}
+
 TEST(ParsePointPairs, ThreeOrTwelveNumbersAreErrors) {
   EXPECT_EQ(ParseFails("1 2 3\n").message, "expected 6 numbers, found 3");
   EXPECT_EQ(ParseFails("1 2 3 4 5 6 7 8 9 10 11 12\n").message,

@@ -290,6 +290,42 @@ TEST(ParseStationPoses, OpenCvYamlFromString) {
   EXPECT_EQ(ParseOk(YamlMatrix("T1_0", a) + YamlMatrix("T2_0", b)).size(), 1);
 }
 
+TEST(ParseStationPoses, TranslationsBeyondOneMillionMetresNameTheLine) {
+  // A 1e308 used to pass the parser and end in "all motion pairs rotate about
+  // one axis", naming no line.
+  const std::string good = "1 2 3 0 0 0 1 4 5 6 0 0 0 1\n";
+  ParseError error =
+      ParseFails(good + good + "1 2 1e308 0 0 0 1 4 5 6 0 0 0 1\n");
+  EXPECT_EQ(error.line, 3);
+  EXPECT_EQ(error.message,
+            "base_from_gripper: translation z 1e+308 m is beyond the 1e6 m a "
+            "coordinate may have");
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m(1, 3) = -5e6;
+  std::string matrix_line;
+  for (int i = 0; i < 16; ++i)
+    matrix_line += std::to_string(m(i / 4, i % 4)) + " ";
+  error = ParseFails(good + MatrixText(Rigid3()) + " " + matrix_line + "\n");
+  EXPECT_EQ(error.line, 2);
+  EXPECT_EQ(error.message,
+            "camera_from_target: translation y -5e+06 m is beyond the 1e6 m a "
+            "coordinate may have");
+  error = RobotFails("0 0 0 0 0 0 1\n3e6 0 0 0 0 0 1\n");
+  EXPECT_EQ(error.line, 2);
+  EXPECT_THAT(error.message, HasSubstr("translation x 3e+06 m is beyond"));
+  // At the limit: accepted.
+  EXPECT_EQ(ParseOk(good + "1e6 2 3 0 0 0 1 4 -1e6 6 0 0 0 1\n").size(), 2);
+  // OpenCV YAML: the same check, naming the key's line.
+  Rigid3 far;
+  far.translation = Eigen::Vector3d(0, 0, 2e9);
+  error = ParseFails("%YAML:1.0\n" + YamlMatrix("T1_0", Rigid3()) +
+                     YamlMatrix("T2_0", far));
+  EXPECT_EQ(error.line, 10);
+  EXPECT_EQ(error.message,
+            "T2_0: translation z 2e+09 m is beyond the 1e6 m a coordinate "
+            "may have");
+}
+
 TEST(ParseStationPoses, BadOpenCvYaml) {
   const Rigid3 identity;
   const std::string head = "%YAML:1.0\n";

@@ -158,6 +158,31 @@ TEST(BadNumberMessage, EachKind) {
   EXPECT_EQ(value, 2.5);
 }
 
+TEST(CoordinateRangeError, EmptyUpToOneMillionMetres) {
+  const double inside[3] = {1e6, -1e6, 0.0};
+  EXPECT_EQ(CoordinateRangeError("point", inside), "");
+  const double tiny[2] = {-1e-300, 5e-324};
+  EXPECT_EQ(CoordinateRangeError("v", tiny, 2), "");
+}
+
+TEST(CoordinateRangeError, NamesTheFirstComponentBeyond) {
+  const double huge[3] = {0.0, 1e308, -2e6};
+  EXPECT_EQ(CoordinateRangeError("translation", huge),
+            "translation y 1e+308 m is beyond the 1e6 m a coordinate may have");
+  const double just_over[3] = {0.0, 0.0, -1000000.5};
+  EXPECT_EQ(CoordinateRangeError("point", just_over),
+            "point z -1e+06 m is beyond the 1e6 m a coordinate may have");
+  const double other[4] = {0.0, 0.0, 0.0, 3e7};
+  EXPECT_EQ(CoordinateRangeError("v", other, 4),
+            "v[3] 3e+07 m is beyond the 1e6 m a coordinate may have");
+  const double not_finite[3] = {std::nan(""), 1e300, 0.0};
+  EXPECT_EQ(CoordinateRangeError("point", not_finite),
+            "point x is NaN or infinite");
+  const double infinite[3] = {0.0, 0.0, -HUGE_VAL};
+  EXPECT_EQ(CoordinateRangeError("point", infinite),
+            "point z is NaN or infinite");
+}
+
 TEST(TextSizeErrorForBytes, SameMessageAsForContent) {
   EXPECT_EQ(TextSizeErrorForBytes(1 << 20, 1, "a list"), "");
   EXPECT_EQ(TextSizeErrorForBytes((1 << 20) + 1, 1, "a list"),

@@ -312,6 +312,22 @@ TEST(TransformRecordsFromYaml, NotFiniteOrNotANumber) {
       HasSubstr("'a_from_b.quaternion[3]' must be a number"));
 }
 
+TEST(TransformRecordsFromYaml, TranslationBeyondOneMillionMetres) {
+  EXPECT_THAT(
+      ReadFails("a_from_b: {quaternion: [0, 0, 0, 1], translation: [0, 1e308, "
+                "0]}\n"),
+      HasSubstr("'a_from_b.translation' translation y 1e+308 m is beyond the "
+                "1e6 m a coordinate may have"));
+  EXPECT_THAT(ReadFails("a_from_b:\n  matrix: [[1, 0, 0, -3e6], [0, 1, 0, 0], "
+                        "[0, 0, 1, 0], [0, 0, 0, 1]]\n"),
+              HasSubstr("'a_from_b.matrix' translation x -3e+06 m is beyond"));
+  // At the limit: accepted.
+  const std::vector<TransformRecord> records = ReadOk(
+      "a_from_b: {quaternion: [0, 0, 0, 1], translation: [1e6, 0, -1e6]}\n");
+  ASSERT_EQ(records.size(), 1u);
+  EXPECT_EQ(records[0].transform.translation, Eigen::Vector3d(1e6, 0, -1e6));
+}
+
 TEST(TransformRecordsFromYaml, NotARotation) {
   EXPECT_THAT(
       ReadFails(
