@@ -410,7 +410,9 @@ int RegisterClouds(const PointCloud& source,
     options.solve.verbose = FLAGS_verbose;
     const registration::Result result = registration::Register(pairs, options);
     if (!result.ok)
-      return Fail(kExitDataError, "cannot register: " + result.message);
+      return Fail(kExitDataError,
+                  FLAGS_source + " -> " + FLAGS_target +
+                      ": cannot register: " + result.message);
     report = registration::MakeReport(pairs, result, report_options);
     refined = registration::PresentRefined(result, report_options);
     closed = registration::PresentClosedForm(result, report_options);

@@ -87,6 +87,18 @@ Eigen::Vector3d Centroid(const std::vector<Eigen::Vector3d>& points) {
              : Eigen::Vector3d(sum / static_cast<double>(points.size()));
 }
 
+// The eigenvalues of a scatter matrix, ascending. The iterative solver, not
+// computeDirect: the closed form's error near a double eigenvalue (the two
+// zero ones of a line) is about 1e-8 of the largest, which put the second
+// singular value of points exactly on a line (20 points along x) at 6e-5 of
+// the first, past the collinearity threshold; the iterative one's error is
+// ~1e-16 of the largest eigenvalue, far below the threshold (1e-12 of it).
+Eigen::Vector3d ScatterEigenvalues(const Eigen::Matrix3d& scatter) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(
+      scatter, Eigen::EigenvaluesOnly);
+  return solver.eigenvalues();
+}
+
 // The degeneracy tests of CheckPointSet on the scatter matrix
 // sum (p - mu)(p - mu)^T of n points.
 bool CheckScatter(const Eigen::Matrix3d& scatter,
@@ -105,11 +117,7 @@ bool CheckScatter(const Eigen::Matrix3d& scatter,
                 " points are too far apart to compute with (coordinates near "
                 "the range of a double): check the units");
   }
-  // The closed-form 3x3 eigensolver: its absolute error (~1e-16 of the largest
-  // eigenvalue) is far below the collinearity threshold (1e-12 of it).
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
-  solver.computeDirect(scatter, Eigen::EigenvaluesOnly);
-  const Eigen::Vector3d eigenvalues = solver.eigenvalues();  // ascending
+  const Eigen::Vector3d eigenvalues = ScatterEigenvalues(scatter);
   const double spread =
       std::sqrt(std::max(0.0, eigenvalues.sum()) / static_cast<double>(n));
   if (!(spread > kCoincidentSpreadM)) {
@@ -130,18 +138,34 @@ bool CheckScatter(const Eigen::Matrix3d& scatter,
   return true;
 }
 
-}  // namespace
-
-bool CheckPointSet(const std::vector<Eigen::Vector3d>& points,
-                   const std::string& name,
-                   std::string* why) {
+// sum (p - mu)(p - mu)^T, about the centroid mu (two passes: no precision
+// lost for points far from the origin).
+Eigen::Matrix3d Scatter(const std::vector<Eigen::Vector3d>& points) {
   const Eigen::Vector3d centroid = Centroid(points);
   Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
   for (const Eigen::Vector3d& p : points) {
     const Eigen::Vector3d d = p - centroid;
     scatter.noalias() += d * d.transpose();
   }
-  return CheckScatter(scatter, points.size(), name, why);
+  return scatter;
+}
+
+}  // namespace
+
+bool CheckPointSet(const std::vector<Eigen::Vector3d>& points,
+                   const std::string& name,
+                   std::string* why) {
+  return CheckScatter(Scatter(points), points.size(), name, why);
+}
+
+Eigen::Vector3d PrincipalSpreads(const std::vector<Eigen::Vector3d>& points) {
+  if (points.empty()) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d eigenvalues = ScatterEigenvalues(Scatter(points));
+  const double n = static_cast<double>(points.size());
+  Eigen::Vector3d spreads;
+  for (int k = 0; k < 3; ++k)
+    spreads[k] = std::sqrt(std::max(0.0, eigenvalues(2 - k)) / n);
+  return spreads;
 }
 
 std::optional<Rigid3> SeedTargetFromSource(

@@ -38,6 +38,12 @@ bool CheckPointSet(const std::vector<Eigen::Vector3d>& points,
                    const std::string& name,
                    std::string* why);
 
+// The RMS spread of `points` about their centroid along each of their principal
+// axes, largest first (m): the square roots of the eigenvalues of the scatter
+// matrix CheckPointSet tests, over the number of points. A line has the last
+// two near 0, a plane the last one. Zero for an empty set.
+Eigen::Vector3d PrincipalSpreads(const std::vector<Eigen::Vector3d>& points);
+
 // Leave-one-out prediction errors: for each i in `subset` (indices into
 // source/target), the closed form on subset \ {i} predicts target_i from
 // source_i; returns |prediction - target_i| (m). Pairs outside `subset` are

@@ -8,6 +8,7 @@
 #include "core/report/number_format.h"
 #include "core/solvers/umeyama.h"
 #include "problems/registration/cost_functions.h"
+#include "problems/registration/icp_checks.h"
 #include "problems/registration/registration_types.h"
 
 #include <Eigen/Cholesky>
@@ -36,8 +37,7 @@ constexpr int kAutoVoxelPoints = 50000;
 // guesses.
 constexpr int kCoarsePoints = 3000;
 constexpr int kCoarseIterations = 30;
-// A correspondence set needs more pairs than the 6 unknowns.
-constexpr int kMinCorrespondences = 6;
+constexpr int kMinCorrespondences = kIcpMinCorrespondences;
 // The cut-off shrinks only by at least this factor, so it settles and the
 // convergence tests can hold.
 constexpr double kShrinkHysteresis = 0.9;
@@ -892,12 +892,7 @@ bool CheckInputs(const PointCloud& source,
         " points";
     return false;
   }
-  if (!CheckPointSet(target.points, "target", &why) ||
-      !CheckPointSet(source.points, "source", &why)) {
-    result->message = why;
-    return false;
-  }
-  return true;
+  return CheckPointSets(source, target, &result->message);
 }
 
 // The match distances of the fine run (m): the starting cut-off and the floor
@@ -1172,10 +1167,15 @@ IcpResult RegisterIcp(const PointCloud& source,
   IcpResult result;
   if (!CheckInputs(source, target, options, &result)) return result;
   const Clouds clouds = DownSample(source, target, options, &result);
+  if (!CheckCloudsAsUsed(source, target, clouds.source, options, &result))
+    return result;
   const Cutoffs cutoffs = ChooseCutoffs(clouds, options, result.voxel_size_m);
   ChooseInitialGuess(clouds, cutoffs, options, &result);
   RunResult run;
-  if (!RunFineIcp(clouds, cutoffs, options, &run, &result)) return result;
+  if (!RunFineIcp(clouds, cutoffs, options, &run, &result)) {
+    BlameCoarseVoxel(cutoffs.cutoff_m, &result);
+    return result;
+  }
   Matches matches;
   if (!RefineOnCorrespondences(clouds, run, options, &matches, &result))
     return result;

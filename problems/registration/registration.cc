@@ -134,14 +134,43 @@ std::optional<Estimate> Seed(const PointPairs& pairs,
                              const Options& options,
                              std::string* why) {
   CHECK_EQ(pairs.source.size(), pairs.target.size());
-  if (!CheckPointSet(pairs.source, options.source_name, why) ||
-      !CheckPointSet(pairs.target, options.target_name, why)) {
-    return std::nullopt;
+  for (const bool source : {true, false}) {
+    const std::vector<Eigen::Vector3d>& points =
+        source ? pairs.source : pairs.target;
+    std::string reason;
+    if (!CheckPointSet(points,
+                       source ? options.source_name : options.target_name,
+                       &reason)) {
+      // A line: say how thin it is (the coincident message has its spread).
+      if (reason.find("collinear") != std::string::npos)
+        reason += " (" + DescribeSpreads(PrincipalSpreads(points)) + ")";
+      if (why != nullptr) *why = reason;
+      return std::nullopt;
+    }
   }
   double seed_scale = 1.0;
   const std::optional<Rigid3> seed = SeedTargetFromSource(
       pairs.source, pairs.target, options.with_scale, &seed_scale, why);
-  if (!seed) return std::nullopt;
+  if (!seed) {
+    // Sets off an exact line by rounding or noise pass CheckPointSet, but
+    // their cross-covariance still has rank < 2: name the set that is nearly
+    // a line rather than blaming the correspondences.
+    const Eigen::Vector3d source_spreads = PrincipalSpreads(pairs.source);
+    const Eigen::Vector3d target_spreads = PrincipalSpreads(pairs.target);
+    const double source_ratio = source_spreads[1] / source_spreads[0];
+    const double target_ratio = target_spreads[1] / target_spreads[0];
+    const bool source_worse = source_ratio <= target_ratio;
+    if (why != nullptr &&
+        std::min(source_ratio, target_ratio) < kNearlyCollinearRatio) {
+      *why = "the " +
+             (source_worse ? options.source_name : options.target_name) +
+             " points are nearly collinear (" +
+             DescribeSpreads(source_worse ? source_spreads : target_spreads) +
+             "): a rotation about their line is not determined; add points "
+             "off that line";
+    }
+    return std::nullopt;
+  }
   Estimate estimate;
   estimate.target_from_source = *seed;
   estimate.scale = seed_scale;

@@ -1,5 +1,7 @@
 #include "problems/registration/registration_types.h"
 
+#include "core/report/number_format.h"
+
 #include <cmath>
 
 namespace calib::registration {
@@ -20,6 +22,12 @@ bool Options::Check(std::string* error) const {
     return false;
   }
   return solve.Check(error);
+}
+
+std::string DescribeSpreads(const Eigen::Vector3d& spreads_m) {
+  return "principal spreads " + FormatSignificant(spreads_m[0], 3) + ", " +
+         FormatSignificant(spreads_m[1], 3) + ", " +
+         FormatSignificant(spreads_m[2], 3) + " m";
 }
 
 }  // namespace calib::registration

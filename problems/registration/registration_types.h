@@ -115,4 +115,14 @@ struct Result {
   int num_refinement_stages = 0;
 };
 
+// Below this ratio of its second to its first principal spread
+// (PrincipalSpreads, core/solvers/umeyama.h) a point set is called nearly
+// collinear when a rotation cannot be fixed: rounding or noise across a line
+// is what keeps it off the exact line.
+inline constexpr double kNearlyCollinearRatio = 1e-2;
+
+// PrincipalSpreads as a message: "principal spreads 0.152, 4.1e-05, 2.3e-05 m"
+// (3 significant digits, largest first).
+std::string DescribeSpreads(const Eigen::Vector3d& spreads_m);
+
 }  // namespace calib::registration

@@ -306,6 +306,41 @@ std::vector<double> BruteForceLeaveOneOut(const PointPairs& pairs,
   return errors;
 }
 
+TEST(CheckPointSet, PointsExactlyOnAnAxisAreCollinear) {
+  // A double zero eigenvalue: the closed-form 3x3 eigensolver put the second
+  // singular value at 6e-5 of the first here, and the line passed.
+  std::vector<Eigen::Vector3d> line;
+  for (int i = 0; i < 20; ++i) line.emplace_back(0.01 * i, 0, 0);
+  std::string why;
+  EXPECT_FALSE(CheckPointSet(line, "source", &why));
+  EXPECT_NE(why.find("source points are collinear"), std::string::npos) << why;
+  const Eigen::Vector3d spreads = PrincipalSpreads(line);
+  EXPECT_NEAR(spreads[0], 0.01 * std::sqrt((20.0 * 20.0 - 1.0) / 12.0), 1e-15);
+  EXPECT_LT(spreads[1], 1e-12);
+  EXPECT_LT(spreads[2], 1e-12);
+}
+
+TEST(PrincipalSpreads, RmsSpreadAlongEachAxisLargestFirst) {
+  // +-a along x, +-b along y, +-c along z (c > a > b), rotated: the RMS spreads
+  // are a, b, c over sqrt(3) (two of the six points on each axis).
+  const double a = 0.3, b = 0.1, c = 0.5;
+  const Eigen::Matrix3d r =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())
+          .toRotationMatrix();
+  std::vector<Eigen::Vector3d> points;
+  for (const double sign : {-1.0, 1.0}) {
+    points.push_back(r * Eigen::Vector3d(sign * a, 0, 0));
+    points.push_back(r * Eigen::Vector3d(0, sign * b, 0));
+    points.push_back(r * Eigen::Vector3d(0, 0, sign * c));
+  }
+  const Eigen::Vector3d spreads = PrincipalSpreads(points);
+  const double k = 1.0 / std::sqrt(3.0);
+  EXPECT_NEAR(spreads[0], c * k, 1e-15);
+  EXPECT_NEAR(spreads[1], a * k, 1e-15);
+  EXPECT_NEAR(spreads[2], b * k, 1e-15);
+  EXPECT_EQ(PrincipalSpreads({}), Eigen::Vector3d::Zero());
+}
+
 TEST(LeaveOneOutErrors, EqualsBruteForce) {
   // Downdated sums vs a fresh closed form: both exact to round-off on mm-sized
   // errors.

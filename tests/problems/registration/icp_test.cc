@@ -9,6 +9,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -24,6 +25,8 @@ namespace calib::registration {
 namespace {
 
 using calib::testing::Random;
+using ::testing::HasSubstr;
+using ::testing::Not;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 
 constexpr double kPi = 3.14159265358979323846;
@@ -732,6 +735,117 @@ TEST(RegisterIcp, StructuredShapeIsNotFlagged) {
     EXPECT_LE(result.constraint_eigenvalues(k - 1),
               result.constraint_eigenvalues(k));
   }
+}
+
+TEST(RegisterIcp, PlanarSourceIsFlaggedUnderPointToPointOnly) {
+  const SyntheticClouds plane =
+      MakeClouds(CloudShape::kPlane, DefaultCloudTransform());
+  PointCloud source = plane.source;
+  source.path = "wall.ply";
+  IcpOptions options;
+  options.init = plane.target_from_source;
+  options.metric = IcpMetric::kPointToPoint;
+  IcpResult result = RegisterIcp(source, plane.target, options);
+  ASSERT_TRUE(result.ok) << result.message;
+  EXPECT_THAT(WarningsText(result),
+              HasSubstr("the source cloud wall.ply is planar (principal "
+                        "spreads "));
+  // Point-to-plane: the target's own constraint check speaks for the plane.
+  options.metric = IcpMetric::kPointToPlane;
+  result = RegisterIcp(source, plane.target, options);
+  ASSERT_TRUE(result.ok) << result.message;
+  EXPECT_THAT(WarningsText(result), Not(HasSubstr("is planar")));
+  // A structured source is neither planar nor a line.
+  const SyntheticClouds structured =
+      MakeClouds(CloudShape::kStructured, DefaultCloudTransform());
+  options = StartNearTruth(structured.target_from_source);
+  options.metric = IcpMetric::kPointToPoint;
+  result = RegisterIcp(structured.source, structured.target, options);
+  ASSERT_TRUE(result.ok) << result.message;
+  EXPECT_THAT(WarningsText(result), Not(HasSubstr("is planar")));
+  EXPECT_THAT(WarningsText(result), Not(HasSubstr("collinear")));
+}
+
+TEST(RegisterIcp, CollinearSourceIsRefusedNamingTheCloudAndItsSpreads) {
+  const SyntheticClouds clouds =
+      MakeClouds(CloudShape::kStructured, DefaultCloudTransform(), 500);
+  // A line rounded to 0.1 mm: off the exact line only by rounding, which
+  // CheckPointSet lets through; ICP would fail on collinear correspondences.
+  PointCloud line;
+  line.path = "line.xyz";
+  const Eigen::Vector3d direction(0.3, 0.7, 0.2);
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Vector3d p = 0.00137 * i * direction;
+    line.points.push_back(Eigen::Vector3d((p * 1e4).array().round() / 1e4));
+  }
+  IcpResult result = RegisterIcp(line, clouds.target, IcpOptions());
+  ASSERT_FALSE(result.ok);
+  EXPECT_THAT(result.message,
+              HasSubstr("the source cloud line.xyz is collinear (principal "
+                        "spreads 0.06"));
+  // 2 % across the line: registered, with a warning that the rotation
+  // about it is weak.
+  PointCloud thin = line;
+  for (int i = 0; i < 200; ++i)
+    thin.points[i] += Eigen::Vector3d(0.003 * (i % 3), -0.003 * (i % 2), 0);
+  result = RegisterIcp(thin, clouds.target, StartNearTruth(Rigid3()));
+  EXPECT_THAT(WarningsText(result) + result.message,
+              Not(HasSubstr("is collinear")));
+}
+
+TEST(RegisterIcp, VoxelLargerThanTheCloudNamesTheVoxel) {
+  const SyntheticClouds clouds =
+      MakeClouds(CloudShape::kStructured, DefaultCloudTransform(), 500);
+  IcpOptions options;
+  options.voxel_size_m = 10.0;
+  const IcpResult result = RegisterIcp(clouds.source, clouds.target, options);
+  ASSERT_FALSE(result.ok);
+  EXPECT_THAT(result.message, HasSubstr("the voxel size 10 m "));
+  EXPECT_THAT(result.message,
+              HasSubstr(" source points (of " +
+                        std::to_string(clouds.source.size()) + ") and "));
+  EXPECT_THAT(result.message, HasSubstr("give a smaller voxel size"));
+  EXPECT_THAT(result.message, Not(HasSubstr("--init")));
+  // A voxel that leaves too few points fails before ICP runs.
+  options.voxel_size_m = 1000.0;
+  const IcpResult coarse = RegisterIcp(clouds.source, clouds.target, options);
+  ASSERT_FALSE(coarse.ok);
+  EXPECT_THAT(coarse.message, HasSubstr("the voxel size 1000 m "));
+  EXPECT_THAT(coarse.message, Not(HasSubstr("--init")));
+  // Clouds inside one voxel cell (the cells are anchored at the origin):
+  // refused before ICP runs, with the counts.
+  PointCloud source = clouds.source;
+  PointCloud target = clouds.target;
+  for (Eigen::Vector3d& p : source.points) p += Eigen::Vector3d(10, 10, 10);
+  for (Eigen::Vector3d& p : target.points) p += Eigen::Vector3d(10, 10, 10);
+  const IcpResult one_cell = RegisterIcp(source, target, options);
+  ASSERT_FALSE(one_cell.ok);
+  EXPECT_THAT(one_cell.message,
+              HasSubstr("the voxel size 1000 m leaves 1 source point (of " +
+                        std::to_string(clouds.source.size()) +
+                        ") and 1 target point (of " +
+                        std::to_string(clouds.target.size()) +
+                        "), fewer than the 6 ICP needs"));
+  // Without a voxel, the failure is not blamed on one.
+  options.voxel_size_m = -1.0;
+  options.max_iterations = 1;
+  options.max_distance_m = 1e-9;
+  const IcpResult fine = RegisterIcp(clouds.source, clouds.target, options);
+  ASSERT_FALSE(fine.ok);
+  EXPECT_THAT(fine.message, Not(HasSubstr("voxel")));
+}
+
+TEST(RegisterIcp, ExactlyCollinearCloudNamesItsFileAndSpreads) {
+  const SyntheticClouds clouds =
+      MakeClouds(CloudShape::kStructured, DefaultCloudTransform(), 500);
+  PointCloud line;
+  line.path = "line.xyz";
+  for (int i = 0; i < 20; ++i) line.points.emplace_back(0.01 * i, 0, 0);
+  const IcpResult result = RegisterIcp(line, clouds.target, IcpOptions());
+  ASSERT_FALSE(result.ok);
+  EXPECT_THAT(result.message, HasSubstr("the source points are collinear"));
+  EXPECT_THAT(result.message,
+              HasSubstr("(line.xyz: principal spreads 0.0577, "));
 }
 
 // ---- convergence criteria ---------------------------------------------------

@@ -4,6 +4,7 @@
 #include "core/synthetic/point_pairs.h"
 #include "tests/testing/random.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,6 +16,8 @@ namespace calib::registration {
 namespace {
 
 using calib::testing::Random;
+using ::testing::HasSubstr;
+using ::testing::Not;
 
 // The 6-vector [rotation vector of R_est R_true^-1 (rad, target frame), t_est -
 // t_true (m)]: the error in the parametrisation of Estimate::covariance.
@@ -93,6 +96,58 @@ TEST(Register, DegenerateInputIsReportedNotCrashed) {
   EXPECT_FALSE(result.ok);
   EXPECT_NE(result.message.find("coincide"), std::string::npos)
       << result.message;
+}
+
+TEST(Register, NearlyCollinearSetsAreNamedNotCalledNonCorresponding) {
+  // Points on a line, rounded to 0.1 mm: off the exact line by rounding, so
+  // CheckPointSet passes, but the cross-covariance has rank < 2. The message
+  // names the set and its spreads, not the correspondences.
+  PointPairs pairs;
+  const Eigen::Vector3d direction(0.3, 0.7, 0.2);
+  const Rigid3 truth(
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ())),
+      Eigen::Vector3d(0.1, -0.2, 0.3));
+  const auto round = [](const Eigen::Vector3d& p) {
+    return Eigen::Vector3d((p * 1e4).array().round() / 1e4);
+  };
+  for (int i = 0; i < 50; ++i) {
+    const Eigen::Vector3d p =
+        Eigen::Vector3d(0.01, 0, 0.5) + 0.0137 * i * direction;
+    pairs.source.push_back(round(p));
+    pairs.target.push_back(round(truth * p));
+  }
+  Options options;
+  options.source_name = "camera";
+  options.target_name = "robot";
+  Result result = Register(pairs, options);
+  ASSERT_FALSE(result.ok);
+  EXPECT_THAT(result.message,
+              HasSubstr("points are nearly collinear (principal spreads "));
+  EXPECT_THAT(result.message, Not(HasSubstr("do not correspond")));
+
+  // Exactly collinear: CheckPointSet's message, with the spreads.
+  pairs.source = {{0, 0, 1}, {0.1, 0, 1}, {0.2, 0, 1}, {0.3, 0, 1}};
+  pairs.target = pairs.source;
+  result = Register(pairs, options);
+  ASSERT_FALSE(result.ok);
+  EXPECT_THAT(
+      result.message,
+      HasSubstr(
+          "camera points are collinear: a rotation about their line is not "
+          "determined; add points off that line (principal spreads 0.112, "));
+
+  // A thin but genuinely 3-D set (1 % across) registers.
+  pairs.source.clear();
+  pairs.target.clear();
+  for (int i = 0; i < 50; ++i) {
+    const Eigen::Vector3d p =
+        0.0137 * i * direction +
+        Eigen::Vector3d(0.002 * (i % 3), 0.002 * (i % 5), 0.002 * (i % 7));
+    pairs.source.push_back(p);
+    pairs.target.push_back(truth * p);
+  }
+  result = Register(pairs, options);
+  ASSERT_TRUE(result.ok) << result.message;
 }
 
 TEST(Register, OutliersDoNotMoveTheRefinedResult) {
