@@ -120,9 +120,9 @@ void BlameCoarseVoxel(double cutoff_m, IcpResult* result) {
   const size_t hint = message.find("; give --init");
   if (hint != std::string::npos) message.resize(hint);
   result->message =
-      message + ": the voxel size " + FormatSignificant(result->voxel_size_m, 6) +
-      " m is larger than the " + FormatSignificant(cutoff_m, 3) +
-      " m matching distance and leaves " +
+      message + ": the voxel size " +
+      FormatSignificant(result->voxel_size_m, 6) + " m is larger than the " +
+      FormatSignificant(cutoff_m, 3) + " m matching distance and leaves " +
       Points(result->num_source_used, result->num_source_points, "source") +
       " and " +
       Points(result->num_target_used, result->num_target_points, "target") +

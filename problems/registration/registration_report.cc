@@ -6,6 +6,7 @@
 #include "core/report/pose_metrics.h"
 #include "core/report/units.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -215,6 +216,62 @@ PresentedTransform PresentClosedForm(const Result& result,
                          options);
 }
 
+namespace {
+
+// The per-pair table. The leave-one-out column only when some pair has one:
+// with 3 pairs, the 2 left when one is out cannot fix a transform, and a
+// column of "nan" would read as a failure.
+ReportTable PairsTable(const PointPairs& pairs, const Result& result) {
+  const int n = pairs.size();
+  const bool any_loo = std::any_of(result.loo_errors_m.begin(),
+                                   result.loo_errors_m.end(),
+                                   [](double e) { return std::isfinite(e); });
+  const bool some_loo_nan =
+      any_loo && std::any_of(result.loo_errors_m.begin(),
+                             result.loo_errors_m.end(),
+                             [](double e) { return !std::isfinite(e); });
+  ReportTable table;
+  table.name = "pairs";
+  if (any_loo) {
+    table.caption =
+        "per pair: 3-D distance under the refined and the closed-form "
+        "result, leave-one-out prediction error, robust weight";
+    if (some_loo_nan) {
+      table.caption +=
+          " (leave-one-out nan: the other pairs cannot fix a transform)";
+    }
+  } else {
+    table.caption =
+        "per pair: 3-D distance under the refined and the closed-form "
+        "result, robust weight (no leave-one-out error: " +
+        std::string(n <= 3 ? "with " + std::to_string(n) +
+                                 " pairs, the others cannot fix a transform "
+                                 "when one is left out"
+                           : "not computed") +
+        ")";
+  }
+  table.label_column = "line";
+  table.columns = {"error_mm", "closed_form_error_mm"};
+  if (any_loo) table.columns.push_back("leave_one_out_error_mm");
+  table.columns.push_back("weight");
+  for (int i = 0; i < n; ++i) {
+    const int line = i < static_cast<int>(pairs.line_numbers.size())
+                         ? pairs.line_numbers[i]
+                         : 0;
+    table.labels.push_back(line > 0 ? std::to_string(line)
+                                    : "#" + std::to_string(i + 1));
+    std::vector<double> row = {result.refined.errors_m[i] * kMToMm,
+                               result.closed_form.errors_m[i] * kMToMm};
+    if (any_loo) row.push_back(result.loo_errors_m[i] * kMToMm);
+    row.push_back(result.weights[i]);
+    table.values.push_back(row);
+    table.flagged.push_back(result.is_outlier[i]);
+  }
+  return table;
+}
+
+}  // namespace
+
 Report MakeReport(const PointPairs& pairs,
                   const Result& result,
                   const ReportOptions& options) {
@@ -300,28 +357,7 @@ Report MakeReport(const PointPairs& pairs,
             "where the robust loss stops being quadratic");
   AddTransformMetrics(closed, refined, options, &report);
 
-  // Per-pair table.
-  ReportTable table;
-  table.name = "pairs";
-  table.caption =
-      "per pair: 3-D distance under the refined and the closed-form result, "
-      "leave-one-out prediction error, robust weight";
-  table.label_column = "line";
-  table.columns = {
-      "error_mm", "closed_form_error_mm", "leave_one_out_error_mm", "weight"};
-  for (int i = 0; i < n; ++i) {
-    const int line = i < static_cast<int>(pairs.line_numbers.size())
-                         ? pairs.line_numbers[i]
-                         : 0;
-    table.labels.push_back(line > 0 ? std::to_string(line)
-                                    : "#" + std::to_string(i + 1));
-    table.values.push_back({result.refined.errors_m[i] * kMToMm,
-                            result.closed_form.errors_m[i] * kMToMm,
-                            result.loo_errors_m[i] * kMToMm,
-                            result.weights[i]});
-    table.flagged.push_back(result.is_outlier[i]);
-  }
-  report.tables.push_back(table);
+  report.tables.push_back(PairsTable(pairs, result));
 
   for (int i = 0; i < n; ++i) {
     if (!result.is_outlier[i]) continue;

@@ -141,6 +141,53 @@ TEST_F(EndToEnd, SampleDataPrintsTheMatrixWithinItsNoiseAndWritesTheFiles) {
   EXPECT_EQ(files, 3);
 }
 
+// Noise-free pairs are valid input: robot = camera + (1, 2, 3) exactly. With 3
+// pairs no leave-one-out error can be computed (2 pairs left); the table
+// leaves the column out and says why rather than printing nan. No pair is an
+// outlier at 3, 4 or 10 pairs.
+TEST_F(EndToEnd, ExactPairsAreValidInputWithoutNanOrOutliers) {
+  const char* const lines[] = {"0 0 0",
+                               "1 0 0",
+                               "0 1 0",
+                               "0 0 1",
+                               "0.3 -0.2 0.7",
+                               "-0.5 0.4 0.1",
+                               "0.9 0.8 -0.3",
+                               "0.2 0.6 0.5",
+                               "-0.7 -0.1 0.4",
+                               "0.4 0.3 -0.8"};
+  for (const int n : {3, 4, 10}) {
+    SCOPED_TRACE(n);
+    std::string content;
+    for (int i = 0; i < n; ++i) {
+      std::istringstream in(lines[i]);
+      double x = 0, y = 0, z = 0;
+      in >> x >> y >> z;
+      std::ostringstream line;
+      line << lines[i] << "  " << x + 1 << " " << y + 2 << " " << z + 3 << "\n";
+      content += line.str();
+    }
+    const fs::path input = folder_ / ("exact" + std::to_string(n) + ".txt");
+    WriteAll(input, content);
+    const RunResult r =
+        Handeye("--mode=points --input='" + input.string() + "'");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_THAT(r.out, Not(HasSubstr("nan")));
+    EXPECT_THAT(
+        r.out,
+        HasSubstr("0 of " + std::to_string(n) + " pairs flagged as outliers"));
+    EXPECT_THAT(r.out, Not(HasSubstr("> threshold")));
+    if (n == 3) {
+      EXPECT_THAT(r.out,
+                  HasSubstr("(no leave-one-out error: with 3 pairs, the "
+                            "others cannot fix a transform when one is left "
+                            "out)"));
+    } else {
+      EXPECT_THAT(r.out, HasSubstr("leave_one_out_error_mm"));
+    }
+  }
+}
+
 TEST_F(EndToEnd, InvertPrintsCameraFromRobot) {
   const RunResult forward = Handeye("--input=data/calibration.txt");
   const RunResult inverse = Handeye("--input=data/calibration.txt --invert");

@@ -561,6 +561,16 @@ INSTANTIATE_TEST_SUITE_P(
                 "--mode=axxb --input={in}",
                 1,
                 "bad.txt:3:"},
+        // Once "all motion pairs rotate about one axis", naming no line.
+        BadCase{"translation_1e308",
+                "0 0 0 0 0 0 1  0 0 1 0 0 0 1\n"
+                "0.1 0 0 0 0 0 1  0 0 1 0 0 0 1\n"
+                "0 1e308 0 0 0 0 1  0 0 1 0 0 0 1\n",
+                nullptr,
+                "--mode=axxb --input={in}",
+                1,
+                "bad.txt:3: base_from_gripper: translation y 1e+308 m is "
+                "beyond the 1e6 m a coordinate may have"},
         BadCase{"thirteen_numbers",
                 "0 0 0 0 0 0 1  0 0 1 0 0 0 1\n"
                 "0 0 0 0 0 0 1  0 0 1 0 0 0\n",

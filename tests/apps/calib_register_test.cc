@@ -818,6 +818,80 @@ TEST_F(CalibRegister, BadInputExitsWithItsStatusAndMessageAndWritesNothing) {
   EXPECT_THAT(Listing(cwd), ::testing::IsEmpty());
 }
 
+// Degenerate input is named by its geometric condition and its file, not by
+// what it makes fail later ("sets that do not correspond", "give --init").
+TEST_F(CalibRegister, DegenerateInputNamesTheConditionAndTheCloud) {
+  const fs::path clouds = StructuredClouds();
+  // 50 points on a line, rounded to 0.1 mm (off the exact line by rounding),
+  // and the same points moved: paired, nearly collinear.
+  const Eigen::Vector3d direction(0.3, 0.7, 0.2);
+  const Rigid3 moved(
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ())),
+      Eigen::Vector3d(0.1, -0.2, 0.3));
+  PointCloud line_source, line_target;
+  const auto round = [](const Eigen::Vector3d& p) {
+    return Eigen::Vector3d((p * 1e4).array().round() / 1e4);
+  };
+  for (int i = 0; i < 50; ++i) {
+    const Eigen::Vector3d p =
+        Eigen::Vector3d(0.01, 0, 0.5) + 0.0137 * i * direction;
+    line_source.points.push_back(round(p));
+    line_target.points.push_back(round(moved * p));
+  }
+  const fs::path line_xyz = folder_ / "line.xyz";
+  const fs::path line_moved_xyz = folder_ / "line_moved.xyz";
+  WriteAll(line_xyz, PointCloudToXyz(line_source));
+  WriteAll(line_moved_xyz, PointCloudToXyz(line_target));
+  const fs::path plane = folder_ / "plane";
+  Synth(plane, "--shape=plane --noise_m=" + std::to_string(kNoiseM));
+
+  struct Case {
+    std::string args;
+    int status;
+    std::vector<std::string> messages;  // in stderr (status 1) or stdout
+    std::string absent;                 // in neither
+  };
+  const std::vector<Case> cases = {
+      {"--source=" + Quoted(line_xyz) + " --target=" + Quoted(line_moved_xyz) +
+           " --correspondences=known",
+       1,
+       {line_xyz.string() + " -> " + line_moved_xyz.string() +
+            ": cannot register: ",
+        "points are nearly collinear (principal spreads "},
+       "do not correspond"},
+      {Clouds(clouds) + " --voxel_size=10",
+       1,
+       {"the voxel size 10 m ", "give a smaller voxel size"},
+       "--init"},
+      {"--source=" + Quoted(line_xyz) +
+           " --target=" + Quoted(clouds / "target.ply"),
+       1,
+       {"the source cloud " + line_xyz.string() +
+        " is collinear (principal spreads "},
+       "correspondences are degenerate"},
+      {Clouds(plane) + " --metric=point_to_point",
+       0,
+       {"  ! the source cloud " + (plane / "source.ply").string() +
+        " is planar (principal spreads "},
+       ""},
+      {Clouds(clouds) + " --metric=point_to_point", 0, {}, "is planar"},
+  };
+  std::vector<std::string> command_lines;
+  for (const Case& c : cases) command_lines.push_back(Register(c.args));
+  const std::vector<RunResult> runs = RunAll(command_lines, folder_.string());
+  for (size_t i = 0; i < cases.size(); ++i) {
+    SCOPED_TRACE(cases[i].args);
+    EXPECT_EQ(runs[i].status, cases[i].status) << runs[i].err;
+    const std::string& text = cases[i].status == 0 ? runs[i].out : runs[i].err;
+    for (const std::string& message : cases[i].messages)
+      EXPECT_THAT(text, HasSubstr(message));
+    if (!cases[i].absent.empty()) {
+      EXPECT_THAT(runs[i].out + runs[i].err, Not(HasSubstr(cases[i].absent)));
+    }
+  }
+  EXPECT_THAT(runs.back().out, Not(HasSubstr("collinear")));
+}
+
 // --write_aligned would write source_aligned.ply over the --source of that
 // name in --out_dir (also through a symbolic link): a usage error before any
 // work, the source untouched, nothing written.

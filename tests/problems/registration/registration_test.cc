@@ -2,11 +2,13 @@
 
 #include "core/geometry/rigid3.h"
 #include "core/synthetic/point_pairs.h"
+#include "problems/registration/registration_report.h"
 #include "tests/testing/random.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -67,6 +69,56 @@ TEST(Register, ExactOnNoiseFreeData) {
         kNoiseFreeTol);
   }
   EXPECT_EQ(result.num_outliers, 0);
+}
+
+TEST(Register, ExactPairsFlagNoOutlierAndLeaveOutNoNanColumn) {
+  // robot = camera + (1, 2, 3), no noise: valid input. With 3 pairs no pair
+  // can be left out (2 cannot fix a transform): the report has no
+  // leave-one-out column and says why; with 4 or 10 every pair has one.
+  const std::vector<Eigen::Vector3d> camera = {{0, 0, 0},
+                                               {1, 0, 0},
+                                               {0, 1, 0},
+                                               {0, 0, 1},
+                                               {0.3, -0.2, 0.7},
+                                               {-0.5, 0.4, 0.1},
+                                               {0.9, 0.8, -0.3},
+                                               {0.2, 0.6, 0.5},
+                                               {-0.7, -0.1, 0.4},
+                                               {0.4, 0.3, -0.8}};
+  for (const int n : {3, 4, 10}) {
+    SCOPED_TRACE(n);
+    PointPairs pairs;
+    for (int i = 0; i < n; ++i) {
+      pairs.source.push_back(camera[i]);
+      pairs.target.push_back(camera[i] + Eigen::Vector3d(1, 2, 3));
+      pairs.line_numbers.push_back(i + 1);
+    }
+    const Result result = Register(pairs, Options());
+    ASSERT_TRUE(result.ok) << result.message;
+    EXPECT_EQ(result.num_outliers, 0);
+    const Report report = MakeReport(pairs, result, ReportOptions());
+    const auto pairs_table = std::find_if(
+        report.tables.begin(), report.tables.end(), [](const ReportTable& t) {
+          return t.name == "pairs";
+        });
+    ASSERT_NE(pairs_table, report.tables.end());
+    const ReportTable& table = *pairs_table;
+    const bool has_loo =
+        std::find(table.columns.begin(),
+                  table.columns.end(),
+                  "leave_one_out_error_mm") != table.columns.end();
+    EXPECT_EQ(has_loo, n > 3);
+    if (n == 3) {
+      EXPECT_THAT(table.caption,
+                  HasSubstr("no leave-one-out error: with 3 pairs, the others "
+                            "cannot fix a transform when one is left out"));
+    }
+    for (const std::vector<double>& row : table.values) {
+      EXPECT_EQ(row.size(), table.columns.size());
+      for (const double value : row) EXPECT_TRUE(std::isfinite(value));
+    }
+    EXPECT_TRUE(report.outliers.empty());
+  }
 }
 
 TEST(Register, DegenerateInputIsReportedNotCrashed) {
