@@ -2,10 +2,13 @@
 
 #include "core/geometry/rigid3.h"
 #include "core/synthetic/point_pairs.h"
+#include "problems/registration/registration_report.h"
 #include "tests/testing/random.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -15,6 +18,8 @@ namespace calib::registration {
 namespace {
 
 using calib::testing::Random;
+using ::testing::HasSubstr;
+using ::testing::Not;
 
 // The 6-vector [rotation vector of R_est R_true^-1 (rad, target frame), t_est -
 // t_true (m)]: the error in the parametrisation of Estimate::covariance.
@@ -66,6 +71,56 @@ TEST(Register, ExactOnNoiseFreeData) {
   EXPECT_EQ(result.num_outliers, 0);
 }
 
+TEST(Register, ExactPairsFlagNoOutlierAndLeaveOutNoNanColumn) {
+  // robot = camera + (1, 2, 3), no noise: valid input. With 3 pairs no pair
+  // can be left out (2 cannot fix a transform): the report has no
+  // leave-one-out column and says why; with 4 or 10 every pair has one.
+  const std::vector<Eigen::Vector3d> camera = {{0, 0, 0},
+                                               {1, 0, 0},
+                                               {0, 1, 0},
+                                               {0, 0, 1},
+                                               {0.3, -0.2, 0.7},
+                                               {-0.5, 0.4, 0.1},
+                                               {0.9, 0.8, -0.3},
+                                               {0.2, 0.6, 0.5},
+                                               {-0.7, -0.1, 0.4},
+                                               {0.4, 0.3, -0.8}};
+  for (const int n : {3, 4, 10}) {
+    SCOPED_TRACE(n);
+    PointPairs pairs;
+    for (int i = 0; i < n; ++i) {
+      pairs.source.push_back(camera[i]);
+      pairs.target.push_back(camera[i] + Eigen::Vector3d(1, 2, 3));
+      pairs.line_numbers.push_back(i + 1);
+    }
+    const Result result = Register(pairs, Options());
+    ASSERT_TRUE(result.ok) << result.message;
+    EXPECT_EQ(result.num_outliers, 0);
+    const Report report = MakeReport(pairs, result, ReportOptions());
+    const auto pairs_table = std::find_if(
+        report.tables.begin(), report.tables.end(), [](const ReportTable& t) {
+          return t.name == "pairs";
+        });
+    ASSERT_NE(pairs_table, report.tables.end());
+    const ReportTable& table = *pairs_table;
+    const bool has_loo =
+        std::find(table.columns.begin(),
+                  table.columns.end(),
+                  "leave_one_out_error_mm") != table.columns.end();
+    EXPECT_EQ(has_loo, n > 3);
+    if (n == 3) {
+      EXPECT_THAT(table.caption,
+                  HasSubstr("no leave-one-out error: with 3 pairs, the others "
+                            "cannot fix a transform when one is left out"));
+    }
+    for (const std::vector<double>& row : table.values) {
+      EXPECT_EQ(row.size(), table.columns.size());
+      for (const double value : row) EXPECT_TRUE(std::isfinite(value));
+    }
+    EXPECT_TRUE(report.outliers.empty());
+  }
+}
+
 TEST(Register, DegenerateInputIsReportedNotCrashed) {
   PointPairs pairs;
   pairs.source = {{0, 0, 1}, {0.1, 0, 1}};
@@ -93,6 +148,58 @@ TEST(Register, DegenerateInputIsReportedNotCrashed) {
   EXPECT_FALSE(result.ok);
   EXPECT_NE(result.message.find("coincide"), std::string::npos)
       << result.message;
+}
+
+TEST(Register, NearlyCollinearSetsAreNamedNotCalledNonCorresponding) {
+  // Points on a line, rounded to 0.1 mm: off the exact line by rounding, so
+  // CheckPointSet passes, but the cross-covariance has rank < 2. The message
+  // names the set and its spreads, not the correspondences.
+  PointPairs pairs;
+  const Eigen::Vector3d direction(0.3, 0.7, 0.2);
+  const Rigid3 truth(
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ())),
+      Eigen::Vector3d(0.1, -0.2, 0.3));
+  const auto round = [](const Eigen::Vector3d& p) {
+    return Eigen::Vector3d((p * 1e4).array().round() / 1e4);
+  };
+  for (int i = 0; i < 50; ++i) {
+    const Eigen::Vector3d p =
+        Eigen::Vector3d(0.01, 0, 0.5) + 0.0137 * i * direction;
+    pairs.source.push_back(round(p));
+    pairs.target.push_back(round(truth * p));
+  }
+  Options options;
+  options.source_name = "camera";
+  options.target_name = "robot";
+  Result result = Register(pairs, options);
+  ASSERT_FALSE(result.ok);
+  EXPECT_THAT(result.message,
+              HasSubstr("points are nearly collinear (principal spreads "));
+  EXPECT_THAT(result.message, Not(HasSubstr("do not correspond")));
+
+  // Exactly collinear: CheckPointSet's message, with the spreads.
+  pairs.source = {{0, 0, 1}, {0.1, 0, 1}, {0.2, 0, 1}, {0.3, 0, 1}};
+  pairs.target = pairs.source;
+  result = Register(pairs, options);
+  ASSERT_FALSE(result.ok);
+  EXPECT_THAT(
+      result.message,
+      HasSubstr(
+          "camera points are collinear: a rotation about their line is not "
+          "determined; add points off that line (principal spreads 0.112, "));
+
+  // A thin but genuinely 3-D set (1 % across) registers.
+  pairs.source.clear();
+  pairs.target.clear();
+  for (int i = 0; i < 50; ++i) {
+    const Eigen::Vector3d p =
+        0.0137 * i * direction +
+        Eigen::Vector3d(0.002 * (i % 3), 0.002 * (i % 5), 0.002 * (i % 7));
+    pairs.source.push_back(p);
+    pairs.target.push_back(truth * p);
+  }
+  result = Register(pairs, options);
+  ASSERT_TRUE(result.ok) << result.message;
 }
 
 TEST(Register, OutliersDoNotMoveTheRefinedResult) {
