@@ -15,15 +15,10 @@ option(CALIB_BUILD_FUZZERS "Build the libFuzzer harnesses (needs clang)" OFF)
 option(CALIB_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 
 if(CALIB_SANITIZE)
-  # UBSan without its vptr, alignment, null and object-size checks: on the Ceres/Eigen
-  # templates they are instrumented at every access and made the sanitizer build 70 % slower
-  # to compile (intrinsics.cc: 89 s against 52 s with ASan alone), while ASan already reports
-  # out-of-bounds accesses and null dereferences, x86 tolerates misalignment, and calib has
-  # no polymorphic downcasts for vptr to check. The checks kept: signed overflow, shifts,
-  # division by zero, array bounds, float-to-int overflow, bool/enum loads, unreachable,
-  # return, builtins, and the other defaults.
+  # Every UBSan check, vptr, alignment, null and object-size included (issue 14: they had
+  # been left out to save compile time; the CI budget now has room for them: they make the
+  # sanitizer build about 70 % slower to compile on the Ceres/Eigen templates).
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize=vptr,alignment,null,object-size
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
   # Eigen turns its "malloc is already 16-byte aligned" assumption off under
