@@ -157,7 +157,9 @@ int NumThreads() {
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
-// A one-line progress bar on stderr, only when it is a terminal.
+// A one-line progress bar on stderr, only when it is a terminal. It writes
+// under StandardErrorMutex (image_file.h): while an image is decoded on
+// another thread, stderr is the decoder's capture.
 class Progress {
  public:
   Progress(const std::string& what, int total)
@@ -165,7 +167,7 @@ class Progress {
   void Step() {
     const int done = ++done_;
     if (!enabled_) return;
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(StandardErrorMutex());
     const int width = 30;
     const int filled = total_ ? done * width / total_ : width;
     std::cerr << "\r" << what_ << " [" << std::string(filled, '#')
@@ -179,7 +181,6 @@ class Progress {
   int total_;
   bool enabled_;
   std::atomic<int> done_{0};
-  std::mutex mutex_;
 };
 
 // Reads and detects every image, over NumThreads() threads.

@@ -2,6 +2,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <mutex>
 #include <string>
 
 namespace calib {
@@ -19,13 +20,43 @@ namespace calib {
 // - a PNG's chunks run, each within the file, up to IEND: "truncated PNG:
 //   chunk 'IDAT' at byte 57 needs 8192 bytes, the file ends at 4000";
 // - cv::imdecode gives an image: "cannot be decoded as an image (a PNG,
-//   JPEG, BMP, TIFF or PNM file)".
+//   JPEG, BMP, TIFF or PNM file)";
+// - the decoders (libjpeg, libpng, OpenCV's own log) said nothing that means
+//   the image is wrong. What they write to stderr while decoding is captured
+//   (DecoderMessages) and never reaches the terminal raw:
+//   - a message that some of the image data is corrupt or missing (libjpeg's
+//     "Corrupt JPEG data: bad Huffman code", "Premature end of JPEG file",
+//     any "libpng error") fails the read: "the decoder reports: Corrupt JPEG
+//     data: premature end of data segment" (libjpeg would have filled the
+//     rest of the image grey, and a board detector sees a board cut off);
+//   - any other message (libpng's warnings such as "iCCP: known incorrect
+//     sRGB profile", libjpeg's "extraneous bytes before marker 0xd9", which
+//     comes after the last image data) leaves the image good: it goes to
+//     *warning when `warning` is given, else to stderr as one line
+//     "warning: <path>: <message>".
 // `imread_flags` are cv::imread's (cv::IMREAD_GRAYSCALE, ...). The file is
-// noted as an input of the run (input_files.h). Thread-safe.
+// noted as an input of the run (input_files.h). Thread-safe; the decoding
+// itself runs one file at a time (the capture redirects the process's file
+// descriptor 2), which costs little next to board detection.
 bool ReadImageFile(const std::string& path,
                    int imread_flags,
                    cv::Mat* image,
-                   std::string* error);
+                   std::string* error,
+                   std::string* warning = nullptr);
+
+// The lock ReadImageFile holds while file descriptor 2 points at its capture.
+// Code that writes to stderr from several threads while images are read
+// (progress bars) holds it too, so that its text is not taken for a
+// decoder's.
+std::mutex& StandardErrorMutex();
+
+// Decoder messages sorted as ReadImageFile sorts them: `text` is what the
+// decoders wrote (lines); *corrupt gets the lines that say image data is
+// corrupt or missing, *other the rest, each joined with "; ", trimmed, and
+// with characters that are not printable ASCII shown as '?'. For tests.
+void SortDecoderMessages(const std::string& text,
+                         std::string* corrupt,
+                         std::string* other);
 
 // The checks of ReadImageFile on bytes already read ("" when complete, else
 // the <what> of its message); for the fuzz harness and tests.

@@ -498,10 +498,11 @@ TEST_F(CalibCamera, FixedParametersStayAtZero) {
   EXPECT_NE(ReadFit(shared().out).ost.distortion_coefficients[2], 0.0);
 }
 
-// A truncated JPEG and a broken link among the images are errors naming them
-// (OpenCV alone would decode the JPEG's top half, print libjpeg's "Premature
-// end of JPEG file" naming no file, and report "no chessboard found"); with
-// --skip_unreadable the run goes on without them, and the report says so.
+// A truncated JPEG, a JPEG with corrupt data and a broken link among the
+// images are errors naming them (OpenCV alone would decode the JPEGs partly,
+// print libjpeg's "Premature end of JPEG file" or "Corrupt JPEG data" naming
+// no file, and report "no chessboard found"); with --skip_unreadable the run
+// goes on without them, and the report says so.
 TEST_F(CalibCamera, UnreadableImagesAreErrorsOrSkippedWithAWarning) {
   const fs::path dir = folder_ / "in";
   fs::create_directories(dir);
@@ -516,6 +517,15 @@ TEST_F(CalibCamera, UnreadableImagesAreErrorsOrSkippedWithAWarning) {
   WriteAll(dir / "cut.jpg",
            std::string(jpeg.begin(), jpeg.begin() + jpeg.size() / 2));
   fs::create_symlink(dir / "gone.png", dir / "link.png");
+  // Complete by its markers, its image data zeroed from the 100th byte to
+  // the end: libjpeg decodes it, grey from the damage on, and prints
+  // "Corrupt JPEG data: ..." naming no file.
+  std::string corrupt(jpeg.begin(), jpeg.end());
+  const size_t scan = corrupt.rfind("\xFF\xDA", std::string::npos, 2);
+  const size_t end = corrupt.rfind("\xFF\xD9", std::string::npos, 2);
+  ASSERT_LT(scan + 200, end);
+  for (size_t i = scan + 100; i < end; ++i) corrupt[i] = 0;
+  WriteAll(dir / "zz_corrupt.jpg", corrupt);
 
   const RunResult refused = RunCamera({Flag("images", dir),
                                        "--board=chessboard:9x6:0.025",
@@ -535,6 +545,7 @@ TEST_F(CalibCamera, UnreadableImagesAreErrorsOrSkippedWithAWarning) {
                                  Flag("out_dir", out)});
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_THAT(r.err, Not(HasSubstr("Premature end of JPEG")));
+  EXPECT_THAT("\n" + r.err, Not(HasSubstr("\nCorrupt JPEG data")));
   const nlohmann::json report =
       nlohmann::json::parse(ReadAll(out / "report.json"));
   std::vector<std::string> warnings;
@@ -548,6 +559,12 @@ TEST_F(CalibCamera, UnreadableImagesAreErrorsOrSkippedWithAWarning) {
               ::testing::Contains(HasSubstr(
                   "skipped unreadable image " + (dir / "link.png").string() +
                   ": cannot be read as an image: broken symbolic link")));
+  EXPECT_THAT(
+      warnings,
+      ::testing::Contains(HasSubstr(
+          "skipped unreadable image " + (dir / "zz_corrupt.jpg").string() +
+          ": cannot be read as an image: the decoder reports: Corrupt "
+          "JPEG data")));
   // The same intrinsics as without the two files (to rounding: the solve's
   // threads may sum in another order).
   const Eigen::Matrix3d k = ReadFit(out).ost.camera_matrix;

@@ -74,7 +74,9 @@ TEST_F(ImageFileTest, EveryTruncationOfAJpegOrAPngIsRefused) {
       const std::string path = Write("cut.img", whole.substr(0, size));
       const std::string error = ReadError(path);
       EXPECT_FALSE(error.empty());
-      if (size > 8) EXPECT_THAT(error, HasSubstr("truncated"));
+      if (size > 8) {
+        EXPECT_THAT(error, HasSubstr("truncated"));
+      }
     }
   }
 }
@@ -108,6 +110,121 @@ TEST_F(ImageFileTest, MissingEmptyFolderBrokenLinkAndGarbageAreRefused) {
                         (folder_ / "gone.png").string() + "'"));
   EXPECT_THAT(ReadError(Write("text.png", "not an image at all")),
               HasSubstr("cannot be decoded as an image"));
+}
+
+// The offset of a JPEG's entropy-coded data (after its last SOS header) and of
+// its end-of-image marker.
+void JpegScanData(const std::string& jpeg, size_t* data, size_t* end) {
+  const size_t sos = jpeg.rfind("\xFF\xDA", std::string::npos, 2);
+  ASSERT_NE(sos, std::string::npos);
+  const size_t length = (static_cast<unsigned char>(jpeg[sos + 2]) << 8) |
+                        static_cast<unsigned char>(jpeg[sos + 3]);
+  *data = sos + 2 + length;
+  *end = jpeg.rfind("\xFF\xD9", std::string::npos, 2);
+  ASSERT_LT(*data + 20, *end);
+}
+
+// A PNG with `chunk` (type and data; length and a wrong CRC added) before its
+// first IDAT.
+std::string PngWithBadChunk(const std::string& png, const std::string& chunk) {
+  const size_t idat = png.find("IDAT");
+  EXPECT_NE(idat, std::string::npos);
+  const size_t length = chunk.size() - 4;
+  std::string bytes = png;
+  bytes.insert(idat - 4,
+               std::string{0, 0, 0, static_cast<char>(length)} + chunk +
+                   std::string(4, '\0'));
+  return bytes;
+}
+
+// A JPEG whose markers are all there but whose image data is zeroed: libjpeg
+// decodes it, fills the image from the damage on grey and prints "Corrupt
+// JPEG data: premature end of data segment" naming no file. The read fails
+// with that message, and nothing reaches stderr.
+TEST_F(ImageFileTest,
+       ACompleteJpegWithCorruptDataIsRefusedWithTheDecodersWords) {
+  std::string jpeg = Encoded(".jpg");
+  size_t data = 0, end = 0;
+  JpegScanData(jpeg, &data, &end);
+  for (size_t i = data + 10; i < end - 5; ++i) jpeg[i] = 0;
+  ASSERT_EQ(ImageBytesIncomplete(jpeg), "");  // complete by its markers
+  const std::string path = Write("corrupt.jpg", jpeg);
+  ::testing::internal::CaptureStderr();
+  const std::string error = ReadError(path);
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+  EXPECT_EQ(error,
+            "the decoder reports: Corrupt JPEG data: premature end of data "
+            "segment");
+}
+
+// Bytes between the image data and the end-of-image marker: libjpeg may
+// warn, the image is whole.
+TEST_F(ImageFileTest, BytesBeforeTheEndOfImageMarkerLeaveTheImageGood) {
+  std::string jpeg = Encoded(".jpg");
+  size_t data = 0, end = 0;
+  JpegScanData(jpeg, &data, &end);
+  jpeg.insert(end, "abc");
+  EXPECT_EQ(ReadError(Write("extra.jpg", jpeg)), "");
+}
+
+// A PNG whose image data fails its CRC: libpng's error is part of the
+// message, not printed by libpng.
+TEST_F(ImageFileTest, APngWithABadImageChunkNamesLibpngsError) {
+  std::string png = Encoded(".png");
+  const size_t idat = png.find("IDAT");
+  const size_t length = (static_cast<unsigned char>(png[idat - 2]) << 8) |
+                        static_cast<unsigned char>(png[idat - 1]);
+  png[idat + 4 + length] ^= 0x55;  // the IDAT's CRC
+  ::testing::internal::CaptureStderr();
+  const std::string error = ReadError(Write("bad_crc.png", png));
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+  EXPECT_THAT(error, HasSubstr("cannot be decoded as an image"));
+  EXPECT_THAT(error,
+              HasSubstr("the decoder reports: libpng error: IDAT: CRC error"));
+}
+
+// An ancillary chunk with a bad CRC: libpng warns and decodes the image. The
+// warning goes to the caller, or to stderr as one line naming the file.
+TEST_F(ImageFileTest, ADecoderWarningIsAttributedToTheFile) {
+  const std::string path =
+      Write("text.png",
+            PngWithBadChunk(Encoded(".png"), std::string("tEXta\0bcd", 9)));
+  cv::Mat image;
+  std::string error, warning;
+  ::testing::internal::CaptureStderr();
+  EXPECT_TRUE(
+      ReadImageFile(path, cv::IMREAD_GRAYSCALE, &image, &error, &warning))
+      << error;
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+  EXPECT_EQ(image.cols, 64);
+  EXPECT_EQ(warning, "libpng warning: tEXt: CRC error");
+
+  ::testing::internal::CaptureStderr();
+  EXPECT_TRUE(ReadImageFile(path, cv::IMREAD_GRAYSCALE, &image, &error));
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(),
+            "warning: " + path + ": libpng warning: tEXt: CRC error\n");
+}
+
+TEST(SortDecoderMessagesTest, CorruptDataAndOtherMessagesApart) {
+  std::string corrupt, other;
+  SortDecoderMessages(
+      "Corrupt JPEG data: bad Huffman code\n"
+      "  Corrupt JPEG data: 3 extraneous bytes before marker 0xd9\n"
+      "\n"
+      "libpng warning: iCCP: known incorrect sRGB profile\n"
+      "Premature end of JPEG file\n"
+      "Corrupt JPEG data: 2 extraneous bytes before marker 0xd3\x01",
+      &corrupt,
+      &other);
+  EXPECT_EQ(corrupt,
+            "Corrupt JPEG data: bad Huffman code; Premature end of JPEG file; "
+            "Corrupt JPEG data: 2 extraneous bytes before marker 0xd3?");
+  EXPECT_EQ(other,
+            "Corrupt JPEG data: 3 extraneous bytes before marker 0xd9; "
+            "libpng warning: iCCP: known incorrect sRGB profile");
+  SortDecoderMessages("libpng error: IDAT: CRC error", &corrupt, &other);
+  EXPECT_EQ(corrupt, "libpng error: IDAT: CRC error");
+  EXPECT_EQ(other, "");
 }
 
 }  // namespace
