@@ -426,14 +426,17 @@ class CornersProblem : public StagedProblem {
     }
     for (size_t v = 0; v < usable_.size(); ++v) {
       if (dropped_[v]) continue;
-      // A board behind the camera is an implausible pose, however it fits
-      // (view_checks.h).
-      const double z =
-          MinBoardDepthM(pose(static_cast<int>(v)), usable_[v].p_on_board);
-      if (!(z > 0.0)) {
+      // A board behind the camera, or where the lens model does not see, is
+      // an implausible pose, however it fits (view_checks.h).
+      const std::optional<UnseenCorner> unseen = FirstUnseenCorner(
+          type_, params_, pose(static_cast<int>(v)), usable_[v].p_on_board);
+      if (unseen) {
         dropped_[v] = true;
-        dropped_messages_.push_back(BehindCameraMessage(
-            views_[usable_[v].input_index].name, z, "in the refinement"));
+        dropped_messages_.push_back(
+            BehindCameraMessage(views_[usable_[v].input_index].name,
+                                *unseen,
+                                type_,
+                                "in the refinement"));
         continue;
       }
       if (kept[v] >= 4 && 2 * kept[v] >= total[v]) continue;
@@ -899,10 +902,14 @@ Result Refine(const PlanarBoard& board,
     const int index = seeded.view_indices[v];
     std::vector<Eigen::Vector2d> points = PointsOf(board, views[index]);
     const Rigid3& pose = seeded.closed_form.camera_from_board[v];
-    const double z = MinBoardDepthM(pose, points);
-    if (!(z > 0.0)) {
+    const std::optional<UnseenCorner> unseen = FirstUnseenCorner(
+        options.model, seeded.closed_form.params, pose, points);
+    if (unseen) {
       result.skipped_views.push_back(
-          BehindCameraMessage(views[index].name, z, "at the closed-form seed"));
+          BehindCameraMessage(views[index].name,
+                              *unseen,
+                              options.model,
+                              "at the closed-form seed"));
       continue;
     }
     usable.push_back({index, std::move(points)});

@@ -42,12 +42,55 @@ double ViewingAngleDeg(const Rigid3& camera_from_board,
   return std::acos(c) * 180.0 / M_PI;
 }
 
+std::optional<UnseenCorner> FirstUnseenCorner(
+    CameraModelType model,
+    const std::vector<double>& params,
+    const Rigid3& camera_from_board,
+    const std::vector<Eigen::Vector2d>& p_on_board) {
+  // Unproject inverts a seen pixel to ~1e-12 rad; past the fold it returns
+  // the other branch's direction, or fails.
+  constexpr double kSameDirectionRad = 1e-6;
+  for (const Eigen::Vector2d& p : p_on_board) {
+    const Eigen::Vector3d q =
+        camera_from_board * Eigen::Vector3d(p.x(), p.y(), 0.0);
+    UnseenCorner corner;
+    corner.z_m = q.z();
+    corner.incidence_deg = std::atan2(q.head<2>().norm(), q.z()) * 180.0 / M_PI;
+    Eigen::Vector2d pixel;
+    if (!Project(model, params.data(), q, &pixel)) return corner;
+    Eigen::Vector3d ray;
+    const bool inverted = Unproject(model, params.data(), pixel, &ray);
+    const double angle =
+        inverted ? std::atan2(ray.cross(q).norm(), ray.dot(q)) : M_PI;
+    if (!(angle <= kSameDirectionRad)) {
+      corner.folds_back = true;
+      return corner;
+    }
+  }
+  return std::nullopt;
+}
+
 std::string BehindCameraMessage(const std::string& view_name,
-                                double min_depth_m,
+                                const UnseenCorner& corner,
+                                CameraModelType model,
                                 const std::string& when) {
-  return view_name + ": the board is behind the camera " + when +
-         " (a corner at z = " + Fixed(min_depth_m, 3) +
-         " m in the camera frame): an implausible pose, view dropped";
+  if (corner.z_m <= 0.0 && !corner.folds_back) {
+    return view_name + ": the board is behind the camera " + when +
+           " (a corner at z = " + Fixed(corner.z_m, 3) +
+           " m in the camera frame" +
+           (corner.incidence_deg > 90.0
+                ? ", " + Fixed(corner.incidence_deg, 1) +
+                      " deg from the optical axis, where the " +
+                      CameraModelName(model) + " model does not see"
+                : std::string()) +
+           "): an implausible pose, view dropped";
+  }
+  return view_name + ": a board corner is " + Fixed(corner.incidence_deg, 1) +
+         " deg from the optical axis " + when + ", where the " +
+         CameraModelName(model) + " model " +
+         (corner.folds_back ? "folds back (two directions share its pixel)"
+                            : "does not see") +
+         ": an implausible pose, view dropped";
 }
 
 std::vector<std::string> ViewWarnings(

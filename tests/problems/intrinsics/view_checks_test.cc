@@ -96,6 +96,51 @@ TEST(ViewChecks, DepthAndViewingAngleHaveTheirKnownValues) {
   EXPECT_LT(MinBoardDepthM(behind, points), 0.0);
 }
 
+// "Behind the camera" depends on the model. The board 0.5 m away, its
+// origin 100 deg from the optical axis (its corners 85-117 deg): a
+// perspective camera cannot see it (Z < 0); an equidistant fisheye (Kannala-
+// Brandt with k = 0, theta_d = theta up to 180 deg) sees every corner; with
+// k1 = -0.2, theta_d(theta) = theta (1 - 0.2 theta^2) stops increasing at
+// theta = 1/sqrt(0.6) = 74 deg, and the corners beyond fold back.
+TEST(ViewChecks, WhatTheCameraCannotSeeDependsOnTheModel) {
+  const std::vector<Eigen::Vector2d> points = BoardPoints();
+  const double a = 100.0 * M_PI / 180.0;
+  const Rigid3 side(Eigen::Quaterniond::Identity(),
+                    0.5 * Eigen::Vector3d(std::sin(a), 0.0, std::cos(a)));
+  const Rigid3 facing(Eigen::Quaterniond::Identity(),
+                      Eigen::Vector3d(-0.1, -0.0625, 0.5));
+
+  EXPECT_FALSE(FirstUnseenCorner(kModel, kTruth, facing, points));
+  const std::optional<UnseenCorner> perspective =
+      FirstUnseenCorner(kModel, kTruth, side, points);
+  ASSERT_TRUE(perspective);
+  EXPECT_LE(perspective->z_m, 0.0);
+  EXPECT_FALSE(perspective->folds_back);
+  EXPECT_THAT(BehindCameraMessage("v1", *perspective, kModel, "in the test"),
+              HasSubstr("v1: the board is behind the camera in the test (a "
+                        "corner at z = "));
+
+  const CameraModelType fisheye = CameraModelType::kKannalaBrandt4;
+  const std::vector<double> equidistant = {
+      200.0, 200.0, 320.0, 240.0, 0.0, 0.0, 0.0, 0.0};
+  EXPECT_FALSE(FirstUnseenCorner(fisheye, equidistant, side, points));
+  EXPECT_FALSE(FirstUnseenCorner(fisheye, equidistant, facing, points));
+
+  std::vector<double> folding = equidistant;
+  folding[4] = -0.2;
+  EXPECT_FALSE(FirstUnseenCorner(fisheye, folding, facing, points));
+  const std::optional<UnseenCorner> folded =
+      FirstUnseenCorner(fisheye, folding, side, points);
+  ASSERT_TRUE(folded);
+  EXPECT_TRUE(folded->folds_back);
+  EXPECT_GT(folded->incidence_deg, 74.0);
+  EXPECT_THAT(BehindCameraMessage("v2", *folded, fisheye, "in the test"),
+              HasSubstr("v2: a board corner is "));
+  EXPECT_THAT(BehindCameraMessage("v2", *folded, fisheye, "in the test"),
+              HasSubstr(" deg from the optical axis in the test, where the "
+                        "kannala_brandt4 model folds back"));
+}
+
 TEST(ViewChecks, EdgeOnBoardsAreWarnedAboutAndFacingOnesAreNot) {
   const std::vector<Eigen::Vector2d> points = BoardPoints();
   const Eigen::Vector3d c3(0.1, 0.0625, 0.0);
