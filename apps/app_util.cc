@@ -3,12 +3,15 @@
 #include "core/io/camera_yaml.h"
 #include "core/io/input_files.h"
 #include "core/io/lab_text.h"
+#include "core/io/temporary_files.h"
 #include "core/io/text_parsing.h"
 #include "core/report/number_format.h"
 
+#include <fcntl.h>
 #include <gflags/gflags.h>
 #include <glob.h>
 #include <glog/logging.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
@@ -16,6 +19,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <set>
@@ -214,12 +218,73 @@ void ParseAppCommandLine(const std::string& usage,
 }
 
 int CheckRegularFile(const std::string& flag, const std::string& path) {
+  namespace fs = std::filesystem;
   std::error_code ec;
-  if (std::filesystem::is_regular_file(path, ec)) return kExitSuccess;
-  return Fail(kExitUsageError,
-              flag + ": " + path +
-                  (std::filesystem::exists(path, ec) ? " is not a regular file"
-                                                     : " does not exist"));
+  if (fs::is_regular_file(path, ec)) return kExitSuccess;
+  const char* why = !fs::exists(path, ec)        ? " does not exist"
+                    : fs::is_directory(path, ec) ? " is a folder, not a file"
+                                                 : " is not a regular file";
+  return Fail(kExitUsageError, flag + ": '" + path + "'" + why);
+}
+
+int FileFailureStatus(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return kExitUsageError;
+  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return kExitUsageError;
+  close(fd);
+  return kExitDataError;
+}
+
+int FailOnFile(const std::string& path, const std::string& message) {
+  return Fail(FileFailureStatus(path), message);
+}
+
+int CheckInputsExist(const std::vector<NamedPath>& inputs) {
+  for (const NamedPath& input : inputs) {
+    if (input.path.empty()) continue;
+    if (const int status = CheckRegularFile(input.what, input.path))
+      return status;
+  }
+  return kExitSuccess;
+}
+
+int CheckOutDirWritable(const std::string& flag, const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  // The folder, or the nearest ancestor that exists (where the folders up to
+  // it would be created).
+  fs::path probe_dir = dir.empty() ? fs::path(".") : fs::path(dir);
+  while (!fs::exists(fs::symlink_status(probe_dir, ec)) &&
+         probe_dir.has_relative_path() && probe_dir.has_parent_path()) {
+    probe_dir = probe_dir.parent_path();
+  }
+  if (!fs::exists(probe_dir, ec)) probe_dir = ".";
+  if (!fs::is_directory(probe_dir, ec)) {
+    const std::string what = fs::is_regular_file(probe_dir, ec)
+                                 ? "is a file, not a folder"
+                                 : "is not a folder";
+    return Fail(
+        kExitUsageError,
+        flag + ": '" + dir + "' " +
+            (probe_dir == fs::path(dir)
+                 ? what
+                 : "cannot be created: '" + probe_dir.string() + "' " + what));
+  }
+  TemporaryFile probe((probe_dir / ".calib_write_probe.XXXXXX").string());
+  if (!probe.ok()) {
+    const std::string why = std::strerror(errno);
+    return Fail(
+        kExitUsageError,
+        flag + ": '" + dir + "' " +
+            (probe_dir == fs::path(dir)
+                 ? std::string("cannot take files: ")
+                 : "cannot be created in '" + probe_dir.string() + "': ") +
+            why);
+  }
+  close(probe.fd());
+  probe.Remove();
+  return kExitSuccess;
 }
 
 int ReadTransformRecordsFile(const std::string& flag,
@@ -228,9 +293,9 @@ int ReadTransformRecordsFile(const std::string& flag,
   std::string yaml;
   std::string error;
   if (!ReadTextFile(path, &yaml, &error))
-    return Fail(kExitUsageError, flag + ": " + error);
+    return FailOnFile(path, flag + ": " + error);
   if (!TransformRecordsFromYaml(yaml, path, records, &error))
-    return Fail(kExitDataError, error);
+    return FailOnFile(path, error);
   return kExitSuccess;
 }
 

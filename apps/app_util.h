@@ -8,8 +8,11 @@
 
 namespace calib {
 
-// Exit statuses shared by every app (DESIGN.md): 0 success, 1 the data could
-// not be calibrated, 2 bad usage (unknown flag, bad flag value, missing file).
+// Exit statuses shared by every app (docs/conventions.md, "Exit status of
+// every app"): 0 success, 1 the data could not be calibrated (a malformed file
+// given by a flag, degenerate data, a failed solve), 2 bad usage (unknown
+// flag, bad flag value, a path that is not the file or folder it should be).
+// FileFailureStatus says which of 1 and 2 a file that could not be used is.
 constexpr int kExitSuccess = 0;
 constexpr int kExitDataError = 1;
 constexpr int kExitUsageError = 2;
@@ -17,6 +20,10 @@ constexpr int kExitUsageError = 2;
 // --threads of every app that has one: 0 = all cores, else at most this many
 // (ParseAppCommandLine refuses others: exit 2).
 constexpr int kMaxThreads = 1024;
+
+// The end of every --threads flag's help text, the same words in every app:
+// DEFINE_int32(threads, 0, "Threads for ...; " CALIB_THREADS_HELP).
+#define CALIB_THREADS_HELP "0 = all cores, at most 1024."
 
 // A --threads value as a thread count: itself, or the cores for 0.
 int ResolvedThreads(int threads);
@@ -60,13 +67,27 @@ bool ReadCameraFile(const std::string& flag,
                     std::string* error);
 
 // kExitSuccess when `path`, given by `flag` ("--input"), is a regular file;
-// else the usage error "<flag>: <path> does not exist" or "... is not a
-// regular file", printed.
+// else the usage error "<flag>: '<path>' does not exist", "... is a folder,
+// not a file" or "... is not a regular file", printed.
 int CheckRegularFile(const std::string& flag, const std::string& path);
 
+// The exit status of a file given by a flag that could not be used, the rule
+// of every app written once: kExitUsageError when `path` does not name a
+// regular file that can be opened for reading (missing, a folder, a broken
+// link, a device, unreadable): the command line is wrong; kExitDataError when
+// it does and its content is what is wrong (malformed YAML, a corners file, a
+// point cloud, too few rows): the data is. A path named inside such a file (a
+// frame list's images) is that file's data.
+int FileFailureStatus(const std::string& path);
+
+// Fail(FileFailureStatus(path), message): for a reader's error about the file
+// `path`, `return FailOnFile(FLAGS_input, error)`.
+int FailOnFile(const std::string& path, const std::string& message);
+
 // The transform records of the YAML file `path` given by `flag`
-// ("--ground_truth"): kExitSuccess, or the usage error "<flag>: <why>" when it
-// cannot be read, or the data error of TransformRecordsFromYaml, printed.
+// ("--ground_truth"): kExitSuccess, or the failure (FileFailureStatus: usage
+// when it is not a readable file, data when it is not a transforms YAML),
+// printed.
 int ReadTransformRecordsFile(const std::string& flag,
                              const std::string& path,
                              std::vector<TransformRecord>* records);
@@ -100,6 +121,20 @@ struct NamedPath {
   std::string what;
   std::string path;
 };
+
+// Before any work: kExitSuccess when every input with a non-empty path is a
+// regular file (CheckRegularFile), else the first one's usage error, printed.
+int CheckInputsExist(const std::vector<NamedPath>& inputs);
+
+// Before any work: kExitSuccess when the output folder `dir` given by `flag`
+// ("--out_dir") can take files: a temporary file (temporary_files.h) is
+// created in it and removed. A folder that does not exist yet is not created
+// here (AtomicFileSet creates it when the outputs are written, so a run that
+// fails leaves no empty folder); the probe goes into its nearest existing
+// ancestor instead. Else the usage error "<flag>: '<dir>' <why>", printed:
+// a regular file (or a path through one), or a folder where no file can be
+// created (read-only, /proc, permissions).
+int CheckOutDirWritable(const std::string& flag, const std::string& dir);
 
 // Before any work: the message of a usage error when an output would replace
 // an input, "--out_dir's source_aligned.ply 'out/source_aligned.ply' is the

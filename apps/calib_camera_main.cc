@@ -88,7 +88,7 @@ DEFINE_bool(skip_unreadable,
 DEFINE_int32(threads,
              0,
              "Threads for detection, the refinement and the report's "
-             "pictures; 0 = all cores, at most 1024.");
+             "pictures; " CALIB_THREADS_HELP);
 DEFINE_string(save_corners,
               "",
               "Write the detections to this corners.vnl file (mrcal's "
@@ -442,30 +442,40 @@ std::vector<NamedPath> FixedOutputs() {
   return outputs;
 }
 
-// A path that does not exist is a usage error (exit 2, as calib_handeye's
-// --input); a file that exists but cannot be used is a data error (1). So is
-// an output that would replace an input (2).
+// Before any work: every path named by a flag is what it should be (usage
+// error, exit 2, otherwise: docs/conventions.md), --out_dir can take files,
+// and no output whose name is known would replace an input (2).
 int CheckInputPathsExist() {
+  namespace fs = std::filesystem;
   const bool video_is_device =
       !FLAGS_video.empty() &&
       std::all_of(FLAGS_video.begin(), FLAGS_video.end(), ::isdigit);
-  const std::pair<const char*, std::string> paths[] = {
+  // --images is a folder, a glob or one image, --video a file or a device
+  // (/dev/video0): each must exist, and a video is not a folder.
+  const std::pair<const char*, std::string> sources[] = {
       {"--images",
        FLAGS_images.find_first_of("*?[") == std::string::npos ? FLAGS_images
                                                               : ""},
-      {"--video", video_is_device ? "" : FLAGS_video},
-      {"--corners", FLAGS_corners},
-      {"--verify", FLAGS_verify},
-      {"--ground_truth", FLAGS_ground_truth}};
-  for (const auto& [flag, path] : paths) {
+      {"--video", video_is_device ? "" : FLAGS_video}};
+  for (const auto& [flag, path] : sources) {
     std::error_code ec;
-    if (!path.empty() && !std::filesystem::exists(path, ec)) {
+    if (!path.empty() && !fs::exists(path, ec)) {
       return Fail(kExitUsageError,
                   std::string(flag) + ": '" + path + "' does not exist");
     }
   }
-  std::vector<NamedPath> inputs;
-  for (const auto& [flag, path] : paths) inputs.push_back({flag, path});
+  if (std::error_code ec;
+      !sources[1].second.empty() && fs::is_directory(sources[1].second, ec)) {
+    return Fail(kExitUsageError,
+                "--video: '" + FLAGS_video + "' is a folder, not a file");
+  }
+  std::vector<NamedPath> inputs = {{"--corners", FLAGS_corners},
+                                   {"--verify", FLAGS_verify},
+                                   {"--ground_truth", FLAGS_ground_truth}};
+  if (const int status = CheckInputsExist(inputs)) return status;
+  if (const int status = CheckOutDirWritable("--out_dir", FLAGS_out_dir))
+    return status;
+  for (const auto& [flag, path] : sources) inputs.push_back({flag, path});
   const std::string clash = OutputClash(FixedOutputs(), inputs);
   if (!clash.empty()) return Fail(kExitUsageError, clash);
   return kExitSuccess;
@@ -547,7 +557,7 @@ int ReadCornersFile(const Setup& setup,
   std::string text;
   std::string error;
   if (!ReadTextFile(FLAGS_corners, &text, &error)) {
-    return Fail(kExitDataError, "--corners: " + error);
+    return FailOnFile(FLAGS_corners, "--corners: " + error);
   }
   BoardDetections detections;
   ParseError parse_error;
@@ -709,7 +719,7 @@ int RunVerify(const PlanarBoard& board,
   std::string error;
   CameraSpec camera;
   if (!ReadCameraFile("--verify", FLAGS_verify, &camera, &error)) {
-    return Fail(kExitDataError, error);
+    return FailOnFile(FLAGS_verify, error);
   }
   const CameraModelType type = camera.type;
   const std::vector<double>& params = camera.params;
@@ -762,7 +772,7 @@ int CheckCalibrationInputs(const Setup& setup,
     std::string error;
     if (!ReadCameraFile(
             "--ground_truth", FLAGS_ground_truth, &camera, &error)) {
-      return Fail(kExitDataError, error);
+      return FailOnFile(FLAGS_ground_truth, error);
     }
     const CameraModelType type = camera.type;
     std::vector<double> params = camera.params;

@@ -147,7 +147,7 @@ DEFINE_bool(leave_one_out,
 DEFINE_int32(max_iterations, 100, "Ceres iterations at most.");
 DEFINE_int32(threads,
              1,
-             "Threads for the Ceres refinement; 0 = all cores, at most 1024.");
+             "Threads for the Ceres refinement; " CALIB_THREADS_HELP);
 DEFINE_bool(verbose, false, "Print Ceres' iteration log.");
 
 namespace calib {
@@ -274,6 +274,29 @@ int MakePointsOptions(PairColumns* columns, registration::Options* options) {
   return kExitSuccess;
 }
 
+// Before any work: every file named by a flag is one (--input, --robot_poses,
+// --intrinsics, --ground_truth), --out_dir can take files, and none of
+// --out_dir's files is an input (`images`: --images' files, when given).
+int CheckFilesBeforeWork(const std::vector<std::string>& images) {
+  std::vector<NamedPath> inputs = {{"--input", FLAGS_input},
+                                   {"--robot_poses", FLAGS_robot_poses},
+                                   {"--intrinsics", FLAGS_intrinsics},
+                                   {"--ground_truth", FLAGS_ground_truth}};
+  if (const int status = CheckInputsExist(inputs)) return status;
+  if (FLAGS_out_dir.empty()) return kExitSuccess;
+  if (const int status = CheckOutDirWritable("--out_dir", FLAGS_out_dir))
+    return status;
+  for (const std::string& path : images) inputs.push_back({"--images", path});
+  std::vector<NamedPath> outputs;
+  for (const char* name : {"handeye.yaml", "report.json", "report.html"}) {
+    outputs.push_back({std::string("--out_dir's ") + name,
+                       (std::filesystem::path(FLAGS_out_dir) / name).string()});
+  }
+  const std::string clash = OutputClash(outputs, inputs);
+  if (!clash.empty()) return Fail(kExitUsageError, clash);
+  return kExitSuccess;
+}
+
 int RunPoints(const std::string& command_line);
 
 int Run(int argc, char** argv) {
@@ -324,8 +347,7 @@ int RunPoints(const std::string& command_line) {
   PairColumns columns = PairColumns::kSourceFirst;  // set from --columns
   registration::Options options;
   if (const int status = MakePointsOptions(&columns, &options)) return status;
-  if (const int status = CheckRegularFile("--input", FLAGS_input))
-    return status;
+  if (const int status = CheckFilesBeforeWork({})) return status;
   std::optional<Rigid3> truth;
   if (!FLAGS_ground_truth.empty()) {
     std::vector<TransformRecord> records;
@@ -341,7 +363,7 @@ int RunPoints(const std::string& command_line) {
   PointPairs pairs;
   ParseError parse_error;
   if (!ReadPointPairs(FLAGS_input, columns, &pairs, &parse_error)) {
-    return Fail(kExitDataError, parse_error.ToString());
+    return FailOnFile(FLAGS_input, parse_error.ToString());
   }
   const registration::Result result = registration::Register(pairs, options);
   if (!result.ok) {
@@ -404,21 +426,20 @@ struct ImageStations {
 
 // Reads --images, --intrinsics, --board and --robot_poses and makes the
 // stations of the images (handeye::ImageStationsFromImages: board detection,
-// PnP, the chessboard's corner order). Returns an exit status.
-int ReadImageStations(ImageStations* out) {
+// PnP, the chessboard's corner order). `paths` are --images' files
+// (ListImages). Returns an exit status.
+int ReadImageStations(const std::vector<std::string>& paths,
+                      ImageStations* out) {
   std::string error;
   if (!ReadCameraFile("--intrinsics", FLAGS_intrinsics, &out->camera, &error))
-    return Fail(kExitUsageError, error);
+    return FailOnFile(FLAGS_intrinsics, error);
   BoardSpec board;
   if (!ParseBoardSpec(FLAGS_board, &board, &error))
     return Fail(kExitUsageError, "--board: " + error);
-  std::vector<std::string> paths;
-  if (!ListImages(FLAGS_images, &paths, &error))
-    return Fail(kExitUsageError, error);
   StationPoses robot;
   ParseError parse_error;
   if (!ReadRobotPoses(FLAGS_robot_poses, &robot, &parse_error))
-    return Fail(kExitDataError, parse_error.ToString());
+    return FailOnFile(FLAGS_robot_poses, parse_error.ToString());
   if (robot.size() != static_cast<int>(paths.size()))
     return Fail(kExitDataError,
                 FLAGS_robot_poses + ": " + std::to_string(robot.size()) +
@@ -613,7 +634,7 @@ int ReadPoses(bool from_images,
   if (from_images) {
     *poses = image_stations.stations.poses;
   } else if (!ReadStationPoses(FLAGS_input, poses, &parse_error)) {
-    return Fail(kExitDataError, parse_error.ToString());
+    return FailOnFile(FLAGS_input, parse_error.ToString());
   }
   if (poses->camera_from_target.size() != poses->base_from_gripper.size())
     return Fail(kExitDataError,
@@ -747,12 +768,16 @@ int RunPoses(const std::string& command_line) {
   handeye::Options options;
   if (const int status = MakePosesOptions(*setup, &options)) return status;
   const std::string& input_file = from_images ? FLAGS_robot_poses : FLAGS_input;
-  if (const int status = CheckRegularFile(
-          from_images ? "--robot_poses" : "--input", input_file))
-    return status;
+  std::vector<std::string> images;
+  if (from_images) {
+    std::string error;
+    if (!ListImages(FLAGS_images, &images, &error))
+      return Fail(kExitUsageError, error);
+  }
+  if (const int status = CheckFilesBeforeWork(images)) return status;
   ImageStations image_stations;
   if (from_images) {
-    const int status = ReadImageStations(&image_stations);
+    const int status = ReadImageStations(images, &image_stations);
     if (status != kExitSuccess) return status;
   }
   std::optional<Rigid3> truth_x, truth_y;

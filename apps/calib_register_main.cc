@@ -84,8 +84,8 @@ DEFINE_int32(normal_neighbors,
              "has none.");
 DEFINE_int32(threads,
              0,
-             "Threads of the nearest-neighbour search and the refinement; 0 = "
-             "all cores, at most 1024.");
+             "Threads of the nearest-neighbour search and the "
+             "refinement; " CALIB_THREADS_HELP);
 DEFINE_double(relative_rmse,
               1e-5,
               "Stop when the RMSE changes by less than this fraction.");
@@ -112,7 +112,7 @@ DEFINE_bool(invert, false, "Print and write <source>_from_<target> instead.");
 DEFINE_string(out_dir,
               "",
               "Writes registration.yaml, report.json, report.html and the "
-              "PNGs here (the folder must exist).");
+              "PNGs here (created if needed).");
 DEFINE_bool(write_aligned,
             false,
             "Also write source_aligned.ply (the source under the result) to "
@@ -136,19 +136,44 @@ int CheckInputFile(const std::string& flag, const std::string& path) {
   return CheckRegularFile("--" + flag, path);
 }
 
-// --init: a file's content, or the flag's text itself.
-bool ReadInit(Rigid3* init, std::string* error) {
+// --init when it names a file (else it is the transform's text), or "".
+std::string InitFile() {
   std::error_code ec;
-  if (std::filesystem::is_regular_file(FLAGS_init, ec)) {
-    std::string content;
-    if (!ReadTextFile(FLAGS_init, &content, error)) {
-      *error = "--init: " + *error;
-      return false;
-    }
-    return ParseRigidTransformText(
-        content, "--init: " + FLAGS_init, init, error);
+  return std::filesystem::is_regular_file(FLAGS_init, ec) ? FLAGS_init : "";
+}
+
+// --out_dir's files, every one the run may write whose name is known up
+// front (source_aligned.ply with --write_aligned); the pictures' names come
+// later (AtomicFileSet still refuses to replace an input with them).
+std::vector<NamedPath> FixedOutputs() {
+  std::vector<std::string> names = {
+      "registration.yaml", "report.json", "report.html"};
+  if (FLAGS_write_aligned) names.push_back("source_aligned.ply");
+  std::vector<NamedPath> outputs;
+  for (const std::string& name : names) {
+    outputs.push_back({"--out_dir's " + name,
+                       (std::filesystem::path(FLAGS_out_dir) / name).string()});
   }
-  return ParseRigidTransformText(FLAGS_init, "--init", init, error);
+  return outputs;
+}
+
+// --init: a file's content, or the flag's text itself. The exit status:
+// a file that does not parse is data (1), text that does not is usage (2).
+int ReadInit(Rigid3* init) {
+  std::string error;
+  const std::string file = InitFile();
+  if (!file.empty()) {
+    std::string content;
+    if (!ReadTextFile(file, &content, &error) ||
+        !ParseRigidTransformText(content, "--init: " + file, init, &error)) {
+      return FailOnFile(
+          file, (error.rfind("--init", 0) == 0 ? "" : "--init: ") + error);
+    }
+    return kExitSuccess;
+  }
+  if (!ParseRigidTransformText(FLAGS_init, "--init", init, &error))
+    return Fail(kExitUsageError, error);
+  return kExitSuccess;
 }
 
 // The helpers below return kExitSuccess to go on, or Fail's exit status (the
@@ -196,19 +221,14 @@ int CheckRangeFlags(bool known) {
   if (FLAGS_write_aligned && FLAGS_out_dir.empty())
     return Fail(kExitUsageError, "--write_aligned needs --out_dir");
   if (!FLAGS_out_dir.empty()) {
-    std::vector<NamedPath> outputs;
-    for (const char* name : {"registration.yaml",
-                             "report.json",
-                             "report.html",
-                             "source_aligned.ply"}) {
-      if (std::string(name) == "source_aligned.ply" && !FLAGS_write_aligned)
-        continue;
-      outputs.push_back(
-          {std::string("--out_dir's ") + name,
-           (std::filesystem::path(FLAGS_out_dir) / name).string()});
-    }
-    const std::string clash = OutputClash(
-        outputs, {{"--source", FLAGS_source}, {"--target", FLAGS_target}});
+    if (const int status = CheckOutDirWritable("--out_dir", FLAGS_out_dir))
+      return status;
+    const std::string clash =
+        OutputClash(FixedOutputs(),
+                    {{"--source", FLAGS_source},
+                     {"--target", FLAGS_target},
+                     {"--init", InitFile()},
+                     {"--ground_truth", FLAGS_ground_truth}});
     if (!clash.empty()) return Fail(kExitUsageError, clash);
   }
   if (known) {
@@ -244,6 +264,9 @@ int ParseChoiceFlags(PointCloudFormat* format,
   registration::IcpOptions& icp = *icp_out;
   if (const int status = CheckInputFile("source", FLAGS_source)) return status;
   if (const int status = CheckInputFile("target", FLAGS_target)) return status;
+  if (const int status =
+          CheckInputsExist({{"--ground_truth", FLAGS_ground_truth}}))
+    return status;
   if (!ParsePointCloudFormat(FLAGS_format, format) && FLAGS_format != "auto")
     return Fail(
         kExitUsageError,
@@ -288,7 +311,7 @@ int MakeIcpOptions(LossType loss, registration::IcpOptions* icp_out) {
   std::string error;
   if (!FLAGS_init.empty()) {
     Rigid3 init;
-    if (!ReadInit(&init, &error)) return Fail(kExitUsageError, error);
+    if (const int status = ReadInit(&init)) return status;
     icp.init = init;
   }
   icp.max_iterations = FLAGS_max_iterations;
@@ -502,9 +525,9 @@ int Run(int argc, char** argv) {
   std::string error;
   PointCloud source, target;
   if (!ReadPointCloud(FLAGS_source, format, &source, &error))
-    return Fail(kExitDataError, error);
+    return FailOnFile(FLAGS_source, error);
   if (!ReadPointCloud(FLAGS_target, format, &target, &error))
-    return Fail(kExitDataError, error);
+    return FailOnFile(FLAGS_target, error);
 
   const registration::ReportOptions report_options =
       MakeReportOptions(command_line, truth, source, target, known);

@@ -247,6 +247,9 @@ int Run(int argc, char** argv) {
     if (FLAGS_kind != kind.name) continue;
     if (FLAGS_out_dir.empty())
       return Fail(kExitUsageError, "--out_dir is required");
+    // Before any rendering: a folder that cannot take files fails now.
+    if (const int status = CheckOutDirWritable("--out_dir", FLAGS_out_dir))
+      return status;
     return kind.run();
   }
   return Fail(kExitUsageError,

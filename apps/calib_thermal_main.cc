@@ -389,31 +389,47 @@ int ParseSolverFlags(const BoardSpec& board,
   return kExitSuccess;
 }
 
+// The files the run reads that are named by flags (the frames' images are
+// added once the triplets are known).
+std::vector<NamedPath> InputFlagFiles() {
+  return {{"--rgb_intrinsics", FLAGS_rgb_intrinsics},
+          {"--thermal_intrinsics", FLAGS_thermal_intrinsics},
+          {"--frames_list", FLAGS_frames_list},
+          {"--ground_truth", FLAGS_ground_truth}};
+}
+
+// The outputs whose names are known before any work: the fixed files of
+// --out_dir (the pictures' names come later; AtomicFileSet still refuses to
+// replace an input with them).
+std::vector<NamedPath> FixedOutputs() {
+  std::vector<NamedPath> outputs;
+  for (const char* name : {"camera_model.txt",
+                           "thermal.yaml",
+                           "thermal_to_rgb.png",
+                           "combined.png",
+                           "report.json",
+                           "report.html"}) {
+    outputs.push_back({std::string("--out_dir's ") + name,
+                       (std::filesystem::path(FLAGS_out_dir) / name).string()});
+  }
+  return outputs;
+}
+
 // The frame triplets of --frames or --frames_list, after checking that every
-// file named on the command line exists.
+// file named on the command line is one (usage error, exit 2) and that
+// --out_dir can take files and none of its outputs is an input.
 int ReadTriplets(const std::vector<std::string>& frames_flags,
                  std::vector<FrameTriplet>* triplets_out) {
   std::string error;
-  // Files named on the command line must exist (usage error, exit 2).
   std::vector<FrameTriplet>& triplets = *triplets_out;
-  {
-    const std::pair<const char*, std::string> paths[] = {
-        {"--rgb_intrinsics", FLAGS_rgb_intrinsics},
-        {"--thermal_intrinsics", FLAGS_thermal_intrinsics},
-        {"--frames_list", FLAGS_frames_list},
-        {"--ground_truth", FLAGS_ground_truth}};
-    for (const auto& [flag, path] : paths) {
-      std::error_code ec;
-      if (!path.empty() && !std::filesystem::exists(path, ec)) {
-        return Fail(kExitUsageError,
-                    std::string(flag) + ": '" + path + "' does not exist");
-      }
-    }
-  }
+  std::vector<NamedPath> inputs = InputFlagFiles();
+  if (const int status = CheckInputsExist(inputs)) return status;
+  if (const int status = CheckOutDirWritable("--out_dir", FLAGS_out_dir))
+    return status;
   if (!FLAGS_frames_list.empty()) {
     std::string text;
     if (!ReadTextFile(FLAGS_frames_list, &text, &error)) {
-      return Fail(kExitDataError, "--frames_list: " + error);
+      return FailOnFile(FLAGS_frames_list, "--frames_list: " + error);
     }
     const std::string base =
         std::filesystem::path(FLAGS_frames_list).parent_path().string();
@@ -429,20 +445,26 @@ int ReadTriplets(const std::vector<std::string>& frames_flags,
       triplets.push_back(triplet);
     }
   }
+  // A path on the command line (--frames) that is not a file is bad usage; one
+  // named in --frames_list is that file's data (exit 1, with its line).
   for (const FrameTriplet& t : triplets) {
     for (const std::string& path : {t.rgb, t.depth, t.thermal}) {
-      std::error_code ec;
-      if (!std::filesystem::exists(path, ec)) {
-        const std::string where =
-            t.line > 0 ? FLAGS_frames_list + ":" + std::to_string(t.line) + ": "
-                       : "--frames: ";
-        return Fail(
-            FLAGS_frames_list.empty() ? kExitUsageError : kExitDataError,
-            where + "'" + path + "' does not exist");
+      if (t.line == 0) {
+        if (const int status = CheckRegularFile("--frames", path))
+          return status;
+      } else if (std::error_code ec; !std::filesystem::exists(path, ec)) {
+        return Fail(kExitDataError,
+                    FLAGS_frames_list + ":" + std::to_string(t.line) + ": '" +
+                        path + "' does not exist");
       }
+      inputs.push_back({t.line > 0
+                            ? FLAGS_frames_list + ":" + std::to_string(t.line)
+                            : std::string("--frames"),
+                        path});
     }
   }
-
+  const std::string clash = OutputClash(FixedOutputs(), inputs);
+  if (!clash.empty()) return Fail(kExitUsageError, clash);
   return kExitSuccess;
 }
 
@@ -454,7 +476,7 @@ int ReadCameras(CameraSpec* rgb_out,
   std::string error;
   CameraSpec& rgb = *rgb_out;
   if (!ReadCameraFile("--rgb_intrinsics", FLAGS_rgb_intrinsics, &rgb, &error)) {
-    return Fail(kExitDataError, error);
+    return FailOnFile(FLAGS_rgb_intrinsics, error);
   }
   std::optional<std::vector<double>>& thermal_guess = *thermal_guess_out;
   Eigen::Vector2i& thermal_file_size = *thermal_file_size_out;
@@ -462,7 +484,7 @@ int ReadCameras(CameraSpec* rgb_out,
     CameraSpec guess;
     if (!ReadCameraFile(
             "--thermal_intrinsics", FLAGS_thermal_intrinsics, &guess, &error)) {
-      return Fail(kExitDataError, error);
+      return FailOnFile(FLAGS_thermal_intrinsics, error);
     }
     if (guess.type == CameraModelType::kPinhole) {
       guess.params.resize(NumParams(thermal_rgb::kThermalModel), 0.0);
@@ -544,8 +566,9 @@ int ReadFrame(const std::vector<FrameTriplet>& triplets,
 }
 
 // Reads every frame and detects the board in its RGB and thermal images:
-// frames with both detections go to *frames, the others to *skipped with the
-// reason; *rgb_size and *thermal_size are the images' sizes.
+// frames with both detections go to *frames (their detections' descriptions
+// to stderr: progress), the others to *skipped with the reason; *rgb_size and
+// *thermal_size are the images' sizes.
 int LoadFrames(const std::vector<FrameTriplet>& triplets,
                const BoardSpec& board,
                ThermalPolarity polarity,
@@ -594,7 +617,7 @@ int LoadFrames(const std::vector<FrameTriplet>& triplets,
           std::to_string(frame.thermal_px.size()) + " in the thermal image");
       continue;
     }
-    std::cout << rgb_detection.description << "\n"
+    std::cerr << rgb_detection.description << "\n"
               << thermal_found.description << "\n";
     frames.push_back(std::move(frame));
   }
@@ -655,7 +678,8 @@ int CheckCameraSizes(const Eigen::Vector2i& rgb_size,
 
 // Lifts each frame's RGB corners to 3-D with its depth: the lifted frames'
 // observations go to *observations (their frame indices to *used), the
-// others to *skipped; adds the corners without depth to *num_dropped.
+// others to *skipped; adds the corners without depth to *num_dropped. Each
+// lifted frame's line goes to stderr (progress).
 void LiftFrames(const CameraSpec& rgb,
                 const BoardSpec& board,
                 const thermal_rgb::LiftOptions& lift_options,
@@ -689,67 +713,20 @@ void LiftFrames(const CameraSpec& rgb,
     o.thermal_px = frame.thermal_px;
     observations.push_back(o);
     used.push_back(static_cast<int>(f));
-    std::cout << frame.name << ": lifted "
+    std::cerr << frame.name << ": lifted "
               << frame.rgb_px.size() - frame.lift.num_dropped << " of "
               << frame.rgb_px.size() << " corners ("
               << thermal_rgb::LiftMethodName(lift_options.method);
     if (frame.lift.plane) {
-      std::cout << ", board plane from " << frame.lift.plane->num_pixels
+      std::cerr << ", board plane from " << frame.lift.plane->num_pixels
                 << " depth pixels, RMS "
                 << FormatFixed(frame.lift.plane->rms_m * 1e3, 2) << " mm";
     }
     if (frame.lift.num_filled) {
-      std::cout << ", " << frame.lift.num_filled << " filled from the window";
+      std::cerr << ", " << frame.lift.num_filled << " filled from the window";
     }
-    std::cout << ")\n";
+    std::cerr << ")\n";
   }
-}
-
-// Leaves out the frames whose depth-lifted board disagrees with the board
-// their RGB corners show alone (thermal_rgb::CompareLiftWithRgbPose), each
-// named in *skipped with both numbers; prints the agreement of the others.
-void DropFramesWhoseDepthDisagrees(
-    const CameraSpec& rgb,
-    const PlanarBoard& board,
-    std::vector<thermal_rgb::FrameObservations>* observations,
-    std::vector<int>* used,
-    std::vector<std::string>* skipped) {
-  std::vector<thermal_rgb::FrameObservations> kept;
-  std::vector<int> kept_used;
-  for (size_t k = 0; k < observations->size(); ++k) {
-    thermal_rgb::FrameObservations& o = (*observations)[k];
-    const thermal_rgb::LiftAgreement agreement =
-        thermal_rgb::CompareLiftWithRgbPose(rgb, board, o.rgb_px, o.p_in_rgb);
-    const double max_rms_m =
-        thermal_rgb::kMaxLiftRmsFractionOfDistance * agreement.board_distance_m;
-    if (agreement.ok &&
-        (agreement.normal_angle_deg > thermal_rgb::kMaxLiftAngleDeg ||
-         agreement.rms_distance_m > max_rms_m)) {
-      skipped->push_back(
-          o.name +
-          ": the depth does not show the board the RGB image shows: "
-          "the lifted board is " +
-          FormatFixed(agreement.normal_angle_deg, 1) + " deg from and " +
-          FormatFixed(agreement.rms_distance_m * 1e3, 1) +
-          " mm (RMS) off the board its RGB corners give (at most " +
-          FormatFixed(thermal_rgb::kMaxLiftAngleDeg, 0) + " deg and " +
-          FormatFixed(max_rms_m * 1e3, 1) + " mm, 3 % of its " +
-          FormatFixed(agreement.board_distance_m, 2) +
-          " m): is the depth image aligned to the colour image, of the same "
-          "moment, and --rgb_intrinsics the colour camera's?");
-      continue;
-    }
-    if (agreement.ok) {
-      std::cout << o.name << ": depth agrees with the RGB pose to "
-                << FormatFixed(agreement.normal_angle_deg, 2) << " deg, "
-                << FormatFixed(agreement.rms_distance_m * 1e3, 2)
-                << " mm RMS\n";
-    }
-    kept.push_back(std::move(o));
-    kept_used.push_back((*used)[k]);
-  }
-  *observations = std::move(kept);
-  *used = std::move(kept_used);
 }
 
 // Fails unless the lifted boards' median square is within 10 % of --board's.
@@ -824,7 +801,7 @@ int MakeReportOptions(const std::string& command_line,
     LabCameraModel truth;
     if (!ReadTextFile(FLAGS_ground_truth, &text, &error) ||
         !ParseLabCameraModel(text, FLAGS_ground_truth, &truth, &error)) {
-      return Fail(kExitDataError, "--ground_truth: " + error);
+      return FailOnFile(FLAGS_ground_truth, "--ground_truth: " + error);
     }
     std::vector<double> p(truth.intrinsic.begin(), truth.intrinsic.end());
     p.insert(p.end(), truth.distortion.begin(), truth.distortion.end());
@@ -959,7 +936,7 @@ void PrintSummary(const thermal_rgb::Result& result,
                   int num_used_frames,
                   int num_dropped) {
   const std::string out = FLAGS_out_dir;
-  std::cout << "\nthermal_from_rgb (p_in_thermal = thermal_from_rgb * "
+  std::cout << "thermal_from_rgb (p_in_thermal = thermal_from_rgb * "
                "p_in_rgb, m):\n"
             << FormatMatrixNumpy(result.thermal_from_rgb.ToMatrix4(), 8)
             << "\n\n"
@@ -1058,8 +1035,10 @@ int Run(int argc, char** argv) {
              &num_dropped);
   status = CheckLiftedSquares(observations, board.board);
   if (status != kExitSuccess) return status;
-  DropFramesWhoseDepthDisagrees(
-      rgb, board.board, &observations, &used, &skipped);
+  std::vector<std::string> agreements;
+  thermal_rgb::DropFramesWhoseDepthDisagrees(
+      rgb, board.board, &observations, &used, &skipped, &agreements);
+  for (const std::string& line : agreements) std::cerr << line << "\n";
   for (const std::string& s : skipped) std::cerr << "skipped " << s << "\n";
   if (observations.empty()) {
     return Fail(kExitDataError,

@@ -1,6 +1,7 @@
 #include "problems/thermal_rgb/lifting.h"
 
 #include "core/optim/robust_scale.h"
+#include "core/report/number_format.h"
 #include "core/solvers/homography.h"
 #include "core/solvers/pnp.h"
 
@@ -378,6 +379,50 @@ LiftAgreement CompareLiftWithRgbPose(
       180.0 / M_PI;
   agreement.ok = true;
   return agreement;
+}
+
+void DropFramesWhoseDepthDisagrees(const CameraSpec& rgb,
+                                   const PlanarBoard& board,
+                                   std::vector<FrameObservations>* frames,
+                                   std::vector<int>* indices,
+                                   std::vector<std::string>* dropped,
+                                   std::vector<std::string>* agreements) {
+  CHECK_EQ(frames->size(), indices->size());
+  std::vector<FrameObservations> kept;
+  std::vector<int> kept_indices;
+  for (size_t k = 0; k < frames->size(); ++k) {
+    FrameObservations& o = (*frames)[k];
+    const LiftAgreement agreement =
+        CompareLiftWithRgbPose(rgb, board, o.rgb_px, o.p_in_rgb);
+    const double max_rms_m =
+        kMaxLiftRmsFractionOfDistance * agreement.board_distance_m;
+    if (agreement.ok && (agreement.normal_angle_deg > kMaxLiftAngleDeg ||
+                         agreement.rms_distance_m > max_rms_m)) {
+      dropped->push_back(
+          o.name +
+          ": the depth does not show the board the RGB image shows: "
+          "the lifted board is " +
+          FormatFixed(agreement.normal_angle_deg, 1) + " deg from and " +
+          FormatFixed(agreement.rms_distance_m * 1e3, 1) +
+          " mm (RMS) off the board its RGB corners give (at most " +
+          FormatFixed(kMaxLiftAngleDeg, 0) + " deg and " +
+          FormatFixed(max_rms_m * 1e3, 1) + " mm, 3 % of its " +
+          FormatFixed(agreement.board_distance_m, 2) +
+          " m): is the depth image aligned to the colour image, of the same "
+          "moment, and --rgb_intrinsics the colour camera's?");
+      continue;
+    }
+    if (agreement.ok) {
+      agreements->push_back(
+          o.name + ": depth agrees with the RGB pose to " +
+          FormatFixed(agreement.normal_angle_deg, 2) + " deg, " +
+          FormatFixed(agreement.rms_distance_m * 1e3, 2) + " mm RMS");
+    }
+    kept.push_back(std::move(o));
+    kept_indices.push_back((*indices)[k]);
+  }
+  *frames = std::move(kept);
+  *indices = std::move(kept_indices);
 }
 
 }  // namespace calib::thermal_rgb

@@ -10,6 +10,7 @@
 
 #include "core/camera/camera_model.h"
 #include "core/geometry/planar_board.h"
+#include "problems/thermal_rgb/thermal_rgb_types.h"
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
@@ -141,5 +142,20 @@ LiftAgreement CompareLiftWithRgbPose(
 // a board of 30 corners, the depth's ~1 % of z (docs/calib_thermal.md).
 inline constexpr double kMaxLiftAngleDeg = 5.0;
 inline constexpr double kMaxLiftRmsFractionOfDistance = 0.03;
+
+// Leaves out of *frames the frames whose depth-lifted board disagrees with the
+// board their RGB corners show alone (CompareLiftWithRgbPose past
+// kMaxLiftAngleDeg or kMaxLiftRmsFractionOfDistance of the board's distance),
+// and their entries of *indices (parallel to *frames: the caller's numbers of
+// the frames). Each one left out is a line of *dropped with both numbers, the
+// bounds and the likely causes; each kept frame that could be compared a line
+// of *agreements ("frame 0: depth agrees with the RGB pose to 0.02 deg, 0.04
+// mm RMS"). CHECKs that *indices is as long as *frames.
+void DropFramesWhoseDepthDisagrees(const CameraSpec& rgb,
+                                   const PlanarBoard& board,
+                                   std::vector<FrameObservations>* frames,
+                                   std::vector<int>* indices,
+                                   std::vector<std::string>* dropped,
+                                   std::vector<std::string>* agreements);
 
 }  // namespace calib::thermal_rgb

@@ -80,3 +80,16 @@ calib_add_test(NAME calib_register SRCS calib_register_test.cc
                DEFINITIONS CALIB_REGISTER_BIN="$<TARGET_FILE:calib_register>"
                            CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
                DEPENDS calib_register calib_synth)
+
+# The conventions of every app (docs/conventions.md: exit status, streams, --out_dir and input
+# checks before any work), one case per app and failure class: short runs on small synthetic sets
+# (3 views, 3 thermal frames; a few seconds).
+calib_add_test(NAME app_conventions SRCS app_conventions_test.cc
+               LINK_LIBS calib::core
+               DEFINITIONS CALIB_CAMERA_BIN="$<TARGET_FILE:calib_camera>"
+                           CALIB_THERMAL_BIN="$<TARGET_FILE:calib_thermal>"
+                           CALIB_HANDEYE_BIN="$<TARGET_FILE:calib_handeye>"
+                           CALIB_REGISTER_BIN="$<TARGET_FILE:calib_register>"
+                           CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
+                           CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+               DEPENDS calib_camera calib_thermal calib_handeye calib_register calib_synth)

@@ -240,7 +240,8 @@ TEST_F(EndToEnd, TheInputIsNeverModified) {
 }
 
 // An --input inside --out_dir named like an output (report.json) is not
-// replaced: the run ends with a usage error when it comes to write, and writes
+// replaced: the run ends with a usage error before any work (the up-front
+// check; AtomicFileSet would refuse it too when it comes to write), and writes
 // none of its files.
 TEST_F(EndToEnd, AnInputNamedLikeAnOutputIsNotOverwritten) {
   const fs::path out = folder_ / "o";
@@ -251,9 +252,11 @@ TEST_F(EndToEnd, AnInputNamedLikeAnOutputIsNotOverwritten) {
   const RunResult r = Handeye("--input='" + (out / "report.json").string() +
                               "' --out_dir='" + out.string() + "'");
   EXPECT_EQ(r.status, 2) << r.err;
-  EXPECT_THAT(r.err,
-              HasSubstr("report.json': is an input of this run; not "
-                        "overwritten"));
+  EXPECT_THAT(
+      r.err,
+      HasSubstr("--out_dir's report.json '" + (out / "report.json").string() +
+                "' is the input --input"));
+  EXPECT_EQ(r.out, "");
   EXPECT_EQ(ReadAll(out / "report.json"), pairs);
   std::vector<std::string> names;
   for (const fs::directory_entry& entry : fs::directory_iterator(out))
@@ -301,7 +304,7 @@ INSTANTIATE_TEST_SUITE_P(
                 nullptr,
                 "--input=/nonexistent/calibration.txt",
                 2,
-                "/nonexistent/calibration.txt does not exist"},
+                "'/nonexistent/calibration.txt' does not exist"},
         BadCase{"no_input", nullptr, "--mode=points", 2, "--input is required"},
         BadCase{"unknown_flag",
                 kGoodLines,
@@ -418,7 +421,7 @@ INSTANTIATE_TEST_SUITE_P(
                 nullptr,
                 "--input=/tmp",
                 2,
-                "is not a regular file"}),
+                "--input: '/tmp' is a folder, not a file"}),
     [](const ::testing::TestParamInfo<BadCase>& info) {
       return std::string(info.param.name);
     });
@@ -473,7 +476,9 @@ TEST_F(EndToEnd, StoppedWhileWritingLeavesNoTemporary) {
     if (::waitpid(pid, &status, WNOHANG) == pid) break;  // ended first
     ::usleep(200);
   }
-  if (seen) ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  if (seen) {
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  }
   ASSERT_TRUE(seen) << "calib_synth ended (status " << status
                     << ") before a temporary was seen";
   ASSERT_TRUE(WIFSIGNALED(status)) << "status " << status;

@@ -592,7 +592,7 @@ INSTANTIATE_TEST_SUITE_P(
                 nullptr,
                 "--mode=axxb --input=/nonexistent/poses.txt",
                 2,
-                "--input: /nonexistent/poses.txt does not exist"},
+                "--input: '/nonexistent/poses.txt' does not exist"},
         BadCase{"bad_setup",
                 kStations,
                 nullptr,

@@ -759,7 +759,7 @@ TEST_F(CalibRegister, BadInputExitsWithItsStatusAndMessageAndWritesNothing) {
       {"--source=" + Quoted(folder_ / "nope.ply") +
            " --target=" + ShellQuote(target),
        2,
-       {"--source: " + (folder_ / "nope.ply").string() + " does not exist"}},
+       {"--source: '" + (folder_ / "nope.ply").string() + "' does not exist"}},
       {good + " --metric=foo",
        2,
        {"--metric must be point_to_plane or point_to_point, got 'foo'"}},

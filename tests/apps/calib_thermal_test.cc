@@ -462,7 +462,7 @@ TEST_F(CalibThermal, DepthOfAWallInsteadOfTheBoardIsFoundAndLeftOut) {
                           "RGB image shows: the lifted board is "));
   }
   EXPECT_THAT(two.err, Not(HasSubstr("frame 0 (rgb_0000.png): the depth")));
-  EXPECT_THAT(two.out,
+  EXPECT_THAT(two.err,
               HasSubstr("frame 0 (rgb_0000.png): depth agrees with "
                         "the RGB pose to "));
   for (int k : {0, 2, 3, 5}) make_wall(k);
@@ -521,7 +521,7 @@ TEST_F(CalibThermal, WindowLiftDropsCornersInHolesLargerThanTheWindow) {
   // half side: those corners have no depth and are dropped.
   const RunResult window = run("window", {"--lift=window", "--kernel_size=7"});
   ASSERT_EQ(window.status, 0) << window.err;
-  EXPECT_THAT(window.out, HasSubstr("lifted 27 of 30 corners (window"));
+  EXPECT_THAT(window.err, HasSubstr("lifted 27 of 30 corners (window"));
   EXPECT_THAT(
       window.out,
       HasSubstr(std::to_string(in_holes) + " corner(s) dropped without depth"));
@@ -535,7 +535,7 @@ TEST_F(CalibThermal, WindowLiftDropsCornersInHolesLargerThanTheWindow) {
   // A 51 px window reaches the depth around every hole: nothing dropped.
   const RunResult wide = run("wide", {"--lift=window", "--kernel_size=51"});
   ASSERT_EQ(wide.status, 0) << wide.err;
-  EXPECT_THAT(wide.out, HasSubstr("3 filled from the window"));
+  EXPECT_THAT(wide.err, HasSubstr("3 filled from the window"));
   EXPECT_THAT(wide.out, HasSubstr("0 corner(s) dropped without depth"));
   const Fit wide_fit = ReadFit(folder_ / "wide");
   ASSERT_TRUE(wide_fit.ok);
@@ -544,7 +544,7 @@ TEST_F(CalibThermal, WindowLiftDropsCornersInHolesLargerThanTheWindow) {
   // The plane intersects every corner's ray: nothing dropped either.
   const RunResult plane = run("plane", {});
   ASSERT_EQ(plane.status, 0) << plane.err;
-  EXPECT_THAT(plane.out, HasSubstr("lifted 30 of 30 corners (plane"));
+  EXPECT_THAT(plane.err, HasSubstr("lifted 30 of 30 corners (plane"));
   const Fit plane_fit = ReadFit(folder_ / "plane");
   ASSERT_TRUE(plane_fit.ok);
   EXPECT_EQ(plane_fit.Metric("corners_without_depth"), 0);
@@ -580,8 +580,8 @@ TEST(CalibThermalRealData, LabExample) {
   fs::remove_all(pattern);
   ASSERT_TRUE(fit.ok);
   // Found in both images, the whole grid.
-  EXPECT_THAT(r.out, HasSubstr("rgb0000.jpg: 30 corners ("));
-  EXPECT_THAT(r.out, HasSubstr("thermal0000.jpg: 30 corners ("));
+  EXPECT_THAT(r.err, HasSubstr("rgb0000.jpg: 30 corners ("));
+  EXPECT_THAT(r.err, HasSubstr("thermal0000.jpg: 30 corners ("));
   EXPECT_EQ(fit.Metric("corners_used") + fit.Metric("corners_without_depth"),
             kCorners);
   const double rms_px = fit.Metric("rms_px");

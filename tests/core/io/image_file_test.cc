@@ -74,7 +74,9 @@ TEST_F(ImageFileTest, EveryTruncationOfAJpegOrAPngIsRefused) {
       const std::string path = Write("cut.img", whole.substr(0, size));
       const std::string error = ReadError(path);
       EXPECT_FALSE(error.empty());
-      if (size > 8) EXPECT_THAT(error, HasSubstr("truncated"));
+      if (size > 8) {
+        EXPECT_THAT(error, HasSubstr("truncated"));
+      }
     }
   }
 }
