@@ -214,11 +214,8 @@ int RunBoardImages() {
   BoardDetections truth;
   for (int k = 0; k < FLAGS_num_views; ++k) {
     const cv::Mat image = renderer.Render((*poses)[k], &rng);
-    std::vector<uchar> png;
-    if (!cv::imencode(".png", image, png))
+    if (!AddPng(image, (dir / ViewName(k)).string(), &files))
       return Fail(kExitDataError, "could not encode " + ViewName(k));
-    files.Add((dir / ViewName(k)).string(),
-              std::string(png.begin(), png.end()));
     ImageCorners corners;
     corners.filename = ViewName(k);
     std::vector<Eigen::Vector2d> pixels;

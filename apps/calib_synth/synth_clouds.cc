@@ -59,19 +59,16 @@ std::string IndexList(const std::vector<bool>& flags) {
 }  // namespace
 
 int RunClouds() {
-  for (const char* name : {"num_pairs",
-                           "outlier_min_m",
-                           "outlier_max_m",
-                           "num_views",
-                           "noise",
-                           "num_stations"}) {
-    if (FlagGiven(name)) {
-      return Fail(kExitUsageError,
-                  std::string("--") + name +
-                      " is not used by --kind=clouds (see --num_points, "
-                      "--noise_m and --outlier_fraction)");
-    }
-  }
+  if (const int status = RefuseGivenFlags({"num_pairs",
+                                           "outlier_min_m",
+                                           "outlier_max_m",
+                                           "num_views",
+                                           "noise",
+                                           "num_stations"},
+                                          " is not used by --kind=clouds (see "
+                                          "--num_points, --noise_m and "
+                                          "--outlier_fraction)"))
+    return status;
   SyntheticCloudsOptions options;
   if (FLAGS_shape == "structured") {
     options.shape = CloudShape::kStructured;

@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <gflags/gflags.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include <optional>
 #include <string>
@@ -149,6 +150,24 @@ int CameraFromFlags(CameraSpec* camera) {
 
 bool FlagGiven(const char* name) {
   return !gflags::GetCommandLineFlagInfoOrDie(name).is_default;
+}
+
+int RefuseGivenFlags(std::initializer_list<const char*> names,
+                     const std::string& why) {
+  for (const char* name : names) {
+    if (FlagGiven(name))
+      return Fail(kExitUsageError, std::string("--") + name + why);
+  }
+  return kExitSuccess;
+}
+
+bool AddPng(const cv::Mat& image,
+            const std::string& path,
+            AtomicFileSet* files) {
+  std::vector<uchar> png;
+  if (!cv::imencode(".png", image, png)) return false;
+  files->Add(path, std::string(png.begin(), png.end()));
+  return true;
 }
 
 int ChessboardFromFlag(const std::string& board_text, BoardSpec* spec) {

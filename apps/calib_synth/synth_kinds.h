@@ -10,9 +10,13 @@
 #include "core/camera/camera_model.h"
 #include "core/detect/board.h"
 #include "core/geometry/rigid3.h"
+#include "core/io/atomic_file.h"
 #include "core/synthetic/board_images.h"
 
+#include <opencv2/core.hpp>
+
 #include <cstddef>
+#include <initializer_list>
 #include <string>
 
 namespace calib {
@@ -71,6 +75,18 @@ BoardImageOptions BoardImageOptionsFromFlags(const BoardSpec& spec);
 // Whether the flag `name` was given on the command line (dies on an unknown
 // name: a programming error).
 bool FlagGiven(const char* name);
+
+// Refuses the flags of another kind: kExitSuccess when none of `names` was
+// given, else the usage error "--<name><why>" for the first one given,
+// printed (why: " is not used by --kind=clouds (see --num_points)").
+int RefuseGivenFlags(std::initializer_list<const char*> names,
+                     const std::string& why);
+
+// `image` encoded as a PNG added to `files` as `path` (dir / name): true, or
+// false when OpenCV cannot encode it (the caller says which image).
+bool AddPng(const cv::Mat& image,
+            const std::string& path,
+            AtomicFileSet* files);
 
 }  // namespace synth
 }  // namespace calib

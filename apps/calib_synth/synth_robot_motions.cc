@@ -69,29 +69,23 @@ std::string StationImageName(int k) {
 // checking that no flag of another kind is given: kExitSuccess, or the status
 // of Fail() after its message.
 int RobotMotionOptionsFromFlags(RobotMotionOptions* options) {
-  for (const char* name : {"num_views", "video", "video_fps"}) {
-    if (FlagGiven(name)) {
-      return Fail(kExitUsageError,
-                  std::string("--") + name +
-                      " is not used by --kind=robot_motions (see "
-                      "--num_stations and --board_images)");
-    }
-  }
+  if (const int status = RefuseGivenFlags(
+          {"num_views", "video", "video_fps"},
+          " is not used by --kind=robot_motions (see --num_stations and "
+          "--board_images)"))
+    return status;
   if (!FLAGS_board_images) {
-    for (const char* name : {"model",
-                             "intrinsics",
-                             "image_size",
-                             "board",
-                             "noise",
-                             "blur_px",
-                             "supersampling"}) {
-      if (FlagGiven(name)) {
-        return Fail(kExitUsageError,
-                    std::string("--") + name +
-                        " is only used by --kind=robot_motions with "
-                        "--board_images");
-      }
-    }
+    if (const int status = RefuseGivenFlags({"model",
+                                             "intrinsics",
+                                             "image_size",
+                                             "board",
+                                             "noise",
+                                             "blur_px",
+                                             "supersampling"},
+                                            " is only used by "
+                                            "--kind=robot_motions with "
+                                            "--board_images"))
+      return status;
   }
   if (FLAGS_setup == "eye_in_hand") {
     options->setup = HandEyeSetup::kEyeInHand;
@@ -245,11 +239,8 @@ int RunRobotMotions() {
     for (int k = 0; k < motions->measured.size(); ++k) {
       const cv::Mat image =
           renderer.Render(motions->true_camera_from_target[k], &rng);
-      std::vector<uchar> png;
-      if (!cv::imencode(".png", image, png))
+      if (!AddPng(image, (dir / StationImageName(k)).string(), &files))
         return Fail(kExitDataError, "could not encode " + StationImageName(k));
-      files.Add((dir / StationImageName(k)).string(),
-                std::string(png.begin(), png.end()));
     }
     CameraInfo info;
     info.camera_name = "calib_synth";

@@ -90,15 +90,11 @@ std::string CameraYaml(const std::string& indent, const CameraSpec& camera) {
 // after its message.
 int ThermalFrameOptionsFromFlags(BoardSpec* spec,
                                  ThermalFrameOptions* options) {
-  for (const char* name :
-       {"model", "intrinsics", "image_size", "video", "video_fps"}) {
-    if (FlagGiven(name)) {
-      return Fail(kExitUsageError,
-                  std::string("--") + name +
-                      " is not used by --kind=thermal_frames (the cameras "
-                      "are those of DefaultThermalRig, docs/formats.md)");
-    }
-  }
+  if (const int status = RefuseGivenFlags(
+          {"model", "intrinsics", "image_size", "video", "video_fps"},
+          " is not used by --kind=thermal_frames (the cameras are those of "
+          "DefaultThermalRig, docs/formats.md)"))
+    return status;
   const int num_frames = FlagGiven("num_views") ? FLAGS_num_views : 6;
   if (num_frames < 1 || num_frames > 1000)
     return Fail(kExitUsageError, "--num_views must be between 1 and 1000");
@@ -184,10 +180,8 @@ int RunThermalFrames() {
                                   FrameFileName("thermal", k)};
     const cv::Mat* images[3] = {&frame.rgb, &frame.depth, &frame.thermal};
     for (int i = 0; i < 3; ++i) {
-      std::vector<uchar> png;
-      if (!cv::imencode(".png", *images[i], png))
+      if (!AddPng(*images[i], (dir / names[i]).string(), &files))
         return Fail(kExitDataError, "could not encode " + names[i]);
-      files.Add((dir / names[i]).string(), std::string(png.begin(), png.end()));
     }
     frame_list.push_back({names[0], names[1], names[2]});
     for (auto [detections, corners, name] :

@@ -610,13 +610,13 @@ bool CameraInfoFromRosYaml(const std::string& yaml_text,
                            std::string* error) {
   CHECK(info != nullptr);
   CHECK(error != nullptr);
-  try {
-    const YAML::Node root = YAML::Load(yaml_text);
-    return RosReader(path, error).Read(root, info);
-  } catch (const std::exception& e) {
-    *error = YamlErrorMessage(path, e);
-  }
-  return false;
+  return ReadYamlDocument(
+      yaml_text,
+      path,
+      [&](const YAML::Node& root) {
+        return RosReader(path, error).Read(root, info);
+      },
+      error);
 }
 
 bool CameraInfoToOpenCvYaml(const CameraInfo& info,

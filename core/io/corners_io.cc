@@ -22,17 +22,12 @@ constexpr char kLegend[] = "# filename x y level";
 // The whitespace-separated fields of `line`, up to the first field that starts
 // with '#' (a comment).
 std::vector<std::string_view> SplitFields(std::string_view line) {
-  std::vector<std::string_view> fields;
-  size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && IsSpaceChar(line[i])) ++i;
-    const size_t begin = i;
-    while (i < line.size() && !IsSpaceChar(line[i])) ++i;
-    if (i == begin) break;
-    const std::string_view field = line.substr(begin, i - begin);
-    if (field.front() == '#') break;
-    fields.push_back(field);
-  }
+  std::vector<std::string_view> fields = SplitSpaceFields(line);
+  const auto comment =
+      std::find_if(fields.begin(), fields.end(), [](std::string_view field) {
+        return field.front() == '#';
+      });
+  fields.erase(comment, fields.end());
   return fields;
 }
 
@@ -44,17 +39,9 @@ std::optional<std::vector<std::string_view>> CommentFields(
   while (i < line.size() && IsSpaceChar(line[i])) ++i;
   if (i == line.size() || line[i] != '#') return std::nullopt;
   line.remove_prefix(i);
-  std::vector<std::string_view> fields;
   // "#filename" and "# filename" both name the first column.
   line.remove_prefix(1);
-  size_t j = 0;
-  while (j < line.size()) {
-    while (j < line.size() && IsSpaceChar(line[j])) ++j;
-    const size_t begin = j;
-    while (j < line.size() && !IsSpaceChar(line[j])) ++j;
-    if (j > begin) fields.push_back(line.substr(begin, j - begin));
-  }
-  return fields;
+  return SplitSpaceFields(line);
 }
 
 bool ParseLevel(std::string_view token, int* level) {

@@ -50,13 +50,7 @@ SplitResult SplitFields(std::string_view text,
       begin = comma + 1;
     }
   } else {
-    size_t i = 0;
-    while (i < text.size()) {
-      while (i < text.size() && IsSpaceChar(text[i])) ++i;
-      const size_t begin = i;
-      while (i < text.size() && !IsSpaceChar(text[i])) ++i;
-      if (i > begin) parts.push_back(text.substr(begin, i - begin));
-    }
+    parts = SplitSpaceFields(text);
   }
   if (parts.size() != 3) {
     *num_fields = parts.size();

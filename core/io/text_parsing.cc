@@ -113,6 +113,18 @@ std::string_view TrimSpaces(std::string_view text) {
   return text;
 }
 
+std::vector<std::string_view> SplitSpaceFields(std::string_view text) {
+  std::vector<std::string_view> fields;
+  size_t i = 0;
+  while (i < text.size()) {
+    while (i < text.size() && IsSpaceChar(text[i])) ++i;
+    const size_t begin = i;
+    while (i < text.size() && !IsSpaceChar(text[i])) ++i;
+    if (i > begin) fields.push_back(text.substr(begin, i - begin));
+  }
+  return fields;
+}
+
 std::string PrintableText(std::string_view text, size_t max_chars) {
   std::string shown;
   for (size_t i = 0; i < text.size() && shown.size() < max_chars; ++i) {

@@ -82,6 +82,10 @@ bool IsSpaceChar(char c);
 // `text` without leading and trailing IsSpaceChar characters.
 std::string_view TrimSpaces(std::string_view text);
 
+// The fields of `text` separated by runs of IsSpaceChar characters (none
+// empty): " a  b\tc " -> {"a", "b", "c"}; "" and "  " give {}.
+std::vector<std::string_view> SplitSpaceFields(std::string_view text);
+
 // The lines of `content`, split at '\n'; a trailing '\r' of each line is
 // dropped (CRLF files), and a final line without newline counts. A final '\n'
 // does not start another line: "a\nb\n" and "a\nb" both give {"a", "b"}; ""

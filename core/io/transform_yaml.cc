@@ -347,13 +347,13 @@ bool TransformRecordsFromYaml(const std::string& yaml_text,
                               std::string* error) {
   CHECK(records != nullptr);
   CHECK(error != nullptr);
-  try {
-    const YAML::Node root = YAML::Load(yaml_text);
-    return RecordReader(path, error).ReadDocument(root, records);
-  } catch (const std::exception& e) {
-    *error = YamlErrorMessage(path, e);
-  }
-  return false;
+  return ReadYamlDocument(
+      yaml_text,
+      path,
+      [&](const YAML::Node& root) {
+        return RecordReader(path, error).ReadDocument(root, records);
+      },
+      error);
 }
 
 }  // namespace calib

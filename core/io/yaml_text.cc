@@ -122,6 +122,18 @@ std::string YamlErrorMessage(const std::string& path, const std::exception& e) {
   return path + ": " + YamlErrorText(e);
 }
 
+bool ReadYamlDocument(const std::string& yaml_text,
+                      const std::string& path,
+                      const std::function<bool(const YAML::Node&)>& read,
+                      std::string* error) {
+  try {
+    return read(YAML::Load(yaml_text));
+  } catch (const std::exception& e) {
+    *error = YamlErrorMessage(path, e);
+  }
+  return false;
+}
+
 bool YamlNodeReader::Fail(const YAML::Node& node,
                           const std::string& key,
                           const std::string& what) {

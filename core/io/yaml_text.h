@@ -1,6 +1,7 @@
 #pragma once
 
 #include <exception>
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -69,6 +70,15 @@ int YamlErrorLine(const std::exception& e);
 // a position, "<path>: " + YamlErrorText(e) otherwise, e.g.
 // "ost.yaml:3:9: malformed YAML: end of map not found".
 std::string YamlErrorMessage(const std::string& path, const std::exception& e);
+
+// The frame of a YAML reader: parses `yaml_text` and returns read(root), the
+// reader of the document (which sets *error itself when it returns false);
+// what yaml-cpp throws, parsing or in read, is false with *error =
+// YamlErrorMessage(path, e).
+bool ReadYamlDocument(const std::string& yaml_text,
+                      const std::string& path,
+                      const std::function<bool(const YAML::Node&)>& read,
+                      std::string* error);
 
 // What the YAML readers of core/io derive from: the file's path and where
 // their first error goes, with the two ways they report one.

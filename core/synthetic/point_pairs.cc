@@ -1,5 +1,7 @@
 #include "core/synthetic/point_pairs.h"
 
+#include "core/synthetic/random_draws.h"
+
 #include <glog/logging.h>
 
 #include <algorithm>
@@ -7,18 +9,6 @@
 #include <numeric>
 
 namespace calib {
-namespace {
-
-Eigen::Vector3d UniformDirection(std::mt19937_64* rng) {
-  std::normal_distribution<double> normal(0.0, 1.0);
-  Eigen::Vector3d v;
-  do {
-    v = Eigen::Vector3d(normal(*rng), normal(*rng), normal(*rng));
-  } while (v.norm() < 1e-12);
-  return v.normalized();
-}
-
-}  // namespace
 
 Rigid3 DefaultRobotFromCamera() {
   // The lab's example result, printed with 8 decimals; its rotation block is
@@ -75,7 +65,7 @@ void SynthesizePointPairNoise(const PointPairNoiseOptions& options,
   for (int k = 0; k < num_outliers; ++k) {
     const int i = order[k];
     outlier[i] = true;
-    pairs->source[i] += length(*rng) * UniformDirection(rng);
+    pairs->source[i] += length(*rng) * RandomUnitVector(rng);
   }
   if (is_outlier != nullptr) *is_outlier = outlier;
 }

@@ -2,6 +2,7 @@
 
 #include "core/io/yaml_text.h"
 #include "core/synthetic/board_images.h"
+#include "core/synthetic/random_draws.h"
 
 #include <algorithm>
 #include <cmath>
@@ -102,15 +103,6 @@ Rigid3 RandomRigidPerturbation(double rotation_sigma_rad,
   for (int i = 0; i < 3; ++i) r[i] = rotation_sigma_rad * normal(*rng);
   for (int i = 0; i < 3; ++i) t[i] = translation_sigma_m * normal(*rng);
   return Rigid3(QuaternionFromRotationVector(r), t);
-}
-
-Eigen::Vector3d RandomUnitVector(std::mt19937_64* rng) {
-  std::normal_distribution<double> normal(0.0, 1.0);
-  Eigen::Vector3d v;
-  do {
-    v = Eigen::Vector3d(normal(*rng), normal(*rng), normal(*rng));
-  } while (v.norm() < 1e-6);
-  return v.normalized();
 }
 
 class StationPlacer {

@@ -9,6 +9,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <stdlib.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -62,15 +63,41 @@ class AppConventions : public calib::testing::TempDirTest {
     return calib::testing::RunApp(args, CALIB_SOURCE_DIR);
   }
 
-  // calib_synth --kind=<kind> into folder_/<name> with `args`; fails the test
-  // when it does not succeed.
-  fs::path Synth(const std::string& kind,
-                 const std::string& name,
-                 std::vector<std::string> args) {
-    const fs::path dir = folder_ / name;
-    args.push_back("--kind=" + kind);
-    args.push_back(Flag("out_dir", dir));
-    const RunResult r = Run(CALIB_SYNTH_BIN, args);
+  static void TearDownTestSuite() {
+    if (!suite_folder().empty()) fs::remove_all(suite_folder());
+  }
+
+  // Three rendered board views and three thermal frames, made once for the
+  // suite (calib_synth) and only read by the tests.
+  static const fs::path& Views() {
+    static const fs::path dir = Synth("board_images", "views");
+    return dir;
+  }
+  static const fs::path& Frames() {
+    static const fs::path dir = Synth("thermal_frames", "frames");
+    return dir;
+  }
+
+ private:
+  static fs::path& suite_folder() {
+    static fs::path folder;
+    return folder;
+  }
+
+  // calib_synth --kind=<kind> --num_views=3 into the suite's folder/<name>;
+  // fails the test when it does not succeed.
+  static fs::path Synth(const std::string& kind, const std::string& name) {
+    if (suite_folder().empty()) {
+      std::string pattern =
+          (fs::temp_directory_path() / "calib_conventions_XXXXXX").string();
+      EXPECT_NE(::mkdtemp(pattern.data()), nullptr);
+      suite_folder() = pattern;
+    }
+    const fs::path dir = suite_folder() / name;
+    const RunResult r = calib::testing::RunApp({CALIB_SYNTH_BIN,
+                                                "--kind=" + kind,
+                                                "--num_views=3",
+                                                Flag("out_dir", dir)});
     EXPECT_EQ(r.status, 0) << r.err;
     return dir;
   }
@@ -99,7 +126,7 @@ TEST_F(AppConventions, CameraFolderGivenForAFileIsUsage) {
 }
 
 TEST_F(AppConventions, CameraMalformedFilesAreData) {
-  const fs::path views = Synth("board_images", "views", {"--num_views=3"});
+  const fs::path& views = Views();
   ExpectFailure(Run(CALIB_CAMERA_BIN,
                     {Flag("corners", views / "corners_truth.vnl"),
                      Flag("ground_truth", folder_ / "bad.yaml"),
@@ -112,7 +139,7 @@ TEST_F(AppConventions, CameraMalformedFilesAreData) {
 }
 
 TEST_F(AppConventions, CameraOutDirThatIsAFileFailsBeforeDetection) {
-  const fs::path views = Synth("board_images", "views", {"--num_views=3"});
+  const fs::path& views = Views();
   const RunResult r = Run(CALIB_CAMERA_BIN,
                           {Flag("images", views),
                            "--board=chessboard:9x6:0.025",
@@ -129,7 +156,7 @@ TEST_F(AppConventions, CameraOutDirThatIsAFileFailsBeforeDetection) {
 // --- calib_thermal ----------------------------------------------------------
 
 TEST_F(AppConventions, ThermalFolderGivenForAFileIsUsage) {
-  const fs::path frames = Synth("thermal_frames", "frames", {"--num_views=3"});
+  const fs::path& frames = Frames();
   ExpectFailure(Run(CALIB_THERMAL_BIN,
                     {Flag("rgb_intrinsics", folder_ / "folder"),
                      Flag("frames_list", frames / "frames.txt"),
@@ -153,7 +180,7 @@ TEST_F(AppConventions, ThermalFolderGivenForAFileIsUsage) {
 }
 
 TEST_F(AppConventions, ThermalProgressOnStderrResultsOnStdout) {
-  const fs::path frames = Synth("thermal_frames", "frames", {"--num_views=3"});
+  const fs::path& frames = Frames();
   const RunResult r =
       Run(CALIB_THERMAL_BIN,
           {Flag("rgb_intrinsics", frames / "rgb_intrinsic.txt"),
@@ -164,7 +191,8 @@ TEST_F(AppConventions, ThermalProgressOnStderrResultsOnStdout) {
   ASSERT_EQ(r.status, 0) << r.err;
   // Progress: the detections, the lifts and the depth checks.
   for (const char* progress :
-       {"rgb_0000.png: 30 corners", "thermal_0000.png: 30 corners",
+       {"rgb_0000.png: 30 corners",
+        "thermal_0000.png: 30 corners",
         "frame 0 (rgb_0000.png): lifted 30 of 30 corners",
         "frame 0 (rgb_0000.png): depth agrees with the RGB pose"}) {
     EXPECT_THAT(r.err, HasSubstr(progress));
@@ -176,24 +204,25 @@ TEST_F(AppConventions, ThermalProgressOnStderrResultsOnStdout) {
 }
 
 TEST_F(AppConventions, ThermalOutputOverAnInputAndUnwritableOutDirFailFirst) {
-  const fs::path frames = Synth("thermal_frames", "frames", {"--num_views=3"});
+  const fs::path& frames = Frames();
   const std::vector<std::string> common = {
       Flag("rgb_intrinsics", frames / "rgb_intrinsic.txt"),
       Flag("frames_list", frames / "frames.txt"),
       "--board=chessboard:6x5:0.0205"};
   // --ground_truth is the camera_model.txt the run would write.
-  fs::copy_file(frames / "camera_model_truth.txt",
-                frames / "camera_model.txt");
+  const fs::path out = folder_ / "out";
+  fs::create_directory(out);
+  fs::copy_file(frames / "camera_model_truth.txt", out / "camera_model.txt");
   std::vector<std::string> args = common;
-  args.push_back(Flag("ground_truth", frames / "camera_model.txt"));
-  args.push_back(Flag("out_dir", frames));
+  args.push_back(Flag("ground_truth", out / "camera_model.txt"));
+  args.push_back(Flag("out_dir", out));
   ExpectFailure(Run(CALIB_THERMAL_BIN, args),
                 2,
                 "calib_thermal",
                 "--out_dir's camera_model.txt '" +
-                    (frames / "camera_model.txt").string() +
+                    (out / "camera_model.txt").string() +
                     "' is the input --ground_truth");
-  EXPECT_EQ(ReadAll(frames / "camera_model.txt"),
+  EXPECT_EQ(ReadAll(out / "camera_model.txt"),
             ReadAll(frames / "camera_model_truth.txt"));
   // /proc takes no new files, even as root (the tests may run as root, who
   // may write any folder of a normal file system).
@@ -209,7 +238,7 @@ TEST_F(AppConventions, ThermalOutputOverAnInputAndUnwritableOutDirFailFirst) {
 // --- calib_handeye ----------------------------------------------------------
 
 TEST_F(AppConventions, HandeyeMalformedIntrinsicsIsData) {
-  const fs::path views = Synth("board_images", "views", {"--num_views=3"});
+  const fs::path& views = Views();
   WriteAll(folder_ / "robot.txt", "");
   ExpectFailure(Run(CALIB_HANDEYE_BIN,
                     {"--mode=axxb",
@@ -317,8 +346,7 @@ TEST_F(AppConventions, ThreadsHelpIsTheSameInEveryApp) {
     const RunResult r = Run(binary, {"--help"});
     ASSERT_EQ(r.status, 0) << binary;
     EXPECT_THAT(r.out, HasSubstr("  --threads (int32)")) << binary;
-    EXPECT_THAT(r.out, HasSubstr("; 0 = all cores, at most 1024.\n"))
-        << binary;
+    EXPECT_THAT(r.out, HasSubstr("; 0 = all cores, at most 1024.\n")) << binary;
     EXPECT_EQ(Run(binary, {"--threads=1025"}).status, 2) << binary;
   }
 }
