@@ -770,9 +770,16 @@ int RunPoses(const std::string& command_line) {
   const std::string& input_file = from_images ? FLAGS_robot_poses : FLAGS_input;
   std::vector<std::string> images;
   if (from_images) {
+    // As calib_camera's --images: a folder (or file) that does not exist is
+    // bad usage (2), one without images is data (1).
+    std::error_code ec;
+    if (FLAGS_images.find_first_of("*?[") == std::string::npos &&
+        !std::filesystem::exists(FLAGS_images, ec))
+      return Fail(kExitUsageError,
+                  "--images: '" + FLAGS_images + "' does not exist");
     std::string error;
     if (!ListImages(FLAGS_images, &images, &error))
-      return Fail(kExitUsageError, error);
+      return Fail(kExitDataError, error);
   }
   if (const int status = CheckFilesBeforeWork(images)) return status;
   ImageStations image_stations;

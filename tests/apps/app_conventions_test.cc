@@ -261,6 +261,30 @@ TEST_F(AppConventions, HandeyeMalformedIntrinsicsIsData) {
                     "' is a folder, not a file");
 }
 
+// --images as in calib_camera: a folder that is not there is usage, one
+// without images data.
+TEST_F(AppConventions, HandeyeImagesFolderMissingIsUsageEmptyIsData) {
+  WriteAll(folder_ / "robot.txt", "");
+  const std::vector<std::string> rest = {
+      Flag("intrinsics", folder_ / "bad.yaml"),
+      "--board=chessboard:9x6:0.025",
+      Flag("robot_poses", folder_ / "robot.txt")};
+  std::vector<std::string> args = {"--mode=axxb",
+                                   Flag("images", folder_ / "none")};
+  args.insert(args.end(), rest.begin(), rest.end());
+  ExpectFailure(
+      Run(CALIB_HANDEYE_BIN, args),
+      2,
+      "calib_handeye",
+      "--images: '" + (folder_ / "none").string() + "' does not exist");
+  args = {"--mode=axxb", Flag("images", folder_ / "folder")};
+  args.insert(args.end(), rest.begin(), rest.end());
+  ExpectFailure(Run(CALIB_HANDEYE_BIN, args),
+                1,
+                "calib_handeye",
+                "--images: no image files in folder");
+}
+
 TEST_F(AppConventions, HandeyeOutputOverAnInputFailsBeforeWork) {
   fs::create_directory(folder_ / "out");
   fs::copy_file(fs::path(CALIB_SOURCE_DIR) / "data/calibration.txt",
