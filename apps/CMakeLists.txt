@@ -1,14 +1,16 @@
 # Shared app plumbing: flag validation with exit status 2, error printing.
 calib_add_library(NAME app SRCS app_util.cc LINK_LIBS calib::core gflags)
+# --max_rows and --max_report_rows, for the apps that write a report (not calib_synth).
+calib_add_library(NAME app_report SRCS report_flags.cc LINK_LIBS calib::core gflags)
 
 add_executable(calib_handeye calib_handeye_main.cc)
-target_link_libraries(calib_handeye PRIVATE calib::app calib::registration calib::hand_eye)
+target_link_libraries(calib_handeye PRIVATE calib::app calib::app_report calib::registration calib::hand_eye)
 
 add_executable(calib_register calib_register_main.cc)
-target_link_libraries(calib_register PRIVATE calib::app calib::registration)
+target_link_libraries(calib_register PRIVATE calib::app calib::app_report calib::registration)
 
 add_executable(calib_camera calib_camera_main.cc)
-target_link_libraries(calib_camera PRIVATE calib::app calib::intrinsics opencv_videoio)
+target_link_libraries(calib_camera PRIVATE calib::app calib::app_report calib::intrinsics opencv_videoio)
 
 add_executable(calib_synth calib_synth_main.cc
   calib_synth/synth_board_images.cc calib_synth/synth_clouds.cc calib_synth/synth_common.cc
@@ -17,6 +19,6 @@ add_executable(calib_synth calib_synth_main.cc
 target_link_libraries(calib_synth PRIVATE calib::app calib::core opencv_videoio)
 
 add_executable(calib_thermal calib_thermal_main.cc)
-target_link_libraries(calib_thermal PRIVATE calib::app calib::thermal_rgb)
+target_link_libraries(calib_thermal PRIVATE calib::app calib::app_report calib::thermal_rgb)
 
 install(TARGETS calib_camera calib_handeye calib_register calib_synth calib_thermal RUNTIME DESTINATION bin)

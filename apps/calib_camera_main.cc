@@ -1,6 +1,7 @@
 // calib_camera: camera intrinsics from chessboard / ChArUco images, a video, or
 // a corners file (docs/calib_camera.md).
 #include "apps/app_util.h"
+#include "apps/report_flags.h"
 #include "core/camera/camera_model.h"
 #include "core/detect/board.h"
 #include "core/detect/frame_selection.h"
@@ -729,11 +730,12 @@ int RunVerify(const PlanarBoard& board,
       intrinsics::MakeVerifyReport(type, params, verified, *report_options);
   const std::string out = FLAGS_out_dir;
   AtomicFileSet files;
-  files.Add(out + "/report.json", ReportToJson(report).dump(2) + "\n");
-  files.Add(out + "/report.html", ReportToHtml(report, out));
+  files.Add(out + "/report.json",
+            ReportToJson(report, MaxReportRows()).dump(2) + "\n");
+  files.Add(out + "/report.html", ReportToHtml(report, out, MaxReportRows()));
   if (!files.Commit(&error))
     return Fail(kExitUsageError, "--out_dir: " + error);
-  std::cout << ReportToText(report, report_options->max_text_rows);
+  std::cout << ReportToText(report, MaxTextRows());
   std::cout << "\nverified " << verified.views.size() << " views: RMS "
             << FormatFixed(verified.all.rms_px, 3) << " px, linearity "
             << FormatFixed(verified.all.linearity_px, 3) << " px\nwrote " << out
@@ -837,9 +839,10 @@ int WriteOutputs(const Setup& setup,
               << "\n";
   }
   files->Add(out + "/camera.yaml", opencv_yaml);
-  files->Add(out + "/report.json", ReportToJson(report).dump(2) + "\n");
+  files->Add(out + "/report.json",
+             ReportToJson(report, MaxReportRows()).dump(2) + "\n");
   timer->Lap("ost.yaml, camera.yaml, report.json");
-  files->Add(out + "/report.html", ReportToHtml(report, out));
+  files->Add(out + "/report.html", ReportToHtml(report, out, MaxReportRows()));
   timer->Lap("report.html");
   if (!files->Commit(&error))
     return Fail(kExitUsageError, "--out_dir: " + error);
@@ -856,7 +859,7 @@ void PrintSummary(const Setup& setup,
                   size_t num_pictures,
                   bool write_ost) {
   const std::string out = FLAGS_out_dir;
-  std::cout << ReportToText(report, report_options.max_text_rows);
+  std::cout << ReportToText(report, MaxTextRows());
   std::cout << "\nRMS " << FormatFixed(result.all.rms_px, 3) << " px ("
             << FormatFixed(result.inliers.rms_px, 3) << " px without the "
             << result.num_outliers << " outliers), " << result.views.size()

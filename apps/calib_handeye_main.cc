@@ -3,6 +3,7 @@
 // --mode=axxb|axyb: the camera's pose on (or next to) a robot from robot and
 // camera poses (AX=XB, AX=YB). docs/handeye.md is the manual.
 #include "apps/app_util.h"
+#include "apps/report_flags.h"
 #include "core/detect/board.h"
 #include "core/io/atomic_file.h"
 #include "core/io/point_pairs_io.h"
@@ -204,9 +205,9 @@ int WriteOutDir(const std::vector<TransformRecord>& records,
   const std::filesystem::path dir(FLAGS_out_dir);
   files.Add((dir / "handeye.yaml").string(), TransformRecordsToYaml(records));
   files.Add((dir / "report.json").string(),
-            ReportToJson(report).dump(2) + "\n");
+            ReportToJson(report, MaxReportRows()).dump(2) + "\n");
   files.Add((dir / "report.html").string(),
-            ReportToHtml(report, FLAGS_out_dir));
+            ReportToHtml(report, FLAGS_out_dir, MaxReportRows()));
   if (with_pictures) {
     for (const ReportImage& image : report.images)
       files.Add((dir / image.path).string(), image.bytes);
@@ -388,7 +389,7 @@ int RunPoints(const std::string& command_line) {
 
   std::cout << FormatMatrixNumpy(refined.matrix, 8) << "\n";
   std::cout << refined.direction << "\n\n";
-  std::cout << ReportToText(report);
+  std::cout << ReportToText(report, MaxTextRows());
   if (!FLAGS_out_dir.empty()) {
     std::cout << "\nwrote " << FLAGS_out_dir
               << "/handeye.yaml, report.json, report.html\n";
@@ -828,7 +829,7 @@ int RunPoses(const std::string& command_line) {
     std::cout << FormatMatrixNumpy(p.matrix, 8) << "\n";
     std::cout << p.direction << "\n\n";
   }
-  std::cout << ReportToText(report);
+  std::cout << ReportToText(report, MaxTextRows());
   if (!FLAGS_out_dir.empty()) {
     std::cout << "\nwrote " << FLAGS_out_dir
               << "/handeye.yaml, report.json, report.html and the pictures\n";

@@ -4,6 +4,7 @@
 // one cloud is point i of the other (--correspondences=known).
 // docs/register.md is the manual.
 #include "apps/app_util.h"
+#include "apps/report_flags.h"
 #include "core/io/atomic_file.h"
 #include "core/io/point_cloud_io.h"
 #include "core/io/text_parsing.h"
@@ -456,9 +457,9 @@ int WriteFiles(const Registered& registered,
     files.Add((dir / "registration.yaml").string(),
               TransformRecordsToYaml({refined.record, closed_record}));
     files.Add((dir / "report.json").string(),
-              ReportToJson(report).dump(2) + "\n");
+              ReportToJson(report, MaxReportRows()).dump(2) + "\n");
     files.Add((dir / "report.html").string(),
-              ReportToHtml(report, FLAGS_out_dir));
+              ReportToHtml(report, FLAGS_out_dir, MaxReportRows()));
     for (const ReportImage& image : report.images) {
       if (!image.bytes.empty())
         files.Add((dir / image.path).string(), image.bytes);
@@ -522,7 +523,7 @@ int Run(int argc, char** argv) {
 
   std::cout << FormatMatrixNumpy(refined.matrix, 8) << "\n";
   std::cout << refined.direction << "\n\n";
-  std::cout << ReportToText(report);
+  std::cout << ReportToText(report, MaxTextRows());
   if (!FLAGS_out_dir.empty()) {
     std::cout << "\nwrote " << FLAGS_out_dir
               << "/registration.yaml, report.json, report.html"

@@ -2,6 +2,7 @@
 // chessboard seen by an RGB-D camera and a thermal camera; the thermal image
 // warped into the RGB image (docs/calib_thermal.md).
 #include "apps/app_util.h"
+#include "apps/report_flags.h"
 #include "core/camera/camera_model.h"
 #include "core/detect/board.h"
 #include "core/detect/thermal.h"
@@ -943,8 +944,9 @@ int WriteFiles(const thermal_rgb::Result& result,
   if (!CheckCameraInfo(info, &error)) return Fail(kExitDataError, error);
   files->Add(out + "/camera_model.txt", LabCameraModelToText(model));
   files->Add(out + "/thermal.yaml", ThermalYaml(info, result));
-  files->Add(out + "/report.json", ReportToJson(report).dump(2) + "\n");
-  files->Add(out + "/report.html", ReportToHtml(report, out));
+  files->Add(out + "/report.json",
+             ReportToJson(report, MaxReportRows()).dump(2) + "\n");
+  files->Add(out + "/report.html", ReportToHtml(report, out, MaxReportRows()));
   if (!files->Commit(&error))
     return Fail(kExitUsageError, "--out_dir: " + error);
 
@@ -963,7 +965,7 @@ void PrintSummary(const thermal_rgb::Result& result,
                "p_in_rgb, m):\n"
             << FormatMatrixNumpy(result.thermal_from_rgb.ToMatrix4(), 8)
             << "\n\n"
-            << ReportToText(report, 40);
+            << ReportToText(report, MaxTextRows());
   const thermal_rgb::PresentedPose p = thermal_rgb::PresentPose(
       result.thermal_from_rgb,
       result.has_covariance ? &result.pose_covariance : nullptr);

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -28,8 +29,8 @@ using report_internal::TableFlagged;
 using report_internal::TableLabel;
 using report_internal::TableRows;
 
-// At most this many rows of a residual table go into the page (flagged rows
-// always do); report.json holds every row.
+// At most this many rows of a residual table (or outliers) go into the page,
+// fewer when the caller's bound is smaller; report.json holds more.
 constexpr size_t kMaxHtmlTableRows = 500;
 // Tables with more rows than this scroll inside a box of about that height.
 constexpr size_t kMaxUnscrolledRows = 40;
@@ -521,8 +522,13 @@ footer { margin-top: 40px; padding-top: 12px; border-top: 1px solid var(--line);
 
 class HtmlWriter {
  public:
-  HtmlWriter(const Report& report, const std::string& image_folder)
-      : report_(report), image_folder_(image_folder) {}
+  HtmlWriter(const Report& report,
+             const std::string& image_folder,
+             size_t max_rows)
+      : report_(report),
+        image_folder_(image_folder),
+        max_rows_(max_rows == 0 ? kMaxHtmlTableRows
+                                : std::min(max_rows, kMaxHtmlTableRows)) {}
 
   std::string Write() {
     const std::string title =
@@ -723,10 +729,7 @@ class HtmlWriter {
 
   void WriteTable(const ReportTable& table) {
     const size_t num_rows = TableRows(table);
-    size_t num_flagged = 0;
-    for (size_t i = 0; i < num_rows; ++i) {
-      num_flagged += TableFlagged(table, i) ? 1 : 0;
-    }
+    const size_t num_flagged = report_internal::CountFlagged(table);
     out_ << "<section class=\"residual-table\" id=\"table-"
          << Escape(IdFromName(table.name)) << "\">\n<h3>" << Escape(table.name)
          << " <span class=\"count\">" << num_rows
@@ -748,10 +751,15 @@ class HtmlWriter {
     if (!table.columns.empty()) WriteChart(table, num_flagged, formats[0]);
 
     const std::vector<size_t> shown =
-        report_internal::SelectRowsToShow(table, kMaxHtmlTableRows);
+        report_internal::SelectRowsToShow(table, max_rows_);
+    const std::map<size_t, std::string> reasons =
+        report_internal::OutlierReasons(report_, table);
+    bool has_reason_column = false;
+    for (size_t row : shown) has_reason_column |= reasons.count(row) > 0;
     const bool has_flag_column = num_flagged > 0;
-    const size_t num_columns =
-        1 + table.columns.size() + (has_flag_column ? 1 : 0);
+    const size_t num_columns = 1 + table.columns.size() +
+                               (has_flag_column ? 1 : 0) +
+                               (has_reason_column ? 1 : 0);
     // A long table scrolls in its own box (header kept in view), so the
     // sections after it stay a short scroll away.
     out_ << (shown.size() > kMaxUnscrolledRows
@@ -764,6 +772,7 @@ class HtmlWriter {
       out_ << "<th class=\"num\">" << Escape(column) << "</th>";
     }
     if (has_flag_column) out_ << "<th>flag</th>";
+    if (has_reason_column) out_ << "<th>reason</th>";
     out_ << "</tr></thead>\n<tbody>\n";
     const auto gap_row = [&](size_t skipped) {
       out_ << "<tr class=\"gap\"><td colspan=\"" << num_columns
@@ -785,6 +794,12 @@ class HtmlWriter {
       if (has_flag_column) {
         out_ << "<td>"
              << (flagged ? "<span class=\"badge bad\">outlier</span>" : "")
+             << "</td>";
+      }
+      if (has_reason_column) {
+        const auto reason = reasons.find(row);
+        out_ << "<td>"
+             << (reason == reasons.end() ? "" : Escape(reason->second))
              << "</td>";
       }
       out_ << "</tr>\n";
@@ -814,14 +829,20 @@ class HtmlWriter {
         for (const std::string& cell : stats[s])
           out_ << "<td class=\"num\">" << cell << "</td>";
         if (has_flag_column) out_ << "<td></td>";
+        if (has_reason_column) out_ << "<td></td>";
         out_ << "</tr>\n";
       }
     }
     out_ << "</tbody></table></div>\n";
     if (shown.size() < num_rows) {
+      const size_t flagged_left_out =
+          num_flagged - report_internal::CountFlagged(table, shown);
       out_ << "<p class=\"note\">Showing " << shown.size() << " of " << num_rows
-           << " rows (every flagged row is included); report.json has them "
-              "all.</p>\n";
+           << " rows (flagged rows first): " << num_rows - shown.size()
+           << " more";
+      if (flagged_left_out > 0)
+        out_ << ", " << flagged_left_out << " of them flagged,";
+      out_ << " in report.json (up to its --max_report_rows).</p>\n";
     }
     out_ << "</section>\n";
   }
@@ -887,22 +908,46 @@ class HtmlWriter {
     out_ << "</section>\n";
   }
 
+  // The outliers that are rows of a residual table are shown there, with their
+  // reasons, and only counted here; the others are listed, at most max_rows_.
   void WriteOutliers() {
     if (report_.outliers.empty()) return;
     out_ << "<section id=\"outliers\">\n<h2>Outliers <span class=\"count\">("
-         << report_.outliers.size()
-         << ")</span></h2>\n<div class=\"table-wrap\"><table>\n"
+         << report_.outliers.size() << ")</span></h2>\n";
+    const std::vector<const ReportOutlier*> listed =
+        report_internal::OutliersOutsideTables(report_);
+    const size_t in_tables = report_.outliers.size() - listed.size();
+    if (in_tables > 0) {
+      out_ << "<p class=\"note\">" << in_tables
+           << (in_tables == 1 ? " is a flagged row" : " are flagged rows")
+           << " of the <a href=\"#residuals\">residual tables</a>; the rows "
+              "shown there give "
+           << (in_tables == 1 ? "its reason" : "their reasons") << ".</p>\n";
+    }
+    if (listed.empty()) {
+      out_ << "</section>\n";
+      return;
+    }
+    out_ << "<div class=\"table-wrap\"><table>\n"
          << "<thead><tr><th>where</th><th "
             "class=\"num\">value</th><th>unit</th><th>reason</th>"
          << "</tr></thead>\n<tbody>\n";
-    for (const ReportOutlier& outlier : report_.outliers) {
+    const size_t num_shown = std::min(listed.size(), max_rows_);
+    for (size_t i = 0; i < num_shown; ++i) {
+      const ReportOutlier& outlier = *listed[i];
       out_ << "<tr><td class=\"mono\">" << Escape(outlier.where)
            << "</td><td class=\"num\">"
            << Escape(FormatNumber(outlier.value, outlier.unit))
            << "</td><td class=\"unit\">" << Escape(outlier.unit) << "</td><td>"
            << Escape(outlier.reason) << "</td></tr>\n";
     }
-    out_ << "</tbody></table></div>\n</section>\n";
+    out_ << "</tbody></table></div>\n";
+    if (num_shown < listed.size()) {
+      out_ << "<p class=\"note\">Showing " << num_shown << " of "
+           << listed.size() << " outliers: " << listed.size() - num_shown
+           << " more in report.json (up to its --max_report_rows).</p>\n";
+    }
+    out_ << "</section>\n";
   }
 
   void WriteWarnings() {
@@ -959,14 +1004,16 @@ class HtmlWriter {
 
   const Report& report_;
   const std::string& image_folder_;
+  const size_t max_rows_;  // rows per table and of outliers in the page
   std::ostringstream out_;
 };
 
 }  // namespace
 
 std::string ReportToHtml(const Report& report,
-                         const std::string& image_folder) {
-  return HtmlWriter(report, image_folder).Write();
+                         const std::string& image_folder,
+                         size_t max_rows) {
+  return HtmlWriter(report, image_folder, max_rows).Write();
 }
 
 }  // namespace calib

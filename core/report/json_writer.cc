@@ -1,10 +1,12 @@
 #include "core/report/report_format.h"
 #include "core/report/report_writers.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace calib {
 namespace {
@@ -90,13 +92,17 @@ json MatrixToJson(const ReportMatrix& matrix) {
           {"data", std::move(data)}};
 }
 
-json TableToJson(const ReportTable& table) {
+// The table with at most `max_rows` rows (0 = all), chosen by the writers'
+// one rule (SelectRowsToShow), and how many it left out.
+json TableToJson(const ReportTable& table, size_t max_rows) {
   json columns = json::array();
   for (const std::string& column : table.columns)
     columns.push_back(Utf8(column));
   json rows = json::array();
   const size_t num_rows = report_internal::TableRows(table);
-  for (size_t i = 0; i < num_rows; ++i) {
+  const std::vector<size_t> kept =
+      report_internal::SelectRowsToShow(table, max_rows);
+  for (size_t i : kept) {
     json values = json::array();
     // Ragged rows are written as they are (a short row stays short); the
     // writers accept them.
@@ -111,12 +117,13 @@ json TableToJson(const ReportTable& table) {
           {"caption", Utf8(table.caption)},
           {"label_column", Utf8(table.label_column)},
           {"columns", std::move(columns)},
-          {"rows", std::move(rows)}};
+          {"rows", std::move(rows)},
+          {"rows_left_out", num_rows - kept.size()}};
 }
 
 }  // namespace
 
-json ReportToJson(const Report& report) {
+json ReportToJson(const Report& report, size_t max_rows) {
   json result = json::object();
   result["schema_version"] = Report::kSchemaVersion;
   result["title"] = Utf8(report.title);
@@ -161,17 +168,22 @@ json ReportToJson(const Report& report) {
 
   json tables = json::array();
   for (const ReportTable& table : report.tables)
-    tables.push_back(TableToJson(table));
+    tables.push_back(TableToJson(table, max_rows));
   result["tables"] = std::move(tables);
 
   json outliers = json::array();
-  for (const ReportOutlier& outlier : report.outliers) {
+  const size_t num_outliers = max_rows == 0
+                                  ? report.outliers.size()
+                                  : std::min(report.outliers.size(), max_rows);
+  for (size_t i = 0; i < num_outliers; ++i) {
+    const ReportOutlier& outlier = report.outliers[i];
     outliers.push_back({{"where", Utf8(outlier.where)},
                         {"value", Number(outlier.value)},
                         {"unit", Utf8(outlier.unit)},
                         {"reason", Utf8(outlier.reason)}});
   }
   result["outliers"] = std::move(outliers);
+  result["outliers_left_out"] = report.outliers.size() - num_outliers;
 
   json solver_runs = json::array();
   for (const ReportSolverRun& run : report.solver_runs) {

@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <utility>
@@ -65,6 +66,12 @@ struct ReportOutlier {
   std::string unit;
   std::string
       reason;  // "error 52.1 mm > 3.1 mm (3-sigma rule); robust weight 0.002"
+  // The row of a residual table that holds the same observation, when one
+  // does: `table` is that ReportTable's name ("" = none) and `row` its index.
+  // The text and HTML writers then list the observation once, as that row
+  // with this reason, instead of a second time under "Outliers".
+  std::string table;
+  size_t row = 0;
 };
 
 // One solver run (Ceres summary digest).

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -95,31 +96,95 @@ inline size_t TableRows(const ReportTable& table) {
       {table.labels.size(), table.values.size(), table.flagged.size()});
 }
 
-// Indices of the rows to show when at most `max_rows` fit, in table order:
-// every flagged row (even when there are more than `max_rows` of them), then
-// the first unflagged rows until `max_rows` rows are chosen.
+// Indices of the rows a writer keeps when at most `max_rows` fit (0 = no
+// limit), in table order: the flagged rows first (the first `max_rows` of them
+// when there are more), then the first unflagged rows until `max_rows` rows
+// are chosen. Every writer cuts a table with this one rule.
 inline std::vector<size_t> SelectRowsToShow(const ReportTable& table,
                                             size_t max_rows) {
   const size_t num_rows = TableRows(table);
   std::vector<size_t> rows;
-  if (num_rows <= max_rows) {
+  if (max_rows == 0 || num_rows <= max_rows) {
     rows.resize(num_rows);
     for (size_t i = 0; i < num_rows; ++i) rows[i] = i;
     return rows;
   }
-  size_t num_flagged = 0;
-  for (size_t i = 0; i < num_rows; ++i)
-    num_flagged += TableFlagged(table, i) ? 1 : 0;
-  size_t unflagged_budget = max_rows > num_flagged ? max_rows - num_flagged : 0;
-  for (size_t i = 0; i < num_rows; ++i) {
+  std::vector<bool> keep(num_rows, false);
+  size_t budget = max_rows;
+  for (size_t i = 0; i < num_rows && budget > 0; ++i) {
     if (TableFlagged(table, i)) {
-      rows.push_back(i);
-    } else if (unflagged_budget > 0) {
-      rows.push_back(i);
-      --unflagged_budget;
+      keep[i] = true;
+      --budget;
     }
   }
+  for (size_t i = 0; i < num_rows && budget > 0; ++i) {
+    if (!keep[i]) {
+      keep[i] = true;
+      --budget;
+    }
+  }
+  rows.reserve(max_rows);
+  for (size_t i = 0; i < num_rows; ++i) {
+    if (keep[i]) rows.push_back(i);
+  }
   return rows;
+}
+
+// Number of flagged rows of a table.
+inline size_t CountFlagged(const ReportTable& table) {
+  const size_t num_rows = TableRows(table);
+  size_t num_flagged = 0;
+  for (size_t i = 0; i < num_rows; ++i) num_flagged += TableFlagged(table, i);
+  return num_flagged;
+}
+
+// Number of flagged rows among `rows`.
+inline size_t CountFlagged(const ReportTable& table,
+                           const std::vector<size_t>& rows) {
+  size_t num_flagged = 0;
+  for (size_t row : rows) num_flagged += TableFlagged(table, row);
+  return num_flagged;
+}
+
+// The first table of the report named `name`, or nullptr ("" names none).
+inline const ReportTable* FindTable(const Report& report,
+                                    const std::string& name) {
+  if (name.empty()) return nullptr;
+  for (const ReportTable& table : report.tables) {
+    if (table.name == name) return &table;
+  }
+  return nullptr;
+}
+
+// Whether `outlier` is a row of one of the report's tables (ReportOutlier's
+// table and row name one): the text and HTML show it there, with its reason,
+// and not a second time among the outliers.
+inline bool IsTableRow(const Report& report, const ReportOutlier& outlier) {
+  const ReportTable* table = FindTable(report, outlier.table);
+  return table != nullptr && outlier.row < TableRows(*table);
+}
+
+// The reasons of the outliers that are rows of `table`, by row.
+inline std::map<size_t, std::string> OutlierReasons(const Report& report,
+                                                    const ReportTable& table) {
+  std::map<size_t, std::string> reasons;
+  for (const ReportOutlier& outlier : report.outliers) {
+    if (IsTableRow(report, outlier) &&
+        FindTable(report, outlier.table) == &table) {
+      reasons.emplace(outlier.row, outlier.reason);
+    }
+  }
+  return reasons;
+}
+
+// The outliers listed in their own section: those that are no table's row.
+inline std::vector<const ReportOutlier*> OutliersOutsideTables(
+    const Report& report) {
+  std::vector<const ReportOutlier*> outliers;
+  for (const ReportOutlier& outlier : report.outliers) {
+    if (!IsTableRow(report, outlier)) outliers.push_back(&outlier);
+  }
+  return outliers;
 }
 
 // The finite values of one column.

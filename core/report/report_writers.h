@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include <cstddef>
 #include <string>
 
 namespace calib {
@@ -36,6 +37,23 @@ namespace calib {
 // "inf", "-inf"; an empty matrix as "[]".
 std::string FormatMatrixNumpy(const Eigen::MatrixXd& matrix, int decimals = 8);
 
+// Rows per residual table in the terminal text (the apps' --max_rows), and
+// per residual table and outlier list in report.json (--max_report_rows), when
+// the caller does not say; 0 means no limit in both.
+constexpr size_t kDefaultMaxTextRows = 40;
+constexpr size_t kDefaultMaxReportRows = 100000;
+
+// Cutting a long table (every writer, one rule: SelectRowsToShow in
+// report_format.h): the rows kept are the flagged ones first (every one up to
+// the bound; the first ones in table order when there are more), then the
+// unflagged ones in table order until the bound; they are written in table
+// order. Min / median / max still cover every row.
+//
+// Each flagged observation once: an outlier that names its table row
+// (ReportOutlier::table, ::row) is shown in the text and HTML as that row, with
+// its reason in a "reason" column; the Outliers section only counts those and
+// lists the others.
+
 // The terminal text of a report, plain ASCII ("+-" for plus-minus) when the
 // report's strings are: title (underlined) and command line, notes, matrices
 // (FormatMatrixNumpy), the closed-form vs refined table (columns quantity |
@@ -43,11 +61,13 @@ std::string FormatMatrixNumpy(const Eigen::MatrixXd& matrix, int decimals = 8);
 // only when some value has one, rows grouped by `group` in order of first
 // appearance), metrics, residual tables, outliers, warnings, solver runs,
 // inputs, images. Empty sections are left out. A residual table shows at most
-// `max_table_rows` rows: every flagged row (even when they alone are more),
-// then the first unflagged ones, with "..." where rows are skipped, min /
-// median / max of every column over all rows, and a line saying how many rows
-// were left out and that report.json has them all.
-std::string ReportToText(const Report& report, int max_table_rows = 60);
+// `max_rows` rows (0 = all), with "..." where rows are skipped, min / median /
+// max of every column over all rows, and, when cut, the line "... N more rows[,
+// K of them flagged] (see report.json, or --max_rows)". The outliers that are
+// no table's row are listed at most `max_rows`, with "... N more outliers
+// (...)" the same way.
+std::string ReportToText(const Report& report,
+                         size_t max_rows = kDefaultMaxTextRows);
 
 // Everything in the report as JSON:
 //   {"schema_version": Report::kSchemaVersion, "title", "command_line",
@@ -58,16 +78,21 @@ std::string ReportToText(const Report& report, int max_table_rows = 60);
 //                "refined_sigma", "truth"}], "metrics": [{"name", "value",
 //                "unit", "description"}],
 //    "tables": [{"name", "caption", "label_column", "columns",
-//                "rows": [{"label", "values": [...], "flagged"}]}],
-//    "outliers": [{"where", "value", "unit", "reason"}],
+//                "rows": [{"label", "values": [...], "flagged"}],
+//                "rows_left_out"}],
+//    "outliers": [{"where", "value", "unit", "reason"}], "outliers_left_out",
 //    "solver_runs": [{"stage", "brief_report", "iterations", "initial_cost",
 //    "final_cost",
 //                     "termination", "usable", "time_s"}],
 //    "warnings": [...], "images": [{"path", "caption"}]}
+// A table keeps at most `max_rows` rows (0 = all; chosen as above) and
+// "rows_left_out" says how many it left out (0 when none); "outliers" keeps
+// the first `max_rows` outliers and "outliers_left_out" counts the rest.
 // Missing optionals and non-finite numbers are null. Strings that are not valid
 // UTF-8 (file names in another encoding) have each bad byte replaced by U+FFFD,
 // so dump() cannot throw.
-nlohmann::json ReportToJson(const Report& report);
+nlohmann::json ReportToJson(const Report& report,
+                            size_t max_rows = kDefaultMaxReportRows);
 
 // A self-contained HTML5 page (inline CSS and SVG, no script, font or other
 // external resource; every report string escaped): a header with the title,
@@ -75,12 +100,16 @@ nlohmann::json ReportToJson(const Report& report);
 // residual table gets a chart of its first column: a bar per row, flagged rows
 // red and marked under the axis, a dashed line at the median; above 2000 rows a
 // histogram of that column instead (flagged counts stacked in red). The table
-// itself shows at most 500 rows (flagged rows always), with a note pointing to
-// report.json. Each ReportImage is embedded as a base64 data URI read from
-// `image_folder` + "/" + path (path as given when `image_folder` is empty; MIME
-// type from the extension, PNG by default); a missing or empty file is shown as
-// a visible note, not an error. A residual table adds at most ~0.5 MB to the
-// page whatever its number of rows (images add their own size).
-std::string ReportToHtml(const Report& report, const std::string& image_folder);
+// itself shows at most 500 rows, and at most `max_rows` when that is smaller
+// and not 0 (chosen as above), with a note of how many it left out, pointing
+// to report.json; the Outliers section the same. Each ReportImage is embedded
+// as a base64 data URI read from `image_folder` + "/" + path (path as given
+// when `image_folder` is empty; MIME type from the extension, PNG by default);
+// a missing or empty file is shown as a visible note, not an error. A residual
+// table adds at most ~0.5 MB to the page whatever its number of rows (images
+// add their own size).
+std::string ReportToHtml(const Report& report,
+                         const std::string& image_folder,
+                         size_t max_rows = kDefaultMaxReportRows);
 
 }  // namespace calib

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -214,16 +215,14 @@ void WriteValues(const Report& report, std::ostringstream* out) {
   *out << table.Render("");
 }
 
-// A "<label_header> | value | unit | <note_header>" table under `heading`, one
-// row per item; `fields(item)` gives its label, value, unit and note.
+// A "<label_header> | value | unit | <note_header>" table, one row per item;
+// `fields(item)` gives its label, value, unit and note.
 template <typename Item, typename Fields>
-void WriteValueTable(const std::string& heading,
-                     const std::string& label_header,
+void WriteValueTable(const std::string& label_header,
                      const std::string& note_header,
                      const std::vector<Item>& items,
                      const Fields& fields,
                      std::ostringstream* out) {
-  Heading(heading, out);
   using Align = TextTable::Align;
   TextTable table({label_header, "value", "unit", note_header},
                   {Align::kLeft, Align::kRight, Align::kLeft, Align::kLeft});
@@ -236,8 +235,8 @@ void WriteValueTable(const std::string& heading,
 
 void WriteMetrics(const Report& report, std::ostringstream* out) {
   if (report.metrics.empty()) return;
+  Heading("Metrics", out);
   WriteValueTable(
-      "Metrics",
       "metric",
       "description",
       report.metrics,
@@ -248,8 +247,21 @@ void WriteMetrics(const Report& report, std::ostringstream* out) {
       out);
 }
 
+// The line that closes a cut list: "... 980 more rows, 12 of them flagged (see
+// report.json, or --max_rows)".
+std::string MoreLine(size_t left_out,
+                     size_t flagged_left_out,
+                     const std::string& things) {
+  std::string line = "... " + std::to_string(left_out) + " more " + things;
+  if (flagged_left_out > 0) {
+    line += ", " + std::to_string(flagged_left_out) + " of them flagged";
+  }
+  return line + " (see report.json, or --max_rows)\n";
+}
+
 void WriteResidualTable(const ReportTable& table,
-                        int max_table_rows,
+                        const std::map<size_t, std::string>& reasons,
+                        size_t max_rows,
                         std::ostringstream* out) {
   using report_internal::FiniteColumn;
   using report_internal::TableCell;
@@ -257,10 +269,7 @@ void WriteResidualTable(const ReportTable& table,
   using report_internal::TableLabel;
 
   const size_t num_rows = report_internal::TableRows(table);
-  size_t num_flagged = 0;
-  for (size_t i = 0; i < num_rows; ++i) {
-    num_flagged += TableFlagged(table, i) ? 1 : 0;
-  }
+  const size_t num_flagged = report_internal::CountFlagged(table);
   std::string title = "Residuals: " + table.name + " (" +
                       std::to_string(num_rows) +
                       (num_rows == 1 ? " row" : " rows");
@@ -272,6 +281,11 @@ void WriteResidualTable(const ReportTable& table,
     *out << "(no rows)\n";
     return;
   }
+
+  const std::vector<size_t> shown =
+      report_internal::SelectRowsToShow(table, max_rows);
+  bool has_reason_column = false;
+  for (size_t row : shown) has_reason_column |= reasons.count(row) > 0;
 
   using Align = TextTable::Align;
   std::vector<std::string> headers = {
@@ -288,9 +302,11 @@ void WriteResidualTable(const ReportTable& table,
     headers.push_back("flag");
     aligns.push_back(Align::kLeft);
   }
+  if (has_reason_column) {
+    headers.push_back("reason");
+    aligns.push_back(Align::kLeft);
+  }
   TextTable text_table(headers, aligns);
-  const std::vector<size_t> shown = report_internal::SelectRowsToShow(
-      table, static_cast<size_t>(std::max(max_table_rows, 0)));
   size_t previous = 0;
   for (size_t k = 0; k < shown.size(); ++k) {
     const size_t row = shown[k];
@@ -304,13 +320,17 @@ void WriteResidualTable(const ReportTable& table,
     if (has_flag_column) {
       cells.push_back(TableFlagged(table, row) ? "OUTLIER" : "");
     }
+    if (has_reason_column) {
+      const auto reason = reasons.find(row);
+      cells.push_back(reason == reasons.end() ? "" : reason->second);
+    }
     text_table.AddRow(cells);
   }
   if (!shown.empty() && shown.back() + 1 != num_rows) {
     text_table.AddGroup("...");
   }
 
-  // Min / median / max over all rows, so a truncated table still summarises
+  // Min / median / max over all rows, so a cut table still summarises
   // everything.
   if (!table.columns.empty()) {
     text_table.AddRule();
@@ -333,25 +353,45 @@ void WriteResidualTable(const ReportTable& table,
   }
   *out << text_table.Render("");
   if (shown.size() < num_rows) {
-    const size_t left_out = num_rows - shown.size();
-    *out << left_out << " of " << num_rows
-         << " rows left out (all flagged rows are shown); "
-         << "report.json has them all.\n";
+    *out << MoreLine(num_rows - shown.size(),
+                     num_flagged - report_internal::CountFlagged(table, shown),
+                     "rows");
   }
 }
 
-void WriteOutliers(const Report& report, std::ostringstream* out) {
+// The outliers: those that are rows of a residual table were listed there, with
+// their reasons, and are only counted here; the others are listed, at most
+// `max_rows` of them.
+void WriteOutliers(const Report& report,
+                   size_t max_rows,
+                   std::ostringstream* out) {
   if (report.outliers.empty()) return;
+  Heading("Outliers (" + std::to_string(report.outliers.size()) + ")", out);
+  const std::vector<const ReportOutlier*> listed =
+      report_internal::OutliersOutsideTables(report);
+  const size_t in_tables = report.outliers.size() - listed.size();
+  if (in_tables > 0) {
+    *out << "  " << in_tables << (in_tables == 1 ? " is a" : " are")
+         << " flagged " << (in_tables == 1 ? "row" : "rows")
+         << " of the residual tables above; the rows shown there give "
+         << (in_tables == 1 ? "its reason" : "their reasons") << "\n";
+  }
+  if (listed.empty()) return;
+  const size_t num_shown =
+      max_rows == 0 ? listed.size() : std::min(listed.size(), max_rows);
   WriteValueTable(
-      "Outliers (" + std::to_string(report.outliers.size()) + ")",
       "where",
       "reason",
-      report.outliers,
-      [](const ReportOutlier& outlier) {
+      std::vector<const ReportOutlier*>(listed.begin(),
+                                        listed.begin() + num_shown),
+      [](const ReportOutlier* outlier) {
         return std::tie(
-            outlier.where, outlier.value, outlier.unit, outlier.reason);
+            outlier->where, outlier->value, outlier->unit, outlier->reason);
       },
       out);
+  if (num_shown < listed.size()) {
+    *out << MoreLine(listed.size() - num_shown, 0, "outliers");
+  }
 }
 
 void WriteSolverRuns(const Report& report, std::ostringstream* out) {
@@ -417,7 +457,7 @@ std::string FormatMatrixNumpy(const Eigen::MatrixXd& matrix, int decimals) {
   return text;
 }
 
-std::string ReportToText(const Report& report, int max_table_rows) {
+std::string ReportToText(const Report& report, size_t max_rows) {
   std::ostringstream out;
   const std::string title =
       report.title.empty() ? "calib report" : report.title;
@@ -453,9 +493,11 @@ std::string ReportToText(const Report& report, int max_table_rows) {
 
   WriteValues(report, &out);
   WriteMetrics(report, &out);
-  for (const ReportTable& table : report.tables)
-    WriteResidualTable(table, max_table_rows, &out);
-  WriteOutliers(report, &out);
+  for (const ReportTable& table : report.tables) {
+    WriteResidualTable(
+        table, report_internal::OutlierReasons(report, table), max_rows, &out);
+  }
+  WriteOutliers(report, max_rows, &out);
 
   if (!report.warnings.empty()) {
     Heading("Warnings (" + std::to_string(report.warnings.size()) + ")", &out);

@@ -412,6 +412,8 @@ void AddStationTable(const ReportContext& c, Report* report) {
     if (!result.is_outlier[i]) continue;
     ReportOutlier outlier;
     outlier.where = StationPlace(poses, i);
+    outlier.table = "stations";  // the table above: one row per station
+    outlier.row = static_cast<size_t>(i);
     outlier.value = result.whitened_norms[i];
     outlier.unit = "sigma";
     outlier.reason =

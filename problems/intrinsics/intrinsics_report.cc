@@ -267,10 +267,13 @@ Report MakeReport(const PlanarBoard& board,
   }
   report.tables.push_back(ViewsTable(result.views));
   report.tables.push_back(CornersTable(result.views, result.corners, true));
-  for (const CornerResidual& c : result.corners) {
+  for (size_t i = 0; i < result.corners.size(); ++i) {
+    const CornerResidual& c = result.corners[i];
     if (!c.outlier) continue;
     ReportOutlier outlier;
     outlier.where = result.views[c.view].name + ":" + std::to_string(c.id);
+    outlier.table = "corners";  // CornersTable: one row per corner, in order
+    outlier.row = i;
     outlier.value = c.residual.norm();
     outlier.unit = "px";
     outlier.reason =

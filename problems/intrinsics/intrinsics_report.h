@@ -22,9 +22,6 @@ struct ReportOptions {
   std::vector<std::pair<std::string, std::string>> inputs;
   // Ground-truth parameters (synthetic data), shown next to the estimates.
   std::optional<std::vector<double>> truth;
-  // At most this many rows in the per-corner table of the text report (all
-  // rows are in JSON and HTML).
-  int max_text_rows = 20;
   // The app's own warnings (e.g. the images --skip_unreadable left out),
   // first among the report's.
   std::vector<std::string> warnings;

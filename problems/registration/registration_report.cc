@@ -363,6 +363,8 @@ Report MakeReport(const PointPairs& pairs,
     if (!result.is_outlier[i]) continue;
     ReportOutlier outlier;
     outlier.where = Where(pairs, i);
+    outlier.table = "pairs";  // PairsTable: one row per pair, in order
+    outlier.row = static_cast<size_t>(i);
     outlier.value = result.refined.errors_m[i] * kMToMm;
     outlier.unit = "mm";
     outlier.reason = "error " + FormatFixed(outlier.value, 2) +

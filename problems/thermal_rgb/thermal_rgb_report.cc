@@ -305,7 +305,9 @@ void AddTables(const Result& result, Report* report) {
              "px",
              "thermal error " + FormatSignificant(r.norm(), 3) + " px > " +
                  FormatSignificant(result.outlier_threshold_px, 3) +
-                 " px (k-sigma rule)"});
+                 " px (k-sigma rule)",
+             corners.name,
+             corners.labels.size() - 1});
       }
     }
   }

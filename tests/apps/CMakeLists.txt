@@ -80,3 +80,14 @@ calib_add_test(NAME calib_register SRCS calib_register_test.cc
                DEFINITIONS CALIB_REGISTER_BIN="$<TARGET_FILE:calib_register>"
                            CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
                DEPENDS calib_register calib_synth)
+
+# The report bounds of every app that writes a report (--max_rows, --max_report_rows):
+# calib_handeye on 20,000 point pairs, and --help of the four apps.
+calib_add_test(NAME report_limits SRCS report_limits_test.cc
+               LINK_LIBS calib::core
+               DEFINITIONS CALIB_HANDEYE_BIN="$<TARGET_FILE:calib_handeye>"
+                           CALIB_REGISTER_BIN="$<TARGET_FILE:calib_register>"
+                           CALIB_CAMERA_BIN="$<TARGET_FILE:calib_camera>"
+                           CALIB_THERMAL_BIN="$<TARGET_FILE:calib_thermal>"
+                           CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
+               DEPENDS calib_handeye calib_register calib_camera calib_thermal calib_synth)

@@ -134,7 +134,9 @@ Report FullReport() {
   report.outliers.push_back({"data/calibration.txt:4",
                              52.1,
                              "mm",
-                             "error 52.1 mm > 3.1 mm (3-sigma rule)"});
+                             "error 52.1 mm > 3.1 mm (3-sigma rule)",
+                             "",
+                             0});
 
   ReportSolverRun run;
   run.stage = "refinement";
@@ -298,16 +300,72 @@ TEST(ReportToText, LargeTableIsCappedButKeepsFlaggedRows) {
   report.tables.push_back(LargeTable(1000, 100));  // 10 flagged rows, far apart
   const std::string text = ReportToText(report, 20);
   EXPECT_EQ(CountOccurrences(text, "OUTLIER"), 10u);
-  EXPECT_THAT(text, HasSubstr("980 of 1000 rows left out"));
-  EXPECT_THAT(text, HasSubstr("report.json has them all"));
+  EXPECT_THAT(text,
+              HasSubstr("\n... 980 more rows (see report.json, or "
+                        "--max_rows)\n"));
   EXPECT_THAT(text, HasSubstr("left18.jpg:27"));  // row 999, flagged
   EXPECT_THAT(text, HasSubstr("median"));
   EXPECT_LT(text.size(), 5000u);
 
-  // More flagged rows than fit: every one of them is still shown.
+  // More flagged rows than fit: the first ones, up to the bound, and a line
+  // saying how many flagged rows were left out.
   Report many_flagged;
   many_flagged.tables.push_back(LargeTable(100, 2));
-  EXPECT_EQ(CountOccurrences(ReportToText(many_flagged, 10), "OUTLIER"), 50u);
+  const std::string cut = ReportToText(many_flagged, 10);
+  EXPECT_EQ(CountOccurrences(cut, "OUTLIER"), 10u);
+  EXPECT_THAT(cut, HasSubstr("left0.jpg:1 "));   // row 1, the first flagged
+  EXPECT_THAT(cut, HasSubstr("left0.jpg:19 "));  // row 19, the 10th
+  EXPECT_THAT(cut, Not(HasSubstr("left0.jpg:21 ")));
+  EXPECT_THAT(cut, Not(HasSubstr("left0.jpg:0 ")));  // unflagged: no room
+  EXPECT_THAT(cut,
+              HasSubstr("\n... 90 more rows, 40 of them flagged (see "
+                        "report.json, or --max_rows)\n"));
+}
+
+TEST(ReportToText, DefaultBoundIs40RowsAndZeroMeansEveryRow) {
+  Report report;
+  report.tables.push_back(LargeTable(1000, 100));  // 10 flagged rows
+  const std::string text = ReportToText(report);
+  EXPECT_EQ(CountOccurrences(text, ".jpg:"), 40u);
+  EXPECT_THAT(text, HasSubstr("... 960 more rows (see report.json"));
+  const std::string all = ReportToText(report, 0);
+  EXPECT_EQ(CountOccurrences(all, ".jpg:"), 1000u);
+  EXPECT_THAT(all, Not(HasSubstr("more rows")));
+}
+
+TEST(ReportToText, AnOutlierThatIsATableRowIsListedOnce) {
+  Report report = FullReport();
+  report.outliers[0].table = "pairs";
+  report.outliers[0].row = 3;
+  const std::string text = ReportToText(report);
+  // Shown as the flagged row, with its reason; not again under Outliers.
+  EXPECT_EQ(CountOccurrences(text, report.outliers[0].reason), 1u);
+  EXPECT_THAT(text, Not(HasSubstr("data/calibration.txt:4")));
+  EXPECT_THAT(text, HasSubstr("| reason"));
+  EXPECT_THAT(text, HasSubstr("Outliers (1)"));
+  EXPECT_THAT(text, HasSubstr("1 is a flagged row of the residual tables"));
+  // A row that is not in the table (or a table that does not exist): listed.
+  report.outliers[0].row = 5;
+  EXPECT_EQ(CountOccurrences(ReportToText(report), "data/calibration.txt:4"),
+            1u);
+  report.outliers[0].row = 3;
+  report.outliers[0].table = "corners";
+  EXPECT_EQ(CountOccurrences(ReportToText(report), "data/calibration.txt:4"),
+            1u);
+}
+
+TEST(ReportToText, OutliersOutsideTablesAreCutAtTheBound) {
+  Report report;
+  for (int i = 0; i < 100; ++i) {
+    report.outliers.push_back(
+        {"view_" + std::to_string(i) + ".png", 3.0, "px", "blurred", "", 0});
+  }
+  const std::string text = ReportToText(report, 10);
+  EXPECT_EQ(CountOccurrences(text, "blurred"), 10u);
+  EXPECT_THAT(text,
+              HasSubstr("\n... 90 more outliers (see report.json, or "
+                        "--max_rows)\n"));
+  EXPECT_EQ(CountOccurrences(ReportToText(report, 0), "blurred"), 100u);
 }
 
 TEST(ReportToText, TinySigmaIsNotPrintedAsZero) {
@@ -406,6 +464,7 @@ TEST(ReportToJson, RoundTripsEveryField) {
   EXPECT_EQ(table.at("columns").get<std::vector<std::string>>(),
             report.tables[0].columns);
   ASSERT_EQ(table.at("rows").size(), 5u);
+  EXPECT_EQ(table.at("rows_left_out"), 0);
   for (size_t i = 0; i < 5; ++i) {
     EXPECT_EQ(table["rows"][i].at("label"), report.tables[0].labels[i]);
     EXPECT_EQ(table["rows"][i].at("values").get<std::vector<double>>(),
@@ -415,6 +474,7 @@ TEST(ReportToJson, RoundTripsEveryField) {
   }
 
   ASSERT_EQ(json.at("outliers").size(), 1u);
+  EXPECT_EQ(json.at("outliers_left_out"), 0);
   EXPECT_EQ(json["outliers"][0].at("where"), "data/calibration.txt:4");
   EXPECT_EQ(json["outliers"][0].at("value"), 52.1);
   EXPECT_EQ(json["outliers"][0].at("unit"), "mm");
@@ -436,6 +496,43 @@ TEST(ReportToJson, RoundTripsEveryField) {
   ASSERT_EQ(json.at("images").size(), 1u);
   EXPECT_EQ(json["images"][0].at("path"), "residuals.png");
   EXPECT_EQ(json["images"][0].at("caption"), "residual per pair");
+}
+
+TEST(ReportToJson, TablesAndOutliersAreCutAtTheBoundFlaggedRowsFirst) {
+  Report report;
+  report.tables.push_back(LargeTable(1000, 100));  // rows 99, 199, ... flagged
+  report.tables.push_back(LargeTable(100, 2));     // 50 flagged rows
+  for (int i = 0; i < 30; ++i) {
+    report.outliers.push_back(
+        {"left0.jpg:" + std::to_string(i), 1.0, "px", "", "", 0});
+  }
+  const nlohmann::json json = ReportToJson(report, 25);
+  const nlohmann::json& few = json["tables"][0];
+  ASSERT_EQ(few.at("rows").size(), 25u);
+  EXPECT_EQ(few.at("rows_left_out"), 975);
+  // All 10 flagged rows, then the first 15 unflagged, in table order.
+  int flagged = 0;
+  for (const nlohmann::json& row : few["rows"])
+    flagged += row.at("flagged").get<bool>() ? 1 : 0;
+  EXPECT_EQ(flagged, 10);
+  EXPECT_EQ(few["rows"][0].at("label"), "left0.jpg:0");
+  EXPECT_EQ(few["rows"][14].at("label"), "left0.jpg:14");
+  EXPECT_EQ(few["rows"][15].at("label"), "left1.jpg:45");   // row 99
+  EXPECT_EQ(few["rows"][24].at("label"), "left18.jpg:27");  // row 999
+  const nlohmann::json& many = json["tables"][1];
+  ASSERT_EQ(many.at("rows").size(), 25u);
+  EXPECT_EQ(many.at("rows_left_out"), 75);
+  for (const nlohmann::json& row : many["rows"]) EXPECT_TRUE(row.at("flagged"));
+  EXPECT_EQ(json.at("outliers").size(), 25u);
+  EXPECT_EQ(json.at("outliers_left_out"), 5);
+  EXPECT_EQ(json["outliers"][24].at("where"), "left0.jpg:24");
+
+  // 0: no limit.
+  const nlohmann::json all = ReportToJson(report, 0);
+  EXPECT_EQ(all["tables"][0].at("rows").size(), 1000u);
+  EXPECT_EQ(all["tables"][0].at("rows_left_out"), 0);
+  EXPECT_EQ(all.at("outliers").size(), 30u);
+  EXPECT_EQ(all.at("outliers_left_out"), 0);
 }
 
 TEST(ReportToJson, NonFiniteNumbersAreNull) {
@@ -596,11 +693,40 @@ TEST(ReportToHtml, LargeTableStaysSmallAndShowsAHistogram) {
   EXPECT_LT(html.size(), 2u * 1024 * 1024);
   EXPECT_THAT(html, HasSubstr("histogram of error_px"));
   EXPECT_THAT(html, HasSubstr("Showing 500 of 100000 rows"));
-  EXPECT_THAT(html, HasSubstr("report.json has them all"));
+  EXPECT_THAT(html, HasSubstr("99500 more in report.json"));
   // The 20 flagged rows all appear in the table, each with its badge, plus the
   // first table's 1.
   EXPECT_EQ(CountOccurrences(html, "<span class=\"badge bad\">outlier</span>"),
             21u);
+}
+
+TEST(ReportToHtml, ASmallerBoundCutsTablesAndOutliers) {
+  Report report;
+  report.tables.push_back(LargeTable(1000, 100));  // 10 flagged rows
+  for (int i = 0; i < 30; ++i) {
+    report.outliers.push_back(
+        {"view" + std::to_string(i), 1.0, "px", "odd", "", 0});
+  }
+  const std::string html = ReportToHtml(report, "", 20);
+  EXPECT_THAT(html, HasSubstr("Showing 20 of 1000 rows (flagged rows first)"));
+  EXPECT_EQ(CountOccurrences(html, "<span class=\"badge bad\">outlier</span>"),
+            10u);
+  EXPECT_EQ(CountOccurrences(html, "<td>odd</td>"), 20u);
+  EXPECT_THAT(html, HasSubstr("Showing 20 of 30 outliers"));
+  // 0 = no bound of its own: the page's 500 rows.
+  EXPECT_THAT(ReportToHtml(report, "", 0), HasSubstr("Showing 500 of 1000"));
+}
+
+TEST(ReportToHtml, AnOutlierThatIsATableRowIsShownThereOnce) {
+  Report report = FullReport();
+  report.outliers[0].table = "pairs";
+  report.outliers[0].row = 3;
+  const std::string html = ReportToHtml(report, ::testing::TempDir());
+  EXPECT_EQ(CountOccurrences(html, "error 52.1 mm &gt; 3.1 mm (3-sigma rule)"),
+            1u);
+  EXPECT_THAT(html, HasSubstr("<th>reason</th>"));
+  EXPECT_THAT(html, Not(HasSubstr("data/calibration.txt:4")));
+  EXPECT_THAT(html, HasSubstr("1 is a flagged row of the"));
 }
 
 TEST(ReportToHtml, MidSizeTableDrawsOneBarPerRow) {
