@@ -752,14 +752,14 @@ class HtmlWriter {
 
     const std::vector<size_t> shown =
         report_internal::SelectRowsToShow(table, max_rows_);
-    const std::map<size_t, std::string> reasons =
-        report_internal::OutlierReasons(report_, table);
-    bool has_reason_column = false;
-    for (size_t row : shown) has_reason_column |= reasons.count(row) > 0;
+    const std::map<size_t, const ReportOutlier*> outliers =
+        report_internal::OutliersByRow(report_, table);
+    const report_internal::OutlierColumns outlier_columns =
+        report_internal::OutlierColumnsOf(table, outliers, shown);
     const bool has_flag_column = num_flagged > 0;
-    const size_t num_columns = 1 + table.columns.size() +
-                               (has_flag_column ? 1 : 0) +
-                               (has_reason_column ? 1 : 0);
+    const size_t num_columns =
+        1 + table.columns.size() + (has_flag_column ? 1 : 0) +
+        (outlier_columns.where ? 1 : 0) + (outlier_columns.reason ? 1 : 0);
     // A long table scrolls in its own box (header kept in view), so the
     // sections after it stay a short scroll away.
     out_ << (shown.size() > kMaxUnscrolledRows
@@ -772,7 +772,8 @@ class HtmlWriter {
       out_ << "<th class=\"num\">" << Escape(column) << "</th>";
     }
     if (has_flag_column) out_ << "<th>flag</th>";
-    if (has_reason_column) out_ << "<th>reason</th>";
+    if (outlier_columns.where) out_ << "<th>where</th>";
+    if (outlier_columns.reason) out_ << "<th>reason</th>";
     out_ << "</tr></thead>\n<tbody>\n";
     const auto gap_row = [&](size_t skipped) {
       out_ << "<tr class=\"gap\"><td colspan=\"" << num_columns
@@ -796,10 +797,14 @@ class HtmlWriter {
              << (flagged ? "<span class=\"badge bad\">outlier</span>" : "")
              << "</td>";
       }
-      if (has_reason_column) {
-        const auto reason = reasons.find(row);
-        out_ << "<td>"
-             << (reason == reasons.end() ? "" : Escape(reason->second))
+      const auto outlier = outliers.find(row);
+      const bool is_outlier = outlier != outliers.end();
+      if (outlier_columns.where) {
+        out_ << "<td class=\"mono\">"
+             << (is_outlier ? Escape(outlier->second->where) : "") << "</td>";
+      }
+      if (outlier_columns.reason) {
+        out_ << "<td>" << (is_outlier ? Escape(outlier->second->reason) : "")
              << "</td>";
       }
       out_ << "</tr>\n";
@@ -829,7 +834,8 @@ class HtmlWriter {
         for (const std::string& cell : stats[s])
           out_ << "<td class=\"num\">" << cell << "</td>";
         if (has_flag_column) out_ << "<td></td>";
-        if (has_reason_column) out_ << "<td></td>";
+        for (int k = 0; k < outlier_columns.where + outlier_columns.reason; ++k)
+          out_ << "<td></td>";
         out_ << "</tr>\n";
       }
     }

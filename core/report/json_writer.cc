@@ -77,6 +77,21 @@ json Optional(const std::optional<double>& value) {
   return Number(*value);
 }
 
+// A JSON array of `to_json(item)` for each item of [begin, end), or of
+// `items`: every list of the report is written this way.
+template <typename Iterator, typename ToJson>
+json ArrayOf(Iterator begin, Iterator end, const ToJson& to_json) {
+  json array = json::array();
+  for (Iterator item = begin; item != end; ++item)
+    array.push_back(to_json(*item));
+  return array;
+}
+
+template <typename Items, typename ToJson>
+json ArrayOf(const Items& items, const ToJson& to_json) {
+  return ArrayOf(items.begin(), items.end(), to_json);
+}
+
 json MatrixToJson(const ReportMatrix& matrix) {
   json data = json::array();
   for (Eigen::Index r = 0; r < matrix.value.rows(); ++r) {
@@ -95,28 +110,22 @@ json MatrixToJson(const ReportMatrix& matrix) {
 // The table with at most `max_rows` rows (0 = all), chosen by the writers'
 // one rule (SelectRowsToShow), and how many it left out.
 json TableToJson(const ReportTable& table, size_t max_rows) {
-  json columns = json::array();
-  for (const std::string& column : table.columns)
-    columns.push_back(Utf8(column));
-  json rows = json::array();
   const size_t num_rows = report_internal::TableRows(table);
   const std::vector<size_t> kept =
       report_internal::SelectRowsToShow(table, max_rows);
-  for (size_t i : kept) {
-    json values = json::array();
+  json rows = ArrayOf(kept, [&table](size_t i) {
     // Ragged rows are written as they are (a short row stays short); the
     // writers accept them.
-    if (i < table.values.size()) {
-      for (double value : table.values[i]) values.push_back(Number(value));
-    }
-    rows.push_back({{"label", Utf8(report_internal::TableLabel(table, i))},
-                    {"values", std::move(values)},
-                    {"flagged", report_internal::TableFlagged(table, i)}});
-  }
+    return json{{"label", Utf8(report_internal::TableLabel(table, i))},
+                {"values",
+                 i < table.values.size() ? ArrayOf(table.values[i], Number)
+                                         : json::array()},
+                {"flagged", report_internal::TableFlagged(table, i)}};
+  });
   return {{"name", Utf8(table.name)},
           {"caption", Utf8(table.caption)},
           {"label_column", Utf8(table.label_column)},
-          {"columns", std::move(columns)},
+          {"columns", ArrayOf(table.columns, Utf8)},
           {"rows", std::move(rows)},
           {"rows_left_out", num_rows - kept.size()}};
 }
@@ -128,87 +137,59 @@ json ReportToJson(const Report& report, size_t max_rows) {
   result["schema_version"] = Report::kSchemaVersion;
   result["title"] = Utf8(report.title);
   result["command_line"] = Utf8(report.command_line);
+  result["inputs"] = ArrayOf(report.inputs, [](const auto& input) {
+    return json{{"key", Utf8(input.first)}, {"value", Utf8(input.second)}};
+  });
+  result["notes"] = ArrayOf(report.notes, Utf8);
+  result["matrices"] = ArrayOf(report.matrices, MatrixToJson);
+  result["values"] = ArrayOf(report.values, [](const ReportValue& value) {
+    return json{{"group", Utf8(value.group)},
+                {"name", Utf8(value.name)},
+                {"unit", Utf8(value.unit)},
+                {"closed_form", Optional(value.closed_form)},
+                {"closed_form_sigma", Optional(value.closed_form_sigma)},
+                {"refined", Optional(value.refined)},
+                {"refined_sigma", Optional(value.refined_sigma)},
+                {"truth", Optional(value.truth)}};
+  });
+  result["metrics"] = ArrayOf(report.metrics, [](const ReportMetric& metric) {
+    return json{{"name", Utf8(metric.name)},
+                {"value", Number(metric.value)},
+                {"unit", Utf8(metric.unit)},
+                {"description", Utf8(metric.description)}};
+  });
+  result["tables"] = ArrayOf(report.tables, [&](const ReportTable& table) {
+    return TableToJson(table, max_rows);
+  });
 
-  json inputs = json::array();
-  for (const auto& [key, value] : report.inputs) {
-    inputs.push_back({{"key", Utf8(key)}, {"value", Utf8(value)}});
-  }
-  result["inputs"] = std::move(inputs);
-
-  json notes = json::array();
-  for (const std::string& note : report.notes) notes.push_back(Utf8(note));
-  result["notes"] = std::move(notes);
-
-  json matrices = json::array();
-  for (const ReportMatrix& matrix : report.matrices)
-    matrices.push_back(MatrixToJson(matrix));
-  result["matrices"] = std::move(matrices);
-
-  json values = json::array();
-  for (const ReportValue& value : report.values) {
-    values.push_back({{"group", Utf8(value.group)},
-                      {"name", Utf8(value.name)},
-                      {"unit", Utf8(value.unit)},
-                      {"closed_form", Optional(value.closed_form)},
-                      {"closed_form_sigma", Optional(value.closed_form_sigma)},
-                      {"refined", Optional(value.refined)},
-                      {"refined_sigma", Optional(value.refined_sigma)},
-                      {"truth", Optional(value.truth)}});
-  }
-  result["values"] = std::move(values);
-
-  json metrics = json::array();
-  for (const ReportMetric& metric : report.metrics) {
-    metrics.push_back({{"name", Utf8(metric.name)},
-                       {"value", Number(metric.value)},
-                       {"unit", Utf8(metric.unit)},
-                       {"description", Utf8(metric.description)}});
-  }
-  result["metrics"] = std::move(metrics);
-
-  json tables = json::array();
-  for (const ReportTable& table : report.tables)
-    tables.push_back(TableToJson(table, max_rows));
-  result["tables"] = std::move(tables);
-
-  json outliers = json::array();
   const size_t num_outliers = max_rows == 0
                                   ? report.outliers.size()
                                   : std::min(report.outliers.size(), max_rows);
-  for (size_t i = 0; i < num_outliers; ++i) {
-    const ReportOutlier& outlier = report.outliers[i];
-    outliers.push_back({{"where", Utf8(outlier.where)},
-                        {"value", Number(outlier.value)},
-                        {"unit", Utf8(outlier.unit)},
-                        {"reason", Utf8(outlier.reason)}});
-  }
-  result["outliers"] = std::move(outliers);
+  result["outliers"] = ArrayOf(report.outliers.begin(),
+                               report.outliers.begin() + num_outliers,
+                               [](const ReportOutlier& outlier) {
+                                 return json{{"where", Utf8(outlier.where)},
+                                             {"value", Number(outlier.value)},
+                                             {"unit", Utf8(outlier.unit)},
+                                             {"reason", Utf8(outlier.reason)}};
+                               });
   result["outliers_left_out"] = report.outliers.size() - num_outliers;
 
-  json solver_runs = json::array();
-  for (const ReportSolverRun& run : report.solver_runs) {
-    solver_runs.push_back({{"stage", Utf8(run.stage)},
-                           {"brief_report", Utf8(run.brief_report)},
-                           {"iterations", run.iterations},
-                           {"initial_cost", Number(run.initial_cost)},
-                           {"final_cost", Number(run.final_cost)},
-                           {"termination", Utf8(run.termination)},
-                           {"usable", run.usable},
-                           {"time_s", Number(run.time_s)}});
-  }
-  result["solver_runs"] = std::move(solver_runs);
-
-  json warnings = json::array();
-  for (const std::string& warning : report.warnings)
-    warnings.push_back(Utf8(warning));
-  result["warnings"] = std::move(warnings);
-
-  json images = json::array();
-  for (const ReportImage& image : report.images) {
-    images.push_back(
-        {{"path", Utf8(image.path)}, {"caption", Utf8(image.caption)}});
-  }
-  result["images"] = std::move(images);
+  result["solver_runs"] =
+      ArrayOf(report.solver_runs, [](const ReportSolverRun& run) {
+        return json{{"stage", Utf8(run.stage)},
+                    {"brief_report", Utf8(run.brief_report)},
+                    {"iterations", run.iterations},
+                    {"initial_cost", Number(run.initial_cost)},
+                    {"final_cost", Number(run.final_cost)},
+                    {"termination", Utf8(run.termination)},
+                    {"usable", run.usable},
+                    {"time_s", Number(run.time_s)}};
+      });
+  result["warnings"] = ArrayOf(report.warnings, Utf8);
+  result["images"] = ArrayOf(report.images, [](const ReportImage& image) {
+    return json{{"path", Utf8(image.path)}, {"caption", Utf8(image.caption)}};
+  });
   return result;
 }
 

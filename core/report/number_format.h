@@ -49,6 +49,15 @@ inline std::string FormatNonFinite(double value) {
   return value > 0 ? "inf" : "-inf";
 }
 
+// PrintDouble as the report writers show numbers: never a signed zero, and
+// the non-finite values always spelt by FormatNonFinite.
+inline std::string PrintDoubleForReport(const char* format,
+                                        int precision,
+                                        double value) {
+  if (!std::isfinite(value)) return FormatNonFinite(value);
+  return WithoutNegativeZero(PrintDouble(format, precision, value));
+}
+
 }  // namespace number_format_internal
 
 // `value` with `decimals` fixed decimals, exactly printf's "%.*f":
@@ -67,10 +76,7 @@ inline std::string FormatFixed(double value, int decimals) {
 //   FormatFixedNoNegativeZero(-0.25, 1) -> "-0.2" (printf rounds half to even),
 //   NaN of either sign -> "nan", infinity -> "inf" / "-inf".
 inline std::string FormatFixedNoNegativeZero(double value, int decimals) {
-  if (!std::isfinite(value))
-    return number_format_internal::FormatNonFinite(value);
-  return number_format_internal::WithoutNegativeZero(
-      FormatFixed(value, decimals));
+  return number_format_internal::PrintDoubleForReport("%.*f", decimals, value);
 }
 
 // `value` with `digits` significant digits, exactly printf's "%.*g" (trailing
@@ -103,10 +109,7 @@ inline std::string FormatSignificantReal(double value, int digits) {
 //   FormatSignificantNoNegativeZero(2.0 / 3.0, 6) -> "0.666667",
 //   NaN of either sign -> "nan", infinity -> "inf" / "-inf".
 inline std::string FormatSignificantNoNegativeZero(double value, int digits) {
-  if (!std::isfinite(value))
-    return number_format_internal::FormatNonFinite(value);
-  return number_format_internal::WithoutNegativeZero(
-      FormatSignificant(value, digits));
+  return number_format_internal::PrintDoubleForReport("%.*g", digits, value);
 }
 
 // `value` in printf's "%.*e" with `decimals` decimals of the mantissa, never
@@ -115,10 +118,7 @@ inline std::string FormatSignificantNoNegativeZero(double value, int digits) {
 //   FormatScientificNoNegativeZero(-3e-7, 2) -> "-3.00e-07",
 //   FormatScientificNoNegativeZero(-0.0, 2) -> "0.00e+00", NaN -> "nan".
 inline std::string FormatScientificNoNegativeZero(double value, int decimals) {
-  if (!std::isfinite(value))
-    return number_format_internal::FormatNonFinite(value);
-  return number_format_internal::WithoutNegativeZero(
-      number_format_internal::PrintDouble("%.*e", decimals, value));
+  return number_format_internal::PrintDoubleForReport("%.*e", decimals, value);
 }
 
 }  // namespace calib

@@ -164,17 +164,40 @@ inline bool IsTableRow(const Report& report, const ReportOutlier& outlier) {
   return table != nullptr && outlier.row < TableRows(*table);
 }
 
-// The reasons of the outliers that are rows of `table`, by row.
-inline std::map<size_t, std::string> OutlierReasons(const Report& report,
-                                                    const ReportTable& table) {
-  std::map<size_t, std::string> reasons;
+// The outliers that are rows of `table`, by row.
+inline std::map<size_t, const ReportOutlier*> OutliersByRow(
+    const Report& report, const ReportTable& table) {
+  std::map<size_t, const ReportOutlier*> outliers;
   for (const ReportOutlier& outlier : report.outliers) {
     if (IsTableRow(report, outlier) &&
         FindTable(report, outlier.table) == &table) {
-      reasons.emplace(outlier.row, outlier.reason);
+      outliers.emplace(outlier.row, &outlier);
     }
   }
-  return reasons;
+  return outliers;
+}
+
+// The columns a residual table adds for its `shown` rows that are outliers
+// (`outliers`, by row): "where" when some outlier's place is not its row's
+// label ("data/calibration.txt:17" for line "17"), so that it is still found
+// in the input, and "reason".
+struct OutlierColumns {
+  bool where = false;
+  bool reason = false;
+};
+
+inline OutlierColumns OutlierColumnsOf(
+    const ReportTable& table,
+    const std::map<size_t, const ReportOutlier*>& outliers,
+    const std::vector<size_t>& shown) {
+  OutlierColumns columns;
+  for (size_t row : shown) {
+    const auto outlier = outliers.find(row);
+    if (outlier == outliers.end()) continue;
+    columns.reason = true;
+    columns.where |= outlier->second->where != TableLabel(table, row);
+  }
+  return columns;
 }
 
 // The outliers listed in their own section: those that are no table's row.

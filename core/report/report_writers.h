@@ -51,8 +51,9 @@ constexpr size_t kDefaultMaxReportRows = 100000;
 //
 // Each flagged observation once: an outlier that names its table row
 // (ReportOutlier::table, ::row) is shown in the text and HTML as that row, with
-// its reason in a "reason" column; the Outliers section only counts those and
-// lists the others.
+// its place in a "where" column (when some outlier's place is not its row's
+// label: "data/calibration.txt:17" for line "17") and its reason in a "reason"
+// column; the Outliers section only counts those and lists the others.
 
 // The terminal text of a report, plain ASCII ("+-" for plus-minus) when the
 // report's strings are: title (underlined) and command line, notes, matrices

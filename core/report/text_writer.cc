@@ -260,7 +260,7 @@ std::string MoreLine(size_t left_out,
 }
 
 void WriteResidualTable(const ReportTable& table,
-                        const std::map<size_t, std::string>& reasons,
+                        const std::map<size_t, const ReportOutlier*>& outliers,
                         size_t max_rows,
                         std::ostringstream* out) {
   using report_internal::FiniteColumn;
@@ -284,8 +284,8 @@ void WriteResidualTable(const ReportTable& table,
 
   const std::vector<size_t> shown =
       report_internal::SelectRowsToShow(table, max_rows);
-  bool has_reason_column = false;
-  for (size_t row : shown) has_reason_column |= reasons.count(row) > 0;
+  const report_internal::OutlierColumns outlier_columns =
+      report_internal::OutlierColumnsOf(table, outliers, shown);
 
   using Align = TextTable::Align;
   std::vector<std::string> headers = {
@@ -302,7 +302,11 @@ void WriteResidualTable(const ReportTable& table,
     headers.push_back("flag");
     aligns.push_back(Align::kLeft);
   }
-  if (has_reason_column) {
+  if (outlier_columns.where) {
+    headers.push_back("where");
+    aligns.push_back(Align::kLeft);
+  }
+  if (outlier_columns.reason) {
     headers.push_back("reason");
     aligns.push_back(Align::kLeft);
   }
@@ -320,10 +324,12 @@ void WriteResidualTable(const ReportTable& table,
     if (has_flag_column) {
       cells.push_back(TableFlagged(table, row) ? "OUTLIER" : "");
     }
-    if (has_reason_column) {
-      const auto reason = reasons.find(row);
-      cells.push_back(reason == reasons.end() ? "" : reason->second);
-    }
+    const auto outlier = outliers.find(row);
+    const bool is_outlier = outlier != outliers.end();
+    if (outlier_columns.where)
+      cells.push_back(is_outlier ? outlier->second->where : "");
+    if (outlier_columns.reason)
+      cells.push_back(is_outlier ? outlier->second->reason : "");
     text_table.AddRow(cells);
   }
   if (!shown.empty() && shown.back() + 1 != num_rows) {
@@ -495,7 +501,7 @@ std::string ReportToText(const Report& report, size_t max_rows) {
   WriteMetrics(report, &out);
   for (const ReportTable& table : report.tables) {
     WriteResidualTable(
-        table, report_internal::OutlierReasons(report, table), max_rows, &out);
+        table, report_internal::OutliersByRow(report, table), max_rows, &out);
   }
   WriteOutliers(report, max_rows, &out);
 

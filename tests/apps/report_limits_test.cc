@@ -8,10 +8,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <stdlib.h>
 
 #include <algorithm>
 #include <cstdlib>
-#include <stdlib.h>
 #include <filesystem>
 #include <map>
 #include <sstream>
@@ -40,11 +40,10 @@ class ReportLimits : public calib::testing::TempDirTest {
         (fs::temp_directory_path() / "calib_report_limits_XXXXXX").string();
     ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
     *pairs_folder_ = pattern;
-    const RunResult synth =
-        RunApp({CALIB_SYNTH_BIN,
-                "--kind=point_pairs",
-                "--num_pairs=" + std::to_string(kNumPairs),
-                "--out_dir=" + pattern});
+    const RunResult synth = RunApp({CALIB_SYNTH_BIN,
+                                    "--kind=point_pairs",
+                                    "--num_pairs=" + std::to_string(kNumPairs),
+                                    "--out_dir=" + pattern});
     ASSERT_EQ(synth.status, 0) << synth.err;
   }
   static void TearDownTestSuite() { fs::remove_all(*pairs_folder_); }
@@ -91,10 +90,10 @@ int TimesListed(const std::string& text, const std::string& line) {
   int count = 0;
   std::istringstream in(text);
   for (std::string row; std::getline(in, row);) {
-    const bool label = row.rfind(line + " ", 0) == 0 &&
-                       row.find('|') != std::string::npos;
-    const bool place = row.find("calibration.txt:" + line + " ") !=
-                       std::string::npos;
+    const bool label =
+        row.rfind(line + " ", 0) == 0 && row.find('|') != std::string::npos;
+    const bool place =
+        row.find("calibration.txt:" + line + " ") != std::string::npos;
     count += (label || place) ? 1 : 0;
   }
   return count;
@@ -168,7 +167,8 @@ TEST_F(ReportLimits, ReportJsonKeepsRowsUpToItsBoundAndCountsTheRest) {
   EXPECT_EQ(cut.at("outliers").size(), 500u);
   EXPECT_EQ(cut.at("outliers_left_out"), num_flagged - 500);
   const std::string html = ReadAll(folder_ / "out" / "report.html");
-  EXPECT_THAT(html, HasSubstr("Showing 500 of 20000 rows (flagged rows first)"));
+  EXPECT_THAT(html,
+              HasSubstr("Showing 500 of 20000 rows (flagged rows first)"));
 
   ASSERT_EQ(Handeye("--max_report_rows=100").status, 0);
   EXPECT_THAT(ReadAll(folder_ / "out" / "report.html"),
@@ -195,8 +195,7 @@ TEST(ReportLimitFlags, EveryAppThatWritesAReportHasThemInItsHelp) {
     const RunResult r = RunApp({app, "--help"});
     EXPECT_EQ(r.status, 0) << app;
     EXPECT_THAT(r.out, HasSubstr("--max_rows (uint32) [40]")) << app;
-    EXPECT_THAT(r.out, HasSubstr("--max_report_rows (uint32) [100000]"))
-        << app;
+    EXPECT_THAT(r.out, HasSubstr("--max_report_rows (uint32) [100000]")) << app;
   }
   // calib_synth writes no report.
   const RunResult synth = RunApp({CALIB_SYNTH_BIN, "--help"});

@@ -338,10 +338,16 @@ TEST(ReportToText, AnOutlierThatIsATableRowIsListedOnce) {
   report.outliers[0].table = "pairs";
   report.outliers[0].row = 3;
   const std::string text = ReportToText(report);
-  // Shown as the flagged row, with its reason; not again under Outliers.
+  // Shown as the flagged row, with its place (not its label "4") and reason;
+  // not again under Outliers.
   EXPECT_EQ(CountOccurrences(text, report.outliers[0].reason), 1u);
-  EXPECT_THAT(text, Not(HasSubstr("data/calibration.txt:4")));
-  EXPECT_THAT(text, HasSubstr("| reason"));
+  EXPECT_EQ(CountOccurrences(text, "data/calibration.txt:4"), 1u);
+  EXPECT_THAT(text, HasSubstr("| flag    | where                  | reason"));
+  // A place that is the row's label is not repeated in a "where" column.
+  Report same = report;
+  same.outliers[0].where = "4";
+  EXPECT_THAT(ReportToText(same), Not(HasSubstr("where")));
+  EXPECT_THAT(ReportToText(same), HasSubstr("| flag    | reason"));
   EXPECT_THAT(text, HasSubstr("Outliers (1)"));
   EXPECT_THAT(text, HasSubstr("1 is a flagged row of the residual tables"));
   // A row that is not in the table (or a table that does not exist): listed.
@@ -724,8 +730,8 @@ TEST(ReportToHtml, AnOutlierThatIsATableRowIsShownThereOnce) {
   const std::string html = ReportToHtml(report, ::testing::TempDir());
   EXPECT_EQ(CountOccurrences(html, "error 52.1 mm &gt; 3.1 mm (3-sigma rule)"),
             1u);
-  EXPECT_THAT(html, HasSubstr("<th>reason</th>"));
-  EXPECT_THAT(html, Not(HasSubstr("data/calibration.txt:4")));
+  EXPECT_THAT(html, HasSubstr("<th>where</th><th>reason</th>"));
+  EXPECT_EQ(CountOccurrences(html, "data/calibration.txt:4"), 1u);
   EXPECT_THAT(html, HasSubstr("1 is a flagged row of the"));
 }
 
