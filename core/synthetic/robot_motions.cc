@@ -244,6 +244,9 @@ bool RobotMotionOptions::Check(std::string* error) const {
   } else if (!in(max_tilt_deg, 0.0, 80.0)) {
     reason =
         "max_tilt_deg must be in [0, 80], got " + FormatDouble(max_tilt_deg);
+  } else if (camera_noise_frame != CameraNoiseFrame::kTarget &&
+             camera_noise_frame != CameraNoiseFrame::kCamera) {
+    reason = "camera_noise_frame must be kTarget or kCamera";
   } else if (!in(camera_rotation_sigma_deg, 0.0, 10.0)) {
     reason = "camera_rotation_sigma_deg must be in [0, 10], got " +
              FormatDouble(camera_rotation_sigma_deg);
@@ -383,7 +386,8 @@ std::optional<RobotMotions> SynthesizeRobotMotions(
   // The measurements. Camera noise on the right of camera_from_target (a small
   // motion of the target about its own origin, in the target frame: what pose
   // estimation from an image does, whose orientation is noisier than its
-  // position), robot noise on the right of
+  // position) or, with CameraNoiseFrame::kCamera, on its left (in the camera
+  // frame, about the camera's centre), robot noise on the right of
   // base_from_gripper (in the gripper frame), each drawn for every station in
   // turn so that the rng use does not depend on the sigmas being zero.
   StationPoses& measured = motions.measured;
@@ -397,7 +401,9 @@ std::optional<RobotMotions> SynthesizeRobotMotions(
                                 options.robot_translation_sigma_m,
                                 rng);
     Rigid3 camera_from_target =
-        motions.true_camera_from_target[k] * camera_noise;
+        options.camera_noise_frame == CameraNoiseFrame::kCamera
+            ? camera_noise * motions.true_camera_from_target[k]
+            : motions.true_camera_from_target[k] * camera_noise;
     if (motions.corrupted[k]) {
       const double angle =
           (kCorruptMinDeg + (kCorruptMaxDeg - kCorruptMinDeg) * uniform(*rng)) *

@@ -19,6 +19,12 @@ enum class RobotMotionKind {
   kPureTranslation,  // one orientation for all stations: degenerate
 };
 
+// Where the camera-pose noise of SynthesizeRobotMotions acts (RobotMotionOptions).
+enum class CameraNoiseFrame {
+  kTarget,  // camera_from_target * exp(n): about the target's own origin
+  kCamera,  // exp(n) * camera_from_target: about the camera's centre
+};
+
 struct RobotMotionOptions {
   HandEyeSetup setup = HandEyeSetup::kEyeInHand;
   RobotMotionKind kind = RobotMotionKind::kGeneral;
@@ -35,10 +41,14 @@ struct RobotMotionOptions {
   double max_distance_m = 0.8;
   double max_tilt_deg = 40.0;
 
-  // Noise: each measured camera_from_target is true * exp(n) (n in the target frame: rotation
-  // vector and translation, each component N(0, sigma): the target turns about its own origin,
-  // so its position error does not grow with its distance); each measured base_from_gripper
+  // Noise: each measured camera_from_target is true * exp(n) (camera_noise_frame kTarget, the
+  // default: n in the target frame, rotation vector and translation, each component
+  // N(0, sigma): the target turns about its own origin, so its position error does not grow
+  // with its distance) or exp(n) * true (kCamera: n in the camera frame, the target turns
+  // about the camera's centre, so a rotation error of w moves it by about w x t, 1 mm per
+  // 0.1 deg at 0.6 m, correlated with the rotation error); each measured base_from_gripper
   // is true * exp(m) (m in the gripper frame).
+  CameraNoiseFrame camera_noise_frame = CameraNoiseFrame::kTarget;
   double camera_rotation_sigma_deg = 0.1;
   double camera_translation_sigma_m = 0.001;
   double robot_rotation_sigma_deg = 0.0;
