@@ -81,6 +81,77 @@ void StationResidualAt(HandEyeSetup setup,
   *translation = predicted.translation - b.translation;
 }
 
+// The covariance of the least-squares fit of X and Y in `problem` (its two
+// blocks; its residual blocks the stations' 6-D residuals, whitened by the two
+// scalar sigmas) under a fuller noise model than those sigmas: one 6 x 6
+// covariance S of a station's whitened residual in the camera frame, every
+// axis its own and rotation correlated with translation, estimated from the
+// residuals (docs/handeye.md "Covariance"):
+//   C = H^-1 (sum_i J_i^T S J_i) H^-1,        H = J^T J,
+//   S = 1/N sum_i e~_i e~_i^T,                e~_i = (I - L_i)^-1/2 e_i,
+// e_i, J_i the whitened residual of station i and its tangent Jacobian, N the
+// stations, L_i = J_i H^-1 J_i^T the station's leverage (what the fit took out
+// of its residual; with S = I, E[e~ e~^T] = I exactly to first order, Bell &
+// McCaffrey 2002). A rotation error about a distant origin (the camera's
+// centre, the robot's flange) moves the target sideways by the rotation times
+// its distance: two scalars miss that, S does not. When the scalars are right,
+// S = I on average and C is the scaled (J^T J)^-1 of before. A sandwich with
+// each station's own e_i e_i^T instead of S is as unbiased but scatters far
+// more from one data set to the next (a 12 x 12 from N rank-1 terms).
+// ok == false, with Ceres' message, when H is rank deficient.
+CovarianceResult StationNoiseCovariance(
+    ceres::Problem* problem, const std::vector<const double*>& blocks) {
+  CovarianceResult result = ComputeTangentCovariance(problem, blocks, 1.0);
+  if (!result.ok) return result;
+  const Eigen::MatrixXd h_inverse = result.tangent;
+  const int n = static_cast<int>(h_inverse.rows());
+  ceres::Problem::EvaluateOptions evaluate;
+  for (const double* block : blocks)
+    evaluate.parameter_blocks.push_back(const_cast<double*>(block));
+  evaluate.apply_loss_function = false;
+  problem->GetResidualBlocks(&evaluate.residual_blocks);
+  std::vector<double> residuals;
+  ceres::CRSMatrix crs;
+  if (!problem->Evaluate(evaluate, nullptr, &residuals, nullptr, &crs) ||
+      crs.num_cols != n || crs.num_rows == 0 || crs.num_rows % 6 != 0) {
+    result.ok = false;
+    result.tangent.resize(0, 0);
+    result.message = "the station residuals could not be evaluated";
+    return result;
+  }
+  Eigen::MatrixXd j = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int row = 0; row < crs.num_rows; ++row) {
+    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k)
+      j(row, crs.cols[k]) = crs.values[k];
+  }
+  using Matrix6d = Eigen::Matrix<double, 6, 6>;
+  using Vector6d = Eigen::Matrix<double, 6, 1>;
+  const int num_stations = crs.num_rows / 6;
+  Matrix6d s = Matrix6d::Zero();
+  for (int row = 0; row < crs.num_rows; row += 6) {
+    const Eigen::MatrixXd j_i = j.middleRows(row, 6);
+    const Eigen::Map<const Vector6d> e_i(&residuals[row]);
+    const Matrix6d leverage = j_i * h_inverse * j_i.transpose();
+    const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(
+        Matrix6d::Identity() - 0.5 * (leverage + leverage.transpose()));
+    // I - L_i has eigenvalues in [0, 1]; the floor keeps a station that alone
+    // fixes a direction (eigenvalue 0, residual 0 along it) finite.
+    const Vector6d inv_sqrt =
+        eigen.eigenvalues().cwiseMax(1e-6).cwiseSqrt().cwiseInverse();
+    const Vector6d corrected = eigen.eigenvectors() * inv_sqrt.asDiagonal() *
+                               eigen.eigenvectors().transpose() * e_i;
+    s += corrected * corrected.transpose() / num_stations;
+  }
+  Eigen::MatrixXd meat = Eigen::MatrixXd::Zero(n, n);
+  for (int row = 0; row < crs.num_rows; row += 6) {
+    const Eigen::MatrixXd j_i = j.middleRows(row, 6);
+    meat.noalias() += j_i.transpose() * s * j_i;
+  }
+  const Eigen::MatrixXd c = h_inverse * meat * h_inverse;
+  result.tangent = 0.5 * (c + c.transpose());
+  return result;
+}
+
 // X and Y as a staged problem: one whitened 6-D residual block per station
 // (rotation in sigma_r, translation in sigma_t). The two sigmas weight the
 // kinds against each other, so a refit re-estimates them and solves twice.
@@ -143,6 +214,18 @@ class StationProblem : public XyProblem {
     }
   }
   int SigmaPassesPerRefit() const override { return 2; }
+  // Estimated sigmas: the covariance under the 6 x 6 noise model of the
+  // residuals (StationNoiseCovariance); given sigmas: (J^T J)^-1 under the
+  // noise the caller stated.
+  CovarianceResult Covariance(ceres::Problem* problem,
+                              double scale,
+                              const std::vector<bool>& use) override {
+    (void)use;
+    if (!full_noise_covariance_)
+      return ComputeTangentCovariance(problem, CovarianceBlocks(), scale);
+    return StationNoiseCovariance(problem, CovarianceBlocks());
+  }
+  void set_full_noise_covariance(bool full) { full_noise_covariance_ = full; }
   bool Veto(std::vector<bool>* inliers, std::string* message) override {
     const int kept =
         static_cast<int>(std::count(inliers->begin(), inliers->end(), true));
@@ -170,6 +253,7 @@ class StationProblem : public XyProblem {
   const std::vector<Rigid3>& b_;
   double sigma_r_;
   double sigma_t_;
+  bool full_noise_covariance_ = false;
 };
 
 SolveOptions SmallSolve(const SolveOptions& options) {
@@ -571,6 +655,9 @@ Result Refine(const std::vector<Rigid3>& a,
       b,
       result.sigma_estimated ? 1.0 : options.sigma_rotation_deg / kDegPerRad,
       result.sigma_estimated ? 1.0 : options.sigma_translation_m);
+  // Estimated sigmas are one scalar per kind, which the stations' noise need
+  // not be: the final covariance then uses the 6 x 6 noise of the residuals.
+  sp.set_full_noise_covariance(result.sigma_estimated);
   StagedSolveOptions staged;
   staged.loss = options.loss;
   staged.loss_scale = options.loss_scale;  // in sigmas already

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -43,38 +44,72 @@ Vector12 Error(const Result& r, const RobotMotions& m) {
   return e;
 }
 
-// With T trials an empirical sigma has a relative sampling error of about
-// 1/sqrt(2T) = 5 % at T = 200: [0.8, 1.2] is 4 of those. Measured with
-// kDefaultSeed: ratios 0.91-1.04 for all 24 components. (With the residual
-// before commit 3326031, t_pred - t_meas, the camera's lateral translation was
-// over-predicted by 1.26-1.54: rotation noise leaked into it through the
-// target distance.)
-void CheckMonteCarlo(HandEyeSetup setup) {
-  const int trials = MonteCarloTrials();
+// One Monte-Carlo setup: the stations, the noise and how close the predicted
+// sigmas must be to the empirical ones.
+struct MonteCarloCase {
+  HandEyeSetup setup = HandEyeSetup::kEyeInHand;
+  int num_stations = 20;
+  double robot_rotation_sigma_deg = 0.0;
+  double robot_translation_sigma_m = 0.0;
+  CameraNoiseFrame camera_noise_frame = CameraNoiseFrame::kTarget;
+  int trials = 200;
+  double min_ratio = 0.8;
+  double max_ratio = 1.2;
+};
+
+std::string CaseName(const MonteCarloCase& c) {
+  std::string name = HandEyeSetupName(c.setup) + ", " +
+                     std::to_string(c.num_stations) + " stations";
+  if (c.robot_rotation_sigma_deg > 0.0 || c.robot_translation_sigma_m > 0.0)
+    name += ", robot noise";
+  name += c.camera_noise_frame == CameraNoiseFrame::kCamera
+              ? ", camera noise about the camera"
+              : ", camera noise about the target";
+  return name;
+}
+
+// The predicted sigma of each component (the root of the mean predicted
+// variance) over the root mean square error of the estimates, in c.trials
+// noisy data sets (0.1 deg / 1 mm camera noise) drawn from `rng`.
+Vector12 MonteCarloRatios(const MonteCarloCase& c, std::mt19937_64* rng) {
   Vector12 sum_sq = Vector12::Zero();
   Vector12 sum_var = Vector12::Zero();
-  for (int trial = 0; trial < trials; ++trial) {
+  Vector12 sum_sigma = Vector12::Zero();  // of the predicted sigmas
+  for (int trial = 0; trial < c.trials; ++trial) {
     RobotMotionOptions o;
-    o.setup = setup;
-    o.num_stations = 20;
+    o.setup = c.setup;
+    o.num_stations = c.num_stations;
     o.camera_rotation_sigma_deg = 0.1;
     o.camera_translation_sigma_m = 0.001;
+    o.camera_noise_frame = c.camera_noise_frame;
+    o.robot_rotation_sigma_deg = c.robot_rotation_sigma_deg;
+    o.robot_translation_sigma_m = c.robot_translation_sigma_m;
     std::string error;
-    const auto m = SynthesizeRobotMotions(o, &Random(), &error);
-    ASSERT_TRUE(m) << error;
+    const auto m = SynthesizeRobotMotions(o, rng, &error);
+    EXPECT_TRUE(m) << error;
+    if (!m) return Vector12::Zero();
     Options options;
-    options.setup = setup;
+    options.setup = c.setup;
     options.folds = 0;
     const std::vector<Rigid3>& b = m->measured.camera_from_target;
     const Result r = Calibrate(m->measured.base_from_gripper, b, options);
-    ASSERT_TRUE(r.ok) << r.message;
-    ASSERT_TRUE(r.sigma_estimated);
-    ASSERT_EQ(r.refined.covariance.rows(), 12) << r.refined.covariance_message;
+    EXPECT_TRUE(r.ok) << r.message;
+    EXPECT_TRUE(r.sigma_estimated);
+    EXPECT_EQ(r.refined.covariance.rows(), 12) << r.refined.covariance_message;
+    if (!r.ok || r.refined.covariance.rows() != 12) return Vector12::Zero();
     sum_sq += Error(r, *m).cwiseAbs2();
     sum_var += r.refined.covariance.diagonal();
+    sum_sigma += r.refined.covariance.diagonal().cwiseSqrt();
   }
-  const Vector12 empirical = (sum_sq / trials).cwiseSqrt();
-  const Vector12 predicted = (sum_var / trials).cwiseSqrt();
+  const Vector12 empirical = (sum_sq / c.trials).cwiseSqrt();
+  const Vector12 predicted = (sum_var / c.trials).cwiseSqrt();
+  // How much one data set's predicted sigma scatters about their mean
+  // (relative standard deviation): the sigma a user gets from one run.
+  const Vector12 mean_sigma = sum_sigma / c.trials;
+  const Vector12 scatter =
+      ((sum_var / c.trials - mean_sigma.cwiseAbs2()).cwiseMax(0.0))
+          .cwiseSqrt()
+          .cwiseQuotient(mean_sigma);
   const char* names[] = {"X rx",
                          "X ry",
                          "X rz",
@@ -87,23 +122,40 @@ void CheckMonteCarlo(HandEyeSetup setup) {
                          "Y tx",
                          "Y ty",
                          "Y tz"};
-  std::printf("%s predicted/empirical sigma over %d trials:\n",
-              HandEyeSetupName(setup).c_str(),
-              trials);
+  std::printf("%s: predicted/empirical sigma over %d trials:\n",
+              CaseName(c).c_str(),
+              c.trials);
   for (int k = 0; k < 12; ++k)
-    std::printf("  %s predicted %.4g empirical %.4g ratio %.3f\n",
-                names[k],
-                predicted(k),
-                empirical(k),
-                predicted(k) / empirical(k));
+    std::printf(
+        "  %s predicted %.4g empirical %.4g ratio %.3f (one run's scatter "
+        "%.0f %%)\n",
+        names[k],
+        predicted(k),
+        empirical(k),
+        predicted(k) / empirical(k),
+        100.0 * scatter(k));
   for (int k = 0; k < 12; ++k) {
-    EXPECT_GT(predicted(k) / empirical(k), 0.8)
-        << names[k] << ": predicted " << predicted(k) << " empirical "
-        << empirical(k);
-    EXPECT_LT(predicted(k) / empirical(k), 1.2)
-        << names[k] << ": predicted " << predicted(k) << " empirical "
-        << empirical(k);
+    EXPECT_GT(predicted(k) / empirical(k), c.min_ratio)
+        << CaseName(c) << ": " << names[k] << ": predicted " << predicted(k)
+        << " empirical " << empirical(k);
+    EXPECT_LT(predicted(k) / empirical(k), c.max_ratio)
+        << CaseName(c) << ": " << names[k] << ": predicted " << predicted(k)
+        << " empirical " << empirical(k);
   }
+  return predicted.cwiseQuotient(empirical);
+}
+
+// With T trials an empirical sigma has a relative sampling error of about
+// 1/sqrt(2T) = 5 % at T = 200: [0.8, 1.2] is 4 of those. Measured with
+// kDefaultSeed: ratios 0.91-1.04 for all 24 components. (With the residual
+// before commit 3326031, t_pred - t_meas, the camera's lateral translation was
+// over-predicted by 1.26-1.54: rotation noise leaked into it through the
+// target distance.)
+void CheckMonteCarlo(HandEyeSetup setup) {
+  MonteCarloCase c;
+  c.setup = setup;
+  c.trials = MonteCarloTrials();
+  MonteCarloRatios(c, &Random());
 }
 
 TEST(CalibrateMonteCarlo, PredictedSigmaMatchesSpreadEyeInHand) {
@@ -112,6 +164,40 @@ TEST(CalibrateMonteCarlo, PredictedSigmaMatchesSpreadEyeInHand) {
 
 TEST(CalibrateMonteCarlo, PredictedSigmaMatchesSpreadEyeToHand) {
   CheckMonteCarlo(HandEyeSetup::kEyeToHand);
+}
+
+// Issue 14 item 8: 30 stations, 0.1 deg / 1 mm of noise on the robot poses AND
+// on the camera poses, the camera noise turning the target about its own
+// origin or about the camera's centre (which moves the target ~1 mm per 0.1
+// deg at 0.6 m, correlated with the rotation error). Every component within
+// [0.85, 1.15].
+void CheckRobotAndCameraNoise(HandEyeSetup setup, CameraNoiseFrame frame) {
+  MonteCarloCase c;
+  c.setup = setup;
+  c.num_stations = 30;
+  c.robot_rotation_sigma_deg = 0.1;
+  c.robot_translation_sigma_m = 0.001;
+  c.camera_noise_frame = frame;
+  c.trials = std::max(400, MonteCarloTrials());
+  c.min_ratio = 0.85;
+  c.max_ratio = 1.15;
+  MonteCarloRatios(c, &Random());
+}
+
+TEST(CalibrateMonteCarlo, RobotAndCameraNoiseAboutTargetEyeInHand) {
+  CheckRobotAndCameraNoise(HandEyeSetup::kEyeInHand, CameraNoiseFrame::kTarget);
+}
+
+TEST(CalibrateMonteCarlo, RobotAndCameraNoiseAboutCameraEyeInHand) {
+  CheckRobotAndCameraNoise(HandEyeSetup::kEyeInHand, CameraNoiseFrame::kCamera);
+}
+
+TEST(CalibrateMonteCarlo, RobotAndCameraNoiseAboutTargetEyeToHand) {
+  CheckRobotAndCameraNoise(HandEyeSetup::kEyeToHand, CameraNoiseFrame::kTarget);
+}
+
+TEST(CalibrateMonteCarlo, RobotAndCameraNoiseAboutCameraEyeToHand) {
+  CheckRobotAndCameraNoise(HandEyeSetup::kEyeToHand, CameraNoiseFrame::kCamera);
 }
 
 }  // namespace
