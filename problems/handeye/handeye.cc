@@ -105,33 +105,49 @@ CovarianceResult StationNoiseCovariance(
   if (!result.ok) return result;
   const Eigen::MatrixXd h_inverse = result.tangent;
   const int n = static_cast<int>(h_inverse.rows());
-  ceres::Problem::EvaluateOptions evaluate;
-  for (const double* block : blocks)
-    evaluate.parameter_blocks.push_back(const_cast<double*>(block));
-  evaluate.apply_loss_function = false;
-  problem->GetResidualBlocks(&evaluate.residual_blocks);
-  std::vector<double> residuals;
-  ceres::CRSMatrix crs;
-  if (!problem->Evaluate(evaluate, nullptr, &residuals, nullptr, &crs) ||
-      crs.num_cols != n || crs.num_rows == 0 || crs.num_rows % 6 != 0) {
-    result.ok = false;
-    result.tangent.resize(0, 0);
-    result.message = "the station residuals could not be evaluated";
-    return result;
-  }
-  Eigen::MatrixXd j = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
-  for (int row = 0; row < crs.num_rows; ++row) {
-    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k)
-      j(row, crs.cols[k]) = crs.values[k];
+  // Every station's whitened residual and 6 x n tangent Jacobian, the blocks'
+  // columns in the order of `blocks` (as h_inverse's).
+  using RowMajor6 = Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor>;
+  std::vector<ceres::ResidualBlockId> ids;
+  problem->GetResidualBlocks(&ids);
+  std::vector<Eigen::Matrix<double, 6, 1>> e(ids.size());
+  std::vector<Eigen::MatrixXd> j(ids.size());
+  std::vector<double*> parameters;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    problem->GetParameterBlocksForResidualBlock(ids[i], &parameters);
+    std::vector<RowMajor6> jacobians(parameters.size());
+    std::vector<double*> pointers(parameters.size(), nullptr);
+    std::vector<int> columns(parameters.size(), -1);
+    for (size_t k = 0; k < parameters.size(); ++k) {
+      for (size_t b = 0, offset = 0; b < blocks.size(); ++b) {
+        if (blocks[b] == parameters[k]) columns[k] = static_cast<int>(offset);
+        offset += problem->ParameterBlockTangentSize(blocks[b]);
+      }
+      if (columns[k] < 0) continue;  // not asked for: held constant
+      jacobians[k].resize(6, problem->ParameterBlockTangentSize(parameters[k]));
+      pointers[k] = jacobians[k].data();
+    }
+    double cost = 0.0;
+    if (problem->GetCostFunctionForResidualBlock(ids[i])->num_residuals() !=
+            6 ||
+        !problem->EvaluateResidualBlock(
+            ids[i], false, &cost, e[i].data(), pointers.data())) {
+      result.ok = false;
+      result.tangent.resize(0, 0);
+      result.message = "the station residuals could not be evaluated";
+      return result;
+    }
+    j[i] = Eigen::MatrixXd::Zero(6, n);
+    for (size_t k = 0; k < parameters.size(); ++k) {
+      if (columns[k] >= 0)
+        j[i].middleCols(columns[k], jacobians[k].cols()) = jacobians[k];
+    }
   }
   using Matrix6d = Eigen::Matrix<double, 6, 6>;
   using Vector6d = Eigen::Matrix<double, 6, 1>;
-  const int num_stations = crs.num_rows / 6;
   Matrix6d s = Matrix6d::Zero();
-  for (int row = 0; row < crs.num_rows; row += 6) {
-    const Eigen::MatrixXd j_i = j.middleRows(row, 6);
-    const Eigen::Map<const Vector6d> e_i(&residuals[row]);
-    const Matrix6d leverage = j_i * h_inverse * j_i.transpose();
+  for (size_t i = 0; i < ids.size(); ++i) {
+    const Matrix6d leverage = j[i] * h_inverse * j[i].transpose();
     const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(
         Matrix6d::Identity() - 0.5 * (leverage + leverage.transpose()));
     // I - L_i has eigenvalues in [0, 1]; the floor keeps a station that alone
@@ -139,14 +155,12 @@ CovarianceResult StationNoiseCovariance(
     const Vector6d inv_sqrt =
         eigen.eigenvalues().cwiseMax(1e-6).cwiseSqrt().cwiseInverse();
     const Vector6d corrected = eigen.eigenvectors() * inv_sqrt.asDiagonal() *
-                               eigen.eigenvectors().transpose() * e_i;
-    s += corrected * corrected.transpose() / num_stations;
+                               eigen.eigenvectors().transpose() * e[i];
+    s += corrected * corrected.transpose() / static_cast<double>(ids.size());
   }
   Eigen::MatrixXd meat = Eigen::MatrixXd::Zero(n, n);
-  for (int row = 0; row < crs.num_rows; row += 6) {
-    const Eigen::MatrixXd j_i = j.middleRows(row, 6);
-    meat.noalias() += j_i.transpose() * s * j_i;
-  }
+  for (size_t i = 0; i < ids.size(); ++i)
+    meat.noalias() += j[i].transpose() * s * j[i];
   const Eigen::MatrixXd c = h_inverse * meat * h_inverse;
   result.tangent = 0.5 * (c + c.transpose());
   return result;
@@ -270,8 +284,9 @@ void SetCovariance(const CovarianceResult& cov, Estimate* estimate) {
   }
 }
 
-// Least-squares covariance of a closed form at its own values, with the
-// robust sigmas of its own residuals, scaled by the residual variance.
+// Least-squares covariance of a closed form at its own values, weighted by the
+// robust sigmas of its own residuals, under the 6 x 6 noise of those residuals
+// (StationNoiseCovariance).
 void FillSeedCovariance(HandEyeSetup setup,
                         const std::vector<Rigid3>& a,
                         const std::vector<Rigid3>& b,
@@ -288,9 +303,9 @@ void FillSeedCovariance(HandEyeSetup setup,
         "no residual degrees of freedom (need 3 stations or more)";
     return;
   }
-  SetCovariance(
-      ComputeTangentCovariance(&problem, sp.CovarianceBlocks(), *variance),
-      estimate);
+  // As the refinement's (StationProblem::Covariance with estimated sigmas).
+  SetCovariance(StationNoiseCovariance(&problem, sp.CovarianceBlocks()),
+                estimate);
 }
 
 std::vector<Rigid3> Inverted(const std::vector<Rigid3>& poses) {

@@ -1,6 +1,7 @@
 // Monte-Carlo check of Calibrate's covariance: the predicted sigma of every
 // component of X and Y against the spread of the errors over noisy data sets.
 #include "core/geometry/rigid3.h"
+#include "core/optim/covariance.h"
 #include "core/synthetic/robot_motions.h"
 #include "problems/handeye/handeye.h"
 #include "tests/testing/random.h"
@@ -68,13 +69,80 @@ std::string CaseName(const MonteCarloCase& c) {
   return name;
 }
 
-// The predicted sigma of each component (the root of the mean predicted
-// variance) over the root mean square error of the estimates, in c.trials
-// noisy data sets (0.1 deg / 1 mm camera noise) drawn from `rng`.
-Vector12 MonteCarloRatios(const MonteCarloCase& c, std::mt19937_64* rng) {
-  Vector12 sum_sq = Vector12::Zero();
-  Vector12 sum_var = Vector12::Zero();
-  Vector12 sum_sigma = Vector12::Zero();  // of the predicted sigmas
+// Sums over the trials of the squared errors, the predicted variances and the
+// predicted sigmas of some components.
+struct Spread {
+  explicit Spread(int n)
+      : sum_sq(Eigen::VectorXd::Zero(n)),
+        sum_var(Eigen::VectorXd::Zero(n)),
+        sum_sigma(Eigen::VectorXd::Zero(n)) {}
+  void Add(const Eigen::VectorXd& error, const Eigen::VectorXd& variance) {
+    sum_sq += error.cwiseAbs2();
+    sum_var += variance;
+    sum_sigma += variance.cwiseSqrt();
+    ++trials;
+  }
+  Eigen::VectorXd sum_sq, sum_var, sum_sigma;
+  int trials = 0;
+};
+
+// Prints, for each component named, the predicted sigma (the root of the mean
+// predicted variance), the empirical one (root mean square error), their
+// ratio and how much one data set's predicted sigma scatters about the mean
+// (relative standard deviation: the sigma a user gets from one run, which
+// moves with the stations drawn as well), and expects the ratio within c's
+// bounds. Returns the ratios.
+Eigen::VectorXd CheckSpread(const MonteCarloCase& c,
+                            const std::string& what,
+                            const std::vector<std::string>& names,
+                            const Spread& spread) {
+  const double t = spread.trials;
+  const Eigen::VectorXd empirical = (spread.sum_sq / t).cwiseSqrt();
+  const Eigen::VectorXd predicted = (spread.sum_var / t).cwiseSqrt();
+  const Eigen::VectorXd mean_sigma = spread.sum_sigma / t;
+  const Eigen::VectorXd scatter =
+      ((spread.sum_var / t - mean_sigma.cwiseAbs2()).cwiseMax(0.0))
+          .cwiseSqrt()
+          .cwiseQuotient(mean_sigma);
+  const Eigen::VectorXd ratio = predicted.cwiseQuotient(empirical);
+  std::printf("%s: %s, predicted/empirical sigma over %d trials:\n",
+              CaseName(c).c_str(),
+              what.c_str(),
+              spread.trials);
+  for (size_t k = 0; k < names.size(); ++k) {
+    std::printf(
+        "  %s predicted %.4g empirical %.4g ratio %.3f (one run's scatter "
+        "%.0f %%)\n",
+        names[k].c_str(),
+        predicted(k),
+        empirical(k),
+        ratio(k),
+        100.0 * scatter(k));
+    EXPECT_GT(ratio(k), c.min_ratio)
+        << CaseName(c) << ": " << what << ": " << names[k] << ": predicted "
+        << predicted(k) << " empirical " << empirical(k);
+    EXPECT_LT(ratio(k), c.max_ratio)
+        << CaseName(c) << ": " << what << ": " << names[k] << ": predicted "
+        << predicted(k) << " empirical " << empirical(k);
+  }
+  return ratio;
+}
+
+// The rotation vector of an unknown is checked when its rotation is below
+// this angle (deg); nearer a half turn the vector wraps (its sign flips).
+constexpr double kMaxRotationVectorCheckDeg = 150.0;
+
+// c.trials noisy data sets (0.1 deg / 1 mm camera noise) drawn from `rng`:
+// the covariance's components of X and Y (tangent: a small rotation on the
+// left, then translation) against the errors, then the report's rotation-
+// vector sigmas (RotationVectorSigma, the left Jacobian's inverse at the
+// estimate) against the rotation vectors' errors for the unknowns rotated by
+// less than kMaxRotationVectorCheckDeg.
+void CheckMonteCarloCase(const MonteCarloCase& c, std::mt19937_64* rng) {
+  constexpr double kPi = 3.14159265358979323846;
+  Spread tangent(12);
+  Spread rotation_vector(6);
+  bool check_vector[2] = {false, false};
   for (int trial = 0; trial < c.trials; ++trial) {
     RobotMotionOptions o;
     o.setup = c.setup;
@@ -86,63 +154,66 @@ Vector12 MonteCarloRatios(const MonteCarloCase& c, std::mt19937_64* rng) {
     o.robot_translation_sigma_m = c.robot_translation_sigma_m;
     std::string error;
     const auto m = SynthesizeRobotMotions(o, rng, &error);
-    EXPECT_TRUE(m) << error;
-    if (!m) return Vector12::Zero();
+    ASSERT_TRUE(m) << error;
     Options options;
     options.setup = c.setup;
     options.folds = 0;
     const std::vector<Rigid3>& b = m->measured.camera_from_target;
     const Result r = Calibrate(m->measured.base_from_gripper, b, options);
-    EXPECT_TRUE(r.ok) << r.message;
-    EXPECT_TRUE(r.sigma_estimated);
-    EXPECT_EQ(r.refined.covariance.rows(), 12) << r.refined.covariance_message;
-    if (!r.ok || r.refined.covariance.rows() != 12) return Vector12::Zero();
-    sum_sq += Error(r, *m).cwiseAbs2();
-    sum_var += r.refined.covariance.diagonal();
-    sum_sigma += r.refined.covariance.diagonal().cwiseSqrt();
+    ASSERT_TRUE(r.ok) << r.message;
+    ASSERT_TRUE(r.sigma_estimated);
+    ASSERT_EQ(r.refined.covariance.rows(), 12) << r.refined.covariance_message;
+    const Eigen::MatrixXd& cov = r.refined.covariance;
+    tangent.Add(Error(r, *m), cov.diagonal());
+    Eigen::VectorXd vector_error(6), vector_variance(6);
+    const Rigid3* truth[2] = {&m->x, &m->y};
+    const Rigid3* estimate[2] = {&r.refined.x, &r.refined.y};
+    for (int u = 0; u < 2; ++u) {
+      check_vector[u] = truth[u]->RotationVector().norm() <
+                        kMaxRotationVectorCheckDeg * kPi / 180.0;
+      vector_error.segment<3>(3 * u) =
+          estimate[u]->RotationVector() - truth[u]->RotationVector();
+      vector_variance.segment<3>(3 * u) =
+          RotationVectorSigma(*estimate[u], cov.block<3, 3>(6 * u, 6 * u))
+              .cwiseAbs2();
+    }
+    rotation_vector.Add(vector_error, vector_variance);
   }
-  const Vector12 empirical = (sum_sq / c.trials).cwiseSqrt();
-  const Vector12 predicted = (sum_var / c.trials).cwiseSqrt();
-  // How much one data set's predicted sigma scatters about their mean
-  // (relative standard deviation): the sigma a user gets from one run.
-  const Vector12 mean_sigma = sum_sigma / c.trials;
-  const Vector12 scatter =
-      ((sum_var / c.trials - mean_sigma.cwiseAbs2()).cwiseMax(0.0))
-          .cwiseSqrt()
-          .cwiseQuotient(mean_sigma);
-  const char* names[] = {"X rx",
-                         "X ry",
-                         "X rz",
-                         "X tx",
-                         "X ty",
-                         "X tz",
-                         "Y rx",
-                         "Y ry",
-                         "Y rz",
-                         "Y tx",
-                         "Y ty",
-                         "Y tz"};
-  std::printf("%s: predicted/empirical sigma over %d trials:\n",
-              CaseName(c).c_str(),
-              c.trials);
-  for (int k = 0; k < 12; ++k)
-    std::printf(
-        "  %s predicted %.4g empirical %.4g ratio %.3f (one run's scatter "
-        "%.0f %%)\n",
-        names[k],
-        predicted(k),
-        empirical(k),
-        predicted(k) / empirical(k),
-        100.0 * scatter(k));
-  for (int k = 0; k < 12; ++k) {
-    EXPECT_GT(predicted(k) / empirical(k), c.min_ratio)
-        << CaseName(c) << ": " << names[k] << ": predicted " << predicted(k)
-        << " empirical " << empirical(k);
-    EXPECT_LT(predicted(k) / empirical(k), c.max_ratio)
-        << CaseName(c) << ": " << names[k] << ": predicted " << predicted(k)
-        << " empirical " << empirical(k);
+  CheckSpread(c,
+              "covariance",
+              {"X rx",
+               "X ry",
+               "X rz",
+               "X tx",
+               "X ty",
+               "X tz",
+               "Y rx",
+               "Y ry",
+               "Y rz",
+               "Y tx",
+               "Y ty",
+               "Y tz"},
+              tangent);
+  // Only the unknowns whose rotation vector is checked.
+  std::vector<std::string> names;
+  std::vector<int> rows;
+  for (int u = 0; u < 2; ++u) {
+    if (!check_vector[u]) continue;
+    const char* axes[] = {"x", "y", "z"};
+    for (int k = 0; k < 3; ++k) {
+      names.push_back(std::string(u == 0 ? "X" : "Y") + " rotation vector " +
+                      axes[k]);
+      rows.push_back(3 * u + k);
+    }
   }
-  return predicted.cwiseQuotient(empirical);
+  Spread picked(static_cast<int>(rows.size()));
+  for (size_t k = 0; k < rows.size(); ++k) {
+    picked.sum_sq(k) = rotation_vector.sum_sq(rows[k]);
+    picked.sum_var(k) = rotation_vector.sum_var(rows[k]);
+    picked.sum_sigma(k) = rotation_vector.sum_sigma(rows[k]);
+  }
+  picked.trials = rotation_vector.trials;
+  if (!rows.empty()) CheckSpread(c, "report's rotation vector", names, picked);
 }
 
 // With T trials an empirical sigma has a relative sampling error of about
@@ -155,7 +226,7 @@ void CheckMonteCarlo(HandEyeSetup setup) {
   MonteCarloCase c;
   c.setup = setup;
   c.trials = MonteCarloTrials();
-  MonteCarloRatios(c, &Random());
+  CheckMonteCarloCase(c, &Random());
 }
 
 TEST(CalibrateMonteCarlo, PredictedSigmaMatchesSpreadEyeInHand) {
@@ -181,7 +252,7 @@ void CheckRobotAndCameraNoise(HandEyeSetup setup, CameraNoiseFrame frame) {
   c.trials = std::max(400, MonteCarloTrials());
   c.min_ratio = 0.85;
   c.max_ratio = 1.15;
-  MonteCarloRatios(c, &Random());
+  CheckMonteCarloCase(c, &Random());
 }
 
 TEST(CalibrateMonteCarlo, RobotAndCameraNoiseAboutTargetEyeInHand) {
