@@ -1,7 +1,8 @@
 calib_add_test(NAME handeye SRCS handeye_test.cc LINK_LIBS calib::hand_eye ${OpenCV_LIBS})
 target_compile_definitions(problems_handeye_handeye PRIVATE
   CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# The Monte-Carlo check of the covariance (200 trials) runs only under the slow label.
+# The Monte-Carlo check of the covariance (six cases of 200-400 trials, ~9 s in Release)
+# runs only under the slow label.
 calib_add_test(NAME handeye_monte_carlo SRCS handeye_monte_carlo_test.cc
                LINK_LIBS calib::hand_eye LABELS slow)
 calib_add_test(NAME handeye_corners SRCS handeye_corners_test.cc LINK_LIBS calib::hand_eye calib::core_synthetic)

@@ -218,7 +218,9 @@ void CheckMonteCarloCase(const MonteCarloCase& c, std::mt19937_64* rng) {
 
 // With T trials an empirical sigma has a relative sampling error of about
 // 1/sqrt(2T) = 5 % at T = 200: [0.8, 1.2] is 4 of those. Measured with
-// kDefaultSeed: ratios 0.91-1.04 for all 24 components. (With the residual
+// kDefaultSeed: ratios 0.94-1.07 for all 24 components, 0.95-1.09 for the
+// rotation vectors (0.91-1.04 before the 6 x 6 noise model of the covariance,
+// which this noise, about the target only, does not need). (With the residual
 // before commit 3326031, t_pred - t_meas, the camera's lateral translation was
 // over-predicted by 1.26-1.54: rotation noise leaked into it through the
 // target distance.)
@@ -241,7 +243,13 @@ TEST(CalibrateMonteCarlo, PredictedSigmaMatchesSpreadEyeToHand) {
 // on the camera poses, the camera noise turning the target about its own
 // origin or about the camera's centre (which moves the target ~1 mm per 0.1
 // deg at 0.6 m, correlated with the rotation error). Every component within
-// [0.85, 1.15].
+// [0.85, 1.15]: at T = 400 trials the sampling error is 1/sqrt(2T) = 3.5 %,
+// so the bounds are 4.2 of those. Measured with kDefaultSeed: 0.90-1.10 (with
+// the scaled (J^T J)^-1 of the two scalar sigmas, before the 6 x 6 noise
+// model: 0.86-1.62, X's lateral translation far too large; docs/handeye.md
+// "Covariance"). The lowest, X's rotation with the camera noise about the
+// camera, is about 0.94 at 1500 trials: the noise model is pooled over the
+// stations and the lateral noise grows with the target's distance.
 void CheckRobotAndCameraNoise(HandEyeSetup setup, CameraNoiseFrame frame) {
   MonteCarloCase c;
   c.setup = setup;
