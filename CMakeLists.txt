@@ -9,7 +9,20 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(CALIB_BUILD_TESTS "Build the GoogleTest suite" ON)
+# In a catkin workspace calib is a catkin package (docs/ros.md): catkin_make's top-level
+# CMakeLists sets CATKIN_TOPLEVEL, catkin_tools passes CATKIN_DEVEL_PREFIX. There the test
+# suite is off by default (catkin_make builds every target of every package).
+if(CATKIN_TOPLEVEL OR DEFINED CATKIN_DEVEL_PREFIX)
+  set(CALIB_CATKIN ON)
+else()
+  set(CALIB_CATKIN OFF)
+endif()
+if(CALIB_CATKIN)
+  option(CALIB_BUILD_TESTS "Build the GoogleTest suite" OFF)
+else()
+  option(CALIB_BUILD_TESTS "Build the GoogleTest suite" ON)
+endif()
+option(CALIB_WITH_ROS "Build the ROS 1 features where the ROS packages are found" ON)
 option(CALIB_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench" OFF)
 option(CALIB_BUILD_FUZZERS "Build the libFuzzer harnesses (needs clang)" OFF)
 option(CALIB_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
@@ -41,7 +54,9 @@ find_package(nanoflann 1.4 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio aruco)
 
+include(GNUInstallDirs)
 include(cmake/CalibHelpers.cmake)
+include(cmake/CalibRos.cmake)
 
 # Every include is written from the repository root: "core/geometry/rigid3.h".
 include_directories(${PROJECT_SOURCE_DIR})
@@ -49,6 +64,7 @@ include_directories(${PROJECT_SOURCE_DIR})
 add_subdirectory(core)
 add_subdirectory(problems)
 add_subdirectory(apps)
+include(cmake/CalibInstall.cmake)
 
 if(CALIB_BUILD_TESTS)
   enable_testing()

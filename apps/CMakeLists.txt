@@ -19,4 +19,11 @@ target_link_libraries(calib_synth PRIVATE calib::app calib::core opencv_videoio)
 add_executable(calib_thermal calib_thermal_main.cc)
 target_link_libraries(calib_thermal PRIVATE calib::app calib::thermal_rgb)
 
-install(TARGETS calib_camera calib_handeye calib_register calib_synth calib_thermal RUNTIME DESTINATION bin)
+# In a catkin workspace the apps go where rosrun looks (lib/calib), elsewhere to bin/.
+if(CALIB_CATKIN)
+  set(calib_apps_destination ${CATKIN_PACKAGE_BIN_DESTINATION})
+else()
+  set(calib_apps_destination ${CMAKE_INSTALL_BINDIR})
+endif()
+install(TARGETS calib_camera calib_handeye calib_register calib_synth calib_thermal
+        RUNTIME DESTINATION ${calib_apps_destination})

@@ -1,10 +1,29 @@
 # calib_add_library(NAME <name> SRCS <files...> LINK_LIBS <targets...>)
-# Creates library calib_<name> with alias calib::<name>.
+# Creates library calib_<name> with alias calib::<name>, the name it is installed and
+# exported by (cmake/CalibInstall.cmake). Its users include calib's headers from the
+# repository root (installed: include/calib).
 function(calib_add_library)
   cmake_parse_arguments(ARG "" "NAME" "SRCS;LINK_LIBS" ${ARGN})
   add_library(calib_${ARG_NAME} ${ARG_SRCS})
-  add_library(calib::${ARG_NAME} ALIAS calib_${ARG_NAME})
+  calib_export_library(${ARG_NAME})
   target_link_libraries(calib_${ARG_NAME} PUBLIC ${ARG_LINK_LIBS})
+endfunction()
+
+# calib_export_library(<name>): the alias calib::<name> of target calib_<name> (a library
+# made without calib_add_library: an INTERFACE one), its include directory, and its place
+# in the installed package.
+function(calib_export_library name)
+  add_library(calib::${name} ALIAS calib_${name})
+  get_target_property(type calib_${name} TYPE)
+  if(type STREQUAL "INTERFACE_LIBRARY")
+    set(scope INTERFACE)
+  else()
+    set(scope PUBLIC)
+  endif()
+  target_include_directories(calib_${name} ${scope}
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/calib>)
+  set_target_properties(calib_${name} PROPERTIES EXPORT_NAME ${name})
+  set_property(GLOBAL APPEND PROPERTY CALIB_LIBRARIES calib_${name})
 endfunction()
 
 # calib_add_test(NAME <name> SRCS <files...> LINK_LIBS <targets...> [LABELS <labels...>]

@@ -12,7 +12,7 @@ target_link_libraries(calib_core_geometry PRIVATE glog::glog)
 # core_synthetic and the report writers all print numbers, and core_io must not link the
 # report writers (nor they core_io, which brings yaml-cpp and OpenCV).
 add_library(calib_core_number_format INTERFACE)
-add_library(calib::core_number_format ALIAS calib_core_number_format)
+calib_export_library(core_number_format)
 
 calib_add_library(NAME core_camera
   SRCS camera/camera_model.cc
@@ -66,7 +66,7 @@ calib_add_library(NAME core_synthetic
   LINK_LIBS calib::core_io calib::core_geometry calib::core_camera opencv_core opencv_imgproc)
 
 add_library(calib_core INTERFACE)
-add_library(calib::core ALIAS calib_core)
+calib_export_library(core)
 target_link_libraries(calib_core INTERFACE
   calib::core_number_format calib::core_geometry calib::core_camera calib::core_optim calib::core_solvers
   calib::core_io calib::core_detect

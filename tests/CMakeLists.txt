@@ -5,4 +5,6 @@ target_link_libraries(calib_gtest_main PUBLIC GTest::gtest GTest::gmock glog::gl
 add_subdirectory(core)
 add_subdirectory(problems)
 add_subdirectory(apps)
+add_subdirectory(install)
+add_subdirectory(ros)
 add_subdirectory(fuzz/replay)

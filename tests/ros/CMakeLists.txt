@@ -1,0 +1,16 @@
+# calib as a catkin package, with the downstream examples/hand_eye_calibration (docs/ros.md).
+# Where ROS or catkin_make is missing the test is still registered, and says why it skips
+# (ctest shows it as skipped, not passed). Not under the sanitizers: it builds calib again
+# in its own workspace, and the sanitizer pass runs the same code through the apps' tests.
+if(NOT CALIB_SANITIZE)
+  find_program(CALIB_CATKIN_MAKE catkin_make)
+  if(CALIB_HAVE_ROS AND CALIB_CATKIN_MAKE)
+    add_test(NAME ros/catkin_workspace
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/catkin_test.sh ${PROJECT_SOURCE_DIR}
+                     $<TARGET_FILE:calib_handeye>)
+  else()
+    add_test(NAME ros/catkin_workspace
+             COMMAND sh -c "echo 'skipped: ROS 1 or catkin_make not found (scripts/install-deps installs them)'; exit 77")
+    set_tests_properties(ros/catkin_workspace PROPERTIES SKIP_RETURN_CODE 77)
+  endif()
+endif()
