@@ -29,7 +29,8 @@ bool SolveOptions::Check(std::string* error) const {
 
 bool Solve(const SolveOptions& options,
            ceres::Problem* problem,
-           ceres::Solver::Summary* summary) {
+           ceres::Solver::Summary* summary,
+           ceres::IterationCallback* callback) {
   CHECK(problem != nullptr);
   CHECK(summary != nullptr);
   ceres::Solver::Options solver_options;
@@ -44,6 +45,7 @@ bool Solve(const SolveOptions& options,
   solver_options.minimizer_progress_to_stdout = options.verbose;
   solver_options.logging_type =
       options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  if (callback != nullptr) solver_options.callbacks.push_back(callback);
   ceres::Solve(solver_options, problem, summary);
   return summary->IsSolutionUsable();
 }

@@ -2,6 +2,7 @@
 
 #include "core/report/report.h"
 
+#include <ceres/iteration_callback.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
 
@@ -39,10 +40,12 @@ struct SolveOptions {
 
 // Runs Ceres on *problem with `options`, keeping the whole summary in *summary.
 // Returns summary->IsSolutionUsable(); a false return is a result (the summary
-// says why), not an error.
+// says why), not an error. `callback` (not owned; nullptr: none) is called at
+// the end of every iteration and may stop the solve.
 bool Solve(const SolveOptions& options,
            ceres::Problem* problem,
-           ceres::Solver::Summary* summary);
+           ceres::Solver::Summary* summary,
+           ceres::IterationCallback* callback = nullptr);
 
 // The cost 1/2 sum |r_i|^2 of the listed residual blocks (all blocks when
 // `blocks` is empty) WITHOUT their robust losses: the quantity the

@@ -19,40 +19,94 @@ int CountTrue(const std::vector<bool>& flags) {
   return static_cast<int>(std::count(flags.begin(), flags.end(), true));
 }
 
-// One stage: a fresh ceres::Problem over the problem's blocks (so every stage
-// starts from the values the last one left) with the residual blocks of the
+// The loss every residual block of a stage points to when a later stage may
+// keep the blocks: the stage's loss rho (nullptr: plain squares) at c s, with
+// c = f^2 the square of StagedProblem::RewhitenKeptBlocks' factor f (1 for
+// blocks built at the current sigmas). rho(c s) of a block's squared norm s is
+// rho of the squared norm of the residual whitened at the current sigmas, so
+// the stage minimizes what the blocks built anew would give, to round-off:
+// the same cost, the same steps, the same minimum.
+class StageLoss : public ceres::LossFunction {
+ public:
+  StageLoss(ceres::LossFunction* rho, double c) { Set(rho, c); }
+  // Takes rho (nullptr: plain squares).
+  void Set(ceres::LossFunction* rho, double c) {
+    rho_.reset(rho);
+    c_ = c;
+  }
+  void Evaluate(double s, double rho[3]) const override {
+    if (rho_ == nullptr) {
+      rho[0] = c_ * s;
+      rho[1] = c_;
+      rho[2] = 0.0;
+      return;
+    }
+    rho_->Evaluate(c_ * s, rho);
+    rho[1] *= c_;
+    rho[2] *= c_ * c_;
+  }
+
+ private:
+  std::unique_ptr<ceres::LossFunction> rho_;
+  double c_ = 1.0;
+};
+
+// Stops a stage that another fit follows after an accepted step that lowered
+// the cost by less than `tolerance` of the cost before it
+// (StagedSolveOptions::settle_step_tolerance). Ceres' function tolerance
+// looks at the NEXT step instead: it solves and evaluates one more trial step
+// only to reject it.
+class SettleCallback : public ceres::IterationCallback {
+ public:
+  explicit SettleCallback(double tolerance) : tolerance_(tolerance) {}
+  ceres::CallbackReturnType operator()(
+      const ceres::IterationSummary& summary) override {
+    const double before = summary.cost + summary.cost_change;
+    if (summary.iteration > 0 && summary.step_is_successful &&
+        summary.cost_change < tolerance_ * before) {
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const double tolerance_;
+};
+
+// One stage: a ceres::Problem over the problem's blocks (so every stage starts
+// from the values the last one left) with the residual blocks of the
 // observations in `in`, all sharing one loss. A warm start: a stage after the
-// first also starts with the trust region the last one ended with.
+// first also starts with the trust region the last one ended with. With
+// `keep_blocks`, a stage on the same observations as the last one keeps its
+// ceres::Problem when the problem can re-whiten the blocks
+// (StagedProblem::RewhitenKeptBlocks) and only swaps the loss: building and
+// freeing the residual blocks of every observation is skipped.
 class StageRunner {
  public:
   StageRunner(const StagedSolveOptions& options,
               StagedProblem* problem,
-              StagedSolveResult* result)
-      : options_(options), problem_(problem), result_(result) {}
+              StagedSolveResult* result,
+              bool keep_blocks)
+      : options_(options),
+        problem_(problem),
+        result_(result),
+        keep_blocks_(keep_blocks) {}
 
-  // Builds and solves one stage; false (with result->message) when Ceres
-  // finds no usable solution or there is nothing to fit. The ceres::Problem
-  // is kept (last()) for the covariance.
+  // Builds (or keeps) and solves one stage; false (with result->message) when
+  // Ceres finds no usable solution or there is nothing to fit. The
+  // ceres::Problem is kept (last()) for the covariance.
   bool Run(const std::string& name,
            LossType loss,
            double loss_scale_sigmas,
            const std::vector<bool>& in,
            bool settle_only = false) {
-    // The last stage's problem goes before its loss (it points to it).
-    last_.reset();
-    loss_.reset(CreateLoss(loss, loss_scale_sigmas));
-    ceres::Problem::Options problem_options;
-    problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-    last_ = std::make_unique<ceres::Problem>(problem_options);
-    problem_->AddParameterBlocks(last_.get());
-    num_residuals_ = 0;
-    for (int i = 0; i < problem_->NumObservations(); ++i) {
-      if (!in[i]) continue;
-      problem_->AddResidualBlock(i, loss_.get(), last_.get());
-      num_residuals_ += problem_->ResidualSize(i);
-    }
-    if (num_residuals_ == 0) {
-      result_->message = "no observations left to fit (" + name + ")";
+    const double factor = keep_blocks_ && last_ != nullptr && in == in_
+                              ? problem_->RewhitenKeptBlocks()
+                              : 0.0;
+    if (factor > 0.0) {
+      stage_loss_->Set(CreateLoss(loss, loss_scale_sigmas), factor * factor);
+      whitening_factor_ = factor;
+    } else if (!Build(name, loss, loss_scale_sigmas, in)) {
       return false;
     }
     SolveOptions solve = options_.solve;
@@ -63,11 +117,17 @@ class StageRunner {
       solve.initial_trust_region_radius =
           std::max(solve.initial_trust_region_radius, radius_);
     }
+    SettleCallback settle(options_.settle_step_tolerance);
     if (settle_only) {
       solve.function_tolerance = std::max(solve.function_tolerance,
                                           options_.settle_function_tolerance);
     }
-    const bool usable = Solve(solve, last_.get(), &result_->summary);
+    const bool usable =
+        Solve(solve,
+              last_.get(),
+              &result_->summary,
+              settle_only && options_.settle_step_tolerance > 0.0 ? &settle
+                                                                  : nullptr);
     if (!result_->summary.iterations.empty()) {
       radius_ = result_->summary.iterations.back().trust_region_radius;
     }
@@ -82,16 +142,61 @@ class StageRunner {
 
   ceres::Problem* last() const { return last_.get(); }
   int num_residuals() const { return num_residuals_; }
+  // The factor f of the last stage's blocks (1 when they were built for it):
+  // its whitened residuals are f times those of its blocks without their loss
+  // (what LossFreeCost sees).
+  double whitening_factor() const { return whitening_factor_; }
 
  private:
+  // A fresh ceres::Problem with the residual blocks of `in`.
+  bool Build(const std::string& name,
+             LossType loss,
+             double loss_scale_sigmas,
+             const std::vector<bool>& in) {
+    // The last stage's problem goes before its loss (it points to it).
+    last_.reset();
+    ceres::LossFunction* shared = nullptr;
+    if (keep_blocks_) {
+      stage_loss_ =
+          std::make_unique<StageLoss>(CreateLoss(loss, loss_scale_sigmas), 1.0);
+      shared = stage_loss_.get();
+    } else {
+      loss_.reset(CreateLoss(loss, loss_scale_sigmas));
+      shared = loss_.get();
+    }
+    ceres::Problem::Options problem_options;
+    problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    last_ = std::make_unique<ceres::Problem>(problem_options);
+    problem_->AddParameterBlocks(last_.get());
+    num_residuals_ = 0;
+    for (int i = 0; i < problem_->NumObservations(); ++i) {
+      if (!in[i]) continue;
+      problem_->AddResidualBlock(i, shared, last_.get());
+      num_residuals_ += problem_->ResidualSize(i);
+    }
+    in_ = in;
+    whitening_factor_ = 1.0;
+    if (num_residuals_ == 0) {
+      result_->message = "no observations left to fit (" + name + ")";
+      return false;
+    }
+    return true;
+  }
+
   const StagedSolveOptions& options_;
   StagedProblem* problem_;
   StagedSolveResult* result_;
+  const bool keep_blocks_;
   // One loss for every residual block of the stage (nullptr: plain squares),
-  // declared before last_ so that it outlives it.
+  // declared before last_ so that it outlives it: loss_ without keep_blocks_,
+  // else stage_loss_.
   std::unique_ptr<ceres::LossFunction> loss_;
+  std::unique_ptr<StageLoss> stage_loss_;
   std::unique_ptr<ceres::Problem> last_;
+  // The observations of last_'s residual blocks.
+  std::vector<bool> in_;
   int num_residuals_ = 0;
+  double whitening_factor_ = 1.0;
   // The trust-region radius the last stage ended with (0: none yet).
   double radius_ = 0.0;
 };
@@ -154,9 +259,14 @@ StagedSolveResult SolveStaged(const StagedSolveOptions& options,
   result.is_outlier.assign(n, false);
   result.weights.assign(n, 1.0);
   result.num_free_parameters = problem->NumFreeParameters();
-  StageRunner runner(options, problem, &result);
 
   const bool robust = options.loss != LossType::kNone;
+  const bool refit =
+      robust && options.final == StagedSolveOptions::Final::kInlierLeastSquares;
+  // Blocks are kept from stage to stage only on the way to a least-squares
+  // refit: the sandwich covariance wants the robust stage's own loss, and
+  // without a loss there is one stage.
+  StageRunner runner(options, problem, &result, refit);
   const bool estimate = !options.sigmas_known;
   const bool automatic = !(options.loss_scale > 0.0);
   auto loss_scale_sigmas = [&]() {
@@ -235,8 +345,6 @@ StagedSolveResult SolveStaged(const StagedSolveOptions& options,
   // 3. The final fit.
   ceres::Problem* final_problem = runner.last();
   std::vector<bool> in_final = use;
-  const bool refit =
-      robust && options.final == StagedSolveOptions::Final::kInlierLeastSquares;
   if (refit) {
     std::string why;
     if (!problem->Veto(&inliers, &why)) {
@@ -289,8 +397,11 @@ StagedSolveResult SolveStaged(const StagedSolveOptions& options,
     return result;
   }
   if (estimate) {
+    // The final fit's cost at its whitening (its blocks may have been built
+    // at other sigmas: whitening_factor).
+    const double factor = runner.whitening_factor();
     const std::optional<double> variance =
-        ResidualVariance(LossFreeCost(final_problem),
+        ResidualVariance(factor * factor * LossFreeCost(final_problem),
                          result.num_residuals,
                          result.num_free_parameters);
     if (!variance) {

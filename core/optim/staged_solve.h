@@ -10,7 +10,8 @@
 //      outliers), the second with the sigmas re-estimated from the first
 //      stage's residuals; else one (a second would have the same minimum).
 //      A stage that another fit follows stops once the cost settles
-//      (settle_function_tolerance, kSettleFunctionTolerance);
+//      (settle_function_tolerance, kSettleFunctionTolerance, or a step that
+//      lowered it by less than settle_step_tolerance, kSettleStepTolerance);
 //   2. outlier flags: an observation is an outlier when its whitened residual
 //      norm exceeds the threshold (options.outlier_sigma sigmas, floored by the
 //      problem's minimum threshold). With estimated sigmas the flags are
@@ -40,7 +41,10 @@
 // observation at the current values, how its sigmas are estimated, an
 // optional veto and, optionally, its covariance. The parameter values live in
 // the problem (it owns the blocks), so every stage starts from where the last
-// one ended; it also starts with the Levenberg-Marquardt trust region the last
+// one ended (a stage on the same observations as the last one keeps its
+// residual blocks when the problem can re-whiten them, RewhitenKeptBlocks:
+// building and freeing a block per observation costs about a third of a
+// Levenberg-Marquardt iteration); it also starts with the Levenberg-Marquardt trust region the last
 // one ended with (a warm start: otherwise each stage would spend its first
 // iterations re-growing the region from Ceres' default, crawling along the
 // weakly determined directions). The constants below are the one place their
@@ -77,6 +81,14 @@ inline constexpr int kDefaultMaxRefits = 3;
 // next fit converges from there. (1e-6 before: one or two more iterations
 // per stage, about 1/8 of a least-squares solve each, that moved no flag.)
 inline constexpr double kSettleFunctionTolerance = 1e-4;
+// The relative cost decrease of an accepted step below which a stage that
+// another fit follows stops at once (an iteration callback): the steps of the
+// robust stages shrink the cost change by 20-30x each near the minimum
+// (1000 views: 5.8e4, 3.0e3, 99, 4.4), so a step of 1e-2 leaves the next one
+// at about 5e-4 of the cost, the settle precision above. It saves the trial
+// step (a linear solve and a residual evaluation, about 1/3 of an iteration)
+// that Ceres' function tolerance solves and evaluates only to reject it.
+inline constexpr double kSettleStepTolerance = 1e-2;
 // The floors of the problems whose residuals are pixels (corners), in px:
 // the automatic loss scale never goes below kMinAutoLossScalePx (sub-pixel
 // noise must not make the loss discount good corners), and the outlier
@@ -123,6 +135,19 @@ class StagedProblem {
   virtual void AddResidualBlock(int i,
                                 ceres::LossFunction* loss,
                                 ceres::Problem* problem) = 0;
+  // Called instead of AddParameterBlocks and AddResidualBlock when a stage
+  // fits the same observations as the last one, on the way to the
+  // least-squares refit: the stage may keep the last one's ceres::Problem,
+  // whose blocks were built at the sigmas of the last AddParameterBlocks
+  // call, if the problem returns the factor f > 0 by which every
+  // observation's whitened residual at the current sigmas exceeds its
+  // block's (sigma then / sigma now for one sigma); the stage's loss then
+  // acts on f^2 |r|^2 (the same cost as with new blocks), and the problem
+  // takes the current sigmas as the stage's (for its Covariance). 0 (the
+  // default): the blocks cannot follow the sigmas (two kinds of residual
+  // weighted by two sigmas, or the parameter blocks changed); the stage
+  // builds its own.
+  virtual double RewhitenKeptBlocks() { return 0.0; }
 
   // The norm of observation i's whitened residual at the current parameter
   // values and sigmas; +infinity when it cannot be evaluated (a point behind
@@ -216,6 +241,9 @@ struct StagedSolveOptions {
   // converges with options.solve's tolerances. The larger of this and
   // solve.function_tolerance is used.
   double settle_function_tolerance = kSettleFunctionTolerance;
+  // Such a stage also stops after an accepted step that lowered the cost by
+  // less than this fraction of it (0: only the function tolerance stops it).
+  double settle_step_tolerance = kSettleStepTolerance;
 
   // Ceres settings; the linear solver is the problem's.
   SolveOptions solve;

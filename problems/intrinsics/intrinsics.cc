@@ -372,6 +372,8 @@ class CornersProblem : public StagedProblem {
   }
   void AddParameterBlocks(ceres::Problem* problem) override {
     stage_sigma_px_ = sigma_px_;
+    built_sigma_px_ = sigma_px_;
+    built_dropped_ = dropped_;
     const int n = static_cast<int>(params_.size());
     std::vector<int> held;
     for (int i = 0; i < n; ++i) {
@@ -397,6 +399,14 @@ class CornersProblem : public StagedProblem {
                               loss,
                               params_.data(),
                               poses_[v].data());
+  }
+  // Every block is whitened by the one sigma: the kept blocks' residuals
+  // times sigma then / sigma now, unless a view was dropped since (its pose
+  // block is still in the problem).
+  double RewhitenKeptBlocks() override {
+    if (dropped_ != built_dropped_) return 0.0;
+    stage_sigma_px_ = sigma_px_;
+    return built_sigma_px_ / sigma_px_;
   }
   double WhitenedNorm(int k) const override {
     return Weight(k) * ResidualPx(k).norm() / sigma_px_;
@@ -547,7 +557,11 @@ class CornersProblem : public StagedProblem {
   std::vector<std::string> dropped_messages_;
   int num_free_intrinsics_ = 0;
   double sigma_px_ = 1.0;
+  // The sigma of the last stage's fit (its covariance's whitening), and the
+  // sigma and the dropped views the last AddParameterBlocks built at.
   double stage_sigma_px_ = 1.0;
+  double built_sigma_px_ = 1.0;
+  std::vector<bool> built_dropped_;
   double variance_px2_ = 0.0;
   SchurCovariance schur_;
 };
