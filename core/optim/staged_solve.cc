@@ -313,14 +313,16 @@ StagedSolveResult SolveStaged(const StagedSolveOptions& options,
         return result;
       }
       if (last) {
-        // The weights of the last robust stage, with its sigmas and scale.
+        // The weights rho'(s) of the last robust stage, with its sigmas and
+        // scale (one loss for all: RobustWeight would make one per call).
+        const std::unique_ptr<ceres::LossFunction> weight_loss(
+            CreateLoss(options.loss, result.loss_scale_sigmas));
         for (int i = 0; i < n; ++i) {
           if (!use[i]) continue;
           const double s = problem->WhitenedNorm(i);
-          result.weights[i] =
-              std::isfinite(s)
-                  ? RobustWeight(options.loss, result.loss_scale_sigmas, s * s)
-                  : 0.0;
+          double rho[3] = {0.0, 0.0, 0.0};
+          if (std::isfinite(s)) weight_loss->Evaluate(s * s, rho);
+          result.weights[i] = rho[1];
         }
       }
       if (estimate) problem->EstimateSigmas(use, SigmaSource::kRobust);

@@ -371,6 +371,8 @@ class CornersProblem : public StagedProblem {
     return num_free_intrinsics_ + 6 * NumActiveViews();
   }
   void AddParameterBlocks(ceres::Problem* problem) override {
+    // A stage starts: its solve changes the values.
+    residuals_stale_ = true;
     stage_sigma_px_ = sigma_px_;
     built_sigma_px_ = sigma_px_;
     built_dropped_ = dropped_;
@@ -405,6 +407,7 @@ class CornersProblem : public StagedProblem {
   // block is still in the problem).
   double RewhitenKeptBlocks() override {
     if (dropped_ != built_dropped_) return 0.0;
+    residuals_stale_ = true;
     stage_sigma_px_ = sigma_px_;
     return built_sigma_px_ / sigma_px_;
   }
@@ -512,8 +515,22 @@ class CornersProblem : public StagedProblem {
         std::count(dropped_.begin(), dropped_.end(), false));
   }
   // The residual projected - observed (px, before the weight) of observation
-  // k at the current values; NaN where the corner cannot be projected.
+  // k at the current values; NaN where the corner cannot be projected. Every
+  // observation's is computed once after each stage: the values change only
+  // in a stage's solve, which AddParameterBlocks or RewhitenKeptBlocks starts
+  // (the sigma estimates, the flags, the weights and the result read them
+  // several times in between).
   Eigen::Vector2d ResidualPx(int k) const {
+    if (residuals_stale_) {
+      residuals_.resize(index_.size());
+      for (size_t i = 0; i < index_.size(); ++i) {
+        residuals_[i] = ComputeResidualPx(static_cast<int>(i));
+      }
+      residuals_stale_ = false;
+    }
+    return residuals_[k];
+  }
+  Eigen::Vector2d ComputeResidualPx(int k) const {
     const auto [v, c] = index_[k];
     const Rigid3 pose = Rigid3FromPoseBlock(poses_[v].data());
     const Eigen::Vector2d& b = usable_[v].p_on_board[c];
@@ -562,6 +579,9 @@ class CornersProblem : public StagedProblem {
   double stage_sigma_px_ = 1.0;
   double built_sigma_px_ = 1.0;
   std::vector<bool> built_dropped_;
+  // ResidualPx's values, and whether a stage has run since they were computed.
+  mutable std::vector<Eigen::Vector2d> residuals_;
+  mutable bool residuals_stale_ = true;
   double variance_px2_ = 0.0;
   SchurCovariance schur_;
 };
