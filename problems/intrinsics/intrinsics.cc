@@ -371,7 +371,11 @@ class CornersProblem : public StagedProblem {
     return num_free_intrinsics_ + 6 * NumActiveViews();
   }
   void AddParameterBlocks(ceres::Problem* problem) override {
+    // A stage starts: its solve changes the values.
+    residuals_stale_ = true;
     stage_sigma_px_ = sigma_px_;
+    built_sigma_px_ = sigma_px_;
+    built_dropped_ = dropped_;
     const int n = static_cast<int>(params_.size());
     std::vector<int> held;
     for (int i = 0; i < n; ++i) {
@@ -397,6 +401,15 @@ class CornersProblem : public StagedProblem {
                               loss,
                               params_.data(),
                               poses_[v].data());
+  }
+  // Every block is whitened by the one sigma: the kept blocks' residuals
+  // times sigma then / sigma now, unless a view was dropped since (its pose
+  // block is still in the problem).
+  double RewhitenKeptBlocks() override {
+    if (dropped_ != built_dropped_) return 0.0;
+    residuals_stale_ = true;
+    stage_sigma_px_ = sigma_px_;
+    return built_sigma_px_ / sigma_px_;
   }
   double WhitenedNorm(int k) const override {
     return Weight(k) * ResidualPx(k).norm() / sigma_px_;
@@ -505,8 +518,22 @@ class CornersProblem : public StagedProblem {
         std::count(dropped_.begin(), dropped_.end(), false));
   }
   // The residual projected - observed (px, before the weight) of observation
-  // k at the current values; NaN where the corner cannot be projected.
+  // k at the current values; NaN where the corner cannot be projected. Every
+  // observation's is computed once after each stage: the values change only
+  // in a stage's solve, which AddParameterBlocks or RewhitenKeptBlocks starts
+  // (the sigma estimates, the flags, the weights and the result read them
+  // several times in between).
   Eigen::Vector2d ResidualPx(int k) const {
+    if (residuals_stale_) {
+      residuals_.resize(index_.size());
+      for (size_t i = 0; i < index_.size(); ++i) {
+        residuals_[i] = ComputeResidualPx(static_cast<int>(i));
+      }
+      residuals_stale_ = false;
+    }
+    return residuals_[k];
+  }
+  Eigen::Vector2d ComputeResidualPx(int k) const {
     const auto [v, c] = index_[k];
     const Rigid3 pose = Rigid3FromPoseBlock(poses_[v].data());
     const Eigen::Vector2d& b = usable_[v].p_on_board[c];
@@ -550,7 +577,14 @@ class CornersProblem : public StagedProblem {
   std::vector<std::string> dropped_messages_;
   int num_free_intrinsics_ = 0;
   double sigma_px_ = 1.0;
+  // The sigma of the last stage's fit (its covariance's whitening), and the
+  // sigma and the dropped views the last AddParameterBlocks built at.
   double stage_sigma_px_ = 1.0;
+  double built_sigma_px_ = 1.0;
+  std::vector<bool> built_dropped_;
+  // ResidualPx's values, and whether a stage has run since they were computed.
+  mutable std::vector<Eigen::Vector2d> residuals_;
+  mutable bool residuals_stale_ = true;
   double variance_px2_ = 0.0;
   SchurCovariance schur_;
 };
