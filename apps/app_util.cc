@@ -9,7 +9,6 @@
 
 #include <fcntl.h>
 #include <gflags/gflags.h>
-#include <glob.h>
 #include <glog/logging.h>
 #include <unistd.h>
 
@@ -374,74 +373,6 @@ double StepTimer::Lap(const std::string& step) {
   VLOG(1) << "timing: " << step << " " << FormatFixed(lap * 1e3, 1)
           << " ms (total " << FormatFixed((now - start_s_) * 1e3, 1) << " ms)";
   return lap;
-}
-
-namespace {
-
-std::string Lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) {
-    return std::tolower(c);
-  });
-  return s;
-}
-
-bool IsImageFile(const std::filesystem::path& path) {
-  static const char* kExtensions[] = {
-      ".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm"};
-  const std::string ext = Lower(path.extension().string());
-  return std::any_of(std::begin(kExtensions),
-                     std::end(kExtensions),
-                     [&](const char* e) { return ext == e; });
-}
-
-}  // namespace
-
-bool ListImages(const std::string& spec,
-                std::vector<std::string>* paths,
-                std::string* error) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::is_directory(spec, ec)) {
-    for (const auto& entry : fs::directory_iterator(spec, ec)) {
-      // A broken link named like an image is listed too: reading it then
-      // fails naming it, rather than the image going missing unsaid.
-      std::error_code entry_ec;
-      const bool broken_link =
-          entry.is_symlink(entry_ec) && !fs::exists(entry.path(), entry_ec);
-      if ((entry.is_regular_file(entry_ec) || broken_link) &&
-          IsImageFile(entry.path())) {
-        paths->push_back(entry.path().string());
-      }
-    }
-    if (ec) {
-      *error = "--images: cannot list folder '" + spec + "': " + ec.message();
-      return false;
-    }
-    if (paths->empty()) {
-      *error = "--images: no image files in folder '" + spec +
-               "' (looked for .png .jpg .jpeg .bmp .tif .tiff .pgm .ppm)";
-      return false;
-    }
-  } else {
-    glob_t matches;
-    const int status = glob(spec.c_str(), 0, nullptr, &matches);
-    if (status == 0) {
-      for (size_t i = 0; i < matches.gl_pathc; ++i) {
-        if (fs::is_regular_file(matches.gl_pathv[i], ec)) {
-          paths->push_back(matches.gl_pathv[i]);
-        }
-      }
-    }
-    globfree(&matches);
-    if (paths->empty()) {
-      *error = spec.find_first_of("*?[") == std::string::npos
-                   ? "--images: '" + spec + "' is neither a folder nor a file"
-                   : "--images: no file matches '" + spec + "'";
-      return false;
-    }
-  }
-  std::sort(paths->begin(), paths->end());
-  return true;
 }
 
 namespace {

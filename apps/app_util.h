@@ -106,15 +106,6 @@ class StepTimer {
   double last_s_;
 };
 
-// The image files of --images: a folder's files with an image extension
-// (.png .jpg .jpeg .bmp .tif .tiff .pgm .ppm) or a glob's matches, sorted by
-// path; a folder's broken symbolic links with such a name are listed too, so
-// that reading them fails naming them. False with *error ("--images: ...")
-// when there are none.
-bool ListImages(const std::string& spec,
-                std::vector<std::string>* paths,
-                std::string* error);
-
 // One file the run reads or writes, for OutputClash: what names it in a
 // message ("--source", "--out_dir's report.json") and its path.
 struct NamedPath {

@@ -217,11 +217,12 @@ std::vector<Frame> DetectImages(const std::vector<std::string>& paths,
 }
 
 // Frames of --video kept by the ROS-style selection; false with *error when
-// the video cannot be opened.
+// the video cannot be opened. What the decoders print is one warning.
 bool DetectVideo(const std::string& source,
                  const BoardSpec& board,
                  std::vector<Frame>* frames,
                  std::vector<std::string>* log,
+                 std::vector<std::string>* warnings,
                  std::string* error) {
   cv::VideoCapture capture;
   const bool is_device =
@@ -230,20 +231,28 @@ bool DetectVideo(const std::string& source,
     *error = "--video: device index '" + source + "' is out of range";
     return false;
   }
-  try {
-    if (is_device) {
-      capture.open(std::atoi(source.c_str()));
-    } else {
-      capture.open(NoteInput(source));
+  // OpenCV's video back-ends (FFmpeg, GStreamer) print their own lines while
+  // opening and decoding; they are captured and said once, naming the video
+  // (docs/conventions.md).
+  const std::string opening = CaptureStandardError([&]() {
+    try {
+      if (is_device) {
+        capture.open(std::atoi(source.c_str()));
+      } else {
+        capture.open(NoteInput(source));
+      }
+    } catch (const cv::Exception& e) {
     }
-  } catch (const cv::Exception& e) {
-  }
+  });
+  const std::string what =
+      is_device ? "camera device " + source : "video file '" + source + "'";
   if (!capture.isOpened()) {
-    *error =
-        "--video: cannot open " +
-        (is_device ? "camera device " + source : "video file '" + source + "'");
+    const std::string said = OneLineDecoderMessages(opening);
+    *error = "--video: cannot open " + what +
+             (said.empty() ? "" : " (the decoder reports: " + said + ")");
     return false;
   }
+  std::string decoding = opening;
   FrameSelectionOptions options;
   options.min_difference = FLAGS_min_difference;
   FrameSelector selector(options);
@@ -251,9 +260,16 @@ bool DetectVideo(const std::string& source,
   cv::Mat frame, gray;
   int index = 0;
   std::map<std::string, int> skipped;
+  const auto read = [&]() {
+    bool got = false;
+    const std::string said =
+        CaptureStandardError([&]() { got = capture.read(frame); });
+    if (decoding.size() < 65536) decoding += said;
+    return got;
+  };
   while (static_cast<int>(frames->size()) < FLAGS_max_views &&
-         (FLAGS_max_frames == 0 || index < FLAGS_max_frames) &&
-         capture.read(frame) && !frame.empty()) {
+         (FLAGS_max_frames == 0 || index < FLAGS_max_frames) && read() &&
+         !frame.empty()) {
     std::string why;
     if (!ToGray(frame, &gray, &why)) {
       *error = "--video: frame " + std::to_string(index) + ": " + why;
@@ -298,9 +314,16 @@ bool DetectVideo(const std::string& source,
   log->push_back("video: " + std::to_string(index) + " frames read, " +
                  std::to_string(frames->size()) + " kept" +
                  (counts.empty() ? "" : "; skipped: " + counts));
+  const std::string said = OneLineDecoderMessages(decoding);
   if (index == 0) {
-    *error = "--video: no frame could be read from '" + source + "'";
+    *error = "--video: no frame could be read from " + what +
+             (said.empty() ? "" : " (the decoder reports: " + said + ")");
     return false;
+  }
+  if (!said.empty()) {
+    warnings->push_back("--video: the decoder reports, for " + what + ": " +
+                        said);
+    std::cerr << "warning: " << warnings->back() << "\n";
   }
   return true;
 }
@@ -515,8 +538,12 @@ int ReadImagesOrVideo(const Setup& setup,
       }
     }
     *frames = std::move(readable);
-  } else if (!DetectVideo(
-                 FLAGS_video, setup.board_spec, frames, &log, &error)) {
+  } else if (!DetectVideo(FLAGS_video,
+                          setup.board_spec,
+                          frames,
+                          &log,
+                          warnings,
+                          &error)) {
     return Fail(kExitDataError, error);
   }
   for (const Frame& frame : *frames) {

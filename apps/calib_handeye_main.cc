@@ -6,6 +6,7 @@
 #include "apps/report_flags.h"
 #include "core/detect/board.h"
 #include "core/io/atomic_file.h"
+#include "core/io/image_file.h"
 #include "core/io/point_pairs_io.h"
 #include "core/io/station_poses_io.h"
 #include "core/io/transform_yaml.h"

@@ -2,6 +2,7 @@
 
 #include "core/io/text_parsing.h"
 
+#include <glob.h>
 #include <opencv2/imgcodecs.hpp>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -13,9 +14,11 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <mutex>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -76,10 +79,40 @@ std::string PngIncomplete(const std::string& bytes) {
   }
 }
 
-// Runs `decode` with file descriptor 2 pointing at an anonymous in-memory
-// file, and returns what was written there (at most 64 KiB of it). Without
-// the capture (memfd_create or dup failing: no descriptors left), `decode`
-// runs as it is and "" is returned.
+bool Contains(const std::string& text, const char* part) {
+  return text.find(part) != std::string::npos;
+}
+
+// libjpeg's warnings that some image data was lost (jerror.h: JWRN_HIT_MARKER,
+// JWRN_HUFF_BAD_CODE, JWRN_ARITH_BAD_CODE, JWRN_MUST_RESYNC, JWRN_JPEG_EOF,
+// JWRN_BOGUS_PROGRESSION, JWRN_EXTRANEOUS_DATA before a restart marker), and
+// libpng's errors. Extraneous bytes before the end-of-image marker (0xd9)
+// come after the last image data: the image is whole.
+bool SaysDataCorrupt(const std::string& line) {
+  if (Contains(line, "extraneous bytes before marker 0xd9")) return false;
+  return Contains(line, "Corrupt JPEG data") ||
+         Contains(line, "Premature end of JPEG file") ||
+         Contains(line, "Inconsistent progression sequence") ||
+         Contains(line, "libpng error");
+}
+
+std::string AsciiLower(std::string text) {
+  for (char& c : text)
+    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return text;
+}
+
+bool IsImageFile(const std::filesystem::path& path) {
+  static const char* kExtensions[] = {
+      ".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm"};
+  const std::string ext = AsciiLower(path.extension().string());
+  return std::any_of(std::begin(kExtensions),
+                     std::end(kExtensions),
+                     [&](const char* e) { return ext == e; });
+}
+
+}  // namespace
+
 std::string CaptureStandardError(const std::function<void()>& decode) {
   std::lock_guard<std::mutex> lock(StandardErrorMutex());
   std::fflush(stderr);
@@ -109,24 +142,33 @@ std::string CaptureStandardError(const std::function<void()>& decode) {
   return text;
 }
 
-bool Contains(const std::string& text, const char* part) {
-  return text.find(part) != std::string::npos;
+std::string OneLineDecoderMessages(const std::string& text) {
+  // OpenCV's log prefix: "[ WARN:0@0.011] global ./modules/videoio/src/
+  // cap_ffmpeg_impl.hpp (1140) open " (level, thread and time; "global",
+  // the source file, its line and the function).
+  static const std::regex kOpenCvPrefix(
+      R"(^\[\s*[A-Z]+:[^\]]*\]\s*(global\s+)?\S+\s+\(\d+\)\s+\S+\s+)");
+  std::string corrupt, other;
+  SortDecoderMessages(text, &corrupt, &other);
+  std::string all =
+      corrupt + (corrupt.empty() || other.empty() ? "" : "; ") + other;
+  std::string out;
+  size_t start = 0;
+  while (start <= all.size()) {
+    size_t end = all.find("; ", start);
+    if (end == std::string::npos) end = all.size();
+    std::string part =
+        std::regex_replace(all.substr(start, end - start), kOpenCvPrefix, "");
+    if (!part.empty() && part.rfind("OpenCV(", 0) != 0) {
+      if (!out.empty()) out += "; ";
+      out += part;
+    }
+    start = end + 2;
+  }
+  constexpr size_t kMaxChars = 400;
+  if (out.size() > kMaxChars) out = out.substr(0, kMaxChars - 3) + "...";
+  return out;
 }
-
-// libjpeg's warnings that some image data was lost (jerror.h: JWRN_HIT_MARKER,
-// JWRN_HUFF_BAD_CODE, JWRN_ARITH_BAD_CODE, JWRN_MUST_RESYNC, JWRN_JPEG_EOF,
-// JWRN_BOGUS_PROGRESSION, JWRN_EXTRANEOUS_DATA before a restart marker), and
-// libpng's errors. Extraneous bytes before the end-of-image marker (0xd9)
-// come after the last image data: the image is whole.
-bool SaysDataCorrupt(const std::string& line) {
-  if (Contains(line, "extraneous bytes before marker 0xd9")) return false;
-  return Contains(line, "Corrupt JPEG data") ||
-         Contains(line, "Premature end of JPEG file") ||
-         Contains(line, "Inconsistent progression sequence") ||
-         Contains(line, "libpng error");
-}
-
-}  // namespace
 
 std::mutex& StandardErrorMutex() {
   static std::mutex mutex;
@@ -224,6 +266,54 @@ bool ReadImageFile(const std::string& path,
       std::cerr << "warning: " << path << ": " << other << "\n";
     }
   }
+  return true;
+}
+
+bool ListImages(const std::string& spec,
+                std::vector<std::string>* paths,
+                std::string* error) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(spec, ec)) {
+    for (const auto& entry : fs::directory_iterator(spec, ec)) {
+      // A broken link named like an image is listed too: reading it then
+      // fails naming it, rather than the image going missing unsaid.
+      std::error_code entry_ec;
+      const bool broken_link =
+          entry.is_symlink(entry_ec) && !fs::exists(entry.path(), entry_ec);
+      if ((entry.is_regular_file(entry_ec) || broken_link) &&
+          IsImageFile(entry.path())) {
+        paths->push_back(entry.path().string());
+      }
+    }
+    if (ec) {
+      *error = "--images: cannot list folder '" + spec + "': " + ec.message();
+      return false;
+    }
+    if (paths->empty()) {
+      *error = "--images: no image files in folder '" + spec +
+               "' (looked for .png .jpg .jpeg .bmp .tif .tiff .pgm .ppm)";
+      return false;
+    }
+  } else {
+    glob_t matches;
+    const int status = glob(spec.c_str(), 0, nullptr, &matches);
+    if (status == 0) {
+      for (size_t i = 0; i < matches.gl_pathc; ++i) {
+        if (fs::is_regular_file(matches.gl_pathv[i], ec)) {
+          paths->push_back(matches.gl_pathv[i]);
+        }
+      }
+    }
+    globfree(&matches);
+    if (paths->empty()) {
+      *error = spec.find_first_of("*?[") == std::string::npos
+                   ? "--images: '" + spec + "' is neither a folder nor a file"
+                   : "--images: no file matches '" + spec + "'";
+      return false;
+    }
+  }
+  std::sort(paths->begin(), paths->end());
   return true;
 }
 

@@ -2,8 +2,10 @@
 
 #include <opencv2/core.hpp>
 
+#include <functional>
 #include <mutex>
 #include <string>
+#include <vector>
 
 namespace calib {
 
@@ -44,6 +46,20 @@ bool ReadImageFile(const std::string& path,
                    std::string* error,
                    std::string* warning = nullptr);
 
+// Runs `run` with file descriptor 2 pointing at an anonymous in-memory file,
+// under StandardErrorMutex, and returns what was written there (at most 64
+// KiB of it): the text a decoder (libjpeg, libpng, FFmpeg, GStreamer, OpenCV's
+// log) would have printed. Without the capture (memfd_create or dup failing:
+// no descriptors left) `run` runs as it is and "" is returned.
+std::string CaptureStandardError(const std::function<void()>& run);
+
+// Captured decoder text as one line for a message: the lines joined with
+// "; ", OpenCV's log prefix ("[ WARN:0@0.011] global <file> (<line>) <function>
+// ") and its exception banners ("OpenCV(4.6.0) ...") dropped, characters
+// that are not printable ASCII shown as '?', at most 400 characters; "" for
+// no text.
+std::string OneLineDecoderMessages(const std::string& text);
+
 // The lock ReadImageFile holds while file descriptor 2 points at its capture.
 // Code that writes to stderr from several threads while images are read
 // (progress bars) holds it too, so that its text is not taken for a
@@ -61,5 +77,15 @@ void SortDecoderMessages(const std::string& text,
 // The checks of ReadImageFile on bytes already read ("" when complete, else
 // the <what> of its message); for the fuzz harness and tests.
 std::string ImageBytesIncomplete(const std::string& bytes);
+
+// The image files of --images: a folder's files with an image extension
+// (.png .jpg .jpeg .bmp .tif .tiff .pgm .ppm) or a glob's matches, sorted by
+// path; a folder's broken symbolic links with such a name are listed too, so
+// that reading them fails naming them. False with *error ("--images: ...":
+// --images is the one flag of the apps that takes such a spec) when there
+// are none. The image-folder reader the fuzz harness image_folder drives.
+bool ListImages(const std::string& spec,
+                std::vector<std::string>* paths,
+                std::string* error);
 
 }  // namespace calib

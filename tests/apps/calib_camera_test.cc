@@ -948,12 +948,13 @@ TEST(CalibCameraRealImages, OpenCvSamples) {
 
 enum class Prepare {
   kNothing,
-  kGoodImages,     // {dir}: 2 views
-  kGarbageImage,   // {dir}: 2 views and broken.png with garbage bytes
-  kBlankImages,    // {dir}: 2 white 640x480 images
-  kMixedSizes,     // {dir}: a 320x240 a_small.png and a 640x480 view
-  kEmptyFolder,    // {dir}: nothing
-  kCorruptCorners  // {dir}/corners.vnl with a bad third line
+  kGoodImages,      // {dir}: 2 views
+  kGarbageImage,    // {dir}: 2 views and broken.png with garbage bytes
+  kBlankImages,     // {dir}: 2 white 640x480 images
+  kMixedSizes,      // {dir}: a 320x240 a_small.png and a 640x480 view
+  kEmptyFolder,     // {dir}: nothing
+  kCorruptCorners,  // {dir}/corners.vnl with a bad third line
+  kGarbageVideo     // {dir}/garbage.mp4: 4 kB of bytes no video decoder takes
 };
 
 struct BadCase {
@@ -1009,6 +1010,13 @@ TEST_P(CalibCameraBadInput, ExitStatusMessageAndNoOutput) {
                "view_000.png 10.5 20.5 0\n"
                "view_000.png 11.5 abc 0\n");
       break;
+    case Prepare::kGarbageVideo: {
+      std::string bytes(4096, '\0');
+      for (size_t i = 0; i < bytes.size(); ++i)
+        bytes[i] = static_cast<char>((i * 7919 + 13) % 251);
+      WriteAll(dir / "garbage.mp4", bytes);
+      break;
+    }
   }
   std::vector<std::string> args;
   for (std::string arg : c.args) {
@@ -1025,6 +1033,9 @@ TEST_P(CalibCameraBadInput, ExitStatusMessageAndNoOutput) {
     if (pos != std::string::npos) message.replace(pos, 5, dir.string());
     EXPECT_THAT(r.err, HasSubstr(message));
   }
+  // No decoder's or OpenCV's own text: what they say is in calib's message.
+  for (const char* raw : {"[ WARN", "[ERROR", "OpenCV(", "libpng", "\nCorrupt"})
+    EXPECT_THAT("\n" + r.err, Not(HasSubstr(raw))) << r.err;
   EXPECT_FALSE(fs::exists(out / "ost.yaml"));
   EXPECT_TRUE(NoFilesIn(out)) << "output written on failure";
 }
@@ -1083,6 +1094,11 @@ INSTANTIATE_TEST_SUITE_P(
                 {"--corners={dir}/corners.vnl", kBoard, "--image_size=640x480"},
                 1,
                 {"{dir}/corners.vnl:3"}},
+        BadCase{"garbage_video",
+                Prepare::kGarbageVideo,
+                {"--video={dir}/garbage.mp4", kBoard},
+                1,
+                {"--video: cannot open video file '{dir}/garbage.mp4'"}},
         BadCase{"no_source",
                 Prepare::kNothing,
                 {kBoard},

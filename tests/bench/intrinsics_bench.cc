@@ -52,6 +52,7 @@
 #include <optional>
 #include <random>
 #include <regex>
+#include <set>
 #include <string>
 #include <thread>
 #include <utility>
@@ -161,6 +162,14 @@ void RunCalibrate(benchmark::State& state, LossType loss) {
   intrinsics::Options options;
   options.loss = loss;
   intrinsics::Result result;
+  // One untimed solve per size, the first time a size is run in the process:
+  // the first solve pays the page faults of fresh memory for Ceres' Jacobian
+  // (about 13,000 at 1000 views, ~0.1 s), and whichever benchmark ran first
+  // would carry them alone (BM_Calib, before BM_CalibLossNone).
+  static std::set<int> warmed_up;
+  if (warmed_up.insert(static_cast<int>(state.range(0))).second)
+    benchmark::DoNotOptimize(
+        intrinsics::Calibrate(data.board, data.views, kImageSize, options));
   double total_s = 0.0;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
