@@ -50,6 +50,11 @@ std::optional<UnseenCorner> FirstUnseenCorner(
   // Unproject inverts a seen pixel to ~1e-12 rad; past the fold it returns
   // the other branch's direction, or fails.
   constexpr double kSameDirectionRad = 1e-6;
+  // A perspective model sees exactly what it projects (Z > 0): its round trip
+  // (a Newton solve per corner, 6 % of a 1000-view least-squares solve) is
+  // left out.
+  const bool perspective =
+      VisitCameraModel(model, [](auto m) { return decltype(m)::kPerspective; });
   for (const Eigen::Vector2d& p : p_on_board) {
     const Eigen::Vector3d q =
         camera_from_board * Eigen::Vector3d(p.x(), p.y(), 0.0);
@@ -58,6 +63,7 @@ std::optional<UnseenCorner> FirstUnseenCorner(
     corner.incidence_deg = std::atan2(q.head<2>().norm(), q.z()) * 180.0 / M_PI;
     Eigen::Vector2d pixel;
     if (!Project(model, params.data(), q, &pixel)) return corner;
+    if (perspective) continue;
     Eigen::Vector3d ray;
     const bool inverted = Unproject(model, params.data(), pixel, &ray);
     const double angle =

@@ -45,10 +45,11 @@ struct UnseenCorner {
 // that `model` with `params` does not see, or std::nullopt when it sees them
 // all. "Behind the camera" depends on the model: a corner is unseen where
 // Project fails (Z <= 0 for the perspective models, outside the double
-// sphere's cone, camera_model.h), or where the pixel it projects to
-// unprojects to another direction (beyond the angle at which a
-// Kannala-Brandt lens's theta_d(theta) stops increasing, the projection
-// folds back: two directions share each pixel there). A fisheye with more
+// sphere's cone, camera_model.h), or, for the models that are not
+// perspective, where the pixel it projects to unprojects to another
+// direction (beyond the angle at which a Kannala-Brandt lens's theta_d(theta)
+// stops increasing, the projection folds back: two directions share each
+// pixel there). A fisheye with more
 // than 180 degrees of field sees corners with Z < 0, and they are kept.
 std::optional<UnseenCorner> FirstUnseenCorner(
     CameraModelType model,

@@ -39,7 +39,8 @@ void Require(bool condition, const char* what) {
 
 bool HasImageExtension(const fs::path& path) {
   std::string ext = path.extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (char& c : ext)
+    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   for (const char* e :
        {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm"}) {
     if (ext == e) return true;
@@ -109,8 +110,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       Require(p.rfind(folder.string() + "/", 0) == 0,
               "paths are inside the folder");
       const fs::file_status status = fs::status(p, ec);
-      const bool broken_link = fs::is_symlink(fs::symlink_status(p, ec)) &&
-                               !fs::exists(status);
+      const bool broken_link =
+          fs::is_symlink(fs::symlink_status(p, ec)) && !fs::exists(status);
       Require(fs::is_regular_file(status) || (folder_mode && broken_link),
               "paths are files (or, in a folder, broken links)");
       if (folder_mode) {
