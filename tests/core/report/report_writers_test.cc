@@ -151,7 +151,7 @@ Report FullReport() {
   report.solver_runs.push_back(run);
 
   report.warnings = {"only 5 point pairs: the covariance is rough"};
-  report.images = {{"residuals.png", "residual per pair"}};
+  report.images = {{"residuals.png", "residual per pair", ""}};
   return report;
 }
 
@@ -659,8 +659,8 @@ TEST(ReportToHtml, EmbedsImagesAsBase64AndNotesMissingOnes) {
   WriteTempFile("report_writers_test_tiny.png", png);
 
   Report report;
-  report.images = {{"report_writers_test_tiny.png", "a red pixel"},
-                   {"report_writers_test_missing.png", "not there"}};
+  report.images = {{"report_writers_test_tiny.png", "a red pixel", ""},
+                   {"report_writers_test_missing.png", "not there", ""}};
   std::remove(
       (::testing::TempDir() + "/report_writers_test_missing.png").c_str());
   const std::string html = ReportToHtml(report, ::testing::TempDir());
@@ -679,7 +679,7 @@ TEST(ReportToHtml, Base64PaddingForEveryLengthRoundTrips) {
                                    std::string("\0\xFF\x10\x80", 4)}) {
     WriteTempFile("report_writers_test_bytes.png", bytes);
     Report report;
-    report.images = {{"report_writers_test_bytes.png", ""}};
+    report.images = {{"report_writers_test_bytes.png", "", ""}};
     const std::string html = ReportToHtml(report, ::testing::TempDir());
     const std::string prefix = "data:image/png;base64,";
     const size_t begin = html.find(prefix);
