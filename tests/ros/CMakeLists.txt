@@ -14,3 +14,12 @@ if(NOT CALIB_SANITIZE)
     set_tests_properties(ros/catkin_workspace PROPERTIES SKIP_RETURN_CODE 77)
   endif()
 endif()
+
+# write_bag: bags from a text spec for the apps' --bag tests (write_bag.cc says the spec).
+# tf2_msgs and std_msgs are header-only messages in /usr/include; their CMake configs are not
+# looked up (cmake/CalibRos.cmake says why).
+if(CALIB_HAVE_ROS)
+  add_executable(calib_test_write_bag write_bag.cc)
+  target_link_libraries(calib_test_write_bag PRIVATE calib::core_io calib_ros_deps opencv_imgproc
+                                                     opencv_imgcodecs)
+endif()
