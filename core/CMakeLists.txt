@@ -31,9 +31,13 @@ calib_add_library(NAME core_solvers
 
 calib_add_library(NAME core_io
   SRCS io/atomic_file.cc io/camera_yaml.cc io/corners_io.cc io/ply_io.cc io/point_cloud_io.cc io/point_pairs_io.cc
+       io/ros_archive.cc io/tar_archive.cc
        io/frame_list.cc io/image_file.cc io/input_files.cc io/lab_text.cc io/station_poses_io.cc io/temporary_files.cc io/text_cloud_io.cc io/text_parsing.cc io/transform_yaml.cc io/yaml_text.cc
   LINK_LIBS calib::core_geometry calib::core_camera calib::core_number_format glog::glog yaml-cpp opencv_core
             opencv_imgcodecs)
+# zlib for the gzip of tar archives (io/tar_archive.cc: ROS camera_calibration's archive).
+find_package(ZLIB REQUIRED)
+target_link_libraries(calib_core_io PRIVATE ZLIB::ZLIB)
 
 calib_add_library(NAME core_detect
   SRCS detect/board.cc detect/charuco.cc detect/chessboard.cc detect/frame_selection.cc detect/thermal.cc
