@@ -9,7 +9,7 @@ target_link_libraries(calib_handeye PRIVATE calib::app calib::app_report calib::
 add_executable(calib_register calib_register_main.cc)
 target_link_libraries(calib_register PRIVATE calib::app calib::app_report calib::registration)
 
-add_executable(calib_camera calib_camera_main.cc)
+add_executable(calib_camera calib_camera_main.cc camera_archive.cc)
 target_link_libraries(calib_camera PRIVATE calib::app calib::app_report calib::intrinsics opencv_videoio)
 
 add_executable(calib_synth calib_synth_main.cc

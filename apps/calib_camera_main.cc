@@ -1,6 +1,7 @@
 // calib_camera: camera intrinsics from chessboard / ChArUco images, a video, or
 // a corners file (docs/calib_camera.md).
 #include "apps/app_util.h"
+#include "apps/camera_archive.h"
 #include "apps/report_flags.h"
 #include "core/camera/camera_model.h"
 #include "core/detect/board.h"
@@ -54,6 +55,15 @@ DEFINE_string(board,
               "chessboard:COLSxROWS:SQUARE_M (inner corners, as OpenCV's "
               "patternSize; the OpenCV samples are chessboard:9x6:0.025) or "
               "charuco:SQUARES_XxSQUARES_Y:SQUARE_M:MARKER_M:DICT. Required.");
+DEFINE_string(tarfile,
+              "",
+              "ROS camera_calibration's archive (calibrationdata.tar.gz): "
+              "calibrates from its left-NNNN.png images as --images would, and "
+              "prints its ost.yaml (or ost.txt) next to the result.");
+DEFINE_string(tarfile_out,
+              "",
+              "Also write an archive in ROS camera_calibration's layout: the "
+              "views used as left-NNNN.png, ost.yaml and ost.txt.");
 // --model's help, from the model registry (core/camera/camera_model_list.h).
 const char* ModelFlagHelp() {
   static const std::string help =
@@ -133,7 +143,8 @@ namespace calib {
 namespace {
 
 constexpr char kUsage[] =
-    "calib_camera --images=DIR|GLOB | --video=FILE|DEVICE | --corners=FILE\n"
+    "calib_camera --images=DIR|GLOB | --video=FILE|DEVICE | --corners=FILE |\n"
+    "             --tarfile=calibrationdata.tar.gz\n"
     "             --board=chessboard:9x6:0.025 [--model=radtan5] "
     "[--out_dir=calibration]\n"
     "Camera intrinsics from views of a chessboard or ChArUco board: Zhang's "
@@ -360,16 +371,18 @@ struct Setup {
   CameraModelType model = CameraModelType::kRadtan5;
   intrinsics::Options options;
   Eigen::Vector2i given_size = Eigen::Vector2i::Zero();  // --image_size
+  const ArchiveImageFolder* tarfile = nullptr;           // --tarfile's images
 };
 
 // --images / --video / --corners, --board, --model, --loss and the options of
 // the solve (--fix, --loss_scale, ...); a usage error names the flag.
 int ParseProblemFlags(Setup* setup) {
-  const int num_sources =
-      !FLAGS_images.empty() + !FLAGS_video.empty() + !FLAGS_corners.empty();
+  const int num_sources = !FLAGS_images.empty() + !FLAGS_video.empty() +
+                          !FLAGS_corners.empty() + !FLAGS_tarfile.empty();
   if (num_sources != 1) {
     return Fail(kExitUsageError,
-                "give exactly one of --images, --video, --corners (got " +
+                "give exactly one of --images, --video, --corners, --tarfile "
+                "(got " +
                     std::to_string(num_sources) + ")");
   }
   if (FLAGS_board.empty()) {
@@ -458,7 +471,8 @@ int CheckOtherFlags(Setup* setup) {
 // fixed files of --out_dir (the pictures' names come later; AtomicFileSet
 // still refuses to replace an input with them).
 std::vector<NamedPath> FixedOutputs() {
-  std::vector<NamedPath> outputs = {{"--save_corners", FLAGS_save_corners}};
+  std::vector<NamedPath> outputs = {{"--save_corners", FLAGS_save_corners},
+                                    {"--tarfile_out", FLAGS_tarfile_out}};
   for (const char* name :
        {"report.json", "report.html", "ost.yaml", "camera.yaml"}) {
     outputs.push_back({std::string("--out_dir's ") + name,
@@ -496,7 +510,8 @@ int CheckInputPathsExist() {
   }
   std::vector<NamedPath> inputs = {{"--corners", FLAGS_corners},
                                    {"--verify", FLAGS_verify},
-                                   {"--ground_truth", FLAGS_ground_truth}};
+                                   {"--ground_truth", FLAGS_ground_truth},
+                                   {"--tarfile", FLAGS_tarfile}};
   if (const int status = CheckInputsExist(inputs)) return status;
   if (const int status = CheckOutDirWritable("--out_dir", FLAGS_out_dir))
     return status;
@@ -515,10 +530,13 @@ int ReadImagesOrVideo(const Setup& setup,
                       std::vector<std::string>* warnings) {
   std::string error;
   std::vector<std::string> log;
-  if (!FLAGS_images.empty()) {
+  if (!FLAGS_images.empty() || setup.tarfile != nullptr) {
     std::vector<std::string> paths;
-    if (!ListImages(FLAGS_images, &paths, &error))
+    if (setup.tarfile != nullptr) {
+      paths = setup.tarfile->image_paths();
+    } else if (!ListImages(FLAGS_images, &paths, &error)) {
       return Fail(kExitDataError, error);
+    }
     std::vector<NamedPath> inputs;
     for (const std::string& path : paths) inputs.push_back({"--images", path});
     const std::string clash = OutputClash(FixedOutputs(), inputs);
@@ -729,9 +747,10 @@ intrinsics::ReportOptions MakeReportOptions(const std::string& command_line,
   report_options.command_line = command_line;
   report_options.inputs = {
       {"source",
-       !FLAGS_images.empty()  ? "--images=" + FLAGS_images
-       : !FLAGS_video.empty() ? "--video=" + FLAGS_video
-                              : "--corners=" + FLAGS_corners},
+       !FLAGS_images.empty()    ? "--images=" + FLAGS_images
+       : !FLAGS_video.empty()   ? "--video=" + FLAGS_video
+       : !FLAGS_tarfile.empty() ? "--tarfile=" + FLAGS_tarfile
+                                : "--corners=" + FLAGS_corners},
       {"board", BoardSpecToString(board_spec)},
       {"images", std::to_string(num_frames)},
       {"boards found", std::to_string(num_found)}};
@@ -926,6 +945,37 @@ void PrintSummary(const Setup& setup,
             << "/report.html and " << num_pictures << " pictures\n";
 }
 
+// --tarfile_out: the used views' images and the calibration, in ROS's
+// archive layout, added to `files` (nothing without the flag).
+int AddTarfileOut(const std::vector<Frame>& frames,
+                  const intrinsics::Result& result,
+                  AtomicFileSet* files) {
+  if (FLAGS_tarfile_out.empty()) return kExitSuccess;
+  std::vector<std::string> pngs;
+  std::string error;
+  for (const intrinsics::ViewStats& view : result.views) {
+    const auto frame =
+        std::find_if(frames.begin(), frames.end(), [&](const Frame& f) {
+          return f.name == view.name;
+        });
+    std::string png;
+    if (frame == frames.end() ||
+        !ViewImagePng(view.name, frame->path, frame->image, &png, &error)) {
+      return Fail(kExitDataError, "--tarfile_out: " + error);
+    }
+    pngs.push_back(std::move(png));
+  }
+  if (!AddTarfileOut(
+          FLAGS_tarfile_out,
+          pngs,
+          intrinsics::CameraInfoFromResult(result, FLAGS_camera_name),
+          files,
+          &error)) {
+    return Fail(kExitDataError, "--tarfile_out: " + error);
+  }
+  return kExitSuccess;
+}
+
 // Parse flags, read the detections, calibrate (or --verify), write, print.
 int Run(int argc, char** argv) {
   StepTimer timer;
@@ -935,7 +985,18 @@ int Run(int argc, char** argv) {
   if (const int status = ParseProblemFlags(&setup)) return status;
   if (const int status = CheckOtherFlags(&setup)) return status;
   if (const int status = CheckInputPathsExist()) return status;
+  if (const int status = CheckTarfileOut(FLAGS_tarfile_out,
+                                         HasRosDistortionModel(setup.model),
+                                         !FLAGS_verify.empty()))
+    return status;
   const PlanarBoard& board = setup.board_spec.board;
+  ArchiveImageFolder tarfile;
+  if (!FLAGS_tarfile.empty()) {
+    std::string error;
+    if (!tarfile.Open(FLAGS_tarfile, &error))
+      return FailOnFile(FLAGS_tarfile, error);
+    setup.tarfile = &tarfile;
+  }
 
   std::vector<Frame> frames;
   Eigen::Vector2i image_size = setup.given_size;
@@ -954,6 +1015,10 @@ int Run(int argc, char** argv) {
   intrinsics::ReportOptions report_options = MakeReportOptions(
       command_line, setup.board_spec, frames.size(), views.size());
   report_options.warnings = read_warnings;
+  for (const std::string& warning : tarfile.archive().warnings) {
+    report_options.warnings.push_back(warning);
+    std::cerr << "warning: " << warning << "\n";
+  }
   if (!FLAGS_verify.empty()) {
     return RunVerify(board, views, image_size, setup.options, &report_options);
   }
@@ -973,6 +1038,10 @@ int Run(int argc, char** argv) {
   }
 
   Report report = intrinsics::MakeReport(board, result, report_options);
+  const std::string ros_comparison = CompareWithArchive(
+      tarfile.archive(),
+      intrinsics::CameraInfoFromResult(result, FLAGS_camera_name),
+      &report);
   timer.Lap("report");
   const auto pictures = intrinsics::MakeReportPictures(
       result,
@@ -984,12 +1053,18 @@ int Run(int argc, char** argv) {
   for (const auto& [name, bytes] : pictures)
     files.Add(FLAGS_out_dir + "/" + name, bytes);
   timer.Lap("pictures (drawn and PNG-encoded)");
+  if (const int status = AddTarfileOut(frames, result, &files)) return status;
   bool write_ost = false;
   if (const int status =
           WriteOutputs(setup, result, report, &files, &timer, &write_ost))
     return status;
   PrintSummary(
       setup, result, report, report_options, pictures.size(), write_ost);
+  std::cout << ros_comparison
+            << (FLAGS_tarfile_out.empty()
+                    ? ""
+                    : "wrote " + FLAGS_tarfile_out +
+                          " (ROS camera_calibration's archive)\n");
   timer.Lap("text report");
   return kExitSuccess;
 }

@@ -27,6 +27,22 @@ calib_add_test(NAME calib_camera SRCS calib_camera_test.cc
                            CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                DEPENDS calib_camera calib_synth)
 
+# calib_camera --tarfile / --tarfile_out (ROS camera_calibration's archive) end to end, on 6
+# small calib_synth views (a few seconds): not slow.
+calib_add_test(NAME calib_camera_tarfile SRCS calib_camera_tarfile_test.cc
+               LINK_LIBS calib::core_io
+               DEFINITIONS CALIB_CAMERA_BIN="$<TARGET_FILE:calib_camera>"
+                           CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
+               DEPENDS calib_camera calib_synth)
+
+# calib_camera --tarfile_out's archive read by ROS's own Python code (python3-camera-calibration's
+# MonoCalibrator.do_tarfile_calibration, camera_calibration_parsers' readCalibration of ost.yaml
+# and ost.txt); skipped (77) when they are not installed.
+add_test(NAME apps/calib_camera_ros_archive
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/calib_camera_ros_archive_test.py
+                 $<TARGET_FILE:calib_camera> $<TARGET_FILE:calib_synth>)
+set_tests_properties(apps/calib_camera_ros_archive PROPERTIES SKIP_RETURN_CODE 77)
+
 # calib_thermal end to end renders two synthetic sets and detects ~20 thermal boards (1 min in
 # Release): Release pass only, like calib_camera's.
 calib_add_test(NAME calib_thermal SRCS calib_thermal_test.cc

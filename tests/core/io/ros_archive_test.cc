@@ -63,8 +63,7 @@ TEST(RosIniTest, WritesRosLayout) {
 TEST(RosIniTest, RoundTrips) {
   CameraInfo info;
   std::string error;
-  ASSERT_TRUE(CameraInfoFromRosIni(kRosIni, "ost.txt", &info, &error))
-      << error;
+  ASSERT_TRUE(CameraInfoFromRosIni(kRosIni, "ost.txt", &info, &error)) << error;
   const CameraInfo expected = SampleInfo();
   EXPECT_EQ(info.camera_name, "narrow_stereo");
   EXPECT_EQ(info.image_width, 640);
@@ -148,8 +147,8 @@ class RosArchiveTest : public calib::testing::TempDirTest {};
 
 TEST_F(RosArchiveTest, MakeAndReadBack) {
   std::string archive, error;
-  ASSERT_TRUE(MakeRosArchive({"png0", "png1"}, SampleInfo(), 1766400000,
-                             &archive, &error))
+  ASSERT_TRUE(MakeRosArchive(
+      {"png0", "png1"}, SampleInfo(), 1766400000, &archive, &error))
       << error;
   std::vector<TarMember> members;
   ASSERT_TRUE(ReadTar(archive, "a", &members, &error)) << error;
@@ -182,9 +181,10 @@ TEST_F(RosArchiveTest, NoLeftImagesIsAnError) {
   WriteAll(path, tar);
   RosArchive read;
   EXPECT_FALSE(ReadRosArchive(path, &read, &error));
-  EXPECT_EQ(error, "'" + path +
-                       "': no left-NNNN.png (or .pgm) image in the archive "
-                       "(its members: right-0000.png)");
+  EXPECT_EQ(error,
+            "'" + path +
+                "': no left-NNNN.png (or .pgm) image in the archive "
+                "(its members: right-0000.png)");
 }
 
 TEST_F(RosArchiveTest, ABadOstTxtIsAWarning) {

@@ -86,10 +86,16 @@ TEST(TarArchiveTest, HeaderIsPythonTarfilesLayout) {
   const std::string tar = Tar(SampleMembers());
   EXPECT_EQ(tar.substr(0, 14), std::string("left-0000.png\0", 14));
   EXPECT_EQ(tar.substr(100, 8), std::string("0000644\0", 8));
-  EXPECT_EQ(tar.substr(108, 16), std::string("0000000\0" "0000000\0", 16));
+  EXPECT_EQ(tar.substr(108, 16),
+            std::string("0000000\0"
+                        "0000000\0",
+                        16));
   EXPECT_EQ(tar.substr(124, 12), std::string("00000001304\0", 12));  // 708
   EXPECT_EQ(tar[156], '0');
-  EXPECT_EQ(tar.substr(257, 8), std::string("ustar\0" "00", 8));
+  EXPECT_EQ(tar.substr(257, 8),
+            std::string("ustar\0"
+                        "00",
+                        8));
   EXPECT_EQ(tar.substr(265, 11), std::string("calibrator\0", 11));
   EXPECT_EQ(tar.substr(154, 2), std::string("\0 ", 2));  // "%06o\0 "
 }
@@ -217,8 +223,8 @@ TEST_F(TarMembersTest, ReadsWhatSystemTarWrites) {
   WriteAll(folder_ / "in" / "left-0000.png", "png bytes");
   WriteAll(folder_ / "in" / "ost.txt", std::string(3000, 'o'));
   const std::string archive = (folder_ / "a.tar.gz").string();
-  ASSERT_EQ(std::system(("tar -C '" + (folder_ / "in").string() +
-                         "' -czf '" + archive + "' .")
+  ASSERT_EQ(std::system(("tar -C '" + (folder_ / "in").string() + "' -czf '" +
+                         archive + "' .")
                             .c_str()),
             0);
   std::vector<TarMember> read;
