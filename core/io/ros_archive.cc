@@ -95,8 +95,7 @@ bool CameraInfoFromRosIni(const std::string& text,
     const std::string key(line);
     if (key == "width" || key == "height" || key == "camera matrix" ||
         key == "distortion" || key == "rectification" || key == "projection") {
-      if (values.count(key))
-        return fail(number, "'" + key + "' given twice");
+      if (values.count(key)) return fail(number, "'" + key + "' given twice");
       current = &values[key];
       current->line = number;
       continue;
@@ -106,21 +105,23 @@ bool CameraInfoFromRosIni(const std::string& text,
     for (std::string_view token : tokens) {
       double value = 0;
       if (!ParseFiniteDouble(token, &value)) {
-        return fail(number, current == nullptr
-                                ? "unknown key '" + PrintableText(line) + "'"
-                                : "'" + PrintableText(token) +
-                                      "' is not a finite number");
+        return fail(
+            number,
+            current == nullptr
+                ? "unknown key '" + PrintableText(line) + "'"
+                : "'" + PrintableText(token) + "' is not a finite number");
       }
       numbers.push_back(value);
     }
-    if (current == nullptr)
-      return fail(number, "numbers before any key");
-    current->numbers.insert(current->numbers.end(), numbers.begin(),
-                            numbers.end());
+    if (current == nullptr) return fail(number, "numbers before any key");
+    current->numbers.insert(
+        current->numbers.end(), numbers.begin(), numbers.end());
   }
   // Each key's count; the size keys positive integers.
-  const auto get = [&](const std::string& key, std::vector<size_t> counts,
-                       bool required, const IniValue** value) {
+  const auto get = [&](const std::string& key,
+                       std::vector<size_t> counts,
+                       bool required,
+                       const IniValue** value) {
     const auto it = values.find(key);
     *value = nullptr;
     if (it == values.end()) {
@@ -130,11 +131,14 @@ bool CameraInfoFromRosIni(const std::string& text,
     if (std::find(counts.begin(), counts.end(), n) == counts.end()) {
       std::string expected;
       for (size_t i = 0; i < counts.size(); ++i) {
-        expected += (i == 0 ? "" : i + 1 == counts.size() ? " or " : ", ") +
+        expected += (i == 0                   ? ""
+                     : i + 1 == counts.size() ? " or "
+                                              : ", ") +
                     std::to_string(counts[i]);
       }
-      return fail(it->second.line, "'" + key + "' has " + std::to_string(n) +
-                                       " numbers, not " + expected);
+      return fail(it->second.line,
+                  "'" + key + "' has " + std::to_string(n) + " numbers, not " +
+                      expected);
     }
     *value = &it->second;
     return true;
@@ -148,19 +152,19 @@ bool CameraInfoFromRosIni(const std::string& text,
     return false;
   }
   CameraInfo parsed;
-  for (const auto& [value, size] :
-       {std::pair{width, &parsed.image_width},
-        std::pair{height, &parsed.image_height}}) {
+  for (const auto& [value, size] : {std::pair{width, &parsed.image_width},
+                                    std::pair{height, &parsed.image_height}}) {
     const double v = value->numbers[0];
     if (!(v >= 1 && v <= 1e6 && v == std::floor(v))) {
-      return fail(value->line, "'" + std::string(value == width ? "width"
-                                                                 : "height") +
-                                   "' must be a positive integer");
+      return fail(value->line,
+                  "'" + std::string(value == width ? "width" : "height") +
+                      "' must be a positive integer");
     }
     *size = static_cast<int>(v);
   }
   parsed.camera_name = camera_name.empty() ? "unknown" : camera_name;
-  for (int i = 0; i < 9; ++i) parsed.camera_matrix(i / 3, i % 3) = k->numbers[i];
+  for (int i = 0; i < 9; ++i)
+    parsed.camera_matrix(i / 3, i % 3) = k->numbers[i];
   parsed.distortion_coefficients = d->numbers;
   parsed.distortion_model = d->numbers.size() == 4   ? "equidistant"
                             : d->numbers.size() == 8 ? "rational_polynomial"
@@ -191,8 +195,7 @@ bool ReadRosArchive(const std::string& path,
   RosArchive read;
   std::string names;
   for (TarMember& member : members) {
-    if (names.size() < 200)
-      names += (names.empty() ? "" : ", ") + member.name;
+    if (names.size() < 200) names += (names.empty() ? "" : ", ") + member.name;
     if (member.name.rfind("left", 0) == 0 &&
         (EndsWith(member.name, ".png") || EndsWith(member.name, ".pgm"))) {
       read.left_images.push_back(std::move(member));
@@ -216,11 +219,12 @@ bool ReadRosArchive(const std::string& path,
     }
   }
   if (read.left_images.empty()) {
-    *error = "'" + path + "': no left-NNNN.png (or .pgm) image in the archive (" +
-             (members.empty() ? std::string("it is empty")
-                              : "its members: " + names +
-                                    (names.size() >= 200 ? ", ..." : "")) +
-             ")";
+    *error =
+        "'" + path + "': no left-NNNN.png (or .pgm) image in the archive (" +
+        (members.empty()
+             ? std::string("it is empty")
+             : "its members: " + names + (names.size() >= 200 ? ", ..." : "")) +
+        ")";
     return false;
   }
   *archive = std::move(read);

@@ -86,8 +86,8 @@ bool ChecksumMatches(std::string_view header) {
 }
 
 bool AllZero(std::string_view bytes) {
-  return std::all_of(bytes.begin(), bytes.end(),
-                     [](char c) { return c == '\0'; });
+  return std::all_of(
+      bytes.begin(), bytes.end(), [](char c) { return c == '\0'; });
 }
 
 // "left-0000.png" for "./left-0000.png" (what `tar -C dir .` writes).
@@ -165,7 +165,8 @@ bool Gunzip(std::string_view bytes, std::string* out, std::string* what) {
       break;
     }
     if (status == Z_STREAM_END) {
-      const std::string_view rest = bytes.substr(bytes.size() - stream.avail_in);
+      const std::string_view rest =
+          bytes.substr(bytes.size() - stream.avail_in);
       if (rest.empty() || AllZero(rest)) break;
       if (!IsGzip(rest)) {
         *what = "corrupt gzip data: " + std::to_string(rest.size()) +
@@ -191,14 +192,17 @@ bool Gunzip(std::string_view bytes, std::string* out, std::string* what) {
 }
 
 void PutText(std::string_view text, Field field, char* header) {
-  std::memcpy(header + field.offset, text.data(),
-              std::min(text.size(), field.size));
+  std::memcpy(
+      header + field.offset, text.data(), std::min(text.size(), field.size));
 }
 
 // `value` as `digits` octal digits and a NUL.
 void PutOctal(uint64_t value, int digits, Field field, char* header) {
   char text[32];
-  std::snprintf(text, sizeof(text), "%0*llo", digits,
+  std::snprintf(text,
+                sizeof(text),
+                "%0*llo",
+                digits,
                 static_cast<unsigned long long>(value));
   std::memcpy(header + field.offset, text, static_cast<size_t>(digits));
   header[field.offset + static_cast<size_t>(digits)] = '\0';
@@ -261,8 +265,10 @@ bool MakeTar(const std::vector<TarMember>& members,
     PutOctal(0, 7, kUid, header);
     PutOctal(0, 7, kGid, header);
     PutOctal(member.data.size(), 11, kSize, header);
-    PutOctal(static_cast<uint64_t>(std::max<int64_t>(0, member.mtime_s)), 11,
-             kMtime, header);
+    PutOctal(static_cast<uint64_t>(std::max<int64_t>(0, member.mtime_s)),
+             11,
+             kMtime,
+             header);
     header[kType.offset] = '0';
     PutText(std::string_view("ustar\0", 6), kMagic, header);
     PutText("00", kVersion, header);
@@ -288,12 +294,17 @@ bool MakeTar(const std::vector<TarMember>& members,
   return true;
 }
 
-bool GzipCompress(std::string_view data, std::string* gzipped,
+bool GzipCompress(std::string_view data,
+                  std::string* gzipped,
                   std::string* error) {
   z_stream stream{};
   // 16 + MAX_WBITS: a gzip wrapper with a zeroed header (no name, mtime 0).
-  if (deflateInit2(&stream, Z_DEFAULT_COMPRESSION, Z_DEFLATED, 16 + MAX_WBITS,
-                   8, Z_DEFAULT_STRATEGY) != Z_OK) {
+  if (deflateInit2(&stream,
+                   Z_DEFAULT_COMPRESSION,
+                   Z_DEFLATED,
+                   16 + MAX_WBITS,
+                   8,
+                   Z_DEFAULT_STRATEGY) != Z_OK) {
     *error = "zlib cannot start deflating";
     return false;
   }
@@ -302,8 +313,8 @@ bool GzipCompress(std::string_view data, std::string* gzipped,
   size_t offset = 0;
   int status = Z_OK;
   do {
-    const size_t part =
-        std::min<size_t>(data.size() - offset, std::numeric_limits<uInt>::max());
+    const size_t part = std::min<size_t>(data.size() - offset,
+                                         std::numeric_limits<uInt>::max());
     stream.next_in =
         reinterpret_cast<Bytef*>(const_cast<char*>(data.data() + offset));
     stream.avail_in = static_cast<uInt>(part);
@@ -360,9 +371,9 @@ bool ReadTar(std::string_view bytes,
     if (rest.size() < kBlock) {
       if (AllZero(rest)) break;
       if (number == 1) {
-        return fail("not a tar archive (nor gzip): " +
-                    std::to_string(rest.size()) +
-                    " bytes, less than one 512-byte header" + gz);
+        return fail(
+            "not a tar archive (nor gzip): " + std::to_string(rest.size()) +
+            " bytes, less than one 512-byte header" + gz);
       }
       return fail("truncated archive: the header of member " +
                   std::to_string(number) + " at byte " +
@@ -407,8 +418,8 @@ bool ReadTar(std::string_view bytes,
     }
     const std::string_view data = bytes.substr(data_offset, size);
     const uint64_t padded = (size + kBlock - 1) / kBlock * kBlock;
-    offset = data_offset + static_cast<size_t>(
-                               std::min<uint64_t>(padded, available));
+    offset = data_offset +
+             static_cast<size_t>(std::min<uint64_t>(padded, available));
     const char type = header[kType.offset];
     if (type == 'x') {  // pax extended header of the next member
       if (!PaxPath(data, &long_name, &has_long_name)) {
@@ -428,8 +439,7 @@ bool ReadTar(std::string_view bytes,
     const bool is_folder = type == '5' || name.empty() || name == "." ||
                            (is_file && name.back() == '/');
     if (!is_folder && !IsSafeMemberName(name)) {
-      return fail("member " + std::to_string(number) + " '" +
-                  Printable(name) +
+      return fail("member " + std::to_string(number) + " '" + Printable(name) +
                   "': refused: a path outside the archive's folder "
                   "(absolute, or with '..')");
     }
@@ -443,7 +453,8 @@ bool ReadTar(std::string_view bytes,
     members->push_back(std::move(member));
   }
   if (has_long_name) {
-    return fail("truncated archive: a long-name header with no member after it");
+    return fail(
+        "truncated archive: a long-name header with no member after it");
   }
   return true;
 }
@@ -472,9 +483,9 @@ bool WriteTarMembers(const std::vector<TarMember>& members,
         return false;
       }
     }
-    const int fd =
-        ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC,
-               0644);
+    const int fd = ::open(path.c_str(),
+                          O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC,
+                          0644);
     if (fd < 0) {
       *error = path + ": " + std::strerror(errno);
       return false;

@@ -14,11 +14,11 @@ namespace calib {
 
 // One regular file of an archive.
 struct TarMember {
-  std::string name;  // relative path inside the archive, '/'-separated
-  std::string data;  // the file's bytes
-  int mode = 0644;   // permission bits
-  int64_t mtime_s = 0;     // modification time, seconds since 1970
-  std::string uname;       // owner's user name ("calibrator" for ROS)
+  std::string name;     // relative path inside the archive, '/'-separated
+  std::string data;     // the file's bytes
+  int mode = 0644;      // permission bits
+  int64_t mtime_s = 0;  // modification time, seconds since 1970
+  std::string uname;    // owner's user name ("calibrator" for ROS)
 };
 
 // At most this many bytes of archive content are read (after gunzip): a ROS
@@ -41,7 +41,8 @@ bool MakeTar(const std::vector<TarMember>& members,
 
 // `data` gzip-compressed (RFC 1952; no file name, mtime 0, so the same input
 // gives the same bytes). False with *error only when zlib fails.
-bool GzipCompress(std::string_view data, std::string* gzipped,
+bool GzipCompress(std::string_view data,
+                  std::string* gzipped,
                   std::string* error);
 
 // Whether `bytes` starts with the gzip magic (1f 8b).
