@@ -109,8 +109,10 @@ const Shared& SharedViews() {
     }
     s->dir = pattern;
     const fs::path rendered = s->dir / "rendered";
-    const RunResult synth = RunApp({CALIB_SYNTH_BIN, "--kind=board_images",
-                                    "--num_views=6", "--seed=5",
+    const RunResult synth = RunApp({CALIB_SYNTH_BIN,
+                                    "--kind=board_images",
+                                    "--num_views=6",
+                                    "--seed=5",
                                     Flag("out_dir", rendered)});
     if (synth.status != 0) {
       s->error = "calib_synth failed: " + synth.err;
@@ -163,8 +165,8 @@ class TarfileTest : public calib::testing::TempDirTest {
 TEST_F(TarfileTest, SameResultAsImagesAndRosBesideIt) {
   const Shared& s = SharedViews();
   const fs::path images_out = folder_ / "images_out";
-  const RunResult images = RunCamera(
-      {Flag("images", s.views), kBoard, Flag("out_dir", images_out)});
+  const RunResult images =
+      RunCamera({Flag("images", s.views), kBoard, Flag("out_dir", images_out)});
   ASSERT_EQ(images.status, 0) << images.err;
   {
     const fs::path archive =
@@ -174,9 +176,11 @@ TEST_F(TarfileTest, SameResultAsImagesAndRosBesideIt) {
         RunCamera({Flag("tarfile", archive), kBoard, Flag("out_dir", out)});
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_EQ(ReadAll(out / "ost.yaml"), ReadAll(images_out / "ost.yaml"));
-    EXPECT_EQ(ReadAll(out / "camera.yaml"), ReadAll(images_out / "camera.yaml"));
-    EXPECT_THAT(r.out, HasSubstr("ROS camera_calibration's calibration in the "
-                                 "archive (ost.yaml) next to calib's:"));
+    EXPECT_EQ(ReadAll(out / "camera.yaml"),
+              ReadAll(images_out / "camera.yaml"));
+    EXPECT_THAT(r.out,
+                HasSubstr("ROS camera_calibration's calibration in the "
+                          "archive (ost.yaml) next to calib's:"));
     EXPECT_THAT(r.out, HasSubstr("calib - ROS\n  fx             521.123"));
     const nlohmann::json report =
         nlohmann::json::parse(ReadAll(out / "report.json"));
@@ -189,8 +193,12 @@ TEST_F(TarfileTest, SameResultAsImagesAndRosBesideIt) {
   fs::create_directory(tmp);
   const fs::path plain =
       WriteArchive("calibrationdata.tar", s.members, /*gzip=*/false);
-  const RunResult r = RunApp({"env", "TMPDIR=" + tmp.string(), CALIB_CAMERA_BIN,
-                              Flag("tarfile", plain), kBoard, "--threads=1",
+  const RunResult r = RunApp({"env",
+                              "TMPDIR=" + tmp.string(),
+                              CALIB_CAMERA_BIN,
+                              Flag("tarfile", plain),
+                              kBoard,
+                              "--threads=1",
                               "--max_view_pictures=0",
                               Flag("out_dir", folder_ / "tar_out")});
   EXPECT_EQ(r.status, 0) << r.err;
@@ -204,7 +212,8 @@ TEST_F(TarfileTest, TarfileOutWritesRosLayout) {
   const fs::path out = folder_ / "out";
   const fs::path written = folder_ / "sub" / "calibrationdata.tar.gz";
   fs::create_directory(folder_ / "sub");
-  const RunResult r = RunCamera({Flag("images", s.views), kBoard,
+  const RunResult r = RunCamera({Flag("images", s.views),
+                                 kBoard,
                                  Flag("out_dir", out),
                                  Flag("tarfile_out", written)});
   ASSERT_EQ(r.status, 0) << r.err;
@@ -247,8 +256,8 @@ TEST_F(TarfileTest, BadArchivesFailNamingTheFile) {
   WriteAll(folder_ / "cut.tar.gz", bytes.substr(0, bytes.size() / 2));
   WriteAll(folder_ / "text.tar.gz", "not an archive\n");
   WriteArchive("right_only.tar", {Member("right-0000.png", "x")}, false);
-  WriteArchive("escape.tar", {Member("left-0000.png", s.members[0].data)},
-               false);
+  WriteArchive(
+      "escape.tar", {Member("left-0000.png", s.members[0].data)}, false);
   {
     // A member "../escaped.png" (MakeTar refuses to write one; patch it).
     std::string tar = ReadAll(folder_ / "escape.tar");
@@ -277,7 +286,9 @@ TEST_F(TarfileTest, BadArchivesFailNamingTheFile) {
   for (const auto& c : cases) {
     const fs::path path = folder_ / c.file;
     const RunResult r =
-        RunCamera({Flag("tarfile", path), kBoard, Flag("out_dir", out),
+        RunCamera({Flag("tarfile", path),
+                   kBoard,
+                   Flag("out_dir", out),
                    Flag("tarfile_out", folder_ / "new.tar.gz")});
     EXPECT_EQ(r.status, c.status) << c.file << ": " << r.err;
     EXPECT_THAT(r.err, HasSubstr(path.string())) << c.file;
@@ -298,12 +309,14 @@ TEST_F(TarfileTest, UsageErrors) {
   } cases[] = {
       {{Flag("tarfile", archive), Flag("images", s.views)},
        "give exactly one of --images, --video, --corners, --tarfile (got 2)"},
-      {{Flag("tarfile", folder_)}, "--tarfile: '" + folder_.string() + "' is a folder"},
+      {{Flag("tarfile", folder_)},
+       "--tarfile: '" + folder_.string() + "' is a folder"},
       {{Flag("tarfile", archive), Flag("tarfile_out", archive)},
        "is the input --tarfile"},
       {{Flag("images", s.views), Flag("tarfile_out", folder_)},
        "--tarfile_out: '" + folder_.string() + "' is a folder, not a file"},
-      {{Flag("images", s.views), "--model=double_sphere",
+      {{Flag("images", s.views),
+        "--model=double_sphere",
         Flag("tarfile_out", folder_ / "x.tar.gz")},
        "--tarfile_out: ROS camera_info has no distortion_model"},
   };

@@ -27,7 +27,7 @@ set_source_files_properties(${detect_dir}/board.cc PROPERTIES
   COMPILE_OPTIONS -fsanitize=fuzzer-no-link,address)
 
 foreach(harness point_pairs transform_yaml camera_yaml corners board_spec lab_text frame_list
-    station_poses point_cloud image_bytes image_folder)
+    station_poses point_cloud image_bytes image_folder tar_archive)
   add_executable(fuzz_${harness} ${harness}_fuzzer.cc)
   target_compile_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer,address)
   target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer,address)

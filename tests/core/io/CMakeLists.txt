@@ -16,4 +16,6 @@ calib_add_test(NAME station_poses_io_test SRCS station_poses_io_test.cc LINK_LIB
 target_compile_definitions(core_io_station_poses_io_test PRIVATE CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 calib_add_test(NAME yaml_text_test SRCS yaml_text_test.cc LINK_LIBS calib::core_io yaml-cpp)
 calib_add_test(NAME tar_archive_test SRCS tar_archive_test.cc LINK_LIBS calib::core_io)
+# The fuzz corpus' archives of Python's tarfile (PAX, GNU long names).
+target_compile_definitions(core_io_tar_archive_test PRIVATE CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 calib_add_test(NAME ros_archive_test SRCS ros_archive_test.cc LINK_LIBS calib::core_io)

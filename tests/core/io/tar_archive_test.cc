@@ -185,6 +185,34 @@ TEST(TarArchiveTest, RefusesPathsOutsideTheFolder) {
   EXPECT_FALSE(IsSafeMemberName(""));
 }
 
+TEST(TarArchiveTest, ReadsPaxAndGnuLongNamesAndSkipsFolders) {
+  // Seeds of the fuzz corpus, written by Python's tarfile (PAX and GNU
+  // formats, a folder entry and "./" names).
+  const fs::path corpus =
+      fs::path(CALIB_SOURCE_DIR) / "tests/fuzz/corpus/tar_archive";
+  const struct {
+    const char* file;
+    std::string name;
+  } cases[] = {
+      {"pax_long_name.tar",
+       [] {
+         std::string n;
+         for (int i = 0; i < 60; ++i) n += "d/";
+         return n + "left-0001.png";
+       }()},
+      {"gnu_long_name.tar", std::string(120, 'e') + "/left-0002.png"},
+      {"folder_and_dot_slash.tar", "left-0000.png"},
+  };
+  for (const auto& c : cases) {
+    std::vector<TarMember> read;
+    std::string error;
+    ASSERT_TRUE(ReadTar(ReadAll(corpus / c.file), c.file, &read, &error))
+        << error;
+    ASSERT_EQ(read.size(), 1u) << c.file;
+    EXPECT_EQ(read[0].name, c.name);
+  }
+}
+
 class TarMembersTest : public calib::testing::TempDirTest {};
 
 TEST_F(TarMembersTest, WritesMembersInsideTheFolderOnly) {
