@@ -53,8 +53,8 @@ bool ArchiveImageFolder::Open(const std::string& path, std::string* error) {
   if (ec) temp = "/tmp";
   std::string pattern = (temp / "calib_camera-tarfile.XXXXXX").string();
   if (::mkdtemp(pattern.data()) == nullptr) {
-    *error = "'" + path + "': no temporary folder for its images: " +
-             pattern + ": " + std::strerror(errno);
+    *error = "'" + path + "': no temporary folder for its images: " + pattern +
+             ": " + std::strerror(errno);
     return false;
   }
   folder_ = pattern;
@@ -106,24 +106,24 @@ std::string CompareWithArchive(const RosArchive& archive,
       ros.distortion_model == ours.distortion_model &&
       ros.distortion_coefficients.size() == ours.distortion_coefficients.size();
   if (same_model) {
-    const std::vector<std::string> names = DistortionNames(ros.distortion_model);
+    const std::vector<std::string> names =
+        DistortionNames(ros.distortion_model);
     for (size_t i = 0; i < ros.distortion_coefficients.size(); ++i) {
-      rows.push_back({i < names.size() ? names[i] : "d" + std::to_string(i),
-                      {ros.distortion_coefficients[i],
-                       ours.distortion_coefficients[i]}});
+      rows.push_back(
+          {i < names.size() ? names[i] : "d" + std::to_string(i),
+           {ros.distortion_coefficients[i], ours.distortion_coefficients[i]}});
     }
   } else {
-    report->warnings.push_back(
-        "the archive's " + file + " is a " + ros.distortion_model +
-        " camera, calib's a " + ours.distortion_model +
-        " one: only fx, fy, cx, cy are compared");
+    report->warnings.push_back("the archive's " + file + " is a " +
+                               ros.distortion_model + " camera, calib's a " +
+                               ours.distortion_model +
+                               " one: only fx, fy, cx, cy are compared");
   }
   if (ros.image_width != ours.image_width ||
       ros.image_height != ours.image_height) {
     report->warnings.push_back(
-        "the archive's " + file + " is for " +
-        std::to_string(ros.image_width) + "x" +
-        std::to_string(ros.image_height) + " images, its images are " +
+        "the archive's " + file + " is for " + std::to_string(ros.image_width) +
+        "x" + std::to_string(ros.image_height) + " images, its images are " +
         std::to_string(ours.image_width) + "x" +
         std::to_string(ours.image_height));
   }
@@ -144,7 +144,10 @@ std::string CompareWithArchive(const RosArchive& archive,
     table.values.push_back({ros_value, our_value, our_value - ros_value});
     table.flagged.push_back(false);
     char line[160];
-    std::snprintf(line, sizeof(line), "  %-9s %12s %12s %12s\n", name.c_str(),
+    std::snprintf(line,
+                  sizeof(line),
+                  "  %-9s %12s %12s %12s\n",
+                  name.c_str(),
                   FormatFixed(ros_value, decimals).c_str(),
                   FormatFixed(our_value, decimals).c_str(),
                   FormatFixed(our_value - ros_value, decimals).c_str());
@@ -190,8 +193,11 @@ bool AddTarfileOut(const std::string& path,
                    AtomicFileSet* files,
                    std::string* error) {
   std::string archive;
-  if (!MakeRosArchive(png_images, info, static_cast<int64_t>(std::time(nullptr)),
-                      &archive, error)) {
+  if (!MakeRosArchive(png_images,
+                      info,
+                      static_cast<int64_t>(std::time(nullptr)),
+                      &archive,
+                      error)) {
     return false;
   }
   files->Add(path, std::move(archive));
