@@ -542,6 +542,10 @@ int ReadImagesOrVideo(const Setup& setup,
     const std::string clash = OutputClash(FixedOutputs(), inputs);
     if (!clash.empty()) return Fail(kExitUsageError, clash);
     *frames = DetectImages(paths, setup.board_spec);
+    for (Frame& frame : *frames) {
+      if (setup.tarfile)
+        frame.read_error = setup.tarfile->InArchive(frame.read_error);
+    }
     std::vector<Frame> readable;
     for (Frame& frame : *frames) {
       if (frame.readable) {

@@ -58,6 +58,7 @@ bool ArchiveImageFolder::Open(const std::string& path, std::string* error) {
     return false;
   }
   folder_ = pattern;
+  path_ = path;
   std::string why;
   if (!WriteTarMembers(archive.left_images, folder_, &paths_, &why)) {
     *error = "'" + path + "': cannot extract its images: " + why;
@@ -66,6 +67,18 @@ bool ArchiveImageFolder::Open(const std::string& path, std::string* error) {
   archive.left_images.clear();  // on disk now; the bytes are not needed
   archive_ = std::move(archive);
   return true;
+}
+
+std::string ArchiveImageFolder::InArchive(const std::string& message) const {
+  if (folder_.empty()) return message;
+  const std::string prefix = folder_ + "/";
+  std::string out = message;
+  for (size_t at = out.find(prefix); at != std::string::npos;
+       at = out.find(prefix, at)) {
+    out.replace(at, prefix.size(), path_ + ": ");
+    at += path_.size() + 2;
+  }
+  return out;
 }
 
 int CheckTarfileOut(const std::string& path, bool ros_model, bool verify) {

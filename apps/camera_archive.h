@@ -36,8 +36,13 @@ class ArchiveImageFolder {
   const std::vector<std::string>& image_paths() const { return paths_; }
   // The archive's ost.yaml / ost.txt and warnings (left_images emptied).
   const RosArchive& archive() const { return archive_; }
+  // `message` with each extracted image's path, which is gone once the run
+  // ends, named as the member of the archive: "/tmp/calib_camera-tarfile.x/
+  // left-0003.png: ..." -> "calibrationdata.tar.gz: left-0003.png: ...".
+  std::string InArchive(const std::string& message) const;
 
  private:
+  std::string path_;  // the archive
   std::string folder_;
   std::vector<std::string> paths_;
   RosArchive archive_;

@@ -256,6 +256,9 @@ TEST_F(TarfileTest, BadArchivesFailNamingTheFile) {
   WriteAll(folder_ / "cut.tar.gz", bytes.substr(0, bytes.size() / 2));
   WriteAll(folder_ / "text.tar.gz", "not an archive\n");
   WriteArchive("right_only.tar", {Member("right-0000.png", "x")}, false);
+  WriteArchive("bad_png.tar",
+               {s.members[0], Member("left-0001.png", "not a PNG")},
+               false);
   WriteArchive(
       "escape.tar", {Member("left-0000.png", s.members[0].data)}, false);
   {
@@ -282,6 +285,7 @@ TEST_F(TarfileTest, BadArchivesFailNamingTheFile) {
       {"text.tar.gz", 1, "not a tar archive (nor gzip)"},
       {"right_only.tar", 1, "no left-NNNN.png (or .pgm) image in the archive"},
       {"escape.tar", 1, "'../left-0000.png': refused"},
+      {"bad_png.tar", 1, ": left-0001.png: cannot be read as an image"},
   };
   for (const auto& c : cases) {
     const fs::path path = folder_ / c.file;
