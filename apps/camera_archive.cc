@@ -61,7 +61,7 @@ bool ArchiveImageFolder::Open(const std::string& path, std::string* error) {
   path_ = path;
   std::string why;
   if (!WriteTarMembers(archive.left_images, folder_, &paths_, &why)) {
-    *error = "'" + path + "': cannot extract its images: " + why;
+    *error = "'" + path + "': cannot extract its images: " + InArchive(why);
     return false;
   }
   archive.left_images.clear();  // on disk now; the bytes are not needed

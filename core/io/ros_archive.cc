@@ -198,6 +198,13 @@ bool ReadRosArchive(const std::string& path,
     if (names.size() < 200) names += (names.empty() ? "" : ", ") + member.name;
     if (member.name.rfind("left", 0) == 0 &&
         (EndsWith(member.name, ".png") || EndsWith(member.name, ".pgm"))) {
+      for (const TarMember& earlier : read.left_images) {
+        if (earlier.name == member.name) {
+          *error = "'" + path + "': member '" + member.name +
+                   "' is in the archive twice";
+          return false;
+        }
+      }
       read.left_images.push_back(std::move(member));
       continue;
     }

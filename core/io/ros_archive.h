@@ -81,8 +81,9 @@ struct RosArchive {
 
 // Reads the archive file `path` (ReadTar; noted as an input of the run).
 // False with *error naming `path` when it cannot be read, is not a valid
-// archive (ReadTar's messages), or has no left image ("'<path>': no
-// left-NNNN.png (or .pgm) image in the archive (its members: ...)").
+// archive (ReadTar's messages), has a left image twice, or has no left
+// image ("'<path>': no left-NNNN.png (or .pgm) image in the archive (its
+// members: ...)").
 bool ReadRosArchive(const std::string& path,
                     RosArchive* archive,
                     std::string* error);

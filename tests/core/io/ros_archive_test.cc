@@ -187,6 +187,19 @@ TEST_F(RosArchiveTest, NoLeftImagesIsAnError) {
                 "(its members: right-0000.png)");
 }
 
+TEST_F(RosArchiveTest, ALeftImageTwiceIsAnError) {
+  TarMember member;
+  member.name = "left-0000.png";
+  std::string tar, error;
+  ASSERT_TRUE(MakeTar({member, member}, &tar, &error));
+  const std::string path = (folder_ / "a.tar").string();
+  WriteAll(path, tar);
+  RosArchive read;
+  EXPECT_FALSE(ReadRosArchive(path, &read, &error));
+  EXPECT_EQ(error,
+            "'" + path + "': member 'left-0000.png' is in the archive twice");
+}
+
 TEST_F(RosArchiveTest, ABadOstTxtIsAWarning) {
   std::vector<TarMember> members(2);
   members[0].name = "left-0000.png";
