@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -108,6 +109,13 @@ const Shared& SharedViews() {
       return s;
     }
     s->dir = pattern;
+    // Removed when the test binary ends.
+    static fs::path shared_dir;
+    shared_dir = s->dir;
+    std::atexit([] {
+      std::error_code ec;
+      fs::remove_all(shared_dir, ec);
+    });
     const fs::path rendered = s->dir / "rendered";
     const RunResult synth = RunApp({CALIB_SYNTH_BIN,
                                     "--kind=board_images",
