@@ -18,7 +18,8 @@ add_executable(calib_synth calib_synth_main.cc
   calib_synth/synth_thermal_frames.cc)
 target_link_libraries(calib_synth PRIVATE calib::app calib::core opencv_videoio)
 
-add_executable(calib_thermal calib_thermal_main.cc)
+# thermal_align.cc: the --align mode; thermal_frames.cc: the triplets both modes read.
+add_executable(calib_thermal calib_thermal_main.cc thermal_align.cc thermal_frames.cc)
 target_link_libraries(calib_thermal PRIVATE calib::app calib::app_report calib::thermal_rgb)
 
 # In a catkin workspace the apps go where rosrun looks (lib/calib), elsewhere to bin/.

@@ -3,6 +3,8 @@
 // warped into the RGB image (docs/calib_thermal.md).
 #include "apps/app_util.h"
 #include "apps/report_flags.h"
+#include "apps/thermal_align.h"
+#include "apps/thermal_frames.h"
 #include "core/camera/camera_model.h"
 #include "core/detect/board.h"
 #include "core/detect/thermal.h"
@@ -140,26 +142,6 @@ constexpr char kUsage[] =
     "solved; the thermal image is\n"
     "then warped into the RGB image.";
 
-std::string ImageSizeText(int width, int height) {
-  return std::to_string(width) + "x" + std::to_string(height);
-}
-
-// All --frames=... values of the command line (gflags keeps only the last).
-std::vector<std::string> AllFramesFlags(int argc, char** argv) {
-  std::vector<std::string> values;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    for (const std::string prefix : {"--frames=", "-frames="}) {
-      if (arg.rfind(prefix, 0) == 0)
-        values.push_back(arg.substr(prefix.size()));
-    }
-    if ((arg == "--frames" || arg == "-frames") && i + 1 < argc) {
-      values.push_back(argv[i + 1]);
-    }
-  }
-  return values;
-}
-
 struct LoadedFrame {
   std::string name;
   FrameTriplet paths;
@@ -167,20 +149,6 @@ struct LoadedFrame {
   thermal_rgb::LiftResult lift;
   std::vector<Eigen::Vector2d> rgb_px, thermal_px;
 };
-
-// Reads one image; the message names the file and what is wrong.
-bool ReadImage(const std::string& what,
-               const std::string& path,
-               int flags,
-               cv::Mat* image,
-               std::string* error) {
-  std::string problem;
-  if (!ReadImageFile(path, flags, image, &problem)) {
-    *error = path + ": cannot read the " + what + " image: " + problem;
-    return false;
-  }
-  return true;
-}
 
 // The thermal.yaml text: the thermal camera as a ROS camera_info (so that it
 // reads back as --thermal_intrinsics, and in ROS), then thermal_from_rgb with
@@ -427,43 +395,9 @@ int ReadTriplets(const std::vector<std::string>& frames_flags,
   if (const int status = CheckInputsExist(inputs)) return status;
   if (const int status = CheckOutDirWritable("--out_dir", FLAGS_out_dir))
     return status;
-  if (!FLAGS_frames_list.empty()) {
-    std::string text;
-    if (!ReadTextFile(FLAGS_frames_list, &text, &error)) {
-      return FailOnFile(FLAGS_frames_list, "--frames_list: " + error);
-    }
-    const std::string base =
-        std::filesystem::path(FLAGS_frames_list).parent_path().string();
-    if (!ParseFrameList(text, FLAGS_frames_list, base, &triplets, &error)) {
-      return Fail(kExitDataError, "--frames_list: " + error);
-    }
-  } else {
-    for (const std::string& value : frames_flags) {
-      FrameTriplet triplet;
-      if (!ParseFrameTriplet(value, &triplet, &error)) {
-        return Fail(kExitUsageError, "--frames: " + error);
-      }
-      triplets.push_back(triplet);
-    }
-  }
-  // A path on the command line (--frames) that is not a file is bad usage; one
-  // named in --frames_list is that file's data (exit 1, with its line).
-  for (const FrameTriplet& t : triplets) {
-    for (const std::string& path : {t.rgb, t.depth, t.thermal}) {
-      if (t.line == 0) {
-        if (const int status = CheckRegularFile("--frames", path))
-          return status;
-      } else if (std::error_code ec; !std::filesystem::exists(path, ec)) {
-        return Fail(kExitDataError,
-                    FLAGS_frames_list + ":" + std::to_string(t.line) + ": '" +
-                        path + "' does not exist");
-      }
-      inputs.push_back({t.line > 0
-                            ? FLAGS_frames_list + ":" + std::to_string(t.line)
-                            : std::string("--frames"),
-                        path});
-    }
-  }
+  if (const int status =
+          ParseTriplets(frames_flags, FLAGS_frames_list, &triplets, &inputs))
+    return status;
   const std::string clash = OutputClash(FixedOutputs(), inputs);
   if (!clash.empty()) return Fail(kExitUsageError, clash);
   return kExitSuccess;
@@ -518,36 +452,9 @@ int ReadFrame(const std::vector<FrameTriplet>& triplets,
   frame.paths = triplets[f];
   frame.name = "frame " + std::to_string(f) + " (" +
                std::filesystem::path(triplets[f].rgb).filename().string() + ")";
-  if (!ReadImage(
-          "RGB", frame.paths.rgb, cv::IMREAD_COLOR, &frame.rgb, &error) ||
-      !ReadImage("depth",
-                 frame.paths.depth,
-                 cv::IMREAD_UNCHANGED,
-                 &frame.depth,
-                 &error) ||
-      !ReadImage("thermal",
-                 frame.paths.thermal,
-                 cv::IMREAD_UNCHANGED,
-                 &frame.thermal,
-                 &error)) {
+  if (!ReadTripletImages(
+          frame.paths, &frame.rgb, &frame.depth, &frame.thermal, &error)) {
     return Fail(kExitDataError, error);
-  }
-  if (frame.depth.type() != CV_16UC1) {
-    return Fail(kExitDataError,
-                frame.paths.depth +
-                    ": the depth image must be 16-bit, one "
-                    "channel (a RealSense depth PNG); this one is " +
-                    std::to_string(8 * frame.depth.elemSize1()) + "-bit with " +
-                    std::to_string(frame.depth.channels()) +
-                    " channel(s) (an 8-bit depth has lost its metric values)");
-  }
-  if (frame.depth.size() != frame.rgb.size()) {
-    return Fail(kExitDataError,
-                frame.paths.depth + ": the depth image is " +
-                    ImageSizeText(frame.depth.cols, frame.depth.rows) +
-                    ", its RGB image " + frame.paths.rgb + " is " +
-                    ImageSizeText(frame.rgb.cols, frame.rgb.rows) +
-                    ": the depth must be aligned to the colour image");
   }
   const Eigen::Vector2i this_rgb(frame.rgb.cols, frame.rgb.rows);
   const Eigen::Vector2i this_thermal(frame.thermal.cols, frame.thermal.rows);
@@ -990,6 +897,8 @@ int Run(int argc, char** argv) {
   const std::string command_line = CommandLineString(argc, argv);
   const std::vector<std::string> frames_flags = AllFramesFlags(argc, argv);
   ParseAppCommandLine(kUsage, &argc, &argv, /*repeatable=*/{"frames"});
+  if (AlignRequested()) return RunAlign(frames_flags);  // apps/thermal_align.h
+  if (const int status = CheckNoAlignOnlyFlags()) return status;
   std::string error;
   InputFlags flags;
   int status = ParseInputFlags(frames_flags, &flags);

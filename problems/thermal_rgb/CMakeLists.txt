@@ -1,8 +1,9 @@
-# The thermal image warped into the RGB image through depth (its own library: the app and the
-# benchmark use it without the calibration).
+# The thermal image warped into the RGB image through depth, and the Aligner of new frames with
+# a saved calibration (their own library: the app and the benchmark use them without the
+# calibration).
 calib_add_library(
   NAME thermal_rgb_warp
-  SRCS warp.cc
+  SRCS aligner.cc warp.cc
   LINK_LIBS calib::core opencv_core opencv_imgproc
 )
 calib_add_library(
