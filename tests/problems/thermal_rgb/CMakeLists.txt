@@ -1,4 +1,5 @@
 calib_add_test(NAME warp SRCS warp_test.cc LINK_LIBS calib::thermal_rgb_warp ${OpenCV_LIBS})
+calib_add_test(NAME aligner SRCS aligner_test.cc LINK_LIBS calib::thermal_rgb_warp ${OpenCV_LIBS})
 calib_add_test(NAME lifting SRCS lifting_test.cc LINK_LIBS calib::thermal_rgb ${OpenCV_LIBS})
 calib_add_test(NAME thermal_rgb SRCS thermal_rgb_test.cc LINK_LIBS calib::thermal_rgb ${OpenCV_LIBS})
 calib_add_test(NAME thermal_seed_refine SRCS thermal_seed_refine_test.cc LINK_LIBS calib::thermal_rgb calib::core_synthetic)
