@@ -132,9 +132,8 @@ int ReadCalibration(thermal_rgb::Aligner::Calibration* calibration) {
   const bool camera_model = error.rfind(FLAGS_camera_model + ":", 0) == 0;
   const std::string& path =
       camera_model ? FLAGS_camera_model : FLAGS_rgb_intrinsics;
-  return FailOnFile(path,
-                    (camera_model ? "--camera_model: " : "--rgb_intrinsics: ") +
-                        error);
+  return FailOnFile(
+      path, (camera_model ? "--camera_model: " : "--rgb_intrinsics: ") + error);
 }
 
 // Every output of the triplets 0..num_triplets-1, for OutputClash.
@@ -143,8 +142,8 @@ std::vector<NamedPath> AlignOutputs(size_t num_triplets) {
   for (size_t i = 0; i < num_triplets; ++i) {
     for (const char* what : {"thermal_to_rgb", "combined"}) {
       const std::string name = OutputName(static_cast<int>(i), what);
-      outputs.push_back({"--out_dir's aligned/" + name,
-                         (AlignedDir() / name).string()});
+      outputs.push_back(
+          {"--out_dir's aligned/" + name, (AlignedDir() / name).string()});
     }
   }
   return outputs;
@@ -196,9 +195,9 @@ int AlignAll(const thermal_rgb::Aligner::Calibration& calibration,
     const auto start = std::chrono::steady_clock::now();
     if (!aligner->Align(
             input.rgb, input.depth, input.thermal, &aligned, &error)) {
-      return Fail(kExitDataError,
-                  SourceOfError(input, error) + ": " + input.name + ": " +
-                      error);
+      return Fail(
+          kExitDataError,
+          SourceOfError(input, error) + ": " + input.name + ": " + error);
     }
     const double ms = MillisecondsSince(start);
     total_ms += ms;
@@ -214,9 +213,10 @@ int AlignAll(const thermal_rgb::Aligner::Calibration& calibration,
     if (!files.Commit(&error)) {
       return Fail(kExitUsageError, "--out_dir: " + error);
     }
-    std::cout << input.name << ": warp " << FormatFixed(ms, 2) << " ms -> "
-              << (AlignedDir() / warped_name).string() << ", "
-              << combined_name << "\n";
+    // Progress, on stderr (docs/conventions.md); the summary is the result.
+    std::cerr << input.name << ": warp " << FormatFixed(ms, 2) << " ms -> "
+              << (AlignedDir() / warped_name).string() << ", " << combined_name
+              << "\n";
   }
   if (!error.empty()) return Fail(kExitDataError, error);
   if (num_frames == 0) return Fail(kExitUsageError, "no frames given");

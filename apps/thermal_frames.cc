@@ -83,9 +83,8 @@ int ParseTriplets(const std::vector<std::string>& frames_flags,
                     frames_list + ":" + std::to_string(t.line) + ": '" + path +
                         "' does not exist");
       }
-      inputs->push_back({t.line > 0
-                             ? frames_list + ":" + std::to_string(t.line)
-                             : std::string("--frames"),
+      inputs->push_back({t.line > 0 ? frames_list + ":" + std::to_string(t.line)
+                                    : std::string("--frames"),
                          path});
     }
   }

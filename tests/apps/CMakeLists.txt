@@ -36,6 +36,14 @@ calib_add_test(NAME calib_thermal SRCS calib_thermal_test.cc
                            CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                DEPENDS calib_thermal calib_synth)
 
+# calib_thermal --align end to end: one render of 3 triplets, one calibration, short --align
+# runs (a few seconds): not slow.
+calib_add_test(NAME calib_thermal_align SRCS calib_thermal_align_test.cc
+               LINK_LIBS calib::core ${OpenCV_LIBS}
+               DEFINITIONS CALIB_THERMAL_BIN="$<TARGET_FILE:calib_thermal>"
+                           CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
+               DEPENDS calib_thermal calib_synth)
+
 # Rendering-heavy (five runs of calib_synth), like apps/synth_board_images.
 calib_add_test(NAME synth_thermal_frames SRCS synth_thermal_frames_test.cc
                LINK_LIBS calib::core ${OpenCV_LIBS} LABELS slow

@@ -15,8 +15,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <cstdint>
+#include <filesystem>
 #include <optional>
 #include <string>
 
@@ -80,8 +80,7 @@ cv::Mat LinearThermal(const CameraSpec& thermal) {
   cv::Mat image(thermal.image_size.y(), thermal.image_size.x(), CV_16UC1);
   for (int v = 0; v < image.rows; ++v) {
     for (int u = 0; u < image.cols; ++u) {
-      image.at<uint16_t>(v, u) =
-          static_cast<uint16_t>(kF0 + kFu * u + kFv * v);
+      image.at<uint16_t>(v, u) = static_cast<uint16_t>(kF0 + kFu * u + kFv * v);
     }
   }
   return image;
@@ -128,8 +127,8 @@ int ExpectTruth(const AlignedFrame& aligned,
             thermal_from_rgb * (ray / ray.z() * (d * kDepthScaleM));
         Eigen::Vector2d uv;
         if (p.z() > 0 && Project(thermal.type, thermal.params.data(), p, &uv)) {
-          const bool inside = uv.x() >= 0 && uv.x() <= u_max && uv.y() >= 0 &&
-                              uv.y() <= v_max;
+          const bool inside =
+              uv.x() >= 0 && uv.x() <= u_max && uv.y() >= 0 && uv.y() <= v_max;
           near_border = std::abs(uv.x()) < kBorderMarginPx ||
                         std::abs(uv.x() - u_max) < kBorderMarginPx ||
                         std::abs(uv.y()) < kBorderMarginPx ||
@@ -186,15 +185,15 @@ TEST(Aligner, WarpsAsTheTruthAndOverlaysAsCalibThermal) {
   // a PlaneFill, which then gives the hole its plane's values.
   AlignedFrame again;
   ASSERT_TRUE(aligner.Align(rgb_image, depth, thermal_image, &again, &error));
-  EXPECT_EQ(cv::norm(again.thermal_to_rgb, aligned.thermal_to_rgb,
-                     cv::NORM_INF),
-            0.0);
+  EXPECT_EQ(
+      cv::norm(again.thermal_to_rgb, aligned.thermal_to_rgb, cv::NORM_INF),
+      0.0);
   PlaneFill fill;
   fill.normal_in_rgb = Eigen::Vector3d(0.15, -0.1, -1.0).normalized();
   fill.offset_m = 1.5;
   fill.outline_px = {{290, 190}, {350, 190}, {350, 240}, {290, 240}};
-  ASSERT_TRUE(aligner.Align(
-      rgb_image, depth, thermal_image, &again, &error, &fill));
+  ASSERT_TRUE(
+      aligner.Align(rgb_image, depth, thermal_image, &again, &error, &fill));
   EXPECT_EQ(again.valid.at<uint8_t>(215, 320), 255);
   EXPECT_EQ(aligned.valid.at<uint8_t>(215, 320), 0);
 }
@@ -207,11 +206,12 @@ TEST(Aligner, EightBitThermalIsWarpedOnceAndKeepsItsLevels) {
   cv::randu(thermal8, 0, 256);
   AlignedFrame aligned;
   std::string error;
-  ASSERT_TRUE(aligner.Align(
-      RampRgb(rgb), PlaneDepth(rgb), thermal8, &aligned, &error));
+  ASSERT_TRUE(
+      aligner.Align(RampRgb(rgb), PlaneDepth(rgb), thermal8, &aligned, &error));
   const ThermalToRgbWarper warper(rgb, thermal, ThermalFromRgb(), {});
   cv::Mat valid;
-  const cv::Mat warped = warper.Warp(PlaneDepth(rgb), thermal8, nullptr, &valid);
+  const cv::Mat warped =
+      warper.Warp(PlaneDepth(rgb), thermal8, nullptr, &valid);
   EXPECT_EQ(aligned.thermal_to_rgb.type(), CV_8UC1);
   EXPECT_EQ(cv::norm(aligned.thermal_to_rgb, warped, cv::NORM_INF), 0.0);
 }
@@ -304,8 +304,11 @@ TEST(Aligner, FramesThatDoNotFitAreRefusedUntouched) {
   depth.convertTo(depth8, CV_8UC1);
   EXPECT_FALSE(aligner.Align(rgb_image, depth8, thermal, &aligned, &error));
   EXPECT_THAT(error, HasSubstr("the depth image is 8-bit with 1 channel(s)"));
-  EXPECT_FALSE(aligner.Align(
-      rgb_image, depth, cv::Mat(256, 320, CV_16UC1, cv::Scalar(0)), &aligned, &error));
+  EXPECT_FALSE(aligner.Align(rgb_image,
+                             depth,
+                             cv::Mat(256, 320, CV_16UC1, cv::Scalar(0)),
+                             &aligned,
+                             &error));
   EXPECT_THAT(error,
               HasSubstr("the thermal image is 320x256, the camera model's "
                         "640x512"));
@@ -314,8 +317,9 @@ TEST(Aligner, FramesThatDoNotFitAreRefusedUntouched) {
                              thermal,
                              &aligned,
                              &error));
-  EXPECT_THAT(error, HasSubstr("the RGB image is 320x240, the RGB camera's "
-                               "640x480"));
+  EXPECT_THAT(error,
+              HasSubstr("the RGB image is 320x240, the RGB camera's "
+                        "640x480"));
   EXPECT_TRUE(aligned.thermal_to_rgb.empty());
   EXPECT_TRUE(aligned.combined.empty());
   AlignerOptions options;
