@@ -214,7 +214,8 @@ int AlignAll(const thermal_rgb::Aligner::Calibration& calibration,
       return Fail(kExitUsageError, "--out_dir: " + error);
     }
     // Progress, on stderr (docs/conventions.md); the summary is the result.
-    std::cerr << input.name << ": warp " << FormatFixed(ms, 2) << " ms -> "
+    std::cerr << input.name << ": " << FormatFixed(ms, 2)
+              << " ms (warp + overlay) -> "
               << (AlignedDir() / warped_name).string() << ", " << combined_name
               << "\n";
   }
@@ -225,8 +226,9 @@ int AlignAll(const thermal_rgb::Aligner::Calibration& calibration,
   std::cout << "aligned " << num_frames << " frame(s) ("
             << ImageSizeText(rgb_size.x(), rgb_size.y()) << " RGB, "
             << ImageSizeText(thermal_size.x(), thermal_size.y())
-            << " thermal): warp mean " << FormatFixed(total_ms / num_frames, 2)
-            << " ms, max " << FormatFixed(max_ms, 2)
+            << " thermal): warp + overlay mean "
+            << FormatFixed(total_ms / num_frames, 2) << " ms, max "
+            << FormatFixed(max_ms, 2)
             << " ms per frame (the RGB rays precomputed once in "
             << FormatFixed(setup_ms, 2) << " ms); wrote "
             << AlignedDir().string() << "/\n";

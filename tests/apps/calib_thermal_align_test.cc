@@ -148,27 +148,26 @@ TEST_F(CalibThermalAlign, MatchesTheCalibrationsOwnPicturesWhereThereIsDepth) {
   // Per frame its warp time (progress, stderr); then the summary (stdout).
   EXPECT_TRUE(std::regex_search(
       r.err,
-      std::regex("frame 1 \\(rgb_0001\\.png\\): warp [0-9.]+ ms -> .*"
+      std::regex("frame 1 \\(rgb_0001\\.png\\): [0-9.]+ ms \\(warp \\+ "
+                 "overlay\\) -> .*"
                  "0001_thermal_to_rgb\\.png, 0001_combined\\.png")))
       << r.err;
   EXPECT_TRUE(std::regex_search(
       r.out,
       std::regex("aligned 3 frame\\(s\\) \\(640x480 RGB, 640x512 thermal\\): "
-                 "warp mean [0-9.]+ ms, max [0-9.]+ ms per frame")))
+                 "warp \\+ overlay mean [0-9.]+ ms, max [0-9.]+ ms per frame")))
       << r.out;
 
-  const cv::Mat depth =
-      cv::imread(FramePath(shared().frames, "depth", 0).string(),
+  const cv::Mat depth = cv::imread(
+      FramePath(shared().frames, "depth", 0).string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat rgb = cv::imread(FramePath(shared().frames, "rgb", 0).string());
+  const cv::Mat calib_warped =
+      cv::imread((shared().calibration / "thermal_to_rgb.png").string(),
                  cv::IMREAD_UNCHANGED);
-  const cv::Mat rgb =
-      cv::imread(FramePath(shared().frames, "rgb", 0).string());
-  const cv::Mat calib_warped = cv::imread(
-      (shared().calibration / "thermal_to_rgb.png").string(),
-      cv::IMREAD_UNCHANGED);
   const cv::Mat calib_combined =
       cv::imread((shared().calibration / "combined.png").string());
-  const cv::Mat warped = cv::imread(
-      Aligned(out_, 0, "thermal_to_rgb").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat warped = cv::imread(Aligned(out_, 0, "thermal_to_rgb").string(),
+                                    cv::IMREAD_UNCHANGED);
   const cv::Mat combined = cv::imread(Aligned(out_, 0, "combined").string());
   ASSERT_EQ(depth.type(), CV_16UC1);
   ASSERT_EQ(warped.type(), calib_warped.type());
@@ -181,10 +180,9 @@ TEST_F(CalibThermalAlign, MatchesTheCalibrationsOwnPicturesWhereThereIsDepth) {
   int num_with_depth = 0, num_filled_by_calibration = 0, num_bad = 0;
   for (int y = 0; y < depth.rows; ++y) {
     for (int x = 0; x < depth.cols; ++x) {
-      const bool same = warped.at<uint8_t>(y, x) ==
-                            calib_warped.at<uint8_t>(y, x) &&
-                        combined.at<cv::Vec3b>(y, x) ==
-                            calib_combined.at<cv::Vec3b>(y, x);
+      const bool same =
+          warped.at<uint8_t>(y, x) == calib_warped.at<uint8_t>(y, x) &&
+          combined.at<cv::Vec3b>(y, x) == calib_combined.at<cv::Vec3b>(y, x);
       if (depth.at<uint16_t>(y, x) != 0) {
         ++num_with_depth;
         num_bad += same ? 0 : 1;
@@ -252,8 +250,10 @@ TEST_F(CalibThermalAlign, BadInputsFailWithTheirStatusAndWriteNothing) {
     a = args;
     a.erase(a.begin());
     a.push_back("--board=chessboard:6x5:0.0205");
-    expect_failure(
-        "--camera_model without --align", a, 2, "--camera_model is for --align");
+    expect_failure("--camera_model without --align",
+                   a,
+                   2,
+                   "--camera_model is for --align");
   }
   // Files that are not there, or not files.
   {
@@ -277,10 +277,11 @@ TEST_F(CalibThermalAlign, BadInputsFailWithTheirStatusAndWriteNothing) {
              "origin: [0.05, 0, 0]\n");
     std::vector<std::string> a = args;
     a[1] = Flag("camera_model", bad);
-    expect_failure("bad camera model",
-                   a,
-                   1,
-                   "--camera_model: " + bad.string() + ":3: 'quaternion' has 3");
+    expect_failure(
+        "bad camera model",
+        a,
+        1,
+        "--camera_model: " + bad.string() + ":3: 'quaternion' has 3");
   }
   // An output that would replace an input.
   {
@@ -296,8 +297,8 @@ TEST_F(CalibThermalAlign, BadInputsFailWithTheirStatusAndWriteNothing) {
     EXPECT_EQ(r.status, 2) << r.err;
     EXPECT_THAT(r.err, HasSubstr("would be overwritten"));
     EXPECT_EQ(ReadAll(input), ReadAll(FramePath(frames, "rgb", 0)));
-    EXPECT_FALSE(fs::exists(folder_ / "clash" / "aligned" /
-                            "0000_thermal_to_rgb.png"));
+    EXPECT_FALSE(
+        fs::exists(folder_ / "clash" / "aligned" / "0000_thermal_to_rgb.png"));
   }
   // --out_dir that is a file.
   {
