@@ -140,7 +140,12 @@ constexpr char kUsage[] =
     "intrinsics and\n"
     "thermal_from_rgb (p_in_thermal = thermal_from_rgb * p_in_rgb) are "
     "solved; the thermal image is\n"
-    "then warped into the RGB image.";
+    "then warped into the RGB image.\n"
+    "calib_thermal --align --camera_model=camera_model.txt "
+    "--rgb_intrinsics=rgb_intrinsic.txt\n"
+    "    --frames=... | --frames_list=frames.txt [--out_dir=DIR]\n"
+    "Aligns new frames with a saved calibration: writes "
+    "DIR/aligned/NNNN_thermal_to_rgb.png and NNNN_combined.png.";
 
 struct LoadedFrame {
   std::string name;
