@@ -262,16 +262,9 @@ int ParseInputFlags(const std::vector<std::string>& frames_flags,
                 "--board: calib_thermal needs a chessboard (a heated ChArUco "
                 "board's markers do not show in a thermal image)");
   }
-  if (frames_flags.empty() == FLAGS_frames_list.empty()) {
-    return Fail(kExitUsageError,
-                "give the frames with --frames=rgb,depth,thermal (repeated) "
-                "or with --frames_list=FILE, not both and not neither");
-  }
-  if (!(FLAGS_depth_scale > 0.0 && std::isfinite(FLAGS_depth_scale))) {
-    return Fail(kExitUsageError,
-                "--depth_scale must be a positive number of "
-                "metres per depth unit");
-  }
+  if (const int status =
+          CheckTripletFlags(frames_flags, FLAGS_frames_list, FLAGS_depth_scale))
+    return status;
   const auto lift_method = thermal_rgb::LiftMethodFromName(FLAGS_lift);
   if (!lift_method) {
     return Fail(kExitUsageError,

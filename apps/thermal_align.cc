@@ -101,16 +101,9 @@ int CheckAlignFlags(const std::vector<std::string>& frames_flags) {
                 "--rgb_intrinsics is required (rgb_intrinsic.txt or an "
                 "ost.yaml from calib_camera)");
   }
-  if (frames_flags.empty() == FLAGS_frames_list.empty()) {
-    return Fail(kExitUsageError,
-                "give the frames with --frames=rgb,depth,thermal (repeated) "
-                "or with --frames_list=FILE, not both and not neither");
-  }
-  if (!(FLAGS_depth_scale > 0.0 && std::isfinite(FLAGS_depth_scale))) {
-    return Fail(kExitUsageError,
-                "--depth_scale must be a positive number of "
-                "metres per depth unit");
-  }
+  if (const int status =
+          CheckTripletFlags(frames_flags, FLAGS_frames_list, FLAGS_depth_scale))
+    return status;
   if (!(FLAGS_alpha >= 0.0 && FLAGS_alpha <= 1.0)) {
     return Fail(kExitUsageError, "--alpha must be in [0, 1]");
   }

@@ -5,6 +5,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <system_error>
 
@@ -44,6 +45,22 @@ std::vector<std::string> AllFramesFlags(int argc, char** argv) {
     }
   }
   return values;
+}
+
+int CheckTripletFlags(const std::vector<std::string>& frames_flags,
+                      const std::string& frames_list,
+                      double depth_scale) {
+  if (frames_flags.empty() == frames_list.empty()) {
+    return Fail(kExitUsageError,
+                "give the frames with --frames=rgb,depth,thermal (repeated) "
+                "or with --frames_list=FILE, not both and not neither");
+  }
+  if (!(depth_scale > 0.0 && std::isfinite(depth_scale))) {
+    return Fail(kExitUsageError,
+                "--depth_scale must be a positive number of "
+                "metres per depth unit");
+  }
+  return kExitSuccess;
 }
 
 int ParseTriplets(const std::vector<std::string>& frames_flags,

@@ -20,6 +20,14 @@ std::string ImageSizeText(int width, int height);
 // All --frames=... values of the command line (gflags keeps only the last).
 std::vector<std::string> AllFramesFlags(int argc, char** argv);
 
+// Checks the flags that say where the triplets are and how to read their
+// depth: exactly one of --frames (its values `frames_flags`) and
+// --frames_list, and a positive, finite --depth_scale. kExitSuccess, or the
+// usage error, printed.
+int CheckTripletFlags(const std::vector<std::string>& frames_flags,
+                      const std::string& frames_list,
+                      double depth_scale);
+
 // The triplets of the --frames values `frames_flags` or, when they are empty,
 // of the --frames_list file `frames_list` (paths relative to its folder).
 // Each image path is checked: one given by --frames that is not a regular
