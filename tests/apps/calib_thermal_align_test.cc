@@ -6,7 +6,6 @@
 // the calibration fills the depth holes inside its board with the board's
 // plane, --align has no board). Then the bad inputs: exit status, message,
 // and nothing written. A few seconds (one render, one calibration).
-#include "core/io/lab_text.h"
 #include "tests/testing/run_app.h"
 #include "tests/testing/temp_dir.h"
 
