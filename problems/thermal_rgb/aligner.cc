@@ -112,8 +112,8 @@ std::optional<Aligner> Aligner::FromCalibration(
     std::string* error) {
   if (!options.Check(error)) return std::nullopt;
   if (!(rgb_image_size.x() > 0 && rgb_image_size.y() > 0)) {
-    *error = "the RGB image size " + SizeText(rgb_image_size) +
-             " is not positive";
+    *error =
+        "the RGB image size " + SizeText(rgb_image_size) + " is not positive";
     return std::nullopt;
   }
   if (!(thermal_image_size.x() >= 2 && thermal_image_size.y() >= 2)) {
@@ -224,8 +224,7 @@ bool Aligner::Align(const cv::Mat& rgb,
   } else {
     rgb_bgr = rgb;
   }
-  aligned->combined =
-      CombinedOverlay(rgb_bgr, warped8, valid, options_.alpha);
+  aligned->combined = CombinedOverlay(rgb_bgr, warped8, valid, options_.alpha);
   aligned->thermal_to_rgb = std::move(warped);
   aligned->valid = std::move(valid);
   return true;
