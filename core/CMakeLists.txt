@@ -3,7 +3,7 @@
 # of them.
 calib_add_library(NAME core_geometry
   SRCS geometry/nearest_neighbors.cc geometry/planar_board.cc geometry/point_cloud.cc
-       geometry/rigid3.cc
+       geometry/rigid3.cc geometry/transform_buffer.cc
   LINK_LIBS Eigen3::Eigen nanoflann::nanoflann Threads::Threads)
 # glog for planar_board.cc's CHECKs.
 target_link_libraries(calib_core_geometry PRIVATE glog::glog)

@@ -4,3 +4,4 @@
 calib_add_test(NAME rigid3 SRCS rigid3_test.cc LINK_LIBS calib::core_geometry Ceres::ceres)
 calib_add_test(NAME point_cloud SRCS point_cloud_test.cc LINK_LIBS calib::core_geometry)
 calib_add_test(NAME planar_board SRCS planar_board_test.cc LINK_LIBS calib::core_geometry)
+calib_add_test(NAME transform_buffer SRCS transform_buffer_test.cc LINK_LIBS calib::core_geometry)
