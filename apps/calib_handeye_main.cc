@@ -3,6 +3,7 @@
 // --mode=axxb|axyb: the camera's pose on (or next to) a robot from robot and
 // camera poses (AX=XB, AX=YB). docs/handeye.md is the manual.
 #include "apps/app_util.h"
+#include "apps/handeye_bag_input.h"
 #include "apps/report_flags.h"
 #include "core/detect/board.h"
 #include "core/io/atomic_file.h"
@@ -24,6 +25,7 @@
 
 #include <gflags/gflags.h>
 
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
@@ -139,6 +141,42 @@ DEFINE_string(robot_poses,
               "",
               "--images: base_from_gripper of each image, one per line in the "
               "images' sorted order (x y z qx qy qz qw, or a row-major 4x4).");
+DEFINE_string(bag,
+              "",
+              "axxb/axyb instead of --input or --images: a ROS 1 bag with the "
+              "camera's images and the robot's /tf (and /tf_static); needs "
+              "--image_topic, --base_frame, --gripper_frame, --board and "
+              "--camera_info_topic or --intrinsics. A station is an image "
+              "taken while the arm stood still (--still_tolerance_m, "
+              "--still_tolerance_deg over --still_window_s), one per stop.");
+DEFINE_string(
+    image_topic,
+    "",
+    "--bag: the camera's sensor_msgs/Image or CompressedImage topic.");
+DEFINE_string(camera_info_topic,
+              "",
+              "--bag: the camera's sensor_msgs/CameraInfo topic (its first "
+              "message is the intrinsics), instead of --intrinsics.");
+DEFINE_string(base_frame,
+              "",
+              "--bag: the robot's base frame in tf (the robot pose is "
+              "base_from_gripper).");
+DEFINE_string(gripper_frame,
+              "",
+              "--bag: the gripper (flange, tool) frame in tf.");
+DEFINE_double(still_tolerance_m,
+              0.001,
+              "--bag: an image is still when the gripper stays within this "
+              "distance (m) of its pose at the image's stamp over "
+              "--still_window_s.");
+DEFINE_double(still_tolerance_deg,
+              0.1,
+              "--bag: ... and within this rotation (deg).");
+DEFINE_double(still_window_s,
+              0.5,
+              "--bag: the window (s) centred on each image's stamp over which "
+              "the arm must stand still; more than twice any camera-robot "
+              "clock offset.");
 DEFINE_bool(compare_opencv,
             false,
             "axxb/axyb: also run OpenCV's five cv::calibrateHandEye methods on "
@@ -283,6 +321,7 @@ int CheckFilesBeforeWork(const std::vector<std::string>& images) {
   std::vector<NamedPath> inputs = {{"--input", FLAGS_input},
                                    {"--robot_poses", FLAGS_robot_poses},
                                    {"--intrinsics", FLAGS_intrinsics},
+                                   {"--bag", FLAGS_bag},
                                    {"--ground_truth", FLAGS_ground_truth}};
   if (const int status = CheckInputsExist(inputs)) return status;
   if (FLAGS_out_dir.empty()) return kExitSuccess;
@@ -332,7 +371,15 @@ int Run(int argc, char** argv) {
                            "images",
                            "intrinsics",
                            "board",
-                           "robot_poses"}) {
+                           "robot_poses",
+                           "bag",
+                           "image_topic",
+                           "camera_info_topic",
+                           "base_frame",
+                           "gripper_frame",
+                           "still_tolerance_m",
+                           "still_tolerance_deg",
+                           "still_window_s"}) {
     if (!IsDefault(flag))
       return Fail(
           kExitUsageError,
@@ -420,12 +467,6 @@ int RunPoints(const std::string& command_line) {
   return kExitSuccess;
 }
 
-// --images: the stations whose image shows the board, and the camera.
-struct ImageStations {
-  handeye::ImageStations stations;
-  CameraSpec camera;
-};
-
 // Reads --images, --intrinsics, --board and --robot_poses and makes the
 // stations of the images (handeye::ImageStationsFromImages: board detection,
 // PnP, the chessboard's corner order). `paths` are --images' files
@@ -479,6 +520,26 @@ int ReadImageStations(const std::vector<std::string>& paths,
   return Fail(kExitDataError, stations.message);
 }
 
+// --bag: the still stations of the bag (apps/handeye_bag_input.h) from the
+// flags. Returns an exit status.
+int ReadBagInput(ImageStations* out) {
+  BagStationsRequest request;
+  request.bag_path = FLAGS_bag;
+  request.image_topic = FLAGS_image_topic;
+  request.camera_info_topic = FLAGS_camera_info_topic;
+  request.intrinsics_path = FLAGS_intrinsics;
+  request.base_frame = FLAGS_base_frame;
+  request.gripper_frame = FLAGS_gripper_frame;
+  request.board_text = FLAGS_board;
+  std::string error;
+  if (!ParseBoardSpec(FLAGS_board, &request.board, &error))
+    return Fail(kExitUsageError, "--board: " + error);
+  request.still.tolerance_m = FLAGS_still_tolerance_m;
+  request.still.tolerance_deg = FLAGS_still_tolerance_deg;
+  request.still.window_s = FLAGS_still_window_s;
+  return ReadBagStations(request, out);
+}
+
 void AddCornerReport(const handeye::ImageStations& stations,
                      const handeye::CornerRefinement& corners,
                      Report* report) {
@@ -519,9 +580,62 @@ void AddCornerReport(const handeye::ImageStations& stations,
   }
 }
 
-// --mode=axxb|axyb: --setup, and --input (a poses file) or --images with
-// --intrinsics, --board and --robot_poses, never both.
-int CheckPosesInputFlags(bool from_images) {
+// The flags that only --bag reads.
+constexpr const char* kBagOnlyFlags[] = {"image_topic",
+                                         "camera_info_topic",
+                                         "base_frame",
+                                         "gripper_frame",
+                                         "still_tolerance_m",
+                                         "still_tolerance_deg",
+                                         "still_window_s"};
+
+// --bag: calib built with ROS, none of the other inputs, the topics, frames,
+// board and camera given, the still rule's values positive.
+int CheckBagFlags() {
+  if (!BagSupportBuiltIn())
+    return Fail(kExitUsageError,
+                "--bag: this calib was built without ROS 1, so it cannot read "
+                "bags (docs/ros.md)");
+  for (const char* flag : {"input", "images", "robot_poses"}) {
+    if (!IsDefault(flag))
+      return Fail(kExitUsageError,
+                  std::string("give --bag or --") + flag +
+                      ", not both (--bag has the robot poses in its tf)");
+  }
+  for (const auto& [flag, value] :
+       {std::pair<const char*, std::string>{"image_topic", FLAGS_image_topic},
+        {"base_frame", FLAGS_base_frame},
+        {"gripper_frame", FLAGS_gripper_frame},
+        {"board", FLAGS_board}}) {
+    if (value.empty())
+      return Fail(kExitUsageError, std::string("--bag needs --") + flag);
+  }
+  if (FLAGS_camera_info_topic.empty() == FLAGS_intrinsics.empty())
+    return Fail(kExitUsageError,
+                "--bag needs one of --camera_info_topic and --intrinsics");
+  for (const auto& [flag, value] :
+       {std::pair<const char*, double>{"still_tolerance_m",
+                                       FLAGS_still_tolerance_m},
+        {"still_tolerance_deg", FLAGS_still_tolerance_deg},
+        {"still_window_s", FLAGS_still_window_s}}) {
+    if (!(std::isfinite(value) && value > 0))
+      return Fail(kExitUsageError,
+                  std::string("--") + flag + " must be positive, got " +
+                      std::to_string(value));
+  }
+  return kExitSuccess;
+}
+
+// --mode=axxb|axyb: --setup, and --input (a poses file), --images with
+// --intrinsics, --board and --robot_poses, or --bag with its flags: one of
+// them.
+int CheckPosesInputFlags(bool from_images, bool from_bag) {
+  if (from_bag) return CheckBagFlags();
+  for (const char* flag : kBagOnlyFlags) {
+    if (!IsDefault(flag))
+      return Fail(kExitUsageError,
+                  std::string("--") + flag + " goes with --bag");
+  }
   if (from_images) {
     if (!FLAGS_input.empty())
       return Fail(kExitUsageError,
@@ -673,7 +787,8 @@ int RefineThroughCorners(HandEyeSetup setup,
                                         corner_options);
   if (!corners->ok)
     return Fail(kExitDataError,
-                FLAGS_images + ": cannot calibrate: " + corners->message);
+                (FLAGS_bag.empty() ? FLAGS_images : FLAGS_bag) +
+                    ": cannot calibrate: " + corners->message);
   // A station is an outlier when most of its corners are.
   result->num_outliers = 0;
   for (size_t i = 0; i < a.size(); ++i) {
@@ -731,10 +846,27 @@ handeye::ReportOptions MakePosesReportOptions(
     report_options.inputs.push_back({"ground_truth", FLAGS_ground_truth});
   if (from_images) {
     report_options.others.push_back(pose_refined);
-    report_options.inputs.push_back({"images", FLAGS_images});
-    report_options.inputs.push_back({"intrinsics", FLAGS_intrinsics});
+    if (FLAGS_bag.empty()) {
+      report_options.inputs.push_back({"images", FLAGS_images});
+      report_options.inputs.push_back({"robot_poses", FLAGS_robot_poses});
+    } else {
+      report_options.inputs.push_back({"bag", FLAGS_bag});
+      report_options.inputs.push_back({"image_topic", FLAGS_image_topic});
+      if (!FLAGS_camera_info_topic.empty())
+        report_options.inputs.push_back(
+            {"camera_info_topic", FLAGS_camera_info_topic});
+      report_options.inputs.push_back({"base_frame", FLAGS_base_frame});
+      report_options.inputs.push_back({"gripper_frame", FLAGS_gripper_frame});
+      report_options.inputs.push_back(
+          {"still_tolerance_m", std::to_string(FLAGS_still_tolerance_m)});
+      report_options.inputs.push_back(
+          {"still_tolerance_deg", std::to_string(FLAGS_still_tolerance_deg)});
+      report_options.inputs.push_back(
+          {"still_window_s", std::to_string(FLAGS_still_window_s)});
+    }
+    if (!FLAGS_intrinsics.empty())
+      report_options.inputs.push_back({"intrinsics", FLAGS_intrinsics});
     report_options.inputs.push_back({"board", FLAGS_board});
-    report_options.inputs.push_back({"robot_poses", FLAGS_robot_poses});
   }
   return report_options;
 }
@@ -765,13 +897,18 @@ int RunPoses(const std::string& command_line) {
     return Fail(kExitUsageError,
                 "--setup must be eye_in_hand or eye_to_hand, got '" +
                     FLAGS_setup + "'");
-  const bool from_images = !FLAGS_images.empty();
-  if (const int status = CheckPosesInputFlags(from_images)) return status;
+  const bool from_bag = !FLAGS_bag.empty();
+  if (const int status = CheckPosesInputFlags(!FLAGS_images.empty(), from_bag))
+    return status;
+  // From here on the bag's images are images too.
+  const bool from_images = !FLAGS_images.empty() || from_bag;
   handeye::Options options;
   if (const int status = MakePosesOptions(*setup, &options)) return status;
-  const std::string& input_file = from_images ? FLAGS_robot_poses : FLAGS_input;
+  const std::string& input_file = from_bag      ? FLAGS_bag
+                                  : from_images ? FLAGS_robot_poses
+                                                : FLAGS_input;
   std::vector<std::string> images;
-  if (from_images) {
+  if (!FLAGS_images.empty()) {
     // As calib_camera's --images: a folder (or file) that does not exist is
     // bad usage (2), one without images is data (1).
     std::error_code ec;
@@ -785,7 +922,9 @@ int RunPoses(const std::string& command_line) {
   }
   if (const int status = CheckFilesBeforeWork(images)) return status;
   ImageStations image_stations;
-  if (from_images) {
+  if (from_bag) {
+    if (const int status = ReadBagInput(&image_stations)) return status;
+  } else if (from_images) {
     const int status = ReadImageStations(images, &image_stations);
     if (status != kExitSuccess) return status;
   }
@@ -851,6 +990,7 @@ int RunPoses(const std::string& command_line) {
                             "median |angle(A_ij) - angle(B_ij)|; above 5 deg "
                             "the inputs do not belong together"});
   if (from_images) AddCornerReport(image_stations.stations, corners, &report);
+  if (from_bag) AddBagStationsReport(image_stations, &report);
   const std::vector<handeye::PresentedPose> refined =
       handeye::PresentPoses(result, result.refined);
   if (!FLAGS_out_dir.empty()) {

@@ -42,8 +42,8 @@ bool TransformBuffer::Add(const std::string& parent,
   if (it != edges_.end()) {
     if (it->second.parent != parent) {
       *error = "frame " + Quoted(child) + " has two parents, " +
-               Quoted(it->second.parent) + " and " + Quoted(parent) +
-               " (at " + StampText(stamp_s) + ")";
+               Quoted(it->second.parent) + " and " + Quoted(parent) + " (at " +
+               StampText(stamp_s) + ")";
       return false;
     }
     if (it->second.is_static != is_static) {
@@ -56,8 +56,8 @@ bool TransformBuffer::Add(const std::string& parent,
     // through the child.
     for (const std::string& frame : PathToRoot(parent)) {
       if (frame == child) {
-        *error = "the transform " + edge_name +
-                 " would close a loop in the tf tree";
+        *error =
+            "the transform " + edge_name + " would close a loop in the tf tree";
         return false;
       }
     }
@@ -119,7 +119,8 @@ bool TransformBuffer::Chains(const std::string& target,
   for (const std::string* frame : {&target, &source}) {
     if (HasFrame(*frame)) continue;
     std::string known;
-    for (const std::string& f : frames_) known += (known.empty() ? "" : ", ") + f;
+    for (const std::string& f : frames_)
+      known += (known.empty() ? "" : ", ") + f;
     *error = "frame " + Quoted(*frame) + " is not in the tf data (frames: " +
              (known.empty() ? "none" : known) + ")";
     return false;
@@ -165,8 +166,8 @@ bool TransformBuffer::EdgeAt(const std::string& child,
     const bool past = stamp_s < first_s;
     *error = "the transform " + name + " has samples from " +
              StampText(first_s) + " to " + StampText(last_s) +
-             ": extrapolation into the " + (past ? "past" : "future") +
-             " by " + SecondsText(past ? first_s - stamp_s : stamp_s - last_s);
+             ": extrapolation into the " + (past ? "past" : "future") + " by " +
+             SecondsText(past ? first_s - stamp_s : stamp_s - last_s);
     return false;
   }
   // The first sample at or after stamp_s, and the one before it.
@@ -189,10 +190,9 @@ bool TransformBuffer::EdgeAt(const std::string& child,
     return false;
   }
   const double w = (stamp_s - before->first) / gap_s;
-  *parent_from_child =
-      Rigid3(before->second.rotation.slerp(w, after->second.rotation),
-             (1.0 - w) * before->second.translation +
-                 w * after->second.translation);
+  *parent_from_child = Rigid3(
+      before->second.rotation.slerp(w, after->second.rotation),
+      (1.0 - w) * before->second.translation + w * after->second.translation);
   return true;
 }
 
@@ -244,7 +244,7 @@ bool TransformBuffer::SampleStamps(const std::string& target,
       for (auto it = std::lower_bound(samples.begin(),
                                       samples.end(),
                                       begin_s,
-                                      [](const std::pair<double, Rigid3>& s,
+                                      [](const std::pair<double, Rigid3>&s,
                                          double t) { return s.first < t; });
            it != samples.end() && it->first <= end_s;
            ++it) {

@@ -26,9 +26,27 @@ ImageStations ImageStationsFromImages(
     const CameraSpec& camera,
     const StationPoses& robot,
     const ImageStationsOptions& options) {
-  CHECK_EQ(robot.size(), static_cast<int>(image_paths.size()));
+  std::vector<std::string> names;
+  for (const std::string& path : image_paths)
+    names.push_back(std::filesystem::path(path).filename().string());
+  const auto read = [&](int k, cv::Mat* gray, std::string* problem) {
+    return ReadImageFile(image_paths[k], cv::IMREAD_GRAYSCALE, gray, problem);
+  };
+  return ImageStationsFromSource(
+      names, image_paths, read, board, camera, robot, options);
+}
+
+ImageStations ImageStationsFromSource(const std::vector<std::string>& names,
+                                      const std::vector<std::string>& sources,
+                                      const StationImageReader& read,
+                                      const BoardSpec& board,
+                                      const CameraSpec& camera,
+                                      const StationPoses& robot,
+                                      const ImageStationsOptions& options) {
+  CHECK_EQ(names.size(), sources.size());
+  CHECK_EQ(robot.size(), static_cast<int>(names.size()));
   ImageStations out;
-  out.num_images = static_cast<int>(image_paths.size());
+  out.num_images = static_cast<int>(names.size());
   auto fail = [&](ImageStationsFailure failure, std::string message) {
     out.failure = failure;
     out.message = std::move(message);
@@ -52,12 +70,12 @@ ImageStations ImageStationsFromImages(
   std::vector<Rigid3> base_from_gripper;
   std::vector<std::vector<Rigid3>> candidates;
   std::vector<std::vector<StationCorners>> corner_candidates;
-  for (size_t k = 0; k < image_paths.size(); ++k) {
-    const std::string& path = image_paths[k];
-    const std::string name = std::filesystem::path(path).filename().string();
+  for (size_t k = 0; k < names.size(); ++k) {
+    const std::string& path = sources[k];
+    const std::string& name = names[k];
     cv::Mat image;
     std::string problem;
-    if (!ReadImageFile(path, cv::IMREAD_GRAYSCALE, &image, &problem)) {
+    if (!read(static_cast<int>(k), &image, &problem)) {
       out.failed_image = path;
       return fail(ImageStationsFailure::kUnreadableImage,
                   path + ": cannot read the image: " + problem);

@@ -9,7 +9,9 @@
 #include "problems/handeye/handeye_corners.h"
 
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -85,5 +87,21 @@ ImageStations ImageStationsFromImages(
     const CameraSpec& camera,
     const StationPoses& robot,
     const ImageStationsOptions& options);
+
+// Reads image k (8-bit gray) into *gray; false with *problem when it cannot.
+using StationImageReader =
+    std::function<bool(int k, cv::Mat* gray, std::string* problem)>;
+
+// ImageStationsFromImages for images from elsewhere (a bag): image k is
+// read(k), labelled names[k] (the stations' labels and the skipped list) and
+// named sources[k] in messages and failed_image (a path, or "<bag> <topic>
+// at <stamp>"). CHECKs that names, sources and robot have one entry per image.
+ImageStations ImageStationsFromSource(const std::vector<std::string>& names,
+                                      const std::vector<std::string>& sources,
+                                      const StationImageReader& read,
+                                      const BoardSpec& board,
+                                      const CameraSpec& camera,
+                                      const StationPoses& robot,
+                                      const ImageStationsOptions& options);
 
 }  // namespace calib::handeye

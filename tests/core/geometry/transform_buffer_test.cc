@@ -85,13 +85,15 @@ TEST(TransformBuffer, SamplesAddedOutOfOrder) {
   std::string error;
   for (const int k : {3, 0, 2, 1, 2}) {
     const double t = kT0 + 0.1 * k;
-    ASSERT_TRUE(tf.Add("link", "gripper", t, LinkFromGripper(t), false, &error));
+    ASSERT_TRUE(
+        tf.Add("link", "gripper", t, LinkFromGripper(t), false, &error));
   }
   Rigid3 pose;
   ASSERT_TRUE(tf.Lookup("link", "gripper", kT0 + 0.25, &pose, &error));
   ExpectNear(LinkFromGripper(kT0 + 0.25), pose);
   std::vector<double> stamps;
-  ASSERT_TRUE(tf.SampleStamps("gripper", "link", kT0, kT0 + 1, &stamps, &error));
+  ASSERT_TRUE(
+      tf.SampleStamps("gripper", "link", kT0, kT0 + 1, &stamps, &error));
   EXPECT_EQ(stamps.size(), 4u);
 }
 
@@ -149,8 +151,9 @@ TEST(TransformBuffer, RefusesWhatIsNotATree) {
   TransformBuffer tf = MakeBuffer();
   std::string error;
   EXPECT_FALSE(tf.Add("table", "gripper", kT0, Rigid3(), false, &error));
-  EXPECT_THAT(error, HasSubstr("frame 'gripper' has two parents, 'link' and "
-                               "'table'"));
+  EXPECT_THAT(error,
+              HasSubstr("frame 'gripper' has two parents, 'link' and "
+                        "'table'"));
   EXPECT_FALSE(tf.Add("gripper", "base", kT0, Rigid3(), true, &error));
   EXPECT_THAT(error, HasSubstr("would close a loop"));
   EXPECT_FALSE(tf.Add("base", "link", kT0, Rigid3(), false, &error));

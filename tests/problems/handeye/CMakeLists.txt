@@ -11,3 +11,4 @@ calib_add_test(NAME handeye_images SRCS handeye_images_test.cc
                LINK_LIBS calib::hand_eye calib::core_synthetic ${OpenCV_LIBS})
 calib_add_test(NAME handeye_consistency SRCS handeye_consistency_test.cc
                LINK_LIBS calib::hand_eye calib::core_synthetic)
+calib_add_test(NAME still_stations SRCS still_stations_test.cc LINK_LIBS calib::hand_eye)
