@@ -104,3 +104,18 @@ calib_add_test(NAME report_limits SRCS report_limits_test.cc
                            CALIB_THERMAL_BIN="$<TARGET_FILE:calib_thermal>"
                            CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
                DEPENDS calib_handeye calib_register calib_camera calib_thermal calib_synth)
+
+# calib_handeye --bag end to end, on a bag written by calib_test_write_bag (tests/ros) from
+# rendered images and a synthetic arm trajectory (a few seconds). Where calib is built without
+# ROS it is registered anyway and skips (exit 77) with the reason.
+if(CALIB_HAVE_ROS AND EXISTS ${PROJECT_SOURCE_DIR}/ros/CMakeLists.txt)
+  calib_add_test(NAME calib_handeye_bag SRCS calib_handeye_bag_test.cc
+                 LINK_LIBS calib::core ${OpenCV_LIBS}
+                 DEFINITIONS CALIB_HANDEYE_BIN="$<TARGET_FILE:calib_handeye>"
+                             CALIB_WRITE_BAG_BIN="$<TARGET_FILE:calib_test_write_bag>"
+                 DEPENDS calib_handeye calib_test_write_bag)
+else()
+  add_test(NAME apps/calib_handeye_bag
+           COMMAND sh -c "echo 'skipped: calib built without ROS 1 (scripts/install-deps installs it)'; exit 77")
+  set_tests_properties(apps/calib_handeye_bag PROPERTIES SKIP_RETURN_CODE 77)
+endif()

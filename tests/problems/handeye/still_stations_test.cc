@@ -48,7 +48,8 @@ TransformBuffer MakeTf() {
                                Eigen::Vector3d(1, 0, 0));
   EXPECT_TRUE(tf.Add("world", "base", 0.0, world_from_base, true, &error));
   for (double t = kT0; t <= EndS() + 1e-9; t += 0.01)
-    EXPECT_TRUE(tf.Add("base", "gripper", t, BaseFromGripper(t), false, &error));
+    EXPECT_TRUE(
+        tf.Add("base", "gripper", t, BaseFromGripper(t), false, &error));
   return tf;
 }
 
@@ -100,12 +101,13 @@ TEST(StillStations, OneStationPerStopNeverAMovingImage) {
     EXPECT_EQ(still.stops[i].station, k);
     EXPECT_GE(still.stops[i].images.size(), 8u);  // 1.5 s - 0.5 s at 10 Hz
     const Rigid3 truth = StopPose(i);
-    EXPECT_LT((still.base_from_gripper[i].translation - truth.translation)
-                  .norm(),
-              1e-9);
+    EXPECT_LT(
+        (still.base_from_gripper[i].translation - truth.translation).norm(),
+        1e-9);
     // Nearest the stop's middle.
     const auto& images = still.stops[i].images;
-    const double middle = 0.5 * (stamps[images.front()] + stamps[images.back()]);
+    const double middle =
+        0.5 * (stamps[images.front()] + stamps[images.back()]);
     EXPECT_LE(std::abs(stamps[k] - middle), 0.05 + 1e-9);
   }
   // An image before the tf data says why it was not judged.
@@ -121,8 +123,8 @@ TEST(StillStations, ToleranceAndWindowDecide) {
   StillStations still;
   std::string error;
   StillOptions options;
-  ASSERT_TRUE(
-      FindStillStations(tf, "base", "gripper", stamps, options, &still, &error));
+  ASSERT_TRUE(FindStillStations(
+      tf, "base", "gripper", stamps, options, &still, &error));
   EXPECT_EQ(still.motion[0], ImageMotion::kStill);
   EXPECT_EQ(still.motion[1], ImageMotion::kMoving);
   EXPECT_GT(still.moved_deg[1], options.tolerance_deg);
