@@ -46,6 +46,11 @@ if(CALIB_HAVE_ROS)
   add_library(calib_ros_deps INTERFACE)
   target_include_directories(calib_ros_deps SYSTEM INTERFACE ${calib_ros_include_dirs})
   target_link_libraries(calib_ros_deps INTERFACE ${calib_ros_libraries})
+  # In calib's installed package as calib::ros_deps (absolute paths of the system's ROS
+  # headers and libraries): calib_bag, a static library, links it privately, and the export
+  # names what a static library links.
+  set_target_properties(calib_ros_deps PROPERTIES EXPORT_NAME ros_deps)
+  set_property(GLOBAL APPEND PROPERTY CALIB_LIBRARIES calib_ros_deps)
 endif()
 
 if(CALIB_CATKIN)
@@ -58,7 +63,7 @@ if(CALIB_CATKIN)
     INCLUDE_DIRS .
     LIBRARIES calib_app calib_hand_eye calib_intrinsics calib_registration calib_thermal_rgb
               calib_thermal_rgb_warp calib_core_synthetic calib_core_report_images
-              calib_core_plots calib_core_report calib_core_detect calib_core_io
+              calib_core_plots calib_core_report calib_core_detect calib_bag calib_core_io
               calib_core_solvers calib_core_optim calib_core_camera calib_core_geometry
     CATKIN_DEPENDS ${CALIB_ROS_PACKAGES})
 endif()

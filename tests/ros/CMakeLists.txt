@@ -23,3 +23,14 @@ if(CALIB_HAVE_ROS)
   target_link_libraries(calib_test_write_bag PRIVATE calib::core_io calib_ros_deps opencv_imgproc
                                                      opencv_imgcodecs)
 endif()
+
+# calib::bag: the ROS reader over bags written by write_bag where calib is built with ROS;
+# the stub's message where it is not. Seconds either way, so also under the sanitizers.
+if(CALIB_HAVE_ROS)
+  calib_add_test(NAME bag_reader SRCS bag_reader_test.cc
+                 LINK_LIBS calib::bag calib::core_io ${OpenCV_LIBS}
+                 DEFINITIONS CALIB_TEST_WRITE_BAG_BIN="$<TARGET_FILE:calib_test_write_bag>"
+                 DEPENDS calib_test_write_bag)
+else()
+  calib_add_test(NAME bag_unavailable SRCS bag_unavailable_test.cc LINK_LIBS calib::bag)
+endif()

@@ -6,9 +6,11 @@
 //
 // SPEC has one message per line ('#' starts a comment; blank lines are
 // skipped); the bag's record time of each message is its stamp plus the
-// optional `receive=SECONDS` offset given as the last word of a line:
+// optional `receive=SECONDS` offset (options, `NAME=VALUE` words, go anywhere
+// on a line after its kind):
 //
 //   image TOPIC STAMP_S FRAME_ID ENCODING PATH [blur=PX] [receive=S]
+//         [label=NAME] [drop_bytes=N]
 //       sensor_msgs/Image. PATH is read as it is (cv::IMREAD_UNCHANGED) and
 //       converted to ENCODING: bgr8, rgb8, bgra8, rgba8, mono8 (from colour or
 //       gray), bayer_rggb8 / bayer_bggr8 / bayer_gbrg8 / bayer_grbg8 (a mosaic
@@ -16,13 +18,17 @@
 //       one times 256), 32FC1 (a 16-bit file times 0.001: millimetres to
 //       metres). blur=PX smears the image horizontally over PX pixels (motion
 //       blur). STAMP_S 0 writes header.stamp 0 (the reader then takes the
-//       record time).
+//       record time). For the tests of bad messages: label=NAME writes NAME
+//       as the message's encoding (the data stay ENCODING's), drop_bytes=N
+//       leaves the data's last N bytes out (the data no longer match
+//       step * height).
 //   compressed TOPIC STAMP_S FRAME_ID FORMAT PATH [receive=S]
 //       sensor_msgs/CompressedImage with PATH's bytes as they are; FORMAT is
 //       the message's format field ("jpeg", "png", "bgr8; jpeg compressed
 //       bgr8").
-//   camera_info TOPIC STAMP_S FRAME_ID PATH [receive=S]
-//       sensor_msgs/CameraInfo from an ost.yaml (ROS camera_info YAML).
+//   camera_info TOPIC STAMP_S FRAME_ID PATH [receive=S] [model=NAME]
+//       sensor_msgs/CameraInfo from an ost.yaml (ROS camera_info YAML);
+//       model=NAME writes NAME as its distortion_model (a bad camera_info).
 //   tf STAMP_S PARENT CHILD TX TY TZ QX QY QZ QW [receive=S]
 //   tf_static STAMP_S PARENT CHILD TX TY TZ QX QY QZ QW [receive=S]
 //       one geometry_msgs/TransformStamped (parent_from_child) in a
@@ -31,6 +37,8 @@
 //       std_msgs/String (a topic of the wrong type for the tests).
 //
 // Exit 0 on success; 1 with a message naming the spec's line otherwise.
+#include "core/io/camera_yaml.h"
+
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -52,14 +60,15 @@
 #include <string>
 #include <vector>
 
-#include "core/io/camera_yaml.h"
-
 namespace {
 
 struct Line {
   std::vector<std::string> words;
   double blur_px = 0;
   double receive_offset_s = 0;
+  std::string label;             // image: the encoding field, when not empty
+  std::size_t drop_bytes = 0;    // image: data bytes left out at the end
+  std::string distortion_model;  // camera_info: when not empty
 };
 
 ros::Time Stamp(double seconds) {
@@ -156,7 +165,7 @@ sensor_msgs::Image ImageMessage(const Line& line) {
   sensor_msgs::Image message;
   message.header.stamp = Stamp(std::stod(line.words[2]));
   message.header.frame_id = line.words[3];
-  message.encoding = line.words[4];
+  message.encoding = line.label.empty() ? line.words[4] : line.label;
   message.height = converted.rows;
   message.width = converted.cols;
   message.is_bigendian = 0;
@@ -167,6 +176,10 @@ sensor_msgs::Image ImageMessage(const Line& line) {
               converted.ptr<uint8_t>(y) + message.step,
               message.data.begin() + static_cast<size_t>(y) * message.step);
   }
+  if (line.drop_bytes > message.data.size()) {
+    throw std::runtime_error("drop_bytes is more than the image's data");
+  }
+  message.data.resize(message.data.size() - line.drop_bytes);
   return message;
 }
 
@@ -182,7 +195,9 @@ sensor_msgs::CameraInfo CameraInfoMessage(const Line& line) {
   message.header.frame_id = line.words[3];
   message.width = info.image_width;
   message.height = info.image_height;
-  message.distortion_model = info.distortion_model;
+  message.distortion_model = line.distortion_model.empty()
+                                 ? info.distortion_model
+                                 : line.distortion_model;
   message.D = info.distortion_coefficients;
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) {
@@ -293,6 +308,12 @@ int main(int argc, char** argv) {
         line.blur_px = std::stod(word.substr(5));
       } else if (word.rfind("receive=", 0) == 0) {
         line.receive_offset_s = std::stod(word.substr(8));
+      } else if (word.rfind("label=", 0) == 0) {
+        line.label = word.substr(6);
+      } else if (word.rfind("drop_bytes=", 0) == 0) {
+        line.drop_bytes = std::stoul(word.substr(11));
+      } else if (word.rfind("model=", 0) == 0) {
+        line.distortion_model = word.substr(6);
       } else {
         line.words.push_back(word);
       }
