@@ -3,12 +3,6 @@ calib_add_library(NAME app SRCS app_util.cc LINK_LIBS calib::core gflags)
 # --max_rows and --max_report_rows, for the apps that write a report (not calib_synth).
 calib_add_library(NAME app_report SRCS report_flags.cc LINK_LIBS calib::core gflags)
 
-# Interim, until branch bagreader's ros/ is merged here: a ROS build has no calib::bag yet, so
-# the stub (which says calib was built without ROS) stands in.
-if(CALIB_HAVE_ROS AND NOT EXISTS ${PROJECT_SOURCE_DIR}/ros/CMakeLists.txt)
-  calib_add_library(NAME bag SRCS ${PROJECT_SOURCE_DIR}/core/io/bag_unavailable.cc
-                    LINK_LIBS calib::core_io)
-endif()
 # handeye_bag_input.cc: --bag's stations (the bag through calib::bag, core/io/bag.h).
 add_executable(calib_handeye calib_handeye_main.cc handeye_bag_input.cc)
 target_link_libraries(calib_handeye PRIVATE calib::app calib::app_report calib::registration calib::hand_eye

@@ -84,27 +84,26 @@ int ReadBagTransforms(Bag* bag,
 std::string NoStillStationMessage(const BagStationsRequest& request,
                                   const handeye::StillStations& still,
                                   size_t num_images) {
-  std::string text = request.bag_path + ": no still station among the " +
-                     std::to_string(num_images) + " images on " +
-                     request.image_topic + ": " +
-                     std::to_string(still.num_moving) +
-                     " were taken while '" + request.gripper_frame +
-                     "' moved in '" + request.base_frame + "' by " +
-                     FormatSignificant(request.still.tolerance_m, 6) + " m or " +
-                     FormatSignificant(request.still.tolerance_deg, 6) +
-                     " deg or more within the --still_window_s of " +
-                     FormatSignificant(request.still.window_s, 6) + " s";
+  std::string text =
+      request.bag_path + ": no still station among the " +
+      std::to_string(num_images) + " images on " + request.image_topic + ": " +
+      std::to_string(still.num_moving) + " were taken while '" +
+      request.gripper_frame + "' moved in '" + request.base_frame + "' by " +
+      FormatSignificant(request.still.tolerance_m, 6) + " m or " +
+      FormatSignificant(request.still.tolerance_deg, 6) +
+      " deg or more within the --still_window_s of " +
+      FormatSignificant(request.still.window_s, 6) + " s";
   if (still.num_no_tf > 0) {
     for (size_t k = 0; k < still.no_tf_reason.size(); ++k) {
       if (still.no_tf_reason[k].empty()) continue;
       text += "; " + std::to_string(still.num_no_tf) +
-              " are outside the tf data (first: " + still.no_tf_reason[k] +
-              ")";
+              " are outside the tf data (first: " + still.no_tf_reason[k] + ")";
       break;
     }
   }
-  return text + " (check --still_tolerance_m, --still_tolerance_deg, "
-                "--still_window_s)";
+  return text +
+         " (check --still_tolerance_m, --still_tolerance_deg, "
+         "--still_window_s)";
 }
 
 // The lines of stderr that list the stations by stamp.
@@ -207,9 +206,9 @@ int ReadBagStationsFrom(Bag* bag,
   if (!bag->ImageStamps(request.image_topic, &stamps_s, &error))
     return Fail(kExitDataError, error);
   if (stamps_s.empty())
-    return Fail(kExitDataError,
-                request.bag_path + ": " + request.image_topic +
-                    " has no images");
+    return Fail(
+        kExitDataError,
+        request.bag_path + ": " + request.image_topic + " has no images");
   TransformBuffer tf(request.max_tf_gap_s);
   if (const int status = ReadBagTransforms(bag, request, &tf)) return status;
   handeye::StillStations& still = out->still;
@@ -264,7 +263,8 @@ int ReadBagStationsFrom(Bag* bag,
   // The stamps of the stations that show the board (labels are the names).
   for (const std::string& label : out->stations.poses.labels) {
     for (size_t i = 0; i < names.size(); ++i)
-      if (names[i] == label) out->stamps_s.push_back(stamps_s[still.stations[i]]);
+      if (names[i] == label)
+        out->stamps_s.push_back(stamps_s[still.stations[i]]);
   }
   for (std::string& label : out->stations.poses.labels)
     label = request.image_topic + " " + label;

@@ -17,8 +17,8 @@ void Distance(const Rigid3& reference,
               double* moved_m,
               double* moved_deg) {
   *moved_m = (pose.translation - reference.translation).norm();
-  *moved_deg = RotationAngleBetween(reference.rotation, pose.rotation) *
-               kRadToDeg;
+  *moved_deg =
+      RotationAngleBetween(reference.rotation, pose.rotation) * kRadToDeg;
 }
 
 }  // namespace
@@ -67,12 +67,8 @@ bool FindStillStations(const TransformBuffer& tf,
     // The window's ends and every sample inside: the interpolated chain is
     // nearly geodesic between samples, so its extremes are at these stamps.
     std::vector<double> probes;
-    if (!tf.SampleStamps(base_frame,
-                         gripper_frame,
-                         t - half_s,
-                         t + half_s,
-                         &probes,
-                         error))
+    if (!tf.SampleStamps(
+            base_frame, gripper_frame, t - half_s, t + half_s, &probes, error))
       return false;
     probes.push_back(t - half_s);
     probes.push_back(t + half_s);

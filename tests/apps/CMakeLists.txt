@@ -108,7 +108,7 @@ calib_add_test(NAME report_limits SRCS report_limits_test.cc
 # calib_handeye --bag end to end, on a bag written by calib_test_write_bag (tests/ros) from
 # rendered images and a synthetic arm trajectory (a few seconds). Where calib is built without
 # ROS it is registered anyway and skips (exit 77) with the reason.
-if(CALIB_HAVE_ROS AND EXISTS ${PROJECT_SOURCE_DIR}/ros/CMakeLists.txt)
+if(CALIB_HAVE_ROS)
   calib_add_test(NAME calib_handeye_bag SRCS calib_handeye_bag_test.cc
                  LINK_LIBS calib::core ${OpenCV_LIBS}
                  DEFINITIONS CALIB_HANDEYE_BIN="$<TARGET_FILE:calib_handeye>"
