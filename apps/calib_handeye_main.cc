@@ -197,6 +197,9 @@ constexpr char kUsage[] =
     "calib_handeye --mode=points --input=calibration.txt [--out_dir=DIR]\n"
     "calib_handeye --mode=axxb|axyb --input=poses.txt "
     "[--setup=eye_in_hand|eye_to_hand] [--out_dir=DIR]\n"
+    "calib_handeye --mode=axxb|axyb --bag=FILE --image_topic=TOPIC "
+    "[--camera_info_topic=TOPIC | --intrinsics=ost.yaml] --base_frame=FRAME "
+    "--gripper_frame=FRAME --board=SPEC [--out_dir=DIR]\n"
     "points: a fixed camera's robot_from_camera from point pairs (prints the "
     "4x4, p_in_robot = robot_from_camera * p_in_camera).\n"
     "axxb/axyb: from robot and camera poses, the camera's 4x4 "
@@ -544,7 +547,8 @@ void AddCornerReport(const handeye::ImageStations& stations,
                      const handeye::CornerRefinement& corners,
                      Report* report) {
   report->notes.push_back(
-      "--images: the camera poses are PnP of the detected corners; the "
+      std::string(FLAGS_bag.empty() ? "--images" : "--bag") +
+      ": the camera poses are PnP of the detected corners; the "
       "refined result minimizes the corners' reprojection error through the "
       "robot chain (intrinsics held, robot poses taken as exact). " +
       std::to_string(corners.num_outlier_corners) + " of " +

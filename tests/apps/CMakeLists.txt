@@ -119,3 +119,8 @@ else()
            COMMAND sh -c "echo 'skipped: calib built without ROS 1 (scripts/install-deps installs it)'; exit 77")
   set_tests_properties(apps/calib_handeye_bag PROPERTIES SKIP_RETURN_CODE 77)
 endif()
+
+# --bag's station logic against a fake calib::Bag (no ROS needed; renders only 6 images).
+calib_add_test(NAME handeye_bag_input
+               SRCS handeye_bag_input_test.cc ${PROJECT_SOURCE_DIR}/apps/handeye_bag_input.cc
+               LINK_LIBS calib::app calib::hand_eye calib::bag calib::core_synthetic opencv_imgproc)
