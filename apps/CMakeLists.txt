@@ -9,8 +9,10 @@ target_link_libraries(calib_handeye PRIVATE calib::app calib::app_report calib::
 add_executable(calib_register calib_register_main.cc)
 target_link_libraries(calib_register PRIVATE calib::app calib::app_report calib::registration)
 
-add_executable(calib_camera calib_camera_main.cc)
-target_link_libraries(calib_camera PRIVATE calib::app calib::app_report calib::intrinsics opencv_videoio)
+# camera_stream_input.cc: --video and --bag, one frame at a time through the frame selection.
+add_executable(calib_camera calib_camera_main.cc camera_stream_input.cc)
+target_link_libraries(calib_camera PRIVATE calib::app calib::app_report calib::intrinsics calib::bag
+                                           opencv_videoio)
 
 add_executable(calib_synth calib_synth_main.cc
   calib_synth/synth_board_images.cc calib_synth/synth_clouds.cc calib_synth/synth_common.cc

@@ -1,11 +1,12 @@
-// calib_camera: camera intrinsics from chessboard / ChArUco images, a video, or
-// a corners file (docs/calib_camera.md).
+// calib_camera: camera intrinsics from chessboard / ChArUco images, a video, a
+// ROS bag's image topic or a corners file (docs/calib_camera.md).
 #include "apps/app_util.h"
+#include "apps/camera_stream_input.h"
 #include "apps/report_flags.h"
 #include "core/camera/camera_model.h"
 #include "core/detect/board.h"
-#include "core/detect/frame_selection.h"
 #include "core/io/atomic_file.h"
+#include "core/io/bag.h"
 #include "core/io/camera_yaml.h"
 #include "core/io/corners_io.h"
 #include "core/io/image_file.h"
@@ -30,6 +31,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -45,6 +47,15 @@ DEFINE_string(video,
               "kept when the board is in a new place, size or tilt (ROS "
               "camera_calibration's rule), and skipped when blurred or "
               "moving fast.");
+DEFINE_string(bag,
+              "",
+              "A ROS 1 bag: the frames of its image topic (sensor_msgs/Image "
+              "or CompressedImage, see --image_topic) are chosen as with "
+              "--video.");
+DEFINE_string(image_topic,
+              "",
+              "--bag: the image topic to read, e.g. /camera/image_raw; needed "
+              "when the bag has more than one.");
 DEFINE_string(corners,
               "",
               "Saved detections: mrcal's corners.vnl (# filename x y level), "
@@ -116,15 +127,19 @@ DEFINE_int32(max_view_pictures,
              24,
              "Draw residual pictures for at most this many views (largest "
              "RMS first).");
-DEFINE_int32(max_views, 60, "--video: stop after keeping this many frames.");
+DEFINE_int32(max_views,
+             60,
+             "--video, --bag: stop after keeping this many frames.");
 DEFINE_int32(
     max_frames,
     0,
-    "--video: read at most this many frames (0 = to the end of a "
-    "file; for a live camera, give a limit or stop with --max_views).");
+    "--video, --bag: read at most this many frames (0 = to the end of a "
+    "file or bag; for a live camera, give a limit or stop with "
+    "--max_views).");
 DEFINE_double(min_difference,
               0.2,
-              "--video: a frame is kept when its board position/size/skew "
+              "--video, --bag: a frame is kept when its board "
+              "position/size/skew "
               "differs from every kept one by more than this (ROS: 0.2).");
 DEFINE_int32(max_iterations, 100, "Ceres iterations per stage at most.");
 DEFINE_bool(verbose, false, "Print Ceres' iteration log.");
@@ -133,7 +148,8 @@ namespace calib {
 namespace {
 
 constexpr char kUsage[] =
-    "calib_camera --images=DIR|GLOB | --video=FILE|DEVICE | --corners=FILE\n"
+    "calib_camera --images=DIR|GLOB | --video=FILE|DEVICE | --bag=FILE "
+    "[--image_topic=TOPIC] | --corners=FILE\n"
     "             --board=chessboard:9x6:0.025 [--model=radtan5] "
     "[--out_dir=calibration]\n"
     "Camera intrinsics from views of a chessboard or ChArUco board: Zhang's "
@@ -142,16 +158,7 @@ constexpr char kUsage[] =
     "camera.yaml (OpenCV),\n"
     "report.json, report.html and pictures into --out_dir.";
 
-struct Frame {
-  std::string name;  // file name or "frame_000123"
-  std::string path;  // where to read it again (empty for video frames)
-  cv::Mat image;     // kept only for video frames
-  Eigen::Vector2i size = Eigen::Vector2i::Zero();
-  BoardDetection detection;
-  std::vector<double> weights;  // per corner (corners file); empty = 1
-  bool readable = true;
-  std::string read_error;  // why not readable: "<path>: <what>"
-};
+using Frame = CameraFrame;
 
 int NumThreads() {
   if (FLAGS_threads > 0) return FLAGS_threads;
@@ -216,118 +223,6 @@ std::vector<Frame> DetectImages(const std::vector<std::string>& paths,
   return frames;
 }
 
-// Frames of --video kept by the ROS-style selection; false with *error when
-// the video cannot be opened. What the decoders print is one warning.
-bool DetectVideo(const std::string& source,
-                 const BoardSpec& board,
-                 std::vector<Frame>* frames,
-                 std::vector<std::string>* log,
-                 std::vector<std::string>* warnings,
-                 std::string* error) {
-  cv::VideoCapture capture;
-  const bool is_device =
-      !source.empty() && std::all_of(source.begin(), source.end(), ::isdigit);
-  if (is_device && source.size() > 4) {
-    *error = "--video: device index '" + source + "' is out of range";
-    return false;
-  }
-  // OpenCV's video back-ends (FFmpeg, GStreamer) print their own lines while
-  // opening and decoding; they are captured and said once, naming the video
-  // (docs/conventions.md).
-  const std::string opening = CaptureStandardError([&]() {
-    try {
-      if (is_device) {
-        capture.open(std::atoi(source.c_str()));
-      } else {
-        capture.open(NoteInput(source));
-      }
-    } catch (const cv::Exception& e) {
-    }
-  });
-  const std::string what =
-      is_device ? "camera device " + source : "video file '" + source + "'";
-  if (!capture.isOpened()) {
-    const std::string said = OneLineDecoderMessages(opening);
-    *error = "--video: cannot open " + what +
-             (said.empty() ? "" : " (the decoder reports: " + said + ")");
-    return false;
-  }
-  std::string decoding = opening;
-  FrameSelectionOptions options;
-  options.min_difference = FLAGS_min_difference;
-  FrameSelector selector(options);
-  const bool tty = isatty(STDERR_FILENO);
-  cv::Mat frame, gray;
-  int index = 0;
-  std::map<std::string, int> skipped;
-  const auto read = [&]() {
-    bool got = false;
-    const std::string said =
-        CaptureStandardError([&]() { got = capture.read(frame); });
-    if (decoding.size() < 65536) decoding += said;
-    return got;
-  };
-  while (static_cast<int>(frames->size()) < FLAGS_max_views &&
-         (FLAGS_max_frames == 0 || index < FLAGS_max_frames) && read() &&
-         !frame.empty()) {
-    std::string why;
-    if (!ToGray(frame, &gray, &why)) {
-      *error = "--video: frame " + std::to_string(index) + ": " + why;
-      return false;
-    }
-    gray = gray.clone();  // the capture reuses its buffer
-    char name[32];
-    std::snprintf(name, sizeof(name), "frame_%06d", index);
-    BoardDetection detection =
-        DetectBoard(gray, board, ChessboardOptions(), name);
-    const FrameSelector::Decision decision = selector.Offer(
-        gray,
-        board.board.cols,
-        board.board.rows,
-        detection.found ? detection.corners
-                        : std::vector<std::optional<Eigen::Vector2d>>());
-    if (decision == FrameSelector::Decision::kKeep) {
-      Frame kept;
-      kept.name = name;
-      kept.image = gray.clone();
-      kept.size = Eigen::Vector2i(gray.cols, gray.rows);
-      kept.detection = std::move(detection);
-      frames->push_back(std::move(kept));
-      log->push_back(std::string(name) + ": kept");
-    } else {
-      ++skipped[DecisionName(decision)];
-      log->push_back(std::string(name) +
-                     ": skipped: " + selector.last_reason());
-    }
-    if (tty) {
-      std::cerr << "\rvideo: frame " << index + 1 << ", kept " << frames->size()
-                << std::flush;
-    }
-    ++index;
-  }
-  if (tty) std::cerr << "\n";
-  std::string counts;
-  for (const auto& [decision, count] : skipped) {
-    counts +=
-        (counts.empty() ? "" : ", ") + decision + " " + std::to_string(count);
-  }
-  log->push_back("video: " + std::to_string(index) + " frames read, " +
-                 std::to_string(frames->size()) + " kept" +
-                 (counts.empty() ? "" : "; skipped: " + counts));
-  const std::string said = OneLineDecoderMessages(decoding);
-  if (index == 0) {
-    *error = "--video: no frame could be read from " + what +
-             (said.empty() ? "" : " (the decoder reports: " + said + ")");
-    return false;
-  }
-  if (!said.empty()) {
-    warnings->push_back("--video: the decoder reports, for " + what + ": " +
-                        said);
-    std::cerr << "warning: " << warnings->back() << "\n";
-  }
-  return true;
-}
-
 bool ParseImageSize(const std::string& text, Eigen::Vector2i* size) {
   int w = 0, h = 0;
   char x = 0, extra = 0;
@@ -365,12 +260,21 @@ struct Setup {
 // --images / --video / --corners, --board, --model, --loss and the options of
 // the solve (--fix, --loss_scale, ...); a usage error names the flag.
 int ParseProblemFlags(Setup* setup) {
-  const int num_sources =
-      !FLAGS_images.empty() + !FLAGS_video.empty() + !FLAGS_corners.empty();
+  const int num_sources = !FLAGS_images.empty() + !FLAGS_video.empty() +
+                          !FLAGS_corners.empty() + !FLAGS_bag.empty();
   if (num_sources != 1) {
-    return Fail(kExitUsageError,
-                "give exactly one of --images, --video, --corners (got " +
-                    std::to_string(num_sources) + ")");
+    return Fail(
+        kExitUsageError,
+        "give exactly one of --images, --video, --corners, --bag (got " +
+            std::to_string(num_sources) + ")");
+  }
+  if (!FLAGS_image_topic.empty() && FLAGS_bag.empty()) {
+    return Fail(kExitUsageError, "--image_topic goes with --bag");
+  }
+  if (!FLAGS_bag.empty() && !BagSupportBuiltIn()) {
+    std::string why;
+    OpenBag(FLAGS_bag, &why);  // says that calib was built without ROS
+    return Fail(kExitUsageError, "--bag: " + why);
   }
   if (FLAGS_board.empty()) {
     return Fail(kExitUsageError,
@@ -476,23 +380,26 @@ int CheckInputPathsExist() {
       !FLAGS_video.empty() &&
       std::all_of(FLAGS_video.begin(), FLAGS_video.end(), ::isdigit);
   // --images is a folder, a glob or one image, --video a file or a device
-  // (/dev/video0): each must exist, and a video is not a folder.
+  // (/dev/video0), --bag a file: each must exist, and a video or a bag is not
+  // a folder.
   const std::pair<const char*, std::string> sources[] = {
       {"--images",
        FLAGS_images.find_first_of("*?[") == std::string::npos ? FLAGS_images
                                                               : ""},
-      {"--video", video_is_device ? "" : FLAGS_video}};
+      {"--video", video_is_device ? "" : FLAGS_video},
+      {"--bag", FLAGS_bag}};
   for (const auto& [flag, path] : sources) {
     std::error_code ec;
     if (!path.empty() && !fs::exists(path, ec)) {
       return Fail(kExitUsageError,
                   std::string(flag) + ": '" + path + "' does not exist");
     }
-  }
-  if (std::error_code ec;
-      !sources[1].second.empty() && fs::is_directory(sources[1].second, ec)) {
-    return Fail(kExitUsageError,
-                "--video: '" + FLAGS_video + "' is a folder, not a file");
+    if (std::string(flag) != "--images" && !path.empty() &&
+        fs::is_directory(path, ec)) {
+      return Fail(
+          kExitUsageError,
+          std::string(flag) + ": '" + path + "' is a folder, not a file");
+    }
   }
   std::vector<NamedPath> inputs = {{"--corners", FLAGS_corners},
                                    {"--verify", FLAGS_verify},
@@ -506,13 +413,15 @@ int CheckInputPathsExist() {
   return kExitSuccess;
 }
 
-// --images or --video: the frames with their detections, all of one size,
-// which becomes *image_size (it must agree with --image_size). The
-// detections' descriptions (or the video's selection log) go to stderr.
+// --images, --video or --bag: the frames with their detections, all of one
+// size, which becomes *image_size (it must agree with --image_size);
+// *bag_topic is the topic --bag read. The detections' descriptions (or the
+// stream's selection log) go to stderr.
 int ReadImagesOrVideo(const Setup& setup,
                       std::vector<Frame>* frames,
                       Eigen::Vector2i* image_size,
-                      std::vector<std::string>* warnings) {
+                      std::vector<std::string>* warnings,
+                      std::string* bag_topic) {
   std::string error;
   std::vector<std::string> log;
   if (!FLAGS_images.empty()) {
@@ -538,13 +447,42 @@ int ReadImagesOrVideo(const Setup& setup,
       }
     }
     *frames = std::move(readable);
-  } else if (!DetectVideo(FLAGS_video,
-                          setup.board_spec,
-                          frames,
-                          &log,
-                          warnings,
-                          &error)) {
-    return Fail(kExitDataError, error);
+  } else {
+    StreamOptions options;
+    options.max_views = FLAGS_max_views;
+    options.max_frames = FLAGS_max_frames;
+    options.min_difference = FLAGS_min_difference;
+    if (FLAGS_bag.empty()) {
+      if (!DetectVideo(FLAGS_video,
+                       setup.board_spec,
+                       options,
+                       frames,
+                       &log,
+                       warnings,
+                       &error)) {
+        return Fail(kExitDataError, error);
+      }
+    } else {
+      const std::unique_ptr<Bag> bag = OpenBag(NoteInput(FLAGS_bag), &error);
+      if (!bag) return Fail(kExitDataError, "--bag: " + error);
+      // Several image topics and no --image_topic is a usage error, none a
+      // data error.
+      if (!ChooseImageTopic(*bag, FLAGS_image_topic, &log, bag_topic, &error)) {
+        return Fail(error.find("no image topic") != std::string::npos
+                        ? kExitDataError
+                        : kExitUsageError,
+                    error);
+      }
+      if (!DetectBag(*bag,
+                     *bag_topic,
+                     setup.board_spec,
+                     options,
+                     frames,
+                     &log,
+                     &error)) {
+        return Fail(kExitDataError, error);
+      }
+    }
   }
   for (const Frame& frame : *frames) {
     if (frame.size != frames->front().size) {
@@ -566,7 +504,7 @@ int ReadImagesOrVideo(const Setup& setup,
     }
     *image_size = frames->front().size;
   }
-  if (FLAGS_video.empty()) {
+  if (!FLAGS_images.empty()) {
     for (const Frame& frame : *frames) {
       std::cerr << frame.detection.description << "\n";
     }
@@ -700,7 +638,7 @@ int MakeViews(const std::vector<Frame>& frames,
               "no " + BoardSpecToString(board_spec) +
                   " board found in any of the " +
                   std::to_string(frames.size()) +
-                  (FLAGS_video.empty() ? " images" : " frames") + hint +
+                  (FLAGS_images.empty() ? " frames" : " images") + hint +
                   "; check --board (inner corners, as OpenCV's patternSize)");
 }
 
@@ -724,14 +662,17 @@ cv::Mat LoadFrameImage(const std::vector<Frame>& frames,
 intrinsics::ReportOptions MakeReportOptions(const std::string& command_line,
                                             const BoardSpec& board_spec,
                                             size_t num_frames,
-                                            size_t num_found) {
+                                            size_t num_found,
+                                            const std::string& bag_topic) {
   intrinsics::ReportOptions report_options;
   report_options.command_line = command_line;
   report_options.inputs = {
       {"source",
        !FLAGS_images.empty()  ? "--images=" + FLAGS_images
        : !FLAGS_video.empty() ? "--video=" + FLAGS_video
-                              : "--corners=" + FLAGS_corners},
+       : !FLAGS_bag.empty()
+           ? "--bag=" + FLAGS_bag + " --image_topic=" + bag_topic
+           : "--corners=" + FLAGS_corners},
       {"board", BoardSpecToString(board_spec)},
       {"images", std::to_string(num_frames)},
       {"boards found", std::to_string(num_found)}};
@@ -940,9 +881,11 @@ int Run(int argc, char** argv) {
   std::vector<Frame> frames;
   Eigen::Vector2i image_size = setup.given_size;
   std::vector<std::string> read_warnings;
+  std::string bag_topic;  // --bag: the topic read
   const int read_status =
       FLAGS_corners.empty()
-          ? ReadImagesOrVideo(setup, &frames, &image_size, &read_warnings)
+          ? ReadImagesOrVideo(
+                setup, &frames, &image_size, &read_warnings, &bag_topic)
           : ReadCornersFile(setup, &frames, &image_size);
   if (read_status != kExitSuccess) return read_status;
   if (frames.empty())
@@ -952,7 +895,7 @@ int Run(int argc, char** argv) {
   if (const int status = MakeViews(frames, setup.board_spec, &views))
     return status;
   intrinsics::ReportOptions report_options = MakeReportOptions(
-      command_line, setup.board_spec, frames.size(), views.size());
+      command_line, setup.board_spec, frames.size(), views.size(), bag_topic);
   report_options.warnings = read_warnings;
   if (!FLAGS_verify.empty()) {
     return RunVerify(board, views, image_size, setup.options, &report_options);

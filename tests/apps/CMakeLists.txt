@@ -104,3 +104,19 @@ calib_add_test(NAME report_limits SRCS report_limits_test.cc
                            CALIB_THERMAL_BIN="$<TARGET_FILE:calib_thermal>"
                            CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
                DEPENDS calib_handeye calib_register calib_camera calib_thermal calib_synth)
+
+# calib_camera --bag end to end, on a bag written by calib_test_write_bag from calib_synth's video
+# (~200 frames at 15 fps; some blurred), raw and PNG-compressed, and on bad bags. Where calib is
+# built without ROS it is registered anyway and says why it skips.
+if(CALIB_HAVE_ROS)
+  calib_add_test(NAME calib_camera_bag SRCS calib_camera_bag_test.cc
+                 LINK_LIBS calib::core ${OpenCV_LIBS}
+                 DEFINITIONS CALIB_CAMERA_BIN="$<TARGET_FILE:calib_camera>"
+                             CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
+                             CALIB_TEST_WRITE_BAG_BIN="$<TARGET_FILE:calib_test_write_bag>"
+                 DEPENDS calib_camera calib_synth calib_test_write_bag)
+else()
+  add_test(NAME apps/calib_camera_bag
+           COMMAND sh -c "echo 'skipped: calib was built without ROS 1 (scripts/install-deps installs it)'; exit 77")
+  set_tests_properties(apps/calib_camera_bag PROPERTIES SKIP_RETURN_CODE 77)
+endif()

@@ -9,19 +9,22 @@
 // optional `receive=SECONDS` offset (options, `NAME=VALUE` words, go anywhere
 // on a line after its kind):
 //
-//   image TOPIC STAMP_S FRAME_ID ENCODING PATH [blur=PX] [receive=S]
-//         [label=NAME] [drop_bytes=N]
+//   image TOPIC STAMP_S FRAME_ID ENCODING PATH [blur=PX] [defocus=SIGMA]
+//         [receive=S] [label=NAME] [drop_bytes=N]
 //       sensor_msgs/Image. PATH is read as it is (cv::IMREAD_UNCHANGED) and
 //       converted to ENCODING: bgr8, rgb8, bgra8, rgba8, mono8 (from colour or
 //       gray), bayer_rggb8 / bayer_bggr8 / bayer_gbrg8 / bayer_grbg8 (a mosaic
 //       of the colour image), mono16 / 16UC1 (a 16-bit file as it is; an 8-bit
 //       one times 256), 32FC1 (a 16-bit file times 0.001: millimetres to
 //       metres). blur=PX smears the image horizontally over PX pixels (motion
-//       blur). STAMP_S 0 writes header.stamp 0 (the reader then takes the
-//       record time). For the tests of bad messages: label=NAME writes NAME
-//       as the message's encoding (the data stay ENCODING's), drop_bytes=N
-//       leaves the data's last N bytes out (the data no longer match
-//       step * height).
+//       blur: it leaves the horizontal edges sharp, so calib's blur test, which
+//       looks at the sharpest edges, does not see it on a still board);
+//       defocus=SIGMA blurs it with a Gaussian of SIGMA px (an out-of-focus
+//       frame, which the blur test sees). STAMP_S 0 writes header.stamp 0
+//       (the reader then takes the record time). For the tests of bad
+//       messages: label=NAME writes NAME as the message's encoding (the data
+//       stay ENCODING's), drop_bytes=N leaves the data's last N bytes out
+//       (the data no longer match step * height).
 //   compressed TOPIC STAMP_S FRAME_ID FORMAT PATH [receive=S]
 //       sensor_msgs/CompressedImage with PATH's bytes as they are; FORMAT is
 //       the message's format field ("jpeg", "png", "bgr8; jpeg compressed
@@ -65,6 +68,7 @@ namespace {
 struct Line {
   std::vector<std::string> words;
   double blur_px = 0;
+  double defocus_sigma_px = 0;
   double receive_offset_s = 0;
   std::string label;             // image: the encoding field, when not empty
   std::size_t drop_bytes = 0;    // image: data bytes left out at the end
@@ -160,6 +164,9 @@ sensor_msgs::Image ImageMessage(const Line& line) {
     const int length = static_cast<int>(line.blur_px);
     cv::Mat kernel = cv::Mat::ones(1, length, CV_32F) / length;
     cv::filter2D(image, image, -1, kernel);
+  }
+  if (line.defocus_sigma_px > 0) {
+    cv::GaussianBlur(image, image, cv::Size(), line.defocus_sigma_px);
   }
   const cv::Mat converted = Convert(image, line.words[4]);
   sensor_msgs::Image message;
@@ -306,6 +313,8 @@ int main(int argc, char** argv) {
     for (std::string word; words >> word;) {
       if (word.rfind("blur=", 0) == 0) {
         line.blur_px = std::stod(word.substr(5));
+      } else if (word.rfind("defocus=", 0) == 0) {
+        line.defocus_sigma_px = std::stod(word.substr(8));
       } else if (word.rfind("receive=", 0) == 0) {
         line.receive_offset_s = std::stod(word.substr(8));
       } else if (word.rfind("label=", 0) == 0) {
