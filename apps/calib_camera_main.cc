@@ -257,8 +257,9 @@ struct Setup {
   Eigen::Vector2i given_size = Eigen::Vector2i::Zero();  // --image_size
 };
 
-// --images / --video / --corners, --board, --model, --loss and the options of
-// the solve (--fix, --loss_scale, ...); a usage error names the flag.
+// --images / --video / --corners / --bag, --board, --model, --loss and the
+// options of the solve (--fix, --loss_scale, ...); a usage error names the
+// flag.
 int ParseProblemFlags(Setup* setup) {
   const int num_sources = !FLAGS_images.empty() + !FLAGS_video.empty() +
                           !FLAGS_corners.empty() + !FLAGS_bag.empty();
