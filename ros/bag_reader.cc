@@ -391,7 +391,11 @@ bool RosBag::ReadImages(const std::string& topic,
         stamp_s = image.stamp_s = StampOf(m->header.stamp, message.getTime());
         image.frame_id = m->header.frame_id;
         image.encoding = m->format;
-        decoded = DecodeCompressed(*m, &image.image, &what);
+        try {
+          decoded = DecodeCompressed(*m, &image.image, &what);
+        } catch (const std::exception& e) {  // cv::Exception
+          what = std::string("cannot decode it: ") + e.what();
+        }
       } else {
         const auto m = message.instantiate<sensor_msgs::Image>();
         if (!m) throw std::runtime_error("not an Image (MD5 differs)");

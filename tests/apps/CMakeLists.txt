@@ -106,14 +106,18 @@ calib_add_test(NAME report_limits SRCS report_limits_test.cc
                DEPENDS calib_handeye calib_register calib_camera calib_thermal calib_synth)
 
 # calib_camera --bag end to end, on a bag written by calib_test_write_bag from calib_synth's video
-# (~200 frames at 15 fps; some blurred), raw and PNG-compressed, and on bad bags. Where calib is
-# built without ROS it is registered anyway and says why it skips.
+# (213 frames of 320x240 at 15 fps; some out of focus), raw and PNG-compressed, and on bad bags
+# (~20 s of CPU in Release, most of it detecting the board in every frame of the two
+# calibrations). Under the sanitizers the two calibrations are left out (the bad bags still run
+# calib_camera --bag), as the other rendering-heavy calib_camera tests are. Where calib is built
+# without ROS it is registered anyway and says why it skips.
 if(CALIB_HAVE_ROS)
   calib_add_test(NAME calib_camera_bag SRCS calib_camera_bag_test.cc
                  LINK_LIBS calib::core ${OpenCV_LIBS}
                  DEFINITIONS CALIB_CAMERA_BIN="$<TARGET_FILE:calib_camera>"
                              CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
                              CALIB_TEST_WRITE_BAG_BIN="$<TARGET_FILE:calib_test_write_bag>"
+                             $<$<BOOL:${CALIB_SANITIZE}>:CALIB_UNDER_SANITIZERS>
                  DEPENDS calib_camera calib_synth calib_test_write_bag)
 else()
   add_test(NAME apps/calib_camera_bag

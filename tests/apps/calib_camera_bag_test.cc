@@ -207,6 +207,10 @@ class CalibCameraBag : public testing::TempDirTest {
 };
 
 TEST_F(CalibCameraBag, KeepsSharpFramesAndRecoversTheTruth) {
+#ifdef CALIB_UNDER_SANITIZERS
+  GTEST_SKIP() << "two calibrations on 213 frames: Release pass only "
+                  "(tests/apps/CMakeLists.txt)";
+#endif
   const Shared& shared = SharedBag();
   ASSERT_GT(shared.num_frames, 200);
   std::map<std::string, Fit> fits;
