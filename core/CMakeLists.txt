@@ -32,6 +32,7 @@ calib_add_library(NAME core_solvers
 calib_add_library(NAME core_io
   SRCS io/atomic_file.cc io/bag.cc io/camera_yaml.cc io/corners_io.cc io/ply_io.cc io/point_cloud_io.cc io/point_pairs_io.cc
        io/frame_list.cc io/image_file.cc io/input_files.cc io/lab_text.cc io/station_poses_io.cc io/temporary_files.cc io/text_cloud_io.cc io/text_parsing.cc io/transform_yaml.cc io/yaml_text.cc
+       io/stamp_sync.cc
   LINK_LIBS calib::core_geometry calib::core_camera calib::core_number_format glog::glog yaml-cpp opencv_core
             opencv_imgcodecs)
 

@@ -11,6 +11,7 @@ calib_add_test(NAME camera_yaml_test SRCS camera_yaml_test.cc LINK_LIBS calib::c
 calib_add_test(NAME corners_io_test SRCS corners_io_test.cc LINK_LIBS calib::core_io)
 calib_add_test(NAME lab_text_test SRCS lab_text_test.cc LINK_LIBS calib::core_io)
 calib_add_test(NAME frame_list_test SRCS frame_list_test.cc LINK_LIBS calib::core_io)
+calib_add_test(NAME stamp_sync_test SRCS stamp_sync_test.cc LINK_LIBS calib::core_io)
 calib_add_test(NAME station_poses_io_test SRCS station_poses_io_test.cc LINK_LIBS calib::core_io)
 # The camodocal sample lives next to the repository (../shared/data); skipped when absent.
 target_compile_definitions(core_io_station_poses_io_test PRIVATE CALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
