@@ -1,5 +1,8 @@
 #pragma once
 
+#include "core/geometry/rigid3.h"
+#include "core/io/camera_yaml.h"
+
 #include <opencv2/core.hpp>
 
 #include <cstddef>
@@ -8,9 +11,6 @@
 #include <memory>
 #include <string>
 #include <vector>
-
-#include "core/geometry/rigid3.h"
-#include "core/io/camera_yaml.h"
 
 namespace calib {
 

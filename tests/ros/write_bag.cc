@@ -31,6 +31,8 @@
 //       std_msgs/String (a topic of the wrong type for the tests).
 //
 // Exit 0 on success; 1 with a message naming the spec's line otherwise.
+#include "core/io/camera_yaml.h"
+
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -51,8 +53,6 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include "core/io/camera_yaml.h"
 
 namespace {
 
