@@ -18,8 +18,12 @@ add_executable(calib_synth calib_synth_main.cc
   calib_synth/synth_thermal_frames.cc)
 target_link_libraries(calib_synth PRIVATE calib::app calib::core opencv_videoio)
 
+# --bag input of calib_thermal (thermal_bag_input.h): its own library, for its unit test.
+calib_add_library(NAME app_thermal_bag SRCS thermal_bag_input.cc
+  LINK_LIBS calib::app calib::bag calib::thermal_rgb gflags)
 add_executable(calib_thermal calib_thermal_main.cc)
-target_link_libraries(calib_thermal PRIVATE calib::app calib::app_report calib::thermal_rgb)
+target_link_libraries(calib_thermal PRIVATE calib::app calib::app_report calib::thermal_rgb
+                                            calib::app_thermal_bag)
 
 # In a catkin workspace the apps go where rosrun looks (lib/calib), elsewhere to bin/.
 if(CALIB_CATKIN)

@@ -3,6 +3,7 @@
 // warped into the RGB image (docs/calib_thermal.md).
 #include "apps/app_util.h"
 #include "apps/report_flags.h"
+#include "apps/thermal_bag_input.h"
 #include "core/camera/camera_model.h"
 #include "core/detect/board.h"
 #include "core/detect/thermal.h"
@@ -130,7 +131,9 @@ constexpr char kUsage[] =
     "calib_thermal --rgb_intrinsics=rgb_intrinsic.txt "
     "[--thermal_intrinsics=thermal_intrinsic.txt]\n"
     "    --frames=rgb.jpg,depth.png,thermal.jpg [--frames=...] | "
-    "--frames_list=frames.txt\n"
+    "--frames_list=frames.txt |\n"
+    "    --bag=FILE --rgb_topic=T --depth_topic=T --thermal_topic=T "
+    "[--rgb_info_topic=T --thermal_info_topic=T]\n"
     "    --board=chessboard:6x5:0.0205 [--out_dir=DIR]\n"
     "Thermal-to-RGB calibration: chessboard corners in the RGB image are "
     "lifted to 3-D with the depth\n"
@@ -272,10 +275,13 @@ int ParseInputFlags(const std::vector<std::string>& frames_flags,
   std::string error;
   BoardSpec& board = parsed->board;
   thermal_rgb::LiftOptions& lift_options = parsed->lift_options;
-  if (FLAGS_rgb_intrinsics.empty()) {
+  if (const int status = CheckThermalBagFlags(!frames_flags.empty() ||
+                                              !FLAGS_frames_list.empty()))
+    return status;
+  if (FLAGS_rgb_intrinsics.empty() && FLAGS_rgb_info_topic.empty()) {
     return Fail(kExitUsageError,
                 "--rgb_intrinsics is required (rgb_intrinsic.txt or an "
-                "ost.yaml from calib_camera)");
+                "ost.yaml from calib_camera; with --bag, or --rgb_info_topic)");
   }
   if (FLAGS_board.empty()) {
     return Fail(kExitUsageError,
@@ -289,10 +295,10 @@ int ParseInputFlags(const std::vector<std::string>& frames_flags,
                 "--board: calib_thermal needs a chessboard (a heated ChArUco "
                 "board's markers do not show in a thermal image)");
   }
-  if (frames_flags.empty() == FLAGS_frames_list.empty()) {
+  if (FLAGS_bag.empty() && frames_flags.empty() == FLAGS_frames_list.empty()) {
     return Fail(kExitUsageError,
-                "give the frames with --frames=rgb,depth,thermal (repeated) "
-                "or with --frames_list=FILE, not both and not neither");
+                "give the frames with --frames=rgb,depth,thermal (repeated), "
+                "with --frames_list=FILE or with --bag=FILE, one of them");
   }
   if (!(FLAGS_depth_scale > 0.0 && std::isfinite(FLAGS_depth_scale))) {
     return Fail(kExitUsageError,
@@ -396,6 +402,7 @@ std::vector<NamedPath> InputFlagFiles() {
   return {{"--rgb_intrinsics", FLAGS_rgb_intrinsics},
           {"--thermal_intrinsics", FLAGS_thermal_intrinsics},
           {"--frames_list", FLAGS_frames_list},
+          {"--bag", FLAGS_bag},
           {"--ground_truth", FLAGS_ground_truth}};
 }
 
@@ -476,7 +483,8 @@ int ReadCameras(CameraSpec* rgb_out,
                 Eigen::Vector2i* thermal_file_size_out) {
   std::string error;
   CameraSpec& rgb = *rgb_out;
-  if (!ReadCameraFile("--rgb_intrinsics", FLAGS_rgb_intrinsics, &rgb, &error)) {
+  if (!FLAGS_rgb_intrinsics.empty() &&  // else --bag's --rgb_info_topic
+      !ReadCameraFile("--rgb_intrinsics", FLAGS_rgb_intrinsics, &rgb, &error)) {
     return FailOnFile(FLAGS_rgb_intrinsics, error);
   }
   std::optional<std::vector<double>>& thermal_guess = *thermal_guess_out;
@@ -621,6 +629,41 @@ int LoadFrames(const std::vector<FrameTriplet>& triplets,
     std::cerr << rgb_detection.description << "\n"
               << thermal_found.description << "\n";
     frames.push_back(std::move(frame));
+  }
+  return kExitSuccess;
+}
+
+// --bag: the bag's kept triplets as frames (their images named by bag, topic
+// and stamp, in *triplets too), and the cameras of its camera_info topics.
+int LoadBagFrames(const InputFlags& flags,
+                  ThermalBagData* bag,
+                  std::vector<FrameTriplet>* triplets,
+                  CameraSpec* rgb,
+                  std::optional<std::vector<double>>* thermal_guess,
+                  Eigen::Vector2i* thermal_file_size,
+                  std::vector<LoadedFrame>* frames,
+                  std::vector<std::string>* skipped) {
+  const int status = LoadThermalBag(
+      flags.board, flags.polarity, flags.lift_options.depth_scale_m, bag);
+  if (status != kExitSuccess) return status;
+  if (bag->rgb_camera) *rgb = *bag->rgb_camera;
+  if (bag->thermal_camera) {
+    *thermal_guess = bag->thermal_camera->params;
+    *thermal_file_size = bag->thermal_camera->image_size;
+  }
+  skipped->insert(skipped->end(), bag->skipped.begin(), bag->skipped.end());
+  for (ThermalBagFrame& b : bag->frames) {
+    LoadedFrame frame;
+    frame.name = b.name;
+    frame.paths = {b.rgb_label, b.depth_label, b.thermal_label, 0};
+    frame.rgb = std::move(b.rgb);
+    frame.depth = std::move(b.depth);
+    frame.thermal = std::move(b.thermal);
+    frame.rgb_px = std::move(b.rgb_px);
+    frame.thermal_px = std::move(b.thermal_px);
+    std::cerr << b.rgb_description << "\n" << b.thermal_description << "\n";
+    triplets->push_back(frame.paths);
+    frames->push_back(std::move(frame));
   }
   return kExitSuccess;
 }
@@ -1011,15 +1054,30 @@ int Run(int argc, char** argv) {
   std::vector<std::string> skipped;
   Eigen::Vector2i rgb_size = Eigen::Vector2i::Zero();
   Eigen::Vector2i thermal_size = Eigen::Vector2i::Zero();
-  status = LoadFrames(triplets,
-                      board,
-                      flags.polarity,
-                      &frames,
-                      &skipped,
-                      &rgb_size,
-                      &thermal_size);
+  ThermalBagData bag;
+  if (FLAGS_bag.empty()) {
+    status = LoadFrames(triplets,
+                        board,
+                        flags.polarity,
+                        &frames,
+                        &skipped,
+                        &rgb_size,
+                        &thermal_size);
+  } else {
+    status = LoadBagFrames(flags,
+                           &bag,
+                           &triplets,
+                           &rgb,
+                           &thermal_guess,
+                           &thermal_file_size,
+                           &frames,
+                           &skipped);
+    rgb_size = bag.rgb_size;
+    thermal_size = bag.thermal_size;
+  }
   if (status != kExitSuccess) return status;
-  if (triplets.empty()) return Fail(kExitUsageError, "no frames given");
+  if (triplets.empty() && FLAGS_bag.empty())
+    return Fail(kExitUsageError, "no frames given");
   status = CheckCameraSizes(
       rgb_size, thermal_size, thermal_file_size, thermal_guess, &rgb);
   if (status != kExitSuccess) return status;
@@ -1081,6 +1139,7 @@ int Run(int argc, char** argv) {
                              skipped,
                              &report_options);
   if (status != kExitSuccess) return status;
+  if (!FLAGS_bag.empty()) AddThermalBagInputs(bag, &report_options.inputs);
   Report report = thermal_rgb::MakeReport(result, report_options);
 
   AtomicFileSet files;

@@ -104,3 +104,8 @@ calib_add_test(NAME report_limits SRCS report_limits_test.cc
                            CALIB_THERMAL_BIN="$<TARGET_FILE:calib_thermal>"
                            CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
                DEPENDS calib_handeye calib_register calib_camera calib_thermal calib_synth)
+
+# calib_thermal --bag's reading (apps/thermal_bag_input.h) on a fake calib::Bag: drawn boards,
+# a second or two; needs no ROS.
+calib_add_test(NAME thermal_bag_input SRCS thermal_bag_input_test.cc
+               LINK_LIBS calib::app_thermal_bag calib::core ${OpenCV_LIBS})
