@@ -17,9 +17,10 @@ std::vector<std::size_t> SortedFinite(const std::vector<double>& stamps_s) {
   for (std::size_t i = 0; i < stamps_s.size(); ++i) {
     if (std::isfinite(stamps_s[i])) order.push_back(i);
   }
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return stamps_s[a] < stamps_s[b];
-  });
+  std::stable_sort(
+      order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        return stamps_s[a] < stamps_s[b];
+      });
   return order;
 }
 
@@ -101,8 +102,7 @@ StampSyncResult SyncTriplets(const std::vector<double>& rgb_stamps_s,
   CHECK(max_dt_s >= 0.0) << "max_dt_s must be >= 0, not " << max_dt_s;
   const std::vector<std::size_t> rgb_order = SortedFinite(rgb_stamps_s);
   const std::vector<std::size_t> depth_order = SortedFinite(depth_stamps_s);
-  const std::vector<std::size_t> thermal_order =
-      SortedFinite(thermal_stamps_s);
+  const std::vector<std::size_t> thermal_order = SortedFinite(thermal_stamps_s);
   StampSyncResult result;
   result.nearest_depth_gap_s =
       NearestGap(rgb_stamps_s, rgb_order, depth_stamps_s, depth_order);

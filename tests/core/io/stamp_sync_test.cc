@@ -49,8 +49,7 @@ void ExpectConsistent(const StampSyncResult& result,
   }
   EXPECT_EQ(result.num_unused_rgb, rgb.size() - result.triplets.size());
   EXPECT_EQ(result.num_unused_depth, depth.size() - result.triplets.size());
-  EXPECT_EQ(result.num_unused_thermal,
-            thermal.size() - result.triplets.size());
+  EXPECT_EQ(result.num_unused_thermal, thermal.size() - result.triplets.size());
 }
 
 TEST(SyncTriplets, ThirtyHertzColourAndDepthWithNineHertzThermal) {
