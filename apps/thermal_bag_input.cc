@@ -72,12 +72,10 @@ bool ConvertImage(const std::string& kind,
                   cv::Mat* image,
                   std::string* error) {
   const int type = message.image.type();
-  const std::string what = label + ": the " + kind + " image is " +
-                           message.encoding + " (" +
-                           std::to_string(message.image.channels()) +
-                           " channel(s), " +
-                           std::to_string(8 * message.image.elemSize1()) +
-                           "-bit)";
+  const std::string what =
+      label + ": the " + kind + " image is " + message.encoding + " (" +
+      std::to_string(message.image.channels()) + " channel(s), " +
+      std::to_string(8 * message.image.elemSize1()) + "-bit)";
   if (kind == "RGB") {
     if (type == CV_8UC3) {
       *image = std::move(message.image);
@@ -198,15 +196,16 @@ struct Candidate {
 // Decodes the messages of `topic` whose index is a key of `wanted` (the
 // candidate it belongs to) and calls visit(candidate, image) with each,
 // converted; false with *error at the first failure (visit's included).
-bool VisitImages(Bag& bag,
-                 const std::string& kind,
-                 const std::string& topic,
-                 const std::map<std::size_t, std::size_t>& wanted,
-                 double depth_unit_m,
-                 Eigen::Vector2i* size,
-                 const std::function<bool(std::size_t, cv::Mat&&, double,
-                                          std::string*)>& visit,
-                 std::string* error) {
+bool VisitImages(
+    Bag& bag,
+    const std::string& kind,
+    const std::string& topic,
+    const std::map<std::size_t, std::size_t>& wanted,
+    double depth_unit_m,
+    Eigen::Vector2i* size,
+    const std::function<bool(std::size_t, cv::Mat&&, double, std::string*)>&
+        visit,
+    std::string* error) {
   if (wanted.empty()) return true;
   std::string visit_error;
   const bool read = bag.ReadImages(
@@ -380,8 +379,8 @@ bool DetectBoards(Bag& bag,
             BoardDetection found =
                 DetectBoard(image, options.board, chessboard, label);
             if (!found.found) {
-              data->skipped.push_back(label + ": no board in the RGB image: " +
-                                      found.reason);
+              data->skipped.push_back(
+                  label + ": no board in the RGB image: " + found.reason);
               return true;
             }
             c.rgb_found = true;
@@ -465,11 +464,10 @@ void SelectViews(const Bag& bag,
   if (num_similar > 0) {
     data->skipped.push_back(
         std::to_string(num_similar) +
-        " triplet(s) whose board view is within --min_difference " +
+        " triplet(s) whose board view is within " +
         FormatDouble(options.min_difference) +
-        " of a kept one (ROS's rule)");
+        " of a kept one's (ROS's distance of position, size and skew)");
   }
-
 }
 
 // The last pass: the three images of the kept triplets into data->frames.
@@ -503,22 +501,21 @@ bool ReadKeptImages(Bag& bag,
   };
   Eigen::Vector2i depth_size = Eigen::Vector2i::Zero();
   std::map<std::size_t, std::size_t> wanted;
-  for (const Pass& pass :
-       {Pass{"RGB",
-             &options.rgb_topic,
-             &StampTriplet::rgb,
-             &ThermalBagFrame::rgb,
-             &data->rgb_size},
-        Pass{"thermal",
-             &options.thermal_topic,
-             &StampTriplet::thermal,
-             &ThermalBagFrame::thermal,
-             &data->thermal_size},
-        Pass{"depth",
-             &options.depth_topic,
-             &StampTriplet::depth,
-             &ThermalBagFrame::depth,
-             &depth_size}}) {
+  for (const Pass& pass : {Pass{"RGB",
+                                &options.rgb_topic,
+                                &StampTriplet::rgb,
+                                &ThermalBagFrame::rgb,
+                                &data->rgb_size},
+                           Pass{"thermal",
+                                &options.thermal_topic,
+                                &StampTriplet::thermal,
+                                &ThermalBagFrame::thermal,
+                                &data->thermal_size},
+                           Pass{"depth",
+                                &options.depth_topic,
+                                &StampTriplet::depth,
+                                &ThermalBagFrame::depth,
+                                &depth_size}}) {
     wanted.clear();
     for (const auto& [k, f] : kept_index)
       wanted[candidates[k].stamps.*pass.index] = f;
@@ -541,8 +538,8 @@ bool ReadKeptImages(Bag& bag,
                 if (image.size() != frame.rgb.size()) {
                   *visit_error =
                       frame.depth_label + ": the depth image is " +
-                      SizeText({image.cols, image.rows}) +
-                      ", its RGB image " + frame.rgb_label + " is " +
+                      SizeText({image.cols, image.rows}) + ", its RGB image " +
+                      frame.rgb_label + " is " +
                       SizeText({frame.rgb.cols, frame.rgb.rows}) +
                       ": the depth must be aligned to the colour image";
                   return false;
@@ -614,17 +611,15 @@ int CheckThermalBagFlags(bool frames_given) {
                              "thermal_info_topic",
                              "max_sync_dt"}) {
       if (!gflags::GetCommandLineFlagInfoOrDie(name).is_default) {
-        return Fail(kExitUsageError,
-                    std::string("--") + name + " needs --bag");
+        return Fail(kExitUsageError, std::string("--") + name + " needs --bag");
       }
     }
     return kExitSuccess;
   }
-  for (const auto& [name, value] :
-       {std::pair<const char*, const std::string*>{"rgb_topic",
-                                                   &FLAGS_rgb_topic},
-        {"depth_topic", &FLAGS_depth_topic},
-        {"thermal_topic", &FLAGS_thermal_topic}}) {
+  for (const auto& [name, value] : {std::pair<const char*, const std::string*>{
+                                        "rgb_topic", &FLAGS_rgb_topic},
+                                    {"depth_topic", &FLAGS_depth_topic},
+                                    {"thermal_topic", &FLAGS_thermal_topic}}) {
     if (value->empty()) {
       return Fail(kExitUsageError,
                   std::string("--bag needs --") + name +
@@ -702,11 +697,11 @@ void AddThermalBagInputs(
   inputs->push_back({"topics",
                      FLAGS_rgb_topic + ", " + FLAGS_depth_topic + ", " +
                          FLAGS_thermal_topic});
-  inputs->push_back({"triplets",
-                     std::to_string(data.num_triplets) +
-                         " within --max_sync_dt=" +
-                         FormatDouble(FLAGS_max_sync_dt) + " s, " +
-                         std::to_string(data.frames.size()) + " kept"});
+  inputs->push_back(
+      {"triplets",
+       std::to_string(data.num_triplets) +
+           " within --max_sync_dt=" + FormatDouble(FLAGS_max_sync_dt) + " s, " +
+           std::to_string(data.frames.size()) + " kept"});
 }
 
 }  // namespace calib

@@ -40,7 +40,7 @@ struct ThermalBagFrame {
   cv::Mat rgb;      // CV_8UC3 BGR
   cv::Mat depth;    // CV_16UC1 in units of depth_unit_m (ThermalBagOptions)
   cv::Mat thermal;  // CV_8UC1, CV_16UC1 or CV_8UC3, as decoded
-  std::vector<Eigen::Vector2d> rgb_px, thermal_px;  // the boards' corners
+  std::vector<Eigen::Vector2d> rgb_px, thermal_px;   // the boards' corners
   std::string rgb_description, thermal_description;  // the detections' lines
 };
 

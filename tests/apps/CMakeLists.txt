@@ -109,3 +109,18 @@ calib_add_test(NAME report_limits SRCS report_limits_test.cc
 # a second or two; needs no ROS.
 calib_add_test(NAME thermal_bag_input SRCS thermal_bag_input_test.cc
                LINK_LIBS calib::app_thermal_bag calib::core ${OpenCV_LIBS})
+
+# calib_thermal --bag end to end: a bag written by calib_test_write_bag from 5 calib_synth
+# thermal renders (a few seconds). Where calib has no ROS it is registered as a skip.
+if(CALIB_HAVE_ROS)
+  calib_add_test(NAME calib_thermal_bag SRCS calib_thermal_bag_test.cc
+                 LINK_LIBS calib::core ${OpenCV_LIBS}
+                 DEFINITIONS CALIB_THERMAL_BIN="$<TARGET_FILE:calib_thermal>"
+                             CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
+                             CALIB_TEST_WRITE_BAG_BIN="$<TARGET_FILE:calib_test_write_bag>"
+                 DEPENDS calib_thermal calib_synth calib_test_write_bag)
+else()
+  add_test(NAME apps/calib_thermal_bag
+           COMMAND sh -c "echo 'skipped: calib was built without ROS 1 (scripts/install-deps installs it)'; exit 77")
+  set_tests_properties(apps/calib_thermal_bag PROPERTIES SKIP_RETURN_CODE 77)
+endif()

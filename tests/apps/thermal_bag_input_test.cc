@@ -116,13 +116,12 @@ cv::Mat DrawBoard(cv::Size size, int x0, int y0, int square_px, bool colour) {
   for (int r = 0; r < 6; ++r) {
     for (int c = 0; c < 7; ++c) {
       if ((r + c) % 2) continue;
-      cv::rectangle(image,
-                    cv::Rect(x0 + c * square_px,
-                             y0 + r * square_px,
-                             square_px,
-                             square_px),
-                    cv::Scalar(20),
-                    cv::FILLED);
+      cv::rectangle(
+          image,
+          cv::Rect(
+              x0 + c * square_px, y0 + r * square_px, square_px, square_px),
+          cv::Scalar(20),
+          cv::FILLED);
     }
   }
   cv::GaussianBlur(image, image, cv::Size(0, 0), 0.8);
@@ -187,15 +186,16 @@ std::map<std::string, FakeTopic> Topics(std::size_t num_views = 5) {
         t - jitter[(k + 3) % 7],
         "mono8",
         // Inverted, as a heated board shows (the detector's first try).
-        255 - DrawBoard({320, 240}, p.x0 / 2, p.y0 / 2, p.square_px / 2,
-                        false)));
+        255 -
+            DrawBoard({320, 240}, p.x0 / 2, p.y0 / 2, p.square_px / 2, false)));
   }
   if (extras) {
     topics["/thermal"].images.push_back(
         Image(150.0, "mono8", cv::Mat(240, 320, CV_8UC1, cv::Scalar(90))));
   }
   topics["/rgb_info"].type = "sensor_msgs/CameraInfo";
-  topics["/rgb_info"].infos.push_back({99.0, "rgb", Info(640, 480, 600, 320, 240)});
+  topics["/rgb_info"].infos.push_back(
+      {99.0, "rgb", Info(640, 480, 600, 320, 240)});
   topics["/thermal_info"].type = "sensor_msgs/CameraInfo";
   topics["/thermal_info"].infos.push_back(
       {99.0, "thermal", Info(320, 240, 300, 160, 120)});
@@ -222,7 +222,8 @@ TEST(ReadThermalBag, PairsSelectsAndDecodesOnlyWhatItNeeds) {
   std::string error;
   ASSERT_TRUE(ReadThermalBag(bag, Options(), &data, &error)) << error;
   EXPECT_EQ(data.num_triplets, 7u);  // the lone thermal message pairs with none
-  ASSERT_EQ(data.frames.size(), 5u);  // the repeated view and the blank left out
+  ASSERT_EQ(data.frames.size(),
+            5u);  // the repeated view and the blank left out
   for (std::size_t f = 0; f < 5; ++f) {
     const ThermalBagFrame& frame = data.frames[f];
     EXPECT_DOUBLE_EQ(frame.rgb_stamp_s, 100.0 + f);
@@ -244,8 +245,9 @@ TEST(ReadThermalBag, PairsSelectsAndDecodesOnlyWhatItNeeds) {
     const bool near_last = std::abs(x - (p.x0 + 6 * p.square_px)) < 2 &&
                            std::abs(y - (p.y0 + 5 * p.square_px)) < 2;
     EXPECT_TRUE(near_first || near_last) << x << " " << y;
-    EXPECT_EQ(frame.name, "frame " + std::to_string(f) + " (/rgb at " +
-                              std::to_string(100 + f) + ".000000 s)");
+    EXPECT_EQ(frame.name,
+              "frame " + std::to_string(f) + " (/rgb at " +
+                  std::to_string(100 + f) + ".000000 s)");
   }
   // Skipped: the blank RGB image and the repeated view.
   ASSERT_EQ(data.skipped.size(), 2u);
@@ -267,7 +269,8 @@ TEST(ReadThermalBag, PairsSelectsAndDecodesOnlyWhatItNeeds) {
   EXPECT_EQ(data.thermal_camera->params.size(), 9u);
   EXPECT_EQ(data.rgb_size, Eigen::Vector2i(640, 480));
   EXPECT_EQ(data.thermal_size, Eigen::Vector2i(320, 240));
-  EXPECT_THAT(data.log.front(), HasSubstr("7 triplets within --max_sync_dt=0.2"));
+  EXPECT_THAT(data.log.front(),
+              HasSubstr("7 triplets within --max_sync_dt=0.2"));
   EXPECT_THAT(data.log.front(), HasSubstr("1 thermal"));  // not paired
 }
 
