@@ -298,7 +298,8 @@ int ParseInputFlags(const std::vector<std::string>& frames_flags,
   if (FLAGS_bag.empty() && frames_flags.empty() == FLAGS_frames_list.empty()) {
     return Fail(kExitUsageError,
                 "give the frames with --frames=rgb,depth,thermal (repeated), "
-                "with --frames_list=FILE or with --bag=FILE, one of them");
+                "with --frames_list=FILE or with --bag=FILE: one of them, not "
+                "both and not neither");
   }
   if (!(FLAGS_depth_scale > 0.0 && std::isfinite(FLAGS_depth_scale))) {
     return Fail(kExitUsageError,

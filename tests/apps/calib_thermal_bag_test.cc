@@ -250,9 +250,10 @@ TEST_F(CalibThermalBag, TripletsFromTheBagRecoverTheTruth) {
   EXPECT_THAT(d.run.err,
               HasSubstr("6 triplets within --max_sync_dt=0.2 s (largest gap "
                         "50.0 ms); not paired: 0 RGB, 0 depth, 1 thermal"));
-  EXPECT_THAT(d.run.err,
-              HasSubstr(d.bag.string() + ": " + kRgbTopic +
-                        " at 1002.500000 s: not kept: similar to kept frame 0"));
+  EXPECT_THAT(
+      d.run.err,
+      HasSubstr(d.bag.string() + ": " + kRgbTopic +
+                " at 1002.500000 s: not kept: similar to kept frame 0"));
   const nlohmann::json report =
       nlohmann::json::parse(ReadAll(d.out / "report.json"));
   double corners = 0;
@@ -265,9 +266,9 @@ TEST_F(CalibThermalBag, TripletsFromTheBagRecoverTheTruth) {
   bool bag_input = false, camera_info_input = false;
   for (const auto& input : report["inputs"]) {
     bag_input |= input["key"] == "bag" && input["value"] == d.bag.string();
-    camera_info_input |= input["key"] == "rgb_intrinsics" &&
-                         input["value"].get<std::string>().find(kInfoTopic) !=
-                             std::string::npos;
+    camera_info_input |=
+        input["key"] == "rgb_intrinsics" &&
+        input["value"].get<std::string>().find(kInfoTopic) != std::string::npos;
   }
   EXPECT_TRUE(bag_input);
   EXPECT_TRUE(camera_info_input);
@@ -323,11 +324,12 @@ std::vector<std::string> With(const std::string& flag) {
 
 TEST_F(CalibThermalBag, BadBagsAndTopicsAreDataErrors) {
   const std::string bag = Shared().bag.string();
-  ExpectFails(folder_,
-              With("--thermal_topic=/flir/image_raw"),
-              1,
-              {bag + ": no topic /flir/image_raw",
-               std::string(kThermalTopic) + " (sensor_msgs/Image, 7 messages)"});
+  ExpectFails(
+      folder_,
+      With("--thermal_topic=/flir/image_raw"),
+      1,
+      {bag + ": no topic /flir/image_raw",
+       std::string(kThermalTopic) + " (sensor_msgs/Image, 7 messages)"});
   ExpectFails(folder_,
               With(std::string("--depth_topic=") + kInfoTopic),
               1,
@@ -336,8 +338,10 @@ TEST_F(CalibThermalBag, BadBagsAndTopicsAreDataErrors) {
   ExpectFails(folder_,
               With("--max_sync_dt=0.005"),
               1,
-              {bag + ": 6 RGB", "no RGB frame has both a depth and a thermal",
-               "--max_sync_dt=0.005 s", "the nearest thermal message 0.010 s"});
+              {bag + ": 6 RGB",
+               "no RGB frame has both a depth and a thermal",
+               "--max_sync_dt=0.005 s",
+               "the nearest thermal message 0.010 s"});
   const fs::path not_a_bag = folder_ / "notes.bag";
   WriteAll(not_a_bag, "not a bag\n");
   ExpectFails(folder_,
@@ -392,11 +396,11 @@ TEST_F(CalibThermalBag, FlagMisuseIsAUsageError) {
                "--rgb_intrinsics=x.txt"},
               2,
               {"--rgb_topic needs --bag"});
-  ExpectFails(folder_,
-              With(Flag("bag", folder_ / "missing.bag")),
-              2,
-              {"--bag: '" + (folder_ / "missing.bag").string() +
-               "' does not exist"});
+  ExpectFails(
+      folder_,
+      With(Flag("bag", folder_ / "missing.bag")),
+      2,
+      {"--bag: '" + (folder_ / "missing.bag").string() + "' does not exist"});
   ExpectFails(
       folder_, With("--max_sync_dt=-1"), 2, {"--max_sync_dt must be >= 0"});
   std::vector<std::string> no_rgb = BagFlags(Shared().bag);
