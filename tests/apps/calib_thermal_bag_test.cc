@@ -9,7 +9,9 @@
 // thermal (mono8 and mono16 alternately) stamps jittered by up to 50 ms, the
 // RGB camera_info (an ost.yaml made from rgb_intrinsic.txt) with every
 // triplet, a sixth triplet repeating the first one's images (the same board
-// pose: not kept twice), and a thermal message with no partner.
+// pose: not kept twice), a thermal message with no partner, and one thermal
+// camera_info with a nominal guess (the truth's focal lengths 3 % long, its
+// principal point 5 px off, no distortion), as a driver's factory calibration.
 #include "core/io/camera_yaml.h"
 #include "core/io/lab_text.h"
 #include "tests/testing/run_app.h"
@@ -49,6 +51,7 @@ constexpr char kRgbTopic[] = "/camera/color/image_raw";
 constexpr char kDepthTopic[] = "/camera/aligned_depth_to_color/image_raw";
 constexpr char kThermalTopic[] = "/thermal/image_raw";
 constexpr char kInfoTopic[] = "/camera/color/camera_info";
+constexpr char kThermalInfoTopic[] = "/thermal/camera_info";
 constexpr int kFrames = 5;
 
 std::string Flag(const std::string& name, const fs::path& value) {
@@ -84,23 +87,29 @@ std::string BagSpec(const fs::path& dir) {
   }
   // A thermal message 0.7 s from every RGB frame: no partner.
   spec << "image " << kThermalTopic << " 1003.700 thermal mono8 "
-       << (dir / Png("thermal", 1)).string() << "\n";
+       << (dir / Png("thermal", 1)).string() << "\n"
+       << "camera_info " << kThermalInfoTopic << " 999.000 thermal "
+       << (dir / "thermal_ost.yaml").string() << "\n";
   return spec.str();
 }
 
-// ost.yaml of the rendered RGB camera (rgb_intrinsic.txt: pinhole, 640x480).
-std::string RgbOstYaml(const fs::path& dir, std::string* error) {
+// An ost.yaml of a rendered camera: rgb_intrinsic.txt (pinhole, 640x480) as
+// it is, or thermal_intrinsic.txt (640x512) as the nominal guess above.
+std::string OstYaml(const fs::path& dir, bool thermal, std::string* error) {
+  const std::string name =
+      thermal ? "thermal_intrinsic.txt" : "rgb_intrinsic.txt";
   LabIntrinsics lab;
-  if (!ParseLabIntrinsics(ReadAll(dir / "rgb_intrinsic.txt"),
-                          "rgb_intrinsic.txt",
-                          &lab,
-                          error)) {
-    return "";
+  if (!ParseLabIntrinsics(ReadAll(dir / name), name, &lab, error)) return "";
+  if (thermal) {
+    lab.intrinsic[0] *= 1.03;
+    lab.intrinsic[1] *= 1.03;
+    lab.intrinsic[2] += 4.0;
+    lab.intrinsic[3] -= 3.0;
   }
   CameraInfo info;
-  info.camera_name = "color";
+  info.camera_name = thermal ? "thermal" : "color";
   info.image_width = 640;
-  info.image_height = 480;
+  info.image_height = thermal ? 512 : 480;
   info.camera_matrix << lab.intrinsic[0], 0, lab.intrinsic[2], 0,
       lab.intrinsic[1], lab.intrinsic[3], 0, 0, 1;
   info.distortion_coefficients = {0, 0, 0, 0, 0};
@@ -167,9 +176,11 @@ const SharedData& Shared() {
       d->error = "calib_synth failed: " + synth.err;
       return d;
     }
-    const std::string ost = RgbOstYaml(d->frames, &d->error);
-    if (!d->error.empty()) return d;
-    WriteAll(d->frames / "ost.yaml", ost);
+    for (const bool thermal : {false, true}) {
+      const std::string ost = OstYaml(d->frames, thermal, &d->error);
+      if (!d->error.empty()) return d;
+      WriteAll(d->frames / (thermal ? "thermal_ost.yaml" : "ost.yaml"), ost);
+    }
     d->error = WriteBag(d->frames, "thermal", BagSpec(d->frames));
     if (!d->error.empty()) return d;
     if (!ParseLabCameraModel(ReadAll(d->frames / "camera_model_truth.txt"),
@@ -179,6 +190,7 @@ const SharedData& Shared() {
       return d;
     }
     std::vector<std::string> args = BagFlags(d->bag);
+    args.push_back(std::string("--thermal_info_topic=") + kThermalInfoTopic);
     args.push_back(Flag("ground_truth", d->frames / "camera_model_truth.txt"));
     args.push_back(Flag("out_dir", d->out));
     d->run = RunThermal(args);
@@ -263,15 +275,19 @@ TEST_F(CalibThermalBag, TripletsFromTheBagRecoverTheTruth) {
       corners += metric["value"].get<double>();
   }
   EXPECT_EQ(corners, kFrames * 30.0);  // 5 frames, each once
-  bool bag_input = false, camera_info_input = false;
+  bool bag_input = false, camera_info_input = false, thermal_info_input = false;
   for (const auto& input : report["inputs"]) {
     bag_input |= input["key"] == "bag" && input["value"] == d.bag.string();
     camera_info_input |=
         input["key"] == "rgb_intrinsics" &&
         input["value"].get<std::string>().find(kInfoTopic) != std::string::npos;
+    thermal_info_input |= input["key"] == "thermal_intrinsics" &&
+                          input["value"].get<std::string>().find(
+                              kThermalInfoTopic) != std::string::npos;
   }
   EXPECT_TRUE(bag_input);
   EXPECT_TRUE(camera_info_input);
+  EXPECT_TRUE(thermal_info_input);
   // Within the reported sigmas of the truth (the intrinsics refined from 5
   // frames, the pose).
   const Values v = ReadValues(report);
