@@ -1,6 +1,7 @@
 #include "apps/thermal_align.h"
 
 #include "apps/app_util.h"
+#include "apps/thermal_bag_input.h"
 #include "apps/thermal_frames.h"
 #include "core/io/atomic_file.h"
 #include "core/report/number_format.h"
@@ -101,9 +102,14 @@ int CheckAlignFlags(const std::vector<std::string>& frames_flags) {
                 "--rgb_intrinsics is required (rgb_intrinsic.txt or an "
                 "ost.yaml from calib_camera)");
   }
-  if (const int status =
-          CheckTripletFlags(frames_flags, FLAGS_frames_list, FLAGS_depth_scale))
+  if (const int status = CheckTripletFlags(
+          frames_flags, FLAGS_frames_list, FLAGS_bag, FLAGS_depth_scale))
     return status;
+  if (!FLAGS_bag.empty()) {
+    return Fail(kExitUsageError,
+                "--align reads --frames or --frames_list; --bag is not "
+                "supported with --align yet");
+  }
   if (!(FLAGS_alpha >= 0.0 && FLAGS_alpha <= 1.0)) {
     return Fail(kExitUsageError, "--alpha must be in [0, 1]");
   }

@@ -49,11 +49,13 @@ std::vector<std::string> AllFramesFlags(int argc, char** argv) {
 
 int CheckTripletFlags(const std::vector<std::string>& frames_flags,
                       const std::string& frames_list,
+                      const std::string& bag,
                       double depth_scale) {
-  if (frames_flags.empty() == frames_list.empty()) {
+  if (!frames_flags.empty() + !frames_list.empty() + !bag.empty() != 1) {
     return Fail(kExitUsageError,
-                "give the frames with --frames=rgb,depth,thermal (repeated) "
-                "or with --frames_list=FILE, not both and not neither");
+                "give the frames with --frames=rgb,depth,thermal (repeated), "
+                "with --frames_list=FILE or with --bag=FILE: one of them, not "
+                "both and not neither");
   }
   if (!(depth_scale > 0.0 && std::isfinite(depth_scale))) {
     return Fail(kExitUsageError,

@@ -21,11 +21,12 @@ std::string ImageSizeText(int width, int height);
 std::vector<std::string> AllFramesFlags(int argc, char** argv);
 
 // Checks the flags that say where the triplets are and how to read their
-// depth: exactly one of --frames (its values `frames_flags`) and
-// --frames_list, and a positive, finite --depth_scale. kExitSuccess, or the
+// depth: exactly one of --frames (its values `frames_flags`), --frames_list
+// and --bag, and a positive, finite --depth_scale. kExitSuccess, or the
 // usage error, printed.
 int CheckTripletFlags(const std::vector<std::string>& frames_flags,
                       const std::string& frames_list,
+                      const std::string& bag,
                       double depth_scale);
 
 // The triplets of the --frames values `frames_flags` or, when they are empty,

@@ -83,11 +83,11 @@ class FakeBag : public Bag {
                                Eigen::Vector3d::Zero());
     const double into = t - StopBegin(i);
     if (into <= kStopS || i == kNumStops - 1) return stops[i];
-    const double s = 0.5 - 0.5 * std::cos(M_PI * std::min(1.0, (into - kStopS) /
-                                                                   kMoveS));
-    return Rigid3(stops[i].rotation.slerp(s, stops[i + 1].rotation),
-                  (1 - s) * stops[i].translation +
-                      s * stops[i + 1].translation);
+    const double s =
+        0.5 - 0.5 * std::cos(M_PI * std::min(1.0, (into - kStopS) / kMoveS));
+    return Rigid3(
+        stops[i].rotation.slerp(s, stops[i + 1].rotation),
+        (1 - s) * stops[i].translation + s * stops[i + 1].translation);
   }
 
   const std::string& path() const override { return path_; }
@@ -118,8 +118,7 @@ class FakeBag : public Bag {
       image.stamp_s = stamps_[k];
       image.encoding = "mono8";
       const Rigid3 camera_from_target =
-          (BaseFromGripper(stamps_[k] - kClockOffsetS) * motions_.x)
-              .Inverse() *
+          (BaseFromGripper(stamps_[k] - kClockOffsetS) * motions_.x).Inverse() *
           motions_.y;
       image.image = renderer.Render(camera_from_target, nullptr);
       if (!visit(std::move(image))) break;
@@ -212,8 +211,9 @@ TEST(HandeyeBagInput, NoStillStation) {
   ::testing::internal::CaptureStderr();
   EXPECT_EQ(ReadBagStationsFrom(&bag, Request(), &out), kExitDataError);
   const std::string err = ::testing::internal::GetCapturedStderr();
-  EXPECT_THAT(err, HasSubstr("fake.bag: no still station among the 90 images "
-                             "on /cam/image: "));
+  EXPECT_THAT(err,
+              HasSubstr("fake.bag: no still station among the 90 images "
+                        "on /cam/image: "));
   EXPECT_THAT(err, HasSubstr("were taken while 'tool0' moved in 'base'"));
   EXPECT_EQ(bag.num_decoded, 0);
 }
@@ -226,8 +226,9 @@ TEST(HandeyeBagInput, CameraInfoOfAnotherSize) {
   ::testing::internal::CaptureStderr();
   EXPECT_EQ(ReadBagStationsFrom(&bag, Request(), &out), kExitDataError);
   const std::string err = ::testing::internal::GetCapturedStderr();
-  EXPECT_THAT(err, HasSubstr("image is 320x240 but the camera_info on "
-                             "/cam/info is for 640x480"));
+  EXPECT_THAT(err,
+              HasSubstr("image is 320x240 but the camera_info on "
+                        "/cam/info is for 640x480"));
 }
 
 TEST(HandeyeBagInput, MissingTopicsAndFrames) {
