@@ -389,7 +389,7 @@ std::vector<NamedPath> FixedOutputs() {
   return outputs;
 }
 
-// The frame triplets of --frames or --frames_list, after checking that every
+// The frame triplets of --frames or --frames_list (none for --bag), after checking that every
 // file named on the command line is one (usage error, exit 2) and that
 // --out_dir can take files and none of its outputs is an input.
 int ReadTriplets(const std::vector<std::string>& frames_flags,
@@ -400,9 +400,11 @@ int ReadTriplets(const std::vector<std::string>& frames_flags,
   if (const int status = CheckInputsExist(inputs)) return status;
   if (const int status = CheckOutDirWritable("--out_dir", FLAGS_out_dir))
     return status;
-  if (const int status =
-          ParseTriplets(frames_flags, FLAGS_frames_list, &triplets, &inputs))
-    return status;
+  if (FLAGS_bag.empty()) {  // --bag's triplets come later, from the bag
+    if (const int status =
+            ParseTriplets(frames_flags, FLAGS_frames_list, &triplets, &inputs))
+      return status;
+  }
   const std::string clash = OutputClash(FixedOutputs(), inputs);
   if (!clash.empty()) return Fail(kExitUsageError, clash);
   return kExitSuccess;

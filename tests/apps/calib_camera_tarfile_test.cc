@@ -320,7 +320,8 @@ TEST_F(TarfileTest, UsageErrors) {
     std::string message;
   } cases[] = {
       {{Flag("tarfile", archive), Flag("images", s.views)},
-       "give exactly one of --images, --video, --corners, --tarfile (got 2)"},
+       "give exactly one of --images, --video, --corners, --bag, --tarfile "
+       "(got 2)"},
       {{Flag("tarfile", folder_)},
        "--tarfile: '" + folder_.string() + "' is a folder"},
       {{Flag("tarfile", archive), Flag("tarfile_out", archive)},
