@@ -1108,8 +1108,8 @@ INSTANTIATE_TEST_SUITE_P(
                 Prepare::kGoodImages,
                 {"--images={dir}", "--corners={dir}/c.vnl", kBoard},
                 2,
-                {"give exactly one of --images, --video, --corners, --bag (got "
-                 "2)"}},
+                {"give exactly one of --images, --video, --corners, --bag, "
+                 "--tarfile (got 2)"}},
         BadCase{"no_board_flag",
                 Prepare::kGoodImages,
                 {"--images={dir}"},
