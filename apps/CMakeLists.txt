@@ -29,7 +29,7 @@ calib_add_library(NAME app_thermal_bag SRCS thermal_bag_input.cc
 # thermal_align.cc: the --align mode; thermal_frames.cc: the triplets both modes read.
 add_executable(calib_thermal calib_thermal_main.cc thermal_align.cc thermal_frames.cc)
 target_link_libraries(calib_thermal PRIVATE calib::app calib::app_report calib::thermal_rgb
-                                            calib::app_thermal_bag)
+                                            calib::app_thermal_bag opencv_videoio)
 
 # In a catkin workspace the apps go where rosrun looks (lib/calib), elsewhere to bin/.
 if(CALIB_CATKIN)

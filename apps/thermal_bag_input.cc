@@ -250,7 +250,8 @@ bool PairStamps(Bag& bag,
                 const ThermalBagOptions& options,
                 std::vector<Candidate>* candidates,
                 ThermalBagData* data,
-                std::string* error) {
+                std::string* error,
+                std::vector<double>* rgb_stamps_s = nullptr) {
   std::vector<double> rgb_s, depth_s, thermal_s;
   if (!bag.ImageStamps(options.rgb_topic, &rgb_s, error) ||
       !bag.ImageStamps(options.depth_topic, &depth_s, error) ||
@@ -291,6 +292,7 @@ bool PairStamps(Bag& bag,
       " ms); not paired: " + std::to_string(sync.num_unused_rgb) + " RGB, " +
       std::to_string(sync.num_unused_depth) + " depth, " +
       std::to_string(sync.num_unused_thermal) + " thermal");
+  if (rgb_stamps_s != nullptr) *rgb_stamps_s = std::move(rgb_s);
   return true;
 }
 
@@ -593,6 +595,103 @@ bool ReadThermalBag(Bag& bag,
   }
   if (data->rgb_camera && data->rgb_camera->image_size.x() == 0)
     data->rgb_camera->image_size = data->rgb_size;
+  return true;
+}
+
+bool ThermalBagTriplets::Open(Bag* bag,
+                              const ThermalBagOptions& options,
+                              std::vector<std::string>* log,
+                              std::string* error) {
+  bag_ = bag;
+  options_ = options;
+  triplets_.clear();
+  std::vector<Candidate> candidates;
+  ThermalBagData data;
+  const bool ok =
+      PairStamps(*bag, options, &candidates, &data, error, &rgb_stamps_s_);
+  log->insert(log->end(), data.log.begin(), data.log.end());
+  if (!ok) return false;
+  for (const Candidate& c : candidates) triplets_.push_back(c.stamps);
+  return true;
+}
+
+double ThermalBagTriplets::rgb_stamp_s(std::size_t k) const {
+  return rgb_stamps_s_[triplets_[k].rgb];
+}
+
+bool ThermalBagTriplets::Read(std::size_t k,
+                              ThermalBagFrame* frame,
+                              std::string* error) {
+  const StampTriplet& t = triplets_[k];
+  ThermalBagFrame read;
+  struct Pass {
+    const char* kind;
+    const std::string* topic;
+    std::size_t index;
+    Eigen::Vector2i* size;
+    cv::Mat ThermalBagFrame::*image;
+    double ThermalBagFrame::*stamp_s;
+    std::string ThermalBagFrame::*label;
+  };
+  const Pass passes[] = {{"RGB",
+                          &options_.rgb_topic,
+                          t.rgb,
+                          &rgb_size_,
+                          &ThermalBagFrame::rgb,
+                          &ThermalBagFrame::rgb_stamp_s,
+                          &ThermalBagFrame::rgb_label},
+                         {"depth",
+                          &options_.depth_topic,
+                          t.depth,
+                          &depth_size_,
+                          &ThermalBagFrame::depth,
+                          &ThermalBagFrame::depth_stamp_s,
+                          &ThermalBagFrame::depth_label},
+                         {"thermal",
+                          &options_.thermal_topic,
+                          t.thermal,
+                          &thermal_size_,
+                          &ThermalBagFrame::thermal,
+                          &ThermalBagFrame::thermal_stamp_s,
+                          &ThermalBagFrame::thermal_label}};
+  for (const Pass& pass : passes) {
+    bool found = false;
+    // visit returns false once the one message is had, without an error:
+    // VisitImages then stops reading the topic and succeeds.
+    if (!VisitImages(
+            *bag_,
+            pass.kind,
+            *pass.topic,
+            {{pass.index, 0}},
+            options_.depth_unit_m,
+            pass.size,
+            [&](std::size_t, cv::Mat&& image, double stamp_s, std::string*) {
+              read.*pass.image = std::move(image);
+              read.*pass.stamp_s = stamp_s;
+              read.*pass.label = Label(*bag_, *pass.topic, stamp_s);
+              found = true;
+              return false;
+            },
+            error)) {
+      return false;
+    }
+    if (!found) {
+      *error = bag_->path() + ": " + *pass.topic + ": message " +
+               std::to_string(pass.index) + " was not read";
+      return false;
+    }
+  }
+  if (read.depth.size() != read.rgb.size()) {
+    *error = read.depth_label + ": the depth image is " +
+             SizeText({read.depth.cols, read.depth.rows}) + ", its RGB image " +
+             read.rgb_label + " is " +
+             SizeText({read.rgb.cols, read.rgb.rows}) +
+             ": the depth must be aligned to the colour image";
+    return false;
+  }
+  read.name = "frame " + std::to_string(k) + " (" + options_.rgb_topic +
+              " at " + StampText(read.rgb_stamp_s) + " s)";
+  *frame = std::move(read);
   return true;
 }
 

@@ -11,6 +11,7 @@
 #include "core/detect/board.h"
 #include "core/detect/thermal.h"
 #include "core/io/bag.h"
+#include "core/io/stamp_sync.h"
 
 #include <gflags/gflags.h>
 #include <opencv2/core.hpp>
@@ -89,6 +90,39 @@ bool ReadThermalBag(Bag& bag,
                     const ThermalBagOptions& options,
                     ThermalBagData* data,
                     std::string* error);
+
+// Every synchronised triplet of a bag, for calib_thermal --align --bag: all
+// the triplets within max_sync_dt_s (no board, no selection), each one's
+// three images decoded only when Read asks for it, so that a long bag is
+// never in memory at once.
+class ThermalBagTriplets {
+ public:
+  // Pairs the stamps of `options`' three image topics (max_sync_dt_s and
+  // depth_unit_m are used; the board and camera_info topics are not) and
+  // appends the pairing's line to *log. False with *error as ReadThermalBag
+  // for a missing topic or no triplet. `bag` must outlive this object.
+  bool Open(Bag* bag,
+            const ThermalBagOptions& options,
+            std::vector<std::string>* log,
+            std::string* error);
+  std::size_t size() const { return triplets_.size(); }
+  // The RGB stamp of triplet k (the triplets are by RGB stamp).
+  double rgb_stamp_s(std::size_t k) const;
+  // Decodes triplet k into *frame: its name, labels, stamps and images (no
+  // corners). False with *error naming the message for an image of the wrong
+  // type, of a size other than the earlier ones', or a depth image not the
+  // RGB image's size.
+  bool Read(std::size_t k, ThermalBagFrame* frame, std::string* error);
+
+ private:
+  Bag* bag_ = nullptr;
+  ThermalBagOptions options_;
+  std::vector<StampTriplet> triplets_;
+  std::vector<double> rgb_stamps_s_;  // every RGB message's, by index
+  Eigen::Vector2i rgb_size_ = Eigen::Vector2i::Zero();
+  Eigen::Vector2i depth_size_ = Eigen::Vector2i::Zero();
+  Eigen::Vector2i thermal_size_ = Eigen::Vector2i::Zero();
+};
 
 // The flags' checks before any work (usage errors, exit 2, printed):
 // --bag with --frames or --frames_list, --bag without the three image

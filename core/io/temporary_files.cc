@@ -85,7 +85,7 @@ void FreeSlot(int slot) {
 
 }  // namespace
 
-TemporaryFile::TemporaryFile(const std::string& pattern) {
+TemporaryFile::TemporaryFile(const std::string& pattern, int suffix_length) {
   InstallHandlers();
   std::vector<char> buffer(pattern.begin(), pattern.end());
   buffer.push_back('\0');
@@ -96,10 +96,10 @@ TemporaryFile::TemporaryFile(const std::string& pattern) {
     // (a signal during mkstemp may unlink a name not yet created: harmless).
     std::memcpy(g_path[slot_], buffer.data(), buffer.size());
     g_state[slot_].store(kActive, std::memory_order_release);
-    fd_ = ::mkstemp(g_path[slot_]);
+    fd_ = ::mkstemps(g_path[slot_], suffix_length);
     path_ = g_path[slot_];
   } else {
-    fd_ = ::mkstemp(buffer.data());
+    fd_ = ::mkstemps(buffer.data(), suffix_length);
     path_ = buffer.data();
   }
   if (fd_ < 0) {

@@ -25,7 +25,10 @@ class TemporaryFile {
   // registered from before it exists until Release() or Remove(). On success ok() is true, fd() is the open descriptor (O_RDWR,
   // mode 0600; the caller closes it) and path() names the file; on failure
   // ok() is false and errno is mkstemp's.
-  explicit TemporaryFile(const std::string& pattern);
+  // suffix_length > 0: the pattern ends in "XXXXXX" and then that many
+  // characters (mkstemps), for a name that must keep its extension
+  // (".combined.tmp.XXXXXX.mp4": a video writer picks the container by it).
+  explicit TemporaryFile(const std::string& pattern, int suffix_length = 0);
   ~TemporaryFile();  // Remove(), unless released.
   TemporaryFile(const TemporaryFile&) = delete;
   TemporaryFile& operator=(const TemporaryFile&) = delete;

@@ -188,3 +188,18 @@ else()
            COMMAND sh -c "echo 'skipped: calib was built without ROS 1 (scripts/install-deps installs it)'; exit 77")
   set_tests_properties(apps/calib_thermal_bag PROPERTIES SKIP_RETURN_CODE 77)
 endif()
+
+# calib_thermal --align --bag end to end: a bag of 4 calib_synth thermal renders aligned into the
+# two MP4s, compared with --align --frames' PNGs (a few seconds). A skip where calib has no ROS.
+if(CALIB_HAVE_ROS)
+  calib_add_test(NAME calib_thermal_align_bag SRCS calib_thermal_align_bag_test.cc
+                 LINK_LIBS calib::core ${OpenCV_LIBS}
+                 DEFINITIONS CALIB_THERMAL_BIN="$<TARGET_FILE:calib_thermal>"
+                             CALIB_SYNTH_BIN="$<TARGET_FILE:calib_synth>"
+                             CALIB_TEST_WRITE_BAG_BIN="$<TARGET_FILE:calib_test_write_bag>"
+                 DEPENDS calib_thermal calib_synth calib_test_write_bag)
+else()
+  add_test(NAME apps/calib_thermal_align_bag
+           COMMAND sh -c "echo 'skipped: calib was built without ROS 1 (scripts/install-deps installs it)'; exit 77")
+  set_tests_properties(apps/calib_thermal_align_bag PROPERTIES SKIP_RETURN_CODE 77)
+endif()

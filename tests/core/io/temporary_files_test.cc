@@ -64,6 +64,20 @@ TEST_F(TemporaryFilesTest, CreatesAFileFromThePattern) {
   ::close(file.fd());
 }
 
+TEST_F(TemporaryFilesTest, KeepsASuffixAfterTheXs) {
+  std::string path;
+  {
+    TemporaryFile file((folder_ / ".video.tmp.XXXXXX.mp4").string(), 4);
+    ASSERT_TRUE(file.ok()) << std::strerror(errno);
+    ::close(file.fd());
+    path = file.path();
+    EXPECT_TRUE(fs::exists(path));
+    EXPECT_EQ(fs::path(path).extension(), ".mp4") << path;
+    EXPECT_EQ(path.find("XXXXXX"), std::string::npos) << path;
+  }
+  EXPECT_FALSE(fs::exists(path));  // removed as any other
+}
+
 TEST_F(TemporaryFilesTest, DestructorRemovesAFileNotReleased) {
   std::string path;
   {
