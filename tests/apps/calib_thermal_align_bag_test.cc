@@ -149,7 +149,8 @@ const SharedData& Shared() {
     std::vector<std::string> args = AlignArgs(d->frames, d->pngs);
     args.push_back(Flag("frames_list", d->frames / "frames.txt"));
     const RunResult pngs = RunThermal(args);
-    if (pngs.status != 0) d->error = "--align --frames_list failed: " + pngs.err;
+    if (pngs.status != 0)
+      d->error = "--align --frames_list failed: " + pngs.err;
     return d;
   }();
   return *data;
@@ -181,7 +182,8 @@ std::vector<cv::Mat> ReadVideo(const fs::path& path) {
   std::vector<cv::Mat> frames;
   cv::VideoCapture capture(path.string(), cv::CAP_FFMPEG);
   cv::Mat frame;
-  while (capture.isOpened() && capture.read(frame)) frames.push_back(frame.clone());
+  while (capture.isOpened() && capture.read(frame))
+    frames.push_back(frame.clone());
   return frames;
 }
 
@@ -203,20 +205,22 @@ TEST_F(CalibThermalAlignBag, WritesOneVideoFramePerTripletMatchingThePngs) {
   EXPECT_THAT(r.err, HasSubstr("4 triplets within --max_sync_dt=0.2 s"));
   EXPECT_THAT(r.err, HasSubstr("not paired: 1 RGB, 0 depth, 0 thermal"));
   for (int k = 0; k < kFrames; ++k) {
-    EXPECT_THAT(r.err, HasSubstr("frame " + std::to_string(k) + " (" +
-                                 kRgbTopic + " at "));
+    EXPECT_THAT(
+        r.err,
+        HasSubstr("frame " + std::to_string(k) + " (" + kRgbTopic + " at "));
   }
   // Only the two videos: no temporary is left.
   std::vector<std::string> names;
   for (const auto& entry : fs::directory_iterator(out_ / "aligned"))
     names.push_back(entry.path().filename().string());
-  EXPECT_THAT(names,
-              ::testing::UnorderedElementsAre("combined.mp4",
-                                              "thermal_to_rgb.mp4"));
+  EXPECT_THAT(
+      names,
+      ::testing::UnorderedElementsAre("combined.mp4", "thermal_to_rgb.mp4"));
 
   for (const std::string what : {"combined", "thermal_to_rgb"}) {
     SCOPED_TRACE(what);
-    const std::vector<cv::Mat> video = ReadVideo(out_ / "aligned" / (what + ".mp4"));
+    const std::vector<cv::Mat> video =
+        ReadVideo(out_ / "aligned" / (what + ".mp4"));
     ASSERT_EQ(video.size(), static_cast<size_t>(kFrames));
     for (int k = 0; k < kFrames; ++k) {
       SCOPED_TRACE("frame " + std::to_string(k));
@@ -228,8 +232,8 @@ TEST_F(CalibThermalAlignBag, WritesOneVideoFramePerTripletMatchingThePngs) {
       if (png.channels() == 1) cv::cvtColor(frame, frame, cv::COLOR_BGR2GRAY);
       ASSERT_EQ(frame.size(), png.size());
       const double mad = MeanAbsDifference(frame, png);
-      std::printf("%s frame %d: mean absolute difference %.3f\n",
-                  what.c_str(), k, mad);
+      std::printf(
+          "%s frame %d: mean absolute difference %.3f\n", what.c_str(), k, mad);
       EXPECT_LE(mad, kMaxMeanAbsDifference);
       // And not the next triplet's picture: the frames are in order.
       if (k + 1 < kFrames) {
@@ -238,7 +242,9 @@ TEST_F(CalibThermalAlignBag, WritesOneVideoFramePerTripletMatchingThePngs) {
                        cv::IMREAD_UNCHANGED);
         const double next_mad = MeanAbsDifference(frame, next);
         std::printf("%s frame %d: %.3f from the next triplet's PNG\n",
-                    what.c_str(), k, next_mad);
+                    what.c_str(),
+                    k,
+                    next_mad);
         EXPECT_GT(next_mad, 2 * kMaxMeanAbsDifference);
       }
     }

@@ -274,6 +274,64 @@ TEST(ReadThermalBag, PairsSelectsAndDecodesOnlyWhatItNeeds) {
   EXPECT_THAT(data.log.front(), HasSubstr("1 thermal"));  // not paired
 }
 
+// --align --bag's reading: every paired triplet (no board, no selection),
+// each decoded when asked and nothing else.
+TEST(ThermalBagTriplets, EveryPairedTripletDecodedOneAtATime) {
+  FakeBag bag(Topics());
+  ThermalBagTriplets triplets;
+  std::vector<std::string> log;
+  std::string error;
+  ASSERT_TRUE(triplets.Open(&bag, Options(), &log, &error)) << error;
+  ASSERT_EQ(log.size(), 1u);
+  EXPECT_THAT(log[0], HasSubstr("7 triplets within --max_sync_dt=0.2"));
+  ASSERT_EQ(triplets.size(), 7u);    // the blank and the repeat included
+  EXPECT_TRUE(bag.decoded.empty());  // only the stamps so far
+  for (std::size_t k = 0; k < triplets.size(); ++k) {
+    EXPECT_DOUBLE_EQ(triplets.rgb_stamp_s(k), 100.0 + k);
+    ThermalBagFrame frame;
+    ASSERT_TRUE(triplets.Read(k, &frame, &error)) << error;
+    EXPECT_EQ(bag.decoded["/rgb"], static_cast<int>(k + 1));
+    EXPECT_EQ(bag.decoded["/depth"], static_cast<int>(k + 1));
+    EXPECT_EQ(bag.decoded["/thermal"], static_cast<int>(k + 1));
+    EXPECT_DOUBLE_EQ(frame.rgb_stamp_s, 100.0 + k);
+    EXPECT_LE(std::abs(frame.depth_stamp_s - frame.rgb_stamp_s), 0.05 + 1e-9);
+    EXPECT_LE(std::abs(frame.thermal_stamp_s - frame.rgb_stamp_s), 0.05 + 1e-9);
+    EXPECT_EQ(frame.rgb.type(), CV_8UC3);
+    EXPECT_EQ(frame.depth.type(), CV_16UC1);
+    EXPECT_EQ(frame.thermal.size(), cv::Size(320, 240));
+    EXPECT_EQ(frame.name,
+              "frame " + std::to_string(k) + " (/rgb at " +
+                  std::to_string(100 + k) + ".000000 s)");
+    EXPECT_THAT(frame.thermal_label, HasSubstr("fake.bag: /thermal at "));
+  }
+}
+
+TEST(ThermalBagTriplets, Errors) {
+  std::string error;
+  std::vector<std::string> log;
+  {
+    FakeBag bag(Topics());
+    ThermalBagOptions options = Options();
+    options.thermal_topic = "/nope";
+    ThermalBagTriplets triplets;
+    EXPECT_FALSE(triplets.Open(&bag, options, &log, &error));
+    EXPECT_THAT(error, HasSubstr("no topic /nope"));
+    EXPECT_THAT(error, HasSubstr("/thermal (sensor_msgs/Image"));
+  }
+  {
+    std::map<std::string, FakeTopic> topics = Topics(2);
+    topics["/depth"].images[1].image = cv::Mat(240, 320, CV_16UC1);
+    FakeBag bag(topics);
+    ThermalBagTriplets triplets;
+    ASSERT_TRUE(triplets.Open(&bag, Options(), &log, &error)) << error;
+    ThermalBagFrame frame;
+    ASSERT_TRUE(triplets.Read(0, &frame, &error)) << error;
+    EXPECT_FALSE(triplets.Read(1, &frame, &error));
+    EXPECT_THAT(error, HasSubstr("fake.bag: /depth at "));
+    EXPECT_THAT(error, HasSubstr("the depth images before it 640x480"));
+  }
+}
+
 TEST(ReadThermalBag, MetricDepthBecomesDepthUnits) {
   std::map<std::string, FakeTopic> topics = Topics(2);
   for (BagImage& m : topics["/depth"].images) {
