@@ -16,6 +16,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -257,6 +258,41 @@ TEST_F(CalibThermalAlignBag, MissingTopicIsADataErrorAndWritesNothing) {
   EXPECT_THAT(r.err, HasSubstr("/no/such/topic"));
   EXPECT_THAT(r.err, HasSubstr(kThermalTopic));  // the bag's topics listed
   EXPECT_TRUE(NoFilesIn(out_)) << r.err;
+}
+
+// A triplet that fails after two frames went into the videos: neither video
+// nor their temporaries, nor the folders the run would have made, remain.
+TEST_F(CalibThermalAlignBag, FailureMidwayLeavesNoVideoNorFolder) {
+  std::string spec = BagSpec(shared().frames);
+  const std::string depth = (shared().frames / Png("depth", 2)).string();
+  const size_t at = spec.find(depth);
+  ASSERT_NE(at, std::string::npos);
+  // Triplet 2's depth a 640x512 image: not its RGB image's size.
+  spec.replace(
+      at, depth.size(), (shared().frames / Png("thermal", 2)).string());
+  WriteAll(folder_ / "bad.txt", spec);
+  const RunResult bag = RunApp({CALIB_TEST_WRITE_BAG_BIN,
+                                (folder_ / "bad.txt").string(),
+                                (folder_ / "bad.bag").string()});
+  ASSERT_EQ(bag.status, 0) << bag.err;
+  std::vector<std::string> args = BagArgs();
+  args.push_back(Flag("bag", folder_ / "bad.bag"));
+  args.push_back(Flag("out_dir", out_ / "deeper"));
+  // The later --bag and --out_dir would be "given twice": replace them.
+  args.erase(std::remove_if(args.begin(),
+                            args.end(),
+                            [&](const std::string& a) {
+                              return a == Flag("bag", shared().bag) ||
+                                     a == Flag("out_dir", out_);
+                            }),
+             args.end());
+  const RunResult r = RunThermal(args);
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("frame 1 ("));  // two frames were written
+  EXPECT_THAT(r.err,
+              HasSubstr("the depth image is 640x512, the depth images "
+                        "before it 640x480"));
+  EXPECT_FALSE(fs::exists(out_)) << r.err;
 }
 
 TEST_F(CalibThermalAlignBag, NoTripletIsADataErrorAndWritesNothing) {
