@@ -192,6 +192,8 @@ bool Gunzip(std::string_view bytes, std::string* out, std::string* what) {
 }
 
 void PutText(std::string_view text, Field field, char* header) {
+  // An empty view may have a null data(): memcpy must not be given one.
+  if (text.empty()) return;
   std::memcpy(
       header + field.offset, text.data(), std::min(text.size(), field.size));
 }
